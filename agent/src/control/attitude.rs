@@ -1,0 +1,169 @@
+//! The quaternion attitude loop of Controller 1, thesis (4.25)–(4.32) (the same loop as
+//! (3.42)–(3.44) with known inertia): drives Q to the extracted Q_d with body torque τ.
+//!
+//! Two departures from the printed equations, both from the thesis's own Lyapunov
+//! function V4 = ½‖q_e‖² + ½‖ω_e‖²:
+//! - ω_d is the body rate of the *desired* frame, so the error kinematics compare ω with
+//!   ω_d expressed in the current body frame, R(Q_e)ᵀω_d (DESIGN.md). With
+//!   Q_e = Q_d⁻¹ ⊙ Q and ω̃ = ω − R(Q_e)ᵀω_d:  q̇_e = G ω̃,  η̇_e = −½ q_eᵀ ω̃,
+//!   G = ½(η_e I + S(q_e)).
+//! - α̇_ω, which (4.32) needs and the thesis never gives, is differentiated exactly:
+//!   with Gᵀq_e = ½ η_e q_e and d/dt R(Q_e)ᵀ = −S(ω̃) R(Q_e)ᵀ,
+//!   α̇_ω = −½k3 (η̇_e q_e + η_e q̇_e) − ω̃ × R(Q_e)ᵀω_d + R(Q_e)ᵀ ω̇_d.
+//!
+//! Then V̇3 = q_eᵀG(ω_e + α_ω − R(Q_e)ᵀω_d) = −k3‖Gᵀq_e‖² + ω_eᵀGᵀq_e and the torque
+//! τ = J(−k4 ω_e + α̇_ω − Gᵀq_e) + ω × Jω of (4.32) gives V̇4 = −k3‖Gᵀq_e‖² − k4‖ω_e‖².
+//! Gᵀq_e = ½η_e q_e is unchanged when Q_e flips sign, so the law needs no hemisphere
+//! choice and never unwinds; the error is still reported as the shortest rotation.
+
+use nalgebra::{UnitQuaternion, Vector3};
+
+/// What the attitude loop tracks: Q_d with the desired frame's body rate and its rate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AttitudeReference {
+    pub attitude: UnitQuaternion<f64>,
+    /// ω_d, in the desired frame.
+    pub rate: Vector3<f64>,
+    /// ω̇_d, in the desired frame.
+    pub acceleration: Vector3<f64>,
+}
+
+/// Gains of the attitude loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AttitudeGains {
+    /// k3 of (4.29).
+    pub k3: f64,
+    /// k4 of (4.32).
+    pub k4: f64,
+}
+
+/// The torque and the errors it came from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AttitudeOutput {
+    pub torque: Vector3<f64>,
+    /// Q_e as the shortest rotation (η_e ≥ 0).
+    pub error: UnitQuaternion<f64>,
+    /// ω_e = ω − α_ω of (4.25).
+    pub rate_error: Vector3<f64>,
+}
+
+/// Q_e = Q_d⁻¹ ⊙ Q, taken with η_e ≥ 0 so it is the shortest rotation. Thesis (4.25).
+pub fn attitude_error(
+    desired: &UnitQuaternion<f64>,
+    actual: &UnitQuaternion<f64>,
+) -> UnitQuaternion<f64> {
+    let error = desired.inverse() * actual;
+    if error.w < 0.0 {
+        UnitQuaternion::new_unchecked(-error.into_inner())
+    } else {
+        error
+    }
+}
+
+/// The torque of (4.32) with the virtual control (4.29), for inertia diag(J).
+/// Thesis (4.25)–(4.32).
+pub fn attitude_torque(
+    gains: &AttitudeGains,
+    inertia: &Vector3<f64>,
+    attitude: &UnitQuaternion<f64>,
+    rate: &Vector3<f64>,
+    reference: &AttitudeReference,
+) -> AttitudeOutput {
+    let error = attitude_error(&reference.attitude, attitude);
+    let (eta, q) = (error.w, error.imag());
+    let to_body = error.inverse();
+    let desired_rate = to_body * reference.rate;
+    let relative = rate - desired_rate;
+    let eta_dot = -0.5 * q.dot(&relative);
+    let q_dot = 0.5 * (eta * relative + q.cross(&relative));
+    let g_q = 0.5 * eta * q;
+    let g_q_dot = 0.5 * (eta_dot * q + eta * q_dot);
+    let virtual_rate = -gains.k3 * g_q + desired_rate;
+    let virtual_rate_dot =
+        -gains.k3 * g_q_dot - relative.cross(&desired_rate) + to_body * reference.acceleration;
+    let rate_error = rate - virtual_rate;
+    let angular_acceleration = -gains.k4 * rate_error + virtual_rate_dot - g_q;
+    let torque =
+        inertia.component_mul(&angular_acceleration) + rate.cross(&inertia.component_mul(rate));
+    AttitudeOutput {
+        torque,
+        error,
+        rate_error,
+    }
+}
+
+/// `angle` wrapped into (−π, π].
+pub fn wrap_angle(angle: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let wrapped = (angle + PI).rem_euclid(TAU) - PI;
+    if wrapped == -PI { PI } else { wrapped }
+}
+
+/// ψ − ψ_d, wrapped, for attitude Q with ZYX yaw ψ.
+pub fn heading_error(attitude: &UnitQuaternion<f64>, desired_heading: f64) -> f64 {
+    wrap_angle(attitude.euler_angles().2 - desired_heading)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::extraction::{EulerMotion, body_rate, quaternion_from_euler};
+
+    #[test]
+    fn attitude_error_takes_the_shortest_rotation() {
+        let desired = UnitQuaternion::from_euler_angles(0.1, 0.2, 0.3);
+        let actual = UnitQuaternion::from_euler_angles(0.4, -0.5, 2.9);
+        let flipped = UnitQuaternion::new_unchecked(-actual.into_inner());
+        for q in [actual, flipped] {
+            let e = attitude_error(&desired, &q);
+            assert!(e.w >= 0.0);
+            assert!((e.angle() - desired.angle_to(&actual)).abs() < 1e-12);
+        }
+    }
+
+    /// The reference: a smooth attitude manoeuvre with exact ω_d and ω̇_d.
+    fn reference(t: f64) -> AttitudeReference {
+        let motion = EulerMotion {
+            angles: Vector3::new(0.3 * t.sin(), 0.2 * (0.7 * t).cos(), 0.5 * t),
+            rates: Vector3::new(0.3 * t.cos(), -0.14 * (0.7 * t).sin(), 0.5),
+            accelerations: Vector3::new(-0.3 * t.sin(), -0.098 * (0.7 * t).cos(), 0.0),
+        };
+        let (rate, acceleration) = body_rate(&motion);
+        AttitudeReference {
+            attitude: quaternion_from_euler(motion.angles.x, motion.angles.y, motion.angles.z),
+            rate,
+            acceleration,
+        }
+    }
+
+    /// Rigid body J ω̇ = τ − ω × Jω, Q̇ = ½ Q ⊙ ω under the loop, by small explicit steps;
+    /// V4 = ½‖q_e‖² + ½‖ω_e‖² must not grow and the error must vanish.
+    #[test]
+    fn attitude_loop_decreases_lyapunov_function_and_converges() {
+        let gains = AttitudeGains { k3: 5.0, k4: 2.0 };
+        let inertia = Vector3::new(15.67e-3, 15.67e-3, 28.34e-3);
+        let mut attitude = UnitQuaternion::from_euler_angles(1.2, -0.8, 2.5);
+        let mut rate = Vector3::new(1.0, -2.0, 0.5);
+        let dt = 1e-4;
+        let mut previous = f64::INFINITY;
+        for step in 0..200_000 {
+            let t = step as f64 * dt;
+            let out = attitude_torque(&gains, &inertia, &attitude, &rate, &reference(t));
+            let v4 = 0.5 * out.error.imag().norm_squared() + 0.5 * out.rate_error.norm_squared();
+            assert!(
+                v4 <= previous + 1e-9,
+                "V4 grew at t = {t}: {previous} → {v4}"
+            );
+            previous = v4;
+            let accel =
+                (out.torque - rate.cross(&inertia.component_mul(&rate))).component_div(&inertia);
+            attitude = UnitQuaternion::new_normalize(
+                attitude.into_inner()
+                    + attitude.into_inner() * nalgebra::Quaternion::from_imag(rate) * (0.5 * dt),
+            );
+            rate += accel * dt;
+        }
+        let end = reference(20.0);
+        assert!(attitude_error(&end.attitude, &attitude).angle() < 1e-3);
+    }
+}

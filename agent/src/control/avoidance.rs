@@ -1,0 +1,212 @@
+//! Pairwise collision-avoidance potentials of §4.1.1 and §4.5: the one-sided β of (4.3)
+//! and the two-sided β of (4.120) that also pulls neighbours back near the sensing edge.
+//!
+//! Everywhere α = ½‖p_ij‖² (the thesis mixes ‖·‖² and ½‖·‖²; DESIGN.md), so ∂α/∂p_i = p_ij
+//! and the avoidance force on vehicle i is −β′ p_ij. Radii come in metres and are turned
+//! into α units once, here.
+
+use super::smooth_step::smooth_step;
+
+/// β(α) with its first two derivatives in α.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Potential {
+    pub value: f64,
+    /// β′ = ∂β/∂α; negative pushes apart, positive pulls together.
+    pub d1: f64,
+    /// β″ = ∂²β/∂α².
+    pub d2: f64,
+}
+
+impl Potential {
+    const ZERO: Potential = Potential {
+        value: 0.0,
+        d1: 0.0,
+        d2: 0.0,
+    };
+}
+
+/// α = ½‖p‖² for a separation of `distance` metres.
+pub fn alpha_of_distance(distance: f64) -> f64 {
+    0.5 * distance * distance
+}
+
+/// The one-sided β of (4.3): β = (1 − h(α, a, b))/α, which satisfies Definition 4.1
+/// with α* = b.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairwiseAvoidance {
+    /// a of (4.4) in α units: below it β = 1/α exactly.
+    pub a: f64,
+    /// b of (4.4) in α units: above it β vanishes with all derivatives.
+    pub b: f64,
+}
+
+impl PairwiseAvoidance {
+    /// From the inner and outer radii in metres (inner < outer).
+    pub fn from_radii(inner_m: f64, outer_m: f64) -> Self {
+        PairwiseAvoidance {
+            a: alpha_of_distance(inner_m),
+            b: alpha_of_distance(outer_m),
+        }
+    }
+
+    /// β, β′, β″ at α > 0. Thesis (4.3).
+    pub fn potential(&self, alpha: f64) -> Potential {
+        if alpha >= self.b {
+            return Potential::ZERO;
+        }
+        let step = smooth_step(alpha, self.a, self.b);
+        let (g, h1, h2) = (step.complement, step.d1, step.d2);
+        // β = g/α; β′ = g′/α − g/α²; β″ = g″/α − 2g′/α² + 2g/α³, with g′ = −h′, g″ = −h″.
+        let inv = 1.0 / alpha;
+        Potential {
+            value: g * inv,
+            d1: (-h1 - g * inv) * inv,
+            d2: (-h2 + 2.0 * (h1 + g * inv) * inv) * inv,
+        }
+    }
+}
+
+/// The two-sided β of (4.120): a push near the safety distance and a pull near the edge of
+/// the sensing range, zero in between.
+///
+/// The thesis writes β = k_β [1 − h(α, α^S, α^S + δ) ± h(α, α^R − δ, α^R)]/α, and (4.120)
+/// and (4.169) disagree on the sign. Neither sign makes the pull attract over the whole
+/// pull zone: with "+", ∂/∂α (h/α) = h′/α − h/α² turns negative as h → 1, so the pull
+/// repels just inside α^R; with "−" it repels from the start. We keep the push term as
+/// printed and use k_β·h(α, α^R − δ, α^R)/α^R for the pull: its derivative k_β h′/α^R is
+/// positive throughout (α^R − δ, α^R) and zero at the edge, so the pull force attracts
+/// and fades out smoothly where the neighbour leaves the sensing range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TwoSidedAvoidance {
+    /// α^S: the safety distance in α units.
+    pub safety: f64,
+    /// α^R: the sensing distance in α units.
+    pub sensing: f64,
+    /// δ: width of the push and the pull zones in α units.
+    pub delta: f64,
+    /// k_β: overall weight.
+    pub gain: f64,
+}
+
+impl TwoSidedAvoidance {
+    /// From distances in metres; the zones are the α-intervals (α^S, α^S + δ) and
+    /// (α^R − δ, α^R). Requires α^S + δ ≤ α^R − δ.
+    pub fn new(safety_m: f64, sensing_m: f64, delta: f64, gain: f64) -> Self {
+        TwoSidedAvoidance {
+            safety: alpha_of_distance(safety_m),
+            sensing: alpha_of_distance(sensing_m),
+            delta,
+            gain,
+        }
+    }
+
+    /// β, β′, β″ at α > 0. Thesis (4.120), pull term as documented on the type.
+    pub fn potential(&self, alpha: f64) -> Potential {
+        let push = PairwiseAvoidance {
+            a: self.safety,
+            b: self.safety + self.delta,
+        }
+        .potential(alpha);
+        let pull = smooth_step(alpha, self.sensing - self.delta, self.sensing);
+        let k = self.gain;
+        Potential {
+            value: k * (push.value + pull.value / self.sensing),
+            d1: k * (push.d1 + pull.d1 / self.sensing),
+            d2: k * (push.d2 + pull.d2 / self.sensing),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn c1() -> PairwiseAvoidance {
+        PairwiseAvoidance::from_radii(0.632, 2.236)
+    }
+
+    fn numeric(f: impl Fn(f64) -> f64, x: f64) -> f64 {
+        let e = 1e-7 * x.max(1e-3);
+        (f(x + e) - f(x - e)) / (2.0 * e)
+    }
+
+    #[test]
+    fn one_sided_beta_satisfies_definition_4_1() {
+        let beta = c1();
+        // (1) zero with both derivatives from α* = b on.
+        for alpha in [beta.b, beta.b * 1.001, 10.0 * beta.b] {
+            assert_eq!(beta.potential(alpha), Potential::ZERO);
+        }
+        // (2) positive and strictly decreasing below b (up to 0.99 b: closer to b the true
+        // value, below e^(−100), underflows).
+        let mut previous = f64::INFINITY;
+        for i in 1..990 {
+            let alpha = beta.b * i as f64 / 1000.0;
+            let p = beta.potential(alpha);
+            assert!(p.value > 0.0 && p.d1 < 0.0, "at α = {alpha}: {p:?}");
+            assert!(p.value < previous);
+            previous = p.value;
+        }
+        // (3) unbounded as α → 0. The thesis writes β″ → −∞, but β = 1/α near 0 gives
+        // β″ = 2/α³ → +∞; (1) likewise says β′ < 0 on all of ℝ where it means (0, α*).
+        let p = beta.potential(1e-9);
+        assert!(p.value > 1e8 && p.d1 < -1e16 && p.d2 > 1e24);
+    }
+
+    #[test]
+    fn one_sided_derivatives_match_finite_differences() {
+        let beta = c1();
+        for i in 1..400 {
+            let alpha = beta.b * 1.2 * i as f64 / 400.0;
+            let p = beta.potential(alpha);
+            let d1 = numeric(|x| beta.potential(x).value, alpha);
+            let d2 = numeric(|x| beta.potential(x).d1, alpha);
+            assert!(
+                (p.d1 - d1).abs() <= 1e-5 * (1.0 + p.d1.abs()),
+                "β′ at {alpha}: {} vs {d1}",
+                p.d1
+            );
+            assert!(
+                (p.d2 - d2).abs() <= 1e-4 * (1.0 + p.d2.abs()),
+                "β″ at {alpha}: {} vs {d2}",
+                p.d2
+            );
+        }
+    }
+
+    #[test]
+    fn two_sided_beta_pushes_pulls_and_is_zero_between() {
+        let beta = TwoSidedAvoidance::new(0.4, 3.0, 0.5, 1.0);
+        // Inside each zone away from its ends, where h′ would underflow.
+        let margin = 0.02 * beta.delta;
+        let step = 1e-3;
+        let mut alpha = step;
+        while alpha < beta.sensing - margin {
+            let p = beta.potential(alpha);
+            if alpha < beta.safety + beta.delta - margin {
+                assert!(p.d1 < 0.0, "push zone repels at α = {alpha}");
+            } else if (beta.safety + beta.delta..=beta.sensing - beta.delta).contains(&alpha) {
+                assert_eq!((p.value, p.d1), (0.0, 0.0), "quiet zone at α = {alpha}");
+            } else if alpha > beta.sensing - beta.delta + margin {
+                assert!(p.d1 > 0.0, "pull zone attracts at α = {alpha}");
+            }
+            alpha += step;
+        }
+        let edge = beta.potential(beta.sensing);
+        assert_eq!(edge.d1, 0.0, "the pull fades out at the sensing edge");
+    }
+
+    #[test]
+    fn two_sided_derivatives_match_finite_differences() {
+        let beta = TwoSidedAvoidance::new(0.4, 3.0, 0.5, 2.0);
+        for i in 1..400 {
+            let alpha = beta.sensing * i as f64 / 401.0;
+            let p = beta.potential(alpha);
+            let d1 = numeric(|x| beta.potential(x).value, alpha);
+            assert!(
+                (p.d1 - d1).abs() <= 1e-5 * (1.0 + p.d1.abs()),
+                "β′ at {alpha}"
+            );
+        }
+    }
+}

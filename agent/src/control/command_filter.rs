@@ -1,0 +1,92 @@
+//! A second-order command filter: turns a signal known only by its samples into a smooth
+//! one with first and second derivatives, instead of differencing it.
+//!
+//! ω_d of (2.18) and its rate need the first two derivatives of the extracted attitude
+//! angles, which depend on the neighbours' accelerations that no agent can measure.
+//! Command-filtered backstepping (Farrell et al., 2009) passes the angles through
+//! ẍ_c = ω_n²(x − x_c) − 2ζω_n ẋ_c and uses x_c, ẋ_c, ẍ_c as the attitude reference.
+
+/// Value, rate and acceleration of the filtered signal.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Filtered {
+    pub value: f64,
+    pub rate: f64,
+    pub acceleration: f64,
+}
+
+/// One channel of the filter, integrated with semi-implicit Euler at a fixed step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CommandFilter {
+    natural_frequency: f64,
+    damping: f64,
+    state: Option<Filtered>,
+}
+
+impl CommandFilter {
+    /// A filter with natural frequency ω_n (rad/s) and damping ζ; ω_n·dt ≲ 0.5 keeps the
+    /// discrete filter close to the continuous one.
+    pub fn new(natural_frequency: f64, damping: f64) -> Self {
+        CommandFilter {
+            natural_frequency,
+            damping,
+            state: None,
+        }
+    }
+
+    /// Feeds sample `input` and advances by `dt`; the first sample initialises the filter
+    /// at rest on it, so there is no start-up transient.
+    pub fn update(&mut self, input: f64, dt: f64) -> Filtered {
+        let (wn, zeta) = (self.natural_frequency, self.damping);
+        let next = match self.state {
+            None => Filtered {
+                value: input,
+                rate: 0.0,
+                acceleration: 0.0,
+            },
+            Some(s) => {
+                let acceleration = wn * wn * (input - s.value) - 2.0 * zeta * wn * s.rate;
+                let rate = s.rate + dt * acceleration;
+                Filtered {
+                    value: s.value + dt * rate,
+                    rate,
+                    acceleration,
+                }
+            }
+        };
+        self.state = Some(next);
+        next
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tracks_a_ramp_with_its_derivatives() {
+        let mut filter = CommandFilter::new(40.0, 1.0);
+        let dt = 0.002;
+        let mut out = Filtered::default();
+        for k in 0..2000 {
+            out = filter.update(0.5 * k as f64 * dt, dt);
+        }
+        // Lag of a critically damped filter on a ramp of slope r: 2ζr/ω_n.
+        let t = 1999.0 * dt;
+        assert!((out.rate - 0.5).abs() < 1e-6);
+        assert!(out.acceleration.abs() < 1e-6);
+        assert!((0.5 * t - out.value - 2.0 * 0.5 / 40.0).abs() < 2e-3);
+    }
+
+    #[test]
+    fn first_sample_starts_at_rest() {
+        let mut filter = CommandFilter::new(10.0, 0.7);
+        assert_eq!(
+            filter.update(3.0, 0.01),
+            Filtered {
+                value: 3.0,
+                rate: 0.0,
+                acceleration: 0.0
+            }
+        );
+    }
+}

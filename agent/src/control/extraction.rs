@@ -1,0 +1,156 @@
+//! Thrust and attitude extraction of Lemma 2.2: from the specific force F that the
+//! translational loop asks for and the heading ψ_d, the thrust T and desired attitude Q_d,
+//! and from Euler-angle rates the desired body rate ω_d.
+
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+
+/// T and the ZYX Euler angles of Q_d.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Extraction {
+    pub thrust: f64,
+    pub roll: f64,
+    pub pitch: f64,
+    pub yaw: f64,
+}
+
+/// Solves F = (T/m) R_Qᵀ(Q_d) e3 for T and the roll and pitch of Q_d, given its yaw.
+/// Thesis (2.17).
+///
+/// The thesis writes α_θ = arctan(·/F3), which needs F3 > 0; atan2 solves the same
+/// equations for every F ≠ 0 (the thrust limits keep F3 > 0 in closed loop anyway).
+/// For F = 0 any attitude is a solution: T = 0 and level.
+pub fn extract(force: &Vector3<f64>, yaw: f64, mass: f64) -> Extraction {
+    let norm = force.norm();
+    if norm == 0.0 {
+        return Extraction {
+            thrust: 0.0,
+            roll: 0.0,
+            pitch: 0.0,
+            yaw,
+        };
+    }
+    let (s, c) = yaw.sin_cos();
+    let forward = c * force.x + s * force.y;
+    let right = s * force.x - c * force.y;
+    Extraction {
+        thrust: mass * norm,
+        roll: (right / norm).clamp(-1.0, 1.0).asin(),
+        pitch: forward.atan2(force.z),
+        yaw,
+    }
+}
+
+/// The unit quaternion of ZYX Euler angles, as written in (2.17).
+pub fn quaternion_from_euler(roll: f64, pitch: f64, yaw: f64) -> UnitQuaternion<f64> {
+    let (sr, cr) = (0.5 * roll).sin_cos();
+    let (sp, cp) = (0.5 * pitch).sin_cos();
+    let (sy, cy) = (0.5 * yaw).sin_cos();
+    UnitQuaternion::new_unchecked(Quaternion::new(
+        cr * cp * cy + sr * sp * sy,
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+    ))
+}
+
+/// The matrix W(φ, θ) of (2.18) mapping ZYX Euler-angle rates to body rates.
+fn euler_rate_matrix(roll: f64, pitch: f64) -> Matrix3<f64> {
+    let (sr, cr) = roll.sin_cos();
+    let (sp, cp) = pitch.sin_cos();
+    Matrix3::new(1.0, 0.0, -sp, 0.0, cr, sr * cp, 0.0, -sr, cr * cp)
+}
+
+/// Euler angles (φ, θ, ψ) with their first and second time derivatives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EulerMotion {
+    pub angles: Vector3<f64>,
+    pub rates: Vector3<f64>,
+    pub accelerations: Vector3<f64>,
+}
+
+/// ω_d = W(φ, θ)·[φ̇, θ̇, ψ̇] of (2.18) and its derivative ω̇_d = Ẇ·[φ̇, θ̇, ψ̇] + W·[φ̈, θ̈, ψ̈].
+/// Thesis (2.18).
+pub fn body_rate(motion: &EulerMotion) -> (Vector3<f64>, Vector3<f64>) {
+    let (roll, pitch) = (motion.angles.x, motion.angles.y);
+    let (dr, dp) = (motion.rates.x, motion.rates.y);
+    let (sr, cr) = roll.sin_cos();
+    let (sp, cp) = pitch.sin_cos();
+    let w = euler_rate_matrix(roll, pitch);
+    let w_dot = Matrix3::new(
+        0.0,
+        0.0,
+        -cp * dp,
+        0.0,
+        -sr * dr,
+        cr * cp * dr - sr * sp * dp,
+        0.0,
+        -cr * dr,
+        -sr * cp * dr - cr * sp * dp,
+    );
+    (
+        w * motion.rates,
+        w_dot * motion.rates + w * motion.accelerations,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn extraction_round_trips_random_forces(
+            fx in -30.0..30.0f64, fy in -30.0..30.0f64, fz in 0.01..40.0f64,
+            yaw in -std::f64::consts::PI..std::f64::consts::PI, mass in 0.1..5.0f64,
+        ) {
+            let force = Vector3::new(fx, fy, fz);
+            let e = extract(&force, yaw, mass);
+            let q = quaternion_from_euler(e.roll, e.pitch, e.yaw);
+            let rebuilt = (e.thrust / mass) * (q * Vector3::z());
+            prop_assert!((rebuilt - force).norm() <= 1e-9 * force.norm());
+            let (_, _, yaw_of_q) = q.euler_angles();
+            let wrapped = (yaw_of_q - yaw + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+            prop_assert!(wrapped.abs() < 1e-9);
+            prop_assert!((q.quaternion().norm() - 1.0).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn extraction_of_zero_force_is_level_with_no_thrust() {
+        let e = extract(&Vector3::zeros(), 0.7, 1.0);
+        assert_eq!((e.thrust, e.roll, e.pitch, e.yaw), (0.0, 0.0, 0.0, 0.7));
+    }
+
+    #[test]
+    fn quaternion_from_euler_matches_nalgebra() {
+        let q = quaternion_from_euler(0.3, -0.2, 1.1);
+        let reference = UnitQuaternion::from_euler_angles(0.3, -0.2, 1.1);
+        assert!(q.angle_to(&reference) < 1e-12);
+    }
+
+    /// Along φ = sin t, θ = 0.5 cos 2t, ψ = 0.3 t², compare (2.18) with the body rate of
+    /// the quaternion itself, 2·Q* ⊙ Q̇, and its derivative with a central difference.
+    #[test]
+    fn body_rate_matches_quaternion_kinematics() {
+        let motion = |t: f64| EulerMotion {
+            angles: Vector3::new(t.sin(), 0.5 * (2.0 * t).cos(), 0.3 * t * t),
+            rates: Vector3::new(t.cos(), -(2.0 * t).sin(), 0.6 * t),
+            accelerations: Vector3::new(-t.sin(), -2.0 * (2.0 * t).cos(), 0.6),
+        };
+        let q = |t: f64| {
+            let a = motion(t).angles;
+            quaternion_from_euler(a.x, a.y, a.z).into_inner()
+        };
+        let h = 1e-5;
+        for i in 0..50 {
+            let t = 0.1 * i as f64;
+            let q_dot = (q(t + h) - q(t - h)) / (2.0 * h);
+            let omega = (q(t).conjugate() * q_dot * 2.0).imag();
+            let (w, w_dot) = body_rate(&motion(t));
+            assert!((w - omega).norm() < 1e-8, "ω at t = {t}: {w} vs {omega}");
+            let numeric = (body_rate(&motion(t + h)).0 - body_rate(&motion(t - h)).0) / (2.0 * h);
+            assert!((w_dot - numeric).norm() < 1e-7, "ω̇ at t = {t}");
+        }
+    }
+}

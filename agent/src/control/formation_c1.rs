@@ -1,0 +1,175 @@
+//! Controller 1 (thesis §4.2): virtual-structure formation tracking with full state and
+//! pairwise collision avoidance, (4.12)–(4.32).
+//!
+//! Translational step, per vehicle i with neighbours j inside the sensing radius:
+//!   p_e = p − p_d,  Ω = p_e + Σ_j β′_ij p_ij                       (4.12), (4.17)
+//!   α_v = −k1 Ω + ṗ_d,  v_e = v − α_v                              (4.18), (4.12)
+//!   F = k2 v_e + g e3 − α̇_v + Ω                                     (4.21)
+//! with α_ij = ½‖p_ij‖² (DESIGN.md) and α̇_v = −k1 Ω̇ + p̈_d computed exactly from the
+//! sensed relative velocities: Ω̇ = ṗ_e + Σ_j (β″_ij (p_ijᵀv_ij) p_ij + β′_ij v_ij).
+//! V2 of (4.19) then has V̇2 = −Σ(k1‖Ω‖² + k2‖v_e‖²) while F is admissible.
+//! F is bounded to positive, tilted-at-most-θ_max, capped thrust with the avoidance part
+//! kept (module `thrust_limits`), extracted to T and Q_d (4.22)–(4.23), and the
+//! extracted angles are command-filtered to give ω_d (4.24) and its rate. Rotational
+//! step: the attitude loop of module `attitude`, (4.25)–(4.32).
+
+use nalgebra::Vector3;
+use swarm_schemas::GRAVITY_M_S2;
+use swarm_schemas::scenario::{C1Gains, QuadrotorParams};
+use swarm_schemas::wire::Command;
+
+use super::attitude::{AttitudeGains, AttitudeReference, attitude_torque, heading_error};
+use super::avoidance::PairwiseAvoidance;
+use super::command_filter::CommandFilter;
+use super::extraction::{EulerMotion, body_rate, extract, quaternion_from_euler};
+use super::thrust_limits::limit;
+use crate::controller::Controller;
+use crate::reference::ReferenceTrajectory;
+use crate::sensing::Perception;
+
+/// What Controller 1 computed at its last step, for logs and tests.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct C1Telemetry {
+    /// p_e = p − p_d.
+    pub position_error: Vector3<f64>,
+    /// v_e = v − α_v.
+    pub velocity_error: Vector3<f64>,
+    /// ψ − ψ_d, wrapped.
+    pub heading_error: f64,
+    /// F of (4.21) before the bounds.
+    pub demanded_force: Vector3<f64>,
+    /// F after the bounds, which T and Q_d are extracted from.
+    pub force: Vector3<f64>,
+    /// Rotation angle of Q_e.
+    pub attitude_error: f64,
+    /// Σ_j β′_ij p_ij: the avoidance term of Ω.
+    pub avoidance: Vector3<f64>,
+}
+
+/// Controller 1 of one vehicle.
+#[derive(Debug, Clone)]
+pub struct FormationC1 {
+    id: u32,
+    gains: C1Gains,
+    mass: f64,
+    inertia: Vector3<f64>,
+    reference: ReferenceTrajectory,
+    avoidance: PairwiseAvoidance,
+    roll_filter: CommandFilter,
+    pitch_filter: CommandFilter,
+    period: f64,
+    telemetry: C1Telemetry,
+}
+
+impl FormationC1 {
+    /// Controller 1 for vehicle `id` with known model `params` (C1 assumes m and J known),
+    /// stepping every `period` seconds.
+    pub fn new(
+        id: u32,
+        gains: C1Gains,
+        params: &QuadrotorParams,
+        reference: ReferenceTrajectory,
+        avoidance: PairwiseAvoidance,
+        period: f64,
+    ) -> Self {
+        let filter = CommandFilter::new(
+            gains.attitude_filter.natural_frequency_rad_s,
+            gains.attitude_filter.damping,
+        );
+        FormationC1 {
+            id,
+            gains,
+            mass: params.mass_kg,
+            inertia: Vector3::from(params.inertia_kg_m2),
+            reference,
+            avoidance,
+            roll_filter: filter,
+            pitch_filter: filter,
+            period,
+            telemetry: C1Telemetry::default(),
+        }
+    }
+
+    /// The quantities of the last step.
+    pub fn telemetry(&self) -> &C1Telemetry {
+        &self.telemetry
+    }
+}
+
+impl Controller for FormationC1 {
+    fn step(&mut self, perception: &Perception) -> Command {
+        let FormationC1 { gains, .. } = *self;
+        let (k1, k2) = (gains.k1, gains.k2);
+        let own = &perception.own;
+        let r = self.reference.at(perception.time_s);
+
+        // A = Σ β′ p_ij and Ȧ, the avoidance parts of Ω and Ω̇.
+        let (mut push, mut push_rate) = (Vector3::zeros(), Vector3::zeros());
+        for n in &perception.neighbours {
+            let alpha = 0.5 * n.relative_position.norm_squared();
+            let beta = self.avoidance.potential(alpha);
+            let alpha_rate = n.relative_position.dot(&n.relative_velocity);
+            push += beta.d1 * n.relative_position;
+            push_rate += beta.d2 * alpha_rate * n.relative_position + beta.d1 * n.relative_velocity;
+        }
+        let position_error = own.position - r.position;
+        let omega = position_error + push;
+        let omega_rate = own.velocity - r.velocity + push_rate;
+        let virtual_velocity = -k1 * omega + r.velocity;
+        let velocity_error = own.velocity - virtual_velocity;
+        let virtual_velocity_rate = -k1 * omega_rate + r.acceleration;
+        let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
+        let demanded = k2 * velocity_error + gravity - virtual_velocity_rate + omega;
+
+        // F = g e3 + F_avoid + F_track; the avoidance part collects every A and Ȧ term:
+        // k2·(k1 A) through v_e, k1 Ȧ through −α̇_v, and A through Ω.
+        let base = gravity + (1.0 + k1 * k2) * push + k1 * push_rate;
+        let force = limit(&gains.limits, &base, &(demanded - base));
+
+        let extraction = extract(&force, r.heading, self.mass);
+        let roll = self.roll_filter.update(extraction.roll, self.period);
+        let pitch = self.pitch_filter.update(extraction.pitch, self.period);
+        let motion = EulerMotion {
+            angles: Vector3::new(roll.value, pitch.value, r.heading),
+            rates: Vector3::new(roll.rate, pitch.rate, r.heading_rate),
+            accelerations: Vector3::new(
+                roll.acceleration,
+                pitch.acceleration,
+                r.heading_acceleration,
+            ),
+        };
+        let (rate, acceleration) = body_rate(&motion);
+        let reference = AttitudeReference {
+            attitude: quaternion_from_euler(roll.value, pitch.value, r.heading),
+            rate,
+            acceleration,
+        };
+        let attitude_gains = AttitudeGains {
+            k3: gains.k3,
+            k4: gains.k4,
+        };
+        let attitude = attitude_torque(
+            &attitude_gains,
+            &self.inertia,
+            &own.attitude,
+            &own.angular_velocity,
+            &reference,
+        );
+
+        self.telemetry = C1Telemetry {
+            position_error,
+            velocity_error,
+            heading_error: heading_error(&own.attitude, r.heading),
+            demanded_force: demanded,
+            force,
+            attitude_error: attitude.error.angle(),
+            avoidance: push,
+        };
+        Command::thrust_torque(
+            self.id,
+            perception.tick,
+            extraction.thrust,
+            attitude.torque.into(),
+        )
+    }
+}

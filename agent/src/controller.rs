@@ -1,0 +1,53 @@
+//! The one interface between the runtime and the control laws: a perception in, a
+//! command out.
+
+use swarm_schemas::Scenario;
+use swarm_schemas::scenario::{ControllerSpec, VehicleModel};
+use swarm_schemas::wire::Command;
+
+use crate::control::avoidance::PairwiseAvoidance;
+use crate::control::formation_c1::FormationC1;
+use crate::reference::ReferenceTrajectory;
+use crate::sensing::{Perception, Sensing};
+
+/// A vehicle's control law, stepped once per control period.
+pub trait Controller {
+    /// The command for the tick `perception` describes.
+    fn step(&mut self, perception: &Perception) -> Command;
+}
+
+/// What an agent runs: its sensing layer and its controller, built from the scenario.
+pub struct Agent {
+    pub sensing: Sensing,
+    pub controller: Box<dyn Controller + Send>,
+}
+
+impl Agent {
+    /// The agent of vehicle `id` in a validated `scenario`.
+    pub fn new(scenario: &Scenario, id: u32) -> Agent {
+        let index = id as usize;
+        let reference =
+            ReferenceTrajectory::for_vehicle(&scenario.reference, index, scenario.fleet.count);
+        let avoidance = PairwiseAvoidance::from_radii(
+            scenario.avoidance.inner_radius_m,
+            scenario.avoidance.outer_radius_m,
+        );
+        let period = scenario.timing.control_period_s;
+        let controller: Box<dyn Controller + Send> =
+            match (&scenario.controller, &scenario.fleet.model) {
+                (ControllerSpec::C1(gains), VehicleModel::Quadrotor(params)) => Box::new(
+                    FormationC1::new(id, *gains, params, reference, avoidance, period),
+                ),
+                (ControllerSpec::C1(_), VehicleModel::PointMass(_)) => {
+                    unreachable!("validation rejects c1 on point-mass vehicles")
+                }
+            };
+        Agent {
+            sensing: Sensing {
+                id,
+                radius_m: scenario.sensing.radius_m,
+            },
+            controller,
+        }
+    }
+}

@@ -1,0 +1,10 @@
+//! One vehicle's software: the sensing layer that decides what it perceives, and the
+//! formation controllers that turn a perception into a command. Nothing here knows about
+//! transport; the agent process and the in-process runner both call [`Agent`].
+
+pub mod control;
+pub mod controller;
+pub mod reference;
+pub mod sensing;
+
+pub use controller::{Agent, Controller};

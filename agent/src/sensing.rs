@@ -1,0 +1,179 @@
+//! The sensing layer: what one vehicle knows of the world at a tick. The controller sees
+//! the world only through the [`Perception`] built here, in-process and in the agent
+//! process alike, so limited sensing is enforced in one place.
+
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use swarm_schemas::wire::{FrameHeader, VehicleState};
+
+/// The vehicle's own measured state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OwnState {
+    pub position: Vector3<f64>,
+    pub velocity: Vector3<f64>,
+    pub attitude: UnitQuaternion<f64>,
+    pub angular_velocity: Vector3<f64>,
+}
+
+/// A vehicle inside the sensing radius, seen relative to the observer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Neighbour {
+    pub id: u32,
+    /// p_ij = p_i − p_j (thesis (4.6)).
+    pub relative_position: Vector3<f64>,
+    /// v_ij = v_i − v_j.
+    pub relative_velocity: Vector3<f64>,
+}
+
+/// Everything a controller may use at one tick.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Perception {
+    pub tick: u64,
+    pub time_s: f64,
+    pub own: OwnState,
+    pub neighbours: Vec<Neighbour>,
+}
+
+impl Perception {
+    /// An empty perception with room for `neighbours` without reallocating.
+    pub fn with_capacity(neighbours: usize) -> Self {
+        Perception {
+            tick: 0,
+            time_s: 0.0,
+            own: OwnState {
+                position: Vector3::zeros(),
+                velocity: Vector3::zeros(),
+                attitude: UnitQuaternion::identity(),
+                angular_velocity: Vector3::zeros(),
+            },
+            neighbours: Vec::with_capacity(neighbours),
+        }
+    }
+}
+
+/// Why a frame could not be perceived.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SensingError {
+    /// The frame has no entry for this vehicle.
+    MissingSelf { id: u32, vehicles: usize },
+}
+
+impl std::fmt::Display for SensingError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SensingError::MissingSelf { id, vehicles } => {
+                write!(f, "vehicle {id} is not in the frame ({vehicles} vehicles)")
+            }
+        }
+    }
+}
+
+impl std::error::Error for SensingError {}
+
+/// Builds one vehicle's perception from a frame of all true states.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sensing {
+    pub id: u32,
+    /// Neighbours farther than this are not perceived (α^R of (4.8)), metres.
+    pub radius_m: f64,
+}
+
+impl Sensing {
+    /// Fills `out` from `frame` (vehicle order, entry i has id i); reuses `out`'s storage.
+    pub fn perceive(
+        &self,
+        header: &FrameHeader,
+        frame: &[VehicleState],
+        out: &mut Perception,
+    ) -> Result<(), SensingError> {
+        let own = frame
+            .get(self.id as usize)
+            .filter(|s| s.id == self.id)
+            .ok_or(SensingError::MissingSelf {
+                id: self.id,
+                vehicles: frame.len(),
+            })?;
+        out.tick = header.tick;
+        out.time_s = header.sim_time_ns as f64 * 1e-9;
+        out.own = OwnState {
+            position: Vector3::from(own.position),
+            velocity: Vector3::from(own.velocity),
+            attitude: UnitQuaternion::new_unchecked(Quaternion::new(
+                own.attitude[0],
+                own.attitude[1],
+                own.attitude[2],
+                own.attitude[3],
+            )),
+            angular_velocity: Vector3::from(own.angular_velocity),
+        };
+        out.neighbours.clear();
+        let radius_squared = self.radius_m * self.radius_m;
+        for other in frame.iter().filter(|s| s.id != self.id) {
+            let relative_position = out.own.position - Vector3::from(other.position);
+            if relative_position.norm_squared() <= radius_squared {
+                out.neighbours.push(Neighbour {
+                    id: other.id,
+                    relative_position,
+                    relative_velocity: out.own.velocity - Vector3::from(other.velocity),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(id: u32, x: f64) -> VehicleState {
+        VehicleState {
+            position: [x, 0.0, -1.0],
+            velocity: [x, 1.0, 0.0],
+            attitude: [1.0, 0.0, 0.0, 0.0],
+            id,
+            ..VehicleState::default()
+        }
+    }
+
+    #[test]
+    fn perceives_only_neighbours_inside_the_radius() {
+        let frame = [at(0, 0.0), at(1, 2.0), at(2, 5.1), at(3, -4.9)];
+        let header = FrameHeader {
+            tick: 7,
+            sim_time_ns: 14_000_000,
+        };
+        let mut p = Perception::with_capacity(4);
+        Sensing {
+            id: 0,
+            radius_m: 5.0,
+        }
+        .perceive(&header, &frame, &mut p)
+        .unwrap();
+        let ids: Vec<u32> = p.neighbours.iter().map(|n| n.id).collect();
+        assert_eq!(ids, [1, 3]);
+        assert_eq!(
+            p.neighbours[0].relative_position,
+            Vector3::new(-2.0, 0.0, 0.0)
+        );
+        assert_eq!(
+            p.neighbours[0].relative_velocity,
+            Vector3::new(-2.0, 0.0, 0.0)
+        );
+        assert_eq!((p.tick, p.time_s), (7, 0.014));
+    }
+
+    #[test]
+    fn a_frame_without_the_vehicle_is_an_error() {
+        let header = FrameHeader {
+            tick: 0,
+            sim_time_ns: 0,
+        };
+        let mut p = Perception::with_capacity(1);
+        let err = Sensing {
+            id: 3,
+            radius_m: 1.0,
+        }
+        .perceive(&header, &[at(0, 0.0)], &mut p);
+        assert_eq!(err, Err(SensingError::MissingSelf { id: 3, vehicles: 1 }));
+    }
+}

@@ -1,0 +1,346 @@
+//! Checks of everything in a scenario that parses but cannot be right: non-positive masses,
+//! radii out of order, rates that do not divide, non-finite numbers, overlapping starts.
+
+use super::{
+    Avoidance, ControllerSpec, FormationSpec, PathSpec, Problem, Scenario, Signal, StartLayout,
+    VehicleModel,
+};
+
+/// Largest fleet the runtime is sized for.
+pub const MAX_VEHICLES: usize = 256;
+/// Largest physics step the integrator is trusted with.
+pub const MAX_PHYSICS_STEP_S: f64 = 1e-3;
+use crate::GRAVITY_M_S2 as GRAVITY;
+
+/// Every problem of `s`, unlocated.
+pub(super) fn check(s: &Scenario) -> Vec<Problem> {
+    let mut c = Checker::default();
+    if s.name.trim().is_empty() {
+        c.fail("name", "must not be empty");
+    }
+    check_timing(&mut c, s);
+    check_fleet(&mut c, s);
+    check_reference(&mut c, s);
+    check_controller(&mut c, s);
+    check_radii(&mut c, &s.avoidance, s.sensing.radius_m);
+    c.positive(
+        "expect.final_position_error_m",
+        s.expect.final_position_error_m,
+    );
+    c.positive(
+        "expect.final_heading_error_rad",
+        s.expect.final_heading_error_rad,
+    );
+    c.problems
+}
+
+#[derive(Default)]
+struct Checker {
+    problems: Vec<Problem>,
+}
+
+impl Checker {
+    fn fail(&mut self, key: impl Into<String>, message: impl Into<String>) {
+        self.problems.push(Problem {
+            key: key.into(),
+            location: None,
+            message: message.into(),
+        });
+    }
+
+    /// Finite; returns whether it was, so callers skip comparisons with NaN.
+    fn finite(&mut self, key: &str, value: f64) -> bool {
+        if !value.is_finite() {
+            self.fail(key, format!("must be a finite number, got {value}"));
+        }
+        value.is_finite()
+    }
+
+    fn positive(&mut self, key: &str, value: f64) -> bool {
+        let ok = self.finite(key, value) && value > 0.0;
+        if value.is_finite() && !ok {
+            self.fail(key, format!("must be > 0, got {value}"));
+        }
+        ok
+    }
+
+    fn vector(&mut self, key: &str, v: &[f64; 3]) -> bool {
+        v.iter().all(|x| x.is_finite()) || {
+            self.fail(key, format!("must have finite components, got {v:?}"));
+            false
+        }
+    }
+
+    fn signal(&mut self, key: &str, s: &Signal) {
+        self.finite(&format!("{key}.offset"), s.offset);
+        self.finite(&format!("{key}.rate"), s.rate);
+        for (i, sine) in s.sines.iter().enumerate() {
+            self.finite(&format!("{key}.sines.{i}.amplitude"), sine.amplitude);
+            self.finite(
+                &format!("{key}.sines.{i}.frequency_rad_s"),
+                sine.frequency_rad_s,
+            );
+            self.finite(&format!("{key}.sines.{i}.phase_rad"), sine.phase_rad);
+        }
+    }
+}
+
+fn check_timing(c: &mut Checker, s: &Scenario) {
+    let t = &s.timing;
+    c.positive("timing.duration_s", t.duration_s);
+    if c.positive("timing.physics_step_s", t.physics_step_s)
+        && t.physics_step_s > MAX_PHYSICS_STEP_S
+    {
+        c.fail(
+            "timing.physics_step_s",
+            format!(
+                "must be at most {MAX_PHYSICS_STEP_S} s, got {}",
+                t.physics_step_s
+            ),
+        );
+    }
+    if c.positive("timing.control_period_s", t.control_period_s) && t.physics_step_s > 0.0 {
+        let ratio = t.control_period_s / t.physics_step_s;
+        if ratio < 0.5 || (ratio - ratio.round()).abs() > 1e-6 {
+            c.fail(
+                "timing.control_period_s",
+                format!(
+                    "must be a whole multiple of physics_step_s ({} s), got {} s",
+                    t.physics_step_s, t.control_period_s
+                ),
+            );
+        }
+    }
+}
+
+fn check_fleet(c: &mut Checker, s: &Scenario) {
+    let f = &s.fleet;
+    if f.count == 0 || f.count > MAX_VEHICLES {
+        c.fail(
+            "fleet.count",
+            format!("must be between 1 and {MAX_VEHICLES}, got {}", f.count),
+        );
+    }
+    match &f.model {
+        VehicleModel::Quadrotor(q) => {
+            c.positive("fleet.model.mass_kg", q.mass_kg);
+            for (i, inertia) in q.inertia_kg_m2.iter().enumerate() {
+                c.positive(&format!("fleet.model.inertia_kg_m2.{i}"), *inertia);
+            }
+            c.positive("fleet.model.arm_length_m", q.arm_length_m);
+            c.positive("fleet.model.thrust_coefficient", q.thrust_coefficient);
+            c.positive("fleet.model.drag_coefficient", q.drag_coefficient);
+            if let Some(r) = &q.rotor {
+                let min_ok = c.finite("fleet.model.rotor.min_speed_rad_s", r.min_speed_rad_s);
+                let max_ok = c.positive("fleet.model.rotor.max_speed_rad_s", r.max_speed_rad_s);
+                if min_ok
+                    && max_ok
+                    && !(0.0 <= r.min_speed_rad_s && r.min_speed_rad_s < r.max_speed_rad_s)
+                {
+                    c.fail(
+                        "fleet.model.rotor.min_speed_rad_s",
+                        format!(
+                            "must satisfy 0 <= min < max_speed_rad_s ({}), got {}",
+                            r.max_speed_rad_s, r.min_speed_rad_s
+                        ),
+                    );
+                }
+                if c.finite("fleet.model.rotor.time_constant_s", r.time_constant_s)
+                    && r.time_constant_s < 0.0
+                {
+                    c.fail("fleet.model.rotor.time_constant_s", "must be >= 0");
+                }
+                let max_thrust = 4.0 * q.thrust_coefficient * r.max_speed_rad_s.powi(2);
+                if max_ok && max_thrust <= q.mass_kg * GRAVITY {
+                    c.fail(
+                        "fleet.model.rotor.max_speed_rad_s",
+                        format!("gives at most {max_thrust:.3} N of thrust, less than the weight {:.3} N: the vehicle cannot hover", q.mass_kg * GRAVITY),
+                    );
+                }
+            }
+        }
+        VehicleModel::PointMass(p) => {
+            c.positive("fleet.model.mass_kg", p.mass_kg);
+        }
+    }
+    match &f.start {
+        StartLayout::Grid {
+            rows,
+            columns,
+            spacing_m,
+            origin_m,
+        } => {
+            if *rows == 0 || *columns == 0 {
+                c.fail("fleet.start", "grid needs at least one row and one column");
+            }
+            c.positive("fleet.start.spacing_m", *spacing_m);
+            c.vector("fleet.start.origin_m", origin_m);
+        }
+        StartLayout::Positions { positions_m } => {
+            for (i, p) in positions_m.iter().enumerate() {
+                c.vector(&format!("fleet.start.positions_m.{i}"), p);
+            }
+        }
+    }
+    if f.start.capacity() < f.count {
+        c.fail(
+            "fleet.start",
+            format!(
+                "places {} vehicles but fleet.count is {}",
+                f.start.capacity(),
+                f.count
+            ),
+        );
+        return;
+    }
+    let starts: Vec<[f64; 3]> = (0..f.count).filter_map(|i| f.start.position(i)).collect();
+    let safety = s.avoidance.safety_radius_m;
+    'outer: for (i, a) in starts.iter().enumerate() {
+        for (j, b) in starts.iter().enumerate().skip(i + 1) {
+            let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+            if d <= safety {
+                c.fail(
+                    "fleet.start",
+                    format!("vehicles {i} and {j} start {d:.3} m apart, inside the safety radius {safety} m"),
+                );
+                break 'outer;
+            }
+        }
+    }
+}
+
+fn check_reference(c: &mut Checker, s: &Scenario) {
+    let r = &s.reference;
+    match &r.path {
+        PathSpec::Goal { point_m } => {
+            c.vector("reference.path.point_m", point_m);
+        }
+        PathSpec::Helix {
+            centre_m,
+            radius_m,
+            angular_rate_rad_s,
+            phase_rad,
+            climb_rate_m_s,
+        } => {
+            c.vector("reference.path.centre_m", centre_m);
+            if c.finite("reference.path.radius_m", *radius_m) && *radius_m < 0.0 {
+                c.fail("reference.path.radius_m", "must be >= 0");
+            }
+            c.finite("reference.path.angular_rate_rad_s", *angular_rate_rad_s);
+            c.finite("reference.path.phase_rad", *phase_rad);
+            c.finite("reference.path.climb_rate_m_s", *climb_rate_m_s);
+        }
+        PathSpec::Axes { x, y, z } => {
+            c.signal("reference.path.x", x);
+            c.signal("reference.path.y", y);
+            c.signal("reference.path.z", z);
+        }
+    }
+    c.signal("reference.heading", &r.heading);
+    match &r.formation {
+        FormationSpec::Ellipse { semi_x_m, semi_y_m } => {
+            c.finite("reference.formation.semi_x_m", *semi_x_m);
+            c.finite("reference.formation.semi_y_m", *semi_y_m);
+        }
+        FormationSpec::Offsets { offsets_m } => {
+            if offsets_m.len() != s.fleet.count {
+                c.fail(
+                    "reference.formation.offsets_m",
+                    format!(
+                        "has {} offsets but fleet.count is {}",
+                        offsets_m.len(),
+                        s.fleet.count
+                    ),
+                );
+            }
+            for (i, o) in offsets_m.iter().enumerate() {
+                c.vector(&format!("reference.formation.offsets_m.{i}"), o);
+            }
+        }
+    }
+}
+
+fn check_controller(c: &mut Checker, s: &Scenario) {
+    match &s.controller {
+        ControllerSpec::C1(g) => {
+            if !matches!(s.fleet.model, VehicleModel::Quadrotor(_)) {
+                c.fail(
+                    "controller.kind",
+                    "c1 drives quadrotors; fleet.model.kind is not quadrotor",
+                );
+            }
+            for (key, k) in [("k1", g.k1), ("k2", g.k2), ("k3", g.k3), ("k4", g.k4)] {
+                c.positive(&format!("controller.{key}"), k);
+            }
+            let l = &g.limits;
+            let min_ok = c.positive("controller.limits.min_vertical_m_s2", l.min_vertical_m_s2);
+            let max_ok = c.positive("controller.limits.max_m_s2", l.max_m_s2);
+            if min_ok && l.min_vertical_m_s2 >= GRAVITY {
+                c.fail(
+                    "controller.limits.min_vertical_m_s2",
+                    format!("must be below g = {GRAVITY} m/s² or the vehicle cannot descend"),
+                );
+            }
+            if max_ok && l.max_m_s2 <= GRAVITY {
+                c.fail(
+                    "controller.limits.max_m_s2",
+                    format!("must exceed g = {GRAVITY} m/s² or the vehicle cannot hover"),
+                );
+            }
+            if c.positive("controller.limits.max_tilt_rad", l.max_tilt_rad)
+                && l.max_tilt_rad >= std::f64::consts::FRAC_PI_2
+            {
+                c.fail("controller.limits.max_tilt_rad", "must be below π/2");
+            }
+            let f = &g.attitude_filter;
+            if c.positive(
+                "controller.attitude_filter.natural_frequency_rad_s",
+                f.natural_frequency_rad_s,
+            ) && f.natural_frequency_rad_s * s.timing.control_period_s > 0.5
+            {
+                c.fail(
+                    "controller.attitude_filter.natural_frequency_rad_s",
+                    format!("times control_period_s must be at most 0.5 for the discrete filter to be accurate, got {}", f.natural_frequency_rad_s * s.timing.control_period_s),
+                );
+            }
+            c.positive("controller.attitude_filter.damping", f.damping);
+        }
+    }
+}
+
+fn check_radii(c: &mut Checker, a: &Avoidance, sensing: f64) {
+    let all = [
+        c.positive("avoidance.safety_radius_m", a.safety_radius_m),
+        c.positive("avoidance.inner_radius_m", a.inner_radius_m),
+        c.positive("avoidance.outer_radius_m", a.outer_radius_m),
+        c.positive("sensing.radius_m", sensing),
+    ];
+    if !all.iter().all(|ok| *ok) {
+        return;
+    }
+    let rules = [
+        (
+            "avoidance.inner_radius_m",
+            a.inner_radius_m,
+            "avoidance.outer_radius_m",
+            a.outer_radius_m,
+        ),
+        (
+            "avoidance.safety_radius_m",
+            a.safety_radius_m,
+            "avoidance.outer_radius_m",
+            a.outer_radius_m,
+        ),
+    ];
+    for (lo_key, lo, hi_key, hi) in rules {
+        if lo >= hi {
+            c.fail(lo_key, format!("({lo} m) must be below {hi_key} ({hi} m)"));
+        }
+    }
+    if a.outer_radius_m > sensing {
+        c.fail(
+            "avoidance.outer_radius_m",
+            format!("({} m) must not exceed sensing.radius_m ({sensing} m): a vehicle cannot avoid what it cannot see", a.outer_radius_m),
+        );
+    }
+}

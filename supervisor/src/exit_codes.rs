@@ -1,0 +1,8 @@
+//! The exit codes of `swarm`, in one place.
+
+/// The run completed and no pair came closer than the safety radius.
+pub const OK: i32 = 0;
+/// Something went wrong: a bad scenario or argument, an I/O error.
+pub const ERROR: i32 = 1;
+/// The run completed, but with a safety violation; its outputs are written.
+pub const SAFETY_VIOLATION: i32 = 2;

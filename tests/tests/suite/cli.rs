@@ -1,0 +1,78 @@
+//! The `swarm` binary as a user meets it: exit codes, messages, outputs.
+
+use std::process::Output;
+
+use swarm_schemas::summary::Summary;
+use swarm_tests::{scenario_path, swarm, temp_dir};
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+#[test]
+fn run_writes_the_summary_and_exits_zero() {
+    let out = temp_dir();
+    let output = swarm()
+        .args(["run", "--duration", "2", "--out"])
+        .arg(out.path())
+        .arg(scenario_path("c1-goal"))
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    let summary: Summary =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(
+        (summary.scenario.as_str(), summary.vehicles, summary.ticks),
+        ("c1-goal", 12, 1000)
+    );
+    assert!(String::from_utf8_lossy(&output.stdout).contains("no collision"));
+}
+
+#[test]
+fn malformed_scenario_exits_one_naming_the_problem() {
+    let dir = temp_dir();
+    let text = std::fs::read_to_string(scenario_path("c1-goal")).unwrap();
+    let broken = dir.path().join("broken.toml");
+    std::fs::write(&broken, text.replace("mass_kg = 0.35", "mass_kg = 0.0")).unwrap();
+    let output = swarm()
+        .arg("run")
+        .arg(&broken)
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(1));
+    let message = stderr(&output);
+    assert!(
+        message.contains("broken.toml") && message.contains("fleet.model.mass_kg"),
+        "{message}"
+    );
+    assert!(message.contains("line "), "{message}");
+    assert!(!dir.path().join("summary.json").exists(), "nothing ran");
+}
+
+#[test]
+fn missing_scenario_is_a_clear_error() {
+    let output = swarm()
+        .args(["run", "no-such-scenario.toml"])
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(1));
+    let message = stderr(&output);
+    assert!(
+        message.contains("no-such-scenario.toml") && message.contains("Caused by"),
+        "{message}"
+    );
+}
+
+#[test]
+fn check_accepts_every_shipped_scenario() {
+    let mut command = swarm();
+    command.arg("check");
+    for entry in std::fs::read_dir(swarm_tests::scenarios_dir()).unwrap() {
+        command.arg(entry.unwrap().path());
+    }
+    let output = command.output().unwrap();
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+}

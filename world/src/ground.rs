@@ -1,0 +1,40 @@
+//! The ground plane z = 0 (NED: z > 0 is below ground) and how a vehicle rests on it.
+//!
+//! A deliberately simple contact: after each physics step a vehicle found below the
+//! ground is put back on it, and its downward and horizontal velocity are zeroed, so it
+//! neither sinks nor slides. There is no bounce, friction model or contact torque; the
+//! attitude and angular velocity are left to the rigid-body dynamics. That is enough for
+//! the thesis scenarios, which take off from the ground and never land.
+
+use nalgebra::Vector3;
+
+/// Puts a body found below the ground back on it at rest, keeping only an upward
+/// velocity.
+pub fn rest_on_ground(position: &mut Vector3<f64>, velocity: &mut Vector3<f64>) {
+    if position.z > 0.0 {
+        position.z = 0.0;
+        *velocity = Vector3::new(0.0, 0.0, velocity.z.min(0.0));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn airborne_body_is_untouched() {
+        let (mut p, mut v) = (Vector3::new(1.0, 2.0, -0.5), Vector3::new(1.0, 0.0, 3.0));
+        rest_on_ground(&mut p, &mut v);
+        assert_eq!(
+            (p, v),
+            (Vector3::new(1.0, 2.0, -0.5), Vector3::new(1.0, 0.0, 3.0))
+        );
+    }
+
+    #[test]
+    fn body_below_ground_rests_on_it_without_sliding() {
+        let (mut p, mut v) = (Vector3::new(1.0, 2.0, 0.01), Vector3::new(1.0, -2.0, 3.0));
+        rest_on_ground(&mut p, &mut v);
+        assert_eq!((p, v), (Vector3::new(1.0, 2.0, 0.0), Vector3::zeros()));
+    }
+}

@@ -1,0 +1,142 @@
+//! One vehicle of the world: its model, its true state, the command it holds, and how it
+//! advances by one physics step.
+
+use nalgebra::Vector3;
+use swarm_schemas::scenario::VehicleModel;
+use swarm_schemas::wire::{Command, CommandKind, VehicleState};
+
+use crate::dynamics::point_mass::{self, PointMassState};
+use crate::dynamics::quadrotor::{self, QuadrotorState, RigidBody, ThrustTorque};
+use crate::dynamics::rotor_model::{RotorModel, Rotors};
+use crate::ground::rest_on_ground;
+use crate::integrator::rk4_step;
+use crate::perturbation::Perturbations;
+
+/// A vehicle of either model.
+#[derive(Debug, Clone)]
+#[expect(
+    clippy::large_enum_variant,
+    reason = "a fleet has one model and at most a few hundred vehicles; boxing would cost a \
+              pointer chase per physics step to save a few kilobytes"
+)]
+pub enum Vehicle {
+    Quadrotor(Quadrotor),
+    PointMass(PointMass),
+}
+
+/// A quadrotor, thesis (2.9), with the rotor model of (2.11) when the scenario has one.
+#[derive(Debug, Clone)]
+pub struct Quadrotor {
+    pub nominal: RigidBody,
+    /// With rotors, `command` is what the mixer is asked for and the rotors' speeds
+    /// decide what the body gets; without, `command` is applied exactly.
+    pub rotors: Option<Rotors>,
+    pub command: ThrustTorque,
+    pub state: QuadrotorState,
+}
+
+/// A point-mass vehicle, thesis (4.164).
+#[derive(Debug, Clone)]
+pub struct PointMass {
+    pub nominal_mass: f64,
+    /// Earth-frame force, N.
+    pub force: Vector3<f64>,
+    pub state: PointMassState,
+}
+
+impl Vehicle {
+    /// A vehicle of `model` at rest and level at `position`, holding a zero command.
+    pub fn new(model: &VehicleModel, position: Vector3<f64>) -> Vehicle {
+        match model {
+            VehicleModel::Quadrotor(params) => {
+                let command = ThrustTorque::default();
+                Vehicle::Quadrotor(Quadrotor {
+                    nominal: RigidBody {
+                        mass: params.mass_kg,
+                        inertia: Vector3::from(params.inertia_kg_m2),
+                    },
+                    rotors: params
+                        .rotor
+                        .map(|rotor| Rotors::settled(RotorModel::new(params, &rotor), &command)),
+                    command,
+                    state: QuadrotorState::at_rest(position),
+                })
+            }
+            VehicleModel::PointMass(params) => Vehicle::PointMass(PointMass {
+                nominal_mass: params.mass_kg,
+                force: Vector3::zeros(),
+                state: PointMassState::at_rest(position),
+            }),
+        }
+    }
+
+    /// The command kind the model takes.
+    pub fn command_kind(&self) -> CommandKind {
+        match self {
+            Vehicle::Quadrotor(_) => CommandKind::THRUST_TORQUE,
+            Vehicle::PointMass(_) => CommandKind::FORCE,
+        }
+    }
+
+    /// Holds `command` from now on; the caller has checked its kind and that it is
+    /// finite.
+    pub fn hold(&mut self, command: &Command) {
+        match self {
+            Vehicle::Quadrotor(q) => {
+                q.command = ThrustTorque {
+                    thrust: command.thrust,
+                    torque: Vector3::from(command.vector),
+                };
+                if let Some(rotors) = &mut q.rotors {
+                    rotors.command(&q.command);
+                }
+            }
+            Vehicle::PointMass(p) => p.force = Vector3::from(command.vector),
+        }
+    }
+
+    /// Advances one physics step of `h` seconds from time `t`; `index` is the vehicle's
+    /// place in the fleet, for its perturbations.
+    pub fn step(&mut self, index: usize, t: f64, h: f64, perturbations: &dyn Perturbations) {
+        match self {
+            Vehicle::Quadrotor(q) => q.step(index, t, h, perturbations),
+            Vehicle::PointMass(p) => p.step(index, t, h, perturbations),
+        }
+    }
+
+    /// The vehicle's state on the wire, as vehicle `id`.
+    pub fn to_wire(&self, id: u32) -> VehicleState {
+        match self {
+            Vehicle::Quadrotor(q) => q.state.to_wire(id),
+            Vehicle::PointMass(p) => p.state.to_wire(id),
+        }
+    }
+}
+
+impl Quadrotor {
+    fn step(&mut self, index: usize, t: f64, h: f64, perturbations: &dyn Perturbations) {
+        let (nominal, rotors, command) = (self.nominal, self.rotors, self.command);
+        // The motors follow their lag within the step, so the input is sampled at each
+        // stage time like the perturbations.
+        let input_at = |s: f64| rotors.map_or(command, |r| r.output_after(s - t));
+        self.state = rk4_step(&self.state, t, h, |s, x| {
+            let p = perturbations.at(index, s);
+            quadrotor::rates(x, &input_at(s), &p.body(&nominal), &p.d_v, &p.d_omega)
+        });
+        if let Some(rotors) = &mut self.rotors {
+            rotors.advance(h);
+        }
+        rest_on_ground(&mut self.state.position, &mut self.state.velocity);
+    }
+}
+
+impl PointMass {
+    fn step(&mut self, index: usize, t: f64, h: f64, perturbations: &dyn Perturbations) {
+        let (mass, force) = (self.nominal_mass, self.force);
+        self.state = rk4_step(&self.state, t, h, |s, x| {
+            let p = perturbations.at(index, s);
+            point_mass::rates(x, &force, mass * p.mass_scale, &p.d_v)
+        });
+        rest_on_ground(&mut self.state.position, &mut self.state.velocity);
+    }
+}
