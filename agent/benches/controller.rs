@@ -34,6 +34,7 @@ fn c1_step(c: &mut Criterion) {
     let header = FrameHeader {
         tick: 500,
         sim_time_ns: 1_000_000_000,
+        flags: 0,
     };
     let mut agent = Agent::new(&scenario, 5);
     let mut perception = Perception::with_capacity(frame.len());

@@ -3,7 +3,7 @@
 
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::{ControllerSpec, VehicleModel};
-use swarm_schemas::wire::Command;
+use swarm_schemas::wire::{Command, Telemetry};
 
 use crate::control::avoidance::PairwiseAvoidance;
 use crate::control::formation_c1::FormationC1;
@@ -14,6 +14,9 @@ use crate::sensing::{Perception, Sensing};
 pub trait Controller {
     /// The command for the tick `perception` describes.
     fn step(&mut self, perception: &Perception) -> Command;
+
+    /// What the last step computed.
+    fn telemetry(&self) -> Telemetry;
 }
 
 /// What an agent runs: its sensing layer and its controller, built from the scenario.

@@ -141,6 +141,7 @@ mod tests {
         let header = FrameHeader {
             tick: 7,
             sim_time_ns: 14_000_000,
+            flags: 0,
         };
         let mut p = Perception::with_capacity(4);
         Sensing {
@@ -167,6 +168,7 @@ mod tests {
         let header = FrameHeader {
             tick: 0,
             sim_time_ns: 0,
+            flags: 0,
         };
         let mut p = Perception::with_capacity(1);
         let err = Sensing {

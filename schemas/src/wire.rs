@@ -12,12 +12,24 @@ use iceoryx2::prelude::ZeroCopySend;
 pub type SimTimeNs = u64;
 
 /// User header of a frame: which tick it is and when.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[type_name("swarm.v1.FrameHeader")]
 #[repr(C)]
 pub struct FrameHeader {
     pub tick: u64,
     pub sim_time_ns: SimTimeNs,
+    /// [`FrameHeader::FINAL`] on the last frame of a run, which no agent answers.
+    pub flags: u64,
+}
+
+impl FrameHeader {
+    /// Set on the frame after the last control tick.
+    pub const FINAL: u64 = 1;
+
+    /// Whether this is the last frame of the run.
+    pub fn is_final(&self) -> bool {
+        self.flags & Self::FINAL != 0
+    }
 }
 
 /// The measured state of one vehicle; a frame is a slice of these in vehicle order.
@@ -93,4 +105,31 @@ impl Command {
     pub fn is_finite(&self) -> bool {
         self.thrust.is_finite() && self.vector.iter().all(|x| x.is_finite())
     }
+}
+
+/// What an agent's controller computed at one tick, for the log: tracking errors and the
+/// virtual controls. Fields a controller does not have stay zero.
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("swarm.v1.Telemetry")]
+#[repr(C)]
+pub struct Telemetry {
+    /// Tick of the frame the step answered.
+    pub tick: u64,
+    /// p_e = p − p_d, m.
+    pub position_error: [f64; 3],
+    /// v_e = v − α_v, m/s.
+    pub velocity_error: [f64; 3],
+    /// ψ − ψ_d, wrapped, rad.
+    pub heading_error: f64,
+    /// Rotation angle of Q_e, rad.
+    pub attitude_error: f64,
+    /// The virtual control F as demanded, before the thrust limits, m/s².
+    pub demanded_force: [f64; 3],
+    /// F after the limits, m/s².
+    pub force: [f64; 3],
+    /// Σ_j β′_ij p_ij, the avoidance part of Ω.
+    pub avoidance: [f64; 3],
+    /// Neighbours inside the sensing radius.
+    pub neighbours: u32,
+    pub id: u32,
 }

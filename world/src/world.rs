@@ -128,6 +128,7 @@ impl World {
         FrameHeader {
             tick: self.tick,
             sim_time_ns: self.sim_time_ns(),
+            flags: 0,
         }
     }
 

@@ -16,7 +16,7 @@
 use nalgebra::Vector3;
 use swarm_schemas::GRAVITY_M_S2;
 use swarm_schemas::scenario::{C1Gains, QuadrotorParams};
-use swarm_schemas::wire::Command;
+use swarm_schemas::wire::{Command, Telemetry};
 
 use super::attitude::{AttitudeGains, AttitudeReference, attitude_torque, heading_error};
 use super::avoidance::PairwiseAvoidance;
@@ -26,25 +26,6 @@ use super::thrust_limits::limit;
 use crate::controller::Controller;
 use crate::reference::ReferenceTrajectory;
 use crate::sensing::Perception;
-
-/// What Controller 1 computed at its last step, for logs and tests.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct C1Telemetry {
-    /// p_e = p − p_d.
-    pub position_error: Vector3<f64>,
-    /// v_e = v − α_v.
-    pub velocity_error: Vector3<f64>,
-    /// ψ − ψ_d, wrapped.
-    pub heading_error: f64,
-    /// F of (4.21) before the bounds.
-    pub demanded_force: Vector3<f64>,
-    /// F after the bounds, which T and Q_d are extracted from.
-    pub force: Vector3<f64>,
-    /// Rotation angle of Q_e.
-    pub attitude_error: f64,
-    /// Σ_j β′_ij p_ij: the avoidance term of Ω.
-    pub avoidance: Vector3<f64>,
-}
 
 /// Controller 1 of one vehicle.
 #[derive(Debug, Clone)]
@@ -58,7 +39,7 @@ pub struct FormationC1 {
     roll_filter: CommandFilter,
     pitch_filter: CommandFilter,
     period: f64,
-    telemetry: C1Telemetry,
+    telemetry: Telemetry,
 }
 
 impl FormationC1 {
@@ -86,13 +67,11 @@ impl FormationC1 {
             roll_filter: filter,
             pitch_filter: filter,
             period,
-            telemetry: C1Telemetry::default(),
+            telemetry: Telemetry {
+                id,
+                ..Telemetry::default()
+            },
         }
-    }
-
-    /// The quantities of the last step.
-    pub fn telemetry(&self) -> &C1Telemetry {
-        &self.telemetry
     }
 }
 
@@ -156,14 +135,17 @@ impl Controller for FormationC1 {
             &reference,
         );
 
-        self.telemetry = C1Telemetry {
-            position_error,
-            velocity_error,
+        self.telemetry = Telemetry {
+            tick: perception.tick,
+            position_error: position_error.into(),
+            velocity_error: velocity_error.into(),
             heading_error: heading_error(&own.attitude, r.heading),
-            demanded_force: demanded,
-            force,
             attitude_error: attitude.error.angle(),
-            avoidance: push,
+            demanded_force: demanded.into(),
+            force: force.into(),
+            avoidance: push.into(),
+            neighbours: perception.neighbours.len() as u32,
+            id: self.id,
         };
         Command::thrust_torque(
             self.id,
@@ -171,5 +153,9 @@ impl Controller for FormationC1 {
             extraction.thrust,
             attitude.torque.into(),
         )
+    }
+
+    fn telemetry(&self) -> Telemetry {
+        self.telemetry
     }
 }
