@@ -2,6 +2,7 @@
 //! run summary. Nothing here knows about physics or control; those crates depend on this one.
 
 pub mod scenario;
+pub mod services;
 pub mod summary;
 pub mod wire;
 

@@ -24,9 +24,41 @@ pub struct Summary {
     pub collisions: u64,
     pub final_position_error_m: ErrorStats,
     pub final_heading_error_rad: MaxStat,
-    /// Commands the world refused because they held NaN or infinity.
+    /// Frames the supervisor received, the final one included.
+    pub frames_recorded: u64,
+    /// Frames missing from the tick sequence the supervisor received (0: it saw them all).
+    pub frames_lost: u64,
+    /// Commands the world refused (NaN or infinity, wrong kind, unknown vehicle).
     pub commands_rejected: u64,
+    /// Timing of the links between world and agents; `None` in-process, where there are
+    /// none.
+    pub comm: Option<CommStats>,
     pub agents: Vec<AgentOutcome>,
+}
+
+/// How the commands travelled from the agents to the world.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CommStats {
+    pub commands_applied: u64,
+    /// Commands that arrived after the world had moved past the frame they answer.
+    pub commands_late: u64,
+    /// Agent-periods without a new command.
+    pub commands_missing: u64,
+    /// Ticks on which the world stopped waiting for an agent (lockstep).
+    pub deadline_misses: u64,
+    /// Lockstep: wall time from publishing a frame to holding every command of its tick.
+    /// Realtime: age of each applied command (simulated time since its frame).
+    pub latency_kind: String,
+    pub latency_ns: Percentiles,
+}
+
+/// A latency distribution.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Percentiles {
+    pub count: u64,
+    pub p50: u64,
+    pub p99: u64,
+    pub max: u64,
 }
 
 /// Maximum and mean over vehicles.

@@ -133,3 +133,113 @@ pub struct Telemetry {
     pub neighbours: u32,
     pub id: u32,
 }
+
+/// What happened, in a [`WorldEvent`]. A plain integer, like [`CommandKind`], so a byte
+/// pattern from another process is never an invalid value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ZeroCopySend)]
+#[type_name("swarm.v1.WorldEventKind")]
+#[repr(C)]
+pub struct WorldEventKind(pub u32);
+
+impl WorldEventKind {
+    /// Lockstep: the agent sent no command for the tick within the deadline. From now on
+    /// the world does not wait for it; its vehicle holds its last command. `value`: the
+    /// deadline, s.
+    pub const DEADLINE_MISS: WorldEventKind = WorldEventKind(1);
+    /// The world refused a command (non-finite numbers, wrong kind, unknown vehicle, or a
+    /// tick not yet published); the vehicle holds its last command. `value`: the
+    /// reason, one of the `WorldEvent::REJECTED_*` codes.
+    pub const COMMAND_REJECTED: WorldEventKind = WorldEventKind(2);
+    /// Lockstep: an agent that had missed a deadline answered the current frame again and
+    /// is waited for from now on. `value`: ticks it was away.
+    pub const AGENT_RETURNED: WorldEventKind = WorldEventKind(3);
+    /// Lockstep: the agent had not connected when the world started; it is treated as
+    /// having missed tick 0's deadline only once it is found missing there. Sent before
+    /// frame 0. `value`: the startup wait, s.
+    pub const AGENT_ABSENT_AT_START: WorldEventKind = WorldEventKind(4);
+}
+
+/// Something the world noticed about one agent, for the log.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[type_name("swarm.v1.WorldEvent")]
+#[repr(C)]
+pub struct WorldEvent {
+    /// Tick of the frame the world was at.
+    pub tick: u64,
+    /// Simulated time of that frame.
+    pub sim_time_ns: SimTimeNs,
+    pub kind: WorldEventKind,
+    /// The agent (vehicle id) it concerns; for a rejected command, the id it named.
+    pub agent: u32,
+    /// Detail, by `kind` (see [`WorldEventKind`]).
+    pub value: f64,
+}
+
+impl WorldEvent {
+    /// [`WorldEventKind::COMMAND_REJECTED`]: the id names no vehicle.
+    pub const REJECTED_UNKNOWN_VEHICLE: f64 = 1.0;
+    /// [`WorldEventKind::COMMAND_REJECTED`]: the vehicle takes the other command kind.
+    pub const REJECTED_WRONG_KIND: f64 = 2.0;
+    /// [`WorldEventKind::COMMAND_REJECTED`]: NaN or infinity in the command.
+    pub const REJECTED_NOT_FINITE: f64 = 3.0;
+    /// [`WorldEventKind::COMMAND_REJECTED`]: it answers a frame the world has not published.
+    pub const REJECTED_FUTURE_TICK: f64 = 4.0;
+}
+
+/// Count and percentiles of one latency, in nanoseconds (wall or simulated, as the field
+/// that holds it says). Percentiles come from a log-linear histogram and are exact below
+/// 64 ns and within 1/32 above; `max_ns` is exact. All zero when `count` is zero.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
+#[type_name("swarm.v1.LatencyStats")]
+#[repr(C)]
+pub struct LatencyStats {
+    pub count: u64,
+    pub p50_ns: u64,
+    pub p99_ns: u64,
+    pub max_ns: u64,
+}
+
+/// What the world counted over a whole run; published once, just before the final frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("swarm.v1.WorldStats")]
+#[repr(C)]
+pub struct WorldStats {
+    /// Control ticks integrated.
+    pub ticks: u64,
+    /// Simulated time at the end.
+    pub sim_time_ns: SimTimeNs,
+    /// Wall time from frame 0 to the final frame.
+    pub wall_time_ns: u64,
+    /// [`WorldStats::LOCKSTEP`] or [`WorldStats::REALTIME`].
+    pub clock: u32,
+    pub _reserved: u32,
+    /// Realtime speed (simulated seconds per wall second); 0 in lockstep.
+    pub speed: f64,
+    /// Commands that reached a vehicle.
+    pub commands_applied: u64,
+    /// Commands refused (see [`WorldEventKind::COMMAND_REJECTED`]).
+    pub commands_rejected: u64,
+    /// Commands that answered an older frame than the current one. Lockstep discards
+    /// them; realtime applies them unless the agent's newer command is already held.
+    pub commands_late: u64,
+    /// Realtime: (agent, tick) pairs with no new command from the agent during the
+    /// tick. Lockstep: ticks an agent that is not waited for left unanswered.
+    pub commands_missing: u64,
+    /// Lockstep deadline misses ([`WorldEventKind::DEADLINE_MISS`] events).
+    pub deadline_misses: u64,
+    /// Realtime: frames published late because the world fell behind the wall clock.
+    pub overruns: u64,
+    /// Lockstep, per tick: wall time from publishing the frame to holding a command of
+    /// that tick from every agent waited for (or to the deadline), ns.
+    pub lockstep_latency: LatencyStats,
+    /// Realtime, per applied command: simulated time at application minus simulated time
+    /// of the frame it answers, ns.
+    pub command_age: LatencyStats,
+}
+
+impl WorldStats {
+    /// The world waited for every agent's command each tick.
+    pub const LOCKSTEP: u32 = 0;
+    /// The world ran on the wall clock.
+    pub const REALTIME: u32 = 1;
+}

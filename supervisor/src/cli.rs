@@ -10,8 +10,17 @@ use clap::{Parser, Subcommand};
 use swarm_schemas::Scenario;
 use swarm_schemas::summary::Summary;
 
+use std::time::Duration;
+
+use swarm_agent::node::{AgentOptions, run_agent};
+use swarm_schemas::services::RunId;
+use swarm_world::node::{Clock, WorldOptions, run_world};
+
+use crate::bench;
 use crate::exit_codes;
 use crate::in_process;
+use crate::progress::Bar;
+use crate::supervise;
 
 /// Formation control of underactuated quadrotors, one process per vehicle.
 ///
@@ -27,10 +36,13 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run a scenario and write DIR/summary.json.
+    /// Run a scenario: the world and one agent per vehicle as separate processes
+    /// (or all in this process with --in-process), then write DIR/summary.json and
+    /// DIR/run.mcap.
     ///
     /// Exit code 0: the run completed without collision; 2: it completed, but two
-    /// vehicles came closer than the safety radius; 1: error.
+    /// vehicles came closer than the safety radius; 1: error, an agent died or the run
+    /// was interrupted (the outputs are still written).
     Run(RunArgs),
     /// Check scenario files without running them; report every problem found.
     Check {
@@ -38,6 +50,26 @@ pub enum Command {
         #[arg(required = true, value_name = "SCENARIO")]
         scenarios: Vec<PathBuf>,
     },
+    /// Measure lockstep ticks per second, one process per vehicle against all in one
+    /// process, for fleets of several sizes built from SCENARIO (side by side, one run).
+    Bench(BenchArgs),
+    /// Run the world process of a run. `swarm run` starts it; run it by hand only to
+    /// debug the world.
+    World(WorldArgs),
+    /// Run the agent process of one vehicle. `swarm run` starts one per vehicle; with
+    /// `swarm run --manual-agent ID` it prints this command for you to start by hand.
+    Agent(AgentArgs),
+}
+
+/// How simulated time advances in a multi-process run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ClockArg {
+    /// The world waits for every agent's command before each step: reproducible bit for
+    /// bit, as fast as the processes allow.
+    Lockstep,
+    /// The world runs on the wall clock (times --speed) and applies commands as they
+    /// arrive; late and missing commands are counted.
+    Realtime,
 }
 
 #[derive(Debug, clap::Args)]
@@ -48,22 +80,82 @@ pub struct RunArgs {
     /// Directory for the outputs [default: out/<scenario name>].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// How simulated time advances.
+    #[arg(long, value_enum, default_value_t = ClockArg::Lockstep)]
+    pub clock: ClockArg,
+    /// Simulated seconds per wall-clock second (realtime clock only).
+    #[arg(long, value_name = "X", value_parser = positive)]
+    pub speed: Option<f64>,
     /// Simulated time to run instead of the scenario's duration.
-    #[arg(long, value_name = "SECONDS", value_parser = positive_seconds)]
+    #[arg(long, value_name = "SECONDS", value_parser = positive)]
     pub duration: Option<f64>,
     /// Seed instead of the scenario's.
     #[arg(long, value_name = "N")]
     pub seed: Option<u64>,
-    /// Run world and agents in this one process. This is the only runtime so far, so it
-    /// is also what happens without the flag.
-    #[arg(long)]
+    /// Run world and agents in this one process, without IPC (no run.mcap).
+    #[arg(long, conflicts_with_all = ["speed", "manual_agent"])]
     pub in_process: bool,
+    /// Wall-clock time the lockstep world waits for an agent's command before it
+    /// declares the agent lost and goes on without it.
+    #[arg(long, value_name = "SECONDS", value_parser = positive, default_value_t = 2.0)]
+    pub deadline: f64,
+    /// Do not start the agent of vehicle ID; print the command that starts it, for a
+    /// terminal of its own (repeatable).
+    #[arg(long, value_name = "ID")]
+    pub manual_agent: Vec<u32>,
 }
 
-fn positive_seconds(text: &str) -> Result<f64, String> {
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// The scenario whose fleet is resized.
+    #[arg(value_name = "SCENARIO", default_value = "scenarios/c1-goal.toml")]
+    pub scenario: PathBuf,
+    /// Fleet sizes to measure.
+    #[arg(long, value_name = "N,...", value_delimiter = ',', default_values_t = [1, 12, 50, 100])]
+    pub vehicles: Vec<usize>,
+    /// Control ticks per run.
+    #[arg(long, value_name = "TICKS", default_value_t = 2000)]
+    pub ticks: u64,
+    /// Directory for the runs' outputs.
+    #[arg(long, value_name = "DIR", default_value = "out/bench")]
+    pub out: PathBuf,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct WorldArgs {
+    /// The run id `swarm run` chose.
+    #[arg(long, value_name = "ID")]
+    pub run: String,
+    /// The scenario file of the run.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: PathBuf,
+    #[arg(long, value_enum, default_value_t = ClockArg::Lockstep)]
+    pub clock: ClockArg,
+    /// Simulated seconds per wall-clock second (realtime clock only).
+    #[arg(long, value_name = "X", value_parser = positive, default_value_t = 1.0)]
+    pub speed: f64,
+    /// Lockstep wait for an agent's command.
+    #[arg(long, value_name = "SECONDS", value_parser = positive, default_value_t = 2.0)]
+    pub deadline: f64,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct AgentArgs {
+    /// The run id `swarm run` chose.
+    #[arg(long, value_name = "ID")]
+    pub run: String,
+    /// The vehicle this agent controls.
+    #[arg(long, value_name = "N")]
+    pub id: u32,
+    /// The scenario file of the run.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: PathBuf,
+}
+
+fn positive(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(s) if s.is_finite() && s > 0.0 => Ok(s),
-        Ok(s) => Err(format!("must be a positive number of seconds, got {s}")),
+        Ok(s) => Err(format!("must be a positive number, got {s}")),
         Err(e) => Err(e.to_string()),
     }
 }
@@ -73,6 +165,13 @@ pub fn execute(cli: Cli) -> anyhow::Result<i32> {
     match cli.command {
         Command::Run(args) => run(&args),
         Command::Check { scenarios } => check(&scenarios),
+        Command::Bench(args) => {
+            let scenario = Scenario::load(&args.scenario)?;
+            bench::run(&scenario, &args.vehicles, args.ticks, &args.out)?;
+            Ok(exit_codes::OK)
+        }
+        Command::World(args) => world(&args),
+        Command::Agent(args) => agent(&args),
     }
 }
 
@@ -100,12 +199,25 @@ fn check(paths: &[PathBuf]) -> anyhow::Result<i32> {
 }
 
 fn run(args: &RunArgs) -> anyhow::Result<i32> {
+    if args.speed.is_some() && args.clock != ClockArg::Realtime {
+        anyhow::bail!("--speed sets the pace of the realtime clock (hint: add --clock realtime)");
+    }
     let mut scenario = Scenario::load(&args.scenario)?;
     if let Some(duration) = args.duration {
         scenario.timing.duration_s = duration;
     }
     if let Some(seed) = args.seed {
         scenario.seed = seed;
+    }
+    if let Some(&id) = args
+        .manual_agent
+        .iter()
+        .find(|&&id| id as usize >= scenario.fleet.count)
+    {
+        anyhow::bail!(
+            "--manual-agent {id}: the scenario has vehicles 0 to {}",
+            scenario.fleet.count - 1
+        );
     }
     let out = args
         .out
@@ -114,20 +226,78 @@ fn run(args: &RunArgs) -> anyhow::Result<i32> {
     std::fs::create_dir_all(&out)
         .with_context(|| format!("cannot create output directory {}", out.display()))?;
 
-    let summary = in_process::run(&scenario, &mut ());
+    let mut bar = Bar::new(scenario.timing.ticks(), scenario.timing.control_period_s);
+    let summary = if args.in_process {
+        in_process::run(&scenario, &mut bar)
+    } else {
+        let clock = match args.clock {
+            ClockArg::Lockstep => Clock::Lockstep,
+            ClockArg::Realtime => Clock::Realtime {
+                speed: args.speed.unwrap_or(1.0),
+            },
+        };
+        let options = supervise::Options {
+            clock,
+            deadline: Duration::from_secs_f64(args.deadline),
+            manual_agents: args.manual_agent.clone(),
+        };
+        supervise::run(&scenario, &out, &options, &mut bar)?
+    };
+    bar.finish();
     let path = out.join("summary.json");
     let json = serde_json::to_string_pretty(&summary)?;
     std::fs::write(&path, json + "\n")
         .with_context(|| format!("cannot write {}", path.display()))?;
-    print_summary(&summary, &path)?;
-    Ok(if summary.collisions == 0 {
-        exit_codes::OK
-    } else {
-        exit_codes::SAFETY_VIOLATION
-    })
+    print_summary(&summary, &out)?;
+    Ok(exit_code(&summary))
 }
 
-fn print_summary(s: &Summary, path: &Path) -> std::io::Result<()> {
+/// 2 for a safety violation, 1 when an agent did not complete, else 0.
+fn exit_code(summary: &Summary) -> i32 {
+    if summary.collisions > 0 {
+        exit_codes::SAFETY_VIOLATION
+    } else if summary.agents.iter().any(|a| a.outcome != "completed") {
+        exit_codes::ERROR
+    } else {
+        exit_codes::OK
+    }
+}
+
+fn load_run(run: &str, scenario: &Path) -> anyhow::Result<(RunId, Scenario)> {
+    let run = RunId::new(run).map_err(|e| anyhow::anyhow!("--run {run}: {e}"))?;
+    Ok((run, Scenario::load(scenario)?))
+}
+
+fn world(args: &WorldArgs) -> anyhow::Result<i32> {
+    let (run, scenario) = load_run(&args.run, &args.scenario)?;
+    let clock = match args.clock {
+        ClockArg::Lockstep => Clock::Lockstep,
+        ClockArg::Realtime => Clock::Realtime { speed: args.speed },
+    };
+    let options = WorldOptions {
+        clock,
+        deadline: Duration::from_secs_f64(args.deadline),
+        ..WorldOptions::default()
+    };
+    run_world(&scenario, &run, &options).with_context(|| format!("world of run {run}"))?;
+    Ok(exit_codes::OK)
+}
+
+fn agent(args: &AgentArgs) -> anyhow::Result<i32> {
+    let (run, scenario) = load_run(&args.run, &args.scenario)?;
+    if args.id as usize >= scenario.fleet.count {
+        anyhow::bail!(
+            "--id {}: the scenario has vehicles 0 to {}",
+            args.id,
+            scenario.fleet.count - 1
+        );
+    }
+    run_agent(&scenario, &run, args.id, &AgentOptions::default())
+        .with_context(|| format!("agent {} of run {run}", args.id))?;
+    Ok(exit_codes::OK)
+}
+
+fn print_summary(s: &Summary, dir: &Path) -> std::io::Result<()> {
     let mut out = std::io::stdout().lock();
     writeln!(
         out,
@@ -166,5 +336,64 @@ fn print_summary(s: &Summary, path: &Path) -> std::io::Result<()> {
             s.commands_rejected
         )?;
     }
-    writeln!(out, "  summary: {}", path.display())
+    if let Some(comm) = &s.comm {
+        let l = &comm.latency_ns;
+        writeln!(
+            out,
+            "  {} ({} samples): p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs; {} late, {} missing, {} deadline misses",
+            comm.latency_kind,
+            l.count,
+            l.p50 as f64 * 1e-3,
+            l.p99 as f64 * 1e-3,
+            l.max as f64 * 1e-3,
+            comm.commands_late,
+            comm.commands_missing,
+            comm.deadline_misses
+        )?;
+    }
+    for a in s.agents.iter().filter(|a| a.outcome != "completed") {
+        writeln!(out, "  agent {}: {}", a.id, a.outcome)?;
+    }
+    writeln!(out, "  outputs: {}", dir.display())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parses(line: &str) -> bool {
+        Cli::try_parse_from(line.split_whitespace()).is_ok()
+    }
+
+    #[test]
+    fn command_lines() {
+        let valid = [
+            "swarm run s.toml",
+            "swarm run s.toml --out dir --duration 2.5 --seed 7",
+            "swarm run s.toml --clock realtime --speed 2",
+            "swarm run s.toml --in-process",
+            "swarm run s.toml --manual-agent 3 --manual-agent 4 --deadline 5",
+            "swarm check a.toml b.toml",
+            "swarm world --run r1 --scenario s.toml --clock realtime --speed 0.5",
+            "swarm agent --run r1 --id 3 --scenario s.toml",
+        ];
+        let invalid = [
+            "swarm",
+            "swarm run",
+            "swarm run s.toml --duration -1",
+            "swarm run s.toml --duration nan",
+            "swarm run s.toml --clock sometimes",
+            "swarm run s.toml --in-process --manual-agent 2",
+            "swarm run s.toml --in-process --speed 2",
+            "swarm check",
+            "swarm agent --run r1 --scenario s.toml",
+            "swarm agent --run r1 --id -1 --scenario s.toml",
+        ];
+        for line in valid {
+            assert!(parses(line), "should parse: {line}");
+        }
+        for line in invalid {
+            assert!(!parses(line), "should be refused: {line}");
+        }
+    }
 }

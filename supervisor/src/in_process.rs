@@ -6,24 +6,15 @@
 use std::time::Instant;
 
 use swarm_agent::Agent;
-use swarm_agent::control::attitude::heading_error;
-use swarm_agent::reference::ReferenceTrajectory;
 use swarm_agent::sensing::Perception;
 use swarm_schemas::Scenario;
-use swarm_schemas::summary::{AgentOutcome, ErrorStats, FinalState, MaxStat, Summary};
+use swarm_schemas::summary::Summary;
 use swarm_schemas::wire::VehicleState;
 use swarm_world::World;
 
+use crate::progress::Progress;
+use crate::report::{self, RunRecord};
 use crate::safety::SafetyMonitor;
-
-/// What a runner reports as it goes: ticks done out of the total.
-pub trait Progress {
-    fn advance(&mut self, done: u64, total: u64);
-}
-
-impl Progress for () {
-    fn advance(&mut self, _: u64, _: u64) {}
-}
 
 /// Runs `scenario` (already validated) to its end and summarises the run.
 pub fn run(scenario: &Scenario, progress: &mut dyn Progress) -> Summary {
@@ -61,87 +52,17 @@ pub fn run(scenario: &Scenario, progress: &mut dyn Progress) -> Summary {
     safety.observe(world.time_s(), &frame);
     progress.advance(ticks, ticks);
 
-    summarise(
+    report::summarise(RunRecord {
         scenario,
-        &world,
-        &frame,
-        &safety,
-        started.elapsed().as_secs_f64(),
-    )
-}
-
-/// Each vehicle's final position and heading error against its reference.
-fn final_errors(scenario: &Scenario, time_s: f64, frame: &[VehicleState]) -> Vec<(f64, f64)> {
-    frame
-        .iter()
-        .map(|state| {
-            let reference = ReferenceTrajectory::for_vehicle(
-                &scenario.reference,
-                state.id as usize,
-                scenario.fleet.count,
-            )
-            .at(time_s);
-            let position = nalgebra::Vector3::from(state.position);
-            let [w, x, y, z] = state.attitude;
-            let attitude =
-                nalgebra::UnitQuaternion::new_normalize(nalgebra::Quaternion::new(w, x, y, z));
-            (
-                (position - reference.position).norm(),
-                heading_error(&attitude, reference.heading).abs(),
-            )
-        })
-        .collect()
-}
-
-fn summarise(
-    scenario: &Scenario,
-    world: &World,
-    frame: &[VehicleState],
-    safety: &SafetyMonitor,
-    wall_time_s: f64,
-) -> Summary {
-    let errors = final_errors(scenario, world.time_s(), frame);
-    let closest = safety.closest();
-    let agents = frame
-        .iter()
-        .zip(&errors)
-        .map(|(s, &(position, heading))| AgentOutcome {
-            id: s.id,
-            outcome: "completed".to_owned(),
-            final_position_error_m: position,
-            final_heading_error_rad: heading,
-            final_state: FinalState {
-                position: s.position,
-                velocity: s.velocity,
-                attitude: s.attitude,
-                angular_velocity: s.angular_velocity,
-            },
-        })
-        .collect();
-    let max = |values: &mut dyn Iterator<Item = f64>| values.fold(0.0, f64::max);
-    Summary {
-        scenario: scenario.name.clone(),
-        controller: scenario.controller.name().to_owned(),
-        vehicles: scenario.fleet.count,
-        seed: scenario.seed,
-        clock: "in-process".to_owned(),
-        sim_time_s: world.time_s(),
-        wall_time_s,
-        ticks: world.tick(),
-        min_inter_agent_distance_m: closest.map_or(f64::INFINITY, |c| c.distance),
-        min_distance_time_s: closest.map_or(0.0, |c| c.time_s),
-        min_distance_pair: closest.map_or([0, 0], |c| c.pair),
-        min_obstacle_distance_m: None,
-        safety_radius_m: scenario.avoidance.safety_radius_m,
-        collisions: safety.collisions(),
-        final_position_error_m: ErrorStats {
-            max: max(&mut errors.iter().map(|e| e.0)),
-            mean: errors.iter().map(|e| e.0).sum::<f64>() / errors.len() as f64,
-        },
-        final_heading_error_rad: MaxStat {
-            max: max(&mut errors.iter().map(|e| e.1)),
-        },
+        clock: "in-process",
+        last_header: world.header(),
+        last_frame: &frame,
+        safety: &safety,
+        frames_recorded: ticks + 1,
+        frames_lost: 0,
         commands_rejected: world.rejected_commands(),
-        agents,
-    }
+        comm: None,
+        outcomes: vec!["completed".to_owned(); count],
+        wall_time_s: started.elapsed().as_secs_f64(),
+    })
 }

@@ -1,8 +1,14 @@
 //! The supervisor side of swarm: running a scenario, measuring its safety and writing its
 //! results. The `swarm` binary is a thin layer over [`cli`].
 
+pub mod bench;
 pub mod cli;
 pub mod exit_codes;
 pub mod in_process;
+pub mod launch;
+pub mod progress;
 pub mod proximity;
+pub mod recorder;
+pub mod report;
 pub mod safety;
+pub mod supervise;

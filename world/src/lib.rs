@@ -12,6 +12,7 @@ pub mod convert;
 pub mod dynamics;
 pub mod ground;
 pub mod integrator;
+pub mod node;
 pub mod perturbation;
 mod vehicle;
 pub mod world;

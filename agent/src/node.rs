@@ -1,0 +1,339 @@
+//! The agent process: one vehicle's [`Agent`] driven over the run's shared-memory services
+//! ([`swarm_schemas::services`]). The controller does not know about any of it.
+//!
+//! Each round: sleep on `frame-ready` (event-driven, bounded so a dead world is noticed),
+//! take the newest frame (older queued ones are skipped), perceive it through the sensing
+//! layer, step the controller, publish the command and the telemetry, notify
+//! `command-ready`. On the final frame the agent keeps its ports until the supervisor
+//! notifies `shutdown` (bounded), so nothing it published is lost, and returns. It is the
+//! same [`Agent::new`] and the same calls as the in-process runner.
+
+use std::time::{Duration, Instant};
+
+use swarm_schemas::Scenario;
+use swarm_schemas::services::{
+    self, EventListener, FrameReader, FrameSample, FrameSubscriber, RunId, ServiceError, Services,
+    termination_requested,
+};
+use swarm_schemas::wire::FrameHeader;
+
+use crate::controller::Agent;
+use crate::sensing::{Perception, SensingError};
+
+/// Settings of an agent process.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AgentOptions {
+    /// Wall time to wait for frame 0. Longer than the world's startup timeout, which it
+    /// spends waiting for the other processes. Default 60 s.
+    pub startup_timeout: Duration,
+    /// Wall time without a frame after which the world is taken for dead. Longer than the
+    /// world's lockstep deadline, which it may spend waiting for other agents. Default 10 s.
+    pub idle_timeout: Duration,
+    /// Wall time to wait for the supervisor's `shutdown` after the final frame. Default 10 s.
+    pub shutdown_timeout: Duration,
+    /// How long a publisher waits for a reader whose buffer stays full before the agent
+    /// fails. Default [`services::qos::STALL_TIMEOUT`].
+    pub stall_timeout: Duration,
+}
+
+impl Default for AgentOptions {
+    fn default() -> Self {
+        AgentOptions {
+            startup_timeout: Duration::from_secs(60),
+            idle_timeout: Duration::from_secs(10),
+            shutdown_timeout: Duration::from_secs(10),
+            stall_timeout: services::qos::STALL_TIMEOUT,
+        }
+    }
+}
+
+/// How an agent process ended without error.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AgentExit {
+    /// It saw the final frame. `shutdown` tells whether the supervisor's shutdown came
+    /// within the timeout.
+    Completed { commands: u64, shutdown: bool },
+    /// The supervisor notified `shutdown` before the final frame.
+    Stopped { commands: u64, tick: Option<u64> },
+}
+
+/// Why an agent process failed.
+#[derive(Debug, thiserror::Error)]
+pub enum NodeError {
+    /// The run's node or services could not be set up.
+    #[error("agent {id} of run {run}: shared-memory setup failed")]
+    Setup {
+        run: RunId,
+        id: u32,
+        #[source]
+        source: ServiceError,
+    },
+    /// No frame came within the startup or idle timeout.
+    #[error(
+        "agent {id} of run {run}: no frame for {waited:?} {} (hint: the world process died or is stuck)",
+        match last_tick { Some(t) => format!("after tick {t}"), None => "since start".to_owned() }
+    )]
+    WorldSilent {
+        run: RunId,
+        id: u32,
+        waited: Duration,
+        last_tick: Option<u64>,
+    },
+    /// SIGINT or SIGTERM.
+    #[error("agent {id} of run {run}: interrupted by a signal")]
+    Interrupted { run: RunId, id: u32 },
+    /// The frame has no entry for this vehicle (the processes disagree on the scenario).
+    #[error("agent {id} of run {run}: frame of tick {tick} is unusable")]
+    Sensing {
+        run: RunId,
+        id: u32,
+        tick: u64,
+        #[source]
+        source: SensingError,
+    },
+    /// A reader kept its buffer full for longer than the stall timeout.
+    #[error(
+        "agent {id} of run {run}: a reader of `{service}` took nothing for {stall:?} \
+         (hint: the world or the supervisor is stuck or was killed)"
+    )]
+    Stalled {
+        run: RunId,
+        id: u32,
+        service: String,
+        stall: Duration,
+    },
+    /// Sending, receiving or waiting on a service failed.
+    #[error("agent {id} of run {run}: {action} on `{service}` failed")]
+    Transport {
+        run: RunId,
+        id: u32,
+        service: String,
+        action: &'static str,
+        #[source]
+        source: services::Cause,
+    },
+}
+
+/// Runs vehicle `id` of `scenario` (validated) as an agent process of `run`, until the
+/// final frame and the supervisor's `shutdown`.
+pub fn run_agent(
+    scenario: &Scenario,
+    run: &RunId,
+    id: u32,
+    options: &AgentOptions,
+) -> Result<AgentExit, NodeError> {
+    let setup = |source| NodeError::Setup {
+        run: run.clone(),
+        id,
+        source,
+    };
+    let name = format!("agent-{id}");
+    let node = services::create_node(run, &name).map_err(setup)?;
+    let services = Services::open(&node, run, scenario.fleet.count).map_err(setup)?;
+    let ports = Ports {
+        shutdown: services.shutdown_listener(&name).map_err(setup)?,
+        frame_ready: services
+            .frame_ready_listener(FrameReader::Agent(id))
+            .map_err(setup)?,
+        commands: services
+            .command_publisher(id, options.stall_timeout)
+            .map_err(setup)?,
+        telemetry: services
+            .telemetry_publisher(id, options.stall_timeout)
+            .map_err(setup)?,
+        command_ready: services.command_ready_notifier(id).map_err(setup)?,
+        // Last: the world starts once it sees every agent's frame subscriber.
+        frames: services
+            .frame_subscriber(FrameReader::Agent(id))
+            .map_err(setup)?,
+    };
+    let mut process = AgentProcess {
+        run,
+        id,
+        options,
+        services: &services,
+        ports,
+        commands: 0,
+        last_tick: None,
+    };
+    process.run(Agent::new(scenario, id), scenario.fleet.count)
+}
+
+struct Ports {
+    shutdown: EventListener,
+    frame_ready: EventListener,
+    commands: services::TopicPublisher<swarm_schemas::wire::Command>,
+    telemetry: services::TopicPublisher<swarm_schemas::wire::Telemetry>,
+    command_ready: services::EventNotifier,
+    frames: FrameSubscriber,
+}
+
+struct AgentProcess<'a> {
+    run: &'a RunId,
+    id: u32,
+    options: &'a AgentOptions,
+    services: &'a Services,
+    ports: Ports,
+    commands: u64,
+    last_tick: Option<u64>,
+}
+
+/// What waiting for a frame gave.
+enum Next {
+    Frame(FrameSample),
+    Stopped,
+}
+
+impl AgentProcess<'_> {
+    fn run(&mut self, mut agent: Agent, vehicles: usize) -> Result<AgentExit, NodeError> {
+        let mut perception = Perception::with_capacity(vehicles);
+        loop {
+            let timeout = match self.last_tick {
+                None => self.options.startup_timeout,
+                Some(_) => self.options.idle_timeout,
+            };
+            let sample = match self.next_frame(timeout)? {
+                Next::Frame(sample) => sample,
+                Next::Stopped => {
+                    return Ok(AgentExit::Stopped {
+                        commands: self.commands,
+                        tick: self.last_tick,
+                    });
+                }
+            };
+            let header: FrameHeader = *sample.user_header();
+            if header.is_final() {
+                drop(sample);
+                return Ok(AgentExit::Completed {
+                    commands: self.commands,
+                    shutdown: self.wait_for_shutdown()?,
+                });
+            }
+            self.last_tick = Some(header.tick);
+            let perceived = agent
+                .sensing
+                .perceive(&header, sample.payload(), &mut perception);
+            drop(sample);
+            perceived.map_err(|source| NodeError::Sensing {
+                run: self.run.clone(),
+                id: self.id,
+                tick: header.tick,
+                source,
+            })?;
+            let command = agent.controller.step(&perception);
+            if let Err(e) = self.ports.commands.send_copy(command) {
+                return Err(self.send_failure(&self.services.command, e));
+            }
+            self.commands += 1;
+            if let Err(e) = self.ports.telemetry.send_copy(agent.controller.telemetry()) {
+                return Err(self.send_failure(&self.services.telemetry, e));
+            }
+            if let Err(e) = self.ports.command_ready.notify() {
+                return Err(self.transport(&self.services.command_ready, "notifying", e));
+            }
+        }
+    }
+
+    /// The newest queued frame, sleeping on `frame-ready` until one comes, for at most
+    /// `timeout`.
+    fn next_frame(&mut self, timeout: Duration) -> Result<Next, NodeError> {
+        let until = Instant::now() + timeout;
+        loop {
+            let mut newest = None;
+            loop {
+                match self.ports.frames.receive() {
+                    Ok(Some(sample)) => newest = Some(sample),
+                    Ok(None) => break,
+                    Err(e) => return Err(self.transport(&self.services.frame, "receiving", e)),
+                }
+            }
+            if let Some(sample) = newest {
+                return Ok(Next::Frame(sample));
+            }
+            if termination_requested() {
+                return Err(self.interrupted());
+            }
+            let now = Instant::now();
+            if now >= until {
+                return Err(NodeError::WorldSilent {
+                    run: self.run.clone(),
+                    id: self.id,
+                    waited: timeout,
+                    last_tick: self.last_tick,
+                });
+            }
+            let slice = (until - now).min(services::IDLE_CHECK_INTERVAL);
+            match self.ports.frame_ready.timed_wait(|_| {}, slice) {
+                Ok(0) => {
+                    // Idle: has the supervisor said stop?
+                    match self.ports.shutdown.try_wait(|_| {}) {
+                        Ok(0) => {}
+                        Ok(_) => return Ok(Next::Stopped),
+                        Err(e) => {
+                            return Err(self.transport(&self.services.shutdown, "waiting", e));
+                        }
+                    }
+                }
+                Ok(_) | Err(services::ListenerWaitError::InterruptSignal) => {}
+                Err(e) => return Err(self.transport(&self.services.frame_ready, "waiting", e)),
+            }
+        }
+    }
+
+    /// Waits for `shutdown`; false if the timeout passed or a signal came first.
+    fn wait_for_shutdown(&mut self) -> Result<bool, NodeError> {
+        let until = Instant::now() + self.options.shutdown_timeout;
+        loop {
+            let now = Instant::now();
+            if now >= until || termination_requested() {
+                return Ok(false);
+            }
+            match self.ports.shutdown.timed_wait(|_| {}, until - now) {
+                Ok(0) | Err(services::ListenerWaitError::InterruptSignal) => {}
+                Ok(_) => return Ok(true),
+                Err(e) => return Err(self.transport(&self.services.shutdown, "waiting", e)),
+            }
+        }
+    }
+
+    fn interrupted(&self) -> NodeError {
+        NodeError::Interrupted {
+            run: self.run.clone(),
+            id: self.id,
+        }
+    }
+
+    fn send_failure(
+        &self,
+        service: &impl services::PortFactory,
+        error: services::SendError,
+    ) -> NodeError {
+        if error == services::SendError::UnableToDeliver {
+            if termination_requested() {
+                return self.interrupted();
+            }
+            return NodeError::Stalled {
+                run: self.run.clone(),
+                id: self.id,
+                service: service.name().to_string(),
+                stall: self.options.stall_timeout,
+            };
+        }
+        self.transport(service, "sending", error)
+    }
+
+    fn transport<E: std::error::Error + Send + Sync + 'static>(
+        &self,
+        service: &impl services::PortFactory,
+        action: &'static str,
+        error: E,
+    ) -> NodeError {
+        NodeError::Transport {
+            run: self.run.clone(),
+            id: self.id,
+            service: service.name().to_string(),
+            action,
+            source: Box::new(error),
+        }
+    }
+}

@@ -1,0 +1,77 @@
+//! `swarm bench`: lockstep ticks per second of the multi-process runtime against the
+//! in-process runner, side by side in one run, for fleets of growing size, with the
+//! per-tick round-trip latency of the processes.
+
+use std::io::Write;
+use std::path::Path;
+use std::time::Duration;
+
+use swarm_schemas::Scenario;
+use swarm_schemas::scenario::{FormationSpec, StartLayout};
+use swarm_world::node::Clock;
+
+use crate::in_process;
+use crate::supervise;
+
+/// `base` resized to `vehicles` on a square-ish grid, with the formation circle widened
+/// so that neighbours on it stay outside each other's avoidance radius.
+pub fn scaled(base: &Scenario, vehicles: usize, ticks: u64) -> Scenario {
+    let mut s = base.clone();
+    let columns = (vehicles as f64).sqrt().ceil() as usize;
+    s.fleet.count = vehicles;
+    s.fleet.start = StartLayout::Grid {
+        rows: vehicles.div_ceil(columns),
+        columns,
+        spacing_m: 1.5,
+        origin_m: [0.0; 3],
+    };
+    let spacing = 1.2 * s.avoidance.outer_radius_m;
+    let radius = (spacing / (2.0 * (std::f64::consts::PI / vehicles as f64).sin())).max(5.0);
+    s.reference.formation = FormationSpec::Ellipse {
+        semi_x_m: radius,
+        semi_y_m: radius,
+    };
+    s.timing.duration_s = ticks as f64 * s.timing.control_period_s;
+    s.name = format!("{}-x{vehicles}", base.name);
+    s
+}
+
+/// Runs every fleet size both ways and prints one table row per size.
+pub fn run(base: &Scenario, sizes: &[usize], ticks: u64, out: &Path) -> anyhow::Result<()> {
+    let mut stdout = std::io::stdout().lock();
+    writeln!(
+        stdout,
+        "{:>8} {:>14} {:>14} {:>8} {:>10} {:>10} {:>10}",
+        "vehicles", "in-process/s", "processes/s", "ratio", "p50 µs", "p99 µs", "max µs"
+    )?;
+    for &n in sizes {
+        let scenario = scaled(base, n, ticks);
+        let local = in_process::run(&scenario, &mut ());
+        let options = supervise::Options {
+            clock: Clock::Lockstep,
+            deadline: Duration::from_secs(10),
+            manual_agents: Vec::new(),
+        };
+        let dir = out.join(&scenario.name);
+        std::fs::create_dir_all(&dir)?;
+        let remote = supervise::run(&scenario, &dir, &options, &mut ())?;
+        let rate = |ticks: u64, wall: f64| ticks as f64 / wall.max(1e-9);
+        let (a, b) = (
+            rate(local.ticks, local.wall_time_s),
+            rate(remote.ticks, remote.wall_time_s),
+        );
+        let latency = remote.comm.as_ref().map(|c| c.latency_ns);
+        let us = |f: fn(&swarm_schemas::summary::Percentiles) -> u64| {
+            latency.as_ref().map_or(f64::NAN, |l| f(l) as f64 * 1e-3)
+        };
+        writeln!(
+            stdout,
+            "{n:>8} {a:>14.0} {b:>14.0} {:>8.1} {:>10.1} {:>10.1} {:>10.1}",
+            a / b,
+            us(|l| l.p50),
+            us(|l| l.p99),
+            us(|l| l.max)
+        )?;
+    }
+    Ok(())
+}

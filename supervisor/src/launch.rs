@@ -1,0 +1,166 @@
+//! Starting and reaping the processes of a run: the world and one agent per vehicle,
+//! each a child of the supervisor.
+//!
+//! No child outlives the supervisor: each asks the kernel for SIGTERM when its parent dies
+//! (PR_SET_PDEATHSIG), so even a SIGKILLed supervisor leaves no orphans, and dropping a
+//! [`Children`] terminates and reaps whatever still runs.
+
+use std::os::unix::process::{CommandExt, ExitStatusExt};
+use std::process::{Child, Command, ExitStatus};
+use std::time::{Duration, Instant};
+
+use nix::sys::signal::{Signal, kill};
+use nix::unistd::Pid;
+
+/// Which process of the run a child is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    World,
+    Agent(u32),
+}
+
+impl std::fmt::Display for Role {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Role::World => write!(f, "world"),
+            Role::Agent(id) => write!(f, "agent-{id}"),
+        }
+    }
+}
+
+/// How a child ended, in words for logs and the summary.
+pub fn describe(status: &ExitStatus) -> String {
+    match (status.code(), status.signal()) {
+        (Some(0), _) => "completed".to_owned(),
+        (Some(code), _) => format!("exited with code {code}"),
+        (None, Some(signal)) => match Signal::try_from(signal) {
+            Ok(s) => format!("killed by {s}"),
+            Err(_) => format!("killed by signal {signal}"),
+        },
+        (None, None) => "ended".to_owned(),
+    }
+}
+
+struct Running {
+    role: Role,
+    child: Child,
+    status: Option<ExitStatus>,
+}
+
+/// The children of one run.
+pub struct Children {
+    running: Vec<Running>,
+}
+
+/// Why a child could not be started.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot start the {role} process")]
+pub struct SpawnError {
+    pub role: Role,
+    #[source]
+    pub source: std::io::Error,
+}
+
+impl Children {
+    /// No children yet.
+    pub fn new() -> Self {
+        Children {
+            running: Vec::new(),
+        }
+    }
+
+    /// Starts `command` as `role`.
+    pub fn spawn(&mut self, role: Role, mut command: Command) -> Result<(), SpawnError> {
+        // SAFETY: prctl is async-signal-safe and touches no memory of the parent.
+        unsafe {
+            command.pre_exec(|| {
+                nix::sys::prctl::set_pdeathsig(Signal::SIGTERM).map_err(std::io::Error::from)
+            });
+        }
+        let child = command
+            .spawn()
+            .map_err(|source| SpawnError { role, source })?;
+        self.running.push(Running {
+            role,
+            child,
+            status: None,
+        });
+        Ok(())
+    }
+
+    /// The process id of `role`, while it runs.
+    pub fn pid(&self, role: Role) -> Option<u32> {
+        self.running
+            .iter()
+            .find(|r| r.role == role && r.status.is_none())
+            .map(|r| r.child.id())
+    }
+
+    /// Children that ended since the last call, with how.
+    pub fn reap(&mut self) -> Vec<(Role, ExitStatus)> {
+        let mut ended = Vec::new();
+        for r in self.running.iter_mut().filter(|r| r.status.is_none()) {
+            if let Ok(Some(status)) = r.child.try_wait() {
+                r.status = Some(status);
+                ended.push((r.role, status));
+            }
+        }
+        ended
+    }
+
+    /// How `role` ended, if it has.
+    pub fn status(&self, role: Role) -> Option<ExitStatus> {
+        self.running
+            .iter()
+            .find(|r| r.role == role)
+            .and_then(|r| r.status)
+    }
+
+    /// Whether every child has ended.
+    pub fn all_ended(&mut self) -> bool {
+        self.reap();
+        self.running.iter().all(|r| r.status.is_some())
+    }
+
+    /// Waits up to `grace` for every child to end, then SIGTERMs the rest, waits up to
+    /// `grace` again and SIGKILLs what is left. Returns the children that had to be
+    /// signalled.
+    pub fn stop(&mut self, grace: Duration) -> Vec<Role> {
+        let mut signalled = Vec::new();
+        for signal in [None, Some(Signal::SIGTERM), Some(Signal::SIGKILL)] {
+            if let Some(signal) = signal {
+                for r in self.running.iter().filter(|r| r.status.is_none()) {
+                    let _ = kill(Pid::from_raw(r.child.id() as i32), signal);
+                    if !signalled.contains(&r.role) {
+                        signalled.push(r.role);
+                    }
+                }
+            }
+            let deadline = Instant::now() + grace;
+            while !self.all_ended() && Instant::now() < deadline {
+                std::thread::sleep(Duration::from_millis(5));
+            }
+            if self.all_ended() {
+                break;
+            }
+        }
+        for r in self.running.iter_mut().filter(|r| r.status.is_none()) {
+            r.status = r.child.wait().ok();
+        }
+        signalled
+    }
+}
+
+impl Default for Children {
+    fn default() -> Self {
+        Children::new()
+    }
+}
+
+impl Drop for Children {
+    fn drop(&mut self) {
+        if self.running.iter().any(|r| r.status.is_none()) {
+            self.stop(Duration::from_millis(500));
+        }
+    }
+}

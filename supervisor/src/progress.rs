@@ -1,0 +1,47 @@
+//! A progress bar on the terminal while a run goes, hidden when stderr is not a terminal.
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// What a runner reports as it goes: ticks done out of the total.
+pub trait Progress {
+    fn advance(&mut self, done: u64, total: u64);
+}
+
+impl Progress for () {
+    fn advance(&mut self, _: u64, _: u64) {}
+}
+
+/// The progress bar of one run, in simulated seconds.
+pub struct Bar {
+    bar: ProgressBar,
+    period_s: f64,
+}
+
+impl Bar {
+    /// A bar for a run of `ticks` control periods of `period_s` seconds.
+    pub fn new(ticks: u64, period_s: f64) -> Self {
+        let bar = ProgressBar::new(ticks);
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} [{bar:40}] {msg} ({elapsed}, eta {eta})")
+                .expect("the template is valid")
+                .progress_chars("=> "),
+        );
+        Bar { bar, period_s }
+    }
+
+    /// Removes the bar from the terminal.
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+impl Progress for Bar {
+    fn advance(&mut self, done: u64, total: u64) {
+        self.bar.set_position(done);
+        self.bar.set_message(format!(
+            "{:.1} / {:.1} s simulated",
+            done as f64 * self.period_s,
+            total as f64 * self.period_s
+        ));
+    }
+}

@@ -1,0 +1,270 @@
+//! The `swarm.*` channels of a recording: JSON views that borrow the wire types (nothing is
+//! copied to encode a message), and the hand-written JSON Schema of each.
+//!
+//! Every schema names every field its message has and forbids others
+//! (`additionalProperties: false`), so a field added here without its schema fails the
+//! recorder's tests. A non-finite number, which the world never lets into a state, would
+//! be written as `null` by serde_json.
+
+use serde::Serialize;
+use serde_json::{Value, json};
+use swarm_schemas::wire::{Command, CommandKind, Telemetry, VehicleState};
+
+use super::{EventKind, Level};
+
+/// `/frame`: one frame of the world, every vehicle.
+#[derive(Serialize)]
+pub(super) struct FrameMessage<'a> {
+    pub tick: u64,
+    pub sim_time_ns: u64,
+    #[serde(serialize_with = "vehicles")]
+    pub vehicles: &'a [VehicleState],
+}
+
+fn vehicles<S: serde::Serializer>(states: &&[VehicleState], s: S) -> Result<S::Ok, S::Error> {
+    s.collect_seq(states.iter().map(|v| VehicleMessage {
+        id: v.id,
+        position: &v.position,
+        velocity: &v.velocity,
+        attitude: &v.attitude,
+        angular_velocity: &v.angular_velocity,
+    }))
+}
+
+#[derive(Serialize)]
+struct VehicleMessage<'a> {
+    id: u32,
+    position: &'a [f64; 3],
+    velocity: &'a [f64; 3],
+    attitude: &'a [f64; 4],
+    angular_velocity: &'a [f64; 3],
+}
+
+/// `/command`: one agent's command.
+#[derive(Serialize)]
+pub(super) struct CommandMessage<'a> {
+    id: u32,
+    tick: u64,
+    kind: &'static str,
+    thrust: f64,
+    vector: &'a [f64; 3],
+}
+
+impl<'a> From<&'a Command> for CommandMessage<'a> {
+    fn from(c: &'a Command) -> Self {
+        CommandMessage {
+            id: c.id,
+            tick: c.tick,
+            kind: match c.kind {
+                CommandKind::THRUST_TORQUE => "thrust_torque",
+                CommandKind::FORCE => "force",
+                _ => "unknown",
+            },
+            thrust: c.thrust,
+            vector: &c.vector,
+        }
+    }
+}
+
+/// `/telemetry`: every field of the wire [`Telemetry`].
+#[derive(Serialize)]
+pub(super) struct TelemetryMessage<'a> {
+    id: u32,
+    tick: u64,
+    position_error: &'a [f64; 3],
+    velocity_error: &'a [f64; 3],
+    heading_error: f64,
+    attitude_error: f64,
+    demanded_force: &'a [f64; 3],
+    force: &'a [f64; 3],
+    avoidance: &'a [f64; 3],
+    neighbours: u32,
+}
+
+impl<'a> From<&'a Telemetry> for TelemetryMessage<'a> {
+    fn from(t: &'a Telemetry) -> Self {
+        TelemetryMessage {
+            id: t.id,
+            tick: t.tick,
+            position_error: &t.position_error,
+            velocity_error: &t.velocity_error,
+            heading_error: t.heading_error,
+            attitude_error: t.attitude_error,
+            demanded_force: &t.demanded_force,
+            force: &t.force,
+            avoidance: &t.avoidance,
+            neighbours: t.neighbours,
+        }
+    }
+}
+
+/// `/safety`: the supervisor's measurement of one frame.
+#[derive(Serialize)]
+pub(super) struct SafetyMessage {
+    pub tick: u64,
+    pub min_distance_m: Option<f64>,
+    pub pair: Option<[u32; 2]>,
+    pub new_collisions: u64,
+}
+
+/// `/events`: something that happened, for humans and scripts.
+#[derive(Serialize)]
+pub(super) struct EventMessage<'a> {
+    pub level: Level,
+    pub source: &'a str,
+    pub message: &'a str,
+    pub kind: Option<&'a EventKind>,
+}
+
+fn numbers(len: usize, description: &str) -> Value {
+    json!({
+        "type": "array",
+        "items": { "type": "number" },
+        "minItems": len,
+        "maxItems": len,
+        "description": description,
+    })
+}
+
+fn object(title: &str, description: &str, properties: Value) -> Value {
+    let required: Vec<&String> = properties.as_object().expect("properties").keys().collect();
+    json!({
+        "title": title,
+        "description": description,
+        "type": "object",
+        "properties": properties,
+        "required": required,
+        "additionalProperties": false,
+    })
+}
+
+fn unsigned(description: &str) -> Value {
+    json!({ "type": "integer", "minimum": 0, "description": description })
+}
+
+/// Schema of `/frame` (`swarm.Frame`).
+pub(super) fn frame_schema() -> Value {
+    let vehicle = object(
+        "swarm.VehicleState",
+        "Measured state of one vehicle. Earth frame NED (x north, y east, z down), body FRD.",
+        json!({
+            "id": unsigned("Vehicle id"),
+            "position": numbers(3, "Earth-frame (NED) position, m"),
+            "velocity": numbers(3, "Earth-frame (NED) velocity, m/s"),
+            "attitude": numbers(4, "Body-to-earth quaternion [w, x, y, z] (scalar first)"),
+            "angular_velocity": numbers(3, "Body-frame (FRD) angular velocity, rad/s"),
+        }),
+    );
+    object(
+        "swarm.Frame",
+        "One frame of the world: every vehicle's state at one tick",
+        json!({
+            "tick": unsigned("Control tick"),
+            "sim_time_ns": unsigned("Simulated time, ns"),
+            "vehicles": { "type": "array", "items": vehicle, "description": "In vehicle order" },
+        }),
+    )
+}
+
+/// Schema of `/command` (`swarm.Command`).
+pub(super) fn command_schema() -> Value {
+    object(
+        "swarm.Command",
+        "One agent's actuator command for one tick",
+        json!({
+            "id": unsigned("Vehicle id"),
+            "tick": unsigned("Tick of the frame the command answers"),
+            "kind": {
+                "type": "string",
+                "enum": ["thrust_torque", "force", "unknown"],
+                "description": "thrust_torque: quadrotor T and body torque; force: point-mass earth-frame force",
+            },
+            "thrust": { "type": "number", "description": "Total thrust T, N (thrust_torque only)" },
+            "vector": numbers(3, "Body torque, N m (thrust_torque) or earth-frame force, N (force)"),
+        }),
+    )
+}
+
+/// Schema of `/telemetry` (`swarm.Telemetry`).
+pub(super) fn telemetry_schema() -> Value {
+    object(
+        "swarm.Telemetry",
+        "What an agent's controller computed at one tick; fields a controller lacks are zero",
+        json!({
+            "id": unsigned("Vehicle id"),
+            "tick": unsigned("Tick of the frame the step answered"),
+            "position_error": numbers(3, "p_e = p - p_d, m"),
+            "velocity_error": numbers(3, "v_e = v - alpha_v, m/s"),
+            "heading_error": { "type": "number", "description": "psi - psi_d, wrapped, rad" },
+            "attitude_error": { "type": "number", "description": "Rotation angle of Q_e, rad" },
+            "demanded_force": numbers(3, "Virtual control F before the thrust limits, m/s^2"),
+            "force": numbers(3, "F after the limits, m/s^2"),
+            "avoidance": numbers(3, "Avoidance part of Omega, sum_j beta'_ij p_ij"),
+            "neighbours": unsigned("Neighbours inside the sensing radius"),
+        }),
+    )
+}
+
+/// Schema of `/safety` (`swarm.Safety`).
+pub(super) fn safety_schema() -> Value {
+    object(
+        "swarm.Safety",
+        "The supervisor's safety measurement of one frame",
+        json!({
+            "tick": unsigned("Tick of the frame"),
+            "min_distance_m": {
+                "type": ["number", "null"],
+                "description": "Smallest inter-vehicle distance, m; null with fewer than two vehicles",
+            },
+            "pair": {
+                "type": ["array", "null"],
+                "items": { "type": "integer", "minimum": 0 },
+                "minItems": 2,
+                "maxItems": 2,
+                "description": "Ids of the closest pair, lower first; null with fewer than two vehicles",
+            },
+            "new_collisions": unsigned("Pairs that came inside the safety radius at this frame"),
+        }),
+    )
+}
+
+/// Schema of `/events` (`swarm.Event`), including every [`EventKind`].
+pub(super) fn event_schema() -> Value {
+    let kind = |name: &str, description: &str, mut fields: Value| {
+        fields
+            .as_object_mut()
+            .expect("fields")
+            .insert("type".into(), json!({ "const": name }));
+        object(&format!("swarm.EventKind.{name}"), description, fields)
+    };
+    let kinds = json!([
+        { "type": "null" },
+        kind("collision", "Two vehicles came inside the safety radius", json!({
+            "pair": { "type": "array", "items": { "type": "integer", "minimum": 0 }, "minItems": 2, "maxItems": 2 },
+            "distance_m": { "type": "number" },
+        })),
+        kind("deadline_miss", "An agent's command did not arrive before the deadline", json!({
+            "agent": unsigned("Vehicle id"),
+            "tick": unsigned("Tick whose command was missed"),
+        })),
+        kind("agent_exit", "An agent process ended", json!({
+            "agent": unsigned("Vehicle id"),
+            "code": { "type": ["integer", "null"], "description": "Exit code, if it exited" },
+            "signal": { "type": ["integer", "null"], "description": "Signal, if one killed it" },
+        })),
+        kind("command_rejected", "The world refused a command holding NaN or infinity", json!({
+            "agent": unsigned("Vehicle id"),
+            "tick": unsigned("Tick the command answered"),
+        })),
+    ]);
+    object(
+        "swarm.Event",
+        "Something that happened during the run; the same event is on /log as foxglove.Log",
+        json!({
+            "level": { "type": "string", "enum": ["info", "warning", "error"] },
+            "source": { "type": "string", "description": "Who reports it: supervisor, world, agent-<id>" },
+            "message": { "type": "string" },
+            "kind": { "oneOf": kinds, "description": "Structured form of the event, when it has one" },
+        }),
+    )
+}

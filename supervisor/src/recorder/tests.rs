@@ -1,0 +1,533 @@
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+use swarm_schemas::Scenario;
+use swarm_schemas::wire::{Command, FrameHeader, Telemetry, VehicleState};
+
+use super::*;
+
+const C1_GOAL: &str = include_str!("../../../scenarios/c1-goal.toml");
+
+fn scenario() -> Scenario {
+    Scenario::parse(C1_GOAL, "c1-goal.toml").expect("c1-goal parses")
+}
+
+fn metadata(scenario: &Scenario) -> RunMetadata {
+    RunMetadata::new("test-run", "lockstep", scenario)
+}
+
+const PERIOD_NS: u64 = 2_000_000;
+
+/// The states of tick `k`: every vehicle of `scenario` near its start, yawed a little.
+fn states(scenario: &Scenario, k: u64) -> Vec<VehicleState> {
+    let t = k as f64 * 1e-3;
+    scenario
+        .start_positions()
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let half_yaw = 0.05 * (i as f64 + t);
+            VehicleState {
+                position: [p[0], p[1], -t],
+                velocity: [0.0, 0.0, -0.5],
+                attitude: [half_yaw.cos(), 0.0, 0.0, half_yaw.sin()],
+                angular_velocity: [0.0, 0.0, 0.1],
+                id: i as u32,
+                _reserved: 0,
+            }
+        })
+        .collect()
+}
+
+/// What [`record_run`] wrote, to compare the file against.
+struct Written {
+    path: PathBuf,
+    counts: RecordCounts,
+    frames: u64,
+    vehicles: u64,
+}
+
+/// Records `frames` ticks of a 12-vehicle run: frame, safety, a command and telemetry per
+/// vehicle, and events of every kind, one of them given a time earlier than the last.
+fn record_run(dir: &Path, frames: u64) -> Written {
+    let scenario = scenario();
+    let path = dir.join("run.mcap");
+    let mut rec = Recorder::create(&path, &scenario, &metadata(&scenario)).unwrap();
+    rec.event(0, Level::Info, "supervisor", "run started")
+        .unwrap();
+    rec.obstacles(
+        0,
+        &[VerticalCylinder {
+            centre_m: [3.0, 4.0],
+            radius_m: 0.5,
+            height_m: 12.0,
+        }],
+    )
+    .unwrap();
+    let mut sweep = crate::proximity::Sweep::default();
+    for k in 0..frames {
+        let header = FrameHeader {
+            tick: k,
+            sim_time_ns: k * PERIOD_NS,
+            flags: if k + 1 == frames {
+                FrameHeader::FINAL
+            } else {
+                0
+            },
+        };
+        let states = states(&scenario, k);
+        rec.frame(&header, &states).unwrap();
+        let positions: Vec<[f64; 3]> = states.iter().map(|s| s.position).collect();
+        let closest = sweep.scan(&positions, 0.3);
+        rec.safety(&header, closest, 0).unwrap();
+        if header.is_final() {
+            continue;
+        }
+        for s in &states {
+            let c = if s.id % 2 == 0 {
+                Command::thrust_torque(s.id, k, 3.4, [0.0, 0.01, -0.02])
+            } else {
+                Command::force(s.id, k, [0.1, 0.0, -3.4])
+            };
+            rec.command(header.sim_time_ns + 1000, &c).unwrap();
+            let t = Telemetry {
+                tick: k,
+                position_error: [0.1, -0.2, 0.3],
+                heading_error: 0.01,
+                neighbours: 3,
+                id: s.id,
+                ..Telemetry::default()
+            };
+            rec.telemetry(header.sim_time_ns + 1000, &t).unwrap();
+        }
+    }
+    let last = (frames - 1) * PERIOD_NS;
+    let kinds = [
+        EventKind::Collision {
+            pair: [2, 5],
+            distance_m: 0.25,
+        },
+        EventKind::DeadlineMiss { agent: 3, tick: 2 },
+        EventKind::AgentExit {
+            agent: 7,
+            code: None,
+            signal: Some(9),
+        },
+        EventKind::CommandRejected { agent: 1, tick: 1 },
+    ];
+    for kind in &kinds {
+        rec.event_with_kind(last, Level::Warning, "world", "something happened", kind)
+            .unwrap();
+    }
+    // Reported late: its time is before the last frame's.
+    rec.event(PERIOD_NS, Level::Error, "agent-3", "late report")
+        .unwrap();
+    let counts = rec.finish().unwrap();
+    Written {
+        path,
+        counts,
+        frames,
+        vehicles: scenario.fleet.count as u64,
+    }
+}
+
+/// Every message of the file: topic, log time, JSON.
+fn messages(path: &Path) -> Vec<(String, u64, Value)> {
+    let bytes = std::fs::read(path).unwrap();
+    mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| {
+            let m = m.unwrap();
+            let json = serde_json::from_slice(&m.data).unwrap();
+            (m.channel.topic.clone(), m.log_time, json)
+        })
+        .collect()
+}
+
+#[test]
+fn recording_counts_match_what_was_written_and_the_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let w = record_run(dir.path(), 5);
+    let (frames, vehicles) = (w.frames, w.vehicles);
+    assert_eq!(w.counts.get(Topic::Frame), frames);
+    assert_eq!(w.counts.get(Topic::Tf), frames);
+    assert_eq!(w.counts.get(Topic::Safety), frames);
+    assert_eq!(w.counts.get(Topic::Command), (frames - 1) * vehicles);
+    assert_eq!(w.counts.get(Topic::Telemetry), (frames - 1) * vehicles);
+    assert_eq!(w.counts.get(Topic::Events), 6);
+    assert_eq!(w.counts.get(Topic::Log), 6);
+    assert_eq!(w.counts.get(Topic::Scene), 2);
+
+    let found = inspect(&w.path).unwrap();
+    for (topic, n) in w.counts.iter() {
+        assert_eq!(found.count(topic), n, "{}", topic.name());
+        let seen = &found.topics[topic.name()];
+        assert_eq!(seen.schema, topic.schema_name());
+        assert_eq!(seen.schema_encoding, "jsonschema");
+        assert_eq!(seen.message_encoding, "json");
+    }
+    assert_eq!(found.messages, w.counts.total());
+    assert_eq!(found.invalid_json(), 0);
+    assert!(found.summary_agrees(), "{found:#?}");
+    let summary = found.summary.as_ref().unwrap();
+    assert_eq!(summary.messages, w.counts.total());
+    assert_eq!(summary.metadata_records, 1);
+}
+
+#[test]
+fn every_frame_tick_appears_once_and_log_time_never_decreases() {
+    let dir = tempfile::tempdir().unwrap();
+    let w = record_run(dir.path(), 6);
+    let found = inspect(&w.path).unwrap();
+    assert_eq!(
+        found.frames,
+        FrameTicks {
+            count: 6,
+            first: Some(0),
+            last: Some(5),
+            consecutive: true,
+        }
+    );
+    assert!(found.log_time_non_decreasing);
+    assert!(found.publish_time_is_log_time);
+    assert_eq!(found.log_time_range_ns, Some((0, 5 * PERIOD_NS)));
+
+    // The late event was written at the last time, and keeps its own in its timestamp.
+    let all = messages(&w.path);
+    let late = all
+        .iter()
+        .find(|(topic, _, json)| topic == "/log" && json["message"] == "late report")
+        .unwrap();
+    assert_eq!(late.1, 5 * PERIOD_NS);
+    assert_eq!(late.2["timestamp"]["nsec"], PERIOD_NS);
+    assert_eq!(late.2["level"], 4);
+    assert_eq!(late.2["name"], "agent-3");
+}
+
+#[test]
+fn metadata_holds_the_run_and_the_scenario() {
+    let dir = tempfile::tempdir().unwrap();
+    let w = record_run(dir.path(), 2);
+    let found = inspect(&w.path).unwrap();
+    let run = found.run_metadata().expect("swarm.run record");
+    assert_eq!(run["run_id"], "test-run");
+    assert_eq!(run["clock"], "lockstep");
+    assert_eq!(run["swarm_version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(run["seed"], "1");
+    assert_eq!(run["vehicles"], "12");
+    assert_eq!(run["scenario_name"], "c1-goal");
+    assert_eq!(run["controller"], "c1");
+    assert!(run["start_time"].ends_with('Z'), "{}", run["start_time"]);
+    assert!(run["start_time_unix_ns"].parse::<u128>().unwrap() > 0);
+    let scenario = scenario();
+    let from_toml = Scenario::parse(&run["scenario_toml"], "metadata").unwrap();
+    assert_eq!(from_toml, scenario);
+    let from_json: Scenario = serde_json::from_str(&run["scenario_json"]).unwrap();
+    assert_eq!(from_json, scenario);
+}
+
+#[test]
+fn frame_message_carries_every_state_under_the_schema_field_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let w = record_run(dir.path(), 3);
+    let all = messages(&w.path);
+    let (_, log_time, frame) = all
+        .iter()
+        .find(|(t, _, j)| t == "/frame" && j["tick"] == 2)
+        .unwrap();
+    assert_eq!(*log_time, 2 * PERIOD_NS);
+    assert_eq!(frame["sim_time_ns"], 2 * PERIOD_NS);
+
+    let schema = Topic::Frame.schema();
+    let keys = |v: &Value| {
+        v.as_object()
+            .unwrap()
+            .keys()
+            .cloned()
+            .collect::<BTreeSet<_>>()
+    };
+    assert_eq!(keys(frame), keys(&schema["properties"]));
+    let vehicle_schema = &schema["properties"]["vehicles"]["items"]["properties"];
+    let expected = states(&scenario(), 2);
+    let vehicles = frame["vehicles"].as_array().unwrap();
+    assert_eq!(vehicles.len(), expected.len());
+    for (v, s) in vehicles.iter().zip(&expected) {
+        assert_eq!(keys(v), keys(vehicle_schema));
+        let decoded: [f64; 4] = serde_json::from_value(v["attitude"].clone()).unwrap();
+        // Bit for bit: serde_json writes the shortest text that parses back to the same f64.
+        assert_eq!(decoded, s.attitude);
+        assert_eq!(v["id"], s.id);
+    }
+}
+
+#[test]
+fn tf_starts_with_the_enu_root_and_gives_each_vehicle_its_pose() {
+    let dir = tempfile::tempdir().unwrap();
+    let w = record_run(dir.path(), 2);
+    let all = messages(&w.path);
+    let (_, _, tf) = all.iter().find(|(t, _, _)| t == "/tf").unwrap();
+    let transforms = tf["transforms"].as_array().unwrap();
+    assert_eq!(transforms.len() as u64, 1 + w.vehicles);
+    assert_eq!(transforms[0]["parent_frame_id"], ENU_FRAME);
+    assert_eq!(transforms[0]["child_frame_id"], WORLD_FRAME);
+    let expected = states(&scenario(), 0);
+    for (t, s) in transforms[1..].iter().zip(&expected) {
+        assert_eq!(t["parent_frame_id"], WORLD_FRAME);
+        assert_eq!(t["child_frame_id"], format!("vehicle_{}", s.id));
+        assert_eq!(t["translation"]["y"], s.position[1]);
+        // Ours is [w, x, y, z]; Foxglove's {x, y, z, w}.
+        assert_eq!(t["rotation"]["w"], s.attitude[0]);
+        assert_eq!(t["rotation"]["z"], s.attitude[3]);
+    }
+    let (_, _, scene) = all.iter().find(|(t, _, _)| t == "/scene").unwrap();
+    let entities = scene["entities"].as_array().unwrap();
+    assert_eq!(entities.len() as u64, w.vehicles);
+    assert_eq!(entities[4]["frame_id"], "vehicle_4");
+    assert_eq!(entities[4]["lifetime"]["sec"], 0);
+    assert_eq!(entities[4]["lifetime"]["nsec"], 0);
+}
+
+/// Checks `value` against the parts of JSON Schema the recorder's schemas use: type,
+/// properties, required, additionalProperties, items, minItems, maxItems, const, enum,
+/// oneOf, minimum and maximum.
+fn validate(value: &Value, schema: &Value, at: &str) -> Result<(), String> {
+    let fail = |what: String| Err(format!("{at}: {what}"));
+    if let Some(types) = schema.get("type") {
+        let types: Vec<&str> = match types {
+            Value::String(t) => vec![t.as_str()],
+            Value::Array(ts) => ts.iter().filter_map(Value::as_str).collect(),
+            _ => return fail("bad type".into()),
+        };
+        let ok = types.iter().any(|t| match *t {
+            "object" => value.is_object(),
+            "array" => value.is_array(),
+            "string" => value.is_string(),
+            "number" => value.is_number(),
+            "integer" => value.is_u64() || value.is_i64(),
+            "boolean" => value.is_boolean(),
+            "null" => value.is_null(),
+            _ => false,
+        });
+        if !ok {
+            return fail(format!("{value} is not {types:?}"));
+        }
+    }
+    if let Some(c) = schema.get("const")
+        && c != value
+    {
+        return fail(format!("{value} is not {c}"));
+    }
+    if let Some(Value::Array(options)) = schema.get("enum")
+        && !options.contains(value)
+    {
+        return fail(format!("{value} is not one of {options:?}"));
+    }
+    if let Some(Value::Array(branches)) = schema.get("oneOf") {
+        let matching = branches
+            .iter()
+            .filter(|b| validate(value, b, at).is_ok())
+            .count();
+        if matching != 1 {
+            return fail(format!("{value} matches {matching} branches of oneOf"));
+        }
+    }
+    if let Some(n) = value.as_f64() {
+        if schema
+            .get("minimum")
+            .and_then(Value::as_f64)
+            .is_some_and(|m| n < m)
+        {
+            return fail(format!("{n} below minimum"));
+        }
+        if schema
+            .get("maximum")
+            .and_then(Value::as_f64)
+            .is_some_and(|m| n > m)
+        {
+            return fail(format!("{n} above maximum"));
+        }
+    }
+    if let Value::Object(fields) = value {
+        let properties = schema.get("properties").and_then(Value::as_object);
+        for name in schema
+            .get("required")
+            .and_then(Value::as_array)
+            .into_iter()
+            .flatten()
+        {
+            if !fields.contains_key(name.as_str().unwrap()) {
+                return fail(format!("missing {name}"));
+            }
+        }
+        for (name, field) in fields {
+            match properties.and_then(|p| p.get(name)) {
+                Some(s) => validate(field, s, &format!("{at}.{name}"))?,
+                None if schema.get("additionalProperties") == Some(&Value::Bool(false)) => {
+                    return fail(format!("unexpected field {name}"));
+                }
+                None => {}
+            }
+        }
+    }
+    if let Value::Array(items) = value {
+        let len = items.len() as u64;
+        if schema
+            .get("minItems")
+            .and_then(Value::as_u64)
+            .is_some_and(|m| len < m)
+        {
+            return fail(format!("{len} items, too few"));
+        }
+        if schema
+            .get("maxItems")
+            .and_then(Value::as_u64)
+            .is_some_and(|m| len > m)
+        {
+            return fail(format!("{len} items, too many"));
+        }
+        if let Some(s) = schema.get("items") {
+            for (i, item) in items.iter().enumerate() {
+                validate(item, s, &format!("{at}[{i}]"))?;
+            }
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn every_message_validates_against_the_schema_stored_in_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let w = record_run(dir.path(), 3);
+    let bytes = std::fs::read(&w.path).unwrap();
+    let mut topics = BTreeSet::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let schema = m.channel.schema.as_ref().unwrap();
+        assert_eq!(schema.encoding, "jsonschema");
+        let schema: Value = serde_json::from_slice(&schema.data).unwrap();
+        let value: Value = serde_json::from_slice(&m.data).unwrap();
+        validate(&value, &schema, &m.channel.topic).unwrap();
+        topics.insert(m.channel.topic.clone());
+    }
+    let all: BTreeSet<String> = Topic::ALL.iter().map(|t| t.name().to_owned()).collect();
+    assert_eq!(topics, all);
+}
+
+#[test]
+fn the_validator_rejects_what_the_schemas_forbid() {
+    let frame = Topic::Frame.schema();
+    let good = serde_json::json!({ "tick": 1, "sim_time_ns": 2, "vehicles": [] });
+    validate(&good, &frame, "/frame").unwrap();
+    let extra = serde_json::json!({ "tick": 1, "sim_time_ns": 2, "vehicles": [], "x": 0 });
+    assert!(validate(&extra, &frame, "/frame").is_err());
+    let missing = serde_json::json!({ "tick": 1, "vehicles": [] });
+    assert!(validate(&missing, &frame, "/frame").is_err());
+    let log = Topic::Log.schema();
+    let bad_level = serde_json::json!({
+        "timestamp": { "sec": 0, "nsec": 0 }, "level": 9, "message": "", "name": "",
+        "file": "", "line": 0,
+    });
+    assert!(validate(&bad_level, &log, "/log").is_err());
+}
+
+#[test]
+fn a_recorder_dropped_without_finish_still_leaves_a_complete_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    let scenario = scenario();
+    let result = std::panic::catch_unwind(|| {
+        let mut rec = Recorder::create(&path, &scenario, &metadata(&scenario)).unwrap();
+        for k in 0..4 {
+            let header = FrameHeader {
+                tick: k,
+                sim_time_ns: k * PERIOD_NS,
+                flags: 0,
+            };
+            rec.frame(&header, &states(&scenario, k)).unwrap();
+        }
+        panic!("the supervisor failed mid-run");
+    });
+    assert!(result.is_err());
+    let found = inspect(&path).unwrap();
+    assert_eq!(found.count(Topic::Frame), 4);
+    assert_eq!(found.frames.last, Some(3));
+    assert!(found.summary_agrees(), "{found:#?}");
+}
+
+#[test]
+fn flushed_messages_survive_a_process_killed_before_finish() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    let scenario = scenario();
+    let mut rec = Recorder::create(&path, &scenario, &metadata(&scenario)).unwrap();
+    for k in 0..3 {
+        let header = FrameHeader {
+            tick: k,
+            sim_time_ns: k * PERIOD_NS,
+            flags: 0,
+        };
+        rec.frame(&header, &states(&scenario, k)).unwrap();
+    }
+    rec.flush().unwrap();
+    // What a SIGKILL now would leave: the bytes on disk, without summary or footer.
+    let bytes = std::fs::read(&path).unwrap();
+    drop(rec);
+    let options = mcap::read::Options::IgnoreEndMagic.into();
+    let frames = mcap::MessageStream::new_with_options(&bytes, options)
+        .unwrap()
+        .map_while(Result::ok)
+        .filter(|m| m.channel.topic == "/frame")
+        .count();
+    assert_eq!(frames, 3);
+    // inspect() reports such a file as damaged rather than guessing.
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes).unwrap();
+    let err = inspect(&cut).unwrap_err();
+    assert!(matches!(err, RecordError::Read { .. }), "{err:?}");
+    assert!(err.to_string().contains("cut.mcap"), "{err}");
+}
+
+#[test]
+fn a_missing_file_is_named_in_the_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let err = inspect(&dir.path().join("nothing.mcap")).unwrap_err();
+    assert!(matches!(err, RecordError::Open { .. }));
+    assert!(err.to_string().contains("nothing.mcap"), "{err}");
+}
+
+#[test]
+fn safety_without_a_pair_is_null() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    let scenario = scenario();
+    let mut rec = Recorder::create(&path, &scenario, &metadata(&scenario)).unwrap();
+    let header = FrameHeader::default();
+    rec.safety(&header, None, 0).unwrap();
+    let pair = crate::proximity::ClosestPair {
+        distance: 0.25,
+        pair: [1, 4],
+    };
+    rec.safety(&header, Some(pair), 1).unwrap();
+    rec.finish().unwrap();
+    let safety: Vec<Value> = messages(&path)
+        .into_iter()
+        .filter(|(t, _, _)| t == "/safety")
+        .map(|(_, _, j)| j)
+        .collect();
+    assert!(safety[0]["min_distance_m"].is_null() && safety[0]["pair"].is_null());
+    assert_eq!(safety[1]["min_distance_m"], 0.25);
+    assert_eq!(safety[1]["pair"], serde_json::json!([1, 4]));
+    assert_eq!(safety[1]["new_collisions"], 1);
+}
+
+#[test]
+fn rfc3339_formats_known_instants() {
+    let at = |secs, millis| {
+        rfc3339(std::time::Duration::from_secs(secs) + std::time::Duration::from_millis(millis))
+    };
+    assert_eq!(at(0, 0), "1970-01-01T00:00:00.000Z");
+    assert_eq!(at(951_782_400, 5), "2000-02-29T00:00:00.005Z");
+    assert_eq!(at(1_700_000_000, 250), "2023-11-14T22:13:20.250Z");
+    assert_eq!(at(4_107_542_399, 999), "2100-02-28T23:59:59.999Z");
+}

@@ -1,0 +1,105 @@
+//! Turns what a run observed into its `summary.json`: final tracking errors against each
+//! vehicle's reference, the safety record and each agent's outcome. Shared by the
+//! in-process and the multi-process runtimes, so both report the same way.
+
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use swarm_agent::control::attitude::heading_error;
+use swarm_agent::reference::ReferenceTrajectory;
+use swarm_schemas::Scenario;
+use swarm_schemas::summary::{AgentOutcome, CommStats, ErrorStats, FinalState, MaxStat, Summary};
+use swarm_schemas::wire::{FrameHeader, VehicleState};
+
+use crate::safety::SafetyMonitor;
+
+/// Everything a summary is made of.
+pub struct RunRecord<'a> {
+    pub scenario: &'a Scenario,
+    /// `in-process`, `lockstep` or `realtime`.
+    pub clock: &'a str,
+    /// The last frame received and its header.
+    pub last_header: FrameHeader,
+    pub last_frame: &'a [VehicleState],
+    pub safety: &'a SafetyMonitor,
+    pub frames_recorded: u64,
+    pub frames_lost: u64,
+    pub commands_rejected: u64,
+    pub comm: Option<CommStats>,
+    /// Per vehicle: `completed` or what happened to its agent.
+    pub outcomes: Vec<String>,
+    pub wall_time_s: f64,
+}
+
+/// Position and heading error of `state` against its reference at `time_s`.
+pub fn tracking_error(scenario: &Scenario, time_s: f64, state: &VehicleState) -> (f64, f64) {
+    let reference = ReferenceTrajectory::for_vehicle(
+        &scenario.reference,
+        state.id as usize,
+        scenario.fleet.count,
+    )
+    .at(time_s);
+    let [w, x, y, z] = state.attitude;
+    let attitude = UnitQuaternion::new_normalize(Quaternion::new(w, x, y, z));
+    (
+        (Vector3::from(state.position) - reference.position).norm(),
+        heading_error(&attitude, reference.heading).abs(),
+    )
+}
+
+/// The summary of a run.
+pub fn summarise(record: RunRecord<'_>) -> Summary {
+    let scenario = record.scenario;
+    let time_s = record.last_header.sim_time_ns as f64 * 1e-9;
+    let errors: Vec<(f64, f64)> = record
+        .last_frame
+        .iter()
+        .map(|s| tracking_error(scenario, time_s, s))
+        .collect();
+    let closest = record.safety.closest();
+    let agents = record
+        .last_frame
+        .iter()
+        .zip(&errors)
+        .zip(record.outcomes)
+        .map(|((s, &(position, heading)), outcome)| AgentOutcome {
+            id: s.id,
+            outcome,
+            final_position_error_m: position,
+            final_heading_error_rad: heading,
+            final_state: FinalState {
+                position: s.position,
+                velocity: s.velocity,
+                attitude: s.attitude,
+                angular_velocity: s.angular_velocity,
+            },
+        })
+        .collect();
+    let positions = errors.iter().map(|e| e.0);
+    Summary {
+        scenario: scenario.name.clone(),
+        controller: scenario.controller.name().to_owned(),
+        vehicles: scenario.fleet.count,
+        seed: scenario.seed,
+        clock: record.clock.to_owned(),
+        sim_time_s: time_s,
+        wall_time_s: record.wall_time_s,
+        ticks: record.last_header.tick,
+        min_inter_agent_distance_m: closest.map_or(f64::INFINITY, |c| c.distance),
+        min_distance_time_s: closest.map_or(0.0, |c| c.time_s),
+        min_distance_pair: closest.map_or([0, 0], |c| c.pair),
+        min_obstacle_distance_m: None,
+        safety_radius_m: scenario.avoidance.safety_radius_m,
+        collisions: record.safety.collisions(),
+        final_position_error_m: ErrorStats {
+            max: positions.clone().fold(0.0, f64::max),
+            mean: positions.sum::<f64>() / errors.len().max(1) as f64,
+        },
+        final_heading_error_rad: MaxStat {
+            max: errors.iter().map(|e| e.1).fold(0.0, f64::max),
+        },
+        frames_recorded: record.frames_recorded,
+        frames_lost: record.frames_lost,
+        commands_rejected: record.commands_rejected,
+        comm: record.comm,
+        agents,
+    }
+}

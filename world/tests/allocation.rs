@@ -1,0 +1,109 @@
+//! The world's per-tick path allocates nothing once warmed up: a run five times as long
+//! makes exactly as many allocations on the world's thread. (Its own test binary, since it
+//! installs a counting global allocator.)
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::thread;
+use std::time::Duration;
+
+use swarm_agent::node::{AgentOptions, run_agent};
+use swarm_schemas::Scenario;
+use swarm_schemas::services::{self, FrameReader, RunId, Services};
+use swarm_world::node::{WorldOptions, run_world};
+
+struct Counting;
+
+thread_local! {
+    static COUNTED: Cell<bool> = const { Cell::new(false) };
+}
+static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
+
+fn count() {
+    if COUNTED.try_with(Cell::get).unwrap_or(false) {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
+// SAFETY: forwards every call to the system allocator unchanged.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count();
+        unsafe { System.alloc(layout) }
+    }
+
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        count();
+        unsafe { System.alloc_zeroed(layout) }
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+const C1_GOAL: &str = include_str!("../../scenarios/c1-goal.toml");
+
+/// Allocations on the world's thread over a whole lockstep run of `duration_s`.
+fn world_allocations(duration_s: f64) -> u64 {
+    let mut scenario = Scenario::parse(C1_GOAL, "c1-goal.toml").expect("c1-goal is valid");
+    scenario.fleet.count = 3;
+    scenario.timing.duration_s = duration_s;
+    let run = RunId::generate();
+    let allocations = thread::scope(|scope| {
+        let world = scope.spawn(|| {
+            let before = ALLOCATIONS.load(Ordering::Relaxed);
+            COUNTED.set(true);
+            let stats = run_world(&scenario, &run, &WorldOptions::default());
+            COUNTED.set(false);
+            stats.expect("the run completes");
+            ALLOCATIONS.load(Ordering::Relaxed) - before
+        });
+        for id in 0..3 {
+            let (scenario, run) = (&scenario, &run);
+            scope.spawn(move || run_agent(scenario, run, id, &AgentOptions::default()).unwrap());
+        }
+        let node = services::create_node(&run, "supervisor").unwrap();
+        let services = Services::open(&node, &run, 3).unwrap();
+        let events = services.world_event_subscriber().unwrap();
+        let stats = services.world_stats_subscriber().unwrap();
+        let commands = services.command_subscriber("supervisor").unwrap();
+        let telemetry = services.telemetry_subscriber().unwrap();
+        let ready = services
+            .frame_ready_listener(FrameReader::Supervisor)
+            .unwrap();
+        let shutdown = services.shutdown_notifier().unwrap();
+        let frames = services.frame_subscriber(FrameReader::Supervisor).unwrap();
+        let mut done = false;
+        while !done {
+            ready.timed_wait(|_| {}, Duration::from_millis(50)).unwrap();
+            while events.receive().unwrap().is_some() {}
+            while commands.receive().unwrap().is_some() {}
+            while telemetry.receive().unwrap().is_some() {}
+            while let Some(frame) = frames.receive().unwrap() {
+                done |= frame.user_header().is_final();
+            }
+        }
+        while stats.receive().unwrap().is_some() {}
+        shutdown.notify().unwrap();
+        world.join().unwrap()
+    });
+    services::remove_run_resources(&run).unwrap();
+    allocations
+}
+
+#[test]
+fn world_tick_path_does_not_allocate() {
+    let short = world_allocations(0.1);
+    let long = world_allocations(0.5);
+    assert_eq!(long, short, "250 ticks allocate {long} times, 50 ticks {short}");
+}

@@ -1,0 +1,486 @@
+//! The world and agent processes over shared memory, run as threads of this test: a world
+//! thread, one thread per agent and a minimal supervisor thread that records every frame,
+//! command, telemetry sample, event and the stats, then notifies `shutdown`.
+
+use std::thread;
+use std::time::{Duration, Instant};
+
+use swarm_agent::Agent;
+use swarm_agent::node::{AgentExit, AgentOptions, run_agent};
+use swarm_agent::sensing::Perception;
+use swarm_schemas::Scenario;
+use swarm_schemas::services::{self, FrameReader, RunId, Services};
+use swarm_schemas::wire::{
+    Command, FrameHeader, VehicleState, WorldEvent, WorldEventKind, WorldStats,
+};
+use swarm_world::World;
+use swarm_world::node::{Clock, NodeError, WorldOptions, run_world};
+
+const C1_GOAL: &str = include_str!("../../scenarios/c1-goal.toml");
+
+/// The shipped c1-goal, cut to `vehicles` and `duration_s`.
+fn c1_goal(vehicles: usize, duration_s: f64) -> Scenario {
+    let mut scenario = Scenario::parse(C1_GOAL, "c1-goal.toml").expect("c1-goal is valid");
+    scenario.fleet.count = vehicles;
+    scenario.timing.duration_s = duration_s;
+    scenario
+}
+
+/// Every frame of the in-process loop (supervisor/src/in_process.rs), the final one
+/// included.
+fn in_process_frames(scenario: &Scenario) -> Vec<Vec<VehicleState>> {
+    let count = scenario.fleet.count;
+    let mut world = World::new(scenario);
+    let mut agents: Vec<Agent> = (0..count as u32)
+        .map(|id| Agent::new(scenario, id))
+        .collect();
+    let mut perception = Perception::with_capacity(count);
+    let mut frame = Vec::with_capacity(count);
+    let mut frames = Vec::new();
+    for _ in 0..scenario.timing.ticks() {
+        let header = world.header();
+        world.write_frame(&mut frame);
+        frames.push(frame.clone());
+        for agent in &mut agents {
+            agent
+                .sensing
+                .perceive(&header, &frame, &mut perception)
+                .unwrap();
+            let command = agent.controller.step(&perception);
+            let _ = world.apply(&command);
+        }
+        world.step();
+    }
+    world.write_frame(&mut frame);
+    frames.push(frame);
+    frames
+}
+
+/// What the test supervisor saw.
+#[derive(Debug, Default)]
+struct Record {
+    headers: Vec<FrameHeader>,
+    frames: Vec<Vec<VehicleState>>,
+    commands: Vec<Command>,
+    telemetry: usize,
+    events: Vec<WorldEvent>,
+    stats: Vec<WorldStats>,
+}
+
+impl Record {
+    fn events_of(&self, kind: WorldEventKind) -> Vec<&WorldEvent> {
+        self.events.iter().filter(|e| e.kind == kind).collect()
+    }
+}
+
+/// A minimal supervisor: every subscriber first, the frame subscriber last (the world
+/// starts once it sees it), drain everything on every `frame-ready`, and notify `shutdown`
+/// after the final frame — or after the frame of `stop_at`.
+fn supervise(run: &RunId, vehicles: usize, stop_at: Option<u64>) -> Record {
+    let node = services::create_node(run, "supervisor").unwrap();
+    let services = Services::open(&node, run, vehicles).unwrap();
+    let events = services.world_event_subscriber().unwrap();
+    let stats = services.world_stats_subscriber().unwrap();
+    let commands = services.command_subscriber("supervisor").unwrap();
+    let telemetry = services.telemetry_subscriber().unwrap();
+    let frame_ready = services
+        .frame_ready_listener(FrameReader::Supervisor)
+        .unwrap();
+    let shutdown = services.shutdown_notifier().unwrap();
+    let frames = services.frame_subscriber(FrameReader::Supervisor).unwrap();
+    let mut record = Record::default();
+    let give_up = Instant::now() + Duration::from_secs(60);
+    let mut done = false;
+    while !done {
+        assert!(Instant::now() < give_up, "the run did not end");
+        frame_ready
+            .timed_wait(|_| {}, Duration::from_millis(50))
+            .unwrap();
+        while let Some(sample) = events.receive().unwrap() {
+            record.events.push(*sample.payload());
+        }
+        while let Some(sample) = commands.receive().unwrap() {
+            record.commands.push(*sample.payload());
+        }
+        while telemetry.receive().unwrap().is_some() {
+            record.telemetry += 1;
+        }
+        while let Some(sample) = frames.receive().unwrap() {
+            let header = *sample.user_header();
+            record.headers.push(header);
+            record.frames.push(sample.payload().to_vec());
+            done |= header.is_final() || stop_at.is_some_and(|t| header.tick >= t);
+        }
+        while let Some(sample) = stats.receive().unwrap() {
+            record.stats.push(*sample.payload());
+        }
+    }
+    shutdown.notify().unwrap();
+    record
+}
+
+/// Outcome of one run over shared memory.
+struct Run {
+    world: Result<WorldStats, NodeError>,
+    agents: Vec<Result<AgentExit, swarm_agent::node::NodeError>>,
+    record: Record,
+    wall: Duration,
+}
+
+/// Runs `scenario` with the world, the agents in `agents` and the test supervisor, each
+/// on its own thread; `fake` agents are run by the given closures instead.
+fn run_threads(
+    scenario: &Scenario,
+    run: &RunId,
+    world_options: WorldOptions,
+    agents: &[u32],
+    stop_at: Option<u64>,
+) -> Run {
+    let started = Instant::now();
+    let vehicles = scenario.fleet.count;
+    thread::scope(|scope| {
+        let world = scope.spawn(|| run_world(scenario, run, &world_options));
+        let agents: Vec<_> = agents
+            .iter()
+            .map(|&id| scope.spawn(move || run_agent(scenario, run, id, &AgentOptions::default())))
+            .collect();
+        let record = supervise(run, vehicles, stop_at);
+        Run {
+            world: world.join().unwrap(),
+            agents: agents.into_iter().map(|a| a.join().unwrap()).collect(),
+            record,
+            wall: started.elapsed(),
+        }
+    })
+}
+
+fn assert_every_frame_once(record: &Record, ticks: u64) {
+    let seen: Vec<u64> = record.headers.iter().map(|h| h.tick).collect();
+    assert_eq!(
+        seen,
+        (0..=ticks).collect::<Vec<_>>(),
+        "frames lost or repeated"
+    );
+    let finals: Vec<bool> = record.headers.iter().map(FrameHeader::is_final).collect();
+    assert!(finals[..finals.len() - 1].iter().all(|f| !f));
+    assert!(finals[finals.len() - 1], "the last frame is final");
+}
+
+fn assert_leaves_nothing(run: &RunId) {
+    services::remove_run_resources(run).unwrap();
+    assert!(
+        !run.root_dir().exists(),
+        "{} is left",
+        run.root_dir().display()
+    );
+    assert_eq!(
+        services::shared_memory_files(run),
+        Vec::<std::path::PathBuf>::new()
+    );
+}
+
+#[test]
+fn lockstep_run_over_shared_memory_matches_in_process_bit_for_bit() {
+    let scenario = c1_goal(12, 0.5);
+    let ticks = scenario.timing.ticks();
+    let run = RunId::generate();
+    let ids: Vec<u32> = (0..12).collect();
+    let outcome = run_threads(&scenario, &run, WorldOptions::default(), &ids, None);
+
+    let stats = outcome.world.unwrap();
+    for agent in &outcome.agents {
+        assert_eq!(
+            agent.as_ref().unwrap(),
+            &AgentExit::Completed {
+                commands: ticks,
+                shutdown: true
+            }
+        );
+    }
+    let record = &outcome.record;
+    assert_every_frame_once(record, ticks);
+    assert_eq!(record.frames, in_process_frames(&scenario));
+    assert_eq!(record.stats, [stats]);
+    assert_eq!(stats.ticks, ticks);
+    assert_eq!(stats.clock, WorldStats::LOCKSTEP);
+    assert_eq!(stats.commands_applied, 12 * ticks);
+    assert_eq!(
+        (
+            stats.commands_rejected,
+            stats.commands_late,
+            stats.commands_missing
+        ),
+        (0, 0, 0)
+    );
+    assert_eq!(stats.deadline_misses, 0);
+    assert_eq!(stats.lockstep_latency.count, ticks);
+    assert!(stats.lockstep_latency.p50_ns <= stats.lockstep_latency.max_ns);
+    assert!(record.events.is_empty(), "{:?}", record.events);
+    assert_eq!(record.commands.len() as u64, 12 * ticks);
+    assert_eq!(record.telemetry as u64, 12 * ticks);
+    assert_leaves_nothing(&run);
+}
+
+#[test]
+fn two_runs_at_once_do_not_interfere() {
+    // Different fleets: a frame of one run read by the other would not even fit.
+    let (a, b) = (c1_goal(4, 0.2), c1_goal(3, 0.3));
+    let (run_a, run_b) = (RunId::generate(), RunId::generate());
+    let (ids_a, ids_b): (Vec<u32>, Vec<u32>) = ((0..4).collect(), (0..3).collect());
+    let (outcome_a, outcome_b) = thread::scope(|scope| {
+        let first = scope.spawn(|| run_threads(&a, &run_a, WorldOptions::default(), &ids_a, None));
+        let second = scope.spawn(|| run_threads(&b, &run_b, WorldOptions::default(), &ids_b, None));
+        (first.join().unwrap(), second.join().unwrap())
+    });
+    for (outcome, scenario, run) in [(outcome_a, &a, &run_a), (outcome_b, &b, &run_b)] {
+        let stats = outcome.world.unwrap();
+        assert_eq!(stats.deadline_misses, 0);
+        assert_every_frame_once(&outcome.record, scenario.timing.ticks());
+        assert_eq!(outcome.record.frames, in_process_frames(scenario));
+        assert_leaves_nothing(run);
+    }
+}
+
+#[test]
+fn missing_agent_gets_a_deadline_miss_and_the_run_still_ends() {
+    let scenario = c1_goal(3, 0.05);
+    let ticks = scenario.timing.ticks();
+    let run = RunId::generate();
+    let options = WorldOptions {
+        deadline: Duration::from_millis(300),
+        startup_timeout: Duration::from_millis(300),
+        ..WorldOptions::default()
+    };
+    // Agent 2 never starts.
+    let outcome = run_threads(&scenario, &run, options, &[0, 1], None);
+
+    let stats = outcome.world.unwrap();
+    let record = &outcome.record;
+    assert_every_frame_once(record, ticks);
+    let absent = record.events_of(WorldEventKind::AGENT_ABSENT_AT_START);
+    assert_eq!(absent.len(), 1);
+    assert_eq!(absent[0].agent, 2);
+    let misses = record.events_of(WorldEventKind::DEADLINE_MISS);
+    assert_eq!(misses.len(), 1, "{:?}", record.events);
+    assert_eq!((misses[0].agent, misses[0].tick), (2, 0));
+    assert_eq!(misses[0].value, 0.3);
+    assert_eq!(stats.deadline_misses, 1);
+    assert_eq!(stats.commands_missing, ticks);
+    assert_eq!(stats.commands_applied, 2 * ticks);
+    // Waited once for the deadline at tick 0, not at every tick.
+    assert!(stats.lockstep_latency.max_ns >= 300_000_000);
+    assert!(stats.lockstep_latency.p50_ns < 300_000_000);
+    assert!(
+        outcome.wall < Duration::from_secs(5),
+        "took {:?}",
+        outcome.wall
+    );
+    for agent in &outcome.agents {
+        assert!(matches!(
+            agent,
+            Ok(AgentExit::Completed { shutdown: true, .. })
+        ));
+    }
+    assert_leaves_nothing(&run);
+}
+
+#[test]
+fn realtime_run_applies_commands_as_they_come_and_measures_their_age() {
+    let scenario = c1_goal(3, 0.2);
+    let ticks = scenario.timing.ticks();
+    let run = RunId::generate();
+    let options = WorldOptions {
+        clock: Clock::Realtime { speed: 1.0 },
+        ..WorldOptions::default()
+    };
+    let outcome = run_threads(&scenario, &run, options, &[0, 1, 2], None);
+
+    let stats = outcome.world.unwrap();
+    assert_every_frame_once(&outcome.record, ticks);
+    assert_eq!(stats.clock, WorldStats::REALTIME);
+    assert_eq!((stats.ticks, stats.speed), (ticks, 1.0));
+    assert!(stats.commands_applied > 0);
+    assert_eq!(stats.command_age.count, stats.commands_applied);
+    assert!(stats.command_age.p50_ns > 0);
+    assert!(stats.command_age.p50_ns <= stats.command_age.p99_ns);
+    assert!(stats.command_age.p99_ns <= stats.command_age.max_ns);
+    assert_eq!(stats.lockstep_latency.count, 0);
+    // 0.2 s of simulated time at speed 1 takes at least 0.2 s.
+    assert!(stats.wall_time_ns >= 199_000_000, "{}", stats.wall_time_ns);
+    assert_leaves_nothing(&run);
+}
+
+#[test]
+fn supervisor_shutdown_stops_the_world_and_the_agents() {
+    let scenario = c1_goal(2, 10.0);
+    let run = RunId::generate();
+    let outcome = run_threads(&scenario, &run, WorldOptions::default(), &[0, 1], Some(10));
+
+    assert!(
+        matches!(outcome.world, Err(NodeError::Stopped { tick, .. }) if tick >= 10),
+        "{:?}",
+        outcome.world
+    );
+    for agent in &outcome.agents {
+        assert!(matches!(agent, Ok(AgentExit::Stopped { .. })), "{agent:?}");
+    }
+    assert_leaves_nothing(&run);
+}
+
+/// A hand-written agent: answers the frames `answer` accepts with a hover command.
+fn fake_agent(
+    scenario: &Scenario,
+    run: &RunId,
+    id: u32,
+    mut answer: impl FnMut(u64) -> bool,
+) -> u64 {
+    let node = services::create_node(run, &format!("agent-{id}")).unwrap();
+    let services = Services::open(&node, run, scenario.fleet.count).unwrap();
+    let shutdown = services.shutdown_listener(&format!("agent-{id}")).unwrap();
+    let frame_ready = services
+        .frame_ready_listener(FrameReader::Agent(id))
+        .unwrap();
+    let commands = services
+        .command_publisher(id, services::qos::STALL_TIMEOUT)
+        .unwrap();
+    let command_ready = services.command_ready_notifier(id).unwrap();
+    let frames = services.frame_subscriber(FrameReader::Agent(id)).unwrap();
+    let mut answered = 0;
+    loop {
+        frame_ready
+            .timed_wait(|_| {}, Duration::from_millis(50))
+            .unwrap();
+        let mut newest = None;
+        while let Some(sample) = frames.receive().unwrap() {
+            newest = Some(*sample.user_header());
+        }
+        let Some(header) = newest else { continue };
+        if header.is_final() {
+            break;
+        }
+        if answer(header.tick) {
+            let hover = Command::thrust_torque(id, header.tick, 0.35 * 9.81, [0.0; 3]);
+            commands.send_copy(hover).unwrap();
+            command_ready.notify().unwrap();
+            answered += 1;
+        }
+    }
+    shutdown
+        .timed_wait(|_| {}, Duration::from_secs(10))
+        .unwrap();
+    answered
+}
+
+#[test]
+fn stuck_agent_is_skipped_does_not_block_the_world_and_is_welcomed_back() {
+    let scenario = c1_goal(2, 1.0);
+    let ticks = scenario.timing.ticks();
+    let run = RunId::generate();
+    let options = WorldOptions {
+        deadline: Duration::from_millis(100),
+        ..WorldOptions::default()
+    };
+    let (world, record, stuck) = thread::scope(|scope| {
+        let world = scope.spawn(|| run_world(&scenario, &run, &options));
+        // Agent 0 paces the run at about 1 ms a tick.
+        let pacer = scope.spawn(|| {
+            fake_agent(&scenario, &run, 0, |_| {
+                thread::sleep(Duration::from_millis(1));
+                true
+            })
+        });
+        // Agent 1 answers ticks 0 to 2, then reads nothing for 300 ms (its frame buffer
+        // fills up), then answers again.
+        let stuck = scope.spawn(|| {
+            let mut slept = false;
+            fake_agent(&scenario, &run, 1, move |tick| {
+                if tick < 3 {
+                    return true;
+                }
+                if !slept {
+                    slept = true;
+                    thread::sleep(Duration::from_millis(300));
+                    return false;
+                }
+                true
+            })
+        });
+        let record = supervise(&run, 2, None);
+        pacer.join().unwrap();
+        (world.join().unwrap(), record, stuck.join().unwrap())
+    });
+
+    let stats = world.unwrap();
+    assert_every_frame_once(&record, ticks);
+    let misses = record.events_of(WorldEventKind::DEADLINE_MISS);
+    assert_eq!(misses.len(), 1, "{:?}", record.events);
+    assert_eq!((misses[0].agent, misses[0].tick), (1, 3));
+    let returned = record.events_of(WorldEventKind::AGENT_RETURNED);
+    assert_eq!(returned.len(), 1, "{:?}", record.events);
+    assert_eq!(returned[0].agent, 1);
+    assert!(returned[0].tick > 3);
+    assert_eq!(stats.deadline_misses, 1);
+    assert!(stats.commands_missing > 0);
+    assert!(stuck > 3);
+    assert_leaves_nothing(&run);
+}
+
+#[test]
+fn non_finite_command_is_rejected_and_reported() {
+    let scenario = c1_goal(1, 0.02);
+    let ticks = scenario.timing.ticks();
+    let run = RunId::generate();
+    let (world, record) = thread::scope(|scope| {
+        let world = scope.spawn(|| run_world(&scenario, &run, &WorldOptions::default()));
+        let agent = scope.spawn(|| {
+            let node = services::create_node(&run, "agent-0").unwrap();
+            let services = Services::open(&node, &run, 1).unwrap();
+            let shutdown = services.shutdown_listener("agent-0").unwrap();
+            let frame_ready = services
+                .frame_ready_listener(FrameReader::Agent(0))
+                .unwrap();
+            let commands = services
+                .command_publisher(0, services::qos::STALL_TIMEOUT)
+                .unwrap();
+            let command_ready = services.command_ready_notifier(0).unwrap();
+            let frames = services.frame_subscriber(FrameReader::Agent(0)).unwrap();
+            loop {
+                frame_ready
+                    .timed_wait(|_| {}, Duration::from_millis(50))
+                    .unwrap();
+                let Some(sample) = frames.receive().unwrap() else {
+                    continue;
+                };
+                let header = *sample.user_header();
+                if header.is_final() {
+                    break;
+                }
+                let thrust = if header.tick == 2 { f64::NAN } else { 0.0 };
+                let command = Command::thrust_torque(0, header.tick, thrust, [0.0; 3]);
+                commands.send_copy(command).unwrap();
+                command_ready.notify().unwrap();
+            }
+            shutdown
+                .timed_wait(|_| {}, Duration::from_secs(10))
+                .unwrap();
+        });
+        let record = supervise(&run, 1, None);
+        agent.join().unwrap();
+        (world.join().unwrap(), record)
+    });
+
+    let stats = world.unwrap();
+    assert_eq!(stats.commands_rejected, 1);
+    assert_eq!(stats.commands_applied, ticks - 1);
+    assert_eq!(
+        stats.deadline_misses, 0,
+        "a rejected command still answers the tick"
+    );
+    let rejected = record.events_of(WorldEventKind::COMMAND_REJECTED);
+    assert_eq!(rejected.len(), 1);
+    assert_eq!(
+        (rejected[0].agent, rejected[0].tick, rejected[0].value),
+        (0, 2, WorldEvent::REJECTED_NOT_FINITE)
+    );
+    assert_leaves_nothing(&run);
+}
