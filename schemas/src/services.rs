@@ -29,6 +29,7 @@ use std::fmt;
 use std::path::PathBuf;
 use std::str::FromStr;
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use std::sync::{Arc, OnceLock};
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use iceoryx2::node::NodeCreationFailure;
@@ -395,6 +396,10 @@ pub struct Services {
     pub world_events: TopicService<WorldEvent>,
     pub world_stats: TopicService<WorldStats>,
     pub shutdown: EventService,
+    /// Frame subscribers that must get every frame, fixed by
+    /// [`Services::fix_lossless_frame_readers`]; shared with the frame publisher's
+    /// backpressure handler.
+    lossless_frame_readers: Arc<OnceLock<Vec<u128>>>,
 }
 
 impl Services {
@@ -487,24 +492,22 @@ impl Services {
                 vehicles + 1 + qos::SPARE,
                 nodes,
             )?,
+            lossless_frame_readers: Arc::new(OnceLock::new()),
         })
     }
 
-    /// The world's frame publisher: slices of exactly `vehicles` states. Create it once
-    /// every reader that must not lose frames (the supervisor) is connected: those present
-    /// now block the publisher while their buffer is full (up to `stall`, then sending
-    /// fails); agents, and readers that come later, have frames dropped instead.
+    /// The world's frame publisher: slices of exactly `vehicles` states. Create it before
+    /// any reader subscribes: a subscriber attaches to the publishers that exist when it
+    /// is created, and iceoryx2 blocks a publisher only for attached subscribers (one
+    /// created earlier attaches on its first `receive`). Then, once the readers are there,
+    /// [`Services::fix_lossless_frame_readers`]: those readers block the publisher while
+    /// their buffer is full (up to `stall`, then sending fails); agents, and readers that
+    /// come later, have frames dropped instead. Until then every reader is lossless.
     pub fn frame_publisher(&self, stall: Duration) -> Result<FramePublisher, ServiceError> {
-        let mut lossless = Vec::with_capacity(1 + qos::SPARE);
-        self.frame.dynamic_config().list_subscribers(|details| {
-            if agent_of_port(details.subscriber_name.as_str()).is_none() {
-                lossless.push(details.subscriber_id.value());
-            }
-            CallbackProgression::Continue
-        });
         let slots = self.vehicles * (qos::AGENT_FRAME_BUFFER + qos::MAX_BORROWED)
             + (1 + qos::SPARE) * (qos::FRAME_BUFFER + qos::MAX_BORROWED)
             + qos::MAX_LOANED;
+        let lossless = Arc::clone(&self.lossless_frame_readers);
         self.frame
             .publisher_builder()
             .name(&port_name("world")?)
@@ -513,18 +516,32 @@ impl Services {
             .max_loaned_samples(qos::MAX_LOANED)
             .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
             // The worst case assumes every subscriber asks for FRAME_BUFFER; agents ask for
-            // AGENT_FRAME_BUFFER, so this many samples always suffice and the segment stays
-            // small for large swarms.
+            // AGENT_FRAME_BUFFER, so this many samples suffice and the segment stays small
+            // for large swarms.
             .override_sample_preallocation(move |worst| worst.min(slots))
-            .set_backpressure_handler(move |info: &BackpressureInfo| {
-                if lossless.contains(&info.receiver_port_id) {
-                    block_unless_stalled(info, stall)
-                } else {
+            .set_backpressure_handler(move |info: &BackpressureInfo| match lossless.get() {
+                Some(readers) if !readers.contains(&info.receiver_port_id) => {
                     BackpressureAction::DiscardData
                 }
+                _ => block_unless_stalled(info, stall),
             })
             .create()
             .map_err(|e| port_error(self.frame.name(), "frame publisher".into())(cause(e)))
+    }
+
+    /// Fixes the frame subscribers connected now that are not agents (the supervisor) as
+    /// the readers that must get every frame; returns how many there are. Only the first
+    /// call counts.
+    pub fn fix_lossless_frame_readers(&self) -> usize {
+        let mut lossless = Vec::with_capacity(1 + qos::SPARE);
+        self.frame.dynamic_config().list_subscribers(|details| {
+            if agent_of_port(details.subscriber_name.as_str()).is_none() {
+                lossless.push(details.subscriber_id.value());
+            }
+            CallbackProgression::Continue
+        });
+        let _ = self.lossless_frame_readers.set(lossless);
+        self.lossless_frame_readers.get().map_or(0, Vec::len)
     }
 
     /// A frame subscriber for `reader`.

@@ -153,9 +153,10 @@ impl WorldEventKind {
     /// Lockstep: an agent that had missed a deadline answered the current frame again and
     /// is waited for from now on. `value`: ticks it was away.
     pub const AGENT_RETURNED: WorldEventKind = WorldEventKind(3);
-    /// Lockstep: the agent had not connected when the world started; it is treated as
-    /// having missed tick 0's deadline only once it is found missing there. Sent before
-    /// frame 0. `value`: the startup wait, s.
+    /// The agent had not connected when the world's startup wait ended. The run starts
+    /// anyway; in lockstep the world waits for it at tick 0 like for any agent (so a
+    /// `DEADLINE_MISS` follows unless it connects in time). Sent before frame 0. `value`:
+    /// the startup wait, s.
     pub const AGENT_ABSENT_AT_START: WorldEventKind = WorldEventKind(4);
 }
 
@@ -222,8 +223,9 @@ pub struct WorldStats {
     /// Commands that answered an older frame than the current one. Lockstep discards
     /// them; realtime applies them unless the agent's newer command is already held.
     pub commands_late: u64,
-    /// Realtime: (agent, tick) pairs with no new command from the agent during the
-    /// tick. Lockstep: ticks an agent that is not waited for left unanswered.
+    /// (agent, tick) pairs without a command for the tick in time: in lockstep, none by
+    /// the end of the tick's wait (deadline misses and ticks of agents not waited for);
+    /// in realtime, no new command from the agent during the tick's period.
     pub commands_missing: u64,
     /// Lockstep deadline misses ([`WorldEventKind::DEADLINE_MISS`] events).
     pub deadline_misses: u64,

@@ -3,7 +3,6 @@
 
 use std::path::PathBuf;
 use std::process::Command;
-use std::sync::OnceLock;
 
 use swarm_schemas::Scenario;
 
@@ -22,26 +21,22 @@ pub fn scenario(name: &str) -> Scenario {
     Scenario::load(&scenario_path(name)).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// A command running the `swarm` binary, built once per test process in the profile the
-/// tests were built with.
+/// A command running the `swarm` binary of this build.
+///
+/// Cargo builds the binary with the workspace's tests because the supervisor package has
+/// integration tests of its own; it sits beside the `deps/` directory of this test.
 pub fn swarm() -> Command {
-    static BINARY: OnceLock<PathBuf> = OnceLock::new();
-    let path = BINARY.get_or_init(|| {
-        let build = escargot::CargoBuild::new()
-            .package("swarm-supervisor")
-            .bin("swarm")
-            .manifest_path(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../Cargo.toml"));
-        let build = if cfg!(debug_assertions) {
-            build
-        } else {
-            build.release()
-        };
-        build
-            .run()
-            .unwrap_or_else(|e| panic!("cannot build swarm: {e}"))
-            .path()
-            .to_owned()
-    });
+    let exe = std::env::current_exe().expect("the test knows its executable");
+    let profile_dir = exe
+        .parent()
+        .and_then(|deps| deps.parent())
+        .expect("tests run from target/<profile>/deps");
+    let path = profile_dir.join("swarm");
+    assert!(
+        path.exists(),
+        "{} is missing (hint: run the suite with `cargo nextest run --workspace --release`)",
+        path.display()
+    );
     Command::new(path)
 }
 
@@ -51,4 +46,53 @@ pub fn temp_dir() -> tempfile::TempDir {
         .prefix("swarm-test-")
         .tempdir()
         .expect("cannot create a temporary directory")
+}
+
+/// Process ids of the processes whose command line mentions `needle` (e.g. a run's output
+/// directory, which every process of the run is given).
+pub fn processes_mentioning(needle: &str) -> Vec<u32> {
+    let Ok(entries) = std::fs::read_dir("/proc") else {
+        return Vec::new();
+    };
+    entries
+        .filter_map(|e| e.ok()?.file_name().to_str()?.parse::<u32>().ok())
+        .filter(|pid| {
+            std::fs::read(format!("/proc/{pid}/cmdline"))
+                .map(|c| String::from_utf8_lossy(&c).contains(needle))
+                .unwrap_or(false)
+        })
+        .collect()
+}
+
+/// The pid of the agent process of vehicle `id` of the run writing to `out`, once it runs.
+pub fn agent_pid(out: &std::path::Path, id: u32) -> Option<u32> {
+    let needle = out.display().to_string();
+    processes_mentioning(&needle).into_iter().find(|pid| {
+        std::fs::read(format!("/proc/{pid}/cmdline")).is_ok_and(|c| {
+            let args: Vec<&[u8]> = c.split(|&b| b == 0).collect();
+            args.contains(&b"agent".as_slice())
+                && args
+                    .windows(2)
+                    .any(|w| w[0] == b"--id" && w[1] == id.to_string().as_bytes())
+        })
+    })
+}
+
+/// Polls `condition` every 20 ms for up to `timeout`; whether it became true.
+pub fn eventually(timeout: std::time::Duration, mut condition: impl FnMut() -> bool) -> bool {
+    let deadline = std::time::Instant::now() + timeout;
+    while std::time::Instant::now() < deadline {
+        if condition() {
+            return true;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    condition()
+}
+
+/// Reads `dir/summary.json`.
+pub fn read_summary(dir: &std::path::Path) -> swarm_schemas::summary::Summary {
+    let text = std::fs::read_to_string(dir.join("summary.json"))
+        .unwrap_or_else(|e| panic!("cannot read {}/summary.json: {e}", dir.display()));
+    serde_json::from_str(&text).expect("summary.json parses")
 }

@@ -147,11 +147,7 @@ pub fn run_world(
     let services = Services::open(&node, run, scenario.fleet.count).map_err(setup)?;
     let mut process = WorldProcess::connect(scenario, run, &services, options)?;
     process.wait_for_readers()?;
-    process.frames = Some(
-        services
-            .frame_publisher(options.stall_timeout)
-            .map_err(setup)?,
-    );
+    services.fix_lossless_frame_readers();
     process.started = Instant::now();
     match options.clock {
         Clock::Lockstep => process.lockstep()?,
@@ -191,7 +187,7 @@ struct WorldProcess<'a> {
     world: World,
     ticks: u64,
     frame: Vec<VehicleState>,
-    frames: Option<FramePublisher>,
+    frames: FramePublisher,
     frame_ready: EventNotifier,
     commands: TopicSubscriber<Command>,
     command_ready: EventListener,
@@ -207,7 +203,8 @@ struct WorldProcess<'a> {
 }
 
 impl<'a> WorldProcess<'a> {
-    /// Every port but the frame publisher, which waits for the readers.
+    /// Every port; the frame publisher first, so every reader attaches to it when it
+    /// subscribes (see [`Services::frame_publisher`]).
     fn connect(
         scenario: &Scenario,
         run: &'a RunId,
@@ -226,7 +223,9 @@ impl<'a> WorldProcess<'a> {
             world: World::new(scenario),
             ticks: scenario.timing.ticks(),
             frame: Vec::with_capacity(count),
-            frames: None,
+            frames: services
+                .frame_publisher(options.stall_timeout)
+                .map_err(setup)?,
             frame_ready: services.frame_ready_notifier().map_err(setup)?,
             commands: services.command_subscriber("world").map_err(setup)?,
             command_ready: services.command_ready_listener().map_err(setup)?,
@@ -497,11 +496,8 @@ impl<'a> WorldProcess<'a> {
             ..self.world.header()
         };
         self.world.write_frame(&mut self.frame);
-        let frames = self
+        let sent = self
             .frames
-            .as_ref()
-            .expect("the frame publisher is created");
-        let sent = frames
             .loan_slice_uninit(self.frame.len())
             .map_err(services::SendError::from)
             .and_then(|mut sample| {

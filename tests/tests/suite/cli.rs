@@ -50,6 +50,7 @@ fn malformed_scenario_exits_one_naming_the_problem() {
     );
     assert!(message.contains("line "), "{message}");
     assert!(!dir.path().join("summary.json").exists(), "nothing ran");
+    assert!(!dir.path().join("logs").exists(), "no process started");
 }
 
 #[test]

@@ -1,0 +1,227 @@
+//! The multi-process runtime end to end: the real `swarm` binary starting the world and
+//! one agent process per vehicle over iceoryx2.
+
+use std::process::{Child, Stdio};
+use std::time::{Duration, Instant};
+
+use nix::sys::signal::{Signal, kill};
+use nix::unistd::Pid;
+use swarm_schemas::summary::Summary;
+use swarm_supervisor::recorder::{self, Topic};
+use swarm_tests::{
+    agent_pid, eventually, processes_mentioning, read_summary, scenario_path, swarm, temp_dir,
+};
+
+fn start(name: &str, out: &std::path::Path, extra: &[&str]) -> Child {
+    swarm()
+        .arg("run")
+        .arg(scenario_path(name))
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("swarm starts")
+}
+
+/// Waits for `child` up to `timeout`, killing it if it takes longer.
+fn finish(mut child: Child, timeout: Duration) -> std::process::Output {
+    let deadline = Instant::now() + timeout;
+    while child.try_wait().unwrap().is_none() {
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            panic!("swarm did not end within {timeout:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
+
+fn no_process_left(out: &std::path::Path) {
+    let needle = out.display().to_string();
+    assert!(
+        eventually(Duration::from_secs(5), || processes_mentioning(&needle)
+            .is_empty()),
+        "processes left: {:?}",
+        processes_mentioning(&needle)
+    );
+}
+
+fn in_process(name: &str, out: &std::path::Path, extra: &[&str]) -> Summary {
+    let output = finish(
+        start(name, out, &[&["--in-process"], extra].concat()),
+        Duration::from_secs(120),
+    );
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    read_summary(out)
+}
+
+#[test]
+fn c1_goal_across_processes_equals_in_process_and_its_log_is_complete() {
+    let (dir, local) = (temp_dir(), temp_dir());
+    let output = finish(start("c1-goal", dir.path(), &[]), Duration::from_secs(300));
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let summary = read_summary(dir.path());
+    let expected = in_process("c1-goal", local.path(), &[]);
+    assert_eq!(summary.clock, "lockstep");
+    for (a, b) in summary.agents.iter().zip(&expected.agents) {
+        assert_eq!(
+            a.final_state, b.final_state,
+            "vehicle {} differs from the in-process run",
+            a.id
+        );
+        assert_eq!(a.outcome, "completed");
+        assert!(a.final_position_error_m <= 0.05 && a.final_heading_error_rad <= 0.05);
+    }
+    assert!(summary.min_inter_agent_distance_m >= 0.3 && summary.collisions == 0);
+    assert_eq!((summary.frames_recorded, summary.frames_lost), (15_001, 0));
+    let comm = summary
+        .comm
+        .as_ref()
+        .expect("a multi-process run reports its links");
+    assert_eq!(comm.latency_ns.count, 15_000);
+    assert_eq!(comm.deadline_misses, 0);
+
+    let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
+    assert!(mcap.log_time_non_decreasing);
+    assert!(
+        mcap.frames.consecutive && mcap.frames.first == Some(0) && mcap.frames.last == Some(15_000)
+    );
+    assert_eq!(mcap.count(Topic::Frame), summary.frames_recorded);
+    assert_eq!(mcap.count(Topic::Tf), summary.frames_recorded);
+    assert_eq!(mcap.count(Topic::Safety), summary.frames_recorded);
+    assert_eq!(mcap.count(Topic::Command), 12 * 15_000);
+    assert_eq!(mcap.count(Topic::Telemetry), 12 * 15_000);
+    assert!(
+        mcap.summary_agrees(),
+        "the file's statistics disagree with its messages"
+    );
+    assert!(
+        mcap.run_metadata()
+            .is_some_and(|m| m.contains_key("scenario_toml"))
+    );
+    no_process_left(dir.path());
+}
+
+#[test]
+fn a_killed_agent_is_reported_and_the_others_fly_on() {
+    let dir = temp_dir();
+    let child = start(
+        "c1-goal",
+        dir.path(),
+        &["--duration", "20", "--deadline", "0.5"],
+    );
+    let pid = eventually(Duration::from_secs(30), || {
+        agent_pid(dir.path(), 3).is_some()
+    })
+    .then(|| agent_pid(dir.path(), 3).unwrap())
+    .expect("agent 3 starts");
+    // Let the run get going, then kill the agent without warning.
+    assert!(eventually(Duration::from_secs(30), || dir
+        .path()
+        .join("run.mcap")
+        .metadata()
+        .is_ok_and(|m| m.len() > 100_000)));
+    kill(Pid::from_raw(pid as i32), Signal::SIGKILL).unwrap();
+    let output = finish(child, Duration::from_secs(120));
+    assert_eq!(output.status.code(), Some(1), "a dead agent is an error");
+    let summary = read_summary(dir.path());
+    assert_eq!(summary.agents[3].outcome, "killed by SIGKILL");
+    assert!(
+        summary
+            .agents
+            .iter()
+            .filter(|a| a.id != 3)
+            .all(|a| a.outcome == "completed")
+    );
+    assert_eq!(summary.frames_lost, 0);
+    assert_eq!(summary.ticks, 10_000, "the run went to its end");
+    assert_eq!(summary.comm.as_ref().unwrap().deadline_misses, 1);
+    let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
+    assert!(mcap.frames.consecutive && mcap.log_time_non_decreasing);
+    no_process_left(dir.path());
+
+    // The next run starts cleanly.
+    let next = temp_dir();
+    let output = finish(
+        start("c1-goal", next.path(), &["--duration", "1"]),
+        Duration::from_secs(60),
+    );
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
+#[test]
+fn ctrl_c_stops_every_process_and_leaves_a_readable_log() {
+    let dir = temp_dir();
+    let child = start("c1-goal", dir.path(), &["--duration", "600"]);
+    assert!(eventually(Duration::from_secs(30), || dir
+        .path()
+        .join("run.mcap")
+        .metadata()
+        .is_ok_and(|m| m.len() > 100_000)));
+    kill(Pid::from_raw(child.id() as i32), Signal::SIGINT).unwrap();
+    let output = finish(child, Duration::from_secs(30));
+    assert_eq!(
+        output.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    no_process_left(dir.path());
+    let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
+    assert!(mcap.summary_agrees() && mcap.frames.consecutive && mcap.count(Topic::Frame) > 0);
+    let summary = read_summary(dir.path());
+    assert!(
+        summary.agents.iter().all(|a| a.outcome == "interrupted"),
+        "{:?}",
+        summary.agents
+    );
+}
+
+#[test]
+fn two_runs_at_once_do_not_interfere() {
+    let (a, b, local) = (temp_dir(), temp_dir(), temp_dir());
+    let args = ["--duration", "3"];
+    let (first, second) = (
+        start("c1-helix", a.path(), &args),
+        start("c1-helix", b.path(), &args),
+    );
+    for child in [first, second] {
+        let output = finish(child, Duration::from_secs(120));
+        assert_eq!(
+            output.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+    }
+    let expected = in_process("c1-helix", local.path(), &args);
+    for dir in [&a, &b] {
+        let summary = read_summary(dir.path());
+        assert_eq!(summary.frames_lost, 0);
+        let states: Vec<_> = summary.agents.iter().map(|a| a.final_state).collect();
+        let want: Vec<_> = expected.agents.iter().map(|a| a.final_state).collect();
+        assert_eq!(
+            states,
+            want,
+            "{} differs from the in-process run",
+            dir.path().display()
+        );
+    }
+}
