@@ -7,6 +7,10 @@ use swarm_schemas::wire::{Command, Telemetry};
 
 use crate::control::avoidance::PairwiseAvoidance;
 use crate::control::formation_c1::FormationC1;
+use crate::control::formation_c2::FormationC2;
+use crate::control::formation_c3::FormationC3;
+use crate::control::tracker_euler::EulerTracker;
+use crate::control::tracker_quaternion::QuaternionTracker;
 use crate::reference::ReferenceTrajectory;
 use crate::sensing::{Perception, Sensing};
 
@@ -44,11 +48,41 @@ impl Agent {
                 (ControllerSpec::C1(_), VehicleModel::PointMass(_)) => {
                     unreachable!("validation rejects c1 on point-mass vehicles")
                 }
+                (ControllerSpec::C2(gains), VehicleModel::Quadrotor(params)) => {
+                    Box::new(FormationC2::new(
+                        id,
+                        scenario.fleet.count,
+                        *gains,
+                        params,
+                        reference,
+                        avoidance,
+                        period,
+                    ))
+                }
+                (ControllerSpec::C2(_), VehicleModel::PointMass(_)) => {
+                    unreachable!("validation rejects c2 on point-mass vehicles")
+                }
+                (ControllerSpec::C3(gains), VehicleModel::Quadrotor(params)) => Box::new(
+                    FormationC3::new(id, gains, params, reference, avoidance, period),
+                ),
+                (ControllerSpec::Ch3Euler(gains), VehicleModel::Quadrotor(params)) => {
+                    Box::new(EulerTracker::new(id, *gains, params, reference, period))
+                }
+                (ControllerSpec::Ch3Quaternion(gains), VehicleModel::Quadrotor(params)) => {
+                    Box::new(QuaternionTracker::new(id, gains, params, reference, period))
+                }
+                (
+                    ControllerSpec::C3(_)
+                    | ControllerSpec::Ch3Euler(_)
+                    | ControllerSpec::Ch3Quaternion(_),
+                    VehicleModel::PointMass(_),
+                ) => unreachable!("validation rejects quadrotor laws on point-mass vehicles"),
             };
         Agent {
             sensing: Sensing {
                 id,
                 radius_m: scenario.sensing.radius_m,
+                velocity: scenario.controller.measures_linear_velocity(),
             },
             controller,
         }

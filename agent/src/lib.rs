@@ -4,6 +4,7 @@
 
 pub mod control;
 pub mod controller;
+pub mod estimation;
 pub mod node;
 pub mod reference;
 pub mod sensing;

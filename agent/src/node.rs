@@ -263,7 +263,7 @@ impl AgentProcess<'_> {
                 });
             }
             let slice = (until - now).min(services::IDLE_CHECK_INTERVAL);
-            match self.ports.frame_ready.timed_wait(|_| {}, slice) {
+            match services::timed_wait(&self.ports.frame_ready, slice) {
                 Ok(0) => {
                     // Idle: has the supervisor said stop?
                     match self.ports.shutdown.try_wait(|_| {}) {
@@ -288,7 +288,7 @@ impl AgentProcess<'_> {
             if now >= until || termination_requested() {
                 return Ok(false);
             }
-            match self.ports.shutdown.timed_wait(|_| {}, until - now) {
+            match services::timed_wait(&self.ports.shutdown, until - now) {
                 Ok(0) | Err(services::ListenerWaitError::InterruptSignal) => {}
                 Ok(_) => return Ok(true),
                 Err(e) => return Err(self.transport(&self.services.shutdown, "waiting", e)),

@@ -1,6 +1,11 @@
 //! The sensing layer: what one vehicle knows of the world at a tick. The controller sees
 //! the world only through the [`Perception`] built here, in-process and in the agent
 //! process alike, so limited sensing is enforced in one place.
+//!
+//! Linear velocity is measured only for controllers that assume it (Controller 2 does
+//! not, thesis §4.3): without it, [`OwnState::velocity`] and
+//! [`Neighbour::relative_velocity`] are `None`, so a controller cannot read the true
+//! velocity by mistake; it must estimate it from positions.
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use swarm_schemas::wire::{FrameHeader, VehicleState};
@@ -9,7 +14,8 @@ use swarm_schemas::wire::{FrameHeader, VehicleState};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OwnState {
     pub position: Vector3<f64>,
-    pub velocity: Vector3<f64>,
+    /// Measured linear velocity; `None` when the sensing layer withholds it.
+    pub velocity: Option<Vector3<f64>>,
     pub attitude: UnitQuaternion<f64>,
     pub angular_velocity: Vector3<f64>,
 }
@@ -20,8 +26,8 @@ pub struct Neighbour {
     pub id: u32,
     /// p_ij = p_i − p_j (thesis (4.6)).
     pub relative_position: Vector3<f64>,
-    /// v_ij = v_i − v_j.
-    pub relative_velocity: Vector3<f64>,
+    /// v_ij = v_i − v_j; `None` when the sensing layer withholds linear velocity.
+    pub relative_velocity: Option<Vector3<f64>>,
 }
 
 /// Everything a controller may use at one tick.
@@ -41,7 +47,7 @@ impl Perception {
             time_s: 0.0,
             own: OwnState {
                 position: Vector3::zeros(),
-                velocity: Vector3::zeros(),
+                velocity: None,
                 attitude: UnitQuaternion::identity(),
                 angular_velocity: Vector3::zeros(),
             },
@@ -75,6 +81,8 @@ pub struct Sensing {
     pub id: u32,
     /// Neighbours farther than this are not perceived (α^R of (4.8)), metres.
     pub radius_m: f64,
+    /// Whether linear velocities (own and relative) are measured.
+    pub velocity: bool,
 }
 
 impl Sensing {
@@ -94,9 +102,10 @@ impl Sensing {
             })?;
         out.tick = header.tick;
         out.time_s = header.sim_time_ns as f64 * 1e-9;
+        let velocity = self.velocity.then(|| Vector3::from(own.velocity));
         out.own = OwnState {
             position: Vector3::from(own.position),
-            velocity: Vector3::from(own.velocity),
+            velocity,
             attitude: UnitQuaternion::new_unchecked(Quaternion::new(
                 own.attitude[0],
                 own.attitude[1],
@@ -113,7 +122,7 @@ impl Sensing {
                 out.neighbours.push(Neighbour {
                     id: other.id,
                     relative_position,
-                    relative_velocity: out.own.velocity - Vector3::from(other.velocity),
+                    relative_velocity: velocity.map(|v| v - Vector3::from(other.velocity)),
                 });
             }
         }
@@ -147,6 +156,7 @@ mod tests {
         Sensing {
             id: 0,
             radius_m: 5.0,
+            velocity: true,
         }
         .perceive(&header, &frame, &mut p)
         .unwrap();
@@ -158,9 +168,35 @@ mod tests {
         );
         assert_eq!(
             p.neighbours[0].relative_velocity,
+            Some(Vector3::new(-2.0, 0.0, 0.0))
+        );
+        assert_eq!(p.own.velocity, Some(Vector3::new(0.0, 1.0, 0.0)));
+        assert_eq!((p.tick, p.time_s), (7, 0.014));
+    }
+
+    #[test]
+    fn velocity_is_withheld_unless_measured() {
+        let frame = [at(0, 0.0), at(1, 2.0)];
+        let header = FrameHeader::default();
+        let mut p = Perception::with_capacity(2);
+        let sensing = Sensing {
+            id: 0,
+            radius_m: 5.0,
+            velocity: true,
+        };
+        sensing.perceive(&header, &frame, &mut p).unwrap();
+        Sensing {
+            velocity: false,
+            ..sensing
+        }
+        .perceive(&header, &frame, &mut p)
+        .unwrap();
+        assert_eq!(p.own.velocity, None);
+        assert_eq!(p.neighbours[0].relative_velocity, None);
+        assert_eq!(
+            p.neighbours[0].relative_position,
             Vector3::new(-2.0, 0.0, 0.0)
         );
-        assert_eq!((p.tick, p.time_s), (7, 0.014));
     }
 
     #[test]
@@ -174,6 +210,7 @@ mod tests {
         let err = Sensing {
             id: 3,
             radius_m: 1.0,
+            velocity: true,
         }
         .perceive(&header, &[at(0, 0.0)], &mut p);
         assert_eq!(err, Err(SensingError::MissingSelf { id: 3, vehicles: 1 }));

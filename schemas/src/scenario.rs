@@ -32,6 +32,10 @@ pub struct Scenario {
     pub sensing: Sensing,
     /// What the run is expected to achieve; the test suite checks these.
     pub expect: Expect,
+    /// How the world departs from the nominal model: disturbances, noise, varying mass
+    /// and inertia. World truth only: no agent reads it. Absent means the nominal world.
+    #[serde(default)]
+    pub truth: Option<Truth>,
 }
 
 /// Durations and rates.
@@ -245,6 +249,16 @@ impl FormationSpec {
 pub enum ControllerSpec {
     /// Controller 1: virtual structure, full state, thesis (4.12)–(4.32).
     C1(C1Gains),
+    /// Controller 2: linear velocity not measured, disturbances observed, thesis
+    /// (4.45)–(4.74) with the velocity observer replaced (DESIGN.md).
+    C2(C2Gains),
+    /// Controller 3: adaptive backstepping with projection for unknown mass, inertia and
+    /// disturbances, thesis (4.87)–(4.110) with the update laws rederived (DESIGN.md).
+    C3(C3Gains),
+    /// Thesis §3.1: single-vehicle Euler-angle backstepping tracker, (3.4)–(3.29).
+    Ch3Euler(Ch3EulerGains),
+    /// Thesis §3.2: single-vehicle adaptive quaternion tracker, (3.36)–(3.44).
+    Ch3Quaternion(Ch3QuaternionGains),
 }
 
 impl ControllerSpec {
@@ -252,7 +266,17 @@ impl ControllerSpec {
     pub fn name(&self) -> &'static str {
         match self {
             ControllerSpec::C1(_) => "c1",
+            ControllerSpec::C2(_) => "c2",
+            ControllerSpec::C3(_) => "c3",
+            ControllerSpec::Ch3Euler(_) => "ch3_euler",
+            ControllerSpec::Ch3Quaternion(_) => "ch3_quaternion",
         }
+    }
+
+    /// Whether the controller assumes measured linear velocity (own and neighbours'); the
+    /// sensing layer withholds it from those that do not.
+    pub fn measures_linear_velocity(&self) -> bool {
+        !matches!(self, ControllerSpec::C2(_))
     }
 }
 
@@ -270,6 +294,139 @@ pub struct C1Gains {
     pub k4: f64,
     pub limits: ThrustLimits,
     pub attitude_filter: CommandFilter,
+}
+
+/// Gains, observers and limits of Controller 2 (thesis §4.3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct C2Gains {
+    /// Position gain of (4.60); thesis 1.
+    pub k1: f64,
+    /// Velocity gain of (4.63); thesis 2.
+    pub k2: f64,
+    /// Attitude gain of (4.71); thesis 5.
+    pub k3: f64,
+    /// Angular-rate gain of (4.74); thesis 2.
+    pub k4: f64,
+    pub observer: C2Observers,
+    pub limits: ThrustLimits,
+    pub attitude_filter: CommandFilter,
+}
+
+/// The observers of Controller 2. Each bandwidth times the control period must be at
+/// most 0.5.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct C2Observers {
+    /// ω_o of the extended-state observer of p, v and d_v on the own position (triple
+    /// pole at −ω_o), which replaces the ill-posed (4.45); typically 10–30 rad/s.
+    pub velocity_bandwidth_rad_s: f64,
+    /// ω_o of the observers of each neighbour's relative position, velocity and
+    /// acceleration, which give the v_ij that α̇_v needs; typically 10–30 rad/s.
+    pub neighbour_bandwidth_rad_s: f64,
+    /// K0 = k0·I of the disturbance observer (4.52) for d_ω: d̂_ω follows d_ω with time
+    /// constant 1/k0; typically 10–50 1/s.
+    pub angular_disturbance_gain_1_s: f64,
+}
+
+/// Gains, adaptation and limits of Controller 3 (thesis §4.4).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct C3Gains {
+    /// Position gain of (4.93); thesis 1.
+    pub k1: f64,
+    /// Velocity gain of (4.96); thesis 2.
+    pub k2: f64,
+    /// Attitude gain of (4.105); thesis 5.
+    pub k3: f64,
+    /// Angular-rate gain of (4.108); thesis 2.
+    pub k4: f64,
+    pub adaptation: C3Adaptation,
+    pub limits: ThrustLimits,
+    pub attitude_filter: CommandFilter,
+}
+
+/// Adaptation rates and projection bounds of Controller 3, which estimates θ1 = 1/m and
+/// θ1 = diag(J)⁻¹ (Lemma 2.3), starting from the nominal `fleet.model` values. The
+/// thesis gives no rates. A rate of 0 freezes that estimate at its start.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct C3Adaptation {
+    /// γ1v of 1/m̂, in (1/kg)² per (m/s · N · s); typically 0.1–10.
+    pub inverse_mass_rate: f64,
+    /// γ2v of d̂_v, in (m/s²)/(m/s · s); typically 0.5–10.
+    pub velocity_disturbance_rate: f64,
+    /// γ1ω of each axis's 1/Ĵ_k, in (1/(kg m²))² per (rad/s · N m · s); typically 10⁴–10⁶
+    /// (1/J is of order 50).
+    pub inverse_inertia_rate: f64,
+    /// γ of the estimated gyroscopic coefficients (J_y − J_z)/J_x, …; 0 keeps the
+    /// nominal ones.
+    pub gyroscopic_rate: f64,
+    /// γ2ω of d̂_ω, in (rad/s²)/(rad/s · s); typically 1–20.
+    pub angular_disturbance_rate: f64,
+    /// Largest mass the vehicle may have: the projection (2.19) keeps 1/m̂ ≥
+    /// ς_m = 1/max_mass_kg. At least `fleet.model.mass_kg`, and at least the true mass
+    /// at every instant for the Lyapunov argument to hold.
+    pub max_mass_kg: f64,
+    /// Largest principal moments, likewise: 1/Ĵ_k ≥ 1/max_inertia_kg_m2[k].
+    pub max_inertia_kg_m2: [f64; 3],
+}
+
+/// Gains and limits of the §3.1 Euler-angle tracker.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ch3EulerGains {
+    /// Position gain of (3.8); thesis 2.
+    pub k1: f64,
+    /// Velocity gain of (3.13); thesis 3.
+    pub k2: f64,
+    /// Euler-angle gain of (3.24); thesis 1.
+    pub k3: f64,
+    /// Angular-rate gain of (3.29); thesis 1.
+    pub k4: f64,
+    pub limits: ThrustLimits,
+    pub attitude_filter: CommandFilter,
+}
+
+/// Gains, adaptation and limits of the §3.2 adaptive quaternion tracker.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ch3QuaternionGains {
+    /// Position gain of (3.38); thesis 1.
+    pub k1: f64,
+    /// Velocity gain of (3.38); thesis 2.
+    pub k2: f64,
+    /// Attitude gain of (3.44); thesis 5.
+    pub k3: f64,
+    /// Angular-rate gain of (3.44); thesis 2.
+    pub k4: f64,
+    pub adaptation: Ch3Adaptation,
+    pub limits: ThrustLimits,
+    pub attitude_filter: CommandFilter,
+}
+
+/// Adaptation rates and projection bounds of the §3.2 tracker, which estimates the mass
+/// J1 = m and the principal moments J2 = diag(J) themselves (F = Ĵ1(…), τ = Ĵ2(…) as
+/// (3.38), (3.44) write), starting from the nominal `fleet.model` values. The thesis
+/// gives no rates. A rate of 0 freezes that estimate at its start.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ch3Adaptation {
+    /// γv1 of m̂, in kg per (m/s · m/s² · s); typically 0.1–5.
+    pub mass_rate: f64,
+    /// γv2 of d̂_v; typically 0.5–10.
+    pub velocity_disturbance_rate: f64,
+    /// γω1 of each Ĵ_k, in kg m² per (rad/s · rad/s² · s); typically 10⁻⁵–10⁻³.
+    pub inertia_rate: f64,
+    /// γ of the estimated gyroscopic coefficients; 0 keeps the nominal ones.
+    pub gyroscopic_rate: f64,
+    /// γω2 of d̂_ω; typically 1–20.
+    pub angular_disturbance_rate: f64,
+    /// Smallest mass the vehicle may have: the projection (2.19) keeps m̂ ≥ min_mass_kg.
+    /// At most `fleet.model.mass_kg` and the true mass.
+    pub min_mass_kg: f64,
+    /// Smallest principal moments, likewise: Ĵ_k ≥ min_inertia_kg_m2[k].
+    pub min_inertia_kg_m2: [f64; 3],
 }
 
 /// Bounds on the commanded specific force F, which (4.21) leaves unbounded although rotors
@@ -323,6 +480,130 @@ pub struct Expect {
     pub final_position_error_m: f64,
     /// Largest final heading error.
     pub final_heading_error_rad: f64,
+}
+
+/// World truth the agents never see: the disturbances d_v, d_ω of thesis (4.38)/(4.81)
+/// and the departure of the true mass and inertia from the nominal ones of
+/// `fleet.model`. The world integrates it (module `truth` of the world crate); the
+/// supervisor may evaluate the same model to log it next to the agents' estimates.
+///
+/// For vehicle i at time t:
+///   d_v(t) = signal(t) + noise_v(t),  d_ω(t) = signal(t) + noise_ω(t),
+///   m(t) = m0·mass.scale(t),  J(t) = J0·inertia.scale(t) (every axis alike).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Truth {
+    /// d_v per earth axis (NED), m/s², added to v̇ as in (4.38).
+    #[serde(default)]
+    pub velocity_disturbance: [Signal; 3],
+    /// d_ω per body axis, rad/s²: ω̇ = J⁻¹(τ − ω × Jω) + d_ω, as (4.81) writes it
+    /// (J ω̇ = … + J d_ω). (4.38) adds d_ω to J ω̇ instead, i.e. as a torque; the
+    /// scenario files say which reading they take.
+    #[serde(default)]
+    pub angular_disturbance: [Signal; 3],
+    /// Adds a phase drawn from U(0, 2π) to every sine term of both disturbances, one draw
+    /// per vehicle and term, from the scenario seed: the "+ rand" of (4.80).
+    #[serde(default)]
+    pub random_phases: bool,
+    /// Uniform noise on top of the signals, held piecewise constant.
+    #[serde(default)]
+    pub noise: Option<Noise>,
+    /// How the true mass departs from `fleet.model.mass_kg`.
+    #[serde(default)]
+    pub mass: Variation,
+    /// How the true inertia departs from `fleet.model.inertia_kg_m2`.
+    #[serde(default)]
+    pub inertia: Variation,
+}
+
+/// Noise added to the disturbances: each component is drawn from U(−a, a) with its own
+/// amplitude a, independently per vehicle, axis and hold period, and held for
+/// `period_s` (period k covers [k·period_s, (k+1)·period_s)). It is zero-mean: a
+/// one-sided noise such as 0.1·rand with rand ~ U(0, 1) is written as offset 0.05 in the
+/// signal plus amplitude 0.05 here.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Noise {
+    /// Amplitudes on d_v, m/s².
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    /// Amplitudes on d_ω, rad/s².
+    #[serde(default)]
+    pub angular: [f64; 3],
+    /// How long each draw is held, s.
+    pub period_s: f64,
+}
+
+/// A positive scale on a nominal parameter:
+/// `scale(t) = (1 + relative_amplitude·sin(frequency_rad_s·t + phase_rad)) ·
+/// (step_factor if t ≥ step_at_s else 1)`.
+///
+/// Relative, not additive as (4.114) prints (m0 + sin(0.5 s) is negative for
+/// m0 = 0.35 kg; DESIGN.md): |relative_amplitude| < 1 and step_factor > 0 keep the scale
+/// positive for every t. The default is 1 throughout.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Variation {
+    #[serde(default)]
+    pub relative_amplitude: f64,
+    #[serde(default)]
+    pub frequency_rad_s: f64,
+    #[serde(default)]
+    pub phase_rad: f64,
+    /// Time of a step change, s; none if absent.
+    #[serde(default)]
+    pub step_at_s: Option<f64>,
+    /// Factor applied from `step_at_s` on (2 doubles the parameter).
+    #[serde(default = "Variation::no_step")]
+    pub step_factor: f64,
+}
+
+impl Variation {
+    fn no_step() -> f64 {
+        1.0
+    }
+
+    /// The scale at time `t`.
+    pub fn scale(&self, t: f64) -> f64 {
+        let wave =
+            1.0 + self.relative_amplitude * (self.frequency_rad_s * t + self.phase_rad).sin();
+        match self.step_at_s {
+            Some(at) if t >= at => wave * self.step_factor,
+            _ => wave,
+        }
+    }
+}
+
+impl Default for Variation {
+    /// No variation: scale 1 at every t.
+    fn default() -> Variation {
+        Variation {
+            relative_amplitude: 0.0,
+            frequency_rad_s: 0.0,
+            phase_rad: 0.0,
+            step_at_s: None,
+            step_factor: 1.0,
+        }
+    }
+}
+
+impl Signal {
+    /// The value at time `t`, with `phases[k]` added to the phase of sine term k (missing
+    /// entries add nothing).
+    pub fn value_with_phases(&self, t: f64, phases: &[f64]) -> f64 {
+        self.sines
+            .iter()
+            .enumerate()
+            .fold(self.offset + self.rate * t, |v, (k, sine)| {
+                let extra = phases.get(k).copied().unwrap_or(0.0);
+                v + sine.amplitude * (sine.frequency_rad_s * t + sine.phase_rad + extra).sin()
+            })
+    }
+
+    /// The value at time `t`.
+    pub fn value(&self, t: f64) -> f64 {
+        self.value_with_phases(t, &[])
+    }
 }
 
 /// Why a scenario could not be loaded.

@@ -24,6 +24,30 @@
 //! agent are the one exception: an agent only ever uses the newest frame, so when an
 //! agent's (small) frame buffer is full — it is dead or far behind — the world drops that
 //! frame for that agent instead of stalling the swarm.
+//!
+//! ## The supervisor's part
+//!
+//! 1. [`create_node`]`(run, "supervisor")`, then [`Services::open`] with the fleet size.
+//! 2. Create its ports: [`Services::world_event_subscriber`],
+//!    [`Services::world_stats_subscriber`], [`Services::command_subscriber`]`("supervisor")`,
+//!    [`Services::telemetry_subscriber`], [`Services::frame_ready_listener`] and
+//!    [`Services::shutdown_notifier`]; the frame subscriber
+//!    ([`Services::frame_subscriber`]`(FrameReader::Supervisor)`) last, because the world
+//!    starts frame 0 as soon as it sees it and every agent's. Best create it once
+//!    [`Services::frame_publishers`] is 1: a subscriber attaches to the publishers that
+//!    exist when it is made, and iceoryx2 holds a publisher back only for attached
+//!    subscribers (an earlier one attaches on its first `receive`).
+//! 3. Loop: sleep on `frame-ready` with `timed_wait`, at most [`IDLE_CHECK_INTERVAL`] at a
+//!    time, and on every wake (timeouts too) drain every subscriber until `receive` gives
+//!    `None`. Agents and the world block while the supervisor's buffers are full.
+//! 4. The world publishes `WorldStats`, then the final frame ([`FrameHeader::FINAL`]),
+//!    then notifies: once the final frame is in, drain every subscriber once more (all
+//!    commands, telemetry and events are in by then) and notify `shutdown`. The world and
+//!    the agents keep their ports until that (at most their shutdown timeout) and exit.
+//! 5. To stop a run early, notify `shutdown` at any time: the world ends with `Stopped`
+//!    at its next tick, the agents once they have been idle for [`IDLE_CHECK_INTERVAL`].
+//! 6. After every process has exited, [`remove_run_resources`]: a clean run leaves empty
+//!    directories and a management segment behind, a crashed one much more.
 
 use std::fmt;
 use std::path::PathBuf;
@@ -47,6 +71,7 @@ use crate::wire::{Command, FrameHeader, Telemetry, VehicleState, WorldEvent, Wor
 
 /// iceoryx2 types the processes handle when they use the ports.
 pub use iceoryx2::port::listener::ListenerWaitError;
+pub use iceoryx2::port::update_connections::{ConnectionFailure, UpdateConnections};
 pub use iceoryx2::port::{ReceiveError, SendError};
 pub use iceoryx2::prelude::PortFactory;
 
@@ -118,6 +143,18 @@ pub mod qos {
 /// `shutdown` (a listener sleeps on one service only). Only an idle process wakes this
 /// often: frames and commands wake it long before.
 pub const IDLE_CHECK_INTERVAL: Duration = Duration::from_millis(100);
+
+/// Sleeps on `listener` until an event comes or `timeout` passes; returns how many
+/// notifications came (0: timeout). Use it instead of `Listener::timed_wait` with a
+/// computed timeout: iceoryx2 0.10 hands the timeout to the socket in whole microseconds,
+/// and a timeout below 1 µs becomes "no timeout", a wait that never ends. This rounds it
+/// up to 1 µs.
+pub fn timed_wait(listener: &EventListener, timeout: Duration) -> Result<u64, ListenerWaitError> {
+    listener.timed_wait(|_| {}, timeout.max(MIN_WAIT))
+}
+
+/// The shortest timeout iceoryx2's listener honours.
+const MIN_WAIT: Duration = Duration::from_micros(1);
 
 /// Names an agent's ports carry; the world tells agents from lossless readers by it.
 const AGENT_PORT_PREFIX: &str = "agent-";
@@ -675,6 +712,11 @@ impl Services {
         supervisor
     }
 
+    /// Frame publishers connected so far: 1 once the world is up.
+    pub fn frame_publishers(&self) -> usize {
+        self.frame.dynamic_config().number_of_publishers()
+    }
+
     /// Command publishers connected so far.
     pub fn command_publishers(&self) -> usize {
         self.command.dynamic_config().number_of_publishers()
@@ -1006,6 +1048,24 @@ mod tests {
         assert!(cleanup.files >= 1);
         assert!(!run.root_dir().exists());
         assert!(shared_memory_files(&run).is_empty());
+    }
+
+    #[test]
+    fn timed_wait_with_a_sub_microsecond_timeout_returns() {
+        // Regression: iceoryx2 0.10 turns a timeout below 1 µs into "wait forever".
+        let run = RunId::generate();
+        let (done, finished) = std::sync::mpsc::channel();
+        let waiter_run = run.clone();
+        let waiter = std::thread::spawn(move || {
+            let node = create_node(&waiter_run, "world").unwrap();
+            let services = Services::open(&node, &waiter_run, 1).unwrap();
+            let listener = services.command_ready_listener().unwrap();
+            let woken = timed_wait(&listener, Duration::from_nanos(300)).unwrap();
+            done.send(woken).unwrap();
+        });
+        assert_eq!(finished.recv_timeout(Duration::from_secs(5)), Ok(0));
+        waiter.join().unwrap();
+        remove_run_resources(&run).unwrap();
     }
 
     #[test]

@@ -129,6 +129,16 @@ pub struct Telemetry {
     pub force: [f64; 3],
     /// Σ_j β′_ij p_ij, the avoidance part of Ω.
     pub avoidance: [f64; 3],
+    /// The controller's estimate of its linear velocity (observers), m/s.
+    pub velocity_estimate: [f64; 3],
+    /// Estimate of d_v, m/s².
+    pub velocity_disturbance_estimate: [f64; 3],
+    /// Estimate of d_ω, rad/s².
+    pub angular_disturbance_estimate: [f64; 3],
+    /// Estimate of 1/m (adaptive controllers), 1/kg.
+    pub inverse_mass_estimate: f64,
+    /// Estimate of diag(J)⁻¹ (adaptive controllers), 1/(kg m²).
+    pub inverse_inertia_estimate: [f64; 3],
     /// Neighbours inside the sensing radius.
     pub neighbours: u32,
     pub id: u32,

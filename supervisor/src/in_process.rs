@@ -34,12 +34,14 @@ pub fn run(scenario: &Scenario, progress: &mut dyn Progress) -> Summary {
         let header = world.header();
         world.write_frame(&mut frame);
         safety.observe(world.time_s(), &frame);
+        progress.frame(&header, &frame);
         for agent in &mut agents {
             agent
                 .sensing
                 .perceive(&header, &frame, &mut perception)
                 .expect("the world's frame holds every vehicle");
             let command = agent.controller.step(&perception);
+            progress.telemetry(perception.time_s, &agent.controller.telemetry());
             // A rejected command is counted by the world, which holds the previous one.
             let _ = world.apply(&command);
         }
@@ -50,6 +52,7 @@ pub fn run(scenario: &Scenario, progress: &mut dyn Progress) -> Summary {
     }
     world.write_frame(&mut frame);
     safety.observe(world.time_s(), &frame);
+    progress.frame(&world.header(), &frame);
     progress.advance(ticks, ticks);
 
     report::summarise(RunRecord {

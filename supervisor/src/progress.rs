@@ -1,10 +1,22 @@
-//! A progress bar on the terminal while a run goes, hidden when stderr is not a terminal.
+//! What a runner reports as it goes ([`Progress`]), and the progress bar on the terminal,
+//! hidden when stderr is not a terminal.
 
 use indicatif::{ProgressBar, ProgressStyle};
+use swarm_schemas::wire::{FrameHeader, Telemetry, VehicleState};
 
-/// What a runner reports as it goes: ticks done out of the total.
+/// What a runner reports as it goes: ticks done out of the total and, for observers that
+/// want them (tests comparing estimates with the truth), every frame and every agent's
+/// telemetry. The in-process runner calls all three; the defaults ignore the data.
 pub trait Progress {
     fn advance(&mut self, done: u64, total: u64);
+
+    /// The true state of every vehicle at the tick `header` names, before the agents
+    /// answer it (the final frame too).
+    fn frame(&mut self, _header: &FrameHeader, _frame: &[VehicleState]) {}
+
+    /// What vehicle `telemetry.id`'s controller computed for the tick `telemetry.tick`,
+    /// at simulated time `time_s`, right after its step.
+    fn telemetry(&mut self, _time_s: f64, _telemetry: &Telemetry) {}
 }
 
 impl Progress for () {

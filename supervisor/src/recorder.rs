@@ -62,6 +62,18 @@ use crate::proximity::ClosestPair;
 pub use foxglove::{ENU_FRAME, WORLD_FRAME};
 pub use inspect::{FrameTicks, Inspection, SummaryCounts, TopicInspection, inspect};
 
+/// The world truth of one vehicle at one instant, for `/truth`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct VehicleTruth {
+    pub id: u32,
+    /// d_v, m/s².
+    pub velocity_disturbance: [f64; 3],
+    /// d_ω, rad/s².
+    pub angular_disturbance: [f64; 3],
+    pub mass_kg: f64,
+    pub inertia_kg_m2: [f64; 3],
+}
+
 /// Name of the metadata record that describes the run.
 pub const RUN_METADATA: &str = "swarm.run";
 
@@ -76,11 +88,12 @@ pub enum Topic {
     Events,
     Log,
     Scene,
+    Truth,
 }
 
 impl Topic {
     /// Every channel, in the order the file declares them.
-    pub const ALL: [Topic; 8] = [
+    pub const ALL: [Topic; 9] = [
         Topic::Frame,
         Topic::Tf,
         Topic::Safety,
@@ -89,6 +102,7 @@ impl Topic {
         Topic::Events,
         Topic::Log,
         Topic::Scene,
+        Topic::Truth,
     ];
 
     /// The MCAP topic, e.g. `/frame`.
@@ -102,6 +116,7 @@ impl Topic {
             Topic::Events => "/events",
             Topic::Log => "/log",
             Topic::Scene => "/scene",
+            Topic::Truth => "/truth",
         }
     }
 
@@ -116,6 +131,7 @@ impl Topic {
             Topic::Events => "swarm.Event",
             Topic::Log => "foxglove.Log",
             Topic::Scene => "foxglove.SceneUpdate",
+            Topic::Truth => "swarm.Truth",
         }
     }
 
@@ -130,6 +146,7 @@ impl Topic {
             Topic::Events => messages::event_schema(),
             Topic::Log => foxglove::log_schema(),
             Topic::Scene => foxglove::scene_update_schema(),
+            Topic::Truth => messages::truth_schema(),
         }
     }
 
@@ -473,6 +490,20 @@ impl Recorder {
 
     /// Ends the current chunk and flushes it to the file, so that everything recorded so
     /// far survives even a process that is killed outright.
+    /// Records on `/truth` what the world's truth model says at a frame: the disturbances,
+    /// masses and inertias the agents must estimate (scenarios with `[truth]` only).
+    pub fn truth(
+        &mut self,
+        header: &FrameHeader,
+        vehicles: &[VehicleTruth],
+    ) -> Result<(), RecordError> {
+        let message = messages::TruthMessage {
+            tick: header.tick,
+            vehicles,
+        };
+        self.write(Topic::Truth, header.sim_time_ns, &message)
+    }
+
     pub fn flush(&mut self) -> Result<(), RecordError> {
         let writer = self.writer.as_mut().expect("not finished");
         writer.flush().map_err(|source| RecordError::Write {

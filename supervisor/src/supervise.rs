@@ -14,7 +14,9 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
+use nalgebra::Vector3;
 use swarm_schemas::Scenario;
+use swarm_schemas::scenario::VehicleModel;
 use swarm_schemas::services::{
     self, EventListener, FrameReader, FrameSubscriber, RunId, Services, TopicSubscriber,
 };
@@ -24,10 +26,11 @@ use swarm_schemas::wire::{
     WorldEventKind, WorldStats,
 };
 use swarm_world::node::Clock;
+use swarm_world::{Perturbations, TruthModel};
 
 use crate::launch::{Children, Role, describe};
 use crate::progress::Progress;
-use crate::recorder::{EventKind, Level, Recorder, RunMetadata};
+use crate::recorder::{EventKind, Level, Recorder, RunMetadata, VehicleTruth};
 use crate::report::{self, RunRecord};
 use crate::safety::SafetyMonitor;
 
@@ -91,6 +94,54 @@ struct Observed {
     stats: Option<WorldStats>,
     /// Per vehicle: the time it was declared lost and not since returned.
     lost_at: Vec<Option<f64>>,
+    /// The world's truth model, for `/truth` (scenarios with `[truth]`).
+    truth: Option<TruthLog>,
+}
+
+/// Evaluates the same truth model as the world, to log it beside the agents' estimates.
+struct TruthLog {
+    model: TruthModel,
+    mass_kg: f64,
+    inertia_kg_m2: Vector3<f64>,
+    buffer: Vec<VehicleTruth>,
+}
+
+impl TruthLog {
+    fn new(scenario: &Scenario) -> Option<TruthLog> {
+        scenario.truth.as_ref()?;
+        let (mass_kg, inertia_kg_m2) = match &scenario.fleet.model {
+            VehicleModel::Quadrotor(q) => (q.mass_kg, Vector3::from(q.inertia_kg_m2)),
+            VehicleModel::PointMass(p) => (p.mass_kg, Vector3::zeros()),
+        };
+        Some(TruthLog {
+            model: TruthModel::new(scenario),
+            mass_kg,
+            inertia_kg_m2,
+            buffer: Vec::with_capacity(scenario.fleet.count),
+        })
+    }
+
+    fn record(
+        &mut self,
+        recorder: &mut Recorder,
+        header: &FrameHeader,
+        vehicles: usize,
+    ) -> anyhow::Result<()> {
+        let t = header.sim_time_ns as f64 * 1e-9;
+        self.buffer.clear();
+        for id in 0..vehicles {
+            let p = self.model.at(id, t);
+            self.buffer.push(VehicleTruth {
+                id: id as u32,
+                velocity_disturbance: p.d_v.into(),
+                angular_disturbance: p.d_omega.into(),
+                mass_kg: self.mass_kg * p.mass_scale,
+                inertia_kg_m2: self.inertia_kg_m2.component_mul(&p.inertia_scale).into(),
+            });
+        }
+        recorder.truth(header, &self.buffer)?;
+        Ok(())
+    }
 }
 
 /// Runs `scenario` with one process per vehicle, writing `out/run.mcap`,
@@ -141,6 +192,7 @@ pub fn run(
         next_tick: 0,
         stats: None,
         lost_at: vec![None; count],
+        truth: TruthLog::new(scenario),
     };
     let ending = match spawned {
         Ok(()) => supervise(
@@ -348,6 +400,9 @@ fn drain(ports: &Ports, recorder: &mut Recorder, observed: &mut Observed) -> any
         let (closest, entered) = observed.safety.observe(time_s, states);
         recorder.frame(&header, states)?;
         recorder.safety(&header, closest, entered)?;
+        if let Some(truth) = &mut observed.truth {
+            truth.record(recorder, &header, states.len())?;
+        }
         if entered > 0 {
             let c = closest.expect("a collision needs two vehicles");
             recorder.event_with_kind(

@@ -14,6 +14,7 @@ pub mod ground;
 pub mod integrator;
 pub mod node;
 pub mod perturbation;
+pub mod truth;
 mod vehicle;
 pub mod world;
 
@@ -22,4 +23,5 @@ pub use dynamics::point_mass::PointMassState;
 pub use dynamics::quadrotor::{GRAVITY_M_S2, QuadrotorState, RigidBody, ThrustTorque};
 pub use dynamics::rotor_model::RotorModel;
 pub use perturbation::{Perturbation, Perturbations, Unperturbed};
+pub use truth::TruthModel;
 pub use world::World;

@@ -27,7 +27,7 @@ use std::time::{Duration, Instant};
 use swarm_schemas::Scenario;
 use swarm_schemas::services::{
     self, EventListener, EventNotifier, FramePublisher, RunId, ServiceError, Services,
-    TopicPublisher, TopicSubscriber, termination_requested,
+    TopicPublisher, TopicSubscriber, UpdateConnections, termination_requested,
 };
 use swarm_schemas::wire::{
     Command, FrameHeader, LatencyStats, VehicleState, WorldEvent, WorldEventKind, WorldStats,
@@ -148,6 +148,7 @@ pub fn run_world(
     let mut process = WorldProcess::connect(scenario, run, &services, options)?;
     process.wait_for_readers()?;
     services.fix_lossless_frame_readers();
+    process.attach()?;
     process.started = Instant::now();
     match options.clock {
         Clock::Lockstep => process.lockstep()?,
@@ -284,6 +285,26 @@ impl<'a> WorldProcess<'a> {
             }
             std::thread::sleep(POLL);
         }
+    }
+
+    /// Connects every port to the readers and writers that are there now. iceoryx2 would
+    /// do it on the first send or receive; done here, the allocations it takes happen
+    /// before frame 0 and not when the first event of the run goes out.
+    fn attach(&self) -> Result<(), NodeError> {
+        let services = self.services;
+        self.connect_port(&self.frames, &services.frame)?;
+        self.connect_port(&self.commands, &services.command)?;
+        self.connect_port(&self.events, &services.world_events)?;
+        self.connect_port(&self.stats, &services.world_stats)
+    }
+
+    fn connect_port(
+        &self,
+        port: &impl UpdateConnections,
+        service: &impl services::PortFactory,
+    ) -> Result<(), NodeError> {
+        port.update_connections()
+            .map_err(|e| self.transport(service, "connecting", e))
     }
 
     fn lockstep(&mut self) -> Result<(), NodeError> {
@@ -461,7 +482,7 @@ impl<'a> WorldProcess<'a> {
     /// came for [`services::IDLE_CHECK_INTERVAL`].
     fn wait_for_commands(&mut self, timeout: Duration) -> Result<(), NodeError> {
         let slice = timeout.min(services::IDLE_CHECK_INTERVAL);
-        match self.command_ready.timed_wait(|_| {}, slice) {
+        match services::timed_wait(&self.command_ready, slice) {
             Ok(0) if slice < timeout => self.check_stop(),
             Ok(_) => Ok(()),
             Err(services::ListenerWaitError::InterruptSignal) => {
@@ -542,7 +563,7 @@ impl<'a> WorldProcess<'a> {
                 // The run is complete either way; the supervisor may have gone.
                 return Ok(stats);
             }
-            match self.shutdown.timed_wait(|_| {}, until - now) {
+            match services::timed_wait(&self.shutdown, until - now) {
                 Ok(0) | Err(services::ListenerWaitError::InterruptSignal) => {}
                 Ok(_) => return Ok(stats),
                 Err(e) => return Err(self.transport(&self.services.shutdown, "waiting", e)),

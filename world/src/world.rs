@@ -14,6 +14,7 @@ use swarm_schemas::wire::{Command, FrameHeader, SimTimeNs, VehicleState};
 
 use crate::command::CommandRejected;
 use crate::perturbation::{Perturbations, Unperturbed};
+use crate::truth::TruthModel;
 use crate::vehicle::Vehicle;
 
 const NS_PER_S: f64 = 1e9;
@@ -29,10 +30,14 @@ pub struct World {
 }
 
 impl World {
-    /// The nominal world of a (validated) scenario: vehicles at rest and level at the
-    /// start positions, holding zero commands, tick 0.
+    /// The world of a (validated) scenario: vehicles at rest and level at the start
+    /// positions, holding zero commands, tick 0; perturbed by the scenario's `[truth]`
+    /// ([`TruthModel`]) when it has one, nominal otherwise.
     pub fn new(scenario: &Scenario) -> World {
-        World::with_perturbations(scenario, Box::new(Unperturbed))
+        match scenario.truth {
+            Some(_) => World::with_perturbations(scenario, Box::new(TruthModel::new(scenario))),
+            None => World::with_perturbations(scenario, Box::new(Unperturbed)),
+        }
     }
 
     /// Like [`World::new`], with world truth departing from the nominal models as

@@ -10,9 +10,9 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::thread;
 use std::time::Duration;
 
-use swarm_agent::node::{AgentOptions, run_agent};
 use swarm_schemas::Scenario;
 use swarm_schemas::services::{self, FrameReader, RunId, Services};
+use swarm_schemas::wire::Command;
 use swarm_world::node::{WorldOptions, run_world};
 
 struct Counting;
@@ -58,13 +58,18 @@ static GLOBAL: Counting = Counting;
 
 const C1_GOAL: &str = include_str!("../../scenarios/c1-goal.toml");
 
-/// Allocations on the world's thread from frame 10 to the final frame of a lockstep run of
-/// `duration_s`.
+/// Allocations on the world's thread while it runs ticks 10 to the end of a lockstep run
+/// of `duration_s`. The window is opened by the one agent, a hand-written one, just
+/// before it answers frame 10 (the world is then asleep waiting for that answer), and
+/// closed when the final frame arrives. The agent answers a frame only once the supervisor
+/// has it, so the world never waits for the supervisor: iceoryx2's blocking send
+/// allocates as it waits, and how long it waits depends on the machine.
 fn world_allocations(duration_s: f64) -> u64 {
     let mut scenario = Scenario::parse(C1_GOAL, "c1-goal.toml").expect("c1-goal is valid");
-    scenario.fleet.count = 3;
+    scenario.fleet.count = 1;
     scenario.timing.duration_s = duration_s;
     let run = RunId::generate();
+    let logged = AtomicU64::new(0);
     let allocations = thread::scope(|scope| {
         let world = scope.spawn(|| {
             COUNTED.set(true);
@@ -72,16 +77,49 @@ fn world_allocations(duration_s: f64) -> u64 {
             COUNTED.set(false);
             stats.expect("the run completes");
         });
-        for id in 0..3 {
-            let (scenario, run) = (&scenario, &run);
-            scope.spawn(move || run_agent(scenario, run, id, &AgentOptions::default()).unwrap());
-        }
+        let agent = scope.spawn(|| {
+            let node = services::create_node(&run, "agent-0").unwrap();
+            let services = Services::open(&node, &run, 1).unwrap();
+            let shutdown = services.shutdown_listener("agent-0").unwrap();
+            let ready = services
+                .frame_ready_listener(FrameReader::Agent(0))
+                .unwrap();
+            let commands = services
+                .command_publisher(0, services::qos::STALL_TIMEOUT)
+                .unwrap();
+            let command_ready = services.command_ready_notifier(0).unwrap();
+            let frames = services.frame_subscriber(FrameReader::Agent(0)).unwrap();
+            loop {
+                ready.timed_wait(|_| {}, Duration::from_millis(50)).unwrap();
+                let Some(frame) = frames.receive().unwrap() else {
+                    continue;
+                };
+                let header = *frame.user_header();
+                drop(frame);
+                if header.is_final() {
+                    WINDOW.store(false, Ordering::Relaxed);
+                    break;
+                }
+                while logged.load(Ordering::Acquire) <= header.tick {
+                    thread::sleep(Duration::from_micros(20));
+                }
+                if header.tick == 10 {
+                    ALLOCATIONS.store(0, Ordering::Relaxed);
+                    WINDOW.store(true, Ordering::Relaxed);
+                }
+                let hover = Command::thrust_torque(0, header.tick, 0.35 * 9.81, [0.0; 3]);
+                commands.send_copy(hover).unwrap();
+                command_ready.notify().unwrap();
+            }
+            shutdown
+                .timed_wait(|_| {}, Duration::from_secs(10))
+                .unwrap();
+        });
         let node = services::create_node(&run, "supervisor").unwrap();
-        let services = Services::open(&node, &run, 3).unwrap();
+        let services = Services::open(&node, &run, 1).unwrap();
         let events = services.world_event_subscriber().unwrap();
         let stats = services.world_stats_subscriber().unwrap();
         let commands = services.command_subscriber("supervisor").unwrap();
-        let telemetry = services.telemetry_subscriber().unwrap();
         let ready = services
             .frame_ready_listener(FrameReader::Supervisor)
             .unwrap();
@@ -92,21 +130,14 @@ fn world_allocations(duration_s: f64) -> u64 {
             ready.timed_wait(|_| {}, Duration::from_millis(50)).unwrap();
             while events.receive().unwrap().is_some() {}
             while commands.receive().unwrap().is_some() {}
-            while telemetry.receive().unwrap().is_some() {}
             while let Some(frame) = frames.receive().unwrap() {
-                let header = frame.user_header();
-                if header.tick == 10 {
-                    ALLOCATIONS.store(0, Ordering::Relaxed);
-                    WINDOW.store(true, Ordering::Relaxed);
-                }
-                if header.is_final() {
-                    WINDOW.store(false, Ordering::Relaxed);
-                    done = true;
-                }
+                logged.store(frame.user_header().tick + 1, Ordering::Release);
+                done |= frame.user_header().is_final();
             }
         }
         while stats.receive().unwrap().is_some() {}
         shutdown.notify().unwrap();
+        agent.join().unwrap();
         world.join().unwrap();
         ALLOCATIONS.load(Ordering::Relaxed)
     });
@@ -116,12 +147,16 @@ fn world_allocations(duration_s: f64) -> u64 {
 
 #[test]
 fn world_tick_path_allocates_only_iceoryx2s_sample_state() {
-    let short = world_allocations(0.1);
-    let long = world_allocations(0.5);
-    // 200 more ticks, one frame each; the window may open a few ticks late.
-    let extra = long.saturating_sub(short);
-    assert!(
-        extra <= 200 + 10,
-        "200 more ticks made {extra} more allocations ({short} → {long})"
+    // The fewest of three runs each: now and then (on a loaded machine) iceoryx2 does
+    // some one-off work of its own on the world's thread mid-run; the per-tick cost is
+    // what every run has.
+    let fewest = |duration_s| (0..3).map(|_| world_allocations(duration_s)).min().unwrap();
+    let (short, long) = (fewest(0.1), fewest(0.5));
+    // 200 more ticks: one frame, so one iceoryx2 sample state, each.
+    assert_eq!(
+        long - short,
+        200,
+        "200 more ticks made {} more allocations ({short} → {long})",
+        long as i64 - short as i64
     );
 }

@@ -73,9 +73,10 @@ impl Record {
     }
 }
 
-/// A minimal supervisor: every subscriber first, the frame subscriber last (the world
-/// starts once it sees it), drain everything on every `frame-ready`, and notify `shutdown`
-/// after the final frame — or after the frame of `stop_at`.
+/// A minimal supervisor, as the `services` module doc describes it: every subscriber
+/// first, the frame subscriber last and once the world's publisher is up, drain everything
+/// on every wake, and notify `shutdown` after the final frame — or after the frame of
+/// `stop_at`.
 fn supervise(run: &RunId, vehicles: usize, stop_at: Option<u64>) -> Record {
     let node = services::create_node(run, "supervisor").unwrap();
     let services = Services::open(&node, run, vehicles).unwrap();
@@ -87,9 +88,13 @@ fn supervise(run: &RunId, vehicles: usize, stop_at: Option<u64>) -> Record {
         .frame_ready_listener(FrameReader::Supervisor)
         .unwrap();
     let shutdown = services.shutdown_notifier().unwrap();
+    let give_up = Instant::now() + Duration::from_secs(60);
+    while services.frame_publishers() == 0 {
+        assert!(Instant::now() < give_up, "the world did not come up");
+        thread::sleep(Duration::from_millis(1));
+    }
     let frames = services.frame_subscriber(FrameReader::Supervisor).unwrap();
     let mut record = Record::default();
-    let give_up = Instant::now() + Duration::from_secs(60);
     let mut done = false;
     while !done {
         assert!(Instant::now() < give_up, "the run did not end");
@@ -481,6 +486,83 @@ fn non_finite_command_is_rejected_and_reported() {
     assert_eq!(
         (rejected[0].agent, rejected[0].tick, rejected[0].value),
         (0, 2, WorldEvent::REJECTED_NOT_FINITE)
+    );
+    assert_leaves_nothing(&run);
+}
+
+const SIGNAL_ENV: &str = "SWARM_TEST_SIGNAL_RUN";
+
+/// Run by `world_and_agent_exit_cleanly_on_sigint` in a child process: a world that
+/// waits for readers and an agent that waits for frame 0, until a signal comes. Exits 0
+/// when both report the interruption.
+#[test]
+#[ignore = "a helper process of world_and_agent_exit_cleanly_on_sigint"]
+fn interrupted_process() {
+    let Ok(run) = std::env::var(SIGNAL_ENV) else {
+        return;
+    };
+    let run = RunId::new(&run).unwrap();
+    let scenario = c1_goal(2, 1.0);
+    let options = WorldOptions {
+        startup_timeout: Duration::from_secs(60),
+        ..WorldOptions::default()
+    };
+    let (world, agent) = thread::scope(|scope| {
+        let world = scope.spawn(|| run_world(&scenario, &run, &options));
+        let agent = scope.spawn(|| run_agent(&scenario, &run, 0, &AgentOptions::default()));
+        (world.join().unwrap(), agent.join().unwrap())
+    });
+    let world_interrupted = matches!(world, Err(NodeError::Interrupted { tick: 0, .. }));
+    let agent_interrupted = matches!(
+        agent,
+        Err(swarm_agent::node::NodeError::Interrupted { id: 0, .. })
+    );
+    std::process::exit(if world_interrupted && agent_interrupted {
+        0
+    } else {
+        eprintln!("world: {world:?}, agent: {agent:?}");
+        1
+    });
+}
+
+#[test]
+fn world_and_agent_exit_cleanly_on_sigint() {
+    let run = RunId::generate();
+    let mut child = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["--exact", "interrupted_process", "--ignored"])
+        .env(SIGNAL_ENV, run.as_str())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    {
+        // Wait until the world publishes and agent 0 listens, i.e. both are waiting.
+        let node = services::create_node(&run, "probe").unwrap();
+        let services = Services::open(&node, &run, 2).unwrap();
+        let give_up = Instant::now() + Duration::from_secs(20);
+        let mut present = [false; 2];
+        while services.frame_publishers() == 0 || !present[0] {
+            services.connected_frame_readers(&mut present);
+            assert!(Instant::now() < give_up, "the child did not come up");
+            thread::sleep(Duration::from_millis(5));
+        }
+    }
+    let killed = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let give_up = Instant::now() + Duration::from_secs(10);
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        assert!(Instant::now() < give_up, "SIGINT did not end the processes");
+        thread::sleep(Duration::from_millis(10));
+    };
+    assert_eq!(
+        status.code(),
+        Some(0),
+        "world and agent report the interruption"
     );
     assert_leaves_nothing(&run);
 }

@@ -60,6 +60,62 @@ pub fn attitude_error(
     }
 }
 
+/// The part of the attitude loop that does not involve the inertia: the errors and the
+/// angular acceleration the loop asks for. Shared by the known-inertia torque below and
+/// the adaptive loop of Controller 3 (module `adaptive_attitude`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AttitudeTracking {
+    /// Q_e as the shortest rotation (η_e ≥ 0).
+    pub error: UnitQuaternion<f64>,
+    /// Gᵀq_e = ½ η_e q_e.
+    pub g_q: Vector3<f64>,
+    /// ω_e = ω − α_ω of (4.25).
+    pub rate_error: Vector3<f64>,
+    /// α̇_ω, exact (module doc).
+    pub virtual_rate_dot: Vector3<f64>,
+}
+
+impl AttitudeTracking {
+    /// The errors for attitude `attitude`, body rate `rate` and virtual-control gain k3 of
+    /// (4.29). Thesis (4.25)–(4.29).
+    pub fn new(
+        k3: f64,
+        attitude: &UnitQuaternion<f64>,
+        rate: &Vector3<f64>,
+        reference: &AttitudeReference,
+    ) -> Self {
+        let error = attitude_error(&reference.attitude, attitude);
+        let (eta, q) = (error.w, error.imag());
+        let to_body = error.inverse();
+        let desired_rate = to_body * reference.rate;
+        let relative = rate - desired_rate;
+        let eta_dot = -0.5 * q.dot(&relative);
+        let q_dot = 0.5 * (eta * relative + q.cross(&relative));
+        let g_q = 0.5 * eta * q;
+        let g_q_dot = 0.5 * (eta_dot * q + eta * q_dot);
+        let virtual_rate = -k3 * g_q + desired_rate;
+        let virtual_rate_dot =
+            -k3 * g_q_dot - relative.cross(&desired_rate) + to_body * reference.acceleration;
+        AttitudeTracking {
+            error,
+            g_q,
+            rate_error: rate - virtual_rate,
+            virtual_rate_dot,
+        }
+    }
+
+    /// The angular acceleration ω̇ the loop needs for V̇4 = −k3‖Gᵀq_e‖² − k4‖ω_e‖²:
+    /// −k4 ω_e + α̇_ω − Gᵀq_e, the bracket of (4.32).
+    pub fn demand(&self, k4: f64) -> Vector3<f64> {
+        -k4 * self.rate_error + self.virtual_rate_dot - self.g_q
+    }
+
+    /// V4 = ½‖q_e‖² + ½‖ω_e‖², the loop's Lyapunov function (4.30) without estimates.
+    pub fn lyapunov(&self) -> f64 {
+        0.5 * self.error.imag().norm_squared() + 0.5 * self.rate_error.norm_squared()
+    }
+}
+
 /// The torque of (4.32) with the virtual control (4.29), for inertia diag(J).
 /// Thesis (4.25)–(4.32).
 pub fn attitude_torque(
@@ -69,26 +125,42 @@ pub fn attitude_torque(
     rate: &Vector3<f64>,
     reference: &AttitudeReference,
 ) -> AttitudeOutput {
-    let error = attitude_error(&reference.attitude, attitude);
-    let (eta, q) = (error.w, error.imag());
-    let to_body = error.inverse();
-    let desired_rate = to_body * reference.rate;
-    let relative = rate - desired_rate;
-    let eta_dot = -0.5 * q.dot(&relative);
-    let q_dot = 0.5 * (eta * relative + q.cross(&relative));
-    let g_q = 0.5 * eta * q;
-    let g_q_dot = 0.5 * (eta_dot * q + eta * q_dot);
-    let virtual_rate = -gains.k3 * g_q + desired_rate;
-    let virtual_rate_dot =
-        -gains.k3 * g_q_dot - relative.cross(&desired_rate) + to_body * reference.acceleration;
-    let rate_error = rate - virtual_rate;
-    let angular_acceleration = -gains.k4 * rate_error + virtual_rate_dot - g_q;
+    let tracking = AttitudeTracking::new(gains.k3, attitude, rate, reference);
+    let angular_acceleration = tracking.demand(gains.k4);
     let torque =
         inertia.component_mul(&angular_acceleration) + rate.cross(&inertia.component_mul(rate));
     AttitudeOutput {
         torque,
-        error,
-        rate_error,
+        error: tracking.error,
+        rate_error: tracking.rate_error,
+    }
+}
+
+/// The torque of (4.74): that of (4.32) with an estimated rotational disturbance d̂_ω
+/// cancelled. Thesis (4.67)–(4.74).
+///
+/// d̂_ω is an angular acceleration, as the world applies d_ω (ω̇ = J⁻¹(τ − ω × Jω) + d_ω),
+/// so (4.74)'s "− d̂_ω" becomes −J d̂_ω:
+///   τ = J(−k4 ω_e + α̇_ω − Gᵀq_e − d̂_ω) + ω × Jω,
+/// and then V̇4 = −k3‖Gᵀq_e‖² − k4‖ω_e‖² + ω_eᵀ(d_ω − d̂_ω). (The printed V4 of (4.72)
+/// lacks the ½ on Σ ω_eᵀω_e; with it the cross terms ±ω_eᵀGᵀq_e cancel as (4.73) says.)
+/// With d̂_ω = 0 this is [`attitude_torque`].
+pub fn attitude_torque_rejecting(
+    gains: &AttitudeGains,
+    inertia: &Vector3<f64>,
+    attitude: &UnitQuaternion<f64>,
+    rate: &Vector3<f64>,
+    reference: &AttitudeReference,
+    disturbance: &Vector3<f64>,
+) -> AttitudeOutput {
+    let tracking = AttitudeTracking::new(gains.k3, attitude, rate, reference);
+    let angular_acceleration = tracking.demand(gains.k4) - disturbance;
+    let torque =
+        inertia.component_mul(&angular_acceleration) + rate.cross(&inertia.component_mul(rate));
+    AttitudeOutput {
+        torque,
+        error: tracking.error,
+        rate_error: tracking.rate_error,
     }
 }
 
@@ -157,6 +229,51 @@ mod tests {
             previous = v4;
             let accel =
                 (out.torque - rate.cross(&inertia.component_mul(&rate))).component_div(&inertia);
+            attitude = UnitQuaternion::new_normalize(
+                attitude.into_inner()
+                    + attitude.into_inner() * nalgebra::Quaternion::from_imag(rate) * (0.5 * dt),
+            );
+            rate += accel * dt;
+        }
+        let end = reference(20.0);
+        assert!(attitude_error(&end.attitude, &attitude).angle() < 1e-3);
+    }
+
+    /// The same body with a constant disturbance ω̇ = … + d_ω that the loop of (4.74)
+    /// cancels with d̂_ω = d_ω: V4 must not grow and the error must vanish; with
+    /// d̂_ω = 0 the rejecting loop is the plain one, bit for bit.
+    #[test]
+    fn rejecting_loop_cancels_a_known_disturbance_and_reduces_to_the_plain_one() {
+        let gains = AttitudeGains { k3: 5.0, k4: 2.0 };
+        let inertia = Vector3::new(15.67e-3, 15.67e-3, 28.34e-3);
+        let d = Vector3::new(0.1, 0.3, 1.5);
+        let mut attitude = UnitQuaternion::from_euler_angles(0.4, -0.3, 1.0);
+        let mut rate = Vector3::new(0.5, -1.0, 0.2);
+        let dt = 1e-4;
+        let mut previous = f64::INFINITY;
+        for step in 0..200_000 {
+            let t = step as f64 * dt;
+            let r = reference(t);
+            let plain = attitude_torque(&gains, &inertia, &attitude, &rate, &r);
+            let zero = attitude_torque_rejecting(
+                &gains,
+                &inertia,
+                &attitude,
+                &rate,
+                &r,
+                &Vector3::zeros(),
+            );
+            assert_eq!(plain, zero);
+            let out = attitude_torque_rejecting(&gains, &inertia, &attitude, &rate, &r, &d);
+            let v4 = 0.5 * out.error.imag().norm_squared() + 0.5 * out.rate_error.norm_squared();
+            assert!(
+                v4 <= previous + 1e-9,
+                "V4 grew at t = {t}: {previous} → {v4}"
+            );
+            previous = v4;
+            let accel = (out.torque - rate.cross(&inertia.component_mul(&rate)))
+                .component_div(&inertia)
+                + d;
             attitude = UnitQuaternion::new_normalize(
                 attitude.into_inner()
                     + attitude.into_inner() * nalgebra::Quaternion::from_imag(rate) * (0.5 * dt),

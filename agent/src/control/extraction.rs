@@ -53,8 +53,9 @@ pub fn quaternion_from_euler(roll: f64, pitch: f64, yaw: f64) -> UnitQuaternion<
     ))
 }
 
-/// The matrix W(φ, θ) of (2.18) mapping ZYX Euler-angle rates to body rates.
-fn euler_rate_matrix(roll: f64, pitch: f64) -> Matrix3<f64> {
+/// The matrix W(φ, θ) of (2.18) mapping ZYX Euler-angle rates to body rates; the inverse
+/// of K_η of (2.3).
+pub fn euler_rate_matrix(roll: f64, pitch: f64) -> Matrix3<f64> {
     let (sr, cr) = roll.sin_cos();
     let (sp, cp) = pitch.sin_cos();
     Matrix3::new(1.0, 0.0, -sp, 0.0, cr, sr * cp, 0.0, -sr, cr * cp)
@@ -72,11 +73,19 @@ pub struct EulerMotion {
 /// Thesis (2.18).
 pub fn body_rate(motion: &EulerMotion) -> (Vector3<f64>, Vector3<f64>) {
     let (roll, pitch) = (motion.angles.x, motion.angles.y);
-    let (dr, dp) = (motion.rates.x, motion.rates.y);
+    let w = euler_rate_matrix(roll, pitch);
+    let w_dot = euler_rate_matrix_rate(roll, pitch, motion.rates.x, motion.rates.y);
+    (
+        w * motion.rates,
+        w_dot * motion.rates + w * motion.accelerations,
+    )
+}
+
+/// Ẇ, the time derivative of W(φ, θ) for roll and pitch rates φ̇, θ̇.
+pub fn euler_rate_matrix_rate(roll: f64, pitch: f64, dr: f64, dp: f64) -> Matrix3<f64> {
     let (sr, cr) = roll.sin_cos();
     let (sp, cp) = pitch.sin_cos();
-    let w = euler_rate_matrix(roll, pitch);
-    let w_dot = Matrix3::new(
+    Matrix3::new(
         0.0,
         0.0,
         -cp * dp,
@@ -86,10 +95,6 @@ pub fn body_rate(motion: &EulerMotion) -> (Vector3<f64>, Vector3<f64>) {
         0.0,
         -cr * dr,
         -sr * cp * dr - cr * sp * dp,
-    );
-    (
-        w * motion.rates,
-        w_dot * motion.rates + w * motion.accelerations,
     )
 }
 

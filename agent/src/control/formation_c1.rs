@@ -27,6 +27,11 @@ use crate::controller::Controller;
 use crate::reference::ReferenceTrajectory;
 use crate::sensing::Perception;
 
+/// Controller 1 assumes full state: `Agent::new` gives it a sensing layer that measures
+/// linear velocity.
+const MEASURED_VELOCITY: &str =
+    "controller 1 runs with velocity sensing (ControllerSpec::measures_linear_velocity)";
+
 /// Controller 1 of one vehicle.
 #[derive(Debug, Clone)]
 pub struct FormationC1 {
@@ -80,22 +85,24 @@ impl Controller for FormationC1 {
         let FormationC1 { gains, .. } = *self;
         let (k1, k2) = (gains.k1, gains.k2);
         let own = &perception.own;
+        let velocity = own.velocity.expect(MEASURED_VELOCITY);
         let r = self.reference.at(perception.time_s);
 
         // A = Σ β′ p_ij and Ȧ, the avoidance parts of Ω and Ω̇.
         let (mut push, mut push_rate) = (Vector3::zeros(), Vector3::zeros());
         for n in &perception.neighbours {
+            let relative_velocity = n.relative_velocity.expect(MEASURED_VELOCITY);
             let alpha = 0.5 * n.relative_position.norm_squared();
             let beta = self.avoidance.potential(alpha);
-            let alpha_rate = n.relative_position.dot(&n.relative_velocity);
+            let alpha_rate = n.relative_position.dot(&relative_velocity);
             push += beta.d1 * n.relative_position;
-            push_rate += beta.d2 * alpha_rate * n.relative_position + beta.d1 * n.relative_velocity;
+            push_rate += beta.d2 * alpha_rate * n.relative_position + beta.d1 * relative_velocity;
         }
         let position_error = own.position - r.position;
         let omega = position_error + push;
-        let omega_rate = own.velocity - r.velocity + push_rate;
+        let omega_rate = velocity - r.velocity + push_rate;
         let virtual_velocity = -k1 * omega + r.velocity;
-        let velocity_error = own.velocity - virtual_velocity;
+        let velocity_error = velocity - virtual_velocity;
         let virtual_velocity_rate = -k1 * omega_rate + r.acceleration;
         let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
         let demanded = k2 * velocity_error + gravity - virtual_velocity_rate + omega;
@@ -146,6 +153,7 @@ impl Controller for FormationC1 {
             avoidance: push.into(),
             neighbours: perception.neighbours.len() as u32,
             id: self.id,
+            ..Telemetry::default()
         };
         Command::thrust_torque(
             self.id,

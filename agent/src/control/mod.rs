@@ -1,10 +1,17 @@
 //! The control laws and the pieces they share (thesis chapters 2 and 4).
 
+pub mod adaptive_attitude;
+pub mod adaptive_backstepping;
 pub mod attitude;
 pub mod avoidance;
 pub mod command_filter;
 pub mod extraction;
 pub mod formation_c1;
+pub mod formation_c2;
+pub mod formation_c3;
 pub mod projection;
 pub mod smooth_step;
 pub mod thrust_limits;
+pub mod tracker_euler;
+pub mod tracker_quaternion;
+pub mod translational_error;

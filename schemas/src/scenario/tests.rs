@@ -129,3 +129,201 @@ fn every_problem_is_reported_at_once() {
         .replace("mass_kg = 0.35", "mass_kg = 0.0");
     assert_eq!(problems(&text).len(), 2);
 }
+
+/// c1-goal with a `[truth]` table appended.
+fn with_truth(truth: &str) -> String {
+    format!("{C1_GOAL}\n[truth]\n{truth}\n")
+}
+
+#[test]
+fn truth_defaults_to_the_nominal_world() {
+    let s = Scenario::parse(C1_GOAL, "c1-goal.toml").unwrap();
+    assert_eq!(s.truth, None);
+    let s = Scenario::parse(&with_truth(""), "test.toml").unwrap();
+    let truth = s.truth.unwrap();
+    assert_eq!(truth, Truth::default());
+    assert_eq!(truth.mass.scale(123.0), 1.0);
+}
+
+#[test]
+fn truth_reads_disturbances_noise_and_variations() {
+    let s = Scenario::parse(
+        &with_truth(
+            r#"random_phases = true
+velocity_disturbance = [
+  { offset = 0.5, sines = [{ amplitude = 0.2, frequency_rad_s = 0.5 }] },
+  { offset = 1.0 },
+  { offset = 1.5 },
+]
+noise = { velocity = [0.1, 0.1, 0.1], period_s = 0.01 }
+mass = { step_at_s = 10.0, step_factor = 2.0 }
+inertia = { relative_amplitude = 0.3, frequency_rad_s = 0.25 }"#,
+        ),
+        "test.toml",
+    )
+    .unwrap();
+    let truth = s.truth.unwrap();
+    assert!(truth.random_phases);
+    assert_eq!(truth.velocity_disturbance[0].value(0.0), 0.5);
+    assert_eq!(truth.angular_disturbance[2], Signal::default());
+    assert_eq!(truth.noise.unwrap().angular, [0.0; 3]);
+    assert_eq!((truth.mass.scale(9.99), truth.mass.scale(10.0)), (1.0, 2.0));
+    let peak = truth.inertia.scale(std::f64::consts::PI / 0.5);
+    assert!((peak - 1.3).abs() < 1e-12);
+}
+
+#[test]
+fn truth_that_could_make_mass_or_inertia_non_positive_is_rejected() {
+    let p = problems(&with_truth(
+        "mass = { relative_amplitude = 1.0, frequency_rad_s = 0.5 }\ninertia = { step_at_s = 10.0, step_factor = 0.0 }",
+    ));
+    let keys: Vec<&str> = p.iter().map(|p| p.key.as_str()).collect();
+    assert_eq!(
+        keys,
+        ["truth.mass.relative_amplitude", "truth.inertia.step_factor"]
+    );
+    assert!(p[0].message.contains("positive"), "{}", p[0].message);
+}
+
+#[test]
+fn truth_noise_needs_a_positive_period_and_non_negative_amplitudes() {
+    let p = problems(&with_truth(
+        "noise = { velocity = [0.1, -0.1, 0.0], period_s = 0.0 }",
+    ));
+    let keys: Vec<&str> = p.iter().map(|p| p.key.as_str()).collect();
+    assert_eq!(keys, ["truth.noise.velocity", "truth.noise.period_s"]);
+    let p = problems(&with_truth(
+        "angular_disturbance = [{ offset = nan }, {}, {}]",
+    ));
+    assert_eq!(p[0].key, "truth.angular_disturbance.0.offset");
+}
+
+const C2_SINE: &str = include_str!("../../../scenarios/c2-sine.toml");
+
+#[test]
+fn c2_sine_reads_the_thesis_values() {
+    let s = Scenario::parse(C2_SINE, "c2-sine.toml").unwrap();
+    assert_eq!((s.fleet.count, s.timing.ticks()), (9, 20_000));
+    let ControllerSpec::C2(g) = s.controller else {
+        panic!("c2-sine runs controller 2, got {:?}", s.controller)
+    };
+    assert_eq!((g.k1, g.k2, g.k3, g.k4), (1.0, 2.0, 5.0, 2.0));
+    assert!(!s.controller.measures_linear_velocity());
+    let truth = s.truth.expect("c2-sine has a truth table");
+    assert!(!truth.random_phases);
+    // (4.79) at s = 0.5 t = 1: d_v y = 1 + 0.2 cos(2s), d_ω z = 1.5 + 0.2 sin(2.5 s).
+    let t = 2.0;
+    assert!((truth.velocity_disturbance[1].value(t) - (1.0 + 0.2 * 2.0f64.cos())).abs() < 1e-15);
+    assert!((truth.angular_disturbance[2].value(t) - (1.5 + 0.2 * 2.5f64.sin())).abs() < 1e-15);
+    let [x, y, _] = s.reference.formation.offset(0, 9);
+    assert_eq!((x, y), (0.0, 5.0));
+}
+
+#[test]
+fn c2_observer_bandwidths_must_suit_the_control_period() {
+    let text = C2_SINE.replace(
+        "velocity_bandwidth_rad_s = 20.0",
+        "velocity_bandwidth_rad_s = 300.0",
+    );
+    let p = problems(&text);
+    assert_eq!(p[0].key, "controller.observer.velocity_bandwidth_rad_s");
+    assert!(
+        p[0].message.contains("control_period_s"),
+        "{}",
+        p[0].message
+    );
+    let line = text.lines().position(|l| l.contains("300.0")).unwrap() + 1;
+    assert_eq!(p[0].location.map(|(l, _)| l), Some(line));
+    let text = C2_SINE.replace(
+        "angular_disturbance_gain_1_s = 20.0",
+        "angular_disturbance_gain_1_s = -1.0",
+    );
+    assert_eq!(
+        problems(&text)[0].key,
+        "controller.observer.angular_disturbance_gain_1_s"
+    );
+}
+
+const C3_SINE: &str = include_str!("../../../scenarios/c3-sine.toml");
+const CH3_ADAPTIVE: &str = include_str!("../../../scenarios/ch3-adaptive.toml");
+const CH3_TRACK: &str = include_str!("../../../scenarios/ch3-track.toml");
+
+#[test]
+fn c3_sine_reads_the_thesis_values() {
+    let s = Scenario::parse(C3_SINE, "c3-sine.toml").unwrap();
+    let ControllerSpec::C3(g) = &s.controller else {
+        panic!("c3-sine runs {}", s.controller.name());
+    };
+    assert_eq!((g.k1, g.k2, g.k3, g.k4), (1.0, 2.0, 5.0, 2.0));
+    assert_eq!(s.start_positions()[2], [3.0, 0.0, 0.0]);
+    let truth = s.truth.unwrap();
+    // (4.114) read as relative: m = m0 (1 + 0.3 sin(0.25 t)), at most 1.3 m0.
+    let peak = truth.mass.scale(std::f64::consts::PI / 0.5);
+    assert!((peak - 1.3).abs() < 1e-12);
+    assert!(g.adaptation.max_mass_kg >= 1.3 * 0.35);
+}
+
+#[test]
+fn chapter_3_trackers_read_their_kinds() {
+    let s = Scenario::parse(CH3_TRACK, "ch3-track.toml").unwrap();
+    assert!(matches!(s.controller, ControllerSpec::Ch3Euler(_)));
+    assert_eq!(s.controller.name(), "ch3_euler");
+    let s = Scenario::parse(CH3_ADAPTIVE, "ch3-adaptive.toml").unwrap();
+    assert_eq!(s.controller.name(), "ch3_quaternion");
+    let truth = s.truth.unwrap();
+    assert_eq!((truth.mass.scale(9.9), truth.mass.scale(10.0)), (1.0, 2.0));
+}
+
+#[test]
+fn projection_bounds_must_cover_the_nominal_and_true_parameters() {
+    // Controller 3 bounds 1/m̂ from below by 1/max_mass_kg: the largest true mass of
+    // c3-sine is 1.3 × 0.35 = 0.455 kg.
+    let text = C3_SINE.replace("max_mass_kg = 0.6", "max_mass_kg = 0.4");
+    let p = problems(&text);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert_eq!(p[0].key, "controller.adaptation.max_mass_kg");
+    assert!(p[0].message.contains("0.455"), "{}", p[0].message);
+    // The §3.2 tracker bounds m̂ from below: the smallest mass of ch3-adaptive is 1 kg.
+    let text = CH3_ADAPTIVE.replace("min_mass_kg = 0.5", "min_mass_kg = 1.5");
+    assert_eq!(problems(&text)[0].key, "controller.adaptation.min_mass_kg");
+    let text = C3_SINE.replace(
+        "max_inertia_kg_m2 = [23.5e-3, 23.5e-3, 42.5e-3]",
+        "max_inertia_kg_m2 = [23.5e-3, 0.0, 42.5e-3]",
+    );
+    assert_eq!(
+        problems(&text)[0].key,
+        "controller.adaptation.max_inertia_kg_m2.1"
+    );
+}
+
+#[test]
+fn adaptation_rates_must_be_non_negative() {
+    let text = C3_SINE.replace("inverse_mass_rate = 3.0", "inverse_mass_rate = -3.0");
+    assert_eq!(
+        problems(&text)[0].key,
+        "controller.adaptation.inverse_mass_rate"
+    );
+    let text = C3_SINE.replace("gyroscopic_rate = 0.5", "gyroscopic_rate = 0.0");
+    assert!(
+        Scenario::parse(&text, "test.toml").is_ok(),
+        "0 freezes an estimate"
+    );
+}
+
+#[test]
+fn chapter_3_trackers_fly_one_vehicle() {
+    let text = CH3_TRACK
+        .replace("count = 1", "count = 2")
+        .replace(
+            "positions_m = [[0.0, 0.0, 0.0]]",
+            "positions_m = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0]]",
+        )
+        .replace(
+            "offsets_m = [[0.0, 0.0, 0.0]]",
+            "offsets_m = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0]]",
+        );
+    let p = problems(&text);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert_eq!(p[0].key, "fleet.count");
+    assert!(p[0].message.contains("ch3_euler"), "{}", p[0].message);
+}

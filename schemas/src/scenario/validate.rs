@@ -3,8 +3,9 @@
 
 use super::{
     Avoidance, ControllerSpec, FormationSpec, PathSpec, Problem, Scenario, Signal, StartLayout,
-    VehicleModel,
+    Truth, Variation, VehicleModel,
 };
+use super::{CommandFilter, ThrustLimits};
 
 /// Largest fleet the runtime is sized for.
 pub const MAX_VEHICLES: usize = 256;
@@ -23,6 +24,9 @@ pub(super) fn check(s: &Scenario) -> Vec<Problem> {
     check_reference(&mut c, s);
     check_controller(&mut c, s);
     check_radii(&mut c, &s.avoidance, s.sensing.radius_m);
+    if let Some(truth) = &s.truth {
+        check_truth(&mut c, truth);
+    }
     c.positive(
         "expect.final_position_error_m",
         s.expect.final_position_error_m,
@@ -263,49 +267,289 @@ fn check_reference(c: &mut Checker, s: &Scenario) {
 fn check_controller(c: &mut Checker, s: &Scenario) {
     match &s.controller {
         ControllerSpec::C1(g) => {
-            if !matches!(s.fleet.model, VehicleModel::Quadrotor(_)) {
-                c.fail(
-                    "controller.kind",
-                    "c1 drives quadrotors; fleet.model.kind is not quadrotor",
-                );
+            check_quadrotor_law(
+                c,
+                s,
+                [g.k1, g.k2, g.k3, g.k4],
+                &g.limits,
+                &g.attitude_filter,
+            );
+        }
+        ControllerSpec::C2(g) => {
+            check_quadrotor_law(
+                c,
+                s,
+                [g.k1, g.k2, g.k3, g.k4],
+                &g.limits,
+                &g.attitude_filter,
+            );
+            let o = &g.observer;
+            for (key, rate) in [
+                ("velocity_bandwidth_rad_s", o.velocity_bandwidth_rad_s),
+                ("neighbour_bandwidth_rad_s", o.neighbour_bandwidth_rad_s),
+                (
+                    "angular_disturbance_gain_1_s",
+                    o.angular_disturbance_gain_1_s,
+                ),
+            ] {
+                check_discrete_rate(c, &format!("controller.observer.{key}"), rate, s);
             }
-            for (key, k) in [("k1", g.k1), ("k2", g.k2), ("k3", g.k3), ("k4", g.k4)] {
-                c.positive(&format!("controller.{key}"), k);
-            }
-            let l = &g.limits;
-            let min_ok = c.positive("controller.limits.min_vertical_m_s2", l.min_vertical_m_s2);
-            let max_ok = c.positive("controller.limits.max_m_s2", l.max_m_s2);
-            if min_ok && l.min_vertical_m_s2 >= GRAVITY {
-                c.fail(
-                    "controller.limits.min_vertical_m_s2",
-                    format!("must be below g = {GRAVITY} m/s² or the vehicle cannot descend"),
-                );
-            }
-            if max_ok && l.max_m_s2 <= GRAVITY {
-                c.fail(
-                    "controller.limits.max_m_s2",
-                    format!("must exceed g = {GRAVITY} m/s² or the vehicle cannot hover"),
-                );
-            }
-            if c.positive("controller.limits.max_tilt_rad", l.max_tilt_rad)
-                && l.max_tilt_rad >= std::f64::consts::FRAC_PI_2
-            {
-                c.fail("controller.limits.max_tilt_rad", "must be below π/2");
-            }
-            let f = &g.attitude_filter;
-            if c.positive(
-                "controller.attitude_filter.natural_frequency_rad_s",
-                f.natural_frequency_rad_s,
-            ) && f.natural_frequency_rad_s * s.timing.control_period_s > 0.5
-            {
-                c.fail(
-                    "controller.attitude_filter.natural_frequency_rad_s",
-                    format!("times control_period_s must be at most 0.5 for the discrete filter to be accurate, got {}", f.natural_frequency_rad_s * s.timing.control_period_s),
-                );
-            }
-            c.positive("controller.attitude_filter.damping", f.damping);
+        }
+        ControllerSpec::C3(g) => {
+            check_quadrotor_law(
+                c,
+                s,
+                [g.k1, g.k2, g.k3, g.k4],
+                &g.limits,
+                &g.attitude_filter,
+            );
+            let a = &g.adaptation;
+            check_adaptation_rates(
+                c,
+                [
+                    ("inverse_mass_rate", a.inverse_mass_rate),
+                    ("velocity_disturbance_rate", a.velocity_disturbance_rate),
+                    ("inverse_inertia_rate", a.inverse_inertia_rate),
+                    ("gyroscopic_rate", a.gyroscopic_rate),
+                    ("angular_disturbance_rate", a.angular_disturbance_rate),
+                ],
+            );
+            check_projection_bounds(c, s, Bound::Upper, a.max_mass_kg, &a.max_inertia_kg_m2);
+        }
+        ControllerSpec::Ch3Euler(g) => {
+            check_quadrotor_law(
+                c,
+                s,
+                [g.k1, g.k2, g.k3, g.k4],
+                &g.limits,
+                &g.attitude_filter,
+            );
+            check_single_vehicle(c, s);
+        }
+        ControllerSpec::Ch3Quaternion(g) => {
+            check_quadrotor_law(
+                c,
+                s,
+                [g.k1, g.k2, g.k3, g.k4],
+                &g.limits,
+                &g.attitude_filter,
+            );
+            check_single_vehicle(c, s);
+            let a = &g.adaptation;
+            check_adaptation_rates(
+                c,
+                [
+                    ("mass_rate", a.mass_rate),
+                    ("velocity_disturbance_rate", a.velocity_disturbance_rate),
+                    ("inertia_rate", a.inertia_rate),
+                    ("gyroscopic_rate", a.gyroscopic_rate),
+                    ("angular_disturbance_rate", a.angular_disturbance_rate),
+                ],
+            );
+            check_projection_bounds(c, s, Bound::Lower, a.min_mass_kg, &a.min_inertia_kg_m2);
         }
     }
+}
+
+/// The chapter 3 trackers steer one vehicle and have no avoidance term.
+fn check_single_vehicle(c: &mut Checker, s: &Scenario) {
+    if s.fleet.count != 1 {
+        c.fail(
+            "fleet.count",
+            format!(
+                "must be 1 for {}: the chapter 3 trackers have no collision avoidance, got {}",
+                s.controller.name(),
+                s.fleet.count
+            ),
+        );
+    }
+}
+
+/// Adaptation rates: finite and ≥ 0 (0 freezes the estimate).
+fn check_adaptation_rates<const N: usize>(c: &mut Checker, rates: [(&str, f64); N]) {
+    for (name, rate) in rates {
+        let key = format!("controller.adaptation.{name}");
+        if c.finite(&key, rate) && rate < 0.0 {
+            c.fail(key, format!("must be >= 0, got {rate}"));
+        }
+    }
+}
+
+/// Which side of the true parameter a projection bound lies on.
+#[derive(Clone, Copy, PartialEq)]
+enum Bound {
+    /// Largest mass and moments (the estimate is of 1/m and 1/J).
+    Upper,
+    /// Smallest mass and moments (the estimate is of m and J).
+    Lower,
+}
+
+/// The projection bounds of an adaptive law: positive, on the right side of the nominal
+/// values (the initial estimates) and of the true ones at every instant (`[truth]`), for
+/// the projection (2.19) never to cut off the truth.
+fn check_projection_bounds(
+    c: &mut Checker,
+    s: &Scenario,
+    bound: Bound,
+    mass: f64,
+    inertia: &[f64; 3],
+) {
+    let VehicleModel::Quadrotor(q) = &s.fleet.model else {
+        return;
+    };
+    let (prefix, word) = match bound {
+        Bound::Upper => ("max", "largest"),
+        Bound::Lower => ("min", "smallest"),
+    };
+    let (mass_range, inertia_range) = match &s.truth {
+        Some(t) => (scale_range(&t.mass), scale_range(&t.inertia)),
+        None => ((1.0, 1.0), (1.0, 1.0)),
+    };
+    let entries = std::iter::once((format!("{prefix}_mass_kg"), mass, q.mass_kg, mass_range))
+        .chain((0..3).map(|k| {
+            (
+                format!("{prefix}_inertia_kg_m2.{k}"),
+                inertia[k],
+                q.inertia_kg_m2[k],
+                inertia_range,
+            )
+        }));
+    for (name, value, nominal, (low, high)) in entries {
+        let key = format!("controller.adaptation.{name}");
+        if !c.positive(&key, value) {
+            continue;
+        }
+        let (extreme, ok) = match bound {
+            Bound::Upper => (nominal * high.max(1.0), value >= nominal * high.max(1.0)),
+            Bound::Lower => (nominal * low.min(1.0), value <= nominal * low.min(1.0)),
+        };
+        if !ok {
+            c.fail(
+                key,
+                format!("({value}) must bound the {word} value the parameter takes, nominal or true ({extreme:.6}), or the projection cuts off the truth"),
+            );
+        }
+    }
+}
+
+/// Smallest and largest value a [`Variation`]'s scale takes over all t.
+fn scale_range(v: &Variation) -> (f64, f64) {
+    let a = v.relative_amplitude.abs();
+    let (wave_low, wave_high) = if v.frequency_rad_s == 0.0 {
+        let at = 1.0 + v.relative_amplitude * v.phase_rad.sin();
+        (at, at)
+    } else {
+        (1.0 - a, 1.0 + a)
+    };
+    match v.step_at_s {
+        Some(_) => {
+            let f = v.step_factor;
+            (wave_low * f.min(1.0), wave_high * f.max(1.0))
+        }
+        None => (wave_low, wave_high),
+    }
+}
+
+/// What every quadrotor formation law of chapter 4 shares: a quadrotor fleet, positive
+/// gains k1–k4, thrust limits that allow hovering and descending, a command filter the
+/// control period can integrate.
+fn check_quadrotor_law(
+    c: &mut Checker,
+    s: &Scenario,
+    gains: [f64; 4],
+    l: &ThrustLimits,
+    f: &CommandFilter,
+) {
+    if !matches!(s.fleet.model, VehicleModel::Quadrotor(_)) {
+        c.fail(
+            "controller.kind",
+            format!(
+                "{} drives quadrotors; fleet.model.kind is not quadrotor",
+                s.controller.name()
+            ),
+        );
+    }
+    for (key, k) in ["k1", "k2", "k3", "k4"].iter().zip(gains) {
+        c.positive(&format!("controller.{key}"), k);
+    }
+    let min_ok = c.positive("controller.limits.min_vertical_m_s2", l.min_vertical_m_s2);
+    let max_ok = c.positive("controller.limits.max_m_s2", l.max_m_s2);
+    if min_ok && l.min_vertical_m_s2 >= GRAVITY {
+        c.fail(
+            "controller.limits.min_vertical_m_s2",
+            format!("must be below g = {GRAVITY} m/s² or the vehicle cannot descend"),
+        );
+    }
+    if max_ok && l.max_m_s2 <= GRAVITY {
+        c.fail(
+            "controller.limits.max_m_s2",
+            format!("must exceed g = {GRAVITY} m/s² or the vehicle cannot hover"),
+        );
+    }
+    if c.positive("controller.limits.max_tilt_rad", l.max_tilt_rad)
+        && l.max_tilt_rad >= std::f64::consts::FRAC_PI_2
+    {
+        c.fail("controller.limits.max_tilt_rad", "must be below π/2");
+    }
+    check_discrete_rate(
+        c,
+        "controller.attitude_filter.natural_frequency_rad_s",
+        f.natural_frequency_rad_s,
+        s,
+    );
+    c.positive("controller.attitude_filter.damping", f.damping);
+}
+
+/// A positive rate (rad/s or 1/s) of a filter or observer stepped at the control period:
+/// rate × period at most 0.5, or the discrete one departs from the continuous design.
+fn check_discrete_rate(c: &mut Checker, key: &str, rate: f64, s: &Scenario) {
+    let product = rate * s.timing.control_period_s;
+    if c.positive(key, rate) && product > 0.5 {
+        c.fail(
+            key,
+            format!("times control_period_s must be at most 0.5 for the discrete filter to be accurate, got {product}"),
+        );
+    }
+}
+
+/// Finite signals and noise, and a mass and inertia that stay positive for every t.
+fn check_truth(c: &mut Checker, t: &Truth) {
+    for (axis, signal) in t.velocity_disturbance.iter().enumerate() {
+        c.signal(&format!("truth.velocity_disturbance.{axis}"), signal);
+    }
+    for (axis, signal) in t.angular_disturbance.iter().enumerate() {
+        c.signal(&format!("truth.angular_disturbance.{axis}"), signal);
+    }
+    if let Some(noise) = &t.noise {
+        for (name, amplitudes) in [("velocity", &noise.velocity), ("angular", &noise.angular)] {
+            let key = format!("truth.noise.{name}");
+            if c.vector(&key, amplitudes) && amplitudes.iter().any(|a| *a < 0.0) {
+                c.fail(key, format!("amplitudes must be >= 0, got {amplitudes:?}"));
+            }
+        }
+        c.positive("truth.noise.period_s", noise.period_s);
+    }
+    check_variation(c, "truth.mass", &t.mass);
+    check_variation(c, "truth.inertia", &t.inertia);
+}
+
+fn check_variation(c: &mut Checker, key: &str, v: &Variation) {
+    let amplitude_key = format!("{key}.relative_amplitude");
+    if c.finite(&amplitude_key, v.relative_amplitude) && v.relative_amplitude.abs() >= 1.0 {
+        c.fail(
+            amplitude_key,
+            format!(
+                "must lie in (-1, 1) so the parameter stays positive, got {}",
+                v.relative_amplitude
+            ),
+        );
+    }
+    c.finite(&format!("{key}.frequency_rad_s"), v.frequency_rad_s);
+    c.finite(&format!("{key}.phase_rad"), v.phase_rad);
+    if let Some(at) = v.step_at_s {
+        c.finite(&format!("{key}.step_at_s"), at);
+    }
+    c.positive(&format!("{key}.step_factor"), v.step_factor);
 }
 
 fn check_radii(c: &mut Checker, a: &Avoidance, sensing: f64) {

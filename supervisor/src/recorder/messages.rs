@@ -78,6 +78,11 @@ pub(super) struct TelemetryMessage<'a> {
     demanded_force: &'a [f64; 3],
     force: &'a [f64; 3],
     avoidance: &'a [f64; 3],
+    velocity_estimate: &'a [f64; 3],
+    velocity_disturbance_estimate: &'a [f64; 3],
+    angular_disturbance_estimate: &'a [f64; 3],
+    inverse_mass_estimate: f64,
+    inverse_inertia_estimate: &'a [f64; 3],
     neighbours: u32,
 }
 
@@ -93,9 +98,21 @@ impl<'a> From<&'a Telemetry> for TelemetryMessage<'a> {
             demanded_force: &t.demanded_force,
             force: &t.force,
             avoidance: &t.avoidance,
+            velocity_estimate: &t.velocity_estimate,
+            velocity_disturbance_estimate: &t.velocity_disturbance_estimate,
+            angular_disturbance_estimate: &t.angular_disturbance_estimate,
+            inverse_mass_estimate: t.inverse_mass_estimate,
+            inverse_inertia_estimate: &t.inverse_inertia_estimate,
             neighbours: t.neighbours,
         }
     }
+}
+
+/// `/truth`: the world truth of every vehicle at one frame.
+#[derive(Serialize)]
+pub(super) struct TruthMessage<'a> {
+    pub tick: u64,
+    pub vehicles: &'a [super::VehicleTruth],
 }
 
 /// `/safety`: the supervisor's measurement of one frame.
@@ -200,7 +217,35 @@ pub(super) fn telemetry_schema() -> Value {
             "demanded_force": numbers(3, "Virtual control F before the thrust limits, m/s^2"),
             "force": numbers(3, "F after the limits, m/s^2"),
             "avoidance": numbers(3, "Avoidance part of Omega, sum_j beta'_ij p_ij"),
+            "velocity_estimate": numbers(3, "Estimated linear velocity (observers), m/s"),
+            "velocity_disturbance_estimate": numbers(3, "Estimate of d_v, m/s^2"),
+            "angular_disturbance_estimate": numbers(3, "Estimate of d_omega, rad/s^2"),
+            "inverse_mass_estimate": { "type": "number", "description": "Estimate of 1/m (adaptive controllers), 1/kg" },
+            "inverse_inertia_estimate": numbers(3, "Estimate of diag(J)^-1 (adaptive controllers), 1/(kg m^2)"),
             "neighbours": unsigned("Neighbours inside the sensing radius"),
+        }),
+    )
+}
+
+/// Schema of `/truth` (`swarm.Truth`).
+pub(super) fn truth_schema() -> Value {
+    let vehicle = object(
+        "swarm.VehicleTruth",
+        "What the world's truth model holds for one vehicle; the agents never see it",
+        json!({
+            "id": unsigned("Vehicle id"),
+            "velocity_disturbance": numbers(3, "d_v, earth frame, m/s^2"),
+            "angular_disturbance": numbers(3, "d_omega, body frame, rad/s^2"),
+            "mass_kg": { "type": "number", "description": "True mass, kg" },
+            "inertia_kg_m2": numbers(3, "True principal moments, kg m^2"),
+        }),
+    );
+    object(
+        "swarm.Truth",
+        "The world truth of every vehicle at one frame, next to which the estimates on /telemetry can be drawn",
+        json!({
+            "tick": unsigned("Control tick"),
+            "vehicles": { "type": "array", "items": vehicle, "description": "In vehicle order" },
         }),
     )
 }

@@ -81,6 +81,16 @@ fn record_run(dir: &Path, frames: u64) -> Written {
         let positions: Vec<[f64; 3]> = states.iter().map(|s| s.position).collect();
         let closest = sweep.scan(&positions, 0.3);
         rec.safety(&header, closest, 0).unwrap();
+        let truth: Vec<VehicleTruth> = states
+            .iter()
+            .map(|s| VehicleTruth {
+                id: s.id,
+                velocity_disturbance: [0.5, 1.0, 1.5],
+                mass_kg: 0.35,
+                ..VehicleTruth::default()
+            })
+            .collect();
+        rec.truth(&header, &truth).unwrap();
         if header.is_final() {
             continue;
         }

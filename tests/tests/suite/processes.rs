@@ -225,3 +225,55 @@ fn two_runs_at_once_do_not_interfere() {
         );
     }
 }
+
+#[test]
+fn realtime_clock_runs_on_the_wall_clock_and_measures_command_age() {
+    let dir = temp_dir();
+    let started = Instant::now();
+    let args = ["--clock", "realtime", "--speed", "4", "--duration", "4"];
+    let output = finish(start("c1-goal", dir.path(), &args), Duration::from_secs(60));
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(
+        started.elapsed() >= Duration::from_secs(1),
+        "4 s at 4× takes a second of wall time"
+    );
+    let summary = read_summary(dir.path());
+    assert_eq!(
+        (summary.clock.as_str(), summary.frames_lost),
+        ("realtime", 0)
+    );
+    let comm = summary.comm.as_ref().unwrap();
+    assert!(comm.latency_kind.contains("age"), "{}", comm.latency_kind);
+    assert!(comm.commands_applied > 0 && comm.latency_ns.count == comm.commands_applied);
+    // A command answers the frame before it, so it is at least one period old.
+    assert!(comm.latency_ns.p50 >= 2_000_000, "{:?}", comm.latency_ns);
+    no_process_left(dir.path());
+}
+
+#[test]
+fn world_truth_is_logged_beside_the_estimates() {
+    let dir = temp_dir();
+    let output = finish(
+        start("c2-sine", dir.path(), &["--duration", "1"]),
+        Duration::from_secs(60),
+    );
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let summary = read_summary(dir.path());
+    let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
+    assert_eq!(mcap.count(Topic::Truth), summary.frames_recorded);
+    assert_eq!(
+        mcap.count(Topic::Telemetry),
+        9 * (summary.frames_recorded - 1)
+    );
+    assert!(mcap.summary_agrees());
+}

@@ -1,0 +1,408 @@
+//! Controller 2 (thesis §4.3): virtual-structure formation tracking without linear
+//! velocity measurement, under unknown disturbances d_v, d_ω, with pairwise collision
+//! avoidance, (4.38)–(4.75).
+//!
+//! The agent measures p, Q, ω and the neighbours' relative positions p_ij; the sensing
+//! layer withholds v and v_ij. Observers, per vehicle i (module `estimation`):
+//! - own translation: an extended-state observer on p estimates p̂, v̂ and d̂_v together,
+//!   with the known input u = g e3 − (T/m) R_Qᵀ(Q) e3 from the last thrust command and
+//!   the measured attitude at both ends of the period. It replaces the velocity observer
+//!   (4.45), which feeds in the unknown d_v (DESIGN.md); the ESO's third state is that
+//!   d_v, so (4.52) is not needed for the translational part;
+//! - rotation: the disturbance observer (4.52) for d_ω, ω being measured;
+//! - each neighbour slot: an ESO on the sensed p_ij with no known input (the relative
+//!   acceleration is its extended state), giving v̂_ij for α̇_v. The thesis exchanges
+//!   state estimates between vehicles; estimating v_ij locally needs no link and sees
+//!   exactly the neighbours the sensing radius admits. A slot restarts (v̂_ij = 0) when its
+//!   neighbour reappears after a tick out of range.
+//!
+//! Translational step, with neighbours j inside the sensing radius:
+//!   p_e = p − p_d,  Ω = p_e + Σ_j β′_ij p_ij                       (4.54), (4.59)
+//!   α_v = −k1 Ω + ṗ_d,  v_e = v̂ − α_v                              (4.60), (4.54)
+//!   F = k2 v_e + g e3 − α̇_v + Ω + d̂_v                               (4.63)
+//! with α_ij = ½‖p_ij‖² (DESIGN.md) and α̇_v = −k1 Ω̇ + p̈_d,
+//! Ω̇ = v̂ − ṗ_d + Σ_j (β″_ij (p_ijᵀv̂_ij) p_ij + β′_ij v̂_ij) on the estimates: the
+//! full-state errors of module `translational_error`, fed v̂ and v̂_ij for v and v_ij.
+//! Two readings of the printed equations: (4.54) writes p̂ where p is measured here, so
+//! p_e uses the measurement (the ESO's p̂ differs from it by (1 − l1) times one
+//! innovation); and β′_ij multiplies the sensed p_ij, not p̂_i − p̂_j of (4.41).
+//!
+//! Lyapunov argument, V2 = ½Σ(‖p_e‖² + Σ_j β_ij + ‖v_e‖²) of (4.56), (4.61). Write
+//! v = v̂ + ṽ, v_ij = v̂_ij + ṽ_ij, and the ESO's model v̂̇ = g e3 − F + d̂_v + ε, where ε
+//! is its correction (l2/T times the innovation; the thesis's d̃_v + k2ṽ + k1p̃ of
+//! (4.53)). The offsets L_i are constant, so ṗ_di = ṗ_dj and, as in (4.58),
+//!   V̇1 = Σ Ωᵀ(v − ṗ_d) = Σ(−k1‖Ω‖² + Ωᵀv_e + Ωᵀṽ).
+//! α̇_v is computed from the estimates; the true one differs by k1 δΩ̇ with
+//! δΩ̇ = ṽ + Σ_j(β″_ij (p_ijᵀṽ_ij) p_ij + β′_ij ṽ_ij). With (4.63),
+//! v̇_e = −k2 v_e − Ω + ε + k1 δΩ̇, so
+//!   V̇2 = Σ(−k1‖Ω‖² − k2‖v_e‖² + Ωᵀṽ + v_eᵀ(ε + k1 δΩ̇)).
+//! The printed law is thus consistent with its Lyapunov function. The remaining terms
+//! are linear in the observer errors, whose dynamics do not depend on the control (each
+//! ESO's error map is (I − l Cᵀ)Φ, with only the truth's d_v, v̇_ij variation driving
+//! it), so the closed loop is input-to-state stable with respect to them and V2
+//! decreases once they are small.
+//! The avoidance term's share of F, k2·(k1 A) + k1 Ȧ + A with A = Σβ′p_ij, and the
+//! disturbance compensation d̂_v are the "base" the thrust limits keep whole (module
+//! `thrust_limits`): what holding station against the disturbance and the neighbours
+//! takes.
+//!
+//! F is extracted to T and Q_d (4.64)–(4.65), the extracted angles are command-filtered
+//! to give ω_d (4.66) and its rate, and the rotational step is the attitude loop of module
+//! `attitude` with the d̂_ω compensation of (4.74) ([`attitude_torque_rejecting`]).
+//!
+//! C2 assumes m and J known (§4.3); it takes them from the scenario's nominal model.
+
+use nalgebra::{UnitQuaternion, Vector3};
+use swarm_schemas::GRAVITY_M_S2;
+use swarm_schemas::scenario::{C2Gains, QuadrotorParams};
+use swarm_schemas::wire::{Command, Telemetry};
+
+use super::attitude::{AttitudeGains, AttitudeReference, attitude_torque_rejecting, heading_error};
+use super::avoidance::PairwiseAvoidance;
+use super::command_filter::CommandFilter;
+use super::extraction::{EulerMotion, body_rate, extract, quaternion_from_euler};
+use super::thrust_limits::limit;
+use super::translational_error::TranslationalError;
+use crate::controller::Controller;
+use crate::estimation::disturbance_observer::DisturbanceObserver;
+use crate::estimation::extended_state_observer::ExtendedStateObserver;
+use crate::reference::ReferenceTrajectory;
+use crate::sensing::{Neighbour, OwnState, Perception};
+
+/// The observer of one neighbour's relative motion, and the tick it was last fed.
+#[derive(Debug, Clone, Copy)]
+struct NeighbourSlot {
+    observer: ExtendedStateObserver,
+    last_tick: Option<u64>,
+}
+
+/// The command applied over the period now ending, as the observers need it.
+#[derive(Debug, Clone, Copy)]
+struct Applied {
+    thrust: f64,
+    /// R_Qᵀ(Q) e3 at the start of the period.
+    thrust_axis: Vector3<f64>,
+    torque: Vector3<f64>,
+}
+
+/// Controller 2 of one vehicle.
+#[derive(Debug, Clone)]
+pub struct FormationC2 {
+    id: u32,
+    gains: C2Gains,
+    mass: f64,
+    inertia: Vector3<f64>,
+    reference: ReferenceTrajectory,
+    avoidance: PairwiseAvoidance,
+    roll_filter: CommandFilter,
+    pitch_filter: CommandFilter,
+    period: f64,
+    translation: ExtendedStateObserver,
+    rotation: DisturbanceObserver,
+    /// One slot per vehicle of the fleet, indexed by id (its own stays unused).
+    neighbours: Vec<NeighbourSlot>,
+    /// The perceived neighbours with v̂_ij filled in; room for the whole fleet.
+    estimated: Vec<Neighbour>,
+    applied: Applied,
+    /// Tick of the previous step. In lockstep every step is one control period after the
+    /// last; a realtime agent may skip frames, and the observers then predict over the
+    /// periods actually elapsed.
+    last_step: Option<u64>,
+    telemetry: Telemetry,
+}
+
+impl FormationC2 {
+    /// Controller 2 for vehicle `id` of a fleet of `fleet` vehicles with known model
+    /// `params` (C2 assumes m and J known), stepping every `period` seconds.
+    pub fn new(
+        id: u32,
+        fleet: usize,
+        gains: C2Gains,
+        params: &QuadrotorParams,
+        reference: ReferenceTrajectory,
+        avoidance: PairwiseAvoidance,
+        period: f64,
+    ) -> Self {
+        let filter = CommandFilter::new(
+            gains.attitude_filter.natural_frequency_rad_s,
+            gains.attitude_filter.damping,
+        );
+        let inertia = Vector3::from(params.inertia_kg_m2);
+        let o = &gains.observer;
+        let slot = NeighbourSlot {
+            observer: ExtendedStateObserver::new(o.neighbour_bandwidth_rad_s, period),
+            last_tick: None,
+        };
+        FormationC2 {
+            id,
+            gains,
+            mass: params.mass_kg,
+            inertia,
+            reference,
+            avoidance,
+            roll_filter: filter,
+            pitch_filter: filter,
+            period,
+            translation: ExtendedStateObserver::new(o.velocity_bandwidth_rad_s, period),
+            rotation: DisturbanceObserver::new(o.angular_disturbance_gain_1_s, inertia, period),
+            neighbours: vec![slot; fleet],
+            estimated: Vec::with_capacity(fleet),
+            applied: Applied {
+                thrust: 0.0,
+                thrust_axis: Vector3::z(),
+                torque: Vector3::zeros(),
+            },
+            last_step: None,
+            telemetry: Telemetry {
+                id,
+                ..Telemetry::default()
+            },
+        }
+    }
+
+    /// u = g e3 − (T/m) a for thrust T along the earth-frame axis a, the known input of
+    /// the translational ESO (4.44).
+    fn input(&self, thrust: f64, axis: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::new(0.0, 0.0, GRAVITY_M_S2) - axis * (thrust / self.mass)
+    }
+
+    /// v̂_ij of the neighbour with id `id` at `tick`, `elapsed` s after the previous step,
+    /// from its sensed p_ij. A slot continues only if its neighbour was seen at the
+    /// previous step; otherwise it restarts at the measurement with v̂_ij = 0.
+    fn relative_velocity(
+        &mut self,
+        id: u32,
+        tick: u64,
+        elapsed: f64,
+        relative: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let bandwidth = self.gains.observer.neighbour_bandwidth_rad_s;
+        let previous_step = self.last_step;
+        let Some(slot) = self.neighbours.get_mut(id as usize) else {
+            return Vector3::zeros();
+        };
+        if previous_step.is_none() || slot.last_tick != previous_step {
+            slot.observer = ExtendedStateObserver::new(bandwidth, self.period);
+        }
+        slot.last_tick = Some(tick);
+        let none = Vector3::zeros();
+        slot.observer
+            .update_after(elapsed, relative, &none, &none)
+            .velocity
+    }
+}
+
+/// R_Qᵀ(Q) e3: the thrust axis in the earth frame.
+fn thrust_axis(attitude: &UnitQuaternion<f64>) -> Vector3<f64> {
+    attitude * Vector3::z()
+}
+
+impl Controller for FormationC2 {
+    fn step(&mut self, perception: &Perception) -> Command {
+        let gains = self.gains;
+        let (k1, k2) = (gains.k1, gains.k2);
+        let own = &perception.own;
+        let r = self.reference.at(perception.time_s);
+
+        // Observers: p̂, v̂, d̂_v from the ESO on p (replacing (4.45)); d̂_ω from (4.52).
+        let axis = thrust_axis(&own.attitude);
+        let applied = self.applied;
+        let input_start = self.input(applied.thrust, &applied.thrust_axis);
+        let input_end = self.input(applied.thrust, &axis);
+        // Whole control periods since the previous step: exactly one in lockstep.
+        let elapsed = match self.last_step {
+            Some(tick) if perception.tick > tick => (perception.tick - tick) as f64 * self.period,
+            _ => self.period,
+        };
+        let estimate =
+            self.translation
+                .update_after(elapsed, &own.position, &input_start, &input_end);
+        let angular_disturbance =
+            self.rotation
+                .update_after(elapsed, &own.angular_velocity, &applied.torque);
+        let velocity = estimate.velocity;
+        let velocity_disturbance = estimate.disturbance;
+
+        // The errors of (4.54)–(4.60) on the estimates: v̂ for v, v̂_ij for v_ij.
+        let mut estimated = std::mem::take(&mut self.estimated);
+        estimated.clear();
+        for n in &perception.neighbours {
+            estimated.push(Neighbour {
+                relative_velocity: Some(self.relative_velocity(
+                    n.id,
+                    perception.tick,
+                    elapsed,
+                    &n.relative_position,
+                )),
+                ..*n
+            });
+        }
+        let own_estimated = OwnState {
+            velocity: Some(velocity),
+            ..*own
+        };
+        let e = TranslationalError::new(k1, &own_estimated, &r, &estimated, Some(&self.avoidance));
+        self.estimated = estimated;
+        let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
+        let demanded =
+            k2 * e.velocity + gravity - e.virtual_velocity_rate + e.omega + velocity_disturbance;
+
+        // F = g e3 + d̂_v + F_avoid + F_track; the base kept whole by the limits holds
+        // station against the disturbance and collects every A and Ȧ term, as in C1.
+        let base = gravity + velocity_disturbance + e.avoidance_force(k1, k2);
+        let force = limit(&gains.limits, &base, &(demanded - base));
+
+        let extraction = extract(&force, r.heading, self.mass);
+        let roll = self.roll_filter.update(extraction.roll, self.period);
+        let pitch = self.pitch_filter.update(extraction.pitch, self.period);
+        let motion = EulerMotion {
+            angles: Vector3::new(roll.value, pitch.value, r.heading),
+            rates: Vector3::new(roll.rate, pitch.rate, r.heading_rate),
+            accelerations: Vector3::new(
+                roll.acceleration,
+                pitch.acceleration,
+                r.heading_acceleration,
+            ),
+        };
+        let (rate, acceleration) = body_rate(&motion);
+        let reference = AttitudeReference {
+            attitude: quaternion_from_euler(roll.value, pitch.value, r.heading),
+            rate,
+            acceleration,
+        };
+        let attitude_gains = AttitudeGains {
+            k3: gains.k3,
+            k4: gains.k4,
+        };
+        let attitude = attitude_torque_rejecting(
+            &attitude_gains,
+            &self.inertia,
+            &own.attitude,
+            &own.angular_velocity,
+            &reference,
+            &angular_disturbance,
+        );
+
+        self.last_step = Some(perception.tick);
+        self.applied = Applied {
+            thrust: extraction.thrust,
+            thrust_axis: axis,
+            torque: attitude.torque,
+        };
+        self.telemetry = Telemetry {
+            tick: perception.tick,
+            position_error: e.position.into(),
+            velocity_error: e.velocity.into(),
+            heading_error: heading_error(&own.attitude, r.heading),
+            attitude_error: attitude.error.angle(),
+            demanded_force: demanded.into(),
+            force: force.into(),
+            avoidance: e.avoidance.into(),
+            velocity_estimate: velocity.into(),
+            velocity_disturbance_estimate: velocity_disturbance.into(),
+            angular_disturbance_estimate: angular_disturbance.into(),
+            neighbours: perception.neighbours.len() as u32,
+            id: self.id,
+            ..Telemetry::default()
+        };
+        Command::thrust_torque(
+            self.id,
+            perception.tick,
+            extraction.thrust,
+            attitude.torque.into(),
+        )
+    }
+
+    fn telemetry(&self) -> Telemetry {
+        self.telemetry
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Quaternion;
+    use swarm_schemas::Scenario;
+    use swarm_schemas::wire::{FrameHeader, VehicleState};
+
+    use swarm_schemas::scenario::{ControllerSpec, FormationSpec, PathSpec, Signal, VehicleModel};
+
+    use super::*;
+    use crate::Agent;
+
+    const C2_SINE: &str = include_str!("../../../scenarios/c2-sine.toml");
+
+    fn scenario() -> Scenario {
+        Scenario::parse(C2_SINE, "c2-sine.toml").expect("c2-sine is valid")
+    }
+
+    #[test]
+    fn agent_of_controller_2_perceives_no_linear_velocity() {
+        let s = scenario();
+        let agent = Agent::new(&s, 4);
+        assert!(!agent.sensing.velocity);
+        let frame: Vec<VehicleState> = s
+            .start_positions()
+            .iter()
+            .enumerate()
+            .map(|(id, p)| VehicleState {
+                id: id as u32,
+                position: *p,
+                velocity: [1.0, 2.0, 3.0],
+                attitude: [1.0, 0.0, 0.0, 0.0],
+                ..VehicleState::default()
+            })
+            .collect();
+        let mut perception = Perception::with_capacity(frame.len());
+        agent
+            .sensing
+            .perceive(&FrameHeader::default(), &frame, &mut perception)
+            .unwrap();
+        assert_eq!(perception.own.velocity, None);
+        assert!(
+            perception
+                .neighbours
+                .iter()
+                .all(|n| n.relative_velocity.is_none())
+        );
+    }
+
+    /// Hovering at the reference with the weight exactly balanced: the first step
+    /// commands the hover thrust, and a vehicle that then stays put is estimated at rest
+    /// and undisturbed.
+    #[test]
+    fn hovering_on_the_reference_commands_the_weight_and_estimates_rest() {
+        let s = scenario();
+        let ControllerSpec::C2(gains) = s.controller else {
+            unreachable!()
+        };
+        let VehicleModel::Quadrotor(params) = s.fleet.model else {
+            unreachable!()
+        };
+        let mut reference_spec = s.reference.clone();
+        reference_spec.path = PathSpec::Goal {
+            point_m: [0.0, 0.0, -3.0],
+        };
+        reference_spec.heading = Signal::default();
+        reference_spec.formation = FormationSpec::Offsets {
+            offsets_m: vec![[0.0; 3]],
+        };
+        let reference = ReferenceTrajectory::for_vehicle(&reference_spec, 0, 1);
+        let avoidance = PairwiseAvoidance::from_radii(0.632, 2.236);
+        let mut c2 = FormationC2::new(0, 1, gains, &params, reference, avoidance, 0.002);
+        let mut perception = Perception::with_capacity(0);
+        perception.own.position = Vector3::new(0.0, 0.0, -3.0);
+        perception.own.attitude = UnitQuaternion::new_unchecked(Quaternion::identity());
+        let mut command = c2.step(&perception);
+        for tick in 1..500 {
+            perception.tick = tick;
+            perception.time_s = tick as f64 * 0.002;
+            command = c2.step(&perception);
+        }
+        assert!((command.thrust - params.mass_kg * GRAVITY_M_S2).abs() < 1e-9);
+        assert!(Vector3::from(command.vector).norm() < 1e-12);
+        let t = c2.telemetry();
+        assert!(Vector3::from(t.velocity_estimate).norm() < 1e-12);
+        assert!(Vector3::from(t.velocity_disturbance_estimate).norm() < 1e-9);
+        assert!(Vector3::from(t.angular_disturbance_estimate).norm() < 1e-12);
+    }
+}

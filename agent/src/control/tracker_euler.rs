@@ -1,0 +1,316 @@
+//! The single-vehicle Euler-angle backstepping tracker of thesis §3.1, (3.4)–(3.29):
+//! known mass and inertia, no disturbance, attitude as ZYX Euler angles η = [φ, θ, ψ].
+//!
+//! Translational step (3.4)–(3.19), as Controller 1 without neighbours (Ω = p_e):
+//!   α_v = −k1 p_e + ṗ_d,  v_e = v − α_v,  F = k2 v_e + g e3 − α̇_v + p_e,      (3.8), (3.13)
+//! bounded by the thrust limits (DESIGN.md; the thesis has none), and extracted to
+//! T = m‖F‖ and α_η = [α_φ, α_θ, ψ_d] (3.16)–(3.19), whose roll and pitch are
+//! command-filtered for α̇_η and α̈_η.
+//!
+//! Rotational step (3.20)–(3.29), with η̇ = K_η(η) ω (2.3) and W = K_η⁻¹ (2.18):
+//!   η_e = η − α_η,  α_ω = W(η)(−k3 η_e + α̇_η),  ω_e = ω − α_ω,
+//!   τ = J(−k4 ω_e + α̇_ω − K_ηᵀ(η) η_e) + ω × Jω.
+//! V3 = ½‖η_e‖² gives V̇3 = −k3‖η_e‖² + η_eᵀK_η ω_e (3.25), and with V4 = V3 + ½‖ω_e‖²,
+//!   V̇4 = −k3‖η_e‖² + ω_eᵀ(J⁻¹τ − J⁻¹(ω × Jω) − α̇_ω + K_ηᵀ η_e) = −k3‖η_e‖² − k4‖ω_e‖².
+//!
+//! Departures from the printed equations:
+//! - (3.28), (3.29) and (3.31) write K_η(η) η_e where η_eᵀK_η ω_e = ω_eᵀ K_ηᵀ η_e makes it
+//!   K_ηᵀ(η) η_e; K_η is not symmetric, and with K_η the cross terms do not cancel.
+//! - α̇_ω, which (3.29) needs and the thesis does not give, is exact:
+//!   α̇_ω = Ẇ(η, η̇)(−k3 η_e + α̇_η) + W(η)(−k3 η̇_e + α̈_η), with η̇ = K_η ω measured.
+//! - The yaw error is wrapped to (−π, π] (ψ_d = t grows without bound), and K_η is
+//!   evaluated with |cos θ| kept above a small floor: the thrust limits keep the pitch
+//!   far from the ±π/2 singularity that §3.2 removes with quaternions.
+
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use swarm_schemas::GRAVITY_M_S2;
+use swarm_schemas::scenario::{Ch3EulerGains, QuadrotorParams};
+use swarm_schemas::wire::{Command, Telemetry};
+
+use super::attitude::{AttitudeGains, attitude_error, heading_error, wrap_angle};
+use super::command_filter::CommandFilter;
+use super::extraction::{
+    EulerMotion, euler_rate_matrix, euler_rate_matrix_rate, extract, quaternion_from_euler,
+};
+use super::thrust_limits::limit;
+use super::translational_error::TranslationalError;
+use crate::controller::Controller;
+use crate::reference::ReferenceTrajectory;
+use crate::sensing::Perception;
+
+/// Smallest |cos θ| K_η is evaluated at (θ ≈ ±89.9°).
+const MIN_COS_PITCH: f64 = 1e-3;
+
+/// K_η(η) of (2.3): body rates to ZYX Euler-angle rates.
+pub fn euler_kinematics(roll: f64, pitch: f64) -> Matrix3<f64> {
+    let (sr, cr) = roll.sin_cos();
+    let (sp, cp) = pitch.sin_cos();
+    let cp = if cp.abs() < MIN_COS_PITCH {
+        MIN_COS_PITCH.copysign(cp)
+    } else {
+        cp
+    };
+    let tp = sp / cp;
+    Matrix3::new(1.0, sr * tp, cr * tp, 0.0, cr, -sr, 0.0, sr / cp, cr / cp)
+}
+
+/// The torque of the Euler-angle loop and the errors it came from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EulerAttitudeOutput {
+    pub torque: Vector3<f64>,
+    /// η_e = η − α_η, yaw wrapped.
+    pub angle_error: Vector3<f64>,
+    /// ω_e = ω − α_ω.
+    pub rate_error: Vector3<f64>,
+}
+
+impl EulerAttitudeOutput {
+    /// V4 = ½‖η_e‖² + ½‖ω_e‖² of (3.27).
+    pub fn lyapunov(&self) -> f64 {
+        0.5 * self.angle_error.norm_squared() + 0.5 * self.rate_error.norm_squared()
+    }
+}
+
+/// The torque of (3.29) with the virtual control (3.24), corrected as in the module doc,
+/// for known inertia diag(J), measured Euler angles η and body rate ω, and the reference
+/// α_η with its first two derivatives. Thesis (3.20)–(3.29).
+pub fn euler_attitude_torque(
+    gains: &AttitudeGains,
+    inertia: &Vector3<f64>,
+    angles: &Vector3<f64>,
+    rate: &Vector3<f64>,
+    reference: &EulerMotion,
+) -> EulerAttitudeOutput {
+    let (roll, pitch) = (angles.x, angles.y);
+    let kinematics = euler_kinematics(roll, pitch);
+    let w = euler_rate_matrix(roll, pitch);
+    let mut angle_error = angles - reference.angles;
+    angle_error.z = wrap_angle(angle_error.z);
+    let angle_rate = kinematics * rate;
+    let angle_error_rate = angle_rate - reference.rates;
+    let shaped = -gains.k3 * angle_error + reference.rates;
+    let shaped_rate = -gains.k3 * angle_error_rate + reference.accelerations;
+    let w_dot = euler_rate_matrix_rate(roll, pitch, angle_rate.x, angle_rate.y);
+    let virtual_rate = w * shaped;
+    let virtual_rate_dot = w_dot * shaped + w * shaped_rate;
+    let rate_error = rate - virtual_rate;
+    let angular_acceleration =
+        -gains.k4 * rate_error + virtual_rate_dot - kinematics.transpose() * angle_error;
+    let torque =
+        inertia.component_mul(&angular_acceleration) + rate.cross(&inertia.component_mul(rate));
+    EulerAttitudeOutput {
+        torque,
+        angle_error,
+        rate_error,
+    }
+}
+
+/// The §3.1 tracker of one vehicle.
+#[derive(Debug, Clone)]
+pub struct EulerTracker {
+    id: u32,
+    gains: Ch3EulerGains,
+    mass: f64,
+    inertia: Vector3<f64>,
+    reference: ReferenceTrajectory,
+    roll_filter: CommandFilter,
+    pitch_filter: CommandFilter,
+    period: f64,
+    last: Option<EulerAttitudeOutput>,
+    telemetry: Telemetry,
+}
+
+impl EulerTracker {
+    /// The tracker for vehicle `id` with known model `params`, stepping every `period`.
+    pub fn new(
+        id: u32,
+        gains: Ch3EulerGains,
+        params: &QuadrotorParams,
+        reference: ReferenceTrajectory,
+        period: f64,
+    ) -> Self {
+        let filter = CommandFilter::new(
+            gains.attitude_filter.natural_frequency_rad_s,
+            gains.attitude_filter.damping,
+        );
+        EulerTracker {
+            id,
+            gains,
+            mass: params.mass_kg,
+            inertia: Vector3::from(params.inertia_kg_m2),
+            reference,
+            roll_filter: filter,
+            pitch_filter: filter,
+            period,
+            last: None,
+            telemetry: Telemetry {
+                id,
+                ..Telemetry::default()
+            },
+        }
+    }
+
+    /// The attitude loop's output of the last step; `None` before the first.
+    pub fn last_attitude(&self) -> Option<&EulerAttitudeOutput> {
+        self.last.as_ref()
+    }
+}
+
+impl Controller for EulerTracker {
+    fn step(&mut self, perception: &Perception) -> Command {
+        let Ch3EulerGains { k1, k2, k3, k4, .. } = self.gains;
+        let own = &perception.own;
+        let r = self.reference.at(perception.time_s);
+        let e = TranslationalError::new(k1, own, &r, &[], None);
+        let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
+        // (3.13): F = k2 v_e + g e3 − α̇_v + p_e.
+        let demanded = k2 * e.velocity + gravity - e.virtual_velocity_rate + e.omega;
+        let force = limit(&self.gains.limits, &gravity, &(demanded - gravity));
+        // (3.16)–(3.19).
+        let extraction = extract(&force, r.heading, self.mass);
+        let roll = self.roll_filter.update(extraction.roll, self.period);
+        let pitch = self.pitch_filter.update(extraction.pitch, self.period);
+        let reference = EulerMotion {
+            angles: Vector3::new(roll.value, pitch.value, r.heading),
+            rates: Vector3::new(roll.rate, pitch.rate, r.heading_rate),
+            accelerations: Vector3::new(
+                roll.acceleration,
+                pitch.acceleration,
+                r.heading_acceleration,
+            ),
+        };
+        let (roll_now, pitch_now, yaw_now) = own.attitude.euler_angles();
+        let attitude = euler_attitude_torque(
+            &AttitudeGains { k3, k4 },
+            &self.inertia,
+            &Vector3::new(roll_now, pitch_now, yaw_now),
+            &own.angular_velocity,
+            &reference,
+        );
+        self.last = Some(attitude);
+        let desired: UnitQuaternion<f64> =
+            quaternion_from_euler(roll.value, pitch.value, r.heading);
+        self.telemetry = Telemetry {
+            tick: perception.tick,
+            position_error: e.position.into(),
+            velocity_error: e.velocity.into(),
+            heading_error: heading_error(&own.attitude, r.heading),
+            attitude_error: attitude_error(&desired, &own.attitude).angle(),
+            demanded_force: demanded.into(),
+            force: force.into(),
+            neighbours: perception.neighbours.len() as u32,
+            id: self.id,
+            ..Telemetry::default()
+        };
+        Command::thrust_torque(
+            self.id,
+            perception.tick,
+            extraction.thrust,
+            attitude.torque.into(),
+        )
+    }
+
+    fn telemetry(&self) -> Telemetry {
+        self.telemetry
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Quaternion;
+
+    #[test]
+    fn euler_kinematics_inverts_the_euler_rate_matrix() {
+        let k = euler_kinematics(0.4, -0.7);
+        let w = euler_rate_matrix(0.4, -0.7);
+        assert!((k * w - Matrix3::identity()).norm() < 1e-12);
+    }
+
+    /// V̇4 along the true dynamics equals −k3‖η_e‖² − k4‖ω_e‖² (a forward difference
+    /// over 10⁻⁷ s), at states with a large pitch where K_η and K_ηᵀ differ; the printed
+    /// (3.29) would add ω_eᵀ(K_ηᵀ − K_η)η_e, which is not sign-definite.
+    #[test]
+    fn euler_loop_lyapunov_derivative_matches_the_derivation() {
+        let gains = AttitudeGains { k3: 1.5, k4: 0.7 };
+        let inertia = Vector3::new(15.67e-3, 15.67e-3, 28.34e-3);
+        let reference = |t: f64| EulerMotion {
+            angles: Vector3::new(0.3 * t.sin(), 0.9 + 0.2 * t.cos(), t),
+            rates: Vector3::new(0.3 * t.cos(), -0.2 * t.sin(), 1.0),
+            accelerations: Vector3::new(-0.3 * t.sin(), -0.2 * t.cos(), 0.0),
+        };
+        let h = 1e-7;
+        for (i, (angles, rate)) in [
+            (Vector3::new(0.5, 1.1, 0.3), Vector3::new(0.4, -0.8, 1.2)),
+            (Vector3::new(-0.7, 0.6, 2.0), Vector3::new(-1.0, 0.3, 0.5)),
+            (Vector3::new(0.2, -0.9, -1.0), Vector3::new(0.0, 1.5, -0.7)),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let t = 0.4 * i as f64;
+            let attitude = UnitQuaternion::from_euler_angles(angles.x, angles.y, angles.z);
+            let out = euler_attitude_torque(&gains, &inertia, &angles, &rate, &reference(t));
+            let accel =
+                (out.torque - rate.cross(&inertia.component_mul(&rate))).component_div(&inertia);
+            let later = attitude * UnitQuaternion::from_scaled_axis(rate * h);
+            let (r, p, y) = later.euler_angles();
+            let next = euler_attitude_torque(
+                &gains,
+                &inertia,
+                &Vector3::new(r, p, y),
+                &(rate + accel * h),
+                &reference(t + h),
+            );
+            let numeric = (next.lyapunov() - out.lyapunov()) / h;
+            let predicted = -gains.k3 * out.angle_error.norm_squared()
+                - gains.k4 * out.rate_error.norm_squared();
+            assert!(
+                (numeric - predicted).abs() < 1e-4 * (1.0 + predicted.abs()),
+                "state {i}: V̇4 = {numeric}, derivation {predicted}"
+            );
+        }
+    }
+
+    /// A rigid body tracking a smooth Euler-angle manoeuvre from a large initial error:
+    /// V4 = ½‖η_e‖² + ½‖ω_e‖² does not grow and the error vanishes.
+    #[test]
+    fn euler_loop_decreases_lyapunov_function_and_converges() {
+        let gains = AttitudeGains { k3: 1.0, k4: 1.0 };
+        let inertia = Vector3::new(15.67e-3, 15.67e-3, 28.34e-3);
+        let reference = |t: f64| EulerMotion {
+            angles: Vector3::new(0.3 * t.sin(), 0.2 * (0.7 * t).cos(), t),
+            rates: Vector3::new(0.3 * t.cos(), -0.14 * (0.7 * t).sin(), 1.0),
+            accelerations: Vector3::new(-0.3 * t.sin(), -0.098 * (0.7 * t).cos(), 0.0),
+        };
+        let mut attitude = UnitQuaternion::from_euler_angles(0.6, -0.4, 1.0);
+        let mut rate = Vector3::new(0.5, -1.0, 0.2);
+        let dt = 1e-4;
+        let mut previous = f64::INFINITY;
+        let mut last = None;
+        for step in 0..300_000 {
+            let t = step as f64 * dt;
+            let (r, p, y) = attitude.euler_angles();
+            let out = euler_attitude_torque(
+                &gains,
+                &inertia,
+                &Vector3::new(r, p, y),
+                &rate,
+                &reference(t),
+            );
+            let v = out.lyapunov();
+            assert!(v <= previous + 1e-9, "V4 grew at t = {t}: {previous} → {v}");
+            previous = v;
+            let accel =
+                (out.torque - rate.cross(&inertia.component_mul(&rate))).component_div(&inertia);
+            attitude = UnitQuaternion::new_normalize(
+                attitude.into_inner()
+                    + attitude.into_inner() * Quaternion::from_imag(rate) * (0.5 * dt),
+            );
+            rate += accel * dt;
+            last = Some(out);
+        }
+        let out = last.unwrap();
+        assert!(out.angle_error.norm() < 1e-4, "η_e = {}", out.angle_error);
+    }
+}
