@@ -14,9 +14,11 @@ pub struct Summary {
     pub sim_time_s: f64,
     pub wall_time_s: f64,
     pub ticks: u64,
-    pub min_inter_agent_distance_m: f64,
-    pub min_distance_time_s: f64,
-    pub min_distance_pair: [u32; 2],
+    /// Closest approach of any two vehicles over the run (`None` for a single vehicle),
+    /// when it happened and between whom.
+    pub min_inter_agent_distance_m: Option<f64>,
+    pub min_distance_time_s: Option<f64>,
+    pub min_distance_pair: Option<[u32; 2]>,
     /// `None` for a scenario without obstacles.
     pub min_obstacle_distance_m: Option<f64>,
     pub safety_radius_m: f64,

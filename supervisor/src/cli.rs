@@ -310,20 +310,23 @@ fn print_summary(s: &Summary, dir: &Path) -> std::io::Result<()> {
         s.clock,
         s.sim_time_s / s.wall_time_s.max(1e-9)
     )?;
-    writeln!(
-        out,
-        "  min distance {:.3} m (vehicles {} and {} at t = {:.2} s), safety radius {} m: {}",
+    let verdict = if s.collisions == 0 {
+        "no collision".to_owned()
+    } else {
+        format!("{} COLLISIONS", s.collisions)
+    };
+    match (
         s.min_inter_agent_distance_m,
-        s.min_distance_pair[0],
-        s.min_distance_pair[1],
+        s.min_distance_pair,
         s.min_distance_time_s,
-        s.safety_radius_m,
-        if s.collisions == 0 {
-            "no collision".to_owned()
-        } else {
-            format!("{} COLLISIONS", s.collisions)
-        }
-    )?;
+    ) {
+        (Some(d), Some([i, j]), Some(t)) => writeln!(
+            out,
+            "  min distance {d:.3} m (vehicles {i} and {j} at t = {t:.2} s), safety radius {} m: {verdict}",
+            s.safety_radius_m
+        )?,
+        _ => writeln!(out, "  a single vehicle: no inter-agent distance")?,
+    }
     writeln!(
         out,
         "  final position error max {:.4} m, mean {:.4} m; heading error max {:.4} rad",

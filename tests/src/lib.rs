@@ -96,3 +96,39 @@ pub fn read_summary(dir: &std::path::Path) -> swarm_schemas::summary::Summary {
         .unwrap_or_else(|e| panic!("cannot read {}/summary.json: {e}", dir.display()));
     serde_json::from_str(&text).expect("summary.json parses")
 }
+
+/// Runs `s` in-process (reporting to `progress`) and checks what the thesis claims for it
+/// against the tolerances its file states: no pair closer than the safety radius, every
+/// vehicle's final position and heading error within `[expect]`, no command rejected.
+pub fn assert_meets_claims(
+    s: &Scenario,
+    progress: &mut dyn swarm_supervisor::progress::Progress,
+) -> swarm_schemas::summary::Summary {
+    let name = &s.name;
+    let summary = swarm_supervisor::in_process::run(s, progress);
+    assert_eq!(summary.ticks, s.timing.ticks());
+    if let Some(distance) = summary.min_inter_agent_distance_m {
+        assert!(
+            distance >= s.avoidance.safety_radius_m && summary.collisions == 0,
+            "{name}: vehicles {:?} came {distance:.3} m apart at t = {:?} s",
+            summary.min_distance_pair,
+            summary.min_distance_time_s
+        );
+    }
+    for agent in &summary.agents {
+        assert!(
+            agent.final_position_error_m <= s.expect.final_position_error_m,
+            "{name}: vehicle {} ends {:.4} m off its reference",
+            agent.id,
+            agent.final_position_error_m
+        );
+        assert!(
+            agent.final_heading_error_rad <= s.expect.final_heading_error_rad,
+            "{name}: vehicle {} ends {:.4} rad off its heading",
+            agent.id,
+            agent.final_heading_error_rad
+        );
+    }
+    assert_eq!(summary.commands_rejected, 0);
+    summary
+}

@@ -90,8 +90,14 @@ fn world_allocations(duration_s: f64) -> u64 {
             let command_ready = services.command_ready_notifier(0).unwrap();
             let frames = services.frame_subscriber(FrameReader::Agent(0)).unwrap();
             loop {
-                ready.timed_wait(|_| {}, Duration::from_millis(50)).unwrap();
+                let woken = services::timed_wait(&ready, Duration::from_millis(50)).unwrap();
                 let Some(frame) = frames.receive().unwrap() else {
+                    // The final frame can be dropped for an agent far behind; the
+                    // supervisor's shutdown ends it then.
+                    if woken == 0 && shutdown.try_wait(|_| {}).unwrap() > 0 {
+                        WINDOW.store(false, Ordering::Relaxed);
+                        return;
+                    }
                     continue;
                 };
                 let header = *frame.user_header();
@@ -111,9 +117,7 @@ fn world_allocations(duration_s: f64) -> u64 {
                 commands.send_copy(hover).unwrap();
                 command_ready.notify().unwrap();
             }
-            shutdown
-                .timed_wait(|_| {}, Duration::from_secs(10))
-                .unwrap();
+            services::timed_wait(&shutdown, Duration::from_secs(10)).unwrap();
         });
         let node = services::create_node(&run, "supervisor").unwrap();
         let services = Services::open(&node, &run, 1).unwrap();

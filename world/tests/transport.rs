@@ -332,12 +332,15 @@ fn supervisor_shutdown_stops_the_world_and_the_agents() {
     assert_leaves_nothing(&run);
 }
 
-/// A hand-written agent: answers the frames `answer` accepts with a hover command.
+/// A hand-written agent: answers the newest frame with the command `answer` gives for
+/// its tick, if any, until the final frame — or, like the real agent, until `shutdown`
+/// while it is idle (a frame, the final one too, is dropped for an agent whose buffer is
+/// full). Returns how many frames it answered.
 fn fake_agent(
     scenario: &Scenario,
     run: &RunId,
     id: u32,
-    mut answer: impl FnMut(u64) -> bool,
+    mut answer: impl FnMut(u64) -> Option<Command>,
 ) -> u64 {
     let node = services::create_node(run, &format!("agent-{id}")).unwrap();
     let services = Services::open(&node, run, scenario.fleet.count).unwrap();
@@ -350,64 +353,68 @@ fn fake_agent(
         .unwrap();
     let command_ready = services.command_ready_notifier(id).unwrap();
     let frames = services.frame_subscriber(FrameReader::Agent(id)).unwrap();
+    let give_up = Instant::now() + Duration::from_secs(60);
     let mut answered = 0;
     loop {
-        frame_ready
-            .timed_wait(|_| {}, Duration::from_millis(50))
-            .unwrap();
+        assert!(Instant::now() < give_up, "agent {id}: the run did not end");
+        let woken = services::timed_wait(&frame_ready, Duration::from_millis(50)).unwrap();
         let mut newest = None;
         while let Some(sample) = frames.receive().unwrap() {
             newest = Some(*sample.user_header());
         }
-        let Some(header) = newest else { continue };
+        let Some(header) = newest else {
+            if woken == 0 && shutdown.try_wait(|_| {}).unwrap() > 0 {
+                return answered;
+            }
+            continue;
+        };
         if header.is_final() {
             break;
         }
-        if answer(header.tick) {
-            let hover = Command::thrust_torque(id, header.tick, 0.35 * 9.81, [0.0; 3]);
-            commands.send_copy(hover).unwrap();
+        if let Some(command) = answer(header.tick) {
+            commands.send_copy(command).unwrap();
             command_ready.notify().unwrap();
             answered += 1;
         }
     }
-    shutdown
-        .timed_wait(|_| {}, Duration::from_secs(10))
-        .unwrap();
+    services::timed_wait(&shutdown, Duration::from_secs(10)).unwrap();
     answered
+}
+
+fn hover(id: u32, tick: u64) -> Command {
+    Command::thrust_torque(id, tick, 0.35 * 9.81, [0.0; 3])
 }
 
 #[test]
 fn stuck_agent_is_skipped_does_not_block_the_world_and_is_welcomed_back() {
-    let scenario = c1_goal(2, 1.0);
+    // 1000 ticks at the pacer's 1 ms or more: the run outlasts agent 1's absence.
+    let scenario = c1_goal(2, 2.0);
     let ticks = scenario.timing.ticks();
     let run = RunId::generate();
     let options = WorldOptions {
-        deadline: Duration::from_millis(100),
+        deadline: Duration::from_millis(500),
         ..WorldOptions::default()
     };
     let (world, record, stuck) = thread::scope(|scope| {
         let world = scope.spawn(|| run_world(&scenario, &run, &options));
         // Agent 0 paces the run at about 1 ms a tick.
         let pacer = scope.spawn(|| {
-            fake_agent(&scenario, &run, 0, |_| {
+            fake_agent(&scenario, &run, 0, |tick| {
                 thread::sleep(Duration::from_millis(1));
-                true
+                Some(hover(0, tick))
             })
         });
-        // Agent 1 answers ticks 0 to 2, then reads nothing for 300 ms (its frame buffer
-        // fills up), then answers again.
+        // Agent 1 answers ticks 0 to 2, then reads nothing for 700 ms, past the deadline
+        // (its frame buffer fills up), then answers again.
         let stuck = scope.spawn(|| {
             let mut slept = false;
             fake_agent(&scenario, &run, 1, move |tick| {
-                if tick < 3 {
-                    return true;
-                }
-                if !slept {
+                if tick >= 3 && !slept {
                     slept = true;
-                    thread::sleep(Duration::from_millis(300));
-                    return false;
+                    thread::sleep(Duration::from_millis(700));
+                    return None;
                 }
-                true
+                Some(hover(1, tick))
             })
         });
         let record = supervise(&run, 2, None);
@@ -438,36 +445,10 @@ fn non_finite_command_is_rejected_and_reported() {
     let (world, record) = thread::scope(|scope| {
         let world = scope.spawn(|| run_world(&scenario, &run, &WorldOptions::default()));
         let agent = scope.spawn(|| {
-            let node = services::create_node(&run, "agent-0").unwrap();
-            let services = Services::open(&node, &run, 1).unwrap();
-            let shutdown = services.shutdown_listener("agent-0").unwrap();
-            let frame_ready = services
-                .frame_ready_listener(FrameReader::Agent(0))
-                .unwrap();
-            let commands = services
-                .command_publisher(0, services::qos::STALL_TIMEOUT)
-                .unwrap();
-            let command_ready = services.command_ready_notifier(0).unwrap();
-            let frames = services.frame_subscriber(FrameReader::Agent(0)).unwrap();
-            loop {
-                frame_ready
-                    .timed_wait(|_| {}, Duration::from_millis(50))
-                    .unwrap();
-                let Some(sample) = frames.receive().unwrap() else {
-                    continue;
-                };
-                let header = *sample.user_header();
-                if header.is_final() {
-                    break;
-                }
-                let thrust = if header.tick == 2 { f64::NAN } else { 0.0 };
-                let command = Command::thrust_torque(0, header.tick, thrust, [0.0; 3]);
-                commands.send_copy(command).unwrap();
-                command_ready.notify().unwrap();
-            }
-            shutdown
-                .timed_wait(|_| {}, Duration::from_secs(10))
-                .unwrap();
+            fake_agent(&scenario, &run, 0, |tick| {
+                let thrust = if tick == 2 { f64::NAN } else { 0.0 };
+                Some(Command::thrust_torque(0, tick, thrust, [0.0; 3]))
+            })
         });
         let record = supervise(&run, 1, None);
         agent.join().unwrap();

@@ -170,6 +170,8 @@ impl<const N: usize, const P: usize> AdaptiveBackstepping<N, P> {
                 (b - self.gain.value).powi(2) / (self.rates.gain * b)
             }
         };
+        // 0/0 for an exact, frozen estimate: it contributes nothing.
+        let gain = if gain.is_nan() { 0.0 } else { gain };
         let mut weights = 0.0;
         for k in 0..N {
             for j in 0..P {

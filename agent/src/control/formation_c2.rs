@@ -14,7 +14,11 @@
 //!   acceleration is its extended state), giving v̂_ij for α̇_v. The thesis exchanges
 //!   state estimates between vehicles; estimating v_ij locally needs no link and sees
 //!   exactly the neighbours the sensing radius admits. A slot restarts (v̂_ij = 0) when its
-//!   neighbour reappears after a tick out of range.
+//!   neighbour was not perceived at the previous step.
+//!
+//! Every observer is discretised at the control period (module docs); a step that comes
+//! several periods after the previous one (a realtime agent that skipped frames) is
+//! predicted over the periods elapsed.
 //!
 //! Translational step, with neighbours j inside the sensing radius:
 //!   p_e = p − p_d,  Ω = p_e + Σ_j β′_ij p_ij                       (4.54), (4.59)

@@ -31,7 +31,7 @@
 //!   V̇2 = Σ_i [ −k1‖Ω_i‖² − k2‖v_ei‖² + θ̃1i(−v_eiᵀu_i − θ̂̇1i/γ1v)
 //!              + d̃_viᵀ(v_ei − d̂̇_vi/γ2v) + ρ_i ],   ρ_i = v_eiᵀ(F̂_i − θ̂1i u_i).
 //! The updates
-//!   θ̂̇1i = proj(−γ1v v_eiᵀ u_i),   d̂̇_vi = γ2v v_ei                          (4.97)*
+//!   θ̂̇1i = proj(−γ1v v_eiᵀ u_i),   d̂̇_vi = γ2v v_ei               (4.97), corrected
 //! cancel both brackets (Lemma 2.3 for ẋ2 = θ1 ū + θ2 with ū = −u; module
 //! `adaptive_backstepping`). With the rotational part (module `adaptive_attitude`):
 //!
@@ -51,7 +51,7 @@
 //! ½‖v_e‖² the same cancellation holds, leaving Ωᵀξ beside ρ; ξ decays at rate k2 once the
 //! limits release. Without active limits ξ ≡ 0 and everything above is unchanged.
 //!
-//! *Departures from the printed (4.97) and (4.109) (DESIGN.md):
+//! Departures from the printed (4.97) and (4.109) (DESIGN.md):
 //! - (4.97) adapts with proj(+γ1v v_eᵀF): the sign of Lemma 2.3 copied although in (4.88)
 //!   the input enters as −J1 F, so the update adds to the cross term −θ̃1 v_eᵀu instead of
 //!   cancelling it. The sign above is the one V gives.
@@ -172,7 +172,8 @@ pub struct C3Step {
 
 impl C3Step {
     /// This vehicle's share of V (module doc) for its true parameters; summed over the
-    /// fleet it is V.
+    /// fleet it is V. It uses v_e, which is the compensated error z of the updates only
+    /// while the thrust limits have not acted (ξ = 0).
     pub fn lyapunov(&self, truth: &TrueParameters) -> f64 {
         let e = &self.translation;
         0.5 * e.position.norm_squared()

@@ -397,24 +397,24 @@ fn check_projection_bounds(
     let VehicleModel::Quadrotor(q) = &s.fleet.model else {
         return;
     };
-    let (prefix, word) = match bound {
-        Bound::Upper => ("max", "largest"),
-        Bound::Lower => ("min", "smallest"),
+    let (prefix, side) = match bound {
+        Bound::Upper => ("max", "at least the largest"),
+        Bound::Lower => ("min", "at most the smallest"),
     };
     let (mass_range, inertia_range) = match &s.truth {
         Some(t) => (scale_range(&t.mass), scale_range(&t.inertia)),
         None => ((1.0, 1.0), (1.0, 1.0)),
     };
-    let entries = std::iter::once((format!("{prefix}_mass_kg"), mass, q.mass_kg, mass_range))
-        .chain((0..3).map(|k| {
-            (
-                format!("{prefix}_inertia_kg_m2.{k}"),
-                inertia[k],
-                q.inertia_kg_m2[k],
-                inertia_range,
-            )
-        }));
-    for (name, value, nominal, (low, high)) in entries {
+    let mass_entry = (format!("{prefix}_mass_kg"), mass, q.mass_kg, mass_range);
+    let inertia_entries = (0..3).map(|k| {
+        (
+            format!("{prefix}_inertia_kg_m2.{k}"),
+            inertia[k],
+            q.inertia_kg_m2[k],
+            inertia_range,
+        )
+    });
+    for (name, value, nominal, (low, high)) in std::iter::once(mass_entry).chain(inertia_entries) {
         let key = format!("controller.adaptation.{name}");
         if !c.positive(&key, value) {
             continue;
@@ -426,7 +426,7 @@ fn check_projection_bounds(
         if !ok {
             c.fail(
                 key,
-                format!("({value}) must bound the {word} value the parameter takes, nominal or true ({extreme:.6}), or the projection cuts off the truth"),
+                format!("must be {side} value of the parameter, nominal or true ({extreme:.6}), got {value}: the projection (2.19) would cut off the truth"),
             );
         }
     }

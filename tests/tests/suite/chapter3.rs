@@ -8,7 +8,9 @@ use swarm_schemas::wire::Telemetry;
 use swarm_supervisor::progress::Progress;
 use swarm_tests::scenario;
 
-use crate::controller3::{EstimateWatch, assert_meets_claims};
+use swarm_tests::assert_meets_claims;
+
+use crate::controller3::EstimateWatch;
 
 #[test]
 fn ch3_track_follows_the_figure_eight_with_euler_angles() {

@@ -5,11 +5,10 @@
 
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::{C1Gains, ControllerSpec};
-use swarm_schemas::summary::Summary;
 use swarm_schemas::wire::{FrameHeader, Telemetry, VehicleState};
 use swarm_supervisor::in_process;
 use swarm_supervisor::progress::Progress;
-use swarm_tests::{read_summary, scenario, scenario_path, swarm, temp_dir};
+use swarm_tests::{assert_meets_claims, read_summary, scenario, scenario_path, swarm, temp_dir};
 use swarm_world::{Perturbations, TruthModel};
 
 /// The observers are judged over the last this many seconds of a run.
@@ -83,48 +82,6 @@ impl Progress for TruthComparison {
     }
 }
 
-/// Runs `s` and checks what Theorem 4.2 claims against the file's tolerances.
-fn assert_meets_claims(s: &Scenario) -> Summary {
-    let name = &s.name;
-    let summary = in_process::run(s, &mut ());
-    assert_eq!(summary.ticks, s.timing.ticks());
-    assert!(
-        summary.min_inter_agent_distance_m >= s.avoidance.safety_radius_m
-            && summary.collisions == 0,
-        "{name}: vehicles {:?} came {:.3} m apart at t = {:.2} s",
-        summary.min_distance_pair,
-        summary.min_inter_agent_distance_m,
-        summary.min_distance_time_s
-    );
-    for agent in &summary.agents {
-        assert!(
-            agent.final_position_error_m <= s.expect.final_position_error_m,
-            "{name}: vehicle {} ends {:.4} m off its reference",
-            agent.id,
-            agent.final_position_error_m
-        );
-        assert!(
-            agent.final_heading_error_rad <= s.expect.final_heading_error_rad,
-            "{name}: vehicle {} ends {:.4} rad off its heading",
-            agent.id,
-            agent.final_heading_error_rad
-        );
-    }
-    assert_eq!(summary.commands_rejected, 0);
-    let errors: Vec<String> = summary
-        .agents
-        .iter()
-        .map(|a| format!("{:.4}", a.final_position_error_m))
-        .collect();
-    eprintln!(
-        "{name}: min distance {:.3} m, final position errors [{}] m, worst heading {:.4} rad",
-        summary.min_inter_agent_distance_m,
-        errors.join(", "),
-        summary.final_heading_error_rad.max
-    );
-    summary
-}
-
 /// Runs `s` and checks that over the last [`WINDOW_S`] every vehicle's velocity estimate
 /// is within 0.05 m/s RMS of the truth, and its d_v estimate within 10 % of the
 /// disturbance's RMS; returns the worst of each (velocity, d_v ratio, d_ω ratio).
@@ -158,12 +115,12 @@ fn assert_observers_converge(s: &Scenario) -> (f64, f64, f64) {
 
 #[test]
 fn c2_sine_forms_the_ellipse_under_disturbance_without_collision() {
-    assert_meets_claims(&scenario("c2-sine"));
+    assert_meets_claims(&scenario("c2-sine"), &mut ());
 }
 
 #[test]
 fn c2_sine_rand_forms_the_ellipse_under_random_phase_disturbance() {
-    assert_meets_claims(&scenario("c2-sine-rand"));
+    assert_meets_claims(&scenario("c2-sine-rand"), &mut ());
 }
 
 #[test]

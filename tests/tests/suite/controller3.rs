@@ -15,11 +15,10 @@ use swarm_schemas::Scenario;
 use swarm_schemas::scenario::{
     C1Gains, ControllerSpec, PathSpec, StartLayout, Truth, Variation, VehicleModel,
 };
-use swarm_schemas::summary::Summary;
 use swarm_schemas::wire::{Telemetry, VehicleState};
 use swarm_supervisor::in_process;
 use swarm_supervisor::progress::Progress;
-use swarm_tests::scenario;
+use swarm_tests::{assert_meets_claims, scenario};
 use swarm_world::World;
 
 /// Largest |d̂| (m/s² or rad/s²) the estimates may reach: ten times the largest true
@@ -143,49 +142,6 @@ impl Progress for EstimateWatch {
             self.largest_disturbance_estimate = self.largest_disturbance_estimate.max(d.abs());
         }
     }
-}
-
-/// Runs `s` with `progress` and checks the formation claims against the file's
-/// tolerances: no pair closer than the safety radius, final position and heading errors.
-pub(crate) fn assert_meets_claims(s: &Scenario, progress: &mut dyn Progress) -> Summary {
-    let name = &s.name;
-    let summary = in_process::run(s, progress);
-    assert_eq!(summary.ticks, s.timing.ticks());
-    assert!(
-        summary.min_inter_agent_distance_m >= s.avoidance.safety_radius_m
-            && summary.collisions == 0,
-        "{name}: vehicles {:?} came {:.3} m apart at t = {:.2} s",
-        summary.min_distance_pair,
-        summary.min_inter_agent_distance_m,
-        summary.min_distance_time_s
-    );
-    for agent in &summary.agents {
-        assert!(
-            agent.final_position_error_m <= s.expect.final_position_error_m,
-            "{name}: vehicle {} ends {:.4} m off its reference",
-            agent.id,
-            agent.final_position_error_m
-        );
-        assert!(
-            agent.final_heading_error_rad <= s.expect.final_heading_error_rad,
-            "{name}: vehicle {} ends {:.4} rad off its heading",
-            agent.id,
-            agent.final_heading_error_rad
-        );
-    }
-    assert_eq!(summary.commands_rejected, 0);
-    let errors: Vec<String> = summary
-        .agents
-        .iter()
-        .map(|a| format!("{:.4}", a.final_position_error_m))
-        .collect();
-    eprintln!(
-        "{name}: min distance {:.3} m, final position errors [{}] m, worst heading {:.4} rad",
-        summary.min_inter_agent_distance_m,
-        errors.join(", "),
-        summary.final_heading_error_rad.max
-    );
-    summary
 }
 
 fn assert_meets_claims_with_bounded_estimates(name: &str) {
