@@ -18,7 +18,8 @@ use nalgebra::Vector3;
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::VehicleModel;
 use swarm_schemas::services::{
-    self, EventListener, FrameReader, FrameSubscriber, RunId, Services, TopicSubscriber,
+    self, EventListener, FrameReader, FrameSubscriber, ListenerWaitError, RunId, Services,
+    TopicSubscriber,
 };
 use swarm_schemas::summary::{CommStats, Percentiles, Summary};
 use swarm_schemas::wire::{
@@ -212,11 +213,17 @@ pub fn run(
         let _ = notifier.notify();
     }
     let signalled = children.stop(EXIT_GRACE);
-    let ending = ending.and_then(|ending| {
-        drain(&ports, &mut recorder, &mut observed)?;
-        Ok(ending)
-    });
     let time = observed.last_header.sim_time_ns;
+    // What the children sent before they went; a port torn down with its process is not
+    // an error of the run, so the summary is still written.
+    if let Err(e) = drain(&ports, &mut recorder, &mut observed) {
+        recorder.event(
+            time,
+            Level::Warning,
+            "supervisor",
+            &format!("last messages lost: {e:#}"),
+        )?;
+    }
     for role in &signalled {
         let message = format!("{role} did not exit in time and was signalled");
         recorder.event(time, Level::Warning, "supervisor", &message)?;
@@ -235,7 +242,9 @@ pub fn run(
     drop(ports);
     drop(services);
     drop(node);
-    let _ = services::remove_run_resources(&run);
+    if let Err(e) = services::remove_run_resources(&run) {
+        eprintln!("warning: run {run} left shared-memory resources behind: {e}");
+    }
     if let Some(why) = failure {
         anyhow::bail!("{why} (what was recorded is in {})", out.display());
     }
@@ -327,10 +336,11 @@ fn supervise(
     let silence_limit = options.deadline + Duration::from_secs(10);
     let mut last_frame_at = Instant::now();
     loop {
-        ports
-            .frame_ready
-            .timed_wait(|_| {}, WATCH_PERIOD)
-            .context("cannot wait for frames")?;
+        // A signal cuts the wait short; the check for it follows the drain.
+        match services::timed_wait(&ports.frame_ready, WATCH_PERIOD) {
+            Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
+            Err(e) => return Err(e).context("cannot wait for frames"),
+        }
         let received = drain(ports, recorder, observed)?;
         if received > 0 {
             last_frame_at = Instant::now();
