@@ -18,19 +18,15 @@ use swarm_schemas::GRAVITY_M_S2;
 use swarm_schemas::scenario::{C1Gains, QuadrotorParams};
 use swarm_schemas::wire::{Command, Telemetry};
 
-use super::attitude::{AttitudeGains, AttitudeReference, attitude_torque, heading_error};
+use super::attitude::{AttitudeGains, attitude_torque, heading_error};
+use super::attitude_reference::AttitudeShaper;
 use super::avoidance::PairwiseAvoidance;
 use super::command_filter::CommandFilter;
-use super::extraction::{EulerMotion, body_rate, extract, quaternion_from_euler};
 use super::thrust_limits::limit;
+use super::translational_error::TranslationalError;
 use crate::controller::Controller;
 use crate::reference::ReferenceTrajectory;
 use crate::sensing::Perception;
-
-/// Controller 1 assumes full state: `Agent::new` gives it a sensing layer that measures
-/// linear velocity.
-const MEASURED_VELOCITY: &str =
-    "controller 1 runs with velocity sensing (ControllerSpec::measures_linear_velocity)";
 
 /// Controller 1 of one vehicle.
 #[derive(Debug, Clone)]
@@ -41,9 +37,7 @@ pub struct FormationC1 {
     inertia: Vector3<f64>,
     reference: ReferenceTrajectory,
     avoidance: PairwiseAvoidance,
-    roll_filter: CommandFilter,
-    pitch_filter: CommandFilter,
-    period: f64,
+    shaper: AttitudeShaper,
     telemetry: Telemetry,
 }
 
@@ -69,9 +63,7 @@ impl FormationC1 {
             inertia: Vector3::from(params.inertia_kg_m2),
             reference,
             avoidance,
-            roll_filter: filter,
-            pitch_filter: filter,
-            period,
+            shaper: AttitudeShaper::new(filter, period),
             telemetry: Telemetry {
                 id,
                 ..Telemetry::default()
@@ -85,51 +77,19 @@ impl Controller for FormationC1 {
         let FormationC1 { gains, .. } = *self;
         let (k1, k2) = (gains.k1, gains.k2);
         let own = &perception.own;
-        let velocity = own.velocity.expect(MEASURED_VELOCITY);
         let r = self.reference.at(perception.time_s);
-
-        // A = Σ β′ p_ij and Ȧ, the avoidance parts of Ω and Ω̇.
-        let (mut push, mut push_rate) = (Vector3::zeros(), Vector3::zeros());
-        for n in &perception.neighbours {
-            let relative_velocity = n.relative_velocity.expect(MEASURED_VELOCITY);
-            let alpha = 0.5 * n.relative_position.norm_squared();
-            let beta = self.avoidance.potential(alpha);
-            let alpha_rate = n.relative_position.dot(&relative_velocity);
-            push += beta.d1 * n.relative_position;
-            push_rate += beta.d2 * alpha_rate * n.relative_position + beta.d1 * relative_velocity;
-        }
-        let position_error = own.position - r.position;
-        let omega = position_error + push;
-        let omega_rate = velocity - r.velocity + push_rate;
-        let virtual_velocity = -k1 * omega + r.velocity;
-        let velocity_error = velocity - virtual_velocity;
-        let virtual_velocity_rate = -k1 * omega_rate + r.acceleration;
+        let e = TranslationalError::new(k1, own, &r, &perception.neighbours, Some(&self.avoidance));
         let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
-        let demanded = k2 * velocity_error + gravity - virtual_velocity_rate + omega;
+        // (4.21)
+        let demanded = k2 * e.velocity + gravity - e.virtual_velocity_rate + e.omega;
 
         // F = g e3 + F_avoid + F_track; the avoidance part collects every A and Ȧ term:
         // k2·(k1 A) through v_e, k1 Ȧ through −α̇_v, and A through Ω.
-        let base = gravity + (1.0 + k1 * k2) * push + k1 * push_rate;
+        let base = gravity + e.avoidance_force(k1, k2);
         let force = limit(&gains.limits, &base, &(demanded - base));
 
-        let extraction = extract(&force, r.heading, self.mass);
-        let roll = self.roll_filter.update(extraction.roll, self.period);
-        let pitch = self.pitch_filter.update(extraction.pitch, self.period);
-        let motion = EulerMotion {
-            angles: Vector3::new(roll.value, pitch.value, r.heading),
-            rates: Vector3::new(roll.rate, pitch.rate, r.heading_rate),
-            accelerations: Vector3::new(
-                roll.acceleration,
-                pitch.acceleration,
-                r.heading_acceleration,
-            ),
-        };
-        let (rate, acceleration) = body_rate(&motion);
-        let reference = AttitudeReference {
-            attitude: quaternion_from_euler(roll.value, pitch.value, r.heading),
-            rate,
-            acceleration,
-        };
+        let shaped = self.shaper.shape(&force, &r, self.mass);
+        let reference = shaped.attitude;
         let attitude_gains = AttitudeGains {
             k3: gains.k3,
             k4: gains.k4,
@@ -144,13 +104,13 @@ impl Controller for FormationC1 {
 
         self.telemetry = Telemetry {
             tick: perception.tick,
-            position_error: position_error.into(),
-            velocity_error: velocity_error.into(),
+            position_error: e.position.into(),
+            velocity_error: e.velocity.into(),
             heading_error: heading_error(&own.attitude, r.heading),
             attitude_error: attitude.error.angle(),
             demanded_force: demanded.into(),
             force: force.into(),
-            avoidance: push.into(),
+            avoidance: e.avoidance.into(),
             neighbours: perception.neighbours.len() as u32,
             id: self.id,
             ..Telemetry::default()
@@ -158,7 +118,7 @@ impl Controller for FormationC1 {
         Command::thrust_torque(
             self.id,
             perception.tick,
-            extraction.thrust,
+            shaped.thrust,
             attitude.torque.into(),
         )
     }

@@ -61,10 +61,10 @@ use swarm_schemas::GRAVITY_M_S2;
 use swarm_schemas::scenario::{C2Gains, QuadrotorParams};
 use swarm_schemas::wire::{Command, Telemetry};
 
-use super::attitude::{AttitudeGains, AttitudeReference, attitude_torque_rejecting, heading_error};
+use super::attitude::{AttitudeGains, attitude_torque_rejecting, heading_error};
+use super::attitude_reference::AttitudeShaper;
 use super::avoidance::PairwiseAvoidance;
 use super::command_filter::CommandFilter;
-use super::extraction::{EulerMotion, body_rate, extract, quaternion_from_euler};
 use super::thrust_limits::limit;
 use super::translational_error::TranslationalError;
 use crate::controller::Controller;
@@ -98,8 +98,7 @@ pub struct FormationC2 {
     inertia: Vector3<f64>,
     reference: ReferenceTrajectory,
     avoidance: PairwiseAvoidance,
-    roll_filter: CommandFilter,
-    pitch_filter: CommandFilter,
+    shaper: AttitudeShaper,
     period: f64,
     translation: ExtendedStateObserver,
     rotation: DisturbanceObserver,
@@ -144,8 +143,7 @@ impl FormationC2 {
             inertia,
             reference,
             avoidance,
-            roll_filter: filter,
-            pitch_filter: filter,
+            shaper: AttitudeShaper::new(filter, period),
             period,
             translation: ExtendedStateObserver::new(o.velocity_bandwidth_rad_s, period),
             rotation: DisturbanceObserver::new(o.angular_disturbance_gain_1_s, inertia, period),
@@ -256,24 +254,8 @@ impl Controller for FormationC2 {
         let base = gravity + velocity_disturbance + e.avoidance_force(k1, k2);
         let force = limit(&gains.limits, &base, &(demanded - base));
 
-        let extraction = extract(&force, r.heading, self.mass);
-        let roll = self.roll_filter.update(extraction.roll, self.period);
-        let pitch = self.pitch_filter.update(extraction.pitch, self.period);
-        let motion = EulerMotion {
-            angles: Vector3::new(roll.value, pitch.value, r.heading),
-            rates: Vector3::new(roll.rate, pitch.rate, r.heading_rate),
-            accelerations: Vector3::new(
-                roll.acceleration,
-                pitch.acceleration,
-                r.heading_acceleration,
-            ),
-        };
-        let (rate, acceleration) = body_rate(&motion);
-        let reference = AttitudeReference {
-            attitude: quaternion_from_euler(roll.value, pitch.value, r.heading),
-            rate,
-            acceleration,
-        };
+        let shaped = self.shaper.shape(&force, &r, self.mass);
+        let reference = shaped.attitude;
         let attitude_gains = AttitudeGains {
             k3: gains.k3,
             k4: gains.k4,
@@ -289,7 +271,7 @@ impl Controller for FormationC2 {
 
         self.last_step = Some(perception.tick);
         self.applied = Applied {
-            thrust: extraction.thrust,
+            thrust: shaped.thrust,
             thrust_axis: axis,
             torque: attitude.torque,
         };
@@ -312,7 +294,7 @@ impl Controller for FormationC2 {
         Command::thrust_torque(
             self.id,
             perception.tick,
-            extraction.thrust,
+            shaped.thrust,
             attitude.torque.into(),
         )
     }

@@ -77,10 +77,10 @@ use swarm_schemas::wire::{Command, Telemetry};
 
 use super::adaptive_attitude::AdaptiveAttitude;
 use super::adaptive_backstepping::{AdaptationRates, AdaptiveBackstepping, Parametrization};
-use super::attitude::{AttitudeGains, AttitudeReference, AttitudeTracking, heading_error};
+use super::attitude::{AttitudeGains, AttitudeTracking, heading_error};
+use super::attitude_reference::AttitudeShaper;
 use super::avoidance::PairwiseAvoidance;
 use super::command_filter::CommandFilter;
-use super::extraction::{EulerMotion, body_rate, extract, quaternion_from_euler};
 use super::projection::ProjectedEstimate;
 use super::thrust_limits::limit;
 use super::translational_error::TranslationalError;
@@ -210,8 +210,7 @@ pub struct FormationC3 {
     attitude: AdaptiveAttitude,
     /// ξ, the part of v_e the thrust limits cause (module doc).
     saturation: Vector3<f64>,
-    roll_filter: CommandFilter,
-    pitch_filter: CommandFilter,
+    shaper: AttitudeShaper,
     period: f64,
     last: Option<C3Step>,
     telemetry: Telemetry,
@@ -278,8 +277,7 @@ impl FormationC3 {
                 setup.attitude_rates,
             ),
             saturation: Vector3::zeros(),
-            roll_filter: filter,
-            pitch_filter: filter,
+            shaper: AttitudeShaper::new(filter, period),
             period,
             last: None,
             telemetry: Telemetry {
@@ -324,30 +322,16 @@ impl Controller for FormationC3 {
         let base = gravity + d_v + e.avoidance_force(k1, k2);
         let force = limit(&self.setup.limits, &base, &(demanded - base));
 
-        let extraction = extract(&force, r.heading, self.translation.input_scale());
-        let roll = self.roll_filter.update(extraction.roll, self.period);
-        let pitch = self.pitch_filter.update(extraction.pitch, self.period);
-        let motion = EulerMotion {
-            angles: Vector3::new(roll.value, pitch.value, r.heading),
-            rates: Vector3::new(roll.rate, pitch.rate, r.heading_rate),
-            accelerations: Vector3::new(
-                roll.acceleration,
-                pitch.acceleration,
-                r.heading_acceleration,
-            ),
-        };
-        let (rate, acceleration) = body_rate(&motion);
-        let reference = AttitudeReference {
-            attitude: quaternion_from_euler(roll.value, pitch.value, r.heading),
-            rate,
-            acceleration,
-        };
+        let shaped = self
+            .shaper
+            .shape(&force, &r, self.translation.input_scale());
+        let reference = shaped.attitude;
         let attitude = self
             .attitude
             .torque(&own.attitude, &own.angular_velocity, &reference);
 
         // The thrust vector u = T R_Qᵀ(Q) e3 as applied, with the measured attitude.
-        let thrust_vector = extraction.thrust * (own.attitude * Vector3::z());
+        let thrust_vector = shaped.thrust * (own.attitude * Vector3::z());
         let gain = self.translation.gain_estimate();
         self.last = Some(C3Step {
             translation: e,
@@ -391,7 +375,7 @@ impl Controller for FormationC3 {
         Command::thrust_torque(
             self.id,
             perception.tick,
-            extraction.thrust,
+            shaped.thrust,
             attitude.torque.into(),
         )
     }

@@ -3,6 +3,7 @@
 pub mod adaptive_attitude;
 pub mod adaptive_backstepping;
 pub mod attitude;
+pub mod attitude_reference;
 pub mod avoidance;
 pub mod command_filter;
 pub mod extraction;

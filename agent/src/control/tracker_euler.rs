@@ -28,10 +28,9 @@ use swarm_schemas::scenario::{Ch3EulerGains, QuadrotorParams};
 use swarm_schemas::wire::{Command, Telemetry};
 
 use super::attitude::{AttitudeGains, attitude_error, heading_error, wrap_angle};
+use super::attitude_reference::AttitudeShaper;
 use super::command_filter::CommandFilter;
-use super::extraction::{
-    EulerMotion, euler_rate_matrix, euler_rate_matrix_rate, extract, quaternion_from_euler,
-};
+use super::extraction::{EulerMotion, euler_rate_matrix, euler_rate_matrix_rate};
 use super::thrust_limits::limit;
 use super::translational_error::TranslationalError;
 use crate::controller::Controller;
@@ -113,9 +112,7 @@ pub struct EulerTracker {
     mass: f64,
     inertia: Vector3<f64>,
     reference: ReferenceTrajectory,
-    roll_filter: CommandFilter,
-    pitch_filter: CommandFilter,
-    period: f64,
+    shaper: AttitudeShaper,
     last: Option<EulerAttitudeOutput>,
     telemetry: Telemetry,
 }
@@ -139,9 +136,7 @@ impl EulerTracker {
             mass: params.mass_kg,
             inertia: Vector3::from(params.inertia_kg_m2),
             reference,
-            roll_filter: filter,
-            pitch_filter: filter,
-            period,
+            shaper: AttitudeShaper::new(filter, period),
             last: None,
             telemetry: Telemetry {
                 id,
@@ -167,18 +162,8 @@ impl Controller for EulerTracker {
         let demanded = k2 * e.velocity + gravity - e.virtual_velocity_rate + e.omega;
         let force = limit(&self.gains.limits, &gravity, &(demanded - gravity));
         // (3.16)–(3.19).
-        let extraction = extract(&force, r.heading, self.mass);
-        let roll = self.roll_filter.update(extraction.roll, self.period);
-        let pitch = self.pitch_filter.update(extraction.pitch, self.period);
-        let reference = EulerMotion {
-            angles: Vector3::new(roll.value, pitch.value, r.heading),
-            rates: Vector3::new(roll.rate, pitch.rate, r.heading_rate),
-            accelerations: Vector3::new(
-                roll.acceleration,
-                pitch.acceleration,
-                r.heading_acceleration,
-            ),
-        };
+        let shaped = self.shaper.shape(&force, &r, self.mass);
+        let reference = shaped.motion;
         let (roll_now, pitch_now, yaw_now) = own.attitude.euler_angles();
         let attitude = euler_attitude_torque(
             &AttitudeGains { k3, k4 },
@@ -188,8 +173,7 @@ impl Controller for EulerTracker {
             &reference,
         );
         self.last = Some(attitude);
-        let desired: UnitQuaternion<f64> =
-            quaternion_from_euler(roll.value, pitch.value, r.heading);
+        let desired: UnitQuaternion<f64> = shaped.attitude.attitude;
         self.telemetry = Telemetry {
             tick: perception.tick,
             position_error: e.position.into(),
@@ -205,7 +189,7 @@ impl Controller for EulerTracker {
         Command::thrust_torque(
             self.id,
             perception.tick,
-            extraction.thrust,
+            shaped.thrust,
             attitude.torque.into(),
         )
     }

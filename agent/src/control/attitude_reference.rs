@@ -1,0 +1,68 @@
+//! From the specific force F a translational loop settles on to what its attitude loop
+//! tracks, shared by every quadrotor controller: thrust and attitude extraction (2.17)
+//! with the heading ψ_d, then the command filter on the extracted roll and pitch, whose
+//! rates give ω_d of (2.18) and its derivative (DESIGN.md: no raw differencing).
+
+use nalgebra::Vector3;
+
+use super::attitude::AttitudeReference;
+use super::command_filter::CommandFilter;
+use super::extraction::{EulerMotion, body_rate, extract, quaternion_from_euler};
+use crate::reference::ReferencePoint;
+
+/// The thrust and the attitude reference for one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shaped {
+    /// T = m‖F‖.
+    pub thrust: f64,
+    /// Filtered roll and pitch with ψ_d, and their first two derivatives.
+    pub motion: EulerMotion,
+    /// Q_d of those angles, with ω_d and ω̇_d in the desired frame.
+    pub attitude: AttitudeReference,
+}
+
+/// Extraction followed by the roll and pitch command filters of one vehicle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AttitudeShaper {
+    roll: CommandFilter,
+    pitch: CommandFilter,
+    period: f64,
+}
+
+impl AttitudeShaper {
+    /// Both angles through `filter`, stepped every `period` seconds.
+    pub fn new(filter: CommandFilter, period: f64) -> Self {
+        AttitudeShaper {
+            roll: filter,
+            pitch: filter,
+            period,
+        }
+    }
+
+    /// T and the attitude reference for `force` (m/s²) and the heading of `reference`,
+    /// for a vehicle of (estimated) `mass`. Thesis (2.17), (2.18).
+    pub fn shape(&mut self, force: &Vector3<f64>, reference: &ReferencePoint, mass: f64) -> Shaped {
+        let extraction = extract(force, reference.heading, mass);
+        let roll = self.roll.update(extraction.roll, self.period);
+        let pitch = self.pitch.update(extraction.pitch, self.period);
+        let motion = EulerMotion {
+            angles: Vector3::new(roll.value, pitch.value, reference.heading),
+            rates: Vector3::new(roll.rate, pitch.rate, reference.heading_rate),
+            accelerations: Vector3::new(
+                roll.acceleration,
+                pitch.acceleration,
+                reference.heading_acceleration,
+            ),
+        };
+        let (rate, acceleration) = body_rate(&motion);
+        Shaped {
+            thrust: extraction.thrust,
+            motion,
+            attitude: AttitudeReference {
+                attitude: quaternion_from_euler(roll.value, pitch.value, reference.heading),
+                rate,
+                acceleration,
+            },
+        }
+    }
+}
