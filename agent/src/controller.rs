@@ -9,6 +9,7 @@ use crate::control::avoidance::PairwiseAvoidance;
 use crate::control::formation_c1::FormationC1;
 use crate::control::formation_c2::FormationC2;
 use crate::control::formation_c3::FormationC3;
+use crate::control::formation_c5::FormationC5;
 use crate::control::tracker_euler::EulerTracker;
 use crate::control::tracker_quaternion::QuaternionTracker;
 use crate::reference::ReferenceTrajectory;
@@ -33,8 +34,9 @@ impl Agent {
     /// The agent of vehicle `id` in a validated `scenario`.
     pub fn new(scenario: &Scenario, id: u32) -> Agent {
         let index = id as usize;
+        // The virtual-structure reference; c5 builds its leader or follower reference itself.
         let reference =
-            ReferenceTrajectory::for_vehicle(&scenario.reference, index, scenario.fleet.count);
+            || ReferenceTrajectory::for_vehicle(&scenario.reference, index, scenario.fleet.count);
         let avoidance = PairwiseAvoidance::from_radii(
             scenario.avoidance.inner_radius_m,
             scenario.avoidance.outer_radius_m,
@@ -43,7 +45,7 @@ impl Agent {
         let controller: Box<dyn Controller + Send> =
             match (&scenario.controller, &scenario.fleet.model) {
                 (ControllerSpec::C1(gains), VehicleModel::Quadrotor(params)) => Box::new(
-                    FormationC1::new(id, *gains, params, reference, avoidance, period),
+                    FormationC1::new(id, *gains, params, reference(), avoidance, period),
                 ),
                 (ControllerSpec::C1(_), VehicleModel::PointMass(_)) => {
                     unreachable!("validation rejects c1 on point-mass vehicles")
@@ -54,7 +56,7 @@ impl Agent {
                         scenario.fleet.count,
                         *gains,
                         params,
-                        reference,
+                        reference(),
                         avoidance,
                         period,
                     ))
@@ -63,13 +65,25 @@ impl Agent {
                     unreachable!("validation rejects c2 on point-mass vehicles")
                 }
                 (ControllerSpec::C3(gains), VehicleModel::Quadrotor(params)) => Box::new(
-                    FormationC3::new(id, gains, params, reference, avoidance, period),
+                    FormationC3::new(id, gains, params, reference(), avoidance, period),
                 ),
+                (ControllerSpec::C5(gains), VehicleModel::PointMass(params)) => {
+                    Box::new(FormationC5::new(scenario, id, *gains, params.mass_kg))
+                }
+                (ControllerSpec::C5(_), VehicleModel::Quadrotor(_)) => {
+                    unreachable!("validation rejects c5 on quadrotors")
+                }
                 (ControllerSpec::Ch3Euler(gains), VehicleModel::Quadrotor(params)) => {
-                    Box::new(EulerTracker::new(id, *gains, params, reference, period))
+                    Box::new(EulerTracker::new(id, *gains, params, reference(), period))
                 }
                 (ControllerSpec::Ch3Quaternion(gains), VehicleModel::Quadrotor(params)) => {
-                    Box::new(QuaternionTracker::new(id, gains, params, reference, period))
+                    Box::new(QuaternionTracker::new(
+                        id,
+                        gains,
+                        params,
+                        reference(),
+                        period,
+                    ))
                 }
                 (
                     ControllerSpec::C3(_)

@@ -7,6 +7,7 @@ pub mod controller;
 pub mod estimation;
 pub mod node;
 pub mod reference;
+pub mod reference_follower;
 pub mod sensing;
 
 pub use controller::{Agent, Controller};

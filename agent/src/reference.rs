@@ -1,8 +1,11 @@
 //! The reference each vehicle tracks in the virtual structure: p_di = p_0d(t) + L_i and
-//! ψ_d(t) (thesis (4.36), (4.37)), with exact derivatives.
+//! ψ_d(t) (thesis (4.36), (4.37)), with exact derivatives. L_i may rotate and scale in
+//! time (`reference.motion`), which also gives the leaders' references
+//! p_Ldi = p_d + L_LdLi(t) of thesis §4.6 (Control Objective 4.5); the followers' are in
+//! [`crate::reference_follower`].
 
 use nalgebra::Vector3;
-use swarm_schemas::scenario::{PathSpec, Reference, Signal};
+use swarm_schemas::scenario::{FormationMotion, PathSpec, Reference, Signal};
 
 /// The reference at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -20,7 +23,9 @@ pub struct ReferencePoint {
 pub struct ReferenceTrajectory {
     path: PathSpec,
     heading: Signal,
-    offset: Vector3<f64>,
+    /// L⁰_i, moved by `motion`.
+    offset: [f64; 3],
+    motion: FormationMotion,
 }
 
 /// A signal's value and first two derivatives at `t`.
@@ -35,12 +40,14 @@ fn signal_at(s: &Signal, t: f64) -> [f64; 3] {
 }
 
 impl ReferenceTrajectory {
-    /// The reference of vehicle `index` in a fleet of `count`.
+    /// The reference of vehicle `index` in a fleet of `count`; for leader–follower
+    /// groups, of the leader of group `index` among `count` groups.
     pub fn for_vehicle(reference: &Reference, index: usize, count: usize) -> Self {
         ReferenceTrajectory {
             path: reference.path.clone(),
             heading: reference.heading.clone(),
-            offset: Vector3::from(reference.formation.offset(index, count)),
+            offset: reference.formation.offset(index, count),
+            motion: reference.motion.clone(),
         }
     }
 
@@ -74,10 +81,11 @@ impl ReferenceTrajectory {
                 )
             }
         };
+        let [l, dl, ddl] = self.motion.offset_at(self.offset, t).map(Vector3::from);
         ReferencePoint {
-            position: position + self.offset,
-            velocity,
-            acceleration,
+            position: position + l,
+            velocity: velocity + dl,
+            acceleration: acceleration + ddl,
             heading,
             heading_rate,
             heading_acceleration,
@@ -123,6 +131,8 @@ mod tests {
                 semi_x_m: 5.0,
                 semi_y_m: 5.0,
             },
+            motion: Default::default(),
+            followers: None,
         };
         let r = ReferenceTrajectory::for_vehicle(&spec, 3, 12);
         check_derivatives(&r);
@@ -164,7 +174,55 @@ mod tests {
             formation: FormationSpec::Offsets {
                 offsets_m: vec![[1.0, 2.0, 3.0]],
             },
+            motion: Default::default(),
+            followers: None,
         };
         check_derivatives(&ReferenceTrajectory::for_vehicle(&spec, 0, 1));
+    }
+
+    #[test]
+    fn rotating_scaling_offsets_keep_exact_derivatives() {
+        let spec = Reference {
+            path: PathSpec::Helix {
+                centre_m: [0.0, 0.0, -5.0],
+                radius_m: 10.0,
+                angular_rate_rad_s: 0.002,
+                phase_rad: 0.0,
+                climb_rate_m_s: 0.02,
+            },
+            heading: Signal::default(),
+            formation: FormationSpec::Ellipse {
+                semi_x_m: 5.0,
+                semi_y_m: 5.0,
+            },
+            motion: FormationMotion {
+                rotation_rad: Signal {
+                    rate: 0.1,
+                    ..Signal::default()
+                },
+                scale: Signal {
+                    offset: 1.0,
+                    rate: 0.02,
+                    ..Signal::default()
+                },
+            },
+            followers: None,
+        };
+        let r = ReferenceTrajectory::for_vehicle(&spec, 1, 4);
+        check_derivatives(&r);
+        // At t = 0 the offset is the fixed one: L = [5 sin(π/2), 5 cos(π/2), 0].
+        let p = r.at(0.0).position - Vector3::new(0.0, 10.0, -5.0);
+        assert!((p - Vector3::new(5.0, 0.0, 0.0)).norm() < 1e-9, "{p}");
+        // After a quarter turn (θ = π/2 at t = 5π s) the offset points east, scaled.
+        let t = 5.0 * std::f64::consts::PI;
+        let path = ReferenceTrajectory {
+            offset: [0.0; 3],
+            ..r.clone()
+        };
+        let l = r.at(t).position - path.at(t).position;
+        assert!(
+            (l - Vector3::new(0.0, 5.0 * (1.0 + 0.02 * t), 0.0)).norm() < 1e-9,
+            "{l}"
+        );
     }
 }

@@ -4,12 +4,17 @@
 //! Units are SI and every length is in metres; the earth frame is NED (z down), so an
 //! altitude h is written z = -h.
 
+mod leader_follower;
 mod locate;
+mod obstacle;
 mod validate;
 
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
+
+pub use leader_follower::{FollowerReference, FormationMotion, Group};
+pub use obstacle::{Cylinder, ObstacleSpec};
 
 /// A complete experiment: vehicles, reference, controller, safety radii and timing.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -36,6 +41,10 @@ pub struct Scenario {
     /// and inertia. World truth only: no agent reads it. Absent means the nominal world.
     #[serde(default)]
     pub truth: Option<Truth>,
+    /// Vertical cylinders standing on the ground (thesis §4.6.3 cases 6–7); none if
+    /// absent. `Scenario::cylinders` expands them.
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
 }
 
 /// Durations and rates.
@@ -69,6 +78,11 @@ pub struct Fleet {
     pub count: usize,
     pub model: VehicleModel,
     pub start: StartLayout,
+    /// Leader–follower groups of thesis §4.6 (Assumption 4.6); empty for a virtual
+    /// structure. When present every vehicle belongs to exactly one group, and
+    /// `reference.followers` gives the followers' offsets (module `leader_follower`).
+    #[serde(default)]
+    pub groups: Vec<Group>,
 }
 
 /// The dynamics every vehicle of the fleet obeys.
@@ -173,7 +187,15 @@ pub struct Reference {
     /// ψ_d(t) in radians.
     #[serde(default)]
     pub heading: Signal,
+    /// L_i of every vehicle; with `fleet.groups`, L⁰_g of the leader of group g (one
+    /// offset per group, counted over the groups).
     pub formation: FormationSpec,
+    /// Rotation and scaling of `formation` in time; fixed if absent.
+    #[serde(default)]
+    pub motion: FormationMotion,
+    /// The followers' offsets from their leader; required with `fleet.groups`.
+    #[serde(default)]
+    pub followers: Option<FollowerReference>,
 }
 
 /// The path of the formation's base point.
@@ -255,6 +277,9 @@ pub enum ControllerSpec {
     /// Controller 3: adaptive backstepping with projection for unknown mass, inertia and
     /// disturbances, thesis (4.87)–(4.110) with the update laws rederived (DESIGN.md).
     C3(C3Gains),
+    /// Controller 5: leader–follower formation of point-mass vehicles with two-sided
+    /// avoidance of neighbours and obstacles, thesis (4.164)–(4.189).
+    C5(C5Gains),
     /// Thesis §3.1: single-vehicle Euler-angle backstepping tracker, (3.4)–(3.29).
     Ch3Euler(Ch3EulerGains),
     /// Thesis §3.2: single-vehicle adaptive quaternion tracker, (3.36)–(3.44).
@@ -268,6 +293,7 @@ impl ControllerSpec {
             ControllerSpec::C1(_) => "c1",
             ControllerSpec::C2(_) => "c2",
             ControllerSpec::C3(_) => "c3",
+            ControllerSpec::C5(_) => "c5",
             ControllerSpec::Ch3Euler(_) => "ch3_euler",
             ControllerSpec::Ch3Quaternion(_) => "ch3_quaternion",
         }
@@ -370,6 +396,33 @@ pub struct C3Adaptation {
     pub max_mass_kg: f64,
     /// Largest principal moments, likewise: 1/Ĵ_k ≥ 1/max_inertia_kg_m2[k].
     pub max_inertia_kg_m2: [f64; 3],
+}
+
+/// Gains of Controller 5 (thesis §4.6). The radii of (4.169) are the scenario's:
+/// α^S from `avoidance.safety_radius_m`, α^R from `sensing.radius_m`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct C5Gains {
+    /// Position gain of (4.177)/(4.185); thesis 2.
+    pub k1: f64,
+    /// Velocity gain of (4.180)/(4.188); thesis 5.
+    pub k2: f64,
+    /// δ of (4.169): width of the push zone (α^S, α^S + δ) and of the pull zone
+    /// (α^R − δ, α^R), in α = ½‖p‖² units (m²), since (4.169) adds it to α; thesis 0.5.
+    pub delta_m2: f64,
+    /// k_β of (4.169); the thesis gives no value.
+    pub avoidance_gain: f64,
+    /// Whether the pull term of (4.169) acts between a follower and its leader (the only
+    /// pairs that pull; module `formation_c5` of the agent crate says why); `false` keeps
+    /// only the push (a comparison run, not the thesis's law). Obstacles never pull.
+    #[serde(default = "C5Gains::pull_default")]
+    pub pull: bool,
+}
+
+impl C5Gains {
+    fn pull_default() -> bool {
+        true
+    }
 }
 
 /// Gains and limits of the §3.1 Euler-angle tracker.
@@ -604,6 +657,27 @@ impl Signal {
     pub fn value(&self, t: f64) -> f64 {
         self.value_with_phases(t, &[])
     }
+
+    /// The value and its first two time derivatives at `t`, exactly.
+    pub fn derivatives(&self, t: f64) -> [f64; 3] {
+        self.sines.iter().fold(
+            [self.offset + self.rate * t, self.rate, 0.0],
+            |[v, d1, d2], sine| {
+                let (sin, cos) = (sine.frequency_rad_s * t + sine.phase_rad).sin_cos();
+                let (a, w) = (sine.amplitude, sine.frequency_rad_s);
+                [v + a * sin, d1 + a * w * cos, d2 - a * w * w * sin]
+            },
+        )
+    }
+}
+
+/// A vehicle's place in a leader–follower group.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// Tracks p_d + L_L of its group (4.177).
+    Leader,
+    /// Follower number k (from 0) of its group's `followers`; tracks p_L + L_F (4.185).
+    Follower(usize),
 }
 
 /// Why a scenario could not be loaded.
@@ -676,6 +750,30 @@ impl Scenario {
         Err(ScenarioError::Invalid {
             file: file.to_owned(),
             problems,
+        })
+    }
+
+    /// Every obstacle, expanded (grids drawn from their seeds), in file order.
+    pub fn cylinders(&self) -> Vec<Cylinder> {
+        self.obstacles
+            .iter()
+            .flat_map(ObstacleSpec::cylinders)
+            .collect()
+    }
+
+    /// The group vehicle `index` leads or follows in, with its role; `None` without
+    /// groups.
+    pub fn role(&self, index: usize) -> Option<(usize, Role)> {
+        self.fleet.groups.iter().enumerate().find_map(|(g, group)| {
+            if group.leader == index {
+                Some((g, Role::Leader))
+            } else {
+                group
+                    .followers
+                    .iter()
+                    .position(|&f| f == index)
+                    .map(|k| (g, Role::Follower(k)))
+            }
         })
     }
 

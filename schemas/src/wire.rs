@@ -153,8 +153,8 @@ pub struct WorldEventKind(pub u32);
 
 impl WorldEventKind {
     /// Lockstep: the agent sent no command for the tick within the deadline. From now on
-    /// the world does not wait for it; its vehicle holds its last command. `value`: the
-    /// deadline, s.
+    /// the world does not wait for it, and its vehicle's motors are cut until it answers
+    /// again. `value`: the deadline, s.
     pub const DEADLINE_MISS: WorldEventKind = WorldEventKind(1);
     /// The world refused a command (non-finite numbers, wrong kind, unknown vehicle, or a
     /// tick not yet published); the vehicle holds its last command. `value`: the

@@ -26,7 +26,8 @@ pub fn run(scenario: &Scenario, progress: &mut dyn Progress) -> Summary {
         .collect();
     let mut perception = Perception::with_capacity(count);
     let mut frame: Vec<VehicleState> = Vec::with_capacity(count);
-    let mut safety = SafetyMonitor::new(scenario.avoidance.safety_radius_m, count);
+    let mut safety = SafetyMonitor::new(scenario.avoidance.safety_radius_m, count)
+        .with_obstacles(scenario.cylinders());
     let ticks = scenario.timing.ticks();
     let report_every = (ticks / 100).max(1);
 

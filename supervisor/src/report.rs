@@ -6,6 +6,7 @@ use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use swarm_agent::control::attitude::heading_error;
 use swarm_agent::reference::ReferenceTrajectory;
 use swarm_schemas::Scenario;
+use swarm_schemas::scenario::Role;
 use swarm_schemas::summary::{AgentOutcome, CommStats, ErrorStats, FinalState, MaxStat, Summary};
 use swarm_schemas::wire::{FrameHeader, VehicleState};
 
@@ -29,14 +30,35 @@ pub struct RunRecord<'a> {
     pub wall_time_s: f64,
 }
 
-/// Position and heading error of `state` against its reference at `time_s`.
-pub fn tracking_error(scenario: &Scenario, time_s: f64, state: &VehicleState) -> (f64, f64) {
-    let reference = ReferenceTrajectory::for_vehicle(
-        &scenario.reference,
-        state.id as usize,
-        scenario.fleet.count,
-    )
-    .at(time_s);
+/// Position and heading error of `state` against its reference at `time_s`. In a
+/// leader–follower scenario (thesis §4.6) a leader's reference is p_d + L_L of its group
+/// and a follower's is its leader's true position in `frame` plus L_F, with the heading
+/// ψ_d (module `reference_follower` of the agent crate).
+pub fn tracking_error(
+    scenario: &Scenario,
+    time_s: f64,
+    frame: &[VehicleState],
+    state: &VehicleState,
+) -> (f64, f64) {
+    let index = state.id as usize;
+    let reference = match scenario.role(index) {
+        None => ReferenceTrajectory::for_vehicle(&scenario.reference, index, scenario.fleet.count)
+            .at(time_s),
+        Some((g, Role::Leader)) => {
+            ReferenceTrajectory::for_vehicle(&scenario.reference, g, scenario.fleet.groups.len())
+                .at(time_s)
+        }
+        Some((g, Role::Follower(k))) => {
+            let group = &scenario.fleet.groups[g];
+            let followers = scenario.reference.followers.as_ref().expect("validated");
+            let base = followers.formation.offset(k, group.followers.len());
+            let [l, ..] = followers.motion.offset_at(base, time_s);
+            let leader = Vector3::from(frame[group.leader].position);
+            let mut r = ReferenceTrajectory::for_vehicle(&scenario.reference, 0, 1).at(time_s);
+            r.position = leader + Vector3::from(l);
+            r
+        }
+    };
     let [w, x, y, z] = state.attitude;
     let attitude = UnitQuaternion::new_normalize(Quaternion::new(w, x, y, z));
     (
@@ -52,7 +74,7 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
     let errors: Vec<(f64, f64)> = record
         .last_frame
         .iter()
-        .map(|s| tracking_error(scenario, time_s, s))
+        .map(|s| tracking_error(scenario, time_s, record.last_frame, s))
         .collect();
     let closest = record.safety.closest();
     let agents = record
@@ -86,7 +108,7 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
         min_inter_agent_distance_m: closest.map(|c| c.distance),
         min_distance_time_s: closest.map(|c| c.time_s),
         min_distance_pair: closest.map(|c| c.pair),
-        min_obstacle_distance_m: None,
+        min_obstacle_distance_m: record.safety.min_obstacle_distance(),
         safety_radius_m: scenario.avoidance.safety_radius_m,
         collisions: record.safety.collisions(),
         final_position_error_m: ErrorStats {

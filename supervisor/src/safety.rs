@@ -1,7 +1,9 @@
 //! The safety record of a run: the minimum inter-agent distance (with its pair and time)
-//! over every frame, and collisions, counted once each time a pair comes closer than the
-//! safety radius.
+//! over every frame, the minimum distance of any vehicle to an obstacle's surface, and
+//! collisions, counted once each time a pair comes closer than the safety radius or a
+//! vehicle enters an obstacle (surface distance ≤ 0).
 
+use swarm_schemas::scenario::Cylinder;
 use swarm_schemas::wire::VehicleState;
 
 use crate::proximity::{ClosestPair, Sweep};
@@ -23,6 +25,10 @@ pub struct SafetyMonitor {
     violating: Vec<[u32; 2]>,
     closest: Option<ClosestApproach>,
     collisions: u64,
+    obstacles: Vec<Cylinder>,
+    /// Per vehicle: inside an obstacle at the last frame.
+    inside: Vec<bool>,
+    min_obstacle_distance: Option<f64>,
 }
 
 impl SafetyMonitor {
@@ -35,7 +41,16 @@ impl SafetyMonitor {
             violating: Vec::with_capacity(vehicles),
             closest: None,
             collisions: 0,
+            obstacles: Vec::new(),
+            inside: vec![false; vehicles],
+            min_obstacle_distance: None,
         }
+    }
+
+    /// Also measures every vehicle's distance to the surfaces of `obstacles`.
+    pub fn with_obstacles(mut self, obstacles: Vec<Cylinder>) -> Self {
+        self.obstacles = obstacles;
+        self
     }
 
     /// Records one frame; returns its closest pair and how many pairs newly came inside
@@ -62,7 +77,38 @@ impl SafetyMonitor {
             .count() as u64;
         self.collisions += entered;
         std::mem::swap(&mut self.violating, &mut self.sweep.close);
-        (closest, entered)
+        (closest, entered + self.observe_obstacles(frame))
+    }
+
+    /// Updates the obstacle record; returns how many vehicles newly entered an obstacle.
+    fn observe_obstacles(&mut self, frame: &[VehicleState]) -> u64 {
+        if self.obstacles.is_empty() {
+            return 0;
+        }
+        if self.inside.len() < frame.len() {
+            self.inside.resize(frame.len(), false);
+        }
+        let mut entered = 0;
+        for (i, s) in frame.iter().enumerate() {
+            let d = self
+                .obstacles
+                .iter()
+                .map(|c| c.surface_distance(s.position))
+                .fold(f64::INFINITY, f64::min);
+            self.min_obstacle_distance = Some(self.min_obstacle_distance.map_or(d, |m| m.min(d)));
+            let inside = d <= 0.0;
+            if inside && !self.inside[i] {
+                entered += 1;
+            }
+            self.inside[i] = inside;
+        }
+        self.collisions += entered;
+        entered
+    }
+
+    /// The smallest vehicle–obstacle surface distance so far; `None` without obstacles.
+    pub fn min_obstacle_distance(&self) -> Option<f64> {
+        self.min_obstacle_distance
     }
 
     /// The closest approach so far (None with fewer than two vehicles).
@@ -103,5 +149,30 @@ mod tests {
         let c = monitor.closest().unwrap();
         assert_eq!((c.pair, c.time_s), ([0, 1], 0.2));
         assert!((c.distance - 0.1).abs() < 1e-15);
+    }
+
+    #[test]
+    fn entering_an_obstacle_is_one_collision_and_sets_the_minimum() {
+        let post = Cylinder {
+            centre_m: [10.0, 0.0],
+            radius_m: 1.0,
+            height_m: 5.0,
+        };
+        let mut monitor = SafetyMonitor::new(0.3, 2).with_obstacles(vec![post]);
+        let at = |x: f64| {
+            let mut f = frame(&[0.0, x]);
+            f[1].position[2] = -2.0;
+            f
+        };
+        monitor.observe(0.0, &at(7.0));
+        assert_eq!(monitor.min_obstacle_distance(), Some(2.0));
+        monitor.observe(0.1, &at(9.5));
+        monitor.observe(0.2, &at(9.8));
+        monitor.observe(0.3, &at(7.0));
+        monitor.observe(0.4, &at(9.5));
+        assert_eq!(monitor.collisions(), 2, "two entries, each counted once");
+        assert!((monitor.min_obstacle_distance().unwrap() + 0.8).abs() < 1e-12);
+        let clear = SafetyMonitor::new(0.3, 2);
+        assert_eq!(clear.min_obstacle_distance(), None);
     }
 }

@@ -31,7 +31,7 @@ use swarm_world::{Perturbations, TruthModel};
 
 use crate::launch::{Children, Role, describe};
 use crate::progress::Progress;
-use crate::recorder::{EventKind, Level, Recorder, RunMetadata, VehicleTruth};
+use crate::recorder::{EventKind, Level, Recorder, RunMetadata, VehicleTruth, VerticalCylinder};
 use crate::report::{self, RunRecord};
 use crate::safety::SafetyMonitor;
 
@@ -175,6 +175,18 @@ pub fn run(
         scenario,
         &RunMetadata::new(run.as_str(), clock, scenario),
     )?;
+    let cylinders: Vec<VerticalCylinder> = scenario
+        .cylinders()
+        .iter()
+        .map(|c| VerticalCylinder {
+            centre_m: c.centre_m,
+            radius_m: c.radius_m,
+            height_m: c.height_m,
+        })
+        .collect();
+    if !cylinders.is_empty() {
+        recorder.obstacles(0, &cylinders)?;
+    }
     recorder.event(
         0,
         Level::Info,
@@ -185,7 +197,8 @@ pub fn run(
     let mut children = Children::new();
     let spawned = spawn(&mut children, &run, &scenario_file, &logs, count, options);
     let mut observed = Observed {
-        safety: SafetyMonitor::new(scenario.avoidance.safety_radius_m, count),
+        safety: SafetyMonitor::new(scenario.avoidance.safety_radius_m, count)
+            .with_obstacles(scenario.cylinders()),
         last_header: FrameHeader::default(),
         last_frame: Vec::with_capacity(count),
         frames: 0,
@@ -483,8 +496,14 @@ fn world_event(
                 time,
                 Level::Error,
                 "world",
-                &format!("agent {agent} sent no command within {:.1} s; its vehicle holds its last command", e.value),
-                &EventKind::DeadlineMiss { agent, tick: e.tick },
+                &format!(
+                    "agent {agent} sent no command within {:.1} s; its vehicle's motors are cut",
+                    e.value
+                ),
+                &EventKind::DeadlineMiss {
+                    agent,
+                    tick: e.tick,
+                },
             )?;
         }
         WorldEventKind::AGENT_RETURNED => {

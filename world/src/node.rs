@@ -6,8 +6,8 @@
 //! (event-driven, no polling) until every agent waited for has answered tick k, or the
 //! deadline passes; then integrate one control period. A command of an older tick is late
 //! and discarded. An agent that misses the deadline gets a `DEADLINE_MISS` event and is not
-//! waited for until it answers a current frame again (`AGENT_RETURNED`); its vehicle holds
-//! its last command meanwhile. Fed the same commands, the trajectories equal the
+//! waited for until it answers a current frame again (`AGENT_RETURNED`); meanwhile its
+//! vehicle's motors are cut ([`World::cut_motors`]) and it falls to the ground. Fed the same commands, the trajectories equal the
 //! in-process runner's bit for bit: it is the same [`World`].
 //!
 //! Realtime: frame k is due at t0 + k·period/speed of wall time. Between frames the world
@@ -375,6 +375,7 @@ impl<'a> WorldProcess<'a> {
             if agent.waited && agent.answered != Some(tick) {
                 agent.waited = false;
                 agent.away_since = tick;
+                self.world.cut_motors(id as u32);
                 self.counts.deadline_misses += 1;
                 self.event(WorldEventKind::DEADLINE_MISS, id as u32, deadline)?;
             }

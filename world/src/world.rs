@@ -10,7 +10,7 @@ use std::fmt;
 
 use nalgebra::Vector3;
 use swarm_schemas::Scenario;
-use swarm_schemas::wire::{Command, FrameHeader, SimTimeNs, VehicleState};
+use swarm_schemas::wire::{Command, CommandKind, FrameHeader, SimTimeNs, VehicleState};
 
 use crate::command::CommandRejected;
 use crate::perturbation::{Perturbations, Unperturbed};
@@ -70,6 +70,21 @@ impl World {
             self.rejected_commands += 1;
         }
         accepted
+    }
+
+    /// Cuts vehicle `id`'s motors: from now on it holds a zero command (no thrust, no
+    /// torque; no force for a point mass), as a flight controller's failsafe does when its
+    /// computer falls silent. The world process does this to an agent lost at the lockstep
+    /// deadline, so a dead agent's vehicle falls and rests on the ground instead of flying
+    /// on with its last command (which, held for long, can spin it up without bound).
+    pub fn cut_motors(&mut self, id: u32) {
+        if let Some(vehicle) = self.vehicles.get_mut(id as usize) {
+            let off = match vehicle.command_kind() {
+                CommandKind::FORCE => Command::force(id, self.tick, [0.0; 3]),
+                _ => Command::thrust_torque(id, self.tick, 0.0, [0.0; 3]),
+            };
+            vehicle.hold(&off);
+        }
     }
 
     fn accept(&mut self, command: &Command) -> Result<(), CommandRejected> {

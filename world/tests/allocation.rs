@@ -151,10 +151,10 @@ fn world_allocations(duration_s: f64) -> u64 {
 
 #[test]
 fn world_tick_path_allocates_only_iceoryx2s_sample_state() {
-    // The fewest of three runs each: now and then (on a loaded machine) iceoryx2 does
+    // The fewest of five runs each: now and then (on a loaded machine) iceoryx2 does
     // some one-off work of its own on the world's thread mid-run; the per-tick cost is
     // what every run has.
-    let fewest = |duration_s| (0..3).map(|_| world_allocations(duration_s)).min().unwrap();
+    let fewest = |duration_s| (0..5).map(|_| world_allocations(duration_s)).min().unwrap();
     let (short, long) = (fewest(0.1), fewest(0.5));
     // 200 more ticks: one frame, so one iceoryx2 sample state, each.
     assert_eq!(

@@ -10,6 +10,7 @@ pub mod extraction;
 pub mod formation_c1;
 pub mod formation_c2;
 pub mod formation_c3;
+pub mod formation_c5;
 pub mod projection;
 pub mod smooth_step;
 pub mod thrust_limits;

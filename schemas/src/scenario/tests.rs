@@ -327,3 +327,222 @@ fn chapter_3_trackers_fly_one_vehicle() {
     assert_eq!(p[0].key, "fleet.count");
     assert!(p[0].message.contains("ch3_euler"), "{}", p[0].message);
 }
+
+/// c1-goal as three leader–follower groups of one leader and three followers, with the
+/// followers on a triangle of radius 3 m and two kinds of obstacle.
+fn grouped() -> String {
+    let text = C1_GOAL.replace(
+        "[fleet]\n",
+        "[fleet]\ngroups = [\n  { leader = 0, followers = [1, 2, 3] },\n  \
+         { leader = 4, followers = [5, 6, 7] },\n  { leader = 8, followers = [9, 10, 11] },\n]\n",
+    );
+    format!(
+        "{text}
+[reference.motion]
+rotation_rad = {{ rate = 0.1 }}
+
+[reference.followers.formation]
+kind = \"ellipse\"
+semi_x_m = 3.0
+semi_y_m = 3.0
+
+[reference.followers.motion]
+rotation_rad = {{ rate = -0.2 }}
+scale = {{ offset = 1.0, rate = 0.01 }}
+
+[[obstacles]]
+kind = \"cylinder\"
+centre_m = [20.0, 20.0]
+radius_m = 0.5
+height_m = 4.0
+
+[[obstacles]]
+kind = \"grid\"
+rows = 6
+columns = 6
+spacing_m = 2.5
+origin_m = [30.0, 0.0]
+max_radius_m = 1.0
+max_height_m = 6.0
+seed = 3
+"
+    )
+}
+
+/// Parses without validating, for the parts validation does not change.
+fn unvalidated(text: &str) -> Scenario {
+    toml::from_str(text).unwrap()
+}
+
+#[test]
+fn groups_and_obstacles_parse_into_roles_and_cylinders() {
+    let s = unvalidated(&grouped());
+    assert_eq!(s.fleet.groups.len(), 3);
+    assert_eq!(s.fleet.groups[1].followers, [5, 6, 7]);
+    assert_eq!(s.role(4), Some((1, Role::Leader)));
+    assert_eq!(s.role(10), Some((2, Role::Follower(1))));
+    assert_eq!(s.reference.motion.rotation_rad.rate, 0.1);
+    assert_eq!(s.reference.motion.scale.offset, 1.0, "scale defaults to 1");
+    let followers = s.reference.followers.as_ref().unwrap();
+    assert_eq!(followers.motion.scale.rate, 0.01);
+    let cylinders = s.cylinders();
+    assert_eq!(cylinders.len(), 37);
+    assert_eq!(cylinders[0].centre_m, [20.0, 20.0]);
+    assert_eq!(cylinders[1].centre_m, [30.0, 0.0]);
+    assert_eq!(
+        cylinders,
+        unvalidated(&grouped()).cylinders(),
+        "same file, same draw"
+    );
+}
+
+#[test]
+fn scenarios_without_groups_or_obstacles_keep_their_meaning() {
+    let s = Scenario::parse(C1_GOAL, "c1-goal.toml").unwrap();
+    assert!(s.fleet.groups.is_empty() && s.obstacles.is_empty());
+    assert_eq!(s.role(0), None);
+    assert_eq!(s.reference.motion, FormationMotion::default());
+}
+
+#[test]
+fn a_consistent_grouped_scenario_is_refused_only_for_its_controller() {
+    let p = problems(&grouped());
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert_eq!(p[0].key, "fleet.groups");
+    assert!(p[0].message.contains("`c1`"), "{p:?}");
+}
+
+/// Problems of `text` other than the controller's refusal of groups.
+fn group_problems(text: &str) -> Vec<Problem> {
+    problems(text)
+        .into_iter()
+        .filter(|p| !p.message.contains("leader–follower mode"))
+        .collect()
+}
+
+#[test]
+fn a_vehicle_in_two_groups_is_located() {
+    let text = grouped().replace("followers = [5, 6, 7]", "followers = [5, 6, 3]");
+    let p = group_problems(&text);
+    let keys: Vec<&str> = p.iter().map(|p| p.key.as_str()).collect();
+    assert_eq!(
+        keys,
+        ["fleet.groups.1.followers.2", "fleet.groups"],
+        "{p:?}"
+    );
+    assert!(p[0].message.contains("already in group 0"), "{p:?}");
+    assert!(p[1].message.contains("vehicle 7"), "{p:?}");
+    let line = text.lines().position(|l| l.contains("[5, 6, 3]")).unwrap() + 1;
+    assert_eq!(p[0].location.map(|(l, _)| l), Some(line));
+}
+
+#[test]
+fn a_missing_vehicle_or_follower_table_is_reported() {
+    let text = grouped().replace("followers = [9, 10, 11]", "followers = [9, 10, 12]");
+    let p = group_problems(&text);
+    assert_eq!(p[0].key, "fleet.groups.2.followers.2");
+    assert!(p[0].message.contains("does not exist"), "{p:?}");
+    let cut = grouped();
+    let start = cut.find("[reference.followers.formation]").unwrap();
+    let end = cut.find("[[obstacles]]").unwrap();
+    let text = format!("{}{}", &cut[..start], &cut[end..]);
+    let p = group_problems(&text);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert_eq!(p[0].key, "reference");
+    assert!(p[0].message.contains("reference.followers"));
+}
+
+#[test]
+fn group_offsets_count_groups_and_followers() {
+    let text = grouped().replace(
+        "[reference.followers.formation]\nkind = \"ellipse\"\nsemi_x_m = 3.0\nsemi_y_m = 3.0",
+        "[reference.followers.formation]\nkind = \"offsets\"\noffsets_m = [[0.0, 3.0, 0.0], [2.6, -1.5, 0.0]]",
+    );
+    let p = group_problems(&text);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert_eq!(p[0].key, "reference.followers.formation.offsets_m");
+    assert!(p[0].message.contains("group 0 has 3 followers"), "{p:?}");
+}
+
+#[test]
+fn a_scale_reaching_zero_is_rejected() {
+    // c1-goal lasts 30 s: 1 − 0.05·30 < 0.
+    let text = grouped().replace("rate = 0.01", "rate = -0.05");
+    let p = group_problems(&text);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert_eq!(p[0].key, "reference.followers.motion.scale");
+    assert!(p[0].message.contains("> 0"), "{p:?}");
+}
+
+#[test]
+fn followers_without_groups_are_rejected() {
+    let text = format!(
+        "{C1_GOAL}\n[reference.followers.formation]\nkind = \"ellipse\"\nsemi_x_m = 1.0\nsemi_y_m = 1.0\n"
+    );
+    let p = problems(&text);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert_eq!(p[0].key, "reference.followers");
+}
+
+#[test]
+fn impossible_obstacles_are_located() {
+    let text = grouped().replace("radius_m = 0.5", "radius_m = -0.5");
+    let p = group_problems(&text);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert_eq!(p[0].key, "obstacles.0.radius_m");
+    let line = text.lines().position(|l| l == "radius_m = -0.5").unwrap() + 1;
+    assert_eq!(p[0].location, Some((line, 12)));
+    let text = grouped().replace("max_radius_m = 1.0", "max_radius_m = 1.3");
+    let p = group_problems(&text);
+    assert_eq!(p[0].key, "obstacles.1.max_radius_m");
+    assert!(p[0].message.contains("touch"), "{p:?}");
+}
+
+#[test]
+fn a_start_inside_an_obstacle_is_rejected() {
+    // Vehicle 5 starts at [1.5, 1.5, 0], on the ground inside this cylinder's footprint.
+    let text = grouped().replace("centre_m = [20.0, 20.0]", "centre_m = [1.6, 1.4]");
+    let p = group_problems(&text);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert_eq!(p[0].key, "obstacles");
+    assert!(
+        p[0].message.contains("vehicle 5 starts inside cylinder 0"),
+        "{p:?}"
+    );
+}
+
+const C5_GOAL: &str = include_str!("../../../scenarios/c5-goal.toml");
+
+#[test]
+fn c5_goal_reads_the_thesis_groups() {
+    let s = Scenario::parse(C5_GOAL, "c5-goal.toml").unwrap();
+    assert_eq!(s.fleet.count, 16);
+    assert_eq!(s.fleet.groups.len(), 4);
+    // Group i stands in column x = 1.5 i, its leader at y = 0 (4.191).
+    for (i, group) in s.fleet.groups.iter().enumerate() {
+        assert_eq!(
+            s.start_positions()[group.leader],
+            [1.5 * i as f64, 0.0, 0.0]
+        );
+        for (j, &f) in group.followers.iter().enumerate() {
+            assert_eq!(s.role(f), Some((i, Role::Follower(j))));
+            assert_eq!(s.start_positions()[f][0], 1.5 * i as f64);
+        }
+    }
+}
+
+#[test]
+fn c5_needs_point_masses_groups_and_separate_zones() {
+    let text = C5_GOAL.replace(
+        "kind = \"point_mass\"\nmass_kg = 0.35",
+        "kind = \"quadrotor\"\nmass_kg = 0.35\ninertia_kg_m2 = [15.67e-3, 15.67e-3, 28.34e-3]\n\
+         arm_length_m = 0.15\nthrust_coefficient = 192.32e-7\ndrag_coefficient = 4.003e-7",
+    );
+    let keys: Vec<String> = problems(&text).into_iter().map(|p| p.key).collect();
+    assert_eq!(keys, ["fleet.model.kind"]);
+    let text = C5_GOAL.replace("delta_m2 = 0.5", "delta_m2 = 30.0");
+    let p = problems(&text);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert_eq!(p[0].key, "controller.delta_m2");
+    assert!(p[0].message.contains("overlap"), "{p:?}");
+}

@@ -2,8 +2,8 @@
 //! radii out of order, rates that do not divide, non-finite numbers, overlapping starts.
 
 use super::{
-    Avoidance, ControllerSpec, FormationSpec, PathSpec, Problem, Scenario, Signal, StartLayout,
-    Truth, Variation, VehicleModel,
+    Avoidance, ControllerSpec, FormationMotion, FormationSpec, ObstacleSpec, PathSpec, Problem,
+    Scenario, Signal, StartLayout, Truth, Variation, VehicleModel,
 };
 use super::{CommandFilter, ThrustLimits};
 
@@ -22,6 +22,8 @@ pub(super) fn check(s: &Scenario) -> Vec<Problem> {
     check_timing(&mut c, s);
     check_fleet(&mut c, s);
     check_reference(&mut c, s);
+    check_groups(&mut c, s);
+    check_obstacles(&mut c, s);
     check_controller(&mut c, s);
     check_radii(&mut c, &s.avoidance, s.sensing.radius_m);
     if let Some(truth) = &s.truth {
@@ -241,25 +243,217 @@ fn check_reference(c: &mut Checker, s: &Scenario) {
         }
     }
     c.signal("reference.heading", &r.heading);
-    match &r.formation {
+    let (count, counted) = if s.fleet.groups.is_empty() {
+        (s.fleet.count, "fleet.count is")
+    } else {
+        (s.fleet.groups.len(), "fleet.groups has")
+    };
+    check_formation(
+        c,
+        "reference.formation",
+        &r.formation,
+        Some((count, counted)),
+    );
+    check_motion(c, "reference.motion", &r.motion, s.timing.duration_s);
+}
+
+/// `expected`: how many offsets are needed, and what counts them (for the message).
+fn check_formation(c: &mut Checker, key: &str, f: &FormationSpec, expected: Option<(usize, &str)>) {
+    match f {
         FormationSpec::Ellipse { semi_x_m, semi_y_m } => {
-            c.finite("reference.formation.semi_x_m", *semi_x_m);
-            c.finite("reference.formation.semi_y_m", *semi_y_m);
+            c.finite(&format!("{key}.semi_x_m"), *semi_x_m);
+            c.finite(&format!("{key}.semi_y_m"), *semi_y_m);
         }
         FormationSpec::Offsets { offsets_m } => {
-            if offsets_m.len() != s.fleet.count {
-                c.fail(
-                    "reference.formation.offsets_m",
-                    format!(
-                        "has {} offsets but fleet.count is {}",
-                        offsets_m.len(),
-                        s.fleet.count
-                    ),
-                );
+            match expected {
+                Some((count, counted)) if offsets_m.len() != count => c.fail(
+                    format!("{key}.offsets_m"),
+                    format!("has {} offsets but {counted} {count}", offsets_m.len()),
+                ),
+                _ => {}
             }
             for (i, o) in offsets_m.iter().enumerate() {
-                c.vector(&format!("reference.formation.offsets_m.{i}"), o);
+                c.vector(&format!("{key}.offsets_m.{i}"), o);
             }
+        }
+    }
+}
+
+/// The signals are finite and the scale stays positive over the run. A signal's extremes
+/// lie within offset + rate·t ± Σ|amplitude|, checked at both ends of the run.
+fn check_motion(c: &mut Checker, key: &str, m: &FormationMotion, duration_s: f64) {
+    c.signal(&format!("{key}.rotation_rad"), &m.rotation_rad);
+    c.signal(&format!("{key}.scale"), &m.scale);
+    let ripple: f64 = m.scale.sines.iter().map(|s| s.amplitude.abs()).sum();
+    let lowest = [0.0, duration_s.max(0.0)]
+        .map(|t| m.scale.offset + m.scale.rate * t)
+        .into_iter()
+        .fold(f64::INFINITY, f64::min)
+        - ripple;
+    if lowest.is_finite() && lowest <= 0.0 {
+        c.fail(
+            format!("{key}.scale"),
+            format!("may reach {lowest:.3} during the run; the scale must stay > 0"),
+        );
+    }
+}
+
+fn check_groups(c: &mut Checker, s: &Scenario) {
+    let groups = &s.fleet.groups;
+    let followers = &s.reference.followers;
+    if groups.is_empty() {
+        if followers.is_some() {
+            c.fail(
+                "reference.followers",
+                "needs leader–follower groups in fleet.groups",
+            );
+        }
+        return;
+    }
+    // Only Controller 5 (thesis §4.6) runs groups; refuse rather than silently fly a
+    // virtual structure.
+    if !matches!(s.controller, ControllerSpec::C5(_)) {
+        c.fail(
+            "fleet.groups",
+            format!(
+                "are not run by controller `{}`: only c5 has a leader–follower mode",
+                s.controller.name()
+            ),
+        );
+    }
+    let mut seen: Vec<Option<usize>> = vec![None; s.fleet.count];
+    for (g, group) in groups.iter().enumerate() {
+        if group.followers.is_empty() {
+            c.fail(
+                format!("fleet.groups.{g}.followers"),
+                "must name at least one follower",
+            );
+        }
+        let members = std::iter::once(("leader".to_owned(), group.leader)).chain(
+            group
+                .followers
+                .iter()
+                .enumerate()
+                .map(|(k, &v)| (format!("followers.{k}"), v)),
+        );
+        for (at, v) in members {
+            let key = format!("fleet.groups.{g}.{at}");
+            match seen.get_mut(v) {
+                None => c.fail(
+                    key,
+                    format!(
+                        "vehicle {v} does not exist (fleet.count is {})",
+                        s.fleet.count
+                    ),
+                ),
+                Some(Some(other)) => c.fail(
+                    key,
+                    format!(
+                        "vehicle {v} is already in group {other}; each vehicle belongs to one group"
+                    ),
+                ),
+                Some(slot) => *slot = Some(g),
+            }
+        }
+    }
+    if let Some(missing) = seen.iter().position(Option::is_none) {
+        c.fail(
+            "fleet.groups",
+            format!("leaves vehicle {missing} in no group; every vehicle must lead or follow"),
+        );
+    }
+    let Some(f) = followers else {
+        c.fail(
+            "reference",
+            "needs `reference.followers` (the followers' offsets) with fleet.groups",
+        );
+        return;
+    };
+    if let FormationSpec::Offsets { offsets_m } = &f.formation
+        && let Some((g, group)) = groups
+            .iter()
+            .enumerate()
+            .find(|(_, group)| group.followers.len() != offsets_m.len())
+    {
+        {
+            c.fail(
+                "reference.followers.formation.offsets_m",
+                format!(
+                    "has {} offsets but group {g} has {} followers",
+                    offsets_m.len(),
+                    group.followers.len()
+                ),
+            );
+        }
+    }
+    check_formation(c, "reference.followers.formation", &f.formation, None);
+    check_motion(
+        c,
+        "reference.followers.motion",
+        &f.motion,
+        s.timing.duration_s,
+    );
+}
+
+fn check_obstacles(c: &mut Checker, s: &Scenario) {
+    let before = c.problems.len();
+    for (i, o) in s.obstacles.iter().enumerate() {
+        let key = format!("obstacles.{i}");
+        match o {
+            ObstacleSpec::Cylinder(cyl) => {
+                c.finite(&format!("{key}.centre_m.0"), cyl.centre_m[0]);
+                c.finite(&format!("{key}.centre_m.1"), cyl.centre_m[1]);
+                c.positive(&format!("{key}.radius_m"), cyl.radius_m);
+                c.positive(&format!("{key}.height_m"), cyl.height_m);
+            }
+            ObstacleSpec::Grid {
+                rows,
+                columns,
+                spacing_m,
+                origin_m,
+                max_radius_m,
+                max_height_m,
+                ..
+            } => {
+                if *rows == 0 || *columns == 0 {
+                    c.fail(&key, "grid needs at least one row and one column");
+                }
+                c.positive(&format!("{key}.spacing_m"), *spacing_m);
+                c.finite(&format!("{key}.origin_m.0"), origin_m[0]);
+                c.finite(&format!("{key}.origin_m.1"), origin_m[1]);
+                c.positive(&format!("{key}.max_radius_m"), *max_radius_m);
+                c.positive(&format!("{key}.max_height_m"), *max_height_m);
+                if spacing_m.is_finite()
+                    && max_radius_m.is_finite()
+                    && 2.0 * max_radius_m >= *spacing_m
+                {
+                    c.fail(
+                        format!("{key}.max_radius_m"),
+                        format!("lets neighbouring cylinders touch: 2 × {max_radius_m} m >= spacing_m {spacing_m} m"),
+                    );
+                }
+            }
+        }
+    }
+    if c.problems.len() > before || s.fleet.start.capacity() < s.fleet.count {
+        return;
+    }
+    // A vehicle must not start inside or on an obstacle: the supervisor would count a
+    // collision at t = 0.
+    let cylinders = s.cylinders();
+    for i in 0..s.fleet.count {
+        let p = s.fleet.start.position(i).expect("capacity checked");
+        if let Some((k, d)) = cylinders
+            .iter()
+            .map(|cyl| cyl.surface_distance(p))
+            .enumerate()
+            .find(|(_, d)| *d <= 0.0)
+        {
+            c.fail(
+                "obstacles",
+                format!("vehicle {i} starts inside cylinder {k} ({:.3} m deep)", -d),
+            );
+            return;
         }
     }
 }
@@ -316,6 +510,7 @@ fn check_controller(c: &mut Checker, s: &Scenario) {
             );
             check_projection_bounds(c, s, Bound::Upper, a.max_mass_kg, &a.max_inertia_kg_m2);
         }
+        ControllerSpec::C5(g) => check_c5(c, s, g),
         ControllerSpec::Ch3Euler(g) => {
             check_quadrotor_law(
                 c,
@@ -347,6 +542,35 @@ fn check_controller(c: &mut Checker, s: &Scenario) {
                 ],
             );
             check_projection_bounds(c, s, Bound::Lower, a.min_mass_kg, &a.min_inertia_kg_m2);
+        }
+    }
+}
+
+/// Controller 5: point masses in leader–follower groups, zones of (4.169) in order.
+fn check_c5(c: &mut Checker, s: &Scenario, g: &super::C5Gains) {
+    if !matches!(s.fleet.model, VehicleModel::PointMass(_)) {
+        c.fail(
+            "fleet.model.kind",
+            "must be \"point_mass\" for c5, which steers the double integrator (4.164)",
+        );
+    }
+    if s.fleet.groups.is_empty() {
+        c.fail(
+            "fleet.groups",
+            "must name the leader–follower groups for c5",
+        );
+    }
+    c.positive("controller.k1", g.k1);
+    c.positive("controller.k2", g.k2);
+    c.positive("controller.avoidance_gain", g.avoidance_gain);
+    if c.positive("controller.delta_m2", g.delta_m2) {
+        let safety = 0.5 * s.avoidance.safety_radius_m.powi(2);
+        let sensing = 0.5 * s.sensing.radius_m.powi(2);
+        if safety + g.delta_m2 > sensing - g.delta_m2 {
+            c.fail(
+                "controller.delta_m2",
+                format!("makes the push zone ({safety}, {}) and the pull zone ({}, {sensing}) overlap (α = ½ d², m²)", safety + g.delta_m2, sensing - g.delta_m2),
+            );
         }
     }
 }

@@ -6,4 +6,5 @@ mod cli;
 mod closed_loop;
 mod controller2;
 mod controller3;
+mod controller5;
 mod processes;

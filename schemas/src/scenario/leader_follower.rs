@@ -1,0 +1,145 @@
+//! The leader–follower structure of thesis §4.6 (Assumption 4.6): groups of one leader
+//! and its followers, and formations whose offsets rotate and scale in time.
+//!
+//! Leader of group g tracks p_Ldg(t) = p_d(t) + L_Lg(t) with
+//! L_Lg(t) = σ(t)·R_z(θ(t))·L⁰_g, L⁰_g = `reference.formation.offset(g, groups)`;
+//! follower k of group g tracks p_Fgk(t) = p_Lg(t) + L_Fgk(t) with
+//! L_Fgk(t) = σ_F(t)·R_z(θ_F(t))·L⁰_Fk, L⁰_Fk = `reference.followers.formation.offset(k,
+//! followers in g)` (k counted from 0 in the group's `followers` list). The thesis's
+//! (4.165)–(4.167) only ask the offsets to be smooth and bounded with their derivatives;
+//! the rotation angle θ and scale σ are `Signal`s, so every derivative is exact.
+
+use serde::{Deserialize, Serialize};
+
+use super::{FormationSpec, Signal};
+
+/// One group of `fleet.groups`: vehicle indices, counted from 0.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Group {
+    pub leader: usize,
+    pub followers: Vec<usize>,
+}
+
+/// `reference.followers`: the followers' offsets from their leader.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FollowerReference {
+    pub formation: FormationSpec,
+    #[serde(default)]
+    pub motion: FormationMotion,
+}
+
+/// How a formation's offsets move: rotated by θ(t) about the vertical (NED z) axis
+/// through their base point, then scaled by σ(t). Default: θ = 0, σ = 1.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FormationMotion {
+    /// θ(t), rad; `rate = 0.1` turns the formation at 0.1 rad/s (north towards east).
+    #[serde(default)]
+    pub rotation_rad: Signal,
+    /// σ(t), dimensionless; must stay > 0 over the run.
+    #[serde(default = "FormationMotion::unit_scale")]
+    pub scale: Signal,
+}
+
+impl Default for FormationMotion {
+    fn default() -> FormationMotion {
+        FormationMotion {
+            rotation_rad: Signal::default(),
+            scale: FormationMotion::unit_scale(),
+        }
+    }
+}
+
+impl FormationMotion {
+    fn unit_scale() -> Signal {
+        Signal {
+            offset: 1.0,
+            ..Signal::default()
+        }
+    }
+
+    /// L(t), L̇(t), L̈(t) for the base offset `base`: with u = R_z(θ)L⁰ and
+    /// u′ = ∂u/∂θ = R_z(θ + π/2)L⁰ (horizontal part; ∂²u/∂θ² = −u horizontally),
+    ///   L = σu,  L̇ = σ̇u + σθ̇u′,  L̈ = σ̈u + 2σ̇θ̇u′ + σ(θ̈u′ − θ̇²u_h),
+    /// where u_h is u with its vertical component zeroed (the rotation leaves z alone).
+    pub fn offset_at(&self, base: [f64; 3], t: f64) -> [[f64; 3]; 3] {
+        let [th, th1, th2] = self.rotation_rad.derivatives(t);
+        let [s, s1, s2] = self.scale.derivatives(t);
+        let (sin, cos) = th.sin_cos();
+        let u = [
+            cos * base[0] - sin * base[1],
+            sin * base[0] + cos * base[1],
+            base[2],
+        ];
+        let du = [-u[1], u[0], 0.0];
+        let uh = [u[0], u[1], 0.0];
+        let mut out = [[0.0; 3]; 3];
+        for k in 0..3 {
+            out[0][k] = s * u[k];
+            out[1][k] = s1 * u[k] + s * th1 * du[k];
+            out[2][k] = s2 * u[k] + 2.0 * s1 * th1 * du[k] + s * (th2 * du[k] - th1 * th1 * uh[k]);
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Sine;
+
+    #[test]
+    fn moving_offsets_have_exact_derivatives() {
+        let motion = FormationMotion {
+            rotation_rad: Signal {
+                offset: 0.3,
+                rate: 0.1,
+                sines: vec![Sine {
+                    amplitude: 0.2,
+                    frequency_rad_s: 0.7,
+                    phase_rad: 0.1,
+                }],
+            },
+            scale: Signal {
+                offset: 1.0,
+                rate: 0.05,
+                sines: vec![Sine {
+                    amplitude: 0.1,
+                    frequency_rad_s: 1.3,
+                    phase_rad: 0.0,
+                }],
+            },
+        };
+        let base = [3.0, -1.0, 0.5];
+        let h = 1e-4;
+        for t in [0.0, 1.7, 12.0] {
+            let [l, dl, ddl] = motion.offset_at(base, t);
+            let [lp, dlp, _] = motion.offset_at(base, t + h);
+            let [lm, dlm, _] = motion.offset_at(base, t - h);
+            for k in 0..3 {
+                assert!(
+                    ((lp[k] - lm[k]) / (2.0 * h) - dl[k]).abs() < 1e-6,
+                    "L̇ at {t}"
+                );
+                assert!(
+                    ((dlp[k] - dlm[k]) / (2.0 * h) - ddl[k]).abs() < 1e-6,
+                    "L̈ at {t}"
+                );
+            }
+            // A rotation keeps the horizontal length, the scale multiplies it.
+            let horizontal = l[0].hypot(l[1]) / motion.scale.value(t);
+            assert!((horizontal - base[0].hypot(base[1])).abs() < 1e-12);
+            assert!((l[2] - motion.scale.value(t) * base[2]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn default_motion_is_the_fixed_offset() {
+        let [l, dl, ddl] = FormationMotion::default().offset_at([1.0, 2.0, 3.0], 5.0);
+        assert_eq!(l, [1.0, 2.0, 3.0]);
+        assert_eq!(dl, [0.0; 3]);
+        assert_eq!(ddl, [0.0; 3]);
+    }
+}

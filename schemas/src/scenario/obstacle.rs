@@ -1,0 +1,154 @@
+//! Obstacles of a scenario: vertical cylinders standing on the ground, written one by one
+//! or generated as a seeded grid (thesis §4.6.3 case 6), and the distance from a point to
+//! their surface that the avoidance term (4.168) and the supervisor measure.
+
+use serde::{Deserialize, Serialize};
+
+/// One `[[obstacles]]` entry of a scenario file.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ObstacleSpec {
+    /// A single vertical cylinder.
+    Cylinder(Cylinder),
+    /// `rows × columns` cylinders on a square lattice: cylinder (r, c) stands at
+    /// `origin_m + [c·spacing_m, r·spacing_m]`, with radius drawn from
+    /// U(0, max_radius_m) and height from U(0, max_height_m), in row-major order, radius
+    /// first, from a generator seeded with `seed` (the thesis's `rand(1)`, `rand(6)`).
+    /// The expansion is part of this crate, so the same file gives the same obstacles on
+    /// every machine and release.
+    Grid {
+        rows: usize,
+        columns: usize,
+        spacing_m: f64,
+        /// North and east of cylinder (0, 0), m.
+        origin_m: [f64; 2],
+        max_radius_m: f64,
+        max_height_m: f64,
+        seed: u64,
+    },
+}
+
+/// A vertical cylinder standing on the ground: its axis at `centre_m` (north, east), its
+/// solid from z = 0 up to z = −height_m (NED).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Cylinder {
+    pub centre_m: [f64; 2],
+    pub radius_m: f64,
+    pub height_m: f64,
+}
+
+impl Cylinder {
+    /// Signed distance from `p` (NED, m) to the cylinder's surface: positive outside,
+    /// negative inside (minus the depth of penetration), zero on the surface.
+    pub fn surface_distance(&self, p: [f64; 3]) -> f64 {
+        let radial = (p[0] - self.centre_m[0]).hypot(p[1] - self.centre_m[1]) - self.radius_m;
+        // Below the bottom (z > 0) or above the top (z < −h) is outside vertically.
+        let vertical = (-self.height_m - p[2]).max(p[2]);
+        if radial > 0.0 && vertical > 0.0 {
+            radial.hypot(vertical)
+        } else {
+            radial.max(vertical)
+        }
+    }
+}
+
+impl ObstacleSpec {
+    /// The cylinders this entry stands for.
+    pub fn cylinders(&self) -> Vec<Cylinder> {
+        match *self {
+            ObstacleSpec::Cylinder(c) => vec![c],
+            ObstacleSpec::Grid {
+                rows,
+                columns,
+                spacing_m,
+                origin_m,
+                max_radius_m,
+                max_height_m,
+                seed,
+            } => {
+                let mut rng = SplitMix64(seed);
+                (0..rows * columns)
+                    .map(|k| {
+                        let (row, col) = (k / columns, k % columns);
+                        let radius_m = max_radius_m * rng.unit();
+                        let height_m = max_height_m * rng.unit();
+                        Cylinder {
+                            centre_m: [
+                                origin_m[0] + col as f64 * spacing_m,
+                                origin_m[1] + row as f64 * spacing_m,
+                            ],
+                            radius_m,
+                            height_m,
+                        }
+                    })
+                    .collect()
+            }
+        }
+    }
+}
+
+/// SplitMix64 (Steele, Lea, Flood 2014): tiny, fixed forever, good enough for a layout.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1).
+    fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const UNIT: Cylinder = Cylinder {
+        centre_m: [0.0, 0.0],
+        radius_m: 1.0,
+        height_m: 2.0,
+    };
+
+    #[test]
+    fn surface_distance_is_signed_and_exact() {
+        assert!((UNIT.surface_distance([3.0, 0.0, -1.0]) - 2.0).abs() < 1e-12);
+        assert!((UNIT.surface_distance([0.0, 0.0, -5.0]) - 3.0).abs() < 1e-12);
+        // Beyond the rim: the nearest point is the top edge.
+        let d = UNIT.surface_distance([4.0, 0.0, -6.0]);
+        assert!((d - 5.0).abs() < 1e-12, "{d}");
+        // Inside: minus the depth to the nearest face.
+        assert!((UNIT.surface_distance([0.5, 0.0, -1.0]) + 0.5).abs() < 1e-12);
+        assert!((UNIT.surface_distance([0.0, 0.0, -1.9]) + 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn grid_expands_deterministically_within_its_ranges() {
+        let grid = |rows, columns, seed| ObstacleSpec::Grid {
+            rows,
+            columns,
+            spacing_m: 2.5,
+            origin_m: [1.0, -2.0],
+            max_radius_m: 1.0,
+            max_height_m: 6.0,
+            seed,
+        };
+        let a = grid(6, 6, 7).cylinders();
+        assert_eq!(a, grid(6, 6, 7).cylinders());
+        assert_eq!(a.len(), 36);
+        assert_eq!(a[7].centre_m, [1.0 + 2.5, -2.0 + 2.5]);
+        assert!(
+            a.iter()
+                .all(|c| (0.0..1.0).contains(&c.radius_m) && (0.0..6.0).contains(&c.height_m))
+        );
+        assert_ne!(a, grid(6, 6, 8).cylinders(), "the seed changes the draw");
+        // Row-major, radius first: the first cylinder does not depend on the grid's size.
+        assert_eq!(a[0], grid(1, 1, 7).cylinders()[0]);
+    }
+}
