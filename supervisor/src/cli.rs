@@ -248,7 +248,13 @@ fn run(args: &RunArgs) -> anyhow::Result<i32> {
     let json = serde_json::to_string_pretty(&summary)?;
     std::fs::write(&path, json + "\n")
         .with_context(|| format!("cannot write {}", path.display()))?;
-    print_summary(&summary, &out)?;
+    // A reader that went away (`swarm run … | head`) is no error of the run: the outputs
+    // are already written.
+    if let Err(e) = print_summary(&summary, &out)
+        && e.kind() != std::io::ErrorKind::BrokenPipe
+    {
+        return Err(e.into());
+    }
     Ok(exit_code(&summary))
 }
 
