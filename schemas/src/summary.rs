@@ -41,6 +41,9 @@ pub struct Summary {
 /// How the commands travelled from the agents to the world.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CommStats {
+    /// Wall time the world took from frame 0 to the final frame: the run without the
+    /// processes' start-up and shutdown.
+    pub stepping_wall_time_s: f64,
     pub commands_applied: u64,
     /// Commands that arrived after the world had moved past the frame they answer.
     pub commands_late: u64,

@@ -241,8 +241,8 @@ pub struct WorldStats {
     pub deadline_misses: u64,
     /// Realtime: frames published late because the world fell behind the wall clock.
     pub overruns: u64,
-    /// Lockstep, per tick: wall time from publishing the frame to holding a command of
-    /// that tick from every agent waited for (or to the deadline), ns.
+    /// Lockstep, per tick: wall time from starting to publish the frame to holding a
+    /// command of that tick from every agent waited for (or to the deadline), ns.
     pub lockstep_latency: LatencyStats,
     /// Realtime, per applied command: simulated time at application minus simulated time
     /// of the frame it answers, ns.

@@ -1,6 +1,6 @@
-//! `swarm bench`: lockstep ticks per second of the multi-process runtime against the
-//! in-process runner, side by side in one run, for fleets of growing size, with the
-//! per-tick round-trip latency of the processes.
+//! `swarm bench`: lockstep ticks per second of the multi-process runtime (over the
+//! world's stepping, start-up excluded) against the in-process runner, side by side in
+//! one run, for fleets of growing size, with the per-tick round-trip latency.
 
 use std::io::Write;
 use std::path::Path;

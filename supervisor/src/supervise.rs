@@ -589,6 +589,7 @@ fn comm_stats(s: &WorldStats) -> CommStats {
         )
     };
     CommStats {
+        stepping_wall_time_s: s.wall_time_ns as f64 * 1e-9,
         commands_applied: s.commands_applied,
         commands_late: s.commands_late,
         commands_missing: s.commands_missing,

@@ -311,8 +311,10 @@ impl<'a> WorldProcess<'a> {
         let deadline = self.options.deadline;
         for tick in 0..self.ticks {
             self.check_stop()?;
-            self.publish_frame(0)?;
+            // The round trip includes the world's own publish and notify: on two cores an
+            // agent often answers before the notify call has returned.
             let published = Instant::now();
+            self.publish_frame(0)?;
             let due = published + deadline;
             let mut pending = self.agents.iter().filter(|a| a.waited).count();
             loop {
