@@ -174,22 +174,8 @@ impl AdaptiveAttitude {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::extraction::{EulerMotion, body_rate, quaternion_from_euler};
-    use nalgebra::{Quaternion, Vector2};
-
-    fn reference(t: f64) -> AttitudeReference {
-        let motion = EulerMotion {
-            angles: Vector3::new(0.3 * t.sin(), 0.2 * (0.7 * t).cos(), 0.5 * t),
-            rates: Vector3::new(0.3 * t.cos(), -0.14 * (0.7 * t).sin(), 0.5),
-            accelerations: Vector3::new(-0.3 * t.sin(), -0.098 * (0.7 * t).cos(), 0.0),
-        };
-        let (rate, acceleration) = body_rate(&motion);
-        AttitudeReference {
-            attitude: quaternion_from_euler(motion.angles.x, motion.angles.y, motion.angles.z),
-            rate,
-            acceleration,
-        }
-    }
+    use crate::control::attitude::tests::{advance, reference};
+    use nalgebra::Vector2;
 
     /// A rigid body whose true inertia is not the nominal one (1.6× and a different
     /// shape) with a constant d_ω, under the adaptive loop started from the nominal
@@ -233,11 +219,7 @@ mod tests {
             let accel = (out.torque - rate.cross(&truth.component_mul(&rate)))
                 .component_div(&truth)
                 + d_omega;
-            attitude = UnitQuaternion::new_normalize(
-                attitude.into_inner()
-                    + attitude.into_inner() * Quaternion::from_imag(rate) * (0.5 * dt),
-            );
-            rate += accel * dt;
+            advance(&mut attitude, &mut rate, &accel, dt);
         }
         let end = reference(40.0);
         let error = crate::control::attitude::attitude_error(&end.attitude, &attitude);

@@ -177,7 +177,7 @@ pub fn heading_error(attitude: &UnitQuaternion<f64>, desired_heading: f64) -> f6
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::control::extraction::{EulerMotion, body_rate, quaternion_from_euler};
 
@@ -194,7 +194,7 @@ mod tests {
     }
 
     /// The reference: a smooth attitude manoeuvre with exact ω_d and ω̇_d.
-    fn reference(t: f64) -> AttitudeReference {
+    pub(crate) fn reference(t: f64) -> AttitudeReference {
         let motion = EulerMotion {
             angles: Vector3::new(0.3 * t.sin(), 0.2 * (0.7 * t).cos(), 0.5 * t),
             rates: Vector3::new(0.3 * t.cos(), -0.14 * (0.7 * t).sin(), 0.5),
@@ -206,6 +206,21 @@ mod tests {
             rate,
             acceleration,
         }
+    }
+
+    /// One small explicit step of Q̇ = ½ Q ⊙ ω, ω̇ = `acceleration`: the rigid body the
+    /// attitude-loop tests fly.
+    pub(crate) fn advance(
+        attitude: &mut UnitQuaternion<f64>,
+        rate: &mut Vector3<f64>,
+        acceleration: &Vector3<f64>,
+        dt: f64,
+    ) {
+        let q = attitude.into_inner();
+        *attitude = UnitQuaternion::new_normalize(
+            q + q * nalgebra::Quaternion::from_imag(*rate) * (0.5 * dt),
+        );
+        *rate += acceleration * dt;
     }
 
     /// Rigid body J ω̇ = τ − ω × Jω, Q̇ = ½ Q ⊙ ω under the loop, by small explicit steps;
@@ -229,11 +244,7 @@ mod tests {
             previous = v4;
             let accel =
                 (out.torque - rate.cross(&inertia.component_mul(&rate))).component_div(&inertia);
-            attitude = UnitQuaternion::new_normalize(
-                attitude.into_inner()
-                    + attitude.into_inner() * nalgebra::Quaternion::from_imag(rate) * (0.5 * dt),
-            );
-            rate += accel * dt;
+            advance(&mut attitude, &mut rate, &accel, dt);
         }
         let end = reference(20.0);
         assert!(attitude_error(&end.attitude, &attitude).angle() < 1e-3);
@@ -274,11 +285,7 @@ mod tests {
             let accel = (out.torque - rate.cross(&inertia.component_mul(&rate)))
                 .component_div(&inertia)
                 + d;
-            attitude = UnitQuaternion::new_normalize(
-                attitude.into_inner()
-                    + attitude.into_inner() * nalgebra::Quaternion::from_imag(rate) * (0.5 * dt),
-            );
-            rate += accel * dt;
+            advance(&mut attitude, &mut rate, &accel, dt);
         }
         let end = reference(20.0);
         assert!(attitude_error(&end.attitude, &attitude).angle() < 1e-3);

@@ -202,7 +202,7 @@ impl Controller for EulerTracker {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::Quaternion;
+    use crate::control::attitude::tests::advance;
 
     #[test]
     fn euler_kinematics_inverts_the_euler_rate_matrix() {
@@ -287,11 +287,7 @@ mod tests {
             previous = v;
             let accel =
                 (out.torque - rate.cross(&inertia.component_mul(&rate))).component_div(&inertia);
-            attitude = UnitQuaternion::new_normalize(
-                attitude.into_inner()
-                    + attitude.into_inner() * Quaternion::from_imag(rate) * (0.5 * dt),
-            );
-            rate += accel * dt;
+            advance(&mut attitude, &mut rate, &accel, dt);
             last = Some(out);
         }
         let out = last.unwrap();
