@@ -2,18 +2,20 @@
 //! command out.
 
 use swarm_schemas::Scenario;
-use swarm_schemas::scenario::{ControllerSpec, VehicleModel};
-use swarm_schemas::wire::{Command, Telemetry};
+use swarm_schemas::scenario::{C1Gains, C3Gains, ControllerSpec, Role, VehicleModel};
+use swarm_schemas::wire::{Beacon, Command, FrameHeader, Telemetry, VehicleState};
 
-use crate::control::avoidance::PairwiseAvoidance;
+use crate::beacon::BeaconInbox;
 use crate::control::formation_c1::FormationC1;
 use crate::control::formation_c2::FormationC2;
 use crate::control::formation_c3::FormationC3;
 use crate::control::formation_c5::FormationC5;
+use crate::control::neighbourhood::Avoidance;
 use crate::control::tracker_euler::EulerTracker;
 use crate::control::tracker_quaternion::QuaternionTracker;
 use crate::reference::ReferenceTrajectory;
-use crate::sensing::{Perception, Sensing};
+use crate::role::FormationReference;
+use crate::sensing::{Perception, Sensing, SensingError};
 
 /// A vehicle's control law, stepped once per control period.
 pub trait Controller {
@@ -22,76 +24,117 @@ pub trait Controller {
 
     /// What the last step computed.
     fn telemetry(&self) -> Telemetry;
+
+    /// A group leader's beacon from the last step; `None` for every other vehicle.
+    fn beacon(&self) -> Option<Beacon> {
+        None
+    }
 }
 
-/// What an agent runs: its sensing layer and its controller, built from the scenario.
+/// What an agent runs: its sensing layer and its controller, built from the scenario,
+/// and a follower's inbox for its leader's beacons.
 pub struct Agent {
     pub sensing: Sensing,
     pub controller: Box<dyn Controller + Send>,
+    /// A follower's leader and the beacons received from it.
+    leader: Option<(u32, BeaconInbox)>,
 }
 
 impl Agent {
     /// The agent of vehicle `id` in a validated `scenario`.
     pub fn new(scenario: &Scenario, id: u32) -> Agent {
         let index = id as usize;
-        // The virtual-structure reference; c5 builds its leader or follower reference itself.
-        let reference =
+        let reference = || FormationReference::for_vehicle(scenario, id);
+        // A single vehicle's trajectory (chapter 3).
+        let trajectory =
             || ReferenceTrajectory::for_vehicle(&scenario.reference, index, scenario.fleet.count);
-        let avoidance = PairwiseAvoidance::from_radii(
-            scenario.avoidance.inner_radius_m,
-            scenario.avoidance.outer_radius_m,
-        );
+        let avoidance = || Avoidance::for_vehicle(scenario, id);
         let period = scenario.timing.control_period_s;
         let controller: Box<dyn Controller + Send> =
             match (&scenario.controller, &scenario.fleet.model) {
                 (ControllerSpec::C1(gains), VehicleModel::Quadrotor(params)) => Box::new(
-                    FormationC1::new(id, *gains, params, reference(), avoidance, period),
+                    FormationC1::new(id, *gains, params, reference(), avoidance(), period),
                 ),
-                (ControllerSpec::C1(_), VehicleModel::PointMass(_)) => {
-                    unreachable!("validation rejects c1 on point-mass vehicles")
-                }
                 (ControllerSpec::C2(gains), VehicleModel::Quadrotor(params)) => {
                     Box::new(FormationC2::new(
                         id,
                         scenario.fleet.count,
                         *gains,
                         params,
-                        reference(),
-                        avoidance,
+                        trajectory(),
+                        avoidance(),
                         period,
                     ))
                 }
-                (ControllerSpec::C2(_), VehicleModel::PointMass(_)) => {
-                    unreachable!("validation rejects c2 on point-mass vehicles")
-                }
                 (ControllerSpec::C3(gains), VehicleModel::Quadrotor(params)) => Box::new(
-                    FormationC3::new(id, gains, params, reference(), avoidance, period),
+                    FormationC3::new(id, gains, params, reference(), avoidance(), period),
                 ),
+                (ControllerSpec::C4(g), VehicleModel::Quadrotor(params)) => {
+                    let gains = C3Gains {
+                        k1: g.k1,
+                        k2: g.k2,
+                        k3: g.k3,
+                        k4: g.k4,
+                        adaptation: g.adaptation,
+                        limits: g.limits,
+                        attitude_filter: g.attitude_filter,
+                    };
+                    Box::new(FormationC3::new(
+                        id,
+                        &gains,
+                        params,
+                        reference(),
+                        avoidance(),
+                        period,
+                    ))
+                }
                 (ControllerSpec::C5(gains), VehicleModel::PointMass(params)) => {
                     Box::new(FormationC5::new(scenario, id, *gains, params.mass_kg))
                 }
-                (ControllerSpec::C5(_), VehicleModel::Quadrotor(_)) => {
-                    unreachable!("validation rejects c5 on quadrotors")
+                (ControllerSpec::C5(g), VehicleModel::Quadrotor(params)) => {
+                    let a = g
+                        .attitude
+                        .expect("validation: c5 on quadrotors has an attitude loop");
+                    let gains = C1Gains {
+                        k1: g.k1,
+                        k2: g.k2,
+                        k3: a.k3,
+                        k4: a.k4,
+                        limits: a.limits,
+                        attitude_filter: a.attitude_filter,
+                    };
+                    Box::new(FormationC1::new(
+                        id,
+                        gains,
+                        params,
+                        reference(),
+                        avoidance(),
+                        period,
+                    ))
                 }
                 (ControllerSpec::Ch3Euler(gains), VehicleModel::Quadrotor(params)) => {
-                    Box::new(EulerTracker::new(id, *gains, params, reference(), period))
+                    Box::new(EulerTracker::new(id, *gains, params, trajectory(), period))
                 }
                 (ControllerSpec::Ch3Quaternion(gains), VehicleModel::Quadrotor(params)) => {
                     Box::new(QuaternionTracker::new(
                         id,
                         gains,
                         params,
-                        reference(),
+                        trajectory(),
                         period,
                     ))
                 }
-                (
-                    ControllerSpec::C3(_)
-                    | ControllerSpec::Ch3Euler(_)
-                    | ControllerSpec::Ch3Quaternion(_),
-                    VehicleModel::PointMass(_),
-                ) => unreachable!("validation rejects quadrotor laws on point-mass vehicles"),
+                (_, VehicleModel::PointMass(_)) => {
+                    unreachable!("validation rejects quadrotor laws on point-mass vehicles")
+                }
             };
+        let leader = match scenario.role(index) {
+            Some((g, Role::Follower(_))) => Some((
+                scenario.fleet.groups[g].leader as u32,
+                BeaconInbox::default(),
+            )),
+            _ => None,
+        };
         Agent {
             sensing: Sensing {
                 id,
@@ -99,6 +142,37 @@ impl Agent {
                 velocity: scenario.controller.measures_linear_velocity(),
             },
             controller,
+            leader,
         }
+    }
+
+    /// A follower's leader; `None` for every other vehicle.
+    pub fn leader(&self) -> Option<u32> {
+        self.leader.as_ref().map(|(id, _)| *id)
+    }
+
+    /// Takes in a beacon of this follower's leader (others are ignored).
+    pub fn receive_beacon(&mut self, beacon: Beacon) {
+        if let Some((leader, inbox)) = &mut self.leader
+            && beacon.leader == *leader
+        {
+            inbox.offer(beacon);
+        }
+    }
+
+    /// One control step on `frame`: perceive it (and the leader's beacon), step the
+    /// controller; `perception` is reused storage.
+    pub fn step(
+        &mut self,
+        header: &FrameHeader,
+        frame: &[VehicleState],
+        perception: &mut Perception,
+    ) -> Result<Command, SensingError> {
+        self.sensing.perceive(header, frame, perception)?;
+        if let Some((_, inbox)) = &self.leader {
+            self.sensing
+                .perceive_leader(inbox.before(header.tick), perception);
+        }
+        Ok(self.controller.step(perception))
     }
 }

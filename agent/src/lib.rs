@@ -2,12 +2,14 @@
 //! formation controllers that turn a perception into a command. Nothing here knows about
 //! transport; the agent process and the in-process runner both call [`Agent`].
 
+pub mod beacon;
 pub mod control;
 pub mod controller;
 pub mod estimation;
 pub mod node;
 pub mod reference;
 pub mod reference_follower;
+pub mod role;
 pub mod sensing;
 
 pub use controller::{Agent, Controller};

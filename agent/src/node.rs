@@ -2,20 +2,23 @@
 //! ([`swarm_schemas::services`]). The controller does not know about any of it.
 //!
 //! Each round: sleep on `frame-ready` (event-driven, bounded so a dead world is noticed),
-//! take the newest frame (older queued ones are skipped), perceive it through the sensing
-//! layer, step the controller, publish the command and the telemetry, notify
-//! `command-ready`. On the final frame the agent keeps its ports until the supervisor
+//! take the newest frame (older queued ones are skipped), take in a follower's leader
+//! beacons, perceive the frame through the sensing layer, step the controller, publish a
+//! leader's beacon, then the command and the telemetry, notify `command-ready`. The
+//! beacon goes out before the command, so by the time the world has every command of a
+//! tick, every beacon of that tick is in its followers' buffers (module `beacon`). On the final frame the agent keeps its ports until the supervisor
 //! notifies `shutdown` (bounded), so nothing it published is lost, and returns. It is the
 //! same [`Agent::new`] and the same calls as the in-process runner.
 
 use std::time::{Duration, Instant};
 
 use swarm_schemas::Scenario;
+use swarm_schemas::scenario::Role;
 use swarm_schemas::services::{
     self, EventListener, FrameReader, FrameSample, FrameSubscriber, RunId, ServiceError, Services,
     termination_requested,
 };
-use swarm_schemas::wire::FrameHeader;
+use swarm_schemas::wire::{Beacon, FrameHeader};
 
 use crate::controller::Agent;
 use crate::sensing::{Perception, SensingError};
@@ -142,7 +145,25 @@ pub fn run_agent(
             .telemetry_publisher(id, options.stall_timeout)
             .map_err(setup)?,
         command_ready: services.command_ready_notifier(id).map_err(setup)?,
-        // Last: the world starts once it sees every agent's frame subscriber.
+        beacon_out: match scenario.role(id as usize) {
+            Some((_, Role::Leader)) => {
+                let service = services.beacon(&node, id).map_err(setup)?;
+                let publisher = Services::beacon_publisher(&service, id).map_err(setup)?;
+                Some((service, publisher))
+            }
+            _ => None,
+        },
+        beacon_in: match scenario.role(id as usize) {
+            Some((g, Role::Follower(_))) => {
+                let leader = scenario.fleet.groups[g].leader as u32;
+                let service = services.beacon(&node, leader).map_err(setup)?;
+                let subscriber = Services::beacon_subscriber(&service, id).map_err(setup)?;
+                Some((service, subscriber))
+            }
+            _ => None,
+        },
+        // Last: the world starts once it sees every agent's frame subscriber, so every
+        // beacon port exists before the first beacon is sent.
         frames: services
             .frame_subscriber(FrameReader::Agent(id))
             .map_err(setup)?,
@@ -165,6 +186,16 @@ struct Ports {
     commands: services::TopicPublisher<swarm_schemas::wire::Command>,
     telemetry: services::TopicPublisher<swarm_schemas::wire::Telemetry>,
     command_ready: services::EventNotifier,
+    /// A group leader's beacon service and publisher.
+    beacon_out: Option<(
+        services::TopicService<Beacon>,
+        services::TopicPublisher<Beacon>,
+    )>,
+    /// A follower's subscription to its leader's beacon.
+    beacon_in: Option<(
+        services::TopicService<Beacon>,
+        services::TopicSubscriber<Beacon>,
+    )>,
     frames: FrameSubscriber,
 }
 
@@ -210,17 +241,21 @@ impl AgentProcess<'_> {
                 });
             }
             self.last_tick = Some(header.tick);
-            let perceived = agent
-                .sensing
-                .perceive(&header, sample.payload(), &mut perception);
+            self.take_beacons(&mut agent)?;
+            let stepped = agent.step(&header, sample.payload(), &mut perception);
             drop(sample);
-            perceived.map_err(|source| NodeError::Sensing {
+            let command = stepped.map_err(|source| NodeError::Sensing {
                 run: self.run.clone(),
                 id: self.id,
                 tick: header.tick,
                 source,
             })?;
-            let command = agent.controller.step(&perception);
+            if let (Some((service, publisher)), Some(beacon)) =
+                (&self.ports.beacon_out, agent.controller.beacon())
+                && let Err(e) = publisher.send_copy(beacon)
+            {
+                return Err(self.transport(service, "sending", e));
+            }
             if let Err(e) = self.ports.commands.send_copy(command) {
                 return Err(self.send_failure(&self.services.command, e));
             }
@@ -230,6 +265,20 @@ impl AgentProcess<'_> {
             }
             if let Err(e) = self.ports.command_ready.notify() {
                 return Err(self.transport(&self.services.command_ready, "notifying", e));
+            }
+        }
+    }
+
+    /// Hands every queued beacon of a follower's leader to `agent`.
+    fn take_beacons(&self, agent: &mut Agent) -> Result<(), NodeError> {
+        let Some((service, subscriber)) = &self.ports.beacon_in else {
+            return Ok(());
+        };
+        loop {
+            match subscriber.receive() {
+                Ok(Some(sample)) => agent.receive_beacon(*sample.payload()),
+                Ok(None) => return Ok(()),
+                Err(e) => return Err(self.transport(service, "receiving", e)),
             }
         }
     }

@@ -1,47 +1,30 @@
-//! A follower's reference in the leader–follower formation of thesis §4.6:
-//! p_FLdij(t) = p_Li(t) + L_FLdij(t) (Control Objective 4.5), with the follower's heading
-//! reference.
+//! A follower's reference in the leader–follower formations of thesis §4.5 and §4.6:
+//! p_Fd(t) = p_L(t) + L_F(t) (Control Objectives 4.4, 4.5), with the leader's heading.
 //!
-//! Where the leader's state comes from. The thesis assumes each follower knows p_Li; this
-//! build gives it only what the sensing layer perceives: the leader is found among the
-//! [`Perception::neighbours`], so it is known only while it is inside the sensing radius
-//! (p_L = p_F − p_FL, v_L = v_F − v_FL with the perceived relative position and velocity).
-//! A leader beacon over the runtime, which would remove the range limit, is a later step.
+//! Where the leader's state comes from: its beacon (module `beacon`), which the sensing
+//! layer passes on only from inside the sensing radius and while fresh
+//! ([`Perception::leader`]). A beacon carries the leader's position, velocity, commanded
+//! acceleration and heading reference as of the leader's last step, τ = t − t_b earlier
+//! (one control period in lockstep); the follower predicts over τ with the acceleration
+//! held, p_L = p_b + v_b τ + ½a_b τ², v_L = v_b + a_b τ, and likewise for the heading.
 //!
-//! - In range: p_Fd = p_L + L_F, ṗ_Fd = v_L + L̇_F, p̈_Fd = L̈_F. The leader's
-//!   acceleration is not perceived (neighbours carry no acceleration, and a finite
-//!   difference of perceived velocities is what DESIGN.md rules out), so p̈_L is left out
-//!   of p̈_Fd: it enters the follower's loop as a bounded disturbance that vanishes once
-//!   the leader has settled on its goal or moves at constant velocity.
-//! - Out of range: the follower holds the last perceived leader position, as if the
-//!   leader had stopped there (p_Fd = p_L,held + L_F, ṗ_Fd = L̇_F), and
-//!   [`LeaderContact::Held`] says so, with the time of the last sighting, so the
-//!   controller can put it in its telemetry.
+//! - In range: p_Fd = p_L + L_F, ṗ_Fd = v_L + L̇_F, p̈_Fd = a_L + L̈_F, ψ_Fd = ψ_L with its
+//!   rates: every derivative α̇_v needs, none differentiated numerically.
+//! - Out of range (or the beacon lost): the follower holds the last leader position as
+//!   if the leader had stopped there (ṗ_Fd = L̇_F, p̈_Fd = L̈_F) and the last heading, and
+//!   [`LeaderLink::HELD`] says so, with the time of the last beacon. It keeps flying its
+//!   own reference near where the leader was; the pull of the two-sided β (module
+//!   `neighbourhood`) is what brings the pair back in range.
 //! - Never seen: the held position is chosen so that p_Fd is where the follower stood
-//!   when it first looked, i.e. it waits in place.
-//!
-//! Heading: the sensing layer perceives neighbours' positions and velocities, not their
-//! attitudes, so ψ_L is not measured; the follower takes the leader's reference heading
-//! ψ_d(t) from the scenario, which ψ_L tracks (4.170). On point-mass vehicles (the
-//! vehicles of §4.6) the heading is not controlled at all.
+//!   when it first looked, and the heading its own, i.e. it waits in place.
 
 use nalgebra::Vector3;
 use swarm_schemas::Scenario;
-use swarm_schemas::scenario::{FormationMotion, Role, Signal};
+use swarm_schemas::scenario::{FormationMotion, Role};
+use swarm_schemas::wire::LeaderLink;
 
 use crate::reference::ReferencePoint;
 use crate::sensing::Perception;
-
-/// Whether the leader was perceived at the last update.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum LeaderContact {
-    /// Inside the sensing radius at this tick.
-    InRange,
-    /// Out of range; the last sighting, at `since_s`, is held.
-    Held { since_s: f64 },
-    /// Not perceived yet; the follower waits where it stood.
-    NeverSeen,
-}
 
 /// One follower's reference: its leader, its offset L⁰_F and how that offset moves.
 #[derive(Debug, Clone, PartialEq)]
@@ -49,11 +32,14 @@ pub struct FollowerTrajectory {
     leader: u32,
     offset: [f64; 3],
     motion: FormationMotion,
-    heading: Signal,
-    /// Leader position and velocity as last perceived (velocity zeroed while held).
+    /// Leader position, velocity and acceleration now, as predicted from its last beacon
+    /// (rates zeroed while held).
     leader_position: Vector3<f64>,
     leader_velocity: Vector3<f64>,
-    contact: LeaderContact,
+    leader_acceleration: Vector3<f64>,
+    /// ψ_L, ψ̇_L, ψ̈_L likewise.
+    heading: [f64; 3],
+    link: LeaderLink,
     last_seen_s: Option<f64>,
 }
 
@@ -70,10 +56,11 @@ impl FollowerTrajectory {
             leader: group.leader as u32,
             offset: followers.formation.offset(k, group.followers.len()),
             motion: followers.motion.clone(),
-            heading: scenario.reference.heading.clone(),
             leader_position: Vector3::zeros(),
             leader_velocity: Vector3::zeros(),
-            contact: LeaderContact::NeverSeen,
+            leader_acceleration: Vector3::zeros(),
+            heading: [0.0; 3],
+            link: LeaderLink::NEVER_SEEN,
             last_seen_s: None,
         })
     }
@@ -83,49 +70,67 @@ impl FollowerTrajectory {
         self.leader
     }
 
-    /// Takes in what `perception` shows of the leader; returns the contact it gives.
-    pub fn update(&mut self, perception: &Perception) -> LeaderContact {
-        let own = &perception.own;
-        let sighting = perception.neighbours.iter().find(|n| n.id == self.leader);
-        self.contact = match (sighting, self.last_seen_s) {
-            (Some(n), _) => {
-                // p_FL = p_F − p_L, v_FL = v_F − v_L (sensing.rs).
-                self.leader_position = own.position - n.relative_position;
-                self.leader_velocity = match (own.velocity, n.relative_velocity) {
-                    (Some(v), Some(v_rel)) => v - v_rel,
-                    _ => Vector3::zeros(),
-                };
-                self.last_seen_s = Some(perception.time_s);
-                LeaderContact::InRange
+    /// Takes in what `perception` gives of the leader; returns the link it makes.
+    pub fn update(&mut self, perception: &Perception) -> LeaderLink {
+        let beacon = perception.leader.filter(|l| l.id == self.leader);
+        self.link = match (beacon, self.last_seen_s) {
+            (Some(b), _) => {
+                let tau = perception.time_s - b.time_s;
+                self.leader_position =
+                    b.position + tau * b.velocity + 0.5 * tau * tau * b.acceleration;
+                self.leader_velocity = b.velocity + tau * b.acceleration;
+                self.leader_acceleration = b.acceleration;
+                let [psi, rate, acceleration] = b.heading;
+                self.heading = [
+                    psi + tau * rate + 0.5 * tau * tau * acceleration,
+                    rate + tau * acceleration,
+                    acceleration,
+                ];
+                self.last_seen_s = Some(b.time_s);
+                LeaderLink::IN_RANGE
             }
-            (None, Some(since_s)) => {
-                self.leader_velocity = Vector3::zeros();
-                LeaderContact::Held { since_s }
+            (None, Some(_)) => {
+                self.hold();
+                LeaderLink::HELD
             }
             (None, None) => {
                 let [l, ..] = self.motion.offset_at(self.offset, perception.time_s);
-                self.leader_position = own.position - Vector3::from(l);
-                self.leader_velocity = Vector3::zeros();
-                LeaderContact::NeverSeen
+                self.leader_position = perception.own.position - Vector3::from(l);
+                self.hold();
+                self.heading[0] = perception.own.attitude.euler_angles().2;
+                LeaderLink::NEVER_SEEN
             }
         };
-        self.contact
+        self.link
     }
 
-    /// The contact of the last [`update`](Self::update).
-    pub fn contact(&self) -> LeaderContact {
-        self.contact
+    /// The leader taken as stopped where it was last known.
+    fn hold(&mut self) {
+        self.leader_velocity = Vector3::zeros();
+        self.leader_acceleration = Vector3::zeros();
+        self.heading[1] = 0.0;
+        self.heading[2] = 0.0;
     }
 
-    /// p_Fd, ṗ_Fd, p̈_Fd (without p̈_L, see the module doc) and the heading reference at
-    /// `t`, from the leader state of the last update.
+    /// The link of the last [`update`](Self::update).
+    pub fn link(&self) -> LeaderLink {
+        self.link
+    }
+
+    /// When the last beacon was measured; `None` before the first.
+    pub fn last_seen_s(&self) -> Option<f64> {
+        self.last_seen_s
+    }
+
+    /// p_Fd, ṗ_Fd, p̈_Fd and the heading reference at `t`, from the leader state of the
+    /// last update.
     pub fn at(&self, t: f64) -> ReferencePoint {
         let [l, dl, ddl] = self.motion.offset_at(self.offset, t).map(Vector3::from);
-        let [heading, heading_rate, heading_acceleration] = self.heading.derivatives(t);
+        let [heading, heading_rate, heading_acceleration] = self.heading;
         ReferencePoint {
             position: self.leader_position + l,
             velocity: self.leader_velocity + dl,
-            acceleration: ddl,
+            acceleration: self.leader_acceleration + ddl,
             heading,
             heading_rate,
             heading_acceleration,
@@ -137,7 +142,7 @@ impl FollowerTrajectory {
 mod tests {
     use super::*;
     use crate::sensing::Sensing;
-    use swarm_schemas::wire::{FrameHeader, VehicleState};
+    use swarm_schemas::wire::{Beacon, FrameHeader, VehicleState};
 
     /// Leader 0 and its followers 1, 2 on a triangle of radius 3 m turning at 0.1 rad/s;
     /// a second group 3 → 4 so that group indices matter.
@@ -185,35 +190,49 @@ final_heading_error_rad = 0.05
 "#;
 
     fn scenario() -> Scenario {
-        // Parsed without validation: no controller of this build runs groups yet.
+        // Parsed without validation: c1 runs no groups.
         toml::from_str(SCENARIO).unwrap()
     }
 
-    fn state(id: u32, position: [f64; 3], velocity: [f64; 3]) -> VehicleState {
+    fn state(id: u32, position: [f64; 3]) -> VehicleState {
         VehicleState {
             position,
-            velocity,
             attitude: [1.0, 0.0, 0.0, 0.0],
             id,
             ..VehicleState::default()
         }
     }
 
-    fn perceive(id: u32, radius_m: f64, t: f64, frame: &[VehicleState]) -> Perception {
-        let mut p = Perception::with_capacity(frame.len());
+    /// Vehicle 1 at `own` at time `t`, with the beacon `leader` of vehicle 0 if any.
+    fn perceive(t: f64, own: [f64; 3], leader: Option<&Beacon>) -> Perception {
+        let mut p = Perception::with_capacity(1);
         let header = FrameHeader {
             tick: 0,
-            sim_time_ns: (t * 1e9) as u64,
+            sim_time_ns: (t * 1e9).round() as u64,
             flags: 0,
         };
-        Sensing {
-            id,
-            radius_m,
+        let sensing = Sensing {
+            id: 1,
+            radius_m: 10.0,
             velocity: true,
-        }
-        .perceive(&header, frame, &mut p)
-        .unwrap();
+        };
+        let frame = [state(0, [0.0; 3]), state(1, own)];
+        sensing.perceive(&header, &frame, &mut p).unwrap();
+        sensing.perceive_leader(leader, &mut p);
         p
+    }
+
+    fn beacon(t: f64, position: [f64; 3]) -> Beacon {
+        Beacon {
+            tick: 0,
+            sim_time_ns: (t * 1e9).round() as u64,
+            position,
+            velocity: [0.5, -0.2, 0.1],
+            acceleration: [0.2, 0.0, -0.4],
+            heading: [0.2, 0.1, 0.01],
+            leader: 0,
+            _reserved: 0,
+        }
     }
 
     #[test]
@@ -229,63 +248,53 @@ final_heading_error_rad = 0.05
     }
 
     #[test]
-    fn in_range_the_reference_rides_on_the_perceived_leader() {
+    fn in_range_the_reference_rides_on_the_predicted_leader() {
         let mut f = FollowerTrajectory::for_vehicle(&scenario(), 1).unwrap();
-        let t = 4.0;
-        let frame = [
-            state(0, [10.0, 2.0, -3.0], [0.5, -0.2, 0.1]),
-            state(1, [12.0, 1.0, -3.0], [0.0, 0.3, 0.0]),
-        ];
-        assert_eq!(
-            f.update(&perceive(1, 10.0, t, &frame)),
-            LeaderContact::InRange
-        );
+        let (t, tau) = (4.0, 0.01);
+        let b = beacon(t - tau, [10.0, 2.0, -3.0]);
+        let link = f.update(&perceive(t, [12.0, 1.0, -3.0], Some(&b)));
+        assert_eq!(link, LeaderLink::IN_RANGE);
         let r = f.at(t);
         // L_F(t) = R_z(0.1 t)[0, 3, 0]: [−3 sin 0.4, 3 cos 0.4, 0].
         let (sin, cos) = (0.1 * t).sin_cos();
         let l = Vector3::new(-3.0 * sin, 3.0 * cos, 0.0);
         let dl = 0.1 * Vector3::new(-3.0 * cos, -3.0 * sin, 0.0);
-        assert!((r.position - (Vector3::new(10.0, 2.0, -3.0) + l)).norm() < 1e-12);
-        assert!((r.velocity - (Vector3::new(0.5, -0.2, 0.1) + dl)).norm() < 1e-12);
-        assert!((r.acceleration + 0.01 * l).norm() < 1e-12);
-        assert_eq!(r.heading, 0.2, "the leader's reference heading");
+        let [p, v, a] = [b.position, b.velocity, b.acceleration].map(Vector3::from);
+        let p_now = p + tau * v + 0.5 * tau * tau * a;
+        assert!((r.position - (p_now + l)).norm() < 1e-12);
+        assert!((r.velocity - (v + tau * a + dl)).norm() < 1e-12);
+        assert!((r.acceleration - (a - 0.01 * l)).norm() < 1e-12);
+        let heading = 0.2 + tau * 0.1 + 0.5 * tau * tau * 0.01;
+        assert!((r.heading - heading).abs() < 1e-15, "the leader's heading");
+        assert!((r.heading_rate - (0.1 + tau * 0.01)).abs() < 1e-15);
     }
 
     #[test]
     fn out_of_range_the_last_leader_position_is_held() {
         let mut f = FollowerTrajectory::for_vehicle(&scenario(), 1).unwrap();
-        let near = [
-            state(0, [0.0, 0.0, -3.0], [1.0, 0.0, 0.0]),
-            state(1, [1.0, 0.0, -3.0], [0.0, 0.0, 0.0]),
-        ];
-        f.update(&perceive(1, 10.0, 1.0, &near));
-        let far = [
-            state(0, [30.0, 0.0, -3.0], [1.0, 0.0, 0.0]),
-            state(1, [1.0, 0.0, -3.0], [0.0, 0.0, 0.0]),
-        ];
-        let contact = f.update(&perceive(1, 10.0, 2.0, &far));
-        assert_eq!(contact, LeaderContact::Held { since_s: 1.0 });
-        assert_eq!(f.contact(), contact);
+        let b = beacon(1.0, [0.0, 0.0, -3.0]);
+        f.update(&perceive(1.0, [1.0, 0.0, -3.0], Some(&b)));
+        let far = beacon(2.0, [30.0, 0.0, -3.0]);
+        let link = f.update(&perceive(2.0, [1.0, 0.0, -3.0], Some(&far)));
+        assert_eq!(link, LeaderLink::HELD, "a beacon from 29 m is not received");
+        assert_eq!((f.link(), f.last_seen_s()), (link, Some(1.0)));
         let r = f.at(2.0);
-        let [l, dl, _] = f.motion.offset_at(f.offset, 2.0).map(Vector3::from);
+        let [l, dl, ddl] = f.motion.offset_at(f.offset, 2.0).map(Vector3::from);
         assert!((r.position - (Vector3::new(0.0, 0.0, -3.0) + l)).norm() < 1e-12);
         assert!(
             (r.velocity - dl).norm() < 1e-12,
             "a held leader does not move"
         );
+        assert!((r.acceleration - ddl).norm() < 1e-12);
+        assert_eq!((r.heading, r.heading_rate), (0.2, 0.0));
     }
 
     #[test]
     fn a_leader_never_seen_leaves_the_follower_where_it_stands() {
         let mut f = FollowerTrajectory::for_vehicle(&scenario(), 1).unwrap();
-        let frame = [
-            state(0, [40.0, 0.0, 0.0], [0.0; 3]),
-            state(1, [1.5, 0.0, 0.0], [0.0; 3]),
-        ];
-        assert_eq!(
-            f.update(&perceive(1, 10.0, 0.0, &frame)),
-            LeaderContact::NeverSeen
-        );
+        let link = f.update(&perceive(0.0, [1.5, 0.0, 0.0], None));
+        assert_eq!(link, LeaderLink::NEVER_SEEN);
         assert!((f.at(0.0).position - Vector3::new(1.5, 0.0, 0.0)).norm() < 1e-12);
+        assert_eq!(f.at(0.0).heading, 0.0, "its own heading");
     }
 }

@@ -6,9 +6,17 @@
 //! not, thesis §4.3): without it, [`OwnState::velocity`] and
 //! [`Neighbour::relative_velocity`] are `None`, so a controller cannot read the true
 //! velocity by mistake; it must estimate it from positions.
+//!
+//! A follower's leader reaches it on the leader's beacon (module `beacon`), under the same
+//! range limit: [`Sensing::perceive_leader`] accepts a beacon only from inside the sensing
+//! radius and no older than [`BEACON_MAX_AGE_S`].
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
-use swarm_schemas::wire::{FrameHeader, VehicleState};
+use swarm_schemas::wire::{Beacon, FrameHeader, VehicleState};
+
+/// A beacon older than this (simulated time) is not used: the link counts as lost. In
+/// lockstep a follower always has the beacon of the previous tick.
+pub const BEACON_MAX_AGE_S: f64 = 0.1;
 
 /// The vehicle's own measured state.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,6 +38,20 @@ pub struct Neighbour {
     pub relative_velocity: Option<Vector3<f64>>,
 }
 
+/// What a follower knows of its leader from the leader's last beacon.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LeaderState {
+    pub id: u32,
+    /// When the leader measured it.
+    pub time_s: f64,
+    pub position: Vector3<f64>,
+    pub velocity: Vector3<f64>,
+    /// The acceleration the leader commanded.
+    pub acceleration: Vector3<f64>,
+    /// The leader's heading reference ψ_d, ψ̇_d, ψ̈_d.
+    pub heading: [f64; 3],
+}
+
 /// Everything a controller may use at one tick.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Perception {
@@ -37,6 +59,8 @@ pub struct Perception {
     pub time_s: f64,
     pub own: OwnState,
     pub neighbours: Vec<Neighbour>,
+    /// A follower's leader, when a usable beacon came from inside the sensing radius.
+    pub leader: Option<LeaderState>,
 }
 
 impl Perception {
@@ -52,6 +76,7 @@ impl Perception {
                 angular_velocity: Vector3::zeros(),
             },
             neighbours: Vec::with_capacity(neighbours),
+            leader: None,
         }
     }
 }
@@ -115,6 +140,7 @@ impl Sensing {
             angular_velocity: Vector3::from(own.angular_velocity),
         };
         out.neighbours.clear();
+        out.leader = None;
         let radius_squared = self.radius_m * self.radius_m;
         for other in frame.iter().filter(|s| s.id != self.id) {
             let relative_position = out.own.position - Vector3::from(other.position);
@@ -127,6 +153,26 @@ impl Sensing {
             }
         }
         Ok(())
+    }
+
+    /// Sets `out.leader` from `beacon` if it came from inside the sensing radius of the
+    /// own position perceived in `out` and is at most [`BEACON_MAX_AGE_S`] old; call after
+    /// [`perceive`](Self::perceive).
+    pub fn perceive_leader(&self, beacon: Option<&Beacon>, out: &mut Perception) {
+        out.leader = beacon.and_then(|b| {
+            let time_s = b.sim_time_ns as f64 * 1e-9;
+            let position = Vector3::from(b.position);
+            let age = out.time_s - time_s;
+            let in_range = (position - out.own.position).norm() <= self.radius_m;
+            (in_range && (0.0..=BEACON_MAX_AGE_S).contains(&age)).then(|| LeaderState {
+                id: b.leader,
+                time_s,
+                position,
+                velocity: Vector3::from(b.velocity),
+                acceleration: Vector3::from(b.acceleration),
+                heading: b.heading,
+            })
+        });
     }
 }
 
@@ -197,6 +243,40 @@ mod tests {
             p.neighbours[0].relative_position,
             Vector3::new(-2.0, 0.0, 0.0)
         );
+    }
+
+    #[test]
+    fn a_beacon_is_used_only_from_inside_the_radius_and_while_fresh() {
+        let frame = [at(0, 0.0)];
+        let header = FrameHeader {
+            tick: 100,
+            sim_time_ns: 200_000_000,
+            flags: 0,
+        };
+        let sensing = Sensing {
+            id: 0,
+            radius_m: 5.0,
+            velocity: true,
+        };
+        let mut p = Perception::with_capacity(1);
+        sensing.perceive(&header, &frame, &mut p).unwrap();
+        let beacon = |x: f64, sim_time_ns: u64| Beacon {
+            tick: 9,
+            sim_time_ns,
+            position: [x, 0.0, -1.0],
+            leader: 4,
+            ..Beacon::default()
+        };
+        sensing.perceive_leader(Some(&beacon(4.9, 198_000_000)), &mut p);
+        let leader = p.leader.expect("in range and fresh");
+        assert_eq!((leader.id, leader.time_s), (4, 0.198));
+        sensing.perceive_leader(Some(&beacon(5.1, 198_000_000)), &mut p);
+        assert_eq!(p.leader, None, "out of range");
+        let stale = 200_000_000 - (BEACON_MAX_AGE_S * 1e9) as u64 - 1;
+        sensing.perceive_leader(Some(&beacon(1.0, stale)), &mut p);
+        assert_eq!(p.leader, None, "too old");
+        sensing.perceive_leader(None, &mut p);
+        assert_eq!(p.leader, None);
     }
 
     #[test]

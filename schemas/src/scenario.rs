@@ -277,8 +277,12 @@ pub enum ControllerSpec {
     /// Controller 3: adaptive backstepping with projection for unknown mass, inertia and
     /// disturbances, thesis (4.87)–(4.110) with the update laws rederived (DESIGN.md).
     C3(C3Gains),
+    /// Controller 4: adaptive leader–follower formation of quadrotors with two-sided
+    /// avoidance, thesis (4.116)–(4.157), its update laws as in Controller 3.
+    C4(C4Gains),
     /// Controller 5: leader–follower formation of point-mass vehicles with two-sided
-    /// avoidance of neighbours and obstacles, thesis (4.164)–(4.189).
+    /// avoidance of neighbours and obstacles, thesis (4.164)–(4.189); on quadrotors with
+    /// `attitude` set, its force law is the outer loop of extraction and attitude control.
     C5(C5Gains),
     /// Thesis §3.1: single-vehicle Euler-angle backstepping tracker, (3.4)–(3.29).
     Ch3Euler(Ch3EulerGains),
@@ -293,6 +297,7 @@ impl ControllerSpec {
             ControllerSpec::C1(_) => "c1",
             ControllerSpec::C2(_) => "c2",
             ControllerSpec::C3(_) => "c3",
+            ControllerSpec::C4(_) => "c4",
             ControllerSpec::C5(_) => "c5",
             ControllerSpec::Ch3Euler(_) => "ch3_euler",
             ControllerSpec::Ch3Quaternion(_) => "ch3_quaternion",
@@ -303,6 +308,24 @@ impl ControllerSpec {
     /// sensing layer withholds it from those that do not.
     pub fn measures_linear_velocity(&self) -> bool {
         !matches!(self, ControllerSpec::C2(_))
+    }
+
+    /// The two-sided avoidance of a leader–follower controller (c4, c5); `None` for the
+    /// virtual-structure ones, which use the one-sided β between all pairs.
+    pub fn two_sided(&self) -> Option<TwoSided> {
+        match self {
+            ControllerSpec::C4(g) => Some(TwoSided {
+                delta_m2: g.delta_m2,
+                avoidance_gain: g.avoidance_gain,
+                pull: g.pull,
+            }),
+            ControllerSpec::C5(g) => Some(TwoSided {
+                delta_m2: g.delta_m2,
+                avoidance_gain: g.avoidance_gain,
+                pull: g.pull,
+            }),
+            _ => None,
+        }
     }
 }
 
@@ -398,8 +421,27 @@ pub struct C3Adaptation {
     pub max_inertia_kg_m2: [f64; 3],
 }
 
-/// Gains of Controller 5 (thesis §4.6). The radii of (4.169) are the scenario's:
-/// α^S from `avoidance.safety_radius_m`, α^R from `sensing.radius_m`.
+/// The two-sided β of (4.120)/(4.169) that Controllers 4 and 5 use: a push near the
+/// safety distance α^S (`avoidance.safety_radius_m`) and a pull near the sensing edge α^R
+/// (`sensing.radius_m`). Its fields are written in the `[controller]` table itself.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TwoSided {
+    /// δ of (4.169): width of the push zone (α^S, α^S + δ) and of the pull zone
+    /// (α^R − δ, α^R), in α = ½‖p‖² units (m²), since (4.169) adds it to α.
+    pub delta_m2: f64,
+    /// k_β of (4.169); the thesis gives no value.
+    pub avoidance_gain: f64,
+    /// Whether the pull acts between a follower and its leader (the only pairs that
+    /// pull; module `leader_follower` of the agent crate says why); `false` keeps only the
+    /// push (a comparison run, not the thesis's law). Obstacles never pull.
+    pub pull: bool,
+}
+
+fn pull_default() -> bool {
+    true
+}
+
+/// Gains of Controller 5 (thesis §4.6).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct C5Gains {
@@ -407,22 +449,55 @@ pub struct C5Gains {
     pub k1: f64,
     /// Velocity gain of (4.180)/(4.188); thesis 5.
     pub k2: f64,
-    /// δ of (4.169): width of the push zone (α^S, α^S + δ) and of the pull zone
-    /// (α^R − δ, α^R), in α = ½‖p‖² units (m²), since (4.169) adds it to α; thesis 0.5.
+    /// δ of the two-sided β ([`TwoSided::delta_m2`]), m².
     pub delta_m2: f64,
-    /// k_β of (4.169); the thesis gives no value.
+    /// k_β ([`TwoSided::avoidance_gain`]).
     pub avoidance_gain: f64,
-    /// Whether the pull term of (4.169) acts between a follower and its leader (the only
-    /// pairs that pull; module `formation_c5` of the agent crate says why); `false` keeps
-    /// only the push (a comparison run, not the thesis's law). Obstacles never pull.
-    #[serde(default = "C5Gains::pull_default")]
+    /// [`TwoSided::pull`]; default true.
+    #[serde(default = "pull_default")]
     pub pull: bool,
+    /// The attitude loop that turns the force law into thrust and torque on quadrotors
+    /// (required there, refused on point masses): Controller 1's extraction, filter and
+    /// attitude control (4.22)–(4.32) with the known nominal model.
+    #[serde(default)]
+    pub attitude: Option<AttitudeLoop>,
 }
 
-impl C5Gains {
-    fn pull_default() -> bool {
-        true
-    }
+/// Gains and limits of an attitude loop under a force law (Controller 5 on quadrotors).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AttitudeLoop {
+    /// Attitude gain of (4.29).
+    pub k3: f64,
+    /// Angular-rate gain of (4.32).
+    pub k4: f64,
+    pub limits: ThrustLimits,
+    pub attitude_filter: CommandFilter,
+}
+
+/// Gains, adaptation and limits of Controller 4 (thesis §4.5): Controller 3's law on
+/// leader–follower references with the two-sided β.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct C4Gains {
+    /// Position gain of (4.132); thesis 3.
+    pub k1: f64,
+    /// Velocity gain of (4.136); thesis 2.
+    pub k2: f64,
+    /// Attitude gain of (4.145); thesis 1.
+    pub k3: f64,
+    /// Angular-rate gain of (4.148); thesis 1.
+    pub k4: f64,
+    /// δ of the two-sided β ([`TwoSided::delta_m2`]), m².
+    pub delta_m2: f64,
+    /// k_β ([`TwoSided::avoidance_gain`]).
+    pub avoidance_gain: f64,
+    /// [`TwoSided::pull`]; default true.
+    #[serde(default = "pull_default")]
+    pub pull: bool,
+    pub adaptation: C3Adaptation,
+    pub limits: ThrustLimits,
+    pub attitude_filter: CommandFilter,
 }
 
 /// Gains and limits of the §3.1 Euler-angle tracker.
@@ -533,6 +608,10 @@ pub struct Expect {
     pub final_position_error_m: f64,
     /// Largest final heading error.
     pub final_heading_error_rad: f64,
+    /// Longest time any follower may spend farther from its leader than the sensing
+    /// radius (leader–follower scenarios); 0 unless the file documents why.
+    #[serde(default)]
+    pub leader_out_of_range_s: f64,
 }
 
 /// World truth the agents never see: the disturbances d_v, d_ω of thesis (4.38)/(4.81)

@@ -67,7 +67,7 @@ use iceoryx2::sample::Sample;
 use iceoryx2::service::port_factory::{event, publish_subscribe};
 use iceoryx2_bb_posix::signal::SignalHandler;
 
-use crate::wire::{Command, FrameHeader, Telemetry, VehicleState, WorldEvent, WorldStats};
+use crate::wire::{Beacon, Command, FrameHeader, Telemetry, VehicleState, WorldEvent, WorldStats};
 
 /// iceoryx2 types the processes handle when they use the ports.
 pub use iceoryx2::port::listener::ListenerWaitError;
@@ -128,6 +128,9 @@ pub mod qos {
     /// World events a reader can have queued, beyond two per vehicle (a tick can raise one
     /// event per agent).
     pub const WORLD_EVENT_BUFFER: usize = 64;
+    /// Beacons a follower can have queued. It uses only the newest (from before its tick),
+    /// and an overflowing buffer drops the oldest: a leader never waits for a follower.
+    pub const BEACON_BUFFER: usize = 4;
     /// `WorldStats` is published once; room for it and a spare.
     pub const WORLD_STATS_BUFFER: usize = 2;
     /// No service keeps a history for late subscribers: everyone connects before frame 0.
@@ -630,6 +633,50 @@ impl Services {
     /// The supervisor's telemetry subscriber.
     pub fn telemetry_subscriber(&self) -> Result<TopicSubscriber<Telemetry>, ServiceError> {
         topic_subscriber(&self.telemetry, SUPERVISOR_PORT, qos::TELEMETRY_BUFFER)
+    }
+
+    /// The beacon service of group leader `leader`, opened (or created) through `node`:
+    /// one publisher, the leader, and a subscriber per follower. Unlike the other topics
+    /// it overflows safely (module `qos`, [`qos::BEACON_BUFFER`]).
+    pub fn beacon(
+        &self,
+        node: &Node<Ipc>,
+        leader: u32,
+    ) -> Result<TopicService<Beacon>, ServiceError> {
+        let name = self.run.service_name(&format!("beacon-{leader}"));
+        node.service_builder(&service_name(&name)?)
+            .publish_subscribe::<Beacon>()
+            .enable_safe_overflow(true)
+            .history_size(qos::HISTORY)
+            .subscriber_max_buffer_size(qos::BEACON_BUFFER)
+            .subscriber_max_borrowed_samples(qos::MAX_BORROWED)
+            .max_publishers(1 + qos::SPARE)
+            .max_subscribers(self.vehicles + qos::SPARE)
+            .max_nodes(self.vehicles + 2 + qos::SPARE)
+            .open_or_create()
+            .map_err(|e| open_error(&name)(cause(e)))
+    }
+
+    /// The leader's publisher on its `beacon` service; never blocks.
+    pub fn beacon_publisher(
+        beacon: &TopicService<Beacon>,
+        leader: u32,
+    ) -> Result<TopicPublisher<Beacon>, ServiceError> {
+        let name = agent_port_name(leader);
+        beacon
+            .publisher_builder()
+            .name(&port_name(&name)?)
+            .max_loaned_samples(qos::MAX_LOANED)
+            .create()
+            .map_err(|e| port_error(beacon.name(), format!("publisher `{name}`"))(cause(e)))
+    }
+
+    /// Follower `follower`'s subscriber on a `beacon` service.
+    pub fn beacon_subscriber(
+        beacon: &TopicService<Beacon>,
+        follower: u32,
+    ) -> Result<TopicSubscriber<Beacon>, ServiceError> {
+        topic_subscriber(beacon, &agent_port_name(follower), qos::BEACON_BUFFER)
     }
 
     /// The world's event publisher; blocks while a reader's buffer is full, up to `stall`.

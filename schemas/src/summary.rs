@@ -21,6 +21,8 @@ pub struct Summary {
     pub min_distance_pair: Option<[u32; 2]>,
     /// `None` for a scenario without obstacles.
     pub min_obstacle_distance_m: Option<f64>,
+    /// How far the followers strayed from their leaders; `None` without groups.
+    pub leader_range: Option<LeaderRange>,
     pub safety_radius_m: f64,
     /// Times a pair of vehicles came closer than the safety radius.
     pub collisions: u64,
@@ -36,6 +38,18 @@ pub struct Summary {
     /// none.
     pub comm: Option<CommStats>,
     pub agents: Vec<AgentOutcome>,
+}
+
+/// The followers' distances from their leaders over a run (true positions).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LeaderRange {
+    /// Widest follower–leader distance, and the follower.
+    pub widest_m: f64,
+    pub widest_follower: u32,
+    /// Longest time one follower spent farther from its leader than the sensing radius,
+    /// and that follower (`None` if none ever was).
+    pub out_of_range_s: f64,
+    pub out_of_range_follower: Option<u32>,
 }
 
 /// How the commands travelled from the agents to the world.

@@ -142,6 +142,50 @@ pub struct Telemetry {
     /// Neighbours inside the sensing radius.
     pub neighbours: u32,
     pub id: u32,
+    /// A follower's link to its leader at this step.
+    pub leader_link: LeaderLink,
+}
+
+/// How a follower knew its leader at one step (thesis §4.5/§4.6 assume it always does).
+/// A plain integer, like [`CommandKind`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
+#[type_name("swarm.v1.LeaderLink")]
+#[repr(C)]
+pub struct LeaderLink(pub u32);
+
+impl LeaderLink {
+    /// Not a follower (a leader, or a virtual-structure vehicle).
+    pub const NONE: LeaderLink = LeaderLink(0);
+    /// A fresh beacon from inside the sensing radius.
+    pub const IN_RANGE: LeaderLink = LeaderLink(1);
+    /// No usable beacon: the follower holds the leader's last known position.
+    pub const HELD: LeaderLink = LeaderLink(2);
+    /// No beacon yet: the follower waits where it stands.
+    pub const NEVER_SEEN: LeaderLink = LeaderLink(3);
+}
+
+/// What a group leader publishes after each step for its followers: its measured state,
+/// the acceleration it commands and its heading reference, i.e. everything a follower
+/// needs for its reference p_L + L_F(t) and that reference's derivatives (thesis
+/// §4.5.1, §4.6.1). Followers accept it only from inside their sensing radius.
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("swarm.v1.Beacon")]
+#[repr(C)]
+pub struct Beacon {
+    /// Tick of the frame the leader's step answered.
+    pub tick: u64,
+    pub sim_time_ns: SimTimeNs,
+    /// p_L, m (NED).
+    pub position: [f64; 3],
+    /// v_L, m/s.
+    pub velocity: [f64; 3],
+    /// The acceleration the leader's last command asks for, m/s².
+    pub acceleration: [f64; 3],
+    /// The leader's heading reference ψ_d and its first two derivatives.
+    pub heading: [f64; 3],
+    /// The leader's vehicle id.
+    pub leader: u32,
+    pub _reserved: u32,
 }
 
 /// What happened, in a [`WorldEvent`]. A plain integer, like [`CommandKind`], so a byte

@@ -26,10 +26,12 @@ pub fn run(scenario: &Scenario, progress: &mut dyn Progress) -> Summary {
         .collect();
     let mut perception = Perception::with_capacity(count);
     let mut frame: Vec<VehicleState> = Vec::with_capacity(count);
-    let mut safety = SafetyMonitor::new(scenario.avoidance.safety_radius_m, count)
-        .with_obstacles(scenario.cylinders());
+    let mut safety = SafetyMonitor::for_scenario(scenario);
     let ticks = scenario.timing.ticks();
     let report_every = (ticks / 100).max(1);
+    // The leaders' beacons of a tick, handed to the followers before the next one (module
+    // `beacon` of the agent crate: a step uses the newest beacon from before its tick).
+    let mut beacons = Vec::with_capacity(scenario.fleet.groups.len());
 
     for tick in 0..ticks {
         let header = world.header();
@@ -37,14 +39,18 @@ pub fn run(scenario: &Scenario, progress: &mut dyn Progress) -> Summary {
         safety.observe(world.time_s(), &frame);
         progress.frame(&header, &frame);
         for agent in &mut agents {
-            agent
-                .sensing
-                .perceive(&header, &frame, &mut perception)
+            let command = agent
+                .step(&header, &frame, &mut perception)
                 .expect("the world's frame holds every vehicle");
-            let command = agent.controller.step(&perception);
             progress.telemetry(perception.time_s, &agent.controller.telemetry());
+            beacons.extend(agent.controller.beacon());
             // A rejected command is counted by the world, which holds the previous one.
             let _ = world.apply(&command);
+        }
+        for beacon in beacons.drain(..) {
+            for agent in &mut agents {
+                agent.receive_beacon(beacon);
+            }
         }
         world.step();
         if tick % report_every == 0 {

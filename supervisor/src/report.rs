@@ -109,6 +109,7 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
         min_distance_time_s: closest.map(|c| c.time_s),
         min_distance_pair: closest.map(|c| c.pair),
         min_obstacle_distance_m: record.safety.min_obstacle_distance(),
+        leader_range: record.safety.leader_range(),
         safety_radius_m: scenario.avoidance.safety_radius_m,
         collisions: record.safety.collisions(),
         final_position_error_m: ErrorStats {

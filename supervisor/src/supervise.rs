@@ -197,8 +197,7 @@ pub fn run(
     let mut children = Children::new();
     let spawned = spawn(&mut children, &run, &scenario_file, &logs, count, options);
     let mut observed = Observed {
-        safety: SafetyMonitor::new(scenario.avoidance.safety_radius_m, count)
-            .with_obstacles(scenario.cylinders()),
+        safety: SafetyMonitor::for_scenario(scenario),
         last_header: FrameHeader::default(),
         last_frame: Vec::with_capacity(count),
         frames: 0,

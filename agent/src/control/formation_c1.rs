@@ -12,6 +12,12 @@
 //! kept (module `thrust_limits`), extracted to T and Q_d (4.22)–(4.23), and the
 //! extracted angles are command-filtered to give ω_d (4.24) and its rate. Rotational
 //! step: the attitude loop of module `attitude`, (4.25)–(4.32).
+//!
+//! Controller 5 on quadrotors is this controller on a leader–follower reference with the
+//! two-sided avoidance (modules `role`, `neighbourhood`): (4.180)/(4.188) steer the double
+//! integrator v̇ = F₅ with F₅ = −k2 v_e + α̇_v − Ω; for v̇ = g e3 − F the thrust vector that
+//! gives v̇ = F₅ is F = g e3 − F₅ = k2 v_e + g e3 − α̇_v + Ω, which is (4.21) term for term.
+//! Only the reference, the β and the attitude gains differ.
 
 use nalgebra::Vector3;
 use swarm_schemas::GRAVITY_M_S2;
@@ -20,13 +26,14 @@ use swarm_schemas::wire::{Command, Telemetry};
 
 use super::attitude::{AttitudeGains, attitude_torque, heading_error};
 use super::attitude_reference::AttitudeShaper;
-use super::avoidance::PairwiseAvoidance;
 use super::command_filter::CommandFilter;
+use super::neighbourhood::Avoidance;
 use super::thrust_limits::limit;
 use super::translational_error::TranslationalError;
 use crate::controller::Controller;
-use crate::reference::ReferenceTrajectory;
+use crate::role::FormationReference;
 use crate::sensing::Perception;
+use swarm_schemas::wire::Beacon;
 
 /// Controller 1 of one vehicle.
 #[derive(Debug, Clone)]
@@ -35,10 +42,11 @@ pub struct FormationC1 {
     gains: C1Gains,
     mass: f64,
     inertia: Vector3<f64>,
-    reference: ReferenceTrajectory,
-    avoidance: PairwiseAvoidance,
+    reference: FormationReference,
+    avoidance: Avoidance,
     shaper: AttitudeShaper,
     telemetry: Telemetry,
+    beacon: Option<Beacon>,
 }
 
 impl FormationC1 {
@@ -48,8 +56,8 @@ impl FormationC1 {
         id: u32,
         gains: C1Gains,
         params: &QuadrotorParams,
-        reference: ReferenceTrajectory,
-        avoidance: PairwiseAvoidance,
+        reference: FormationReference,
+        avoidance: Avoidance,
         period: f64,
     ) -> Self {
         let filter = CommandFilter::new(
@@ -68,16 +76,17 @@ impl FormationC1 {
                 id,
                 ..Telemetry::default()
             },
+            beacon: None,
         }
     }
 }
 
 impl Controller for FormationC1 {
     fn step(&mut self, perception: &Perception) -> Command {
-        let FormationC1 { gains, .. } = *self;
+        let gains = self.gains;
         let (k1, k2) = (gains.k1, gains.k2);
         let own = &perception.own;
-        let r = self.reference.at(perception.time_s);
+        let r = self.reference.at(perception);
         let e = TranslationalError::new(k1, own, &r, &perception.neighbours, Some(&self.avoidance));
         let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
         // (4.21)
@@ -113,8 +122,14 @@ impl Controller for FormationC1 {
             avoidance: e.avoidance.into(),
             neighbours: perception.neighbours.len() as u32,
             id: self.id,
+            leader_link: self.reference.link(),
             ..Telemetry::default()
         };
+        // v̇ = g e3 − F once the attitude has followed.
+        let acceleration = gravity - force;
+        self.beacon = self
+            .reference
+            .beacon(self.id, perception, &r, &acceleration);
         Command::thrust_torque(
             self.id,
             perception.tick,
@@ -125,5 +140,9 @@ impl Controller for FormationC1 {
 
     fn telemetry(&self) -> Telemetry {
         self.telemetry
+    }
+
+    fn beacon(&self) -> Option<Beacon> {
+        self.beacon
     }
 }

@@ -63,8 +63,8 @@ use swarm_schemas::wire::{Command, Telemetry};
 
 use super::attitude::{AttitudeGains, attitude_torque_rejecting, heading_error};
 use super::attitude_reference::AttitudeShaper;
-use super::avoidance::PairwiseAvoidance;
 use super::command_filter::CommandFilter;
+use super::neighbourhood::Avoidance;
 use super::thrust_limits::limit;
 use super::translational_error::TranslationalError;
 use crate::controller::Controller;
@@ -97,7 +97,7 @@ pub struct FormationC2 {
     mass: f64,
     inertia: Vector3<f64>,
     reference: ReferenceTrajectory,
-    avoidance: PairwiseAvoidance,
+    avoidance: Avoidance,
     shaper: AttitudeShaper,
     period: f64,
     translation: ExtendedStateObserver,
@@ -123,7 +123,7 @@ impl FormationC2 {
         gains: C2Gains,
         params: &QuadrotorParams,
         reference: ReferenceTrajectory,
-        avoidance: PairwiseAvoidance,
+        avoidance: Avoidance,
         period: f64,
     ) -> Self {
         let filter = CommandFilter::new(
@@ -373,7 +373,9 @@ mod tests {
             offsets_m: vec![[0.0; 3]],
         };
         let reference = ReferenceTrajectory::for_vehicle(&reference_spec, 0, 1);
-        let avoidance = PairwiseAvoidance::from_radii(0.632, 2.236);
+        let avoidance = Avoidance::Pairwise(
+            crate::control::avoidance::PairwiseAvoidance::from_radii(0.632, 2.236),
+        );
         let mut c2 = FormationC2::new(0, 1, gains, &params, reference, avoidance, 0.002);
         let mut perception = Perception::with_capacity(0);
         perception.own.position = Vector3::new(0.0, 0.0, -3.0);

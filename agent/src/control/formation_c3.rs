@@ -3,6 +3,15 @@
 //! are unknown; adaptive backstepping (Lemma 2.3) with the projection (2.19),
 //! (4.87)–(4.110).
 //!
+//! Controller 4 (thesis §4.5) is this controller on a leader–follower reference with the
+//! two-sided β (modules `role`, `neighbourhood`): (4.122)–(4.157) repeat (4.87)–(4.110)
+//! for leaders and followers alike, Ω of (4.127)/(4.136), F̂ of (4.131)/(4.140) and the
+//! update laws (4.132)/(4.141), (4.156), which copy the signs of (4.97) and (4.109) and
+//! are corrected in the same way (below). The derivation holds unchanged with p_d the
+//! leader's or the follower's reference, except for the term A_iᵀṗ_di that the thesis
+//! drops by writing ṗ_ijmn = v_eij − v_emn (module `formation_c5`): it vanishes wherever
+//! the avoidance is idle.
+//!
 //! The controller never reads the true m or J: the scenario's nominal `fleet.model`
 //! values are only the estimates' starting points, and the projection bounds ς come from
 //! the largest mass and moments the scenario allows (`C3Adaptation`).
@@ -79,14 +88,15 @@ use super::adaptive_attitude::AdaptiveAttitude;
 use super::adaptive_backstepping::{AdaptationRates, AdaptiveBackstepping, Parametrization};
 use super::attitude::{AttitudeGains, AttitudeTracking, heading_error};
 use super::attitude_reference::AttitudeShaper;
-use super::avoidance::PairwiseAvoidance;
 use super::command_filter::CommandFilter;
+use super::neighbourhood::Avoidance;
 use super::projection::ProjectedEstimate;
 use super::thrust_limits::limit;
 use super::translational_error::TranslationalError;
 use crate::controller::Controller;
-use crate::reference::ReferenceTrajectory;
+use crate::role::FormationReference;
 use crate::sensing::Perception;
+use swarm_schemas::wire::Beacon;
 
 /// How an adaptive tracker is set up: gains, parametrisation, starting estimates, bounds
 /// and rates. Controller 3 and the §3.2 tracker (module `tracker_quaternion`) differ
@@ -203,9 +213,9 @@ impl C3Step {
 pub struct FormationC3 {
     id: u32,
     setup: AdaptiveSetup,
-    reference: ReferenceTrajectory,
+    reference: FormationReference,
     /// `None` for a single-vehicle tracker: neighbours are ignored.
-    avoidance: Option<PairwiseAvoidance>,
+    avoidance: Option<Avoidance>,
     translation: AdaptiveBackstepping<3, 1>,
     attitude: AdaptiveAttitude,
     /// ξ, the part of v_e the thrust limits cause (module doc).
@@ -214,6 +224,7 @@ pub struct FormationC3 {
     period: f64,
     last: Option<C3Step>,
     telemetry: Telemetry,
+    beacon: Option<Beacon>,
 }
 
 /// φ = 1 on every axis: d_v enters each axis as a constant.
@@ -228,8 +239,8 @@ impl FormationC3 {
         id: u32,
         gains: &C3Gains,
         params: &QuadrotorParams,
-        reference: ReferenceTrajectory,
-        avoidance: PairwiseAvoidance,
+        reference: FormationReference,
+        avoidance: Avoidance,
         period: f64,
     ) -> Self {
         FormationC3::with_setup(
@@ -245,8 +256,8 @@ impl FormationC3 {
     pub fn with_setup(
         id: u32,
         setup: AdaptiveSetup,
-        reference: ReferenceTrajectory,
-        avoidance: Option<PairwiseAvoidance>,
+        reference: FormationReference,
+        avoidance: Option<Avoidance>,
         period: f64,
     ) -> Self {
         let mass_gain = match setup.parametrization {
@@ -284,6 +295,7 @@ impl FormationC3 {
                 id,
                 ..Telemetry::default()
             },
+            beacon: None,
         }
     }
 
@@ -309,7 +321,7 @@ impl Controller for FormationC3 {
     fn step(&mut self, perception: &Perception) -> Command {
         let AdaptiveSetup { k1, k2, .. } = self.setup;
         let own = &perception.own;
-        let r = self.reference.at(perception.time_s);
+        let r = self.reference.at(perception);
         let e =
             TranslationalError::new(k1, own, &r, &perception.neighbours, self.avoidance.as_ref());
         let unit = unit_regressor();
@@ -357,8 +369,14 @@ impl Controller for FormationC3 {
             inverse_inertia_estimate: self.attitude.inverse_inertia().into(),
             neighbours: perception.neighbours.len() as u32,
             id: self.id,
+            leader_link: self.reference.link(),
             ..Telemetry::default()
         };
+        // v̇ = g e3 − θ1 u + d_v ≈ g e3 − F + d̂_v once the attitude has followed.
+        let acceleration = gravity - force + d_v;
+        self.beacon = self
+            .reference
+            .beacon(self.id, perception, &r, &acceleration);
 
         // (4.97), (4.109) as derived in the module doc: the input enters v̇ as −θ1 u, and
         // the part ξ of v_e that the thrust limits cause is left out.
@@ -382,5 +400,9 @@ impl Controller for FormationC3 {
 
     fn telemetry(&self) -> Telemetry {
         self.telemetry
+    }
+
+    fn beacon(&self) -> Option<Beacon> {
+        self.beacon
     }
 }

@@ -11,6 +11,7 @@ pub mod formation_c1;
 pub mod formation_c2;
 pub mod formation_c3;
 pub mod formation_c5;
+pub mod neighbourhood;
 pub mod projection;
 pub mod smooth_step;
 pub mod thrust_limits;

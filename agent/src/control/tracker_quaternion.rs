@@ -38,6 +38,7 @@ use super::attitude::AttitudeGains;
 use super::formation_c3::{AdaptiveSetup, FormationC3};
 use crate::controller::Controller;
 use crate::reference::ReferenceTrajectory;
+use crate::role::FormationReference;
 use crate::sensing::Perception;
 
 /// The §3.2 tracker of one vehicle.
@@ -57,7 +58,7 @@ impl QuaternionTracker {
         QuaternionTracker(FormationC3::with_setup(
             id,
             setup(gains, params),
-            reference,
+            FormationReference::Structure(reference),
             None,
             period,
         ))

@@ -4,14 +4,15 @@
 //!
 //!   p_e = p − p_d,  Ω = p_e + Σ_j β′_ij p_ij,  α_v = −k1 Ω + ṗ_d,  v_e = v − α_v,
 //!
-//! with α_ij = ½‖p_ij‖² (DESIGN.md) over the neighbours inside the sensing radius, and
-//! α̇_v = −k1 Ω̇ + p̈_d computed exactly from the measured own and sensed relative
-//! velocities: Ω̇ = ṗ_e + Σ_j (β″_ij (p_ijᵀv_ij) p_ij + β′_ij v_ij). No acceleration is
-//! needed, so no signal is differentiated numerically.
+//! with α_ij = ½‖p_ij‖² (DESIGN.md) over the neighbours inside the sensing radius (and, for
+//! the leader–follower laws, the obstacles: module `neighbourhood`), and α̇_v = −k1 Ω̇ + p̈_d
+//! computed exactly from the measured own and sensed relative velocities:
+//! Ω̇ = ṗ_e + Ȧ with Ȧ = Σ_j (β″_ij (p_ijᵀv_ij) p_ij + β′_ij v_ij) (+ obstacle terms). No
+//! acceleration is needed, so no signal is differentiated numerically.
 
 use nalgebra::Vector3;
 
-use super::avoidance::PairwiseAvoidance;
+use super::neighbourhood::Avoidance;
 use crate::reference::ReferencePoint;
 use crate::sensing::{Neighbour, OwnState};
 
@@ -35,7 +36,8 @@ pub struct TranslationalError {
     pub avoidance: Vector3<f64>,
     /// Ȧ, its exact rate.
     pub avoidance_rate: Vector3<f64>,
-    /// ½ Σ_j β_ij: this vehicle's share of the avoidance potential in V1 of (4.19)/(4.89).
+    /// ½ Σ_j β_ij (+ Σ_o β_io): this vehicle's share of the avoidance potential in V1 of
+    /// (4.19)/(4.89)/(4.124).
     pub potential: f64,
 }
 
@@ -48,21 +50,14 @@ impl TranslationalError {
         own: &OwnState,
         reference: &ReferencePoint,
         neighbours: &[Neighbour],
-        avoidance: Option<&PairwiseAvoidance>,
+        avoidance: Option<&Avoidance>,
     ) -> Self {
         let velocity = own.velocity.expect(MEASURED_VELOCITY);
-        let (mut push, mut push_rate, mut potential) = (Vector3::zeros(), Vector3::zeros(), 0.0);
-        if let Some(avoidance) = avoidance {
-            for n in neighbours {
-                let relative_velocity = n.relative_velocity.expect(MEASURED_VELOCITY);
-                let beta = avoidance.potential(0.5 * n.relative_position.norm_squared());
-                let alpha_rate = n.relative_position.dot(&relative_velocity);
-                push += beta.d1 * n.relative_position;
-                push_rate +=
-                    beta.d2 * alpha_rate * n.relative_position + beta.d1 * relative_velocity;
-                potential += 0.5 * beta.value;
-            }
-        }
+        let field = avoidance.map(|a| a.field(&own.position, &velocity, neighbours));
+        let (push, push_rate, potential) = field
+            .map_or((Vector3::zeros(), Vector3::zeros(), 0.0), |f| {
+                (f.push, f.rate, f.potential)
+            });
         let position = own.position - reference.position;
         let omega = position + push;
         let omega_rate = velocity - reference.velocity + push_rate;
@@ -89,6 +84,7 @@ impl TranslationalError {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::avoidance::PairwiseAvoidance;
     use nalgebra::UnitQuaternion;
 
     fn own(position: Vector3<f64>, velocity: Vector3<f64>) -> OwnState {
@@ -104,7 +100,7 @@ mod tests {
     /// difference of α_v.
     #[test]
     fn virtual_velocity_rate_is_the_derivative_of_alpha_v() {
-        let avoidance = PairwiseAvoidance::from_radii(0.6, 2.2);
+        let avoidance = Avoidance::Pairwise(PairwiseAvoidance::from_radii(0.6, 2.2));
         let reference = ReferencePoint {
             position: Vector3::new(1.0, 0.0, -2.0),
             velocity: Vector3::new(0.2, 0.0, 0.0),

@@ -532,14 +532,28 @@ fn c5_goal_reads_the_thesis_groups() {
 }
 
 #[test]
-fn c5_needs_point_masses_groups_and_separate_zones() {
-    let text = C5_GOAL.replace(
+fn c5_needs_an_attitude_loop_on_quadrotors_only_and_separate_zones() {
+    let quadrotors = C5_GOAL.replace(
         "kind = \"point_mass\"\nmass_kg = 0.35",
         "kind = \"quadrotor\"\nmass_kg = 0.35\ninertia_kg_m2 = [15.67e-3, 15.67e-3, 28.34e-3]\n\
          arm_length_m = 0.15\nthrust_coefficient = 192.32e-7\ndrag_coefficient = 4.003e-7",
     );
-    let keys: Vec<String> = problems(&text).into_iter().map(|p| p.key).collect();
-    assert_eq!(keys, ["fleet.model.kind"]);
+    let keys: Vec<String> = problems(&quadrotors).into_iter().map(|p| p.key).collect();
+    assert_eq!(keys, ["controller.attitude"]);
+    let attitude = "\n[controller.attitude]\nk3 = 5.0\nk4 = 2.0\n\
+        limits = { min_vertical_m_s2 = 2.943, max_tilt_rad = 0.698, max_m_s2 = 19.62 }\n\
+        attitude_filter = { natural_frequency_rad_s = 40.0, damping = 1.0 }\n";
+    let with_loop = quadrotors.replace("\n[avoidance]", &format!("{attitude}\n[avoidance]"));
+    Scenario::parse(&with_loop, "test.toml").expect("c5 on quadrotors with an attitude loop");
+    let bad_loop = with_loop.replace("k4 = 2.0", "k4 = -2.0");
+    let keys: Vec<String> = problems(&bad_loop).into_iter().map(|p| p.key).collect();
+    assert_eq!(keys, ["controller.attitude.k4"]);
+    let on_point_masses = C5_GOAL.replace("\n[avoidance]", &format!("{attitude}\n[avoidance]"));
+    let keys: Vec<String> = problems(&on_point_masses)
+        .into_iter()
+        .map(|p| p.key)
+        .collect();
+    assert_eq!(keys, ["controller.attitude"]);
     let text = C5_GOAL.replace("delta_m2 = 0.5", "delta_m2 = 30.0");
     let p = problems(&text);
     assert_eq!(p.len(), 1, "{p:?}");

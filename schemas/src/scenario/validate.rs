@@ -37,6 +37,13 @@ pub(super) fn check(s: &Scenario) -> Vec<Problem> {
         "expect.final_heading_error_rad",
         s.expect.final_heading_error_rad,
     );
+    let out_of_range = s.expect.leader_out_of_range_s;
+    if c.finite("expect.leader_out_of_range_s", out_of_range) && out_of_range < 0.0 {
+        c.fail(
+            "expect.leader_out_of_range_s",
+            format!("must be >= 0, got {out_of_range}"),
+        );
+    }
     c.problems
 }
 
@@ -310,13 +317,13 @@ fn check_groups(c: &mut Checker, s: &Scenario) {
         }
         return;
     }
-    // Only Controller 5 (thesis §4.6) runs groups; refuse rather than silently fly a
-    // virtual structure.
-    if !matches!(s.controller, ControllerSpec::C5(_)) {
+    // Only Controllers 4 and 5 (thesis §4.5, §4.6) run groups; refuse rather than
+    // silently fly a virtual structure.
+    if s.controller.two_sided().is_none() {
         c.fail(
             "fleet.groups",
             format!(
-                "are not run by controller `{}`: only c5 has a leader–follower mode",
+                "are not run by controller `{}`: only c4 and c5 have a leader–follower mode",
                 s.controller.name()
             ),
         );
@@ -497,18 +504,18 @@ fn check_controller(c: &mut Checker, s: &Scenario) {
                 &g.limits,
                 &g.attitude_filter,
             );
-            let a = &g.adaptation;
-            check_adaptation_rates(
+            check_c3_adaptation(c, s, &g.adaptation);
+        }
+        ControllerSpec::C4(g) => {
+            check_quadrotor_law(
                 c,
-                [
-                    ("inverse_mass_rate", a.inverse_mass_rate),
-                    ("velocity_disturbance_rate", a.velocity_disturbance_rate),
-                    ("inverse_inertia_rate", a.inverse_inertia_rate),
-                    ("gyroscopic_rate", a.gyroscopic_rate),
-                    ("angular_disturbance_rate", a.angular_disturbance_rate),
-                ],
+                s,
+                [g.k1, g.k2, g.k3, g.k4],
+                &g.limits,
+                &g.attitude_filter,
             );
-            check_projection_bounds(c, s, Bound::Upper, a.max_mass_kg, &a.max_inertia_kg_m2);
+            check_c3_adaptation(c, s, &g.adaptation);
+            check_leader_follower(c, s);
         }
         ControllerSpec::C5(g) => check_c5(c, s, g),
         ControllerSpec::Ch3Euler(g) => {
@@ -546,22 +553,57 @@ fn check_controller(c: &mut Checker, s: &Scenario) {
     }
 }
 
-/// Controller 5: point masses in leader–follower groups, zones of (4.169) in order.
+/// Controller 3's adaptation (also Controller 4's).
+fn check_c3_adaptation(c: &mut Checker, s: &Scenario, a: &super::C3Adaptation) {
+    check_adaptation_rates(
+        c,
+        [
+            ("inverse_mass_rate", a.inverse_mass_rate),
+            ("velocity_disturbance_rate", a.velocity_disturbance_rate),
+            ("inverse_inertia_rate", a.inverse_inertia_rate),
+            ("gyroscopic_rate", a.gyroscopic_rate),
+            ("angular_disturbance_rate", a.angular_disturbance_rate),
+        ],
+    );
+    check_projection_bounds(c, s, Bound::Upper, a.max_mass_kg, &a.max_inertia_kg_m2);
+}
+
+/// Controller 5: point masses, or quadrotors with an attitude loop.
 fn check_c5(c: &mut Checker, s: &Scenario, g: &super::C5Gains) {
-    if !matches!(s.fleet.model, VehicleModel::PointMass(_)) {
-        c.fail(
-            "fleet.model.kind",
-            "must be \"point_mass\" for c5, which steers the double integrator (4.164)",
-        );
-    }
-    if s.fleet.groups.is_empty() {
-        c.fail(
-            "fleet.groups",
-            "must name the leader–follower groups for c5",
-        );
+    match (&s.fleet.model, &g.attitude) {
+        (VehicleModel::PointMass(_), None) => {}
+        (VehicleModel::PointMass(_), Some(_)) => c.fail(
+            "controller.attitude",
+            "is for quadrotors; point-mass vehicles (4.164) take the force law directly",
+        ),
+        (VehicleModel::Quadrotor(_), Some(a)) => {
+            check_attitude_loop(c, s, "controller.attitude", [a.k3, a.k4], &a.limits, &a.attitude_filter)
+        }
+        (VehicleModel::Quadrotor(_), None) => c.fail(
+            "controller.attitude",
+            "is required for c5 on quadrotors: k3, k4, limits and attitude_filter of the attitude loop under the force law",
+        ),
     }
     c.positive("controller.k1", g.k1);
     c.positive("controller.k2", g.k2);
+    check_leader_follower(c, s);
+}
+
+/// Controllers 4 and 5: groups named, zones of (4.169) in order.
+fn check_leader_follower(c: &mut Checker, s: &Scenario) {
+    let g = s
+        .controller
+        .two_sided()
+        .expect("a leader–follower controller");
+    if s.fleet.groups.is_empty() {
+        c.fail(
+            "fleet.groups",
+            format!(
+                "must name the leader–follower groups for {}",
+                s.controller.name()
+            ),
+        );
+    }
     c.positive("controller.avoidance_gain", g.avoidance_gain);
     if c.positive("controller.delta_m2", g.delta_m2) {
         let safety = 0.5 * s.avoidance.safety_radius_m.powi(2);
@@ -693,35 +735,51 @@ fn check_quadrotor_law(
             ),
         );
     }
-    for (key, k) in ["k1", "k2", "k3", "k4"].iter().zip(gains) {
-        c.positive(&format!("controller.{key}"), k);
+    c.positive("controller.k1", gains[0]);
+    c.positive("controller.k2", gains[1]);
+    check_attitude_loop(c, s, "controller", [gains[2], gains[3]], l, f);
+}
+
+/// The gains k3, k4, thrust limits and command filter of an attitude loop, written under
+/// `table`.
+fn check_attitude_loop(
+    c: &mut Checker,
+    s: &Scenario,
+    table: &str,
+    gains: [f64; 2],
+    l: &ThrustLimits,
+    f: &CommandFilter,
+) {
+    for (key, k) in ["k3", "k4"].iter().zip(gains) {
+        c.positive(&format!("{table}.{key}"), k);
     }
-    let min_ok = c.positive("controller.limits.min_vertical_m_s2", l.min_vertical_m_s2);
-    let max_ok = c.positive("controller.limits.max_m_s2", l.max_m_s2);
+    let min_key = format!("{table}.limits.min_vertical_m_s2");
+    let max_key = format!("{table}.limits.max_m_s2");
+    let min_ok = c.positive(&min_key, l.min_vertical_m_s2);
+    let max_ok = c.positive(&max_key, l.max_m_s2);
     if min_ok && l.min_vertical_m_s2 >= GRAVITY {
         c.fail(
-            "controller.limits.min_vertical_m_s2",
+            min_key,
             format!("must be below g = {GRAVITY} m/s² or the vehicle cannot descend"),
         );
     }
     if max_ok && l.max_m_s2 <= GRAVITY {
         c.fail(
-            "controller.limits.max_m_s2",
+            max_key,
             format!("must exceed g = {GRAVITY} m/s² or the vehicle cannot hover"),
         );
     }
-    if c.positive("controller.limits.max_tilt_rad", l.max_tilt_rad)
-        && l.max_tilt_rad >= std::f64::consts::FRAC_PI_2
-    {
-        c.fail("controller.limits.max_tilt_rad", "must be below π/2");
+    let tilt_key = format!("{table}.limits.max_tilt_rad");
+    if c.positive(&tilt_key, l.max_tilt_rad) && l.max_tilt_rad >= std::f64::consts::FRAC_PI_2 {
+        c.fail(tilt_key, "must be below π/2");
     }
     check_discrete_rate(
         c,
-        "controller.attitude_filter.natural_frequency_rad_s",
+        &format!("{table}.attitude_filter.natural_frequency_rad_s"),
         f.natural_frequency_rad_s,
         s,
     );
-    c.positive("controller.attitude_filter.damping", f.damping);
+    c.positive(&format!("{table}.attitude_filter.damping"), f.damping);
 }
 
 /// A positive rate (rad/s or 1/s) of a filter or observer stepped at the control period:

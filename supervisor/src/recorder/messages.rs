@@ -8,7 +8,7 @@
 
 use serde::Serialize;
 use serde_json::{Value, json};
-use swarm_schemas::wire::{Command, CommandKind, Telemetry, VehicleState};
+use swarm_schemas::wire::{Command, CommandKind, LeaderLink, Telemetry, VehicleState};
 
 use super::{EventKind, Level};
 
@@ -84,6 +84,7 @@ pub(super) struct TelemetryMessage<'a> {
     inverse_mass_estimate: f64,
     inverse_inertia_estimate: &'a [f64; 3],
     neighbours: u32,
+    leader_link: &'static str,
 }
 
 impl<'a> From<&'a Telemetry> for TelemetryMessage<'a> {
@@ -104,6 +105,13 @@ impl<'a> From<&'a Telemetry> for TelemetryMessage<'a> {
             inverse_mass_estimate: t.inverse_mass_estimate,
             inverse_inertia_estimate: &t.inverse_inertia_estimate,
             neighbours: t.neighbours,
+            leader_link: match t.leader_link {
+                LeaderLink::NONE => "none",
+                LeaderLink::IN_RANGE => "in_range",
+                LeaderLink::HELD => "held",
+                LeaderLink::NEVER_SEEN => "never_seen",
+                _ => "unknown",
+            },
         }
     }
 }
@@ -223,6 +231,11 @@ pub(super) fn telemetry_schema() -> Value {
             "inverse_mass_estimate": { "type": "number", "description": "Estimate of 1/m (adaptive controllers), 1/kg" },
             "inverse_inertia_estimate": numbers(3, "Estimate of diag(J)^-1 (adaptive controllers), 1/(kg m^2)"),
             "neighbours": unsigned("Neighbours inside the sensing radius"),
+            "leader_link": {
+                "type": "string",
+                "enum": ["none", "in_range", "held", "never_seen", "unknown"],
+                "description": "A follower's link to its leader: in_range (fresh beacon from inside the sensing radius), held (none usable: last known leader position held), never_seen; none for leaders and virtual-structure vehicles",
+            },
         }),
     )
 }

@@ -6,10 +6,10 @@
 //! Controller 1 on the same disturbed run.
 
 use nalgebra::Vector3;
-use swarm_agent::control::avoidance::PairwiseAvoidance;
 use swarm_agent::control::formation_c3::{FormationC3, TrueParameters};
+use swarm_agent::control::neighbourhood::Avoidance;
 use swarm_agent::controller::Controller;
-use swarm_agent::reference::ReferenceTrajectory;
+use swarm_agent::role::FormationReference;
 use swarm_agent::sensing::{Perception, Sensing};
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::{
@@ -275,8 +275,8 @@ fn lyapunov_run(period: f64) -> LyapunovFigures {
         0,
         gains,
         &params,
-        ReferenceTrajectory::for_vehicle(&s.reference, 0, 1),
-        PairwiseAvoidance::from_radii(s.avoidance.inner_radius_m, s.avoidance.outer_radius_m),
+        FormationReference::for_vehicle(&s, 0),
+        Avoidance::for_vehicle(&s, 0),
         period,
     );
     let mut perception = Perception::with_capacity(1);

@@ -1,0 +1,85 @@
+//! A follower's inbox for its leader's beacons (thesis §4.5/§4.6: the follower's reference
+//! is built from its leader's state).
+//!
+//! Which beacon a step uses: the newest one from before the step's tick. A leader
+//! publishes its beacon of tick n after its step n; in lockstep the world publishes frame
+//! n + 1 only once every command of tick n is in, so at step n + 1 the follower always
+//! has beacon n. The leader may already have stepped n + 1 too, and whether its beacon
+//! n + 1 has arrived depends on scheduling; ignoring it makes the choice the same in every
+//! run and in the in-process runner, which is what bit-for-bit reproducible lockstep
+//! needs. The cost is one control period of delay, which the follower's prediction
+//! over the beacon's age (module `reference_follower`) takes out.
+
+use swarm_schemas::wire::Beacon;
+
+/// The two newest beacons received: enough, since a leader is at most one tick ahead of
+/// its follower in lockstep.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BeaconInbox {
+    newest: Option<Beacon>,
+    previous: Option<Beacon>,
+}
+
+impl BeaconInbox {
+    /// Takes a beacon in, in any arrival order; repeats and older ones are dropped.
+    pub fn offer(&mut self, beacon: Beacon) {
+        match self.newest {
+            Some(n) if beacon.tick <= n.tick => {
+                if beacon.tick < n.tick && self.previous.is_none_or(|p| beacon.tick > p.tick) {
+                    self.previous = Some(beacon);
+                }
+            }
+            _ => {
+                self.previous = self.newest;
+                self.newest = Some(beacon);
+            }
+        }
+    }
+
+    /// The newest beacon from before `tick`.
+    pub fn before(&self, tick: u64) -> Option<&Beacon> {
+        [&self.newest, &self.previous]
+            .into_iter()
+            .flatten()
+            .find(|b| b.tick < tick)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn beacon(tick: u64) -> Beacon {
+        Beacon {
+            tick,
+            ..Beacon::default()
+        }
+    }
+
+    #[test]
+    fn a_step_uses_the_newest_beacon_from_before_its_tick() {
+        let mut inbox = BeaconInbox::default();
+        assert_eq!(inbox.before(0), None);
+        inbox.offer(beacon(4));
+        assert_eq!(inbox.before(4), None, "not its own tick's");
+        assert_eq!(inbox.before(5).map(|b| b.tick), Some(4));
+        // The leader stepped tick 5 before this follower did.
+        inbox.offer(beacon(5));
+        assert_eq!(inbox.before(5).map(|b| b.tick), Some(4));
+        assert_eq!(inbox.before(6).map(|b| b.tick), Some(5));
+    }
+
+    #[test]
+    fn arrival_order_does_not_matter() {
+        let mut in_order = BeaconInbox::default();
+        let mut reversed = BeaconInbox::default();
+        for t in [7, 8] {
+            in_order.offer(beacon(t));
+        }
+        for t in [8, 7, 7, 6] {
+            reversed.offer(beacon(t));
+        }
+        assert_eq!(in_order, reversed);
+        assert_eq!(reversed.before(8).map(|b| b.tick), Some(7));
+    }
+}

@@ -1,0 +1,327 @@
+//! The avoidance term A = Σ_j β′_j p_ij (+ Σ_o β′_o p_io) of Ω and its exact rate Ȧ, for
+//! the two kinds of formation the thesis has:
+//!
+//! - virtual structure (Controllers 1–3, (4.17), (4.92)): the one-sided β of (4.3) between
+//!   every pair inside the sensing radius;
+//! - leader–follower (Controllers 4 and 5, (4.127), (4.136), (4.176), (4.184)): the
+//!   two-sided β of (4.120)/(4.169) with the pull fixed (`TwoSidedAvoidance`), and
+//!   obstacles measured by their surface distance.
+//!
+//! With α = ½‖·‖² (DESIGN.md), ∂α_ij/∂p_i = p_ij and ∂α_io/∂p_i = p_io, where
+//! p_io = p − q_o and q_o is the point of obstacle o nearest to p (the gradient of half the
+//! squared distance to a convex body), so α_io = ½ d_o² with d_o the surface distance.
+//! Ȧ = Σ_j (β″ α̇_ij p_ij + β′ v_ij) + Σ_o (β″ α̇_io p_io + β′ J_o v), with α̇_ij = p_ijᵀv_ij,
+//! α̇_io = p_ioᵀv and J_o = ∂p_io/∂p, the analytic Jacobian of the distance vector to a
+//! cylinder: nothing is differentiated numerically.
+//!
+//! Which pairs pull (leader–follower). (4.124)/(4.173) sum the two-sided β over every
+//! vehicle in range, so every pair that ever came within sensing range would be held
+//! there; but the thesis's own formations (4.192) end with pairs 15 m apart and a 10 m
+//! sensing range, and its vehicles all start within 6.4 m of each other: a pull between
+//! all pairs traps those pairs at the sensing edge, a local minimum of V1 where
+//! p_e = −β′p_ij ≠ 0 (measured on c5-goal: 0.5 m). The link the laws need is
+//! follower–leader (the follower's reference is built from its leader, module
+//! `reference_follower`), so the pull acts on that pair only, from both ends so the pair's
+//! β stays one shared term of V1; every other pair, and every obstacle, gets the push
+//! alone. (4.168) puts obstacles in the same β, whose pull would draw a vehicle towards
+//! an obstacle at the edge of its range.
+
+use nalgebra::{Matrix3, Vector3};
+use swarm_schemas::Scenario;
+use swarm_schemas::scenario::{Cylinder, Role, TwoSided};
+
+use super::avoidance::{PairwiseAvoidance, Potential, TwoSidedAvoidance, alpha_of_distance};
+use crate::sensing::Neighbour;
+
+/// The avoidance a formation law applies.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Avoidance {
+    /// The one-sided β of (4.3) between every pair in range (virtual structure).
+    Pairwise(PairwiseAvoidance),
+    /// The two-sided β on leader–follower links, the push elsewhere and from obstacles.
+    LeaderFollower(LeaderFollowerAvoidance),
+}
+
+/// A, Ȧ and this vehicle's share of the avoidance potential at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AvoidanceField {
+    /// A = Σ_j β′_j p_ij + Σ_o β′_o p_io.
+    pub push: Vector3<f64>,
+    /// Ȧ, exact.
+    pub rate: Vector3<f64>,
+    /// ½ Σ_j β_ij + Σ_o β_io: the share of V1 (each pair is shared by its two vehicles).
+    pub potential: f64,
+}
+
+impl Avoidance {
+    /// The avoidance of vehicle `id` in a validated `scenario`: two-sided for the
+    /// leader–follower controllers, one-sided between the avoidance radii otherwise.
+    pub fn for_vehicle(scenario: &Scenario, id: u32) -> Self {
+        match scenario.controller.two_sided() {
+            Some(two_sided) => Avoidance::LeaderFollower(LeaderFollowerAvoidance::for_vehicle(
+                scenario, id, two_sided,
+            )),
+            None => Avoidance::Pairwise(PairwiseAvoidance::from_radii(
+                scenario.avoidance.inner_radius_m,
+                scenario.avoidance.outer_radius_m,
+            )),
+        }
+    }
+
+    /// The field at own position `p`, velocity `v`, with `neighbours` (relative
+    /// velocities required).
+    pub fn field(
+        &self,
+        p: &Vector3<f64>,
+        v: &Vector3<f64>,
+        neighbours: &[Neighbour],
+    ) -> AvoidanceField {
+        let mut field = AvoidanceField {
+            push: Vector3::zeros(),
+            rate: Vector3::zeros(),
+            potential: 0.0,
+        };
+        for n in neighbours {
+            let v_ij = n
+                .relative_velocity
+                .expect("avoidance needs the relative velocities (measured or estimated)");
+            let alpha = 0.5 * n.relative_position.norm_squared();
+            let beta = match self {
+                Avoidance::Pairwise(pairwise) => pairwise.potential(alpha),
+                Avoidance::LeaderFollower(lf) => lf.pair_potential(n.id, alpha),
+            };
+            field.add(
+                &beta,
+                &n.relative_position,
+                n.relative_position.dot(&v_ij),
+                &v_ij,
+            );
+            field.potential += 0.5 * beta.value;
+        }
+        if let Avoidance::LeaderFollower(lf) = self {
+            let sensing_alpha = alpha_of_distance(lf.sensing_m);
+            for c in &lf.obstacles {
+                // Inside an obstacle (a collision, which the supervisor counts) there is no
+                // outward direction to push along.
+                let Some((p_io, jacobian)) = obstacle_offset(c, p) else {
+                    continue;
+                };
+                let alpha = 0.5 * p_io.norm_squared();
+                if alpha <= sensing_alpha {
+                    let beta = lf.push(alpha);
+                    field.add(&beta, &p_io, p_io.dot(v), &(jacobian * v));
+                    field.potential += beta.value;
+                }
+            }
+        }
+        field
+    }
+}
+
+impl AvoidanceField {
+    /// One term β′ x, with rate β″ α̇ x + β′ ẋ.
+    fn add(&mut self, beta: &Potential, x: &Vector3<f64>, alpha_rate: f64, x_rate: &Vector3<f64>) {
+        self.push += beta.d1 * x;
+        self.rate += beta.d2 * alpha_rate * x + beta.d1 * x_rate;
+    }
+}
+
+/// The leader–follower avoidance of one vehicle (module doc).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LeaderFollowerAvoidance {
+    /// β of (4.169) between vehicles, pull as fixed in `TwoSidedAvoidance`.
+    pub pairs: TwoSidedAvoidance,
+    /// Whether the pull acts at all (`TwoSided::pull`).
+    pub pull: bool,
+    /// The vehicles this one is pulled towards: its leader, or a leader's followers.
+    pub pull_partners: Vec<u32>,
+    /// The known obstacle map; each is measured only while its surface is in range.
+    pub obstacles: Vec<Cylinder>,
+    pub sensing_m: f64,
+}
+
+impl LeaderFollowerAvoidance {
+    /// Vehicle `id` of a validated leader–follower `scenario` with the zones of `two_sided`.
+    pub fn for_vehicle(scenario: &Scenario, id: u32, two_sided: TwoSided) -> Self {
+        let groups = &scenario.fleet.groups;
+        let pull_partners = match scenario.role(id as usize) {
+            Some((g, Role::Leader)) => groups[g].followers.iter().map(|&f| f as u32).collect(),
+            Some((g, Role::Follower(_))) => vec![groups[g].leader as u32],
+            None => Vec::new(),
+        };
+        LeaderFollowerAvoidance {
+            pairs: TwoSidedAvoidance::new(
+                scenario.avoidance.safety_radius_m,
+                scenario.sensing.radius_m,
+                two_sided.delta_m2,
+                two_sided.avoidance_gain,
+            ),
+            pull: two_sided.pull,
+            pull_partners,
+            obstacles: scenario.cylinders(),
+            sensing_m: scenario.sensing.radius_m,
+        }
+    }
+
+    /// β between this vehicle and `other`: two-sided for a leader–follower link unless
+    /// the pull is switched off, the push alone otherwise (module doc).
+    fn pair_potential(&self, other: u32, alpha: f64) -> Potential {
+        if self.pull && self.pull_partners.contains(&other) {
+            self.pairs.potential(alpha)
+        } else {
+            self.push(alpha)
+        }
+    }
+
+    /// k_β (1 − h(α, α^S, α^S + δ))/α: the push of (4.169) alone, which is all an
+    /// obstacle gets (module doc).
+    fn push(&self, alpha: f64) -> Potential {
+        let p = PairwiseAvoidance {
+            a: self.pairs.safety,
+            b: self.pairs.safety + self.pairs.delta,
+        }
+        .potential(alpha);
+        let k = self.pairs.gain;
+        Potential {
+            value: k * p.value,
+            d1: k * p.d1,
+            d2: k * p.d2,
+        }
+    }
+}
+
+/// p_io = p − q_o and J_o = ∂p_io/∂p for a point outside the cylinder; `None` inside or
+/// on it.
+pub fn obstacle_offset(c: &Cylinder, p: &Vector3<f64>) -> Option<(Vector3<f64>, Matrix3<f64>)> {
+    if c.surface_distance((*p).into()) <= 0.0 {
+        return None;
+    }
+    let h = Vector3::new(p.x - c.centre_m[0], p.y - c.centre_m[1], 0.0);
+    let r = h.norm();
+    let mut dq = Matrix3::zeros();
+    let mut q = *p;
+    if r > c.radius_m {
+        // q_h = c + R e_r, ∂q_h/∂p_h = (R/r)(I − e_r e_rᵀ).
+        let e = h / r;
+        q.x = c.centre_m[0] + c.radius_m * e.x;
+        q.y = c.centre_m[1] + c.radius_m * e.y;
+        let tangential =
+            Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0) - e * e.transpose();
+        dq += (c.radius_m / r) * tangential;
+    } else {
+        dq[(0, 0)] = 1.0;
+        dq[(1, 1)] = 1.0;
+    }
+    // The solid spans z ∈ [−height, 0] (NED).
+    if p.z < -c.height_m {
+        q.z = -c.height_m;
+    } else if p.z > 0.0 {
+        q.z = 0.0;
+    } else {
+        dq[(2, 2)] = 1.0;
+    }
+    Some((p - q, Matrix3::identity() - dq))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const POST: Cylinder = Cylinder {
+        centre_m: [1.0, -2.0],
+        radius_m: 0.8,
+        height_m: 3.0,
+    };
+
+    #[test]
+    fn obstacle_offset_is_the_distance_vector_with_its_jacobian() {
+        let h = 1e-6;
+        // Beside the side wall, above the top, and beyond the rim.
+        for p in [
+            Vector3::new(3.0, -1.0, -1.5),
+            Vector3::new(1.2, -2.1, -4.0),
+            Vector3::new(3.0, 0.5, -5.0),
+        ] {
+            let (offset, jacobian) = obstacle_offset(&POST, &p).unwrap();
+            let d = POST.surface_distance(p.into());
+            assert!(
+                (offset.norm() - d).abs() < 1e-12,
+                "‖p_io‖ is the surface distance"
+            );
+            for k in 0..3 {
+                let e = Vector3::ith(k, h);
+                let (plus, _) = obstacle_offset(&POST, &(p + e)).unwrap();
+                let (minus, _) = obstacle_offset(&POST, &(p - e)).unwrap();
+                let column = (plus - minus) / (2.0 * h);
+                assert!(
+                    (column - jacobian.column(k)).norm() < 1e-6,
+                    "∂p_io/∂p_{k} at {p}"
+                );
+            }
+        }
+        assert!(obstacle_offset(&POST, &Vector3::new(1.0, -2.0, -1.0)).is_none());
+    }
+
+    fn leader_follower(pull: bool) -> Avoidance {
+        Avoidance::LeaderFollower(LeaderFollowerAvoidance {
+            pairs: TwoSidedAvoidance::new(0.3, 10.0, 0.5, 1.0),
+            pull,
+            pull_partners: vec![1],
+            obstacles: vec![POST],
+            sensing_m: 10.0,
+        })
+    }
+
+    fn neighbour(id: u32, x: f64) -> Neighbour {
+        Neighbour {
+            id,
+            relative_position: Vector3::new(x, 0.0, 0.0),
+            relative_velocity: Some(Vector3::new(0.1, 0.0, 0.0)),
+        }
+    }
+
+    #[test]
+    fn only_the_leader_follower_link_pulls_at_the_sensing_edge() {
+        let far = Vector3::new(50.0, 50.0, -1.0); // no obstacle in range
+        let v = Vector3::zeros();
+        let edge = [neighbour(1, 9.98)];
+        let pulled = leader_follower(true).field(&far, &v, &edge);
+        // The vehicle moves along −Ω = −A: a pull towards j (along −p_ij) has β′ > 0.
+        assert!(pulled.push.x > 0.0, "pulled: {}", pulled.push);
+        let other = [neighbour(2, 9.98)];
+        assert_eq!(
+            leader_follower(true).field(&far, &v, &other).push,
+            Vector3::zeros()
+        );
+        assert_eq!(
+            leader_follower(false).field(&far, &v, &edge).push,
+            Vector3::zeros()
+        );
+    }
+
+    #[test]
+    fn the_field_rate_is_the_derivative_of_the_field() {
+        // Beside the post and 0.7 m from vehicle 2: both pushes act.
+        let a = leader_follower(true);
+        let v = Vector3::new(0.3, -0.2, 0.1);
+        let v_2 = Vector3::new(-0.1, 0.4, 0.0);
+        let at = |t: f64| {
+            let p = Vector3::new(2.3, -1.5, -1.0) + t * v;
+            let n = Neighbour {
+                id: 2,
+                relative_position: p - (Vector3::new(2.8, -1.0, -1.0) + t * v_2),
+                relative_velocity: Some(v - v_2),
+            };
+            a.field(&p, &v, &[n])
+        };
+        let now = at(0.0);
+        assert!(now.push.norm() > 0.1);
+        let h = 1e-6;
+        let numeric = (at(h).push - at(-h).push) / (2.0 * h);
+        assert!(
+            (numeric - now.rate).norm() < 1e-5 * now.rate.norm().max(1.0),
+            "Ȧ {} vs {numeric}",
+            now.rate
+        );
+    }
+}
