@@ -54,7 +54,7 @@ impl FollowerTrajectory {
         let followers = scenario.reference.followers.as_ref()?;
         Some(FollowerTrajectory {
             leader: group.leader as u32,
-            offset: followers.formation.offset(k, group.followers.len()),
+            offset: followers.offset(group, k),
             motion: followers.motion.clone(),
             leader_position: Vector3::zeros(),
             leader_velocity: Vector3::zeros(),

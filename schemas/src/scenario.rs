@@ -419,6 +419,20 @@ pub struct C3Adaptation {
     pub max_mass_kg: f64,
     /// Largest principal moments, likewise: 1/Ĵ_k ≥ 1/max_inertia_kg_m2[k].
     pub max_inertia_kg_m2: [f64; 3],
+    /// Smallest mass and principal moments (both or neither): 1/m̂ ≤ 1/min_mass_kg and
+    /// 1/Ĵ_k ≤ 1/min_inertia_kg_m2[k], the two-sided projection (module `projection` of
+    /// the agent crate says why large initial errors need it). At most the nominal and
+    /// the true values. Without them the estimates are bounded below only, as in (2.19).
+    #[serde(default)]
+    pub min_mass_kg: Option<f64>,
+    #[serde(default)]
+    pub min_inertia_kg_m2: Option<[f64; 3]>,
+    /// Bound on every axis of d̂_v (m/s²) and of d̂_ω (rad/s²): the estimates are projected
+    /// onto [−bound, bound], which must hold the truth's disturbances. Unbounded without.
+    #[serde(default)]
+    pub max_velocity_disturbance_m_s2: Option<f64>,
+    #[serde(default)]
+    pub max_angular_disturbance_rad_s2: Option<f64>,
 }
 
 /// The two-sided β of (4.120)/(4.169) that Controllers 4 and 5 use: a push near the

@@ -51,7 +51,7 @@ pub fn tracking_error(
         Some((g, Role::Follower(k))) => {
             let group = &scenario.fleet.groups[g];
             let followers = scenario.reference.followers.as_ref().expect("validated");
-            let base = followers.formation.offset(k, group.followers.len());
+            let base = followers.offset(group, k);
             let [l, ..] = followers.motion.offset_at(base, time_s);
             let leader = Vector3::from(frame[group.leader].position);
             let mut r = ReferenceTrajectory::for_vehicle(&scenario.reference, 0, 1).at(time_s);

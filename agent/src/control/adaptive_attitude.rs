@@ -36,7 +36,7 @@
 //! angular acceleration) from a torque; (4.106) drops the ½ of ‖ω_e‖². The law above is
 //! what V4 itself gives (DESIGN.md).
 
-use nalgebra::{SMatrix, UnitQuaternion, Vector1, Vector3};
+use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector1, Vector3};
 
 use super::adaptive_backstepping::{AdaptationRates, AdaptiveBackstepping, Parametrization};
 use super::attitude::{AttitudeGains, AttitudeReference, AttitudeTracking};
@@ -71,13 +71,18 @@ fn gyroscopic_products(rate: &Vector3<f64>) -> Vector3<f64> {
 impl AdaptiveAttitude {
     /// The loop with gains k3, k4, starting from the nominal principal moments `inertia`
     /// (θ̂1k = 1/J_k or Ĵ_k = J_k by `parametrization`, ĉ = c(J), d̂_ω = 0). `bounds` are
-    /// the projection bounds ς per axis in the units of the estimate (1/(kg m²) for
-    /// `Inverse`, kg m² for `Direct`). `rates`: γ1 of the gain; Γ2 = [γ_c, γ_d].
+    /// the projection bounds [lower, upper] per axis in the units of the estimate
+    /// (1/(kg m²) for `Inverse`, kg m² for `Direct`), `disturbance_bound` that of |d̂_ωk|.
+    /// `rates`: γ1 of the gain; Γ2 = [γ_c, γ_d].
+    ///
+    /// ĉ is kept in [−1, 1], which holds every rigid body: principal moments satisfy the
+    /// triangle inequality J_z ≤ J_x + J_y (and cyclically), so |J_y − J_z| ≤ J_x.
     pub fn new(
         gains: AttitudeGains,
         parametrization: Parametrization,
         inertia: &Vector3<f64>,
-        bounds: &Vector3<f64>,
+        bounds: &[Vector3<f64>; 2],
+        disturbance_bound: f64,
         rates: AdaptationRates<2>,
     ) -> Self {
         let c = gyroscopic_coefficients(inertia);
@@ -89,10 +94,11 @@ impl AdaptiveAttitude {
             AdaptiveBackstepping::new(
                 parametrization,
                 gain,
-                bounds[k],
+                bounds[0][k],
                 SMatrix::<f64, 1, 2>::new(c[k], 0.0),
                 rates,
             )
+            .with_bounds(bounds[1][k], SVector::<f64, 2>::new(1.0, disturbance_bound))
         });
         AdaptiveAttitude { gains, axes }
     }
@@ -147,6 +153,11 @@ impl AdaptiveAttitude {
         self.axes.map(|law| law.projected())
     }
 
+    /// Whether the last update ended an estimate on one of its bounds.
+    pub fn projecting(&self) -> bool {
+        self.axes.iter().any(|law| law.projecting())
+    }
+
     /// ĉ, the estimated gyroscopic coefficients.
     pub fn gyroscopic(&self) -> Vector3<f64> {
         Vector3::from_fn(|k, _| self.axes[k].weights()[(0, 0)])
@@ -185,8 +196,10 @@ mod tests {
         let truth = Vector3::new(25e-3, 22e-3, 40e-3);
         let d_omega = Vector3::new(0.3, -0.5, 0.7);
         let bounds = match parametrization {
-            Parametrization::Inverse => Vector3::repeat(1.0 / 0.1),
-            Parametrization::Direct => Vector3::repeat(5e-3),
+            Parametrization::Inverse => {
+                [Vector3::repeat(1.0 / 0.1), Vector3::repeat(f64::INFINITY)]
+            }
+            Parametrization::Direct => [Vector3::repeat(5e-3), Vector3::repeat(f64::INFINITY)],
         };
         let rates = AdaptationRates {
             gain: match parametrization {
@@ -200,6 +213,7 @@ mod tests {
             parametrization,
             &nominal,
             &bounds,
+            f64::INFINITY,
             rates,
         );
         let mut attitude = UnitQuaternion::from_euler_angles(1.0, -0.6, 2.0);

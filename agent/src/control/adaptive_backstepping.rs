@@ -41,7 +41,10 @@
 //! Projection (2.19) keeps the gain estimate at or above its bound ς (a lower bound on θ1
 //! for `Inverse`, on b for `Direct`); it needs ς ≤ the true value. When it stops an update
 //! the dropped term keeps its sign: at θ̂1 ≤ ς ≤ θ1, θ̃1 ≥ 0 and the update γ1 x2eᵀu < 0, so
-//! θ̃1 x2eᵀu ≤ 0 (likewise for b̂); hence V̇ ≤ −k1‖x1e‖² − k2‖x2e‖² throughout.
+//! θ̃1 x2eᵀu ≤ 0 (likewise for b̂); hence V̇ ≤ −k1‖x1e‖² − k2‖x2e‖² throughout. The same
+//! holds for an optional upper bound on the gain and a box [−b_j, b_j] on each weight
+//! column ([`AdaptiveBackstepping::with_bounds`], module `projection`), as long as the
+//! truth lies inside.
 //!
 //! The updates use the input actually applied (u_a, e.g. T·R(Q)e3 with the measured
 //! attitude, or a thrust-limited force) rather than the designed one: then θ1 u_a − w
@@ -81,7 +84,11 @@ pub struct AdaptiveBackstepping<const N: usize, const P: usize> {
     gain: ProjectedEstimate,
     /// Θ̂2, row k for axis k.
     weights: SMatrix<f64, N, P>,
+    /// |θ̂2kj| ≤ weight_bounds[j]; ∞ for none.
+    weight_bounds: SVector<f64, P>,
     rates: AdaptationRates<P>,
+    /// The last update met a bound.
+    projecting: bool,
 }
 
 impl<const N: usize, const P: usize> AdaptiveBackstepping<N, P> {
@@ -96,10 +103,32 @@ impl<const N: usize, const P: usize> AdaptiveBackstepping<N, P> {
     ) -> Self {
         AdaptiveBackstepping {
             parametrization,
-            gain: ProjectedEstimate::new(gain, lower_bound),
+            gain: ProjectedEstimate::new(gain, lower_bound, f64::INFINITY),
             weights,
+            weight_bounds: SVector::repeat(f64::INFINITY),
             rates,
+            projecting: false,
         }
+    }
+
+    /// The same law with the gain estimate also kept at or below `upper` and each weight
+    /// of column j in [−weight_bounds[j], weight_bounds[j]] (∞ for no bound); the initial
+    /// estimates are moved inside.
+    pub fn with_bounds(mut self, upper: f64, weight_bounds: SVector<f64, P>) -> Self {
+        self.gain = ProjectedEstimate::new(self.gain.value, self.gain.lower, upper);
+        self.weight_bounds = weight_bounds;
+        for k in 0..N {
+            for j in 0..P {
+                let b = weight_bounds[j];
+                self.weights[(k, j)] = self.weights[(k, j)].clamp(-b, b);
+            }
+        }
+        self
+    }
+
+    /// Whether the last update ended an estimate on one of its bounds.
+    pub fn projecting(&self) -> bool {
+        self.projecting
     }
 
     /// Θ̂2φ: the known-regressor compensation, row k = θ̂2kᵀφ_k.
@@ -151,10 +180,15 @@ impl<const N: usize, const P: usize> AdaptiveBackstepping<N, P> {
             }
         };
         self.gain.update(gain_rate, dt);
+        self.projecting = self.gain.at_bound();
         for k in 0..N {
             for j in 0..P {
-                self.weights[(k, j)] +=
-                    dt * self.rates.weights[j] * velocity_error[k] * regressor[(k, j)];
+                // The box's projection: an Euler step clamped at the face it would cross.
+                let b = self.weight_bounds[j];
+                let w = self.weights[(k, j)]
+                    + dt * self.rates.weights[j] * velocity_error[k] * regressor[(k, j)];
+                self.weights[(k, j)] = w.clamp(-b, b);
+                self.projecting |= w.abs() >= b;
             }
         }
     }

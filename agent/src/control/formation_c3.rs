@@ -110,12 +110,16 @@ pub struct AdaptiveSetup {
     /// Nominal mass and principal moments: the estimates' starting points.
     pub nominal_mass: f64,
     pub nominal_inertia: Vector3<f64>,
-    /// ς of the translational gain estimate (1/kg for `Inverse`, kg for `Direct`).
-    pub mass_bound: f64,
+    /// [lower, upper] of the translational gain estimate (1/kg for `Inverse`, kg for
+    /// `Direct`); the lower one is ς of (2.19), the upper ∞ unless given.
+    pub mass_bounds: [f64; 2],
     /// γ1v; Γ2v = [γ2v].
     pub translation_rates: AdaptationRates<1>,
-    /// ς per axis of the rotational gain estimates.
-    pub inertia_bounds: Vector3<f64>,
+    /// [lower, upper] per axis of the rotational gain estimates.
+    pub inertia_bounds: [Vector3<f64>; 2],
+    /// |d̂_v| and |d̂_ω| bounds per axis (∞ for none).
+    pub velocity_disturbance_bound: f64,
+    pub angular_disturbance_bound: f64,
     /// γ1ω; Γ2ω = [γ_c, γ2ω].
     pub attitude_rates: AdaptationRates<2>,
     pub limits: ThrustLimits,
@@ -136,12 +140,23 @@ impl AdaptiveSetup {
             parametrization: Parametrization::Inverse,
             nominal_mass: params.mass_kg,
             nominal_inertia: Vector3::from(params.inertia_kg_m2),
-            mass_bound: 1.0 / a.max_mass_kg,
+            mass_bounds: [
+                1.0 / a.max_mass_kg,
+                a.min_mass_kg.map_or(f64::INFINITY, |m| 1.0 / m),
+            ],
             translation_rates: AdaptationRates {
                 gain: a.inverse_mass_rate,
                 weights: Vector1::new(a.velocity_disturbance_rate),
             },
-            inertia_bounds: Vector3::from(a.max_inertia_kg_m2).map(|j| 1.0 / j),
+            inertia_bounds: [
+                Vector3::from(a.max_inertia_kg_m2).map(|j| 1.0 / j),
+                a.min_inertia_kg_m2
+                    .map_or(Vector3::repeat(f64::INFINITY), |j| {
+                        Vector3::from(j).map(|j| 1.0 / j)
+                    }),
+            ],
+            velocity_disturbance_bound: a.max_velocity_disturbance_m_s2.unwrap_or(f64::INFINITY),
+            angular_disturbance_bound: a.max_angular_disturbance_rad_s2.unwrap_or(f64::INFINITY),
             attitude_rates: AdaptationRates {
                 gain: a.inverse_inertia_rate,
                 weights: Vector2::new(a.gyroscopic_rate, a.angular_disturbance_rate),
@@ -276,15 +291,20 @@ impl FormationC3 {
             translation: AdaptiveBackstepping::new(
                 setup.parametrization,
                 mass_gain,
-                setup.mass_bound,
+                setup.mass_bounds[0],
                 SMatrix::zeros(),
                 setup.translation_rates,
+            )
+            .with_bounds(
+                setup.mass_bounds[1],
+                SMatrix::<f64, 1, 1>::new(setup.velocity_disturbance_bound),
             ),
             attitude: AdaptiveAttitude::new(
                 setup.attitude,
                 setup.parametrization,
                 &setup.nominal_inertia,
                 &setup.inertia_bounds,
+                setup.angular_disturbance_bound,
                 setup.attitude_rates,
             ),
             saturation: Vector3::zeros(),
@@ -385,7 +405,7 @@ impl Controller for FormationC3 {
             .adapt(&compensated, &-thrust_vector, &unit, self.period);
         self.saturation += self.period * (-k2 * self.saturation + (demanded - force));
         self.attitude.adapt(&attitude, self.period);
-        let projecting = self.projected().iter().any(|p| p.value == p.lower);
+        let projecting = self.translation.projecting() || self.attitude.projecting();
         if let Some(step) = &mut self.last {
             step.projecting = projecting;
         }

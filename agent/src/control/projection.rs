@@ -1,40 +1,57 @@
-//! The projection operator of (2.19), which keeps an adaptive estimate away from zero.
+//! The projection operator of (2.19), which keeps an adaptive estimate away from zero,
+//! and its two-sided form on an interval [ς_lo, ς_hi] known to contain the truth.
+//!
+//! Why an upper bound too: (2.19) alone keeps V̇ ≤ 0, but only V bounds the estimates, and
+//! V starts large when the errors do (a formation 11 m from its reference with k1 = 3
+//! demands 33 m/s): 1/Ĵ was measured at 7.6 times its true value in such a take-off, the
+//! attitude loop flipped the vehicle and it fell. Projection onto any convex set that
+//! holds the truth keeps the Lyapunov argument (Krstić, Kanellakopoulos, Kokotović 1995,
+//! §E): at the upper face θ̂ ≥ ς_hi ≥ θ, θ̃ ≤ 0, and the update it stops is positive, so the
+//! dropped term θ̃·τ is ≤ 0, as at the lower face.
 
-/// proj(τ) of (2.19) for the lower bound ς_m: the update τ passes unless θ̂ is already at
-/// or below the bound and τ would push it further down. Thesis (2.19).
-pub fn project(estimate: f64, update: f64, lower: f64) -> f64 {
+/// proj(τ) of (2.19) on [lower, upper]: the update τ passes unless θ̂ is already at or
+/// beyond a bound and τ would push it further out. Thesis (2.19) for the lower bound.
+pub fn project(estimate: f64, update: f64, lower: f64, upper: f64) -> f64 {
     // Z = ς_m − θ̂ and ∂Z/∂θ̂ = −1, so "Z > 0 and Z_θ̂ τ > 0" is "θ̂ < ς_m and τ < 0".
-    if estimate < lower && update < 0.0 {
+    if (estimate < lower && update < 0.0) || (estimate > upper && update > 0.0) {
         0.0
     } else {
         update
     }
 }
 
-/// An estimate θ̂ ≥ ς_m integrated in discrete time with the projected update law.
+/// An estimate θ̂ ∈ [ς_lo, ς_hi] integrated in discrete time with the projected update law.
 ///
-/// In continuous time (2.19) alone keeps θ̂ ≥ ς_m. One explicit Euler step from just above
-/// the bound can still cross it, so the step is also clamped at ς_m: the discrete-time
+/// In continuous time (2.19) alone keeps θ̂ in its interval. One explicit Euler step from
+/// just inside a bound can still cross it, so the step is also clamped: the discrete-time
 /// counterpart of the same operator, and what (2.20) promises.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ProjectedEstimate {
     pub value: f64,
     pub lower: f64,
+    /// ∞ for the one-sided (2.19).
+    pub upper: f64,
 }
 
 impl ProjectedEstimate {
-    /// Starts at `initial`, raised to `lower` if below it.
-    pub fn new(initial: f64, lower: f64) -> Self {
+    /// Starts at `initial`, moved into [`lower`, `upper`] if outside it.
+    pub fn new(initial: f64, lower: f64, upper: f64) -> Self {
         ProjectedEstimate {
-            value: initial.max(lower),
+            value: initial.clamp(lower, upper),
             lower,
+            upper,
         }
     }
 
-    /// θ̂ ← θ̂ + dt·proj(τ), never below ς_m.
+    /// θ̂ ← θ̂ + dt·proj(τ), kept in [ς_lo, ς_hi].
     pub fn update(&mut self, update: f64, dt: f64) {
-        let rate = project(self.value, update, self.lower);
-        self.value = (self.value + dt * rate).max(self.lower);
+        let rate = project(self.value, update, self.lower, self.upper);
+        self.value = (self.value + dt * rate).clamp(self.lower, self.upper);
+    }
+
+    /// Whether the estimate sits on one of its bounds.
+    pub fn at_bound(&self) -> bool {
+        self.value == self.lower || self.value == self.upper
     }
 }
 
@@ -44,25 +61,29 @@ mod tests {
     use proptest::prelude::*;
 
     #[test]
-    fn passes_updates_away_from_the_bound() {
-        assert_eq!(project(2.0, -3.0, 1.0), -3.0);
-        assert_eq!(project(0.5, 3.0, 1.0), 3.0);
-        assert_eq!(project(0.5, -3.0, 1.0), 0.0);
+    fn passes_updates_away_from_the_bounds() {
+        assert_eq!(project(2.0, -3.0, 1.0, f64::INFINITY), -3.0);
+        assert_eq!(project(0.5, 3.0, 1.0, f64::INFINITY), 3.0);
+        assert_eq!(project(0.5, -3.0, 1.0, f64::INFINITY), 0.0);
+        assert_eq!(project(5.5, 3.0, 1.0, 5.0), 0.0);
+        assert_eq!(project(5.5, -3.0, 1.0, 5.0), -3.0);
     }
 
     proptest! {
         #[test]
-        fn projection_keeps_estimate_above_bound(
+        fn projection_keeps_estimate_between_its_bounds(
             initial in 0.0..5.0f64,
             lower in 0.01..2.0f64,
+            width in 0.1..4.0f64,
             updates in proptest::collection::vec(-100.0..100.0f64, 1..200),
             dt in 1e-4..1e-1f64,
         ) {
-            let mut estimate = ProjectedEstimate::new(initial, lower);
+            let upper = lower + width;
+            let mut estimate = ProjectedEstimate::new(initial, lower, upper);
             for u in updates {
                 let before = estimate.value;
                 estimate.update(u, dt);
-                prop_assert!(estimate.value >= lower);
+                prop_assert!(estimate.value >= lower && estimate.value <= upper);
                 // |proj(τ)| ≤ |τ| (2.20): a step never moves farther than the raw update.
                 prop_assert!((estimate.value - before).abs() <= dt * u.abs() + 1e-12);
             }

@@ -83,12 +83,17 @@ fn setup(gains: &Ch3QuaternionGains, params: &QuadrotorParams) -> AdaptiveSetup 
         parametrization: Parametrization::Direct,
         nominal_mass: params.mass_kg,
         nominal_inertia: Vector3::from(params.inertia_kg_m2),
-        mass_bound: a.min_mass_kg,
+        mass_bounds: [a.min_mass_kg, f64::INFINITY],
         translation_rates: AdaptationRates {
             gain: a.mass_rate,
             weights: Vector1::new(a.velocity_disturbance_rate),
         },
-        inertia_bounds: Vector3::from(a.min_inertia_kg_m2),
+        inertia_bounds: [
+            Vector3::from(a.min_inertia_kg_m2),
+            Vector3::repeat(f64::INFINITY),
+        ],
+        velocity_disturbance_bound: f64::INFINITY,
+        angular_disturbance_bound: f64::INFINITY,
         attitude_rates: AdaptationRates {
             gain: a.inertia_rate,
             weights: Vector2::new(a.gyroscopic_rate, a.angular_disturbance_rate),

@@ -4,8 +4,10 @@
 //! Leader of group g tracks p_Ldg(t) = p_d(t) + L_Lg(t) with
 //! L_Lg(t) = σ(t)·R_z(θ(t))·L⁰_g, L⁰_g = `reference.formation.offset(g, groups)`;
 //! follower k of group g tracks p_Fgk(t) = p_Lg(t) + L_Fgk(t) with
-//! L_Fgk(t) = σ_F(t)·R_z(θ_F(t))·L⁰_Fk, L⁰_Fk = `reference.followers.formation.offset(k,
-//! followers in g)` (k counted from 0 in the group's `followers` list). The thesis's
+//! L_Fgk(t) = σ_F(t)·R_z(θ_F(t))·L⁰_Fk, L⁰_Fk = `formation.offset(k, followers in g)` (k
+//! counted from 0 in the group's `followers` list), with the group's own `formation` if it
+//! has one (thesis (4.162) gives each group its shape) and `reference.followers.formation`
+//! otherwise. The thesis's
 //! (4.165)–(4.167) only ask the offsets to be smooth and bounded with their derivatives;
 //! the rotation angle θ and scale σ are `Signal`s, so every derivative is exact.
 
@@ -14,11 +16,14 @@ use serde::{Deserialize, Serialize};
 use super::{FormationSpec, Signal};
 
 /// One group of `fleet.groups`: vehicle indices, counted from 0.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Group {
     pub leader: usize,
     pub followers: Vec<usize>,
+    /// This group's follower offsets, in place of `reference.followers.formation`.
+    #[serde(default)]
+    pub formation: Option<FormationSpec>,
 }
 
 /// `reference.followers`: the followers' offsets from their leader.
@@ -28,6 +33,17 @@ pub struct FollowerReference {
     pub formation: FormationSpec,
     #[serde(default)]
     pub motion: FormationMotion,
+}
+
+impl FollowerReference {
+    /// L⁰_F of follower `k` of `group` (module doc).
+    pub fn offset(&self, group: &Group, k: usize) -> [f64; 3] {
+        group
+            .formation
+            .as_ref()
+            .unwrap_or(&self.formation)
+            .offset(k, group.followers.len())
+    }
 }
 
 /// How a formation's offsets move: rotated by θ(t) about the vertical (NED z) axis

@@ -462,6 +462,15 @@ fn group_offsets_count_groups_and_followers() {
     assert_eq!(p.len(), 1, "{p:?}");
     assert_eq!(p[0].key, "reference.followers.formation.offsets_m");
     assert!(p[0].message.contains("group 0 has 3 followers"), "{p:?}");
+    // A group's own formation replaces the shared one, and must fit that group.
+    let text = grouped().replace(
+        "followers = [9, 10, 11]",
+        "followers = [9, 10, 11], formation = { kind = \"offsets\", offsets_m = [[0.0, 3.0, 0.0]] }",
+    );
+    let p = group_problems(&text);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert_eq!(p[0].key, "fleet.groups.2.formation.offsets_m");
+    assert!(p[0].message.contains("group 2 has 3 followers"), "{p:?}");
 }
 
 #[test]

@@ -376,15 +376,25 @@ fn check_groups(c: &mut Checker, s: &Scenario) {
         );
         return;
     };
-    if let FormationSpec::Offsets { offsets_m } = &f.formation
-        && let Some((g, group)) = groups
-            .iter()
-            .enumerate()
-            .find(|(_, group)| group.followers.len() != offsets_m.len())
-    {
+    check_formation(c, "reference.followers.formation", &f.formation, None);
+    // A shared formation that fits no group is reported once, at the first misfit.
+    let mut shared_misfit = false;
+    for (g, group) in groups.iter().enumerate() {
+        let (key, formation) = match &group.formation {
+            Some(own) => {
+                let key = format!("fleet.groups.{g}.formation");
+                check_formation(c, &key, own, None);
+                (key, own)
+            }
+            None if shared_misfit => continue,
+            None => ("reference.followers.formation".to_owned(), &f.formation),
+        };
+        if let FormationSpec::Offsets { offsets_m } = formation
+            && offsets_m.len() != group.followers.len()
         {
+            shared_misfit |= group.formation.is_none();
             c.fail(
-                "reference.followers.formation.offsets_m",
+                format!("{key}.offsets_m"),
                 format!(
                     "has {} offsets but group {g} has {} followers",
                     offsets_m.len(),
@@ -393,7 +403,6 @@ fn check_groups(c: &mut Checker, s: &Scenario) {
             );
         }
     }
-    check_formation(c, "reference.followers.formation", &f.formation, None);
     check_motion(
         c,
         "reference.followers.motion",
@@ -566,6 +575,51 @@ fn check_c3_adaptation(c: &mut Checker, s: &Scenario, a: &super::C3Adaptation) {
         ],
     );
     check_projection_bounds(c, s, Bound::Upper, a.max_mass_kg, &a.max_inertia_kg_m2);
+    match (a.min_mass_kg, &a.min_inertia_kg_m2) {
+        (Some(mass), Some(inertia)) => {
+            check_projection_bounds(c, s, Bound::Lower, mass, inertia);
+        }
+        (None, None) => {}
+        _ => c.fail(
+            "controller.adaptation",
+            "min_mass_kg and min_inertia_kg_m2 come together (the two-sided projection of 1/m̂ and 1/Ĵ)",
+        ),
+    }
+    let truth = s.truth.clone().unwrap_or_default();
+    for (name, bound, signals, noise) in [
+        (
+            "max_velocity_disturbance_m_s2",
+            a.max_velocity_disturbance_m_s2,
+            &truth.velocity_disturbance,
+            truth.noise.as_ref().map(|n| n.velocity),
+        ),
+        (
+            "max_angular_disturbance_rad_s2",
+            a.max_angular_disturbance_rad_s2,
+            &truth.angular_disturbance,
+            truth.noise.as_ref().map(|n| n.angular),
+        ),
+    ] {
+        let Some(bound) = bound else { continue };
+        let key = format!("controller.adaptation.{name}");
+        if !c.positive(&key, bound) {
+            continue;
+        }
+        let peak = (0..3)
+            .map(|k| {
+                let sg = &signals[k];
+                let drift = (sg.rate * s.timing.duration_s).abs();
+                let ripple: f64 = sg.sines.iter().map(|w| w.amplitude.abs()).sum();
+                sg.offset.abs() + drift + ripple + noise.map_or(0.0, |n| n[k].abs())
+            })
+            .fold(0.0, f64::max);
+        if bound < peak {
+            c.fail(
+                key,
+                format!("must be at least the largest true disturbance ({peak:.6}), got {bound}: the projection would cut off the truth"),
+            );
+        }
+    }
 }
 
 /// Controller 5: point masses, or quadrotors with an attitude loop.
