@@ -129,6 +129,15 @@ pub fn assert_meets_claims(
             agent.final_heading_error_rad
         );
     }
+    if let Some(range) = &summary.leader_range {
+        assert!(
+            range.out_of_range_s <= s.expect.leader_out_of_range_s,
+            "{name}: follower {:?} spent {:.3} s beyond its leader's sensing radius (widest {:.3} m)",
+            range.out_of_range_follower,
+            range.out_of_range_s,
+            range.widest_m
+        );
+    }
     assert_eq!(summary.commands_rejected, 0);
     summary
 }

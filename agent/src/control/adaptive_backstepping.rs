@@ -307,6 +307,43 @@ mod tests {
         assert!(e1 < 1e-2 && e2 < 1e-2, "errors {e1}, {e2}");
     }
 
+    #[test]
+    fn bounds_hold_the_gain_and_the_weights_inside_their_intervals() {
+        let rates = AdaptationRates {
+            gain: 1.0,
+            weights: Vector1::new(1.0),
+        };
+        let mut law = AdaptiveBackstepping::<1, 1>::new(
+            Parametrization::Inverse,
+            2.0,
+            1.0,
+            Matrix1::new(5.0),
+            rates,
+        )
+        .with_bounds(3.0, Vector1::new(2.0));
+        assert_eq!(law.weights()[0], 2.0, "the start is moved inside the box");
+        // x2e u > 0 raises θ̂1 and x2e φ > 0 raises θ̂2: both run into their upper faces.
+        for _ in 0..100 {
+            law.adapt(
+                &Vector1::new(1.0),
+                &Vector1::new(1.0),
+                &Matrix1::new(1.0),
+                0.1,
+            );
+        }
+        assert_eq!((law.gain_estimate(), law.weights()[0]), (3.0, 2.0));
+        assert!(law.projecting());
+        // Away from the faces the updates pass again.
+        law.adapt(
+            &Vector1::new(-1.0),
+            &Vector1::new(1.0),
+            &Matrix1::new(1.0),
+            0.1,
+        );
+        assert!(law.gain_estimate() < 3.0 && law.weights()[0] < 2.0);
+        assert!(!law.projecting());
+    }
+
     /// Controller 3's translational loop on one axis, ẋ2 = g − θ1 F + θ2 with the force
     /// F = (k2 x2e + x1e − α̇ + g + θ̂2)/θ̂1 of (4.96): the update fed ū = −F (the sign V
     /// gives, module doc) keeps V non-increasing; fed +F, as the printed (4.97)

@@ -125,8 +125,10 @@ impl Controller for FormationC1 {
             leader_link: self.reference.link(),
             ..Telemetry::default()
         };
-        // v̇ = g e3 − F once the attitude has followed.
-        let acceleration = gravity - force;
+        // v̇ = g e3 − (T/m) R_Qᵀ(Q) e3 with the measured attitude: what the command does
+        // now, not what F asks for once the attitude has followed (in a take-off the two
+        // differ by metres per second squared, and a follower would copy the difference).
+        let acceleration = gravity - (shaped.thrust / self.mass) * (own.attitude * Vector3::z());
         self.beacon = self
             .reference
             .beacon(self.id, perception, &r, &acceleration);

@@ -242,6 +242,9 @@ pub struct FormationC3 {
     beacon: Option<Beacon>,
 }
 
+/// Height above the ground (m) below which a vehicle counts as resting on it.
+const GROUND_CLEARANCE_M: f64 = 0.01;
+
 /// φ = 1 on every axis: d_v enters each axis as a constant.
 fn unit_regressor() -> SMatrix<f64, 3, 1> {
     SMatrix::<f64, 3, 1>::repeat(1.0)
@@ -392,19 +395,25 @@ impl Controller for FormationC3 {
             leader_link: self.reference.link(),
             ..Telemetry::default()
         };
-        // v̇ = g e3 − θ1 u + d_v ≈ g e3 − F + d̂_v once the attitude has followed.
-        let acceleration = gravity - force + d_v;
+        // v̇ = g e3 − θ1 u + d_v, estimated with the applied u (as for Controller 1).
+        let acceleration = gravity - gain * thrust_vector + d_v;
         self.beacon = self
             .reference
             .beacon(self.id, perception, &r, &acceleration);
 
         // (4.97), (4.109) as derived in the module doc: the input enters v̇ as −θ1 u, and
-        // the part ξ of v_e that the thrust limits cause is left out.
-        let compensated = e.velocity - self.saturation;
-        self.translation
-            .adapt(&compensated, &-thrust_vector, &unit, self.period);
+        // the part ξ of v_e that the thrust limits cause is left out. On the ground the
+        // plant is not (4.81): the ground's reaction holds the vehicle whatever the
+        // thrust, and adapting to it drove 1/m̂ to its ceiling (thrust below weight) and
+        // d̂_v to an upward bias, so a follower that had fallen never took off again
+        // (measured on c4-one-leader). The estimates wait until the vehicle is airborne.
+        if own.position.z < -GROUND_CLEARANCE_M {
+            let compensated = e.velocity - self.saturation;
+            self.translation
+                .adapt(&compensated, &-thrust_vector, &unit, self.period);
+            self.attitude.adapt(&attitude, self.period);
+        }
         self.saturation += self.period * (-k2 * self.saturation + (demanded - force));
-        self.attitude.adapt(&attitude, self.period);
         let projecting = self.translation.projecting() || self.attitude.projecting();
         if let Some(step) = &mut self.last {
             step.projecting = projecting;

@@ -13,7 +13,8 @@ use swarm_agent::role::FormationReference;
 use swarm_agent::sensing::{Perception, Sensing};
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::{
-    C1Gains, ControllerSpec, PathSpec, StartLayout, Truth, Variation, VehicleModel,
+    C1Gains, C3Gains, C4Gains, ControllerSpec, PathSpec, StartLayout, Truth, Variation,
+    VehicleModel,
 };
 use swarm_schemas::wire::{Telemetry, VehicleState};
 use swarm_supervisor::in_process;
@@ -51,15 +52,15 @@ impl EstimateWatch {
             panic!("{}: not a quadrotor scenario", s.name);
         };
         let (mass_floor, inertia_floor, mass_ceiling, inertia_ceiling) = match &s.controller {
-            ControllerSpec::C3(g) => {
-                let a = &g.adaptation;
-                (
-                    1.0 / a.max_mass_kg,
-                    a.max_inertia_kg_m2.map(|j| 1.0 / j),
-                    10.0 / q.mass_kg,
-                    q.inertia_kg_m2.map(|j| 10.0 / j),
-                )
-            }
+            ControllerSpec::C3(C3Gains { adaptation: a, .. })
+            | ControllerSpec::C4(C4Gains { adaptation: a, .. }) => (
+                1.0 / a.max_mass_kg,
+                a.max_inertia_kg_m2.map(|j| 1.0 / j),
+                a.min_mass_kg.map_or(10.0 / q.mass_kg, |m| 1.0 / m),
+                a.min_inertia_kg_m2
+                    .unwrap_or(q.inertia_kg_m2.map(|j| j / 10.0))
+                    .map(|j| 1.0 / j),
+            ),
             ControllerSpec::Ch3Quaternion(g) => {
                 let a = &g.adaptation;
                 (
@@ -144,7 +145,7 @@ impl Progress for EstimateWatch {
     }
 }
 
-fn assert_meets_claims_with_bounded_estimates(name: &str) {
+pub(crate) fn assert_meets_claims_with_bounded_estimates(name: &str) {
     let s = scenario(name);
     let mut watch = EstimateWatch::new(&s);
     assert_meets_claims(&s, &mut watch);

@@ -6,5 +6,6 @@ mod cli;
 mod closed_loop;
 mod controller2;
 mod controller3;
+mod controller4;
 mod controller5;
 mod processes;
