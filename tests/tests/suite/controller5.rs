@@ -6,7 +6,7 @@ use swarm_schemas::Scenario;
 use swarm_schemas::scenario::{
     C5Gains, ControllerSpec, Cylinder, FormationSpec, ObstacleSpec, PathSpec, Signal, StartLayout,
 };
-use swarm_schemas::wire::{FrameHeader, VehicleState};
+use swarm_schemas::wire::{FrameHeader, Telemetry, VehicleState};
 use swarm_supervisor::in_process;
 use swarm_supervisor::progress::Progress;
 use swarm_tests::{assert_meets_claims, scenario};
@@ -208,4 +208,125 @@ fn a_post_on_the_path_is_avoided_and_the_goal_still_reached() {
         "a vehicle touched the post ({clearance:.3} m)"
     );
     assert_eq!(summary.collisions, 0);
+}
+
+/// How long a vehicle's avoidance term must have been idle before its error is held to
+/// the file's tolerance. With A = 0, (4.177)–(4.188) leave ṗ_e = −k1 p_e + v_e,
+/// v̇_e = −p_e − k2 v_e, whose slower pole at k1 = 2, k2 = 5 is −2.38 /s: 2 s is almost
+/// five of its time constants, enough for a metre of error to shrink to a centimetre. A
+/// vehicle whose A vanished a moment before the end is still on its way back.
+const SETTLE_S: f64 = 2.0;
+
+/// The follower–leader range of [`LeaderRange`] and, per vehicle, the last time its
+/// avoidance term A (`Telemetry::avoidance`, neighbours and obstacles) was non-zero.
+struct AvoidanceWatch<'a> {
+    range: LeaderRange<'a>,
+    last_active_s: Vec<Option<f64>>,
+}
+
+impl Progress for AvoidanceWatch<'_> {
+    fn advance(&mut self, _: u64, _: u64) {}
+
+    fn frame(&mut self, header: &FrameHeader, frame: &[VehicleState]) {
+        self.range.frame(header, frame);
+    }
+
+    fn telemetry(&mut self, time_s: f64, t: &Telemetry) {
+        if t.avoidance != [0.0; 3] {
+            self.last_active_s[t.id as usize] = Some(time_s);
+        }
+    }
+}
+
+/// Runs a c5 scenario with obstacles against what the thesis claims for §4.6.3 cases 6
+/// and 7: no pair closer than the safety radius, no vehicle as close to an obstacle as
+/// the safety radius (the thesis: "greater than the safe radius"), every follower inside
+/// its leader's sensing range, and the tracking errors converged "except where the
+/// vehicles are close to other vehicles or obstacles": every vehicle whose A has been
+/// idle for the last [`SETTLE_S`] ends within the file's tolerance. At least `settled`
+/// vehicles must be so (lest the claim hold for none), and none may end more than
+/// `unsettled_within_m` off its reference (a vehicle passing an obstacle, not one trapped
+/// behind it).
+fn assert_c5_obstacle_claims(name: &str, settled: usize, unsettled_within_m: f64) {
+    let s = scenario(name);
+    let mut watch = AvoidanceWatch {
+        range: LeaderRange::new(&s),
+        last_active_s: vec![None; s.fleet.count],
+    };
+    let summary = in_process::run(&s, &mut watch);
+    assert_eq!(summary.ticks, s.timing.ticks());
+    assert_eq!(summary.commands_rejected, 0);
+    let distance = summary.min_inter_agent_distance_m.expect("16 vehicles");
+    assert!(
+        distance >= s.avoidance.safety_radius_m && summary.collisions == 0,
+        "{name}: vehicles {:?} came {distance:.3} m apart at t = {:?} s ({} collisions)",
+        summary.min_distance_pair,
+        summary.min_distance_time_s,
+        summary.collisions
+    );
+    let clearance = summary
+        .min_obstacle_distance_m
+        .expect("the scenario has obstacles");
+    assert!(
+        clearance > s.avoidance.safety_radius_m,
+        "{name}: a vehicle came {clearance:.3} m from an obstacle's surface"
+    );
+    let widest = watch.range.widest_m;
+    assert!(
+        widest < s.sensing.radius_m,
+        "{name}: a follower came {widest:.3} m from its leader, beyond the sensing radius"
+    );
+    let quiet_from_s = summary.sim_time_s - SETTLE_S;
+    let mut settled_worst = 0.0_f64;
+    let mut quiet = 0;
+    for agent in &summary.agents {
+        let error = agent.final_position_error_m;
+        if watch.last_active_s[agent.id as usize].is_none_or(|t| t < quiet_from_s) {
+            quiet += 1;
+            settled_worst = settled_worst.max(error);
+            assert!(
+                error <= s.expect.final_position_error_m,
+                "{name}: vehicle {}, its avoidance idle since {:?} s, ends {error:.4} m off",
+                agent.id,
+                watch.last_active_s[agent.id as usize]
+            );
+            assert!(
+                agent.final_heading_error_rad <= s.expect.final_heading_error_rad,
+                "{name}: vehicle {} ends {:.4} rad off its heading",
+                agent.id,
+                agent.final_heading_error_rad
+            );
+        } else {
+            assert!(
+                error <= unsettled_within_m,
+                "{name}: vehicle {}, still avoiding at the end, ends {error:.4} m off",
+                agent.id
+            );
+        }
+    }
+    assert!(
+        quiet >= settled,
+        "{name}: {quiet} vehicles settled, expected at least {settled}"
+    );
+    eprintln!(
+        "{name}: min distance {distance:.3} m, min obstacle clearance {clearance:.3} m, widest \
+         follower–leader {widest:.3} m, {quiet} settled (final error max {settled_worst:.4} m), \
+         final error max {:.4} m",
+        summary.final_position_error_m.max
+    );
+}
+
+/// §4.6.3 case 6: the turning formation of case 4 forms up at p_d1 inside the 6 × 6
+/// grid, which keeps pushing the vehicles whose circles cross its taller cylinders.
+#[test]
+fn c5_obstacles_goal_forms_up_among_the_cylinders_without_touching_them() {
+    assert_c5_obstacle_claims("c5-obstacles-goal", 8, 1.0);
+}
+
+/// §4.6.3 case 7: the turning formation leaves the same grid along the circle p_d2,
+/// crosses it again a lap later and ends clear of it, every vehicle converged.
+#[test]
+fn c5_obstacles_circle_crosses_the_cylinders_and_converges() {
+    let s = scenario("c5-obstacles-circle");
+    assert_c5_obstacle_claims(&s.name, s.fleet.count, s.expect.final_position_error_m);
 }
