@@ -508,7 +508,7 @@ fn impossible_obstacles_are_located() {
 }
 
 #[test]
-fn a_start_inside_an_obstacle_is_rejected() {
+fn a_start_inside_an_obstacle_or_its_safety_radius_is_rejected() {
     // Vehicle 5 starts at [1.5, 1.5, 0], on the ground inside this cylinder's footprint.
     let text = grouped().replace("centre_m = [20.0, 20.0]", "centre_m = [1.6, 1.4]");
     let p = group_problems(&text);
@@ -516,6 +516,15 @@ fn a_start_inside_an_obstacle_is_rejected() {
     assert_eq!(p[0].key, "obstacles");
     assert!(
         p[0].message.contains("vehicle 5 starts inside cylinder 0"),
+        "{p:?}"
+    );
+    // 0.2 m from the surface, inside the 0.3 m safety radius.
+    let text = grouped().replace("centre_m = [20.0, 20.0]", "centre_m = [2.2, 1.5]");
+    let p = group_problems(&text);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert!(
+        p[0].message
+            .contains("vehicle 5 starts 0.200 m from cylinder 0, inside the safety radius"),
         "{p:?}"
     );
 }

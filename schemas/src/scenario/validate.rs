@@ -454,21 +454,25 @@ fn check_obstacles(c: &mut Checker, s: &Scenario) {
     if c.problems.len() > before || s.fleet.start.capacity() < s.fleet.count {
         return;
     }
-    // A vehicle must not start inside or on an obstacle: the supervisor would count a
-    // collision at t = 0.
+    // A vehicle must start outside every obstacle's safety distance, as it must from
+    // every other vehicle: inside, the push of (4.169) grows without bound as the
+    // surface nears (a start 0.11 m from a cylinder threw the vehicle off by 10⁶ m).
     let cylinders = s.cylinders();
+    let safety = s.avoidance.safety_radius_m;
     for i in 0..s.fleet.count {
         let p = s.fleet.start.position(i).expect("capacity checked");
         if let Some((k, d)) = cylinders
             .iter()
             .map(|cyl| cyl.surface_distance(p))
             .enumerate()
-            .find(|(_, d)| *d <= 0.0)
+            .find(|(_, d)| *d <= safety)
         {
-            c.fail(
-                "obstacles",
-                format!("vehicle {i} starts inside cylinder {k} ({:.3} m deep)", -d),
-            );
+            let place = if d <= 0.0 {
+                format!("inside cylinder {k} ({:.3} m deep)", -d)
+            } else {
+                format!("{d:.3} m from cylinder {k}, inside the safety radius {safety} m")
+            };
+            c.fail("obstacles", format!("vehicle {i} starts {place}"));
             return;
         }
     }
