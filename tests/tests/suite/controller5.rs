@@ -6,7 +6,7 @@ use swarm_schemas::Scenario;
 use swarm_schemas::scenario::{
     C5Gains, ControllerSpec, Cylinder, FormationSpec, ObstacleSpec, PathSpec, Signal, StartLayout,
 };
-use swarm_schemas::wire::{FrameHeader, Telemetry, VehicleState};
+use swarm_schemas::wire::{FrameHeader, LeaderLink, Telemetry, VehicleState};
 use swarm_supervisor::in_process;
 use swarm_supervisor::progress::Progress;
 use swarm_tests::{assert_meets_claims, scenario};
@@ -329,4 +329,58 @@ fn c5_obstacles_goal_forms_up_among_the_cylinders_without_touching_them() {
 fn c5_obstacles_circle_crosses_the_cylinders_and_converges() {
     let s = scenario("c5-obstacles-circle");
     assert_c5_obstacle_claims(&s.name, s.fleet.count, s.expect.final_position_error_m);
+}
+
+/// Counts, per tick, the followers whose telemetry says they steered by a fresh beacon.
+struct Links {
+    followers: usize,
+    ticks_all_in_range: u64,
+    ticks: u64,
+    in_range: usize,
+    tick: Option<u64>,
+}
+
+impl Progress for Links {
+    fn advance(&mut self, _: u64, _: u64) {}
+
+    fn telemetry(&mut self, _: f64, t: &Telemetry) {
+        if self.tick != Some(t.tick) {
+            self.close_tick();
+            self.tick = Some(t.tick);
+        }
+        if t.leader_link == LeaderLink::IN_RANGE {
+            self.in_range += 1;
+        }
+    }
+}
+
+impl Links {
+    fn close_tick(&mut self) {
+        if self.tick.is_some() {
+            self.ticks += 1;
+            if self.in_range == self.followers {
+                self.ticks_all_in_range += 1;
+            }
+        }
+        self.in_range = 0;
+    }
+}
+
+/// The beacon of tick n is what a follower uses at tick n + 1, so from tick 1 on every
+/// follower of c5-rot-both steers by its leader's beacon, and at tick 0 none can.
+#[test]
+fn followers_hear_their_leaders_beacon_from_the_second_tick_on() {
+    let s = scenario("c5-rot-both");
+    let followers = s.fleet.groups.iter().map(|g| g.followers.len()).sum();
+    let mut links = Links {
+        followers,
+        ticks_all_in_range: 0,
+        ticks: 0,
+        in_range: 0,
+        tick: None,
+    };
+    in_process::run(&s, &mut links);
+    links.close_tick();
+    assert_eq!(links.ticks, s.timing.ticks());
+    assert_eq!(links.ticks_all_in_range, s.timing.ticks() - 1);
 }

@@ -281,3 +281,43 @@ fn world_truth_is_logged_beside_the_estimates() {
     );
     assert!(mcap.summary_agrees());
 }
+
+/// Controller 5's leaders publish their beacons over shared memory and the followers use
+/// the one from before each tick: the lockstep run across 17 processes (world and 16
+/// agents) is bit-identical to the in-process one, which hands the beacons over between
+/// ticks itself. 5 s of c5-rot-both, turning leaders and followers.
+#[test]
+fn c5_beacons_across_processes_equal_the_in_process_handover() {
+    let (dir, local) = (temp_dir(), temp_dir());
+    let extra = ["--duration", "5"];
+    let output = finish(
+        start("c5-rot-both", dir.path(), &extra),
+        Duration::from_secs(300),
+    );
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let summary = read_summary(dir.path());
+    let expected = in_process("c5-rot-both", local.path(), &extra);
+    assert_eq!(summary.clock, "lockstep");
+    for (a, b) in summary.agents.iter().zip(&expected.agents) {
+        assert_eq!(
+            a.final_state, b.final_state,
+            "vehicle {} differs from the in-process run",
+            a.id
+        );
+        assert_eq!(a.outcome, "completed");
+    }
+    let range = summary.leader_range.expect("c5 has groups");
+    assert_eq!(range, expected.leader_range.unwrap());
+    assert_eq!(range.out_of_range_s, 0.0);
+    let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
+    assert_eq!(
+        mcap.count(Topic::Telemetry),
+        16 * (summary.frames_recorded - 1)
+    );
+    no_process_left(dir.path());
+}
