@@ -4,7 +4,8 @@
 
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::{
-    C5Gains, ControllerSpec, Cylinder, FormationSpec, ObstacleSpec, PathSpec, Signal, StartLayout,
+    AttitudeLoop, C5Gains, ControllerSpec, Cylinder, FormationSpec, ObstacleSpec, PathSpec, Signal,
+    StartLayout,
 };
 use swarm_schemas::wire::{FrameHeader, LeaderLink, Telemetry, VehicleState};
 use swarm_supervisor::in_process;
@@ -383,4 +384,34 @@ fn followers_hear_their_leaders_beacon_from_the_second_tick_on() {
     links.close_tick();
     assert_eq!(links.ticks, s.timing.ticks());
     assert_eq!(links.ticks_all_in_range, s.timing.ticks() - 1);
+}
+
+/// Controller 5 on quadrotors (`[controller.attitude]`): c5-rot-both with the fleet of
+/// c1-goal and Controller 1's attitude gains, limits and filter under the force law.
+#[test]
+fn c5_on_quadrotors_keeps_square_and_triangles_turning() {
+    let mut s = scenario("c5-rot-both");
+    let c1 = scenario("c1-goal");
+    let ControllerSpec::C1(attitude) = c1.controller else {
+        unreachable!("c1-goal runs Controller 1")
+    };
+    s.fleet.model = c1.fleet.model.clone();
+    let ControllerSpec::C5(gains) = &mut s.controller else {
+        unreachable!("c5-rot-both runs Controller 5")
+    };
+    gains.attitude = Some(AttitudeLoop {
+        k3: attitude.k3,
+        k4: attitude.k4,
+        limits: attitude.limits,
+        attitude_filter: attitude.attitude_filter,
+    });
+    let text = toml::to_string(&s).expect("a scenario serialises");
+    let s = Scenario::parse(&text, "c5-quadrotors.toml").expect("valid with an attitude loop");
+    let summary = assert_meets_claims(&s, &mut ());
+    eprintln!(
+        "c5 on quadrotors: min distance {:?} m, final error max {:.2e} m, widest follower–leader {:?}",
+        summary.min_inter_agent_distance_m,
+        summary.final_position_error_m.max,
+        summary.leader_range.map(|r| r.widest_m)
+    );
 }
