@@ -395,7 +395,7 @@ fn c5_on_quadrotors_keeps_square_and_triangles_turning() {
     let ControllerSpec::C1(attitude) = c1.controller else {
         unreachable!("c1-goal runs Controller 1")
     };
-    s.fleet.model = c1.fleet.model.clone();
+    s.fleet.model = c1.fleet.model;
     let ControllerSpec::C5(gains) = &mut s.controller else {
         unreachable!("c5-rot-both runs Controller 5")
     };
