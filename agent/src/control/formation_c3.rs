@@ -200,6 +200,18 @@ impl C3Step {
     /// fleet it is V. It uses v_e, which is the compensated error z of the updates only
     /// while the thrust limits have not acted (ξ = 0).
     pub fn lyapunov(&self, truth: &TrueParameters) -> f64 {
+        self.translational_lyapunov(truth)
+            + self.attitude.lyapunov()
+            + self
+                .attitude_law
+                .parameter_energy(&truth.inertia, &truth.angular_disturbance)
+    }
+
+    /// The translational share of [`lyapunov`](Self::lyapunov): ½‖p_e‖² + ½Σβ + ½‖v_e‖²
+    /// + θ̃1²/(2γ1v) + ‖d̃_v‖²/(2γ2v), V2 of (4.94) with the estimates' errors. In the
+    /// thesis's ideal case (the thrust along Q_d) its rate is −k1‖Ω‖² − k2‖v_e‖²
+    /// (module doc with ρ = 0).
+    pub fn translational_lyapunov(&self, truth: &TrueParameters) -> f64 {
         let e = &self.translation;
         0.5 * e.position.norm_squared()
             + e.potential
@@ -208,10 +220,6 @@ impl C3Step {
                 1.0 / truth.mass,
                 &SMatrix::<f64, 3, 1>::from(truth.velocity_disturbance),
             )
-            + self.attitude.lyapunov()
-            + self
-                .attitude_law
-                .parameter_energy(&truth.inertia, &truth.angular_disturbance)
     }
 
     /// The negative-definite part of V̇: k1‖Ω‖² + k2‖v_e‖² + k3‖Gᵀq_e‖² + k4‖ω_e‖².

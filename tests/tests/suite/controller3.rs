@@ -5,7 +5,7 @@
 //! Lyapunov function along a run with constant parameters; and the gain over
 //! Controller 1 on the same disturbed run.
 
-use nalgebra::Vector3;
+use nalgebra::{UnitQuaternion, Vector3};
 use swarm_agent::control::formation_c3::{FormationC3, TrueParameters};
 use swarm_agent::control::neighbourhood::Avoidance;
 use swarm_agent::controller::Controller;
@@ -386,4 +386,119 @@ fn c3_lyapunov_function_follows_its_derivative_with_constant_parameters() {
         coarse.worst_residual,
         fine.worst_residual
     );
+}
+
+/// The largest one-period increase of the translational V, and V at the start and end,
+/// of [`ideal_attitude_run`].
+struct IdealFigures {
+    first: f64,
+    last: f64,
+    largest_increase: f64,
+}
+
+/// The thesis's ideal case of (4.88): the attitude is where the extraction puts it, so
+/// the thrust acts along F. The controller runs on [`constant_world`]'s translational
+/// plant v̇ = g e3 − θ1 u + d_v (true θ1 and d_v, u held over the period and integrated
+/// exactly), and perceives at each tick the attitude whose body z axis lies along that
+/// tick's F: found by stepping a copy of the controller first (F does not depend on the
+/// attitude), so the u it applies and adapts with is F/θ̂1.
+fn ideal_attitude_run(period: f64) -> IdealFigures {
+    let s = constant_world();
+    let VehicleModel::Quadrotor(params) = s.fleet.model else {
+        unreachable!("c3-sine flies quadrotors")
+    };
+    let ControllerSpec::C3(gains) = &s.controller else {
+        unreachable!("c3-sine runs Controller 3")
+    };
+    let truth = s.truth.as_ref().expect("constant_world has a truth");
+    let d_v = Vector3::from_fn(|k, _| truth.velocity_disturbance[k].offset);
+    let true_parameters = TrueParameters {
+        mass: params.mass_kg * 1.2,
+        inertia: Vector3::from(params.inertia_kg_m2) * 1.2,
+        velocity_disturbance: d_v,
+        angular_disturbance: Vector3::from_fn(|k, _| truth.angular_disturbance[k].offset),
+    };
+    let mut controller = FormationC3::new(
+        0,
+        gains,
+        &params,
+        FormationReference::for_vehicle(&s, 0),
+        Avoidance::for_vehicle(&s, 0),
+        period,
+    );
+    let (mut position, mut velocity) = (Vector3::from(s.start_positions()[0]), Vector3::zeros());
+    let mut perception = Perception::with_capacity(0);
+    let ticks = (s.timing.duration_s / period).round() as u64;
+    let mut figures = IdealFigures {
+        first: f64::NAN,
+        last: f64::NAN,
+        largest_increase: f64::NEG_INFINITY,
+    };
+    for tick in 0..ticks {
+        perception.tick = tick;
+        perception.time_s = tick as f64 * period;
+        perception.own.position = position;
+        perception.own.velocity = Some(velocity);
+        let force = {
+            let mut probe = controller.clone();
+            probe.step(&perception);
+            Vector3::from(probe.telemetry().force)
+        };
+        perception.own.attitude = UnitQuaternion::rotation_between(&Vector3::z(), &force)
+            .expect("F points up, never opposite to e3");
+        let command = controller.step(&perception);
+        let step = controller.last_step().expect("stepped");
+        assert!(
+            !step.limited,
+            "thrust limits active at t = {}",
+            perception.time_s
+        );
+        assert!(
+            step.coupling.abs() < 1e-9,
+            "ρ = {} in the ideal case",
+            step.coupling
+        );
+        let v = step.translational_lyapunov(&true_parameters);
+        if tick == 0 {
+            figures.first = v;
+        } else {
+            figures.largest_increase = figures.largest_increase.max(v - figures.last);
+        }
+        figures.last = v;
+        let u = command.thrust * (perception.own.attitude * Vector3::z());
+        let a =
+            Vector3::new(0.0, 0.0, swarm_schemas::GRAVITY_M_S2) - u / true_parameters.mass + d_v;
+        position += period * velocity + 0.5 * period * period * a;
+        velocity += period * a;
+    }
+    figures
+}
+
+/// In the ideal case the thesis assumes (Q = Q_d, so ρ = 0), the translational V of
+/// Controller 3, with its corrected update laws and constant parameters, is
+/// non-increasing along the run: over every control period it may rise by integration
+/// error only (the control is held over each period while V̇ = −k1‖Ω‖² − k2‖v_e‖² is the
+/// continuous law's), at most 5·dt²·V(0). Measured: it never rose at all (largest change
+/// −3.5e-10 at 2 ms), and fell from 1.46 to 0.44; what remains is the estimates' error
+/// energy, which Lemma 2.3 bounds but does not drive to zero.
+#[test]
+fn c3_translational_lyapunov_function_does_not_rise_in_the_ideal_case() {
+    for dt in [2e-3, 1e-3] {
+        let f = ideal_attitude_run(dt);
+        eprintln!(
+            "dt = {dt} s: V {:.4} → {:.4}; largest one-period change {:.3e}",
+            f.first, f.last, f.largest_increase
+        );
+        assert!(
+            f.largest_increase <= 5.0 * dt * dt * f.first,
+            "dt = {dt}: V rose by {:.3e} in one period",
+            f.largest_increase
+        );
+        assert!(
+            f.last < 0.5 * f.first,
+            "V did not fall: {} → {}",
+            f.first,
+            f.last
+        );
+    }
 }
