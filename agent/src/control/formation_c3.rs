@@ -207,8 +207,8 @@ impl C3Step {
                 .parameter_energy(&truth.inertia, &truth.angular_disturbance)
     }
 
-    /// The translational share of [`lyapunov`](Self::lyapunov): ½‖p_e‖² + ½Σβ + ½‖v_e‖²
-    /// + θ̃1²/(2γ1v) + ‖d̃_v‖²/(2γ2v), V2 of (4.94) with the estimates' errors. In the
+    /// The translational share of [`lyapunov`](Self::lyapunov), V2 of (4.94) with the
+    /// estimates' errors: ½‖p_e‖² + ½Σβ + ½‖v_e‖² + θ̃1²/(2γ1v) + ‖d̃_v‖²/(2γ2v). In the
     /// thesis's ideal case (the thrust along Q_d) its rate is −k1‖Ω‖² − k2‖v_e‖²
     /// (module doc with ρ = 0).
     pub fn translational_lyapunov(&self, truth: &TrueParameters) -> f64 {
