@@ -146,11 +146,6 @@ impl Agent {
         }
     }
 
-    /// A follower's leader; `None` for every other vehicle.
-    pub fn leader(&self) -> Option<u32> {
-        self.leader.as_ref().map(|(id, _)| *id)
-    }
-
     /// Takes in a beacon of this follower's leader (others are ignored).
     pub fn receive_beacon(&mut self, beacon: Beacon) {
         if let Some((leader, inbox)) = &mut self.leader

@@ -3,8 +3,9 @@
 //!
 //! Where the leader's state comes from: its beacon (module `beacon`), which the sensing
 //! layer passes on only from inside the sensing radius and while fresh
-//! ([`Perception::leader`]). A beacon carries the leader's position, velocity, commanded
-//! acceleration and heading reference as of the leader's last step, τ = t − t_b earlier
+//! ([`Perception::leader`]). A beacon carries the leader's position, velocity, the
+//! acceleration its last command produces (estimated from the thrust it applied) and its
+//! heading reference as of the leader's last step, τ = t − t_b earlier
 //! (one control period in lockstep); the follower predicts over τ with the acceleration
 //! held, p_L = p_b + v_b τ + ½a_b τ², v_L = v_b + a_b τ, and likewise for the heading.
 //!
@@ -12,11 +13,15 @@
 //!   rates: every derivative α̇_v needs, none differentiated numerically.
 //! - Out of range (or the beacon lost): the follower holds the last leader position as
 //!   if the leader had stopped there (ṗ_Fd = L̇_F, p̈_Fd = L̈_F) and the last heading, and
-//!   [`LeaderLink::HELD`] says so, with the time of the last beacon. It keeps flying its
-//!   own reference near where the leader was; the pull of the two-sided β (module
-//!   `neighbourhood`) is what brings the pair back in range.
-//! - Never seen: the held position is chosen so that p_Fd is where the follower stood
-//!   when it first looked, and the heading its own, i.e. it waits in place.
+//!   [`LeaderLink::HELD`] says so. It keeps flying its reference about where the leader
+//!   was last heard, and the pair is back in range when the leader returns there (the
+//!   pull of the two-sided β acts only between vehicles that still perceive each other).
+//!   Steering by the leader's planned reference p_d + L_L(t) instead was tried and
+//!   measured worse: in the take-offs of the c4 scenarios the leaders are far off their
+//!   plan, and followers sent to it stayed out of range for tens of seconds.
+//! - Never seen: the held position is fixed at the first look so that p_Fd is where the
+//!   follower stood then, with its own heading: it waits there (circling it if the
+//!   offset turns) until the leader's first beacon.
 
 use nalgebra::Vector3;
 use swarm_schemas::Scenario;
@@ -41,6 +46,8 @@ pub struct FollowerTrajectory {
     heading: [f64; 3],
     link: LeaderLink,
     last_seen_s: Option<f64>,
+    /// Whether an update has run (the never-seen hold point is fixed at the first).
+    looked: bool,
 }
 
 impl FollowerTrajectory {
@@ -62,12 +69,8 @@ impl FollowerTrajectory {
             heading: [0.0; 3],
             link: LeaderLink::NEVER_SEEN,
             last_seen_s: None,
+            looked: false,
         })
-    }
-
-    /// The leader's vehicle id.
-    pub fn leader(&self) -> u32 {
-        self.leader
     }
 
     /// Takes in what `perception` gives of the leader; returns the link it makes.
@@ -94,13 +97,16 @@ impl FollowerTrajectory {
                 LeaderLink::HELD
             }
             (None, None) => {
-                let [l, ..] = self.motion.offset_at(self.offset, perception.time_s);
-                self.leader_position = perception.own.position - Vector3::from(l);
+                if !self.looked {
+                    let [l, ..] = self.motion.offset_at(self.offset, perception.time_s);
+                    self.leader_position = perception.own.position - Vector3::from(l);
+                    self.heading[0] = perception.own.attitude.euler_angles().2;
+                }
                 self.hold();
-                self.heading[0] = perception.own.attitude.euler_angles().2;
                 LeaderLink::NEVER_SEEN
             }
         };
+        self.looked = true;
         self.link
     }
 
@@ -115,11 +121,6 @@ impl FollowerTrajectory {
     /// The link of the last [`update`](Self::update).
     pub fn link(&self) -> LeaderLink {
         self.link
-    }
-
-    /// When the last beacon was measured; `None` before the first.
-    pub fn last_seen_s(&self) -> Option<f64> {
-        self.last_seen_s
     }
 
     /// p_Fd, ṗ_Fd, p̈_Fd and the heading reference at `t`, from the leader state of the
@@ -240,7 +241,7 @@ final_heading_error_rad = 0.05
         let s = scenario();
         assert!(FollowerTrajectory::for_vehicle(&s, 0).is_none());
         assert!(FollowerTrajectory::for_vehicle(&s, 3).is_none());
-        assert_eq!(FollowerTrajectory::for_vehicle(&s, 4).unwrap().leader(), 3);
+        assert_eq!(FollowerTrajectory::for_vehicle(&s, 4).unwrap().leader, 3);
         assert_eq!(FollowerTrajectory::for_vehicle(&s, 2).unwrap().offset, {
             let angle = std::f64::consts::PI;
             [3.0 * angle.sin(), 3.0 * angle.cos(), 0.0]
@@ -277,7 +278,7 @@ final_heading_error_rad = 0.05
         let far = beacon(2.0, [30.0, 0.0, -3.0]);
         let link = f.update(&perceive(2.0, [1.0, 0.0, -3.0], Some(&far)));
         assert_eq!(link, LeaderLink::HELD, "a beacon from 29 m is not received");
-        assert_eq!((f.link(), f.last_seen_s()), (link, Some(1.0)));
+        assert_eq!((f.link(), f.last_seen_s), (link, Some(1.0)));
         let r = f.at(2.0);
         let [l, dl, ddl] = f.motion.offset_at(f.offset, 2.0).map(Vector3::from);
         assert!((r.position - (Vector3::new(0.0, 0.0, -3.0) + l)).norm() < 1e-12);
@@ -296,5 +297,11 @@ final_heading_error_rad = 0.05
         assert_eq!(link, LeaderLink::NEVER_SEEN);
         assert!((f.at(0.0).position - Vector3::new(1.5, 0.0, 0.0)).norm() < 1e-12);
         assert_eq!(f.at(0.0).heading, 0.0, "its own heading");
+        // Moved away, it still waits at its first place: the hold point stays.
+        f.update(&perceive(1.0, [4.0, 2.0, 0.0], None));
+        let [l0, ..] = f.motion.offset_at(f.offset, 0.0).map(Vector3::from);
+        let [l1, ..] = f.motion.offset_at(f.offset, 1.0).map(Vector3::from);
+        let anchor = Vector3::new(1.5, 0.0, 0.0) - l0;
+        assert!((f.at(1.0).position - (anchor + l1)).norm() < 1e-12);
     }
 }

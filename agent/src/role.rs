@@ -3,7 +3,7 @@
 //!
 //! - Virtual structure (no groups): p_d + L_i(t) (module `reference`).
 //! - Leader of group g: p_d + L_Lg(t), the group's place among the groups (4.117); after
-//!   each step it publishes a [`Beacon`] with its state, commanded acceleration and
+//!   each step it publishes a [`Beacon`] with its state, the acceleration of its command and
 //!   heading reference.
 //! - Follower: p_L + L_F(t) from its leader's beacon (module `reference_follower`).
 

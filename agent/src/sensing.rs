@@ -9,14 +9,10 @@
 //!
 //! A follower's leader reaches it on the leader's beacon (module `beacon`), under the same
 //! range limit: [`Sensing::perceive_leader`] accepts a beacon only from inside the sensing
-//! radius and no older than [`BEACON_MAX_AGE_S`].
+//! radius and no older than [`Beacon::MAX_AGE_S`].
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use swarm_schemas::wire::{Beacon, FrameHeader, VehicleState};
-
-/// A beacon older than this (simulated time) is not used: the link counts as lost. In
-/// lockstep a follower always has the beacon of the previous tick.
-pub const BEACON_MAX_AGE_S: f64 = 0.1;
 
 /// The vehicle's own measured state.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,7 +42,7 @@ pub struct LeaderState {
     pub time_s: f64,
     pub position: Vector3<f64>,
     pub velocity: Vector3<f64>,
-    /// The acceleration the leader commanded.
+    /// The acceleration the leader's command produces, as the leader estimates it.
     pub acceleration: Vector3<f64>,
     /// The leader's heading reference ψ_d, ψ̇_d, ψ̈_d.
     pub heading: [f64; 3],
@@ -156,7 +152,7 @@ impl Sensing {
     }
 
     /// Sets `out.leader` from `beacon` if it came from inside the sensing radius of the
-    /// own position perceived in `out` and is at most [`BEACON_MAX_AGE_S`] old; call after
+    /// own position perceived in `out` and is at most [`Beacon::MAX_AGE_S`] old; call after
     /// [`perceive`](Self::perceive).
     pub fn perceive_leader(&self, beacon: Option<&Beacon>, out: &mut Perception) {
         out.leader = beacon.and_then(|b| {
@@ -164,7 +160,7 @@ impl Sensing {
             let position = Vector3::from(b.position);
             let age = out.time_s - time_s;
             let in_range = (position - out.own.position).norm() <= self.radius_m;
-            (in_range && (0.0..=BEACON_MAX_AGE_S).contains(&age)).then(|| LeaderState {
+            (in_range && (0.0..=Beacon::MAX_AGE_S).contains(&age)).then(|| LeaderState {
                 id: b.leader,
                 time_s,
                 position,
@@ -272,7 +268,7 @@ mod tests {
         assert_eq!((leader.id, leader.time_s), (4, 0.198));
         sensing.perceive_leader(Some(&beacon(5.1, 198_000_000)), &mut p);
         assert_eq!(p.leader, None, "out of range");
-        let stale = 200_000_000 - (BEACON_MAX_AGE_S * 1e9) as u64 - 1;
+        let stale = 200_000_000 - (Beacon::MAX_AGE_S * 1e9) as u64 - 1;
         sensing.perceive_leader(Some(&beacon(1.0, stale)), &mut p);
         assert_eq!(p.leader, None, "too old");
         sensing.perceive_leader(None, &mut p);

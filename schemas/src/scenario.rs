@@ -446,7 +446,7 @@ pub struct TwoSided {
     /// k_β of (4.169); the thesis gives no value.
     pub avoidance_gain: f64,
     /// Whether the pull acts between a follower and its leader (the only pairs that
-    /// pull; module `leader_follower` of the agent crate says why); `false` keeps only the
+    /// pull; module `neighbourhood` of the agent crate says why); `false` keeps only the
     /// push (a comparison run, not the thesis's law). Obstacles never pull.
     pub pull: bool,
 }
@@ -622,8 +622,8 @@ pub struct Expect {
     pub final_position_error_m: f64,
     /// Largest final heading error.
     pub final_heading_error_rad: f64,
-    /// Longest time any follower may spend farther from its leader than the sensing
-    /// radius (leader–follower scenarios); 0 unless the file documents why.
+    /// The most time any follower may spend, in all, farther from its leader than the
+    /// sensing radius (leader–follower scenarios); 0 unless the file documents why.
     #[serde(default)]
     pub leader_out_of_range_s: f64,
 }

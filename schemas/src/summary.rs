@@ -46,8 +46,8 @@ pub struct LeaderRange {
     /// Widest follower–leader distance, and the follower.
     pub widest_m: f64,
     pub widest_follower: u32,
-    /// Longest time one follower spent farther from its leader than the sensing radius,
-    /// and that follower (`None` if none ever was).
+    /// The most time one follower spent, in all, farther from its leader than the
+    /// sensing radius, and that follower (`None` if none ever was).
     pub out_of_range_s: f64,
     pub out_of_range_follower: Option<u32>,
 }

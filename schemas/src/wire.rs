@@ -165,9 +165,10 @@ impl LeaderLink {
 }
 
 /// What a group leader publishes after each step for its followers: its measured state,
-/// the acceleration it commands and its heading reference, i.e. everything a follower
-/// needs for its reference p_L + L_F(t) and that reference's derivatives (thesis
-/// §4.5.1, §4.6.1). Followers accept it only from inside their sensing radius.
+/// the acceleration its command produces (estimated from the thrust it applies) and its
+/// heading reference, i.e. everything a follower needs for its reference p_L + L_F(t)
+/// and that reference's derivatives (thesis §4.5.1, §4.6.1). Followers accept it only
+/// from inside their sensing radius and at most [`Beacon::MAX_AGE_S`] old.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[type_name("swarm.v1.Beacon")]
 #[repr(C)]
@@ -186,6 +187,13 @@ pub struct Beacon {
     /// The leader's vehicle id.
     pub leader: u32,
     pub _reserved: u32,
+}
+
+impl Beacon {
+    /// A beacon older than this (simulated time) is not used: the link counts as lost.
+    /// In lockstep a follower always has the beacon of the previous tick, so scenarios
+    /// with groups need a control period of at most half of it (validation).
+    pub const MAX_AGE_S: f64 = 0.1;
 }
 
 /// What happened, in a [`WorldEvent`]. A plain integer, like [`CommandKind`], so a byte

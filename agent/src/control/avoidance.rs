@@ -102,11 +102,7 @@ impl TwoSidedAvoidance {
 
     /// β, β′, β″ at α > 0. Thesis (4.120), pull term as documented on the type.
     pub fn potential(&self, alpha: f64) -> Potential {
-        let push = PairwiseAvoidance {
-            a: self.safety,
-            b: self.safety + self.delta,
-        }
-        .potential(alpha);
+        let push = self.unweighted_push(alpha);
         let pull = smooth_step(alpha, self.sensing - self.delta, self.sensing);
         let k = self.gain;
         Potential {
@@ -114,6 +110,25 @@ impl TwoSidedAvoidance {
             d1: k * (push.d1 + pull.d1 / self.sensing),
             d2: k * (push.d2 + pull.d2 / self.sensing),
         }
+    }
+
+    /// k_β (1 − h(α, α^S, α^S + δ))/α: the push alone.
+    pub fn push(&self, alpha: f64) -> Potential {
+        let p = self.unweighted_push(alpha);
+        let k = self.gain;
+        Potential {
+            value: k * p.value,
+            d1: k * p.d1,
+            d2: k * p.d2,
+        }
+    }
+
+    fn unweighted_push(&self, alpha: f64) -> Potential {
+        PairwiseAvoidance {
+            a: self.safety,
+            b: self.safety + self.delta,
+        }
+        .potential(alpha)
     }
 }
 

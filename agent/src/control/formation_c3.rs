@@ -415,14 +415,17 @@ impl Controller for FormationC3 {
         // thrust, and adapting to it drove 1/m̂ to its ceiling (thrust below weight) and
         // d̂_v to an upward bias, so a follower that had fallen never took off again
         // (measured on c4-one-leader). The estimates wait until the vehicle is airborne.
-        if own.position.z < -GROUND_CLEARANCE_M {
+        // (Controller 3 and the §3.2 tracker wait likewise; their runs start airborne or
+        // lift off at once, so only the c4 take-offs are changed by it.)
+        let airborne = own.position.z < -GROUND_CLEARANCE_M;
+        if airborne {
             let compensated = e.velocity - self.saturation;
             self.translation
                 .adapt(&compensated, &-thrust_vector, &unit, self.period);
             self.attitude.adapt(&attitude, self.period);
         }
         self.saturation += self.period * (-k2 * self.saturation + (demanded - force));
-        let projecting = self.translation.projecting() || self.attitude.projecting();
+        let projecting = airborne && (self.translation.projecting() || self.attitude.projecting());
         if let Some(step) = &mut self.last {
             step.projecting = projecting;
         }

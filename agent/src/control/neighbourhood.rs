@@ -106,9 +106,12 @@ impl Avoidance {
                 let Some((p_io, jacobian)) = obstacle_offset(c, p) else {
                     continue;
                 };
+                // Only obstacles inside the sensing radius are measured. (The push itself
+                // ends at α^S + δ < α^R, so this states the limit rather than changing a
+                // number.)
                 let alpha = 0.5 * p_io.norm_squared();
                 if alpha <= sensing_alpha {
-                    let beta = lf.push(alpha);
+                    let beta = lf.pairs.push(alpha);
                     field.add(&beta, &p_io, p_io.dot(v), &(jacobian * v));
                     field.potential += beta.value;
                 }
@@ -169,23 +172,7 @@ impl LeaderFollowerAvoidance {
         if self.pull && self.pull_partners.contains(&other) {
             self.pairs.potential(alpha)
         } else {
-            self.push(alpha)
-        }
-    }
-
-    /// k_β (1 − h(α, α^S, α^S + δ))/α: the push of (4.169) alone, which is all an
-    /// obstacle gets (module doc).
-    fn push(&self, alpha: f64) -> Potential {
-        let p = PairwiseAvoidance {
-            a: self.pairs.safety,
-            b: self.pairs.safety + self.pairs.delta,
-        }
-        .potential(alpha);
-        let k = self.pairs.gain;
-        Potential {
-            value: k * p.value,
-            d1: k * p.d1,
-            d2: k * p.d2,
+            self.pairs.push(alpha)
         }
     }
 }

@@ -662,6 +662,17 @@ fn check_leader_follower(c: &mut Checker, s: &Scenario) {
             ),
         );
     }
+    let period = s.timing.control_period_s;
+    if period > 0.5 * crate::wire::Beacon::MAX_AGE_S {
+        c.fail(
+            "timing.control_period_s",
+            format!(
+                "must be at most {} s with leader–follower groups: a follower uses its leader's beacon of the previous tick, and one older than {} s counts as lost",
+                0.5 * crate::wire::Beacon::MAX_AGE_S,
+                crate::wire::Beacon::MAX_AGE_S
+            ),
+        );
+    }
     c.positive("controller.avoidance_gain", g.avoidance_gain);
     if c.positive("controller.delta_m2", g.delta_m2) {
         let safety = 0.5 * s.avoidance.safety_radius_m.powi(2);
