@@ -578,3 +578,36 @@ fn c5_needs_an_attitude_loop_on_quadrotors_only_and_separate_zones() {
     assert_eq!(p[0].key, "controller.delta_m2");
     assert!(p[0].message.contains("overlap"), "{p:?}");
 }
+
+const C4_ONE_LEADER: &str = include_str!("../../../scenarios/c4-one-leader.toml");
+
+#[test]
+fn c4_needs_groups_a_beacon_paced_period_and_bounds_that_hold_the_truth() {
+    Scenario::parse(C4_ONE_LEADER, "c4-one-leader.toml").expect("shipped file is valid");
+    let keys = |text: &str| -> Vec<String> { problems(text).into_iter().map(|p| p.key).collect() };
+    // A follower uses the previous tick's beacon, which must still be fresh.
+    let slow = C4_ONE_LEADER.replace("control_period_s = 0.002", "control_period_s = 0.06");
+    assert!(keys(&slow).contains(&"timing.control_period_s".to_owned()));
+    // The truth's d_v reaches 1.5 + 0.2 on the z axis.
+    let tight = C4_ONE_LEADER.replace(
+        "max_velocity_disturbance_m_s2 = 3.0",
+        "max_velocity_disturbance_m_s2 = 1.6",
+    );
+    let p = problems(&tight);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert_eq!(
+        p[0].key,
+        "controller.adaptation.max_velocity_disturbance_m_s2"
+    );
+    assert!(p[0].message.contains("1.7"), "{p:?}");
+    // The smallest true mass is 0.7·0.35 = 0.245 kg.
+    let heavy = C4_ONE_LEADER.replace("min_mass_kg = 0.2", "min_mass_kg = 0.3");
+    assert_eq!(keys(&heavy), ["controller.adaptation.min_mass_kg"]);
+    let half = C4_ONE_LEADER.replace("min_mass_kg = 0.2\n", "");
+    assert_eq!(keys(&half), ["controller.adaptation"]);
+    let alone = C4_ONE_LEADER.replace(
+        "groups = [{ leader = 0, followers = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12] }]",
+        "",
+    );
+    assert!(keys(&alone).contains(&"fleet.groups".to_owned()));
+}
