@@ -13,12 +13,16 @@
 //!   rates: every derivative α̇_v needs, none differentiated numerically.
 //! - Out of range (or the beacon lost): the follower holds the last leader position as
 //!   if the leader had stopped there (ṗ_Fd = L̇_F, p̈_Fd = L̈_F) and the last heading, and
-//!   [`LeaderLink::HELD`] says so. It keeps flying its reference about where the leader
-//!   was last heard, and the pair is back in range when the leader returns there (the
-//!   pull of the two-sided β acts only between vehicles that still perceive each other).
-//!   Steering by the leader's planned reference p_d + L_L(t) instead was tried and
-//!   measured worse: in the take-offs of the c4 scenarios the leaders are far off their
-//!   plan, and followers sent to it stayed out of range for tens of seconds.
+//!   [`LeaderLink::HELD`] says so. For [`HOLD_S`] it flies its reference about where the
+//!   leader was last heard, which is where a leader that only strayed briefly comes back
+//!   (the pull of the two-sided β acts only between vehicles that still perceive each
+//!   other). After that it steers by where its leader should be, the leader's planned
+//!   reference p_d + L_L(t) with its derivatives, which every agent knows from the
+//!   mission as it knows L_F and ψ_d. Either alone was measured worse: on
+//!   c4-four-leaders (random-phase seeds 1–10) holding for good stranded a follower for
+//!   the rest of the run in two seeds (4, 9; 3 s out of range with the hold), and going
+//!   to the plan at once sent the followers of both c4 scenarios away from leaders still
+//!   far off their plan in the take-off, out of range for 20–50 s.
 //! - Never seen: the held position is fixed at the first look so that p_Fd is where the
 //!   follower stood then, with its own heading: it waits there (circling it if the
 //!   offset turns) until the leader's first beacon.
@@ -28,8 +32,12 @@ use swarm_schemas::Scenario;
 use swarm_schemas::scenario::{FormationMotion, Role};
 use swarm_schemas::wire::LeaderLink;
 
-use crate::reference::ReferencePoint;
+use crate::reference::{ReferencePoint, ReferenceTrajectory};
 use crate::sensing::Perception;
+
+/// How long a follower holds its lost leader's last position before it steers by the
+/// leader's plan instead (module doc).
+pub const HOLD_S: f64 = 2.0;
 
 /// One follower's reference: its leader, its offset L⁰_F and how that offset moves.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,6 +45,8 @@ pub struct FollowerTrajectory {
     leader: u32,
     offset: [f64; 3],
     motion: FormationMotion,
+    /// The leader's planned reference p_d + L_L(t).
+    planned: ReferenceTrajectory,
     /// Leader position, velocity and acceleration now, as predicted from its last beacon
     /// (rates zeroed while held).
     leader_position: Vector3<f64>,
@@ -63,6 +73,11 @@ impl FollowerTrajectory {
             leader: group.leader as u32,
             offset: followers.offset(group, k),
             motion: followers.motion.clone(),
+            planned: ReferenceTrajectory::for_vehicle(
+                &scenario.reference,
+                g,
+                scenario.fleet.groups.len(),
+            ),
             leader_position: Vector3::zeros(),
             leader_velocity: Vector3::zeros(),
             leader_acceleration: Vector3::zeros(),
@@ -92,8 +107,16 @@ impl FollowerTrajectory {
                 self.last_seen_s = Some(b.time_s);
                 LeaderLink::IN_RANGE
             }
-            (None, Some(_)) => {
+            (None, Some(since)) if perception.time_s - since < HOLD_S => {
                 self.hold();
+                LeaderLink::HELD
+            }
+            (None, Some(_)) => {
+                let r = self.planned.at(perception.time_s);
+                self.leader_position = r.position;
+                self.leader_velocity = r.velocity;
+                self.leader_acceleration = r.acceleration;
+                self.heading = [r.heading, r.heading_rate, r.heading_acceleration];
                 LeaderLink::HELD
             }
             (None, None) => {
@@ -288,6 +311,27 @@ final_heading_error_rad = 0.05
         );
         assert!((r.acceleration - ddl).norm() < 1e-12);
         assert_eq!((r.heading, r.heading_rate), (0.2, 0.0));
+    }
+
+    #[test]
+    fn a_leader_lost_for_longer_than_the_hold_is_sought_on_its_plan() {
+        let mut f = FollowerTrajectory::for_vehicle(&scenario(), 1).unwrap();
+        let b = beacon(1.0, [0.0, 0.0, -3.0]);
+        f.update(&perceive(1.0, [1.0, 0.0, -3.0], Some(&b)));
+        let t = 1.0 + HOLD_S;
+        assert_eq!(
+            f.update(&perceive(t, [1.0, 0.0, -3.0], None)),
+            LeaderLink::HELD
+        );
+        let leader = f.planned.at(t);
+        // Group 0's leader: the goal [15, 2, −4] plus its slot on the 5 m square.
+        assert!((leader.position - Vector3::new(15.0, 7.0, -4.0)).norm() < 1e-12);
+        let [l, dl, ddl] = f.motion.offset_at(f.offset, t).map(Vector3::from);
+        let r = f.at(t);
+        assert!((r.position - (leader.position + l)).norm() < 1e-12);
+        assert!((r.velocity - (leader.velocity + dl)).norm() < 1e-12);
+        assert!((r.acceleration - (leader.acceleration + ddl)).norm() < 1e-12);
+        assert_eq!(r.heading, leader.heading);
     }
 
     #[test]

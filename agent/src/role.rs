@@ -23,7 +23,8 @@ pub enum FormationReference {
     Structure(ReferenceTrajectory),
     /// A group leader's place among the leaders; it publishes beacons.
     Leader(ReferenceTrajectory),
-    Follower(FollowerTrajectory),
+    /// Boxed: it carries the leader's plan as well as its own offset.
+    Follower(Box<FollowerTrajectory>),
 }
 
 impl FormationReference {
@@ -40,10 +41,10 @@ impl FormationReference {
             Some((g, Role::Leader)) => FormationReference::Leader(
                 ReferenceTrajectory::for_vehicle(&scenario.reference, g, groups.len()),
             ),
-            Some((_, Role::Follower(_))) => FormationReference::Follower(
+            Some((_, Role::Follower(_))) => FormationReference::Follower(Box::new(
                 FollowerTrajectory::for_vehicle(scenario, index)
                     .expect("validation: followers have a formation"),
-            ),
+            )),
         }
     }
 

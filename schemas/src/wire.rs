@@ -158,7 +158,8 @@ impl LeaderLink {
     pub const NONE: LeaderLink = LeaderLink(0);
     /// A fresh beacon from inside the sensing radius.
     pub const IN_RANGE: LeaderLink = LeaderLink(1);
-    /// No usable beacon: the follower holds the leader's last known position.
+    /// No usable beacon: the follower holds the leader's last known position, and after
+    /// a while steers by the leader's planned reference.
     pub const HELD: LeaderLink = LeaderLink(2);
     /// No beacon yet: the follower waits where it stands.
     pub const NEVER_SEEN: LeaderLink = LeaderLink(3);

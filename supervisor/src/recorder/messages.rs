@@ -234,7 +234,7 @@ pub(super) fn telemetry_schema() -> Value {
             "leader_link": {
                 "type": "string",
                 "enum": ["none", "in_range", "held", "never_seen", "unknown"],
-                "description": "A follower's link to its leader: in_range (fresh beacon from inside the sensing radius), held (none usable: last known leader position held), never_seen; none for leaders and virtual-structure vehicles",
+                "description": "A follower's link to its leader: in_range (fresh beacon from inside the sensing radius), held (none usable: the leader's last known position held, then its planned reference), never_seen; none for leaders and virtual-structure vehicles",
             },
         }),
     )
