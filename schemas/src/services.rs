@@ -77,6 +77,8 @@ pub use iceoryx2::prelude::PortFactory;
 
 /// The iceoryx2 service type of every swarm service: inter-process, single-threaded ports.
 pub type Ipc = ipc::Service;
+/// A process's iceoryx2 node in a run.
+pub type RunNode = Node<Ipc>;
 /// The `frame` service.
 pub type FrameService = publish_subscribe::PortFactory<Ipc, [VehicleState], FrameHeader>;
 /// A publish-subscribe service without user header.
@@ -648,10 +650,10 @@ impl Services {
             .publish_subscribe::<Beacon>()
             .enable_safe_overflow(true)
             .history_size(qos::HISTORY)
-            .subscriber_max_buffer_size(qos::BEACON_BUFFER)
+            .subscriber_max_buffer_size(qos::FRAME_BUFFER)
             .subscriber_max_borrowed_samples(qos::MAX_BORROWED)
             .max_publishers(1 + qos::SPARE)
-            .max_subscribers(self.vehicles + qos::SPARE)
+            .max_subscribers(self.vehicles + 1 + qos::SPARE)
             .max_nodes(self.vehicles + 2 + qos::SPARE)
             .open_or_create()
             .map_err(|e| open_error(&name)(cause(e)))
@@ -669,6 +671,15 @@ impl Services {
             .max_loaned_samples(qos::MAX_LOANED)
             .create()
             .map_err(|e| port_error(beacon.name(), format!("publisher `{name}`"))(cause(e)))
+    }
+
+    /// The supervisor's subscriber on a `beacon` service, for the log: as deep as its
+    /// frame buffer, so that a beacon is lost only if the log lags more frames behind
+    /// than the world lets it.
+    pub fn beacon_recorder(
+        beacon: &TopicService<Beacon>,
+    ) -> Result<TopicSubscriber<Beacon>, ServiceError> {
+        topic_subscriber(beacon, SUPERVISOR_PORT, qos::FRAME_BUFFER)
     }
 
     /// Follower `follower`'s subscriber on a `beacon` service.

@@ -13,6 +13,8 @@
 //! | `/events`    | `swarm.Event`              | every event                               |
 //! | `/log`       | `foxglove.Log`             | the same events, for Foxglove's Log panel |
 //! | `/scene`     | `foxglove.SceneUpdate`     | once at the start (vehicles); obstacles   |
+//! | `/truth`     | `swarm.Truth`              | every frame, with a `[truth]` table       |
+//! | `/beacon`    | `swarm.Beacon`             | every leader beacon (leader–follower)     |
 //!
 //! The metadata record `swarm.run` holds the run id, clock, version, seed, fleet size,
 //! start time, the frame conventions and the scenario as TOML and as JSON.
@@ -55,7 +57,7 @@ use std::time::{SystemTime, UNIX_EPOCH};
 use mcap::records::{MessageHeader, Metadata};
 use serde::Serialize;
 use swarm_schemas::Scenario;
-use swarm_schemas::wire::{Command, FrameHeader, Telemetry, VehicleState};
+use swarm_schemas::wire::{Beacon, Command, FrameHeader, Telemetry, VehicleState};
 
 use crate::proximity::ClosestPair;
 
@@ -89,11 +91,12 @@ pub enum Topic {
     Log,
     Scene,
     Truth,
+    Beacon,
 }
 
 impl Topic {
     /// Every channel, in the order the file declares them.
-    pub const ALL: [Topic; 9] = [
+    pub const ALL: [Topic; 10] = [
         Topic::Frame,
         Topic::Tf,
         Topic::Safety,
@@ -103,6 +106,7 @@ impl Topic {
         Topic::Log,
         Topic::Scene,
         Topic::Truth,
+        Topic::Beacon,
     ];
 
     /// The MCAP topic, e.g. `/frame`.
@@ -117,6 +121,7 @@ impl Topic {
             Topic::Log => "/log",
             Topic::Scene => "/scene",
             Topic::Truth => "/truth",
+            Topic::Beacon => "/beacon",
         }
     }
 
@@ -132,6 +137,7 @@ impl Topic {
             Topic::Log => "foxglove.Log",
             Topic::Scene => "foxglove.SceneUpdate",
             Topic::Truth => "swarm.Truth",
+            Topic::Beacon => "swarm.Beacon",
         }
     }
 
@@ -147,6 +153,7 @@ impl Topic {
             Topic::Log => foxglove::log_schema(),
             Topic::Scene => foxglove::scene_update_schema(),
             Topic::Truth => messages::truth_schema(),
+            Topic::Beacon => messages::beacon_schema(),
         }
     }
 
@@ -414,6 +421,15 @@ impl Recorder {
             Topic::Command,
             sim_time_ns,
             &messages::CommandMessage::from(c),
+        )
+    }
+
+    /// Records a group leader's beacon on `/beacon`.
+    pub fn beacon(&mut self, b: &Beacon) -> Result<(), RecordError> {
+        self.write(
+            Topic::Beacon,
+            b.sim_time_ns,
+            &messages::BeaconMessage::from(b),
         )
     }
 

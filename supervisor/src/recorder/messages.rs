@@ -8,7 +8,7 @@
 
 use serde::Serialize;
 use serde_json::{Value, json};
-use swarm_schemas::wire::{Command, CommandKind, LeaderLink, Telemetry, VehicleState};
+use swarm_schemas::wire::{Beacon, Command, CommandKind, LeaderLink, Telemetry, VehicleState};
 
 use super::{EventKind, Level};
 
@@ -112,6 +112,30 @@ impl<'a> From<&'a Telemetry> for TelemetryMessage<'a> {
                 LeaderLink::NEVER_SEEN => "never_seen",
                 _ => "unknown",
             },
+        }
+    }
+}
+
+/// `/beacon`: every field of the wire [`Beacon`].
+#[derive(Serialize)]
+pub(super) struct BeaconMessage<'a> {
+    leader: u32,
+    tick: u64,
+    position: &'a [f64; 3],
+    velocity: &'a [f64; 3],
+    acceleration: &'a [f64; 3],
+    heading: &'a [f64; 3],
+}
+
+impl<'a> From<&'a Beacon> for BeaconMessage<'a> {
+    fn from(b: &'a Beacon) -> Self {
+        BeaconMessage {
+            leader: b.leader,
+            tick: b.tick,
+            position: &b.position,
+            velocity: &b.velocity,
+            acceleration: &b.acceleration,
+            heading: &b.heading,
         }
     }
 }
@@ -236,6 +260,22 @@ pub(super) fn telemetry_schema() -> Value {
                 "enum": ["none", "in_range", "held", "never_seen", "unknown"],
                 "description": "A follower's link to its leader: in_range (fresh beacon from inside the sensing radius), held (none usable: the leader's last known position held, then its planned reference), never_seen; none for leaders and virtual-structure vehicles",
             },
+        }),
+    )
+}
+
+/// Schema of `/beacon` (`swarm.Beacon`).
+pub(super) fn beacon_schema() -> Value {
+    object(
+        "swarm.Beacon",
+        "What a group leader told its followers after one step",
+        json!({
+            "leader": unsigned("The leader's vehicle id"),
+            "tick": unsigned("Tick of the frame the leader's step answered"),
+            "position": numbers(3, "The leader's position, m (NED)"),
+            "velocity": numbers(3, "The leader's velocity, m/s"),
+            "acceleration": numbers(3, "The acceleration its command produces, as the leader estimates it, m/s^2"),
+            "heading": numbers(3, "The leader's heading reference psi_d and its first two derivatives"),
         }),
     )
 }

@@ -285,7 +285,8 @@ fn world_truth_is_logged_beside_the_estimates() {
 /// Controller 5's leaders publish their beacons over shared memory and the followers use
 /// the one from before each tick: the lockstep run across 17 processes (world and 16
 /// agents) is bit-identical to the in-process one, which hands the beacons over between
-/// ticks itself. 5 s of c5-rot-both, turning leaders and followers.
+/// ticks itself, and the log holds every beacon. 5 s of c5-rot-both, turning leaders and
+/// followers.
 #[test]
 fn c5_beacons_across_processes_equal_the_in_process_handover() {
     let (dir, local) = (temp_dir(), temp_dir());
@@ -314,10 +315,11 @@ fn c5_beacons_across_processes_equal_the_in_process_handover() {
     let range = summary.leader_range.expect("c5 has groups");
     assert_eq!(range, expected.leader_range.unwrap());
     assert_eq!(range.out_of_range_s, 0.0);
+    // Every beacon is in the log: one per leader and tick.
     let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
-    assert_eq!(
-        mcap.count(Topic::Telemetry),
-        16 * (summary.frames_recorded - 1)
-    );
+    let ticks = summary.frames_recorded - 1;
+    assert_eq!(mcap.count(Topic::Telemetry), 16 * ticks);
+    assert_eq!(mcap.count(Topic::Beacon), 4 * ticks);
+    assert!(mcap.summary_agrees());
     no_process_left(dir.path());
 }
