@@ -3,7 +3,7 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 use swarm_schemas::Scenario;
-use swarm_schemas::wire::{Command, FrameHeader, Telemetry, VehicleState};
+use swarm_schemas::wire::{Beacon, Command, FrameHeader, Telemetry, VehicleState};
 
 use super::*;
 
@@ -111,6 +111,15 @@ fn record_run(dir: &Path, frames: u64) -> Written {
             };
             rec.telemetry(header.sim_time_ns + 1000, &t).unwrap();
         }
+        rec.beacon(&Beacon {
+            tick: k,
+            sim_time_ns: header.sim_time_ns,
+            position: states[0].position,
+            heading: [0.1, 0.0, 0.0],
+            leader: 0,
+            ..Beacon::default()
+        })
+        .unwrap();
     }
     let last = (frames - 1) * PERIOD_NS;
     let kinds = [
