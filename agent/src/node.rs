@@ -149,7 +149,10 @@ pub fn run_agent(
             Some((_, Role::Leader)) => {
                 let service = services.beacon(&node, id).map_err(setup)?;
                 let publisher = Services::beacon_publisher(&service, id).map_err(setup)?;
-                Some((service, publisher))
+                let log = services
+                    .beacon_log_publisher(id, options.stall_timeout)
+                    .map_err(setup)?;
+                Some((service, publisher, log))
             }
             _ => None,
         },
@@ -186,9 +189,10 @@ struct Ports {
     commands: services::TopicPublisher<swarm_schemas::wire::Command>,
     telemetry: services::TopicPublisher<swarm_schemas::wire::Telemetry>,
     command_ready: services::EventNotifier,
-    /// A group leader's beacon service and publisher.
+    /// A group leader's beacon service and publisher, and its publisher to the log.
     beacon_out: Option<(
         services::TopicService<Beacon>,
+        services::TopicPublisher<Beacon>,
         services::TopicPublisher<Beacon>,
     )>,
     /// A follower's subscription to its leader's beacon.
@@ -250,11 +254,15 @@ impl AgentProcess<'_> {
                 tick: header.tick,
                 source,
             })?;
-            if let (Some((service, publisher)), Some(beacon)) =
+            if let (Some((service, publisher, log)), Some(beacon)) =
                 (&self.ports.beacon_out, agent.controller.beacon())
-                && let Err(e) = publisher.send_copy(beacon)
             {
-                return Err(self.transport(service, "sending", e));
+                if let Err(e) = publisher.send_copy(beacon) {
+                    return Err(self.transport(service, "sending", e));
+                }
+                if let Err(e) = log.send_copy(beacon) {
+                    return Err(self.send_failure(&self.services.beacon_log, e));
+                }
             }
             if let Err(e) = self.ports.commands.send_copy(command) {
                 return Err(self.send_failure(&self.services.command, e));

@@ -77,8 +77,6 @@ pub use iceoryx2::prelude::PortFactory;
 
 /// The iceoryx2 service type of every swarm service: inter-process, single-threaded ports.
 pub type Ipc = ipc::Service;
-/// A process's iceoryx2 node in a run.
-pub type RunNode = Node<Ipc>;
 /// The `frame` service.
 pub type FrameService = publish_subscribe::PortFactory<Ipc, [VehicleState], FrameHeader>;
 /// A publish-subscribe service without user header.
@@ -437,6 +435,8 @@ pub struct Services {
     pub telemetry: TopicService<Telemetry>,
     pub world_events: TopicService<WorldEvent>,
     pub world_stats: TopicService<WorldStats>,
+    /// Every leader's beacons, losslessly to the supervisor (the log).
+    pub beacon_log: TopicService<Beacon>,
     pub shutdown: EventService,
     /// Frame subscribers that must get every frame, fixed by
     /// [`Services::fix_lossless_frame_readers`]; shared with the frame publisher's
@@ -493,6 +493,15 @@ impl Services {
             1 + qos::SPARE,
             nodes,
         )?;
+        let beacon_log = topic::<Beacon>(
+            node,
+            run,
+            "beacon-log",
+            qos::TELEMETRY_BUFFER,
+            vehicles + qos::SPARE,
+            1 + qos::SPARE,
+            nodes,
+        )?;
         let world_stats = topic::<WorldStats>(
             node,
             run,
@@ -526,6 +535,7 @@ impl Services {
             telemetry,
             world_events,
             world_stats,
+            beacon_log,
             shutdown: event_service(
                 node,
                 run,
@@ -650,10 +660,10 @@ impl Services {
             .publish_subscribe::<Beacon>()
             .enable_safe_overflow(true)
             .history_size(qos::HISTORY)
-            .subscriber_max_buffer_size(qos::FRAME_BUFFER)
+            .subscriber_max_buffer_size(qos::BEACON_BUFFER)
             .subscriber_max_borrowed_samples(qos::MAX_BORROWED)
             .max_publishers(1 + qos::SPARE)
-            .max_subscribers(self.vehicles + 1 + qos::SPARE)
+            .max_subscribers(self.vehicles + qos::SPARE)
             .max_nodes(self.vehicles + 2 + qos::SPARE)
             .open_or_create()
             .map_err(|e| open_error(&name)(cause(e)))
@@ -673,13 +683,20 @@ impl Services {
             .map_err(|e| port_error(beacon.name(), format!("publisher `{name}`"))(cause(e)))
     }
 
-    /// The supervisor's subscriber on a `beacon` service, for the log: as deep as its
-    /// frame buffer, so that a beacon is lost only if the log lags more frames behind
-    /// than the world lets it.
-    pub fn beacon_recorder(
-        beacon: &TopicService<Beacon>,
-    ) -> Result<TopicSubscriber<Beacon>, ServiceError> {
-        topic_subscriber(beacon, SUPERVISOR_PORT, qos::FRAME_BUFFER)
+    /// Group leader `leader`'s publisher of its beacons for the log; blocks while the
+    /// supervisor's buffer is full, up to `stall`, like telemetry. (The followers' own
+    /// `beacon` services drop the oldest instead, so they cannot serve a complete log.)
+    pub fn beacon_log_publisher(
+        &self,
+        leader: u32,
+        stall: Duration,
+    ) -> Result<TopicPublisher<Beacon>, ServiceError> {
+        lossless_publisher(&self.beacon_log, &agent_port_name(leader), stall)
+    }
+
+    /// The supervisor's subscriber to every leader's beacons for the log.
+    pub fn beacon_log_subscriber(&self) -> Result<TopicSubscriber<Beacon>, ServiceError> {
+        topic_subscriber(&self.beacon_log, SUPERVISOR_PORT, qos::TELEMETRY_BUFFER)
     }
 
     /// Follower `follower`'s subscriber on a `beacon` service.

@@ -18,8 +18,8 @@ use nalgebra::Vector3;
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::VehicleModel;
 use swarm_schemas::services::{
-    self, EventListener, FrameReader, FrameSubscriber, ListenerWaitError, RunId, RunNode, Services,
-    TopicService, TopicSubscriber,
+    self, EventListener, FrameReader, FrameSubscriber, ListenerWaitError, RunId, Services,
+    TopicSubscriber,
 };
 use swarm_schemas::summary::{CommStats, Percentiles, Summary};
 use swarm_schemas::wire::{
@@ -60,28 +60,14 @@ struct Ports {
     telemetry: TopicSubscriber<Telemetry>,
     events: TopicSubscriber<WorldEvent>,
     stats: TopicSubscriber<WorldStats>,
-    /// Every group leader's beacon service with the supervisor's subscriber.
-    beacons: Vec<(TopicService<Beacon>, TopicSubscriber<Beacon>)>,
+    /// Every leader's beacons, for the log.
+    beacons: TopicSubscriber<Beacon>,
 }
 
 impl Ports {
-    fn open(
-        node: &RunNode,
-        services: &Services,
-        scenario: &Scenario,
-    ) -> Result<Ports, services::ServiceError> {
-        let beacons = scenario
-            .fleet
-            .groups
-            .iter()
-            .map(|g| {
-                let service = services.beacon(node, g.leader as u32)?;
-                let subscriber = Services::beacon_recorder(&service)?;
-                Ok((service, subscriber))
-            })
-            .collect::<Result<_, services::ServiceError>>()?;
+    fn open(services: &Services) -> Result<Ports, services::ServiceError> {
         Ok(Ports {
-            beacons,
+            beacons: services.beacon_log_subscriber()?,
             frames: services.frame_subscriber(FrameReader::Supervisor)?,
             frame_ready: services.frame_ready_listener(FrameReader::Supervisor)?,
             commands: services.command_subscriber("supervisor")?,
@@ -182,7 +168,7 @@ pub fn run(
     let run = RunId::generate();
     let node = services::create_node(&run, "supervisor")?;
     let services = Services::open(&node, &run, count)?;
-    let ports = Ports::open(&node, &services, scenario)?;
+    let ports = Ports::open(&services)?;
     let clock = match options.clock {
         Clock::Lockstep => "lockstep",
         Clock::Realtime { .. } => "realtime",
@@ -479,10 +465,8 @@ fn drain(ports: &Ports, recorder: &mut Recorder, observed: &mut Observed) -> any
     {
         recorder.telemetry(time, t.payload())?;
     }
-    for (_, beacons) in &ports.beacons {
-        while let Some(b) = beacons.receive().context("cannot receive a beacon")? {
-            recorder.beacon(b.payload())?;
-        }
+    while let Some(b) = ports.beacons.receive().context("cannot receive a beacon")? {
+        recorder.beacon(b.payload())?;
     }
     while let Some(e) = ports
         .events
