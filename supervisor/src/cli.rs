@@ -333,6 +333,23 @@ fn print_summary(s: &Summary, dir: &Path) -> std::io::Result<()> {
         )?,
         _ => writeln!(out, "  a single vehicle: no inter-agent distance")?,
     }
+    if let Some(d) = s.min_obstacle_distance_m {
+        writeln!(out, "  closest approach to an obstacle's surface {d:.3} m")?;
+    }
+    if let Some(r) = &s.leader_range {
+        let away = match r.out_of_range_follower {
+            None => "none ever out of its leader's sensing range".to_owned(),
+            Some(f) => format!(
+                "vehicle {f} out of its leader's sensing range for {:.2} s in all",
+                r.out_of_range_s
+            ),
+        };
+        writeln!(
+            out,
+            "  followers: widest {:.2} m from their leader (vehicle {}); {away}",
+            r.widest_m, r.widest_follower
+        )?;
+    }
     writeln!(
         out,
         "  final position error max {:.4} m, mean {:.4} m; heading error max {:.4} rad",
