@@ -417,10 +417,10 @@ pub struct C3Adaptation {
     /// ς_m = 1/max_mass_kg. At least `fleet.model.mass_kg`, and at least the true mass
     /// at every instant for the Lyapunov argument to hold.
     pub max_mass_kg: f64,
-    /// Largest principal moments, likewise: 1/Ĵ_k ≥ 1/max_inertia_kg_m2[k].
+    /// Largest principal moments, likewise: 1/Ĵ_k ≥ 1/`max_inertia_kg_m2[k]`.
     pub max_inertia_kg_m2: [f64; 3],
     /// Smallest mass and principal moments (both or neither): 1/m̂ ≤ 1/min_mass_kg and
-    /// 1/Ĵ_k ≤ 1/min_inertia_kg_m2[k], the two-sided projection (module `projection` of
+    /// 1/Ĵ_k ≤ 1/`min_inertia_kg_m2[k]`, the two-sided projection (module `projection` of
     /// the agent crate says why large initial errors need it). At most the nominal and
     /// the true values. Without them the estimates are bounded below only, as in (2.19).
     #[serde(default)]
@@ -567,7 +567,7 @@ pub struct Ch3Adaptation {
     /// Smallest mass the vehicle may have: the projection (2.19) keeps m̂ ≥ min_mass_kg.
     /// At most `fleet.model.mass_kg` and the true mass.
     pub min_mass_kg: f64,
-    /// Smallest principal moments, likewise: Ĵ_k ≥ min_inertia_kg_m2[k].
+    /// Smallest principal moments, likewise: Ĵ_k ≥ `min_inertia_kg_m2[k]`.
     pub min_inertia_kg_m2: [f64; 3],
 }
 

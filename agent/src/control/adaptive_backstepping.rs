@@ -112,7 +112,7 @@ impl<const N: usize, const P: usize> AdaptiveBackstepping<N, P> {
     }
 
     /// The same law with the gain estimate also kept at or below `upper` and each weight
-    /// of column j in [−weight_bounds[j], weight_bounds[j]] (∞ for no bound); the initial
+    /// of column j within ±`weight_bounds[j]` (∞ for no bound); the initial
     /// estimates are moved inside.
     pub fn with_bounds(mut self, upper: f64, weight_bounds: SVector<f64, P>) -> Self {
         self.gain = ProjectedEstimate::new(self.gain.value, self.gain.lower, upper);

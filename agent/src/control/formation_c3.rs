@@ -113,7 +113,7 @@ pub struct AdaptiveSetup {
     /// [lower, upper] of the translational gain estimate (1/kg for `Inverse`, kg for
     /// `Direct`); the lower one is ς of (2.19), the upper ∞ unless given.
     pub mass_bounds: [f64; 2],
-    /// γ1v; Γ2v = [γ2v].
+    /// γ1v; Γ2v = diag(γ2v).
     pub translation_rates: AdaptationRates<1>,
     /// [lower, upper] per axis of the rotational gain estimates.
     pub inertia_bounds: [Vector3<f64>; 2],
