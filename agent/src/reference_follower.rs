@@ -39,10 +39,10 @@ use crate::sensing::Perception;
 /// leader's plan instead (module doc).
 pub const HOLD_S: f64 = 2.0;
 
-/// One follower's reference: its leader, its offset L⁰_F and how that offset moves.
+/// One follower's reference: its offset L⁰_F, how that offset moves, and its leader's
+/// plan. (Which vehicle the leader is, the agent's beacon inbox knows.)
 #[derive(Debug, Clone, PartialEq)]
 pub struct FollowerTrajectory {
-    leader: u32,
     offset: [f64; 3],
     motion: FormationMotion,
     /// The leader's planned reference p_d + L_L(t).
@@ -70,7 +70,6 @@ impl FollowerTrajectory {
         let group = &scenario.fleet.groups[g];
         let followers = scenario.reference.followers.as_ref()?;
         Some(FollowerTrajectory {
-            leader: group.leader as u32,
             offset: followers.offset(group, k),
             motion: followers.motion.clone(),
             planned: ReferenceTrajectory::for_vehicle(
@@ -90,8 +89,7 @@ impl FollowerTrajectory {
 
     /// Takes in what `perception` gives of the leader; returns the link it makes.
     pub fn update(&mut self, perception: &Perception) -> LeaderLink {
-        let beacon = perception.leader.filter(|l| l.id == self.leader);
-        self.link = match (beacon, self.last_seen_s) {
+        self.link = match (perception.leader, self.last_seen_s) {
             (Some(b), _) => {
                 let tau = perception.time_s - b.time_s;
                 self.leader_position =
@@ -264,7 +262,11 @@ final_heading_error_rad = 0.05
         let s = scenario();
         assert!(FollowerTrajectory::for_vehicle(&s, 0).is_none());
         assert!(FollowerTrajectory::for_vehicle(&s, 3).is_none());
-        assert_eq!(FollowerTrajectory::for_vehicle(&s, 4).unwrap().leader, 3);
+        // Vehicle 4 follows the leader of group 1 (of 2): it falls back on that plan.
+        assert_eq!(
+            FollowerTrajectory::for_vehicle(&s, 4).unwrap().planned,
+            ReferenceTrajectory::for_vehicle(&s.reference, 1, 2)
+        );
         assert_eq!(FollowerTrajectory::for_vehicle(&s, 2).unwrap().offset, {
             let angle = std::f64::consts::PI;
             [3.0 * angle.sin(), 3.0 * angle.cos(), 0.0]

@@ -37,7 +37,6 @@ pub struct Neighbour {
 /// What a follower knows of its leader from the leader's last beacon.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LeaderState {
-    pub id: u32,
     /// When the leader measured it.
     pub time_s: f64,
     pub position: Vector3<f64>,
@@ -161,7 +160,6 @@ impl Sensing {
             let age = out.time_s - time_s;
             let in_range = (position - out.own.position).norm() <= self.radius_m;
             (in_range && (0.0..=Beacon::MAX_AGE_S).contains(&age)).then(|| LeaderState {
-                id: b.leader,
                 time_s,
                 position,
                 velocity: Vector3::from(b.velocity),
@@ -265,7 +263,7 @@ mod tests {
         };
         sensing.perceive_leader(Some(&beacon(4.9, 198_000_000)), &mut p);
         let leader = p.leader.expect("in range and fresh");
-        assert_eq!((leader.id, leader.time_s), (4, 0.198));
+        assert_eq!(leader.time_s, 0.198);
         sensing.perceive_leader(Some(&beacon(5.1, 198_000_000)), &mut p);
         assert_eq!(p.leader, None, "out of range");
         let stale = 200_000_000 - (Beacon::MAX_AGE_S * 1e9) as u64 - 1;

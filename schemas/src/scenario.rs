@@ -494,13 +494,13 @@ pub struct AttitudeLoop {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct C4Gains {
-    /// Position gain of (4.132); thesis 3.
+    /// Position gain of (4.128)/(4.137); thesis 3.
     pub k1: f64,
-    /// Velocity gain of (4.136); thesis 2.
+    /// Velocity gain of (4.131)/(4.140); thesis 2.
     pub k2: f64,
-    /// Attitude gain of (4.145); thesis 1.
+    /// Attitude gain of (4.152); thesis 1.
     pub k3: f64,
-    /// Angular-rate gain of (4.148); thesis 1.
+    /// Angular-rate gain of (4.155); thesis 1.
     pub k4: f64,
     /// δ of the two-sided β ([`TwoSided::delta_m2`]), m².
     pub delta_m2: f64,

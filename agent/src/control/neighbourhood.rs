@@ -30,7 +30,7 @@ use nalgebra::{Matrix3, Vector3};
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::{Cylinder, Role, TwoSided};
 
-use super::avoidance::{PairwiseAvoidance, Potential, TwoSidedAvoidance, alpha_of_distance};
+use super::avoidance::{PairwiseAvoidance, Potential, TwoSidedAvoidance};
 use crate::sensing::Neighbour;
 
 /// The avoidance a formation law applies.
@@ -99,22 +99,18 @@ impl Avoidance {
             field.potential += 0.5 * beta.value;
         }
         if let Avoidance::LeaderFollower(lf) = self {
-            let sensing_alpha = alpha_of_distance(lf.sensing_m);
+            // Obstacles push only, and the push ends at α^S + δ, inside the pull zone
+            // (α^R − δ, α^R) by validation: an obstacle acts only from inside the sensing
+            // radius without a range test of its own.
             for c in &lf.obstacles {
                 // Inside an obstacle (a collision, which the supervisor counts) there is no
                 // outward direction to push along.
                 let Some((p_io, jacobian)) = obstacle_offset(c, p) else {
                     continue;
                 };
-                // Only obstacles inside the sensing radius are measured. (The push itself
-                // ends at α^S + δ < α^R, so this states the limit rather than changing a
-                // number.)
-                let alpha = 0.5 * p_io.norm_squared();
-                if alpha <= sensing_alpha {
-                    let beta = lf.pairs.push(alpha);
-                    field.add(&beta, &p_io, p_io.dot(v), &(jacobian * v));
-                    field.potential += beta.value;
-                }
+                let beta = lf.pairs.push(0.5 * p_io.norm_squared());
+                field.add(&beta, &p_io, p_io.dot(v), &(jacobian * v));
+                field.potential += beta.value;
             }
         }
         field
@@ -138,9 +134,8 @@ pub struct LeaderFollowerAvoidance {
     pub pull: bool,
     /// The vehicles this one is pulled towards: its leader, or a leader's followers.
     pub pull_partners: Vec<u32>,
-    /// The known obstacle map; each is measured only while its surface is in range.
+    /// The known obstacle map; each acts only while its surface is in the push zone.
     pub obstacles: Vec<Cylinder>,
-    pub sensing_m: f64,
 }
 
 impl LeaderFollowerAvoidance {
@@ -162,7 +157,6 @@ impl LeaderFollowerAvoidance {
             pull: two_sided.pull,
             pull_partners,
             obstacles: scenario.cylinders(),
-            sensing_m: scenario.sensing.radius_m,
         }
     }
 
@@ -255,7 +249,6 @@ mod tests {
             pull,
             pull_partners: vec![1],
             obstacles: vec![POST],
-            sensing_m: 10.0,
         })
     }
 
