@@ -6,6 +6,8 @@ use std::process::Command;
 
 use swarm_schemas::Scenario;
 
+pub mod golden;
+
 /// The workspace's `scenarios/` directory.
 pub fn scenarios_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios")
@@ -95,6 +97,11 @@ pub fn read_summary(dir: &std::path::Path) -> swarm_schemas::summary::Summary {
     let text = std::fs::read_to_string(dir.join("summary.json"))
         .unwrap_or_else(|e| panic!("cannot read {}/summary.json: {e}", dir.display()));
     serde_json::from_str(&text).expect("summary.json parses")
+}
+
+/// Runs `s` in-process, unobserved.
+pub fn in_process_run(s: &Scenario) -> swarm_schemas::summary::Summary {
+    swarm_supervisor::in_process::run(s, &mut ())
 }
 
 /// Runs `s` in-process (reporting to `progress`) and checks what the thesis claims for it

@@ -12,11 +12,6 @@ use swarm_tests::assert_meets_claims;
 
 use crate::controller3::EstimateWatch;
 
-#[test]
-fn ch3_track_follows_the_figure_eight_with_euler_angles() {
-    assert_meets_claims(&scenario("ch3-track"), &mut ());
-}
-
 /// The estimate watch plus the largest position error over two windows: right after the
 /// mass step, and once the estimates have absorbed it.
 struct StepWatch {

@@ -1,18 +1,8 @@
-//! Closed-loop runs of the shipped scenarios on the full quadrotor dynamics, in-process:
-//! what the thesis claims for them, checked against the tolerances their files state.
+//! Closed-loop properties of Controller 1 on the full quadrotor dynamics, in-process (each
+//! shipped scenario itself is flown by the generated `shipped` tests).
 
 use swarm_supervisor::in_process;
-use swarm_tests::{assert_meets_claims, scenario};
-
-#[test]
-fn c1_goal_forms_the_circle_without_collision() {
-    assert_meets_claims(&scenario("c1-goal"), &mut ());
-}
-
-#[test]
-fn c1_helix_tracks_the_helix_without_collision() {
-    assert_meets_claims(&scenario("c1-helix"), &mut ());
-}
+use swarm_tests::scenario;
 
 #[test]
 fn same_seed_gives_the_same_run_bit_for_bit() {

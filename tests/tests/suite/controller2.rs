@@ -8,7 +8,7 @@ use swarm_schemas::scenario::{C1Gains, ControllerSpec};
 use swarm_schemas::wire::{FrameHeader, Telemetry, VehicleState};
 use swarm_supervisor::in_process;
 use swarm_supervisor::progress::Progress;
-use swarm_tests::{assert_meets_claims, read_summary, scenario, scenario_path, swarm, temp_dir};
+use swarm_tests::{read_summary, scenario, scenario_path, swarm, temp_dir};
 use swarm_world::{Perturbations, TruthModel};
 
 /// The observers are judged over the last this many seconds of a run.
@@ -111,16 +111,6 @@ fn assert_observers_converge(s: &Scenario) -> (f64, f64, f64) {
         worst_dw = worst_dw.max(d_w / d_w_truth);
     }
     (worst_v, worst_dv, worst_dw)
-}
-
-#[test]
-fn c2_sine_forms_the_ellipse_under_disturbance_without_collision() {
-    assert_meets_claims(&scenario("c2-sine"), &mut ());
-}
-
-#[test]
-fn c2_sine_rand_forms_the_ellipse_under_random_phase_disturbance() {
-    assert_meets_claims(&scenario("c2-sine-rand"), &mut ());
 }
 
 #[test]
