@@ -107,6 +107,36 @@ impl Command {
     }
 }
 
+/// A command as the world applied it: when it took effect, for the log.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[type_name("swarm.v1.AppliedCommand")]
+#[repr(C)]
+pub struct AppliedCommand {
+    /// Tick of the control period it first acts on.
+    pub applied_tick: u64,
+    /// Simulated time it was applied at: the tick's start in lockstep, the wall clock's
+    /// simulated time in realtime.
+    pub applied_time_ns: SimTimeNs,
+    pub command: Command,
+}
+
+/// The world truth of one vehicle at one instant, which its agent never sees.
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("swarm.v1.VehicleTruth")]
+#[repr(C)]
+pub struct VehicleTruth {
+    /// d_v, m/s² (earth frame).
+    pub velocity_disturbance: [f64; 3],
+    /// d_ω, rad/s² (body frame).
+    pub angular_disturbance: [f64; 3],
+    /// True mass, kg.
+    pub mass_kg: f64,
+    /// True principal moments of inertia, kg m² (zero for a point mass).
+    pub inertia_kg_m2: [f64; 3],
+    pub id: u32,
+    pub _reserved: u32,
+}
+
 /// What an agent's controller computed at one tick, for the log: tracking errors and the
 /// virtual controls. Fields a controller does not have stay zero.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]

@@ -8,7 +8,7 @@ use std::time::Duration;
 
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::{FormationSpec, StartLayout};
-use swarm_world::node::Clock;
+use swarm_world::Clock;
 
 use crate::in_process;
 use crate::supervise;

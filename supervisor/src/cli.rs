@@ -14,7 +14,8 @@ use std::time::Duration;
 
 use swarm_agent::node::{AgentOptions, run_agent};
 use swarm_schemas::services::RunId;
-use swarm_world::node::{Clock, WorldOptions, run_world};
+use swarm_world::Clock;
+use swarm_world::node::{WorldOptions, run_world};
 
 use crate::bench;
 use crate::exit_codes;

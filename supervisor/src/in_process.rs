@@ -1,78 +1,144 @@
 //! The in-process runner: every vehicle's sensing and controller and the world in one
-//! process, stepped in lockstep. It runs the same physics, sensing and control code as the
-//! separate processes, so it is both the fast path for closed-loop tests and the baseline
-//! the multi-process runtime must match.
+//! process. The world's [`Scheduler`] drives it exactly as it drives the world process,
+//! over [`Loopback`], a transport that steps the agents when a frame is published and
+//! queues what they send; so it runs the same physics, sensing, control and admission
+//! code as the separate processes, and is both the fast path for closed-loop tests and
+//! the baseline the multi-process runtime must match.
 
-use std::time::Instant;
+use std::collections::VecDeque;
+use std::convert::Infallible;
+use std::time::{Duration, Instant};
 
 use swarm_agent::Agent;
 use swarm_agent::sensing::Perception;
 use swarm_schemas::Scenario;
 use swarm_schemas::summary::Summary;
-use swarm_schemas::wire::VehicleState;
-use swarm_world::World;
+use swarm_schemas::wire::{AppliedCommand, FrameHeader, VehicleState, WorldEvent};
+use swarm_world::{Clock, Frame, Scheduler, Transport, Uplink, World};
 
 use crate::progress::Progress;
 use crate::report::{self, RunRecord};
 use crate::safety::SafetyMonitor;
 
+/// Every agent has answered before the scheduler looks, so no deadline is reached; this
+/// one only has to be representable as an instant from now.
+const NO_DEADLINE: Duration = Duration::from_secs(3600);
+
 /// Runs `scenario` (already validated) to its end and summarises the run.
 pub fn run(scenario: &Scenario, progress: &mut dyn Progress) -> Summary {
     let started = Instant::now();
-    let count = scenario.fleet.count;
-    let mut world = World::new(scenario);
-    let mut agents: Vec<Agent> = (0..count as u32)
-        .map(|id| Agent::new(scenario, id))
-        .collect();
-    let mut perception = Perception::with_capacity(count);
-    let mut frame: Vec<VehicleState> = Vec::with_capacity(count);
-    let mut safety = SafetyMonitor::for_scenario(scenario);
     let ticks = scenario.timing.ticks();
-    let report_every = (ticks / 100).max(1);
-    // The leaders' beacons of a tick, handed to the followers before the next one (module
-    // `beacon` of the agent crate: a step uses the newest beacon from before its tick).
-    let mut beacons = Vec::with_capacity(scenario.fleet.groups.len());
-
-    for tick in 0..ticks {
-        let header = world.header();
-        world.write_frame(&mut frame);
-        safety.observe(world.time_s(), &frame);
-        progress.frame(&header, &frame);
-        for agent in &mut agents {
-            let command = agent
-                .step(&header, &frame, &mut perception)
-                .expect("the world's frame holds every vehicle");
-            progress.telemetry(perception.time_s, &agent.controller.telemetry());
-            beacons.extend(agent.controller.beacon());
-            // A rejected command is counted by the world, which holds the previous one.
-            let _ = world.apply(&command);
-        }
-        for beacon in beacons.drain(..) {
-            for agent in &mut agents {
-                agent.receive_beacon(beacon);
-            }
-        }
-        world.step();
-        if tick % report_every == 0 {
-            progress.advance(tick, ticks);
-        }
-    }
-    world.write_frame(&mut frame);
-    safety.observe(world.time_s(), &frame);
-    progress.frame(&world.header(), &frame);
-    progress.advance(ticks, ticks);
+    let mut scheduler = Scheduler::new(World::new(scenario), ticks, Clock::Lockstep);
+    let mut loopback = Loopback::new(scenario, progress);
+    let Ok(()) = scheduler.run(&mut loopback, NO_DEADLINE);
+    let Ok(()) = scheduler.publish_final(&mut loopback);
+    let world = scheduler.world();
+    loopback.progress.advance(ticks, ticks);
 
     report::summarise(RunRecord {
         scenario,
         clock: "in-process",
         last_header: world.header(),
-        last_frame: &frame,
-        safety: &safety,
+        last_frame: &loopback.last_frame,
+        safety: &loopback.safety,
         frames_recorded: ticks + 1,
         frames_lost: 0,
         commands_rejected: world.rejected_commands(),
         comm: None,
-        outcomes: vec!["completed".to_owned(); count],
+        outcomes: vec!["completed".to_owned(); scenario.fleet.count],
         wall_time_s: started.elapsed().as_secs_f64(),
     })
+}
+
+/// The agents of a run in this process: a published frame is observed (safety,
+/// progress) and stepped by every agent at once; their commands and beacons wait in a
+/// queue for the scheduler.
+struct Loopback<'a> {
+    agents: Vec<Agent>,
+    perception: Perception,
+    queue: VecDeque<Uplink>,
+    safety: SafetyMonitor,
+    progress: &'a mut dyn Progress,
+    last_frame: Vec<VehicleState>,
+    ticks: u64,
+    report_every: u64,
+}
+
+impl<'a> Loopback<'a> {
+    fn new(scenario: &Scenario, progress: &'a mut dyn Progress) -> Loopback<'a> {
+        let count = scenario.fleet.count;
+        let ticks = scenario.timing.ticks();
+        Loopback {
+            agents: (0..count as u32)
+                .map(|id| Agent::new(scenario, id))
+                .collect(),
+            perception: Perception::with_capacity(count),
+            queue: VecDeque::with_capacity(2 * count),
+            safety: SafetyMonitor::for_scenario(scenario),
+            progress,
+            last_frame: Vec::with_capacity(count),
+            ticks,
+            report_every: (ticks / 100).max(1),
+        }
+    }
+}
+
+impl Transport for Loopback<'_> {
+    type Error = Infallible;
+
+    fn publish_frame(&mut self, frame: &Frame<'_>) -> Result<(), Infallible> {
+        let header = &frame.header;
+        for &beacon in frame.beacons {
+            for agent in &mut self.agents {
+                agent.receive_beacon(beacon);
+            }
+        }
+        self.safety
+            .observe(header.sim_time_ns as f64 / 1e9, frame.states);
+        self.progress.frame(header, frame.states);
+        if header.is_final() {
+            self.last_frame.clear();
+            self.last_frame.extend_from_slice(frame.states);
+            return Ok(());
+        }
+        for agent in &mut self.agents {
+            let command = agent
+                .step(header, frame.states, &mut self.perception)
+                .expect("the world's frame holds every vehicle");
+            self.progress
+                .telemetry(self.perception.time_s, &agent.controller.telemetry());
+            if let Some(beacon) = agent.controller.beacon() {
+                self.queue.push_back(Uplink::Beacon(beacon));
+            }
+            self.queue.push_back(Uplink::Command(command));
+        }
+        if header.tick.is_multiple_of(self.report_every) {
+            self.progress.advance(header.tick, self.ticks);
+        }
+        Ok(())
+    }
+
+    fn receive(&mut self) -> Result<Option<Uplink>, Infallible> {
+        Ok(self.queue.pop_front())
+    }
+
+    fn wait(&mut self, _timeout: Duration) -> Result<(), Infallible> {
+        Ok(())
+    }
+
+    fn event(&mut self, _event: &WorldEvent) -> Result<(), Infallible> {
+        Ok(())
+    }
+
+    fn publish_applied(
+        &mut self,
+        _header: &FrameHeader,
+        _applied: &[AppliedCommand],
+    ) -> Result<(), Infallible> {
+        Ok(())
+    }
+
+    fn check_stop(&mut self, _tick: u64) -> Result<(), Infallible> {
+        Ok(())
+    }
 }

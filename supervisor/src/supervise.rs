@@ -26,7 +26,7 @@ use swarm_schemas::wire::{
     Beacon, Command as WireCommand, FrameHeader, LatencyStats, Telemetry, VehicleState, WorldEvent,
     WorldEventKind, WorldStats,
 };
-use swarm_world::node::Clock;
+use swarm_world::Clock;
 use swarm_world::{Perturbations, TruthModel};
 
 use crate::launch::{Children, Role, describe};

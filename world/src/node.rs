@@ -1,26 +1,12 @@
-//! The world process: the [`World`] of a scenario driven over the run's shared-memory
-//! services ([`swarm_schemas::services`]). The physics does not know about any of it; this
-//! module publishes frames, collects commands and keeps the clock.
+//! The world process: the [`Scheduler`] of a scenario over the run's shared-memory
+//! services ([`swarm_schemas::services`]). This module only moves messages and waits;
+//! the clock, the admission of commands and what is delivered when are the scheduler's
+//! (module `schedule`), so the trajectories equal the in-process runner's bit for bit.
 //!
-//! Lockstep tick k: publish frame k and notify `frame-ready`; wait on `command-ready`
-//! (event-driven, no polling) until every agent waited for has answered tick k, or the
-//! deadline passes; then integrate one control period. A command of an older tick is late
-//! and discarded. An agent that misses the deadline gets a `DEADLINE_MISS` event and is not
-//! waited for until it answers a current frame again (`AGENT_RETURNED`); meanwhile its
-//! vehicle's motors are cut ([`World::cut_motors`]) and it falls to the ground. Fed the same commands, the trajectories equal the
-//! in-process runner's bit for bit: it is the same [`World`].
-//!
-//! Realtime: frame k is due at t0 + k·period/speed of wall time. Between frames the world
-//! applies each command as it arrives (zero-order hold) and measures its age; at the next
-//! due time it integrates the period with the commands then held, so a command that
-//! arrives within the period of its frame acts over that whole period. Commands answering
-//! an older frame are late (applied unless a newer one from the agent is held); an agent
-//! without a new command in a period counts as missing.
-//!
-//! Both clocks end alike: `WorldStats` is published, then the final frame (flag `FINAL`,
-//! the state after the last step), then `frame-ready`; the world then keeps its ports
-//! until the supervisor notifies `shutdown` (bounded), so the supervisor can drain
-//! everything. SIGINT/SIGTERM end every loop with [`NodeError::Interrupted`].
+//! The run ends alike on both clocks: `WorldStats` is published, then the final frame
+//! (flag `FINAL`, the state after the last step), then `frame-ready`; the world then keeps
+//! its ports until the supervisor notifies `shutdown` (bounded), so the supervisor can
+//! drain everything. SIGINT/SIGTERM end every loop with [`NodeError::Interrupted`].
 
 use std::time::{Duration, Instant};
 
@@ -29,21 +15,10 @@ use swarm_schemas::services::{
     self, EventListener, EventNotifier, FramePublisher, RunId, ServiceError, Services,
     TopicPublisher, TopicSubscriber, UpdateConnections, termination_requested,
 };
-use swarm_schemas::wire::{
-    Command, FrameHeader, LatencyStats, VehicleState, WorldEvent, WorldEventKind, WorldStats,
-};
+use swarm_schemas::wire::{AppliedCommand, Command, FrameHeader, WorldEvent, WorldStats};
 
-use crate::command::CommandRejected;
+use crate::schedule::{Clock, Frame, Scheduler, Transport, Uplink};
 use crate::world::World;
-
-/// How the world keeps time.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Clock {
-    /// Every tick waits for every agent's command (bounded by the deadline).
-    Lockstep,
-    /// Ticks follow the wall clock, `speed` simulated seconds per wall second.
-    Realtime { speed: f64 },
-}
 
 /// Settings of the world process.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -145,49 +120,32 @@ pub fn run_world(
     };
     let node = services::create_node(run, "world").map_err(setup)?;
     let services = Services::open(&node, run, scenario.fleet.count).map_err(setup)?;
-    let mut process = WorldProcess::connect(scenario, run, &services, options)?;
-    process.wait_for_readers()?;
-    services.fix_lossless_frame_readers();
-    process.attach()?;
-    process.started = Instant::now();
-    match options.clock {
-        Clock::Lockstep => process.lockstep()?,
-        Clock::Realtime { speed } => process.realtime(speed)?,
+    let mut ipc = IpcTransport::connect(run, &services, options)?;
+    let mut scheduler =
+        Scheduler::new(World::new(scenario), scenario.timing.ticks(), options.clock);
+    for id in ipc.wait_for_readers(scenario.fleet.count)? {
+        let waited = options.startup_timeout.as_secs_f64();
+        scheduler.absent_at_start(&mut ipc, id, waited)?;
     }
-    process.finish()
+    services.fix_lossless_frame_readers();
+    ipc.attach()?;
+    scheduler.run(&mut ipc, options.deadline)?;
+    let stats = scheduler.stats();
+    if let Err(e) = ipc.stats.send_copy(stats) {
+        return Err(ipc.send_failure(&services.world_stats, e));
+    }
+    scheduler.publish_final(&mut ipc)?;
+    ipc.wait_for_shutdown()?;
+    Ok(stats)
 }
 
-/// What the world knows of one agent.
-#[derive(Debug, Clone, Copy)]
-struct AgentSlot {
-    /// Lockstep: the world waits for its commands.
-    waited: bool,
-    /// Tick it was last waited for, while it is not.
-    away_since: u64,
-    /// Newest tick it answered with an applied or rejected command.
-    answered: Option<u64>,
-    /// Realtime: a command arrived in the current period.
-    fresh: bool,
-}
-
-/// Counts of the run, turned into [`WorldStats`] at the end.
-#[derive(Debug, Default)]
-struct Counts {
-    applied: u64,
-    rejected_future: u64,
-    late: u64,
-    missing: u64,
-    deadline_misses: u64,
-    overruns: u64,
-}
-
-struct WorldProcess<'a> {
+/// The world's ports on the run's services.
+struct IpcTransport<'a> {
     run: &'a RunId,
     services: &'a Services,
     options: &'a WorldOptions,
-    world: World,
-    ticks: u64,
-    frame: Vec<VehicleState>,
+    /// Tick of the last frame published, for error messages.
+    tick: u64,
     frames: FramePublisher,
     frame_ready: EventNotifier,
     commands: TopicSubscriber<Command>,
@@ -195,77 +153,50 @@ struct WorldProcess<'a> {
     shutdown: EventListener,
     events: TopicPublisher<WorldEvent>,
     stats: TopicPublisher<WorldStats>,
-    agents: Vec<AgentSlot>,
-    counts: Counts,
-    lockstep_latency: Histogram,
-    command_age: Histogram,
-    started: Instant,
-    speed: f64,
 }
 
-impl<'a> WorldProcess<'a> {
+impl<'a> IpcTransport<'a> {
     /// Every port; the frame publisher first, so every reader attaches to it when it
     /// subscribes (see [`Services::frame_publisher`]).
     fn connect(
-        scenario: &Scenario,
         run: &'a RunId,
         services: &'a Services,
         options: &'a WorldOptions,
-    ) -> Result<WorldProcess<'a>, NodeError> {
+    ) -> Result<IpcTransport<'a>, NodeError> {
         let setup = |source| NodeError::Setup {
             run: run.clone(),
             source,
         };
-        let count = scenario.fleet.count;
-        Ok(WorldProcess {
+        let stall = options.stall_timeout;
+        Ok(IpcTransport {
             run,
             services,
             options,
-            world: World::new(scenario),
-            ticks: scenario.timing.ticks(),
-            frame: Vec::with_capacity(count),
-            frames: services
-                .frame_publisher(options.stall_timeout)
-                .map_err(setup)?,
+            tick: 0,
+            frames: services.frame_publisher(stall).map_err(setup)?,
             frame_ready: services.frame_ready_notifier().map_err(setup)?,
             commands: services.command_subscriber("world").map_err(setup)?,
             command_ready: services.command_ready_listener().map_err(setup)?,
             shutdown: services.shutdown_listener("world").map_err(setup)?,
-            events: services
-                .world_event_publisher(options.stall_timeout)
-                .map_err(setup)?,
-            stats: services
-                .world_stats_publisher(options.stall_timeout)
-                .map_err(setup)?,
-            agents: vec![
-                AgentSlot {
-                    waited: true,
-                    away_since: 0,
-                    answered: None,
-                    fresh: false,
-                };
-                count
-            ],
-            counts: Counts::default(),
-            lockstep_latency: Histogram::new(),
-            command_age: Histogram::new(),
-            started: Instant::now(),
-            speed: 0.0,
+            events: services.world_event_publisher(stall).map_err(setup)?,
+            stats: services.world_stats_publisher(stall).map_err(setup)?,
         })
     }
 
-    /// Waits, in short sleeps, until every agent has its frame subscriber and command
-    /// publisher and a supervisor subscribes to the frames, so nobody misses frame 0.
-    fn wait_for_readers(&mut self) -> Result<(), NodeError> {
+    /// Waits, in short sleeps, until every one of `agents` has its frame subscriber and
+    /// command publisher and a supervisor subscribes to the frames, so nobody misses
+    /// frame 0. Returns the agents still absent when the startup timeout passed; a missing
+    /// supervisor is an error.
+    fn wait_for_readers(&mut self, agents: usize) -> Result<Vec<u32>, NodeError> {
         const POLL: Duration = Duration::from_millis(5);
         let started = Instant::now();
-        let mut present = vec![false; self.agents.len()];
+        let mut present = vec![false; agents];
         loop {
             let supervisor = self.services.connected_frame_readers(&mut present);
-            let agents_ready = present.iter().all(|&p| p)
-                && self.services.command_publishers() >= self.agents.len();
+            let agents_ready =
+                present.iter().all(|&p| p) && self.services.command_publishers() >= agents;
             if supervisor && agents_ready {
-                return Ok(());
+                return Ok(Vec::new());
             }
             if started.elapsed() >= self.options.startup_timeout {
                 if !supervisor {
@@ -274,11 +205,9 @@ impl<'a> WorldProcess<'a> {
                         waited: self.options.startup_timeout,
                     });
                 }
-                let waited = self.options.startup_timeout.as_secs_f64();
-                for id in (0..present.len()).filter(|&id| !present[id]) {
-                    self.event(WorldEventKind::AGENT_ABSENT_AT_START, id as u32, waited)?;
-                }
-                return Ok(());
+                return Ok((0..agents as u32)
+                    .filter(|&id| !present[id as usize])
+                    .collect());
             }
             if termination_requested() {
                 return Err(self.interrupted());
@@ -307,300 +236,27 @@ impl<'a> WorldProcess<'a> {
             .map_err(|e| self.transport(service, "connecting", e))
     }
 
-    fn lockstep(&mut self) -> Result<(), NodeError> {
-        let deadline = self.options.deadline;
-        for tick in 0..self.ticks {
-            self.check_stop()?;
-            // The round trip includes the world's own publish and notify: on two cores an
-            // agent often answers before the notify call has returned.
-            let published = Instant::now();
-            self.publish_frame(0)?;
-            let due = published + deadline;
-            let mut pending = self.agents.iter().filter(|a| a.waited).count();
-            loop {
-                pending -= self.drain_lockstep(tick)?;
-                if pending == 0 {
-                    break;
-                }
-                let now = Instant::now();
-                if now >= due {
-                    self.miss_deadline(tick)?;
-                    break;
-                }
-                self.wait_for_commands(due - now)?;
-            }
-            self.lockstep_latency
-                .record(published.elapsed().as_nanos() as u64);
-            for agent in &self.agents {
-                if agent.answered != Some(tick) {
-                    self.counts.missing += 1;
-                }
-            }
-            self.world.step();
-        }
-        Ok(())
-    }
-
-    /// Takes every queued command; returns how many agents waited for answered `tick`.
-    fn drain_lockstep(&mut self, tick: u64) -> Result<usize, NodeError> {
-        let mut answered = 0;
-        while let Some(command) = self.receive_command()? {
-            if command.tick > tick {
-                self.reject_future(&command)?;
-            } else if command.tick < tick {
-                self.counts.late += 1;
-            } else {
-                self.apply(&command)?;
-                let Some(agent) = self.agents.get_mut(command.id as usize) else {
-                    continue;
-                };
-                if agent.answered == Some(tick) {
-                    continue;
-                }
-                agent.answered = Some(tick);
-                if agent.waited {
-                    answered += 1;
-                } else {
-                    agent.waited = true;
-                    let away = (tick - agent.away_since) as f64;
-                    self.event(WorldEventKind::AGENT_RETURNED, command.id, away)?;
-                }
-            }
-        }
-        Ok(answered)
-    }
-
-    fn miss_deadline(&mut self, tick: u64) -> Result<(), NodeError> {
-        let deadline = self.options.deadline.as_secs_f64();
-        for id in 0..self.agents.len() {
-            let agent = &mut self.agents[id];
-            if agent.waited && agent.answered != Some(tick) {
-                agent.waited = false;
-                agent.away_since = tick;
-                self.world.cut_motors(id as u32);
-                self.counts.deadline_misses += 1;
-                self.event(WorldEventKind::DEADLINE_MISS, id as u32, deadline)?;
-            }
-        }
-        Ok(())
-    }
-
-    fn realtime(&mut self, speed: f64) -> Result<(), NodeError> {
-        self.speed = speed;
-        let period_s = self.world.control_period_ns() as f64 * 1e-9 / speed;
-        let due = |tick: u64| Duration::from_secs_f64(tick as f64 * period_s);
-        let t0 = self.started;
-        for tick in 0..self.ticks {
-            self.check_stop()?;
-            if t0.elapsed() > due(tick + 1) {
-                self.counts.overruns += 1;
-            }
-            self.publish_frame(0)?;
-            let next = t0 + due(tick + 1);
-            loop {
-                self.drain_realtime(tick)?;
-                let now = Instant::now();
-                if now >= next {
-                    break;
-                }
-                self.wait_for_commands(next - now)?;
-            }
-            for agent in &mut self.agents {
-                if !agent.fresh {
-                    self.counts.missing += 1;
-                }
-                agent.fresh = false;
-            }
-            self.world.step();
-        }
-        Ok(())
-    }
-
-    fn drain_realtime(&mut self, tick: u64) -> Result<(), NodeError> {
-        let period_ns = self.world.control_period_ns();
-        while let Some(command) = self.receive_command()? {
-            if command.tick > tick {
-                self.reject_future(&command)?;
-                continue;
-            }
-            if command.tick < tick {
-                self.counts.late += 1;
-            }
-            if let Some(agent) = self.agents.get(command.id as usize)
-                && agent.answered.is_some_and(|newest| newest > command.tick)
-            {
-                // The agent's newer command is held already.
-                continue;
-            }
-            if self.apply(&command)? {
-                let sim_now = self.started.elapsed().as_secs_f64() * self.speed * 1e9;
-                let age = sim_now - (command.tick * period_ns) as f64;
-                self.command_age.record(age.max(0.0) as u64);
-            }
-            if let Some(agent) = self.agents.get_mut(command.id as usize) {
-                agent.answered = Some(command.tick);
-                agent.fresh = true;
-            }
-        }
-        Ok(())
-    }
-
-    /// Applies `command`; a rejection is counted (by the world) and reported. Returns
-    /// whether it was applied.
-    fn apply(&mut self, command: &Command) -> Result<bool, NodeError> {
-        match self.world.apply(command) {
-            Ok(()) => {
-                self.counts.applied += 1;
-                Ok(true)
-            }
-            Err(rejected) => {
-                let reason = match rejected {
-                    CommandRejected::UnknownVehicle { .. } => WorldEvent::REJECTED_UNKNOWN_VEHICLE,
-                    CommandRejected::WrongKind { .. } => WorldEvent::REJECTED_WRONG_KIND,
-                    CommandRejected::NotFinite { .. } => WorldEvent::REJECTED_NOT_FINITE,
-                };
-                self.event(WorldEventKind::COMMAND_REJECTED, rejected.id(), reason)?;
-                Ok(false)
-            }
-        }
-    }
-
-    fn reject_future(&mut self, command: &Command) -> Result<(), NodeError> {
-        self.counts.rejected_future += 1;
-        self.event(
-            WorldEventKind::COMMAND_REJECTED,
-            command.id,
-            WorldEvent::REJECTED_FUTURE_TICK,
-        )
-    }
-
-    fn receive_command(&mut self) -> Result<Option<Command>, NodeError> {
-        match self.commands.receive() {
-            Ok(sample) => Ok(sample.map(|s| *s.payload())),
-            Err(e) => Err(self.transport(&self.services.command, "receiving", e)),
-        }
-    }
-
-    /// Sleeps on `command-ready` for at most `timeout`; checks for a stop when nothing
-    /// came for [`services::IDLE_CHECK_INTERVAL`].
-    fn wait_for_commands(&mut self, timeout: Duration) -> Result<(), NodeError> {
-        let slice = timeout.min(services::IDLE_CHECK_INTERVAL);
-        match services::timed_wait(&self.command_ready, slice) {
-            Ok(0) if slice < timeout => self.check_stop(),
-            Ok(_) => Ok(()),
-            Err(services::ListenerWaitError::InterruptSignal) => {
-                if termination_requested() {
-                    Err(self.interrupted())
-                } else {
-                    Ok(())
-                }
-            }
-            Err(e) => Err(self.transport(&self.services.command_ready, "waiting", e)),
-        }
-    }
-
-    /// A signal, or the supervisor's `shutdown` before the end.
-    fn check_stop(&mut self) -> Result<(), NodeError> {
-        if termination_requested() {
-            return Err(self.interrupted());
-        }
-        match self.shutdown.try_wait(|_| {}) {
-            Ok(0) => Ok(()),
-            Ok(_) => Err(NodeError::Stopped {
-                run: self.run.clone(),
-                tick: self.world.tick(),
-            }),
-            Err(e) => Err(self.transport(&self.services.shutdown, "waiting", e)),
-        }
-    }
-
-    fn publish_frame(&mut self, flags: u64) -> Result<(), NodeError> {
-        let header = FrameHeader {
-            flags,
-            ..self.world.header()
-        };
-        self.world.write_frame(&mut self.frame);
-        let sent = self
-            .frames
-            .loan_slice_uninit(self.frame.len())
-            .map_err(services::SendError::from)
-            .and_then(|mut sample| {
-                *sample.user_header_mut() = header;
-                sample.write_from_slice(&self.frame).send()
-            });
-        if let Err(e) = sent {
-            return Err(self.send_failure(&self.services.frame, e));
-        }
-        if let Err(e) = self.frame_ready.notify() {
-            return Err(self.transport(&self.services.frame_ready, "notifying", e));
-        }
-        Ok(())
-    }
-
-    fn event(&mut self, kind: WorldEventKind, agent: u32, value: f64) -> Result<(), NodeError> {
-        let header = self.world.header();
-        let event = WorldEvent {
-            tick: header.tick,
-            sim_time_ns: header.sim_time_ns,
-            kind,
-            agent,
-            value,
-        };
-        match self.events.send_copy(event) {
-            Ok(_) => Ok(()),
-            Err(e) => Err(self.send_failure(&self.services.world_events, e)),
-        }
-    }
-
-    /// Publishes the stats and the final frame, then waits for `shutdown`.
-    fn finish(mut self) -> Result<WorldStats, NodeError> {
-        let stats = self.world_stats();
-        if let Err(e) = self.stats.send_copy(stats) {
-            return Err(self.send_failure(&self.services.world_stats, e));
-        }
-        self.publish_frame(FrameHeader::FINAL)?;
+    /// Keeps the ports until the supervisor's `shutdown`, at most the shutdown timeout.
+    fn wait_for_shutdown(&mut self) -> Result<(), NodeError> {
         let until = Instant::now() + self.options.shutdown_timeout;
         loop {
             let now = Instant::now();
             if now >= until || termination_requested() {
                 // The run is complete either way; the supervisor may have gone.
-                return Ok(stats);
+                return Ok(());
             }
             match services::timed_wait(&self.shutdown, until - now) {
                 Ok(0) | Err(services::ListenerWaitError::InterruptSignal) => {}
-                Ok(_) => return Ok(stats),
+                Ok(_) => return Ok(()),
                 Err(e) => return Err(self.transport(&self.services.shutdown, "waiting", e)),
             }
-        }
-    }
-
-    fn world_stats(&self) -> WorldStats {
-        let (clock, speed) = match self.options.clock {
-            Clock::Lockstep => (WorldStats::LOCKSTEP, 0.0),
-            Clock::Realtime { speed } => (WorldStats::REALTIME, speed),
-        };
-        WorldStats {
-            ticks: self.world.tick(),
-            sim_time_ns: self.world.sim_time_ns(),
-            wall_time_ns: self.started.elapsed().as_nanos() as u64,
-            clock,
-            _reserved: 0,
-            speed,
-            commands_applied: self.counts.applied,
-            commands_rejected: self.world.rejected_commands() + self.counts.rejected_future,
-            commands_late: self.counts.late,
-            commands_missing: self.counts.missing,
-            deadline_misses: self.counts.deadline_misses,
-            overruns: self.counts.overruns,
-            lockstep_latency: self.lockstep_latency.stats(),
-            command_age: self.command_age.stats(),
         }
     }
 
     fn interrupted(&self) -> NodeError {
         NodeError::Interrupted {
             run: self.run.clone(),
-            tick: self.world.tick(),
+            tick: self.tick,
         }
     }
 
@@ -617,7 +273,7 @@ impl<'a> WorldProcess<'a> {
             return NodeError::Stalled {
                 run: self.run.clone(),
                 service: service.name().to_string(),
-                tick: self.world.tick(),
+                tick: self.tick,
                 stall: self.options.stall_timeout,
             };
         }
@@ -634,120 +290,79 @@ impl<'a> WorldProcess<'a> {
             run: self.run.clone(),
             service: service.name().to_string(),
             action,
-            tick: self.world.tick(),
+            tick: self.tick,
             source: Box::new(error),
         }
     }
 }
 
-/// A log-linear histogram of nanosecond values, allocated once: values below 64 have a
-/// bucket each, larger ones 32 buckets per power of two (relative width 1/32).
-struct Histogram {
-    buckets: Vec<u64>,
-    count: u64,
-    max: u64,
-}
+impl Transport for IpcTransport<'_> {
+    type Error = NodeError;
 
-impl Histogram {
-    const SUB: u32 = 32;
-    /// Index of the bucket of `u64::MAX` (shift 63 − 5, top 2 SUB − 1), plus one.
-    const LEN: usize = (Self::SUB as usize) * (63 - 5) + 2 * Self::SUB as usize;
+    fn publish_frame(&mut self, frame: &Frame<'_>) -> Result<(), NodeError> {
+        self.tick = frame.header.tick;
+        let sent = self
+            .frames
+            .loan_slice_uninit(frame.states.len())
+            .map_err(services::SendError::from)
+            .and_then(|mut sample| {
+                *sample.user_header_mut() = frame.header;
+                sample.write_from_slice(frame.states).send()
+            });
+        if let Err(e) = sent {
+            return Err(self.send_failure(&self.services.frame, e));
+        }
+        if let Err(e) = self.frame_ready.notify() {
+            return Err(self.transport(&self.services.frame_ready, "notifying", e));
+        }
+        Ok(())
+    }
 
-    fn new() -> Histogram {
-        Histogram {
-            buckets: vec![0; Self::LEN],
-            count: 0,
-            max: 0,
+    fn receive(&mut self) -> Result<Option<Uplink>, NodeError> {
+        match self.commands.receive() {
+            Ok(sample) => Ok(sample.map(|s| Uplink::Command(*s.payload()))),
+            Err(e) => Err(self.transport(&self.services.command, "receiving", e)),
         }
     }
 
-    fn index(value: u64) -> usize {
-        if value < 2 * u64::from(Self::SUB) {
-            return value as usize;
-        }
-        // value >> shift is in [SUB, 2 SUB).
-        let shift = 63 - value.leading_zeros() - Self::SUB.trailing_zeros();
-        (Self::SUB * shift) as usize + (value >> shift) as usize
-    }
-
-    /// The largest value of bucket `index`.
-    fn upper(index: usize) -> u64 {
-        if index < 2 * Self::SUB as usize {
-            return index as u64;
-        }
-        let shift = index as u32 / Self::SUB - 1;
-        let top = index as u64 - u64::from(Self::SUB * shift);
-        ((top + 1) << shift).wrapping_sub(1)
-    }
-
-    fn record(&mut self, value: u64) {
-        self.buckets[Self::index(value)] += 1;
-        self.count += 1;
-        self.max = self.max.max(value);
-    }
-
-    /// The smallest bucket bound with at least `fraction` of the values at or below it,
-    /// capped by the exact maximum.
-    fn quantile(&self, fraction: f64) -> u64 {
-        let rank = ((fraction * self.count as f64).ceil() as u64).max(1);
-        let mut seen = 0;
-        for (index, &n) in self.buckets.iter().enumerate() {
-            seen += n;
-            if seen >= rank {
-                return Self::upper(index).min(self.max);
-            }
-        }
-        self.max
-    }
-
-    fn stats(&self) -> LatencyStats {
-        if self.count == 0 {
-            return LatencyStats::default();
-        }
-        LatencyStats {
-            count: self.count,
-            p50_ns: self.quantile(0.5),
-            p99_ns: self.quantile(0.99),
-            max_ns: self.max,
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn histogram_buckets_are_contiguous_and_tight() {
-        let mut previous = None;
-        for value in (0..5_000u64).chain([u64::MAX / 3, u64::MAX - 1, u64::MAX]) {
-            let index = Histogram::index(value);
-            assert!(index < Histogram::LEN, "{value} → {index}");
-            assert!(Histogram::upper(index) >= value, "{value}");
-            if let Some((v, i)) = previous
-                && value == v + 1
-            {
-                assert!(index == i || index == i + 1, "{value}: {i} → {index}");
-            }
-            previous = Some((value, index));
-            if value >= 64 {
-                let width = Histogram::upper(index) - (Histogram::upper(index - 1));
-                assert!(width as f64 <= value as f64 / 32.0 + 1.0, "{value}");
-            }
+    /// Sleeps on `command-ready`, at most [`services::IDLE_CHECK_INTERVAL`] at a time so
+    /// that the scheduler checks for a stop while nothing comes.
+    fn wait(&mut self, timeout: Duration) -> Result<(), NodeError> {
+        let slice = timeout.min(services::IDLE_CHECK_INTERVAL);
+        match services::timed_wait(&self.command_ready, slice) {
+            Ok(_) | Err(services::ListenerWaitError::InterruptSignal) => Ok(()),
+            Err(e) => Err(self.transport(&self.services.command_ready, "waiting", e)),
         }
     }
 
-    #[test]
-    fn histogram_percentiles_of_a_uniform_ramp() {
-        let mut histogram = Histogram::new();
-        for value in 1..=1_000u64 {
-            histogram.record(value * 1_000);
+    fn event(&mut self, event: &WorldEvent) -> Result<(), NodeError> {
+        match self.events.send_copy(*event) {
+            Ok(_) => Ok(()),
+            Err(e) => Err(self.send_failure(&self.services.world_events, e)),
         }
-        let stats = histogram.stats();
-        assert_eq!((stats.count, stats.max_ns), (1_000, 1_000_000));
-        let close = |got: u64, want: f64| (got as f64 - want).abs() <= want / 32.0;
-        assert!(close(stats.p50_ns, 500_000.0), "p50 {}", stats.p50_ns);
-        assert!(close(stats.p99_ns, 990_000.0), "p99 {}", stats.p99_ns);
-        assert_eq!(Histogram::new().stats(), LatencyStats::default());
+    }
+
+    fn publish_applied(
+        &mut self,
+        _header: &FrameHeader,
+        _applied: &[AppliedCommand],
+    ) -> Result<(), NodeError> {
+        Ok(())
+    }
+
+    /// A signal, or the supervisor's `shutdown` before the end.
+    fn check_stop(&mut self, tick: u64) -> Result<(), NodeError> {
+        self.tick = tick;
+        if termination_requested() {
+            return Err(self.interrupted());
+        }
+        match self.shutdown.try_wait(|_| {}) {
+            Ok(0) => Ok(()),
+            Ok(_) => Err(NodeError::Stopped {
+                run: self.run.clone(),
+                tick,
+            }),
+            Err(e) => Err(self.transport(&self.services.shutdown, "waiting", e)),
+        }
     }
 }

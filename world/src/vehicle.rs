@@ -70,6 +70,18 @@ impl Vehicle {
         }
     }
 
+    /// The nominal mass and principal inertia (zero for a point mass), which the
+    /// world's truth perturbs.
+    pub fn nominal_body(&self) -> RigidBody {
+        match self {
+            Vehicle::Quadrotor(q) => q.nominal,
+            Vehicle::PointMass(p) => RigidBody {
+                mass: p.nominal_mass,
+                inertia: Vector3::zeros(),
+            },
+        }
+    }
+
     /// The command kind the model takes.
     pub fn command_kind(&self) -> CommandKind {
         match self {

@@ -10,7 +10,9 @@ use std::fmt;
 
 use nalgebra::Vector3;
 use swarm_schemas::Scenario;
-use swarm_schemas::wire::{Command, CommandKind, FrameHeader, SimTimeNs, VehicleState};
+use swarm_schemas::wire::{
+    Command, CommandKind, FrameHeader, SimTimeNs, VehicleState, VehicleTruth,
+};
 
 use crate::command::CommandRejected;
 use crate::perturbation::{Perturbations, Unperturbed};
@@ -23,6 +25,8 @@ const NS_PER_S: f64 = 1e9;
 pub struct World {
     vehicles: Vec<Vehicle>,
     perturbations: Box<dyn Perturbations + Send>,
+    /// Whether the scenario has a `[truth]` table, which the log shows.
+    has_truth: bool,
     physics_step_ns: u64,
     substeps: u32,
     tick: u64,
@@ -35,7 +39,10 @@ impl World {
     /// ([`TruthModel`]) when it has one, nominal otherwise.
     pub fn new(scenario: &Scenario) -> World {
         match scenario.truth {
-            Some(_) => World::with_perturbations(scenario, Box::new(TruthModel::new(scenario))),
+            Some(_) => World {
+                has_truth: true,
+                ..World::with_perturbations(scenario, Box::new(TruthModel::new(scenario)))
+            },
             None => World::with_perturbations(scenario, Box::new(Unperturbed)),
         }
     }
@@ -55,6 +62,7 @@ impl World {
         World {
             vehicles,
             perturbations,
+            has_truth: false,
             physics_step_ns: ((timing.physics_step_s * NS_PER_S).round() as u64).max(1),
             substeps: timing.substeps().max(1),
             tick: 0,
@@ -141,6 +149,33 @@ impl World {
             .iter()
             .enumerate()
             .map(|(id, vehicle)| vehicle.to_wire(id as u32))
+    }
+
+    /// Whether the world was built from a scenario's `[truth]` table.
+    pub fn has_truth(&self) -> bool {
+        self.has_truth
+    }
+
+    /// Replaces `out` with every vehicle's world truth now (disturbances, true mass and
+    /// inertia), in vehicle order; empty unless [`World::has_truth`].
+    pub fn write_truth(&self, out: &mut Vec<VehicleTruth>) {
+        out.clear();
+        if !self.has_truth {
+            return;
+        }
+        let t = self.time_s();
+        out.extend(self.vehicles.iter().enumerate().map(|(index, vehicle)| {
+            let p = self.perturbations.at(index, t);
+            let body = p.body(&vehicle.nominal_body());
+            VehicleTruth {
+                velocity_disturbance: p.d_v.into(),
+                angular_disturbance: p.d_omega.into(),
+                mass_kg: body.mass,
+                inertia_kg_m2: body.inertia.into(),
+                id: index as u32,
+                _reserved: 0,
+            }
+        }));
     }
 
     /// Header of the current frame.

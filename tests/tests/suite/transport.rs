@@ -5,18 +5,18 @@
 use std::thread;
 use std::time::{Duration, Instant};
 
-use swarm_agent::Agent;
 use swarm_agent::node::{AgentExit, AgentOptions, run_agent};
-use swarm_agent::sensing::Perception;
 use swarm_schemas::Scenario;
 use swarm_schemas::services::{self, FrameReader, RunId, Services};
 use swarm_schemas::wire::{
     Command, FrameHeader, VehicleState, WorldEvent, WorldEventKind, WorldStats,
 };
-use swarm_world::World;
-use swarm_world::node::{Clock, NodeError, WorldOptions, run_world};
+use swarm_supervisor::in_process;
+use swarm_supervisor::progress::Progress;
+use swarm_world::Clock;
+use swarm_world::node::{NodeError, WorldOptions, run_world};
 
-const C1_GOAL: &str = include_str!("../../scenarios/c1-goal.toml");
+const C1_GOAL: &str = include_str!("../../../scenarios/c1-goal.toml");
 
 /// The shipped c1-goal, cut to `vehicles` and `duration_s`.
 fn c1_goal(vehicles: usize, duration_s: f64) -> Scenario {
@@ -26,34 +26,19 @@ fn c1_goal(vehicles: usize, duration_s: f64) -> Scenario {
     scenario
 }
 
-/// Every frame of the in-process loop (supervisor/src/in_process.rs), the final one
-/// included.
+/// Every frame of the in-process run (the final one included).
 fn in_process_frames(scenario: &Scenario) -> Vec<Vec<VehicleState>> {
-    let count = scenario.fleet.count;
-    let mut world = World::new(scenario);
-    let mut agents: Vec<Agent> = (0..count as u32)
-        .map(|id| Agent::new(scenario, id))
-        .collect();
-    let mut perception = Perception::with_capacity(count);
-    let mut frame = Vec::with_capacity(count);
-    let mut frames = Vec::new();
-    for _ in 0..scenario.timing.ticks() {
-        let header = world.header();
-        world.write_frame(&mut frame);
-        frames.push(frame.clone());
-        for agent in &mut agents {
-            agent
-                .sensing
-                .perceive(&header, &frame, &mut perception)
-                .unwrap();
-            let command = agent.controller.step(&perception);
-            let _ = world.apply(&command);
+    #[derive(Default)]
+    struct Frames(Vec<Vec<VehicleState>>);
+    impl Progress for Frames {
+        fn advance(&mut self, _: u64, _: u64) {}
+        fn frame(&mut self, _header: &FrameHeader, frame: &[VehicleState]) {
+            self.0.push(frame.to_vec());
         }
-        world.step();
     }
-    world.write_frame(&mut frame);
-    frames.push(frame);
-    frames
+    let mut frames = Frames::default();
+    in_process::run(scenario, &mut frames);
+    frames.0
 }
 
 /// What the test supervisor saw.
@@ -510,7 +495,7 @@ fn interrupted_process() {
 fn world_and_agent_exit_cleanly_on_sigint() {
     let run = RunId::generate();
     let mut child = std::process::Command::new(std::env::current_exe().unwrap())
-        .args(["--exact", "interrupted_process", "--ignored"])
+        .args(["--exact", "transport::interrupted_process", "--ignored"])
         .env(SIGNAL_ENV, run.as_str())
         .stdout(std::process::Stdio::null())
         .spawn()

@@ -1,0 +1,513 @@
+//! The world's clock, its scheduling of ticks and its admission of commands and beacons:
+//! plain code over a [`Transport`], driven alike by the world process (iceoryx2, module
+//! `node`) and the in-process runner. Whatever reaches or leaves the world passes here, so
+//! this is where a model of the links (delay, loss, rate) takes hold.
+//!
+//! Lockstep tick k: hand out the leaders' beacons of tick k − 1, publish frame k, take
+//! commands until every agent waited for has answered tick k or the deadline passes,
+//! publish what was applied, integrate one control period. A command of an older tick is
+//! late and discarded. An agent that misses the deadline gets a `DEADLINE_MISS` event and
+//! is not waited for until it answers a current frame again (`AGENT_RETURNED`); meanwhile
+//! its vehicle's motors are cut ([`World::cut_motors`]) and it falls to the ground.
+//!
+//! Realtime: frame k is due at t0 + k·period/speed of wall time. Between frames the world
+//! applies each command as it arrives (zero-order hold) and measures its age; at the next
+//! due time it integrates the period with the commands then held, so a command that
+//! arrives within the period of its frame acts over that whole period. Commands answering
+//! an older frame are late (applied unless a newer one from the agent is held); an agent
+//! without a new command in a period counts as missing.
+
+use std::collections::VecDeque;
+use std::time::{Duration, Instant};
+
+use swarm_schemas::wire::{
+    AppliedCommand, Beacon, Command, FrameHeader, VehicleState, VehicleTruth, WorldEvent,
+    WorldEventKind, WorldStats,
+};
+
+use crate::command::CommandRejected;
+use crate::histogram::Histogram;
+use crate::world::World;
+
+/// How the world keeps time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Clock {
+    /// Every tick waits for every agent's command (bounded by the deadline).
+    Lockstep,
+    /// Ticks follow the wall clock, `speed` simulated seconds per wall second.
+    Realtime { speed: f64 },
+}
+
+/// What the agents send the world.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Uplink {
+    Command(Command),
+    /// A group leader's beacon, for its followers.
+    Beacon(Beacon),
+}
+
+/// How the world reaches the agents and the observers of a run. Implementations move
+/// bytes and wait; they decide nothing about time, order or admission.
+pub trait Transport {
+    type Error;
+
+    /// Sends a frame to every agent and observer, its beacons first (an agent woken by
+    /// the frame finds them).
+    fn publish_frame(&mut self, frame: &Frame<'_>) -> Result<(), Self::Error>;
+
+    /// The next message an agent sent, if one is queued; never blocks.
+    fn receive(&mut self) -> Result<Option<Uplink>, Self::Error>;
+
+    /// Sleeps until a message may have arrived, at most `timeout`.
+    fn wait(&mut self, timeout: Duration) -> Result<(), Self::Error>;
+
+    /// Reports what happened to an agent or a command.
+    fn event(&mut self, event: &WorldEvent) -> Result<(), Self::Error>;
+
+    /// The commands applied during tick `header`, published before it is integrated: for
+    /// the log.
+    fn publish_applied(
+        &mut self,
+        header: &FrameHeader,
+        applied: &[AppliedCommand],
+    ) -> Result<(), Self::Error>;
+
+    /// Fails when the run is to end early (a signal, a stop from the supervisor);
+    /// checked once per tick and whenever a wait comes back empty.
+    fn check_stop(&mut self, tick: u64) -> Result<(), Self::Error>;
+}
+
+/// What the world sends at the start of a tick.
+#[derive(Debug, Clone, Copy)]
+pub struct Frame<'a> {
+    pub header: FrameHeader,
+    /// Every vehicle's state, in vehicle order.
+    pub states: &'a [VehicleState],
+    /// The leaders' beacons delivered with this frame.
+    pub beacons: &'a [Beacon],
+    /// Each vehicle's world truth at this instant, for the log; empty without a
+    /// `[truth]` table.
+    pub truth: &'a [VehicleTruth],
+}
+
+/// What the world knows of one agent.
+#[derive(Debug, Clone, Copy)]
+struct AgentSlot {
+    /// Lockstep: the world waits for its commands.
+    waited: bool,
+    /// Tick it was last waited for, while it is not.
+    away_since: u64,
+    /// Newest tick it answered with an applied or rejected command.
+    answered: Option<u64>,
+    /// Realtime: a command arrived in the current period.
+    fresh: bool,
+}
+
+/// Counts of the run, turned into [`WorldStats`] at the end.
+#[derive(Debug, Default)]
+struct Counts {
+    applied: u64,
+    rejected_future: u64,
+    late: u64,
+    missing: u64,
+    deadline_misses: u64,
+    overruns: u64,
+}
+
+/// The world of a run with its clock, stepped over a [`Transport`].
+pub struct Scheduler {
+    world: World,
+    clock: Clock,
+    ticks: u64,
+    agents: Vec<AgentSlot>,
+    counts: Counts,
+    frame: Vec<VehicleState>,
+    /// Beacons received during the current tick, delivered with the next frame.
+    beacons: Vec<Beacon>,
+    delivered: Vec<Beacon>,
+    /// Commands read while looking for beacons, before the frame they meet.
+    held_back: VecDeque<Command>,
+    applied: Vec<AppliedCommand>,
+    truth: Vec<VehicleTruth>,
+    lockstep_latency: Histogram,
+    command_age: Histogram,
+    started: Instant,
+}
+
+impl Scheduler {
+    /// `world` run for `ticks` control periods on `clock`; every buffer is allocated
+    /// here, none per tick.
+    pub fn new(world: World, ticks: u64, clock: Clock) -> Scheduler {
+        let count = world.vehicle_count();
+        Scheduler {
+            clock,
+            ticks,
+            agents: vec![
+                AgentSlot {
+                    waited: true,
+                    away_since: 0,
+                    answered: None,
+                    fresh: false,
+                };
+                count
+            ],
+            counts: Counts::default(),
+            frame: Vec::with_capacity(count),
+            beacons: Vec::with_capacity(count),
+            delivered: Vec::with_capacity(count),
+            held_back: VecDeque::with_capacity(count),
+            applied: Vec::with_capacity(2 * count),
+            truth: Vec::with_capacity(if world.has_truth() { count } else { 0 }),
+            lockstep_latency: Histogram::new(),
+            command_age: Histogram::new(),
+            started: Instant::now(),
+            world,
+        }
+    }
+
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// Reports agent `id` absent when the run starts, after `waited_s` seconds.
+    pub fn absent_at_start<T: Transport>(
+        &mut self,
+        transport: &mut T,
+        id: u32,
+        waited_s: f64,
+    ) -> Result<(), T::Error> {
+        self.event(
+            transport,
+            WorldEventKind::AGENT_ABSENT_AT_START,
+            id,
+            waited_s,
+        )
+    }
+
+    /// Runs every tick on the clock; `deadline` bounds the lockstep wait for an agent.
+    pub fn run<T: Transport>(
+        &mut self,
+        transport: &mut T,
+        deadline: Duration,
+    ) -> Result<(), T::Error> {
+        self.started = Instant::now();
+        match self.clock {
+            Clock::Lockstep => self.lockstep(transport, deadline),
+            Clock::Realtime { speed } => self.realtime(transport, speed),
+        }
+    }
+
+    /// Publishes the final frame (flag `FINAL`, the state after the last step), which no
+    /// agent answers.
+    pub fn publish_final<T: Transport>(&mut self, transport: &mut T) -> Result<(), T::Error> {
+        self.publish_frame(transport, FrameHeader::FINAL)
+    }
+
+    fn lockstep<T: Transport>(
+        &mut self,
+        transport: &mut T,
+        deadline: Duration,
+    ) -> Result<(), T::Error> {
+        for tick in 0..self.ticks {
+            transport.check_stop(tick)?;
+            // The round trip includes the world's own publish: on two cores an agent often
+            // answers before the publishing call has returned.
+            let published = Instant::now();
+            self.publish_frame(transport, 0)?;
+            let due = published + deadline;
+            let mut pending = self.agents.iter().filter(|a| a.waited).count();
+            loop {
+                pending -= self.drain_lockstep(transport, tick)?;
+                if pending == 0 {
+                    break;
+                }
+                let now = Instant::now();
+                if now >= due {
+                    self.miss_deadline(transport, tick, deadline)?;
+                    break;
+                }
+                self.wait(transport, tick, due - now)?;
+            }
+            self.lockstep_latency
+                .record(published.elapsed().as_nanos() as u64);
+            for agent in &self.agents {
+                if agent.answered != Some(tick) {
+                    self.counts.missing += 1;
+                }
+            }
+            self.step(transport)?;
+        }
+        Ok(())
+    }
+
+    /// Takes every queued message; returns how many agents waited for answered `tick`.
+    fn drain_lockstep<T: Transport>(
+        &mut self,
+        transport: &mut T,
+        tick: u64,
+    ) -> Result<usize, T::Error> {
+        let mut answered = 0;
+        while let Some(command) = self.next_command(transport)? {
+            if command.tick > tick {
+                self.reject_future(transport, &command)?;
+            } else if command.tick < tick {
+                self.counts.late += 1;
+            } else {
+                let now = self.world.sim_time_ns();
+                self.apply(transport, &command, now)?;
+                let Some(agent) = self.agents.get_mut(command.id as usize) else {
+                    continue;
+                };
+                if agent.answered == Some(tick) {
+                    continue;
+                }
+                agent.answered = Some(tick);
+                if agent.waited {
+                    answered += 1;
+                } else {
+                    agent.waited = true;
+                    let away = (tick - agent.away_since) as f64;
+                    self.event(transport, WorldEventKind::AGENT_RETURNED, command.id, away)?;
+                }
+            }
+        }
+        Ok(answered)
+    }
+
+    fn miss_deadline<T: Transport>(
+        &mut self,
+        transport: &mut T,
+        tick: u64,
+        deadline: Duration,
+    ) -> Result<(), T::Error> {
+        for id in 0..self.agents.len() {
+            let agent = &mut self.agents[id];
+            if agent.waited && agent.answered != Some(tick) {
+                agent.waited = false;
+                agent.away_since = tick;
+                self.world.cut_motors(id as u32);
+                self.counts.deadline_misses += 1;
+                let waited = deadline.as_secs_f64();
+                self.event(transport, WorldEventKind::DEADLINE_MISS, id as u32, waited)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn realtime<T: Transport>(&mut self, transport: &mut T, speed: f64) -> Result<(), T::Error> {
+        let period_s = self.world.control_period_ns() as f64 * 1e-9 / speed;
+        let due = |tick: u64| Duration::from_secs_f64(tick as f64 * period_s);
+        let t0 = self.started;
+        for tick in 0..self.ticks {
+            transport.check_stop(tick)?;
+            if t0.elapsed() > due(tick + 1) {
+                self.counts.overruns += 1;
+            }
+            self.publish_frame(transport, 0)?;
+            let next = t0 + due(tick + 1);
+            loop {
+                self.drain_realtime(transport, tick, speed)?;
+                let now = Instant::now();
+                if now >= next {
+                    break;
+                }
+                self.wait(transport, tick, next - now)?;
+            }
+            for agent in &mut self.agents {
+                if !agent.fresh {
+                    self.counts.missing += 1;
+                }
+                agent.fresh = false;
+            }
+            self.step(transport)?;
+        }
+        Ok(())
+    }
+
+    fn drain_realtime<T: Transport>(
+        &mut self,
+        transport: &mut T,
+        tick: u64,
+        speed: f64,
+    ) -> Result<(), T::Error> {
+        let period_ns = self.world.control_period_ns();
+        while let Some(command) = self.next_command(transport)? {
+            if command.tick > tick {
+                self.reject_future(transport, &command)?;
+                continue;
+            }
+            if command.tick < tick {
+                self.counts.late += 1;
+            }
+            if let Some(agent) = self.agents.get(command.id as usize)
+                && agent.answered.is_some_and(|newest| newest > command.tick)
+            {
+                // The agent's newer command is held already.
+                continue;
+            }
+            let sim_now = self.started.elapsed().as_secs_f64() * speed * 1e9;
+            if self.apply(transport, &command, sim_now as u64)? {
+                let age = sim_now - (command.tick * period_ns) as f64;
+                self.command_age.record(age.max(0.0) as u64);
+            }
+            if let Some(agent) = self.agents.get_mut(command.id as usize) {
+                agent.answered = Some(command.tick);
+                agent.fresh = true;
+            }
+        }
+        Ok(())
+    }
+
+    /// The next queued command; beacons met on the way are kept for the next frame.
+    fn next_command<T: Transport>(
+        &mut self,
+        transport: &mut T,
+    ) -> Result<Option<Command>, T::Error> {
+        if let Some(command) = self.held_back.pop_front() {
+            return Ok(Some(command));
+        }
+        loop {
+            match transport.receive()? {
+                Some(Uplink::Command(command)) => return Ok(Some(command)),
+                Some(Uplink::Beacon(beacon)) => self.beacons.push(beacon),
+                None => return Ok(None),
+            }
+        }
+    }
+
+    fn wait<T: Transport>(
+        &mut self,
+        transport: &mut T,
+        tick: u64,
+        timeout: Duration,
+    ) -> Result<(), T::Error> {
+        transport.wait(timeout)?;
+        transport.check_stop(tick)
+    }
+
+    /// Applies `command` at simulated time `now`; a rejection is counted (by the world)
+    /// and reported. Returns whether it was applied.
+    fn apply<T: Transport>(
+        &mut self,
+        transport: &mut T,
+        command: &Command,
+        now: u64,
+    ) -> Result<bool, T::Error> {
+        match self.world.apply(command) {
+            Ok(()) => {
+                self.counts.applied += 1;
+                self.applied.push(AppliedCommand {
+                    applied_tick: self.world.tick(),
+                    applied_time_ns: now,
+                    command: *command,
+                });
+                Ok(true)
+            }
+            Err(rejected) => {
+                let reason = match rejected {
+                    CommandRejected::UnknownVehicle { .. } => WorldEvent::REJECTED_UNKNOWN_VEHICLE,
+                    CommandRejected::WrongKind { .. } => WorldEvent::REJECTED_WRONG_KIND,
+                    CommandRejected::NotFinite { .. } => WorldEvent::REJECTED_NOT_FINITE,
+                };
+                let id = rejected.id();
+                self.event(transport, WorldEventKind::COMMAND_REJECTED, id, reason)?;
+                Ok(false)
+            }
+        }
+    }
+
+    fn reject_future<T: Transport>(
+        &mut self,
+        transport: &mut T,
+        command: &Command,
+    ) -> Result<(), T::Error> {
+        self.counts.rejected_future += 1;
+        let reason = WorldEvent::REJECTED_FUTURE_TICK;
+        self.event(
+            transport,
+            WorldEventKind::COMMAND_REJECTED,
+            command.id,
+            reason,
+        )
+    }
+
+    /// Hands the log what the tick applied, then integrates it.
+    fn step<T: Transport>(&mut self, transport: &mut T) -> Result<(), T::Error> {
+        transport.publish_applied(&self.world.header(), &self.applied)?;
+        self.applied.clear();
+        self.world.step();
+        Ok(())
+    }
+
+    /// Delivers the beacons received since the last frame with the current frame.
+    fn publish_frame<T: Transport>(
+        &mut self,
+        transport: &mut T,
+        flags: u64,
+    ) -> Result<(), T::Error> {
+        // A beacon sent before the last command of the tick may still be queued behind
+        // it: read the queue to its end, holding back the commands for the next drain,
+        // which judges them against the tick they meet.
+        while let Some(message) = transport.receive()? {
+            match message {
+                Uplink::Beacon(beacon) => self.beacons.push(beacon),
+                Uplink::Command(command) => self.held_back.push_back(command),
+            }
+        }
+        std::mem::swap(&mut self.beacons, &mut self.delivered);
+        self.beacons.clear();
+        let header = FrameHeader {
+            flags,
+            ..self.world.header()
+        };
+        self.world.write_frame(&mut self.frame);
+        self.world.write_truth(&mut self.truth);
+        transport.publish_frame(&Frame {
+            header,
+            states: &self.frame,
+            beacons: &self.delivered,
+            truth: &self.truth,
+        })
+    }
+
+    fn event<T: Transport>(
+        &mut self,
+        transport: &mut T,
+        kind: WorldEventKind,
+        agent: u32,
+        value: f64,
+    ) -> Result<(), T::Error> {
+        let header = self.world.header();
+        transport.event(&WorldEvent {
+            tick: header.tick,
+            sim_time_ns: header.sim_time_ns,
+            kind,
+            agent,
+            value,
+        })
+    }
+
+    /// Timing and admission counts of the run so far.
+    pub fn stats(&self) -> WorldStats {
+        let (clock, speed) = match self.clock {
+            Clock::Lockstep => (WorldStats::LOCKSTEP, 0.0),
+            Clock::Realtime { speed } => (WorldStats::REALTIME, speed),
+        };
+        WorldStats {
+            ticks: self.world.tick(),
+            sim_time_ns: self.world.sim_time_ns(),
+            wall_time_ns: self.started.elapsed().as_nanos() as u64,
+            clock,
+            _reserved: 0,
+            speed,
+            commands_applied: self.counts.applied,
+            commands_rejected: self.world.rejected_commands() + self.counts.rejected_future,
+            commands_late: self.counts.late,
+            commands_missing: self.counts.missing,
+            deadline_misses: self.counts.deadline_misses,
+            overruns: self.counts.overruns,
+            lockstep_latency: self.lockstep_latency.stats(),
+            command_age: self.command_age.stats(),
+        }
+    }
+}
