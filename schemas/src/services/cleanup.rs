@@ -1,0 +1,203 @@
+//! Removing what a run left behind ([`remove_run_resources`]): the stale resources of its
+//! dead nodes, its files in the shared-memory file system and its root directory.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use iceoryx2::prelude::*;
+
+use super::error::cause;
+use super::{Cause, Ipc, RunId, config};
+
+/// What [`remove_run_resources`] removed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RunCleanup {
+    /// Dead nodes whose stale resources iceoryx2 removed.
+    pub dead_nodes: u64,
+    /// Files and directories removed afterwards.
+    pub files: usize,
+}
+
+/// Why the resources of a run could not be removed.
+#[derive(Debug, thiserror::Error)]
+pub enum CleanupError {
+    /// Processes of the run are still alive; removing their files would break them.
+    #[error("run {run} is still running: node(s) {} alive", alive.join(", "))]
+    StillRunning { run: RunId, alive: Vec<String> },
+    /// iceoryx2 could not list or clean the run's nodes.
+    #[error("the nodes of run {run} could not be cleaned up")]
+    Nodes {
+        run: RunId,
+        #[source]
+        source: Cause,
+    },
+    /// A file of the run could not be removed.
+    #[error("{} of run {run} could not be removed", path.display())]
+    Remove {
+        run: RunId,
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// How long to wait for another process that is cleaning up the same dead node.
+const CLEANUP_TIMEOUT: Duration = Duration::from_secs(1);
+
+/// Removes everything a finished or crashed run left: the stale resources of its dead
+/// nodes (through iceoryx2, which also takes them out of every service), then any file of
+/// the run still in the shared-memory file system and the run's root directory. Refuses,
+/// and removes nothing, while a node of the run is alive.
+pub fn remove_run_resources(run: &RunId) -> Result<RunCleanup, CleanupError> {
+    let root = run.root_dir();
+    let mut cleanup = RunCleanup::default();
+    if root.exists() {
+        let nodes_error = |source: Cause| CleanupError::Nodes {
+            run: run.clone(),
+            source,
+        };
+        let config = config(run).map_err(|e| nodes_error(cause(e)))?;
+        let mut alive = Vec::new();
+        let mut dead = Vec::new();
+        Node::<Ipc>::list(&config, |state| {
+            match state {
+                NodeState::Alive(view) => alive.push(node_label(&view)),
+                NodeState::Dead(view) => dead.push(view),
+                NodeState::Inaccessible(id) | NodeState::Undefined(id) => {
+                    alive.push(format!("{id:?} (state unknown)"))
+                }
+            }
+            CallbackProgression::Continue
+        })
+        .map_err(|e| nodes_error(cause(e)))?;
+        if !alive.is_empty() {
+            return Err(CleanupError::StillRunning {
+                run: run.clone(),
+                alive,
+            });
+        }
+        for view in dead {
+            view.blocking_remove_stale_resources(CLEANUP_TIMEOUT)
+                .map_err(|e| nodes_error(cause(e)))?;
+            cleanup.dead_nodes += 1;
+        }
+    }
+    let remove = |path: PathBuf, result: std::io::Result<()>| match result {
+        Ok(()) => Ok(1),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(0),
+        Err(source) => Err(CleanupError::Remove {
+            run: run.clone(),
+            path,
+            source,
+        }),
+    };
+    for path in shared_memory_files(run) {
+        cleanup.files += remove(path.clone(), std::fs::remove_file(&path))?;
+    }
+    if root.exists() {
+        cleanup.files += remove(root.clone(), std::fs::remove_dir_all(&root))?;
+    }
+    Ok(cleanup)
+}
+
+fn node_label<V: iceoryx2::node::NodeView>(view: &V) -> String {
+    match view.details() {
+        Some(details) => format!(
+            "`{}` (pid {})",
+            details.name().as_str(),
+            details.process_id().value()
+        ),
+        None => format!("{:?}", view.id()),
+    }
+}
+
+/// The run's files in the shared-memory file system (POSIX shared memory on Linux).
+pub fn shared_memory_files(run: &RunId) -> Vec<PathBuf> {
+    let prefix = run.file_prefix();
+    let Ok(entries) = std::fs::read_dir(SHM_DIR) else {
+        return Vec::new();
+    };
+    entries
+        .filter_map(Result::ok)
+        .filter(|entry| entry.file_name().to_string_lossy().starts_with(&prefix))
+        .map(|entry| entry.path())
+        .collect()
+}
+
+/// Where Linux keeps POSIX shared memory objects.
+const SHM_DIR: &str = "/dev/shm";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::services::{FrameReader, Services, create_node, qos};
+    use crate::wire::{Command, VehicleState};
+
+    #[test]
+    fn cleanup_refuses_while_a_node_of_the_run_lives() {
+        let run = RunId::generate();
+        let node = create_node(&run, "supervisor").unwrap();
+        let _services = Services::open(&node, &run, 1).unwrap();
+        let refused = remove_run_resources(&run);
+        assert!(
+            matches!(&refused, Err(CleanupError::StillRunning { alive, .. }) if alive.len() == 1),
+            "{refused:?}"
+        );
+        assert!(refused.unwrap_err().to_string().contains("`supervisor`"));
+        drop(_services);
+        drop(node);
+        remove_run_resources(&run).unwrap();
+        assert!(!run.root_dir().exists());
+    }
+
+    const CRASH_ENV: &str = "SWARM_TEST_CRASH_RUN";
+
+    /// Run by `a_crashed_run_is_cleaned_up_completely` in a child process: opens a run
+    /// with ports and a sample in flight, then exits without running any destructor.
+    #[test]
+    #[ignore = "a helper process of a_crashed_run_is_cleaned_up_completely"]
+    fn crashing_process() {
+        let Ok(run) = std::env::var(CRASH_ENV) else {
+            return;
+        };
+        let run = RunId::new(&run).unwrap();
+        let node = create_node(&run, "world").unwrap();
+        let services = Services::open(&node, &run, 2).unwrap();
+        let _frames = services.frame_subscriber(FrameReader::Supervisor).unwrap();
+        let _listener = services
+            .frame_ready_listener(FrameReader::Supervisor)
+            .unwrap();
+        let publisher = services.frame_publisher(qos::STALL_TIMEOUT).unwrap();
+        let commands = services.command_publisher(0, qos::STALL_TIMEOUT).unwrap();
+        let _command_reader = services.command_subscriber("world").unwrap();
+        let sample = publisher.loan_slice_uninit(2).unwrap();
+        sample
+            .write_from_fn(|_| VehicleState::default())
+            .send()
+            .unwrap();
+        commands.send_copy(Command::force(0, 0, [0.0; 3])).unwrap();
+        services.frame_ready_notifier().unwrap().notify().unwrap();
+        std::process::exit(3);
+    }
+
+    #[test]
+    fn a_crashed_run_is_cleaned_up_completely() {
+        let run = RunId::generate();
+        let status = std::process::Command::new(std::env::current_exe().unwrap())
+            .args([
+                "--exact",
+                "services::cleanup::tests::crashing_process",
+                "--ignored",
+            ])
+            .env(CRASH_ENV, run.as_str())
+            .stdout(std::process::Stdio::null())
+            .status()
+            .unwrap();
+        assert_eq!(status.code(), Some(3), "the helper process failed");
+        assert!(!shared_memory_files(&run).is_empty());
+        let cleanup = remove_run_resources(&run).unwrap();
+        assert_eq!(cleanup.dead_nodes, 1);
+        assert!(!run.root_dir().exists());
+        assert!(shared_memory_files(&run).is_empty());
+    }
+}

@@ -1,0 +1,85 @@
+//! The shared-memory services of a run, declared once: names, payload types and every QoS
+//! value. The world, every agent and the supervisor open them through [`Services::open`]
+//! and build their ports with its methods, so both ends of every service agree by
+//! construction.
+//!
+//! Every run has a [`RunId`]. Its services are named `swarm/<run>/<what>` and live in an
+//! iceoryx2 instance of their own ([`config`]): a per-run file prefix and a per-run root
+//! directory under the system temp dir, so parallel runs and parallel tests never see each
+//! other. [`remove_run_resources`] removes what a finished or crashed run left behind.
+//!
+//! | service          | pattern                                | writers        | readers              |
+//! |------------------|----------------------------------------|----------------|----------------------|
+//! | `frame`          | `[VehicleState]` + `FrameHeader`       | world          | every agent, supervisor |
+//! | `frame-ready`    | event                                  | world          | every agent, supervisor |
+//! | `command`        | `Command`                              | every agent    | world, supervisor    |
+//! | `command-ready`  | event                                  | every agent    | world                |
+//! | `telemetry`      | `Telemetry`                            | every agent    | supervisor           |
+//! | `world-events`   | `WorldEvent`                           | world          | supervisor           |
+//! | `world-stats`    | `WorldStats`, once per run             | world          | supervisor           |
+//! | `shutdown`       | event                                  | supervisor     | world, every agent   |
+//!
+//! Nothing is lost on the way to the supervisor: no service overflows safely and every
+//! publisher blocks while a lossless reader's buffer is full (see [`qos`]). Frames to an
+//! agent are the one exception: an agent only ever uses the newest frame, so when an
+//! agent's (small) frame buffer is full — it is dead or far behind — the world drops that
+//! frame for that agent instead of stalling the swarm.
+//!
+//! ## The supervisor's part
+//!
+//! 1. [`create_node`]`(run, "supervisor")`, then [`Services::open`] with the fleet size.
+//! 2. Create its ports: [`Services::world_event_subscriber`],
+//!    [`Services::world_stats_subscriber`], [`Services::command_subscriber`]`("supervisor")`,
+//!    [`Services::telemetry_subscriber`], [`Services::frame_ready_listener`] and
+//!    [`Services::shutdown_notifier`]; the frame subscriber
+//!    ([`Services::frame_subscriber`]`(FrameReader::Supervisor)`) last, because the world
+//!    starts frame 0 as soon as it sees it and every agent's. Best create it once
+//!    [`Services::frame_publishers`] is 1: a subscriber attaches to the publishers that
+//!    exist when it is made, and iceoryx2 holds a publisher back only for attached
+//!    subscribers (an earlier one attaches on its first `receive`).
+//! 3. Loop: sleep on `frame-ready` with `timed_wait`, at most [`IDLE_CHECK_INTERVAL`] at a
+//!    time, and on every wake (timeouts too) drain every subscriber until `receive` gives
+//!    `None`. Agents and the world block while the supervisor's buffers are full.
+//! 4. The world publishes `WorldStats`, then the final frame
+//!    ([`FrameHeader::FINAL`](crate::wire::FrameHeader::FINAL)), then notifies: once the
+//!    final frame is in, drain every subscriber once more (all commands, telemetry and
+//!    events are in by then) and notify `shutdown`. The world and the agents keep their
+//!    ports until that (at most their shutdown timeout) and exit.
+//! 5. To stop a run early, notify `shutdown` at any time: the world ends with `Stopped`
+//!    at its next tick, the agents once they have been idle for [`IDLE_CHECK_INTERVAL`].
+//! 6. After every process has exited, [`remove_run_resources`]: a clean run leaves empty
+//!    directories and a management segment behind, a crashed one much more.
+//!
+//! ## Files
+//!
+//! `run_id` names a run ([`RunId`]); `node` gives a process the run's iceoryx2 instance
+//! and its node ([`config`], [`create_node`]); `signals` covers SIGINT/SIGTERM and bounded
+//! waits ([`termination_requested`], [`timed_wait`]); [`qos`] holds every QoS value;
+//! `catalogue` declares and opens the services ([`Services::open`]); `ports` builds their
+//! ends; `error` says why one could not be made; `cleanup` removes what a run left behind.
+
+mod catalogue;
+mod cleanup;
+mod error;
+mod node;
+mod ports;
+pub mod qos;
+mod run_id;
+mod signals;
+
+pub use catalogue::{EventService, FrameService, Services, TopicService};
+pub use cleanup::{CleanupError, RunCleanup, remove_run_resources, shared_memory_files};
+pub use error::{Cause, ServiceError};
+pub use node::{Ipc, config, create_node};
+pub use ports::{
+    EventListener, EventNotifier, FramePublisher, FrameReader, FrameSample, FrameSubscriber,
+    TopicPublisher, TopicSubscriber,
+};
+pub use run_id::{RunId, RunIdError};
+pub use signals::{IDLE_CHECK_INTERVAL, termination_requested, timed_wait};
+
+/// iceoryx2 types the processes handle when they use the ports.
+pub use iceoryx2::port::listener::ListenerWaitError;
+pub use iceoryx2::port::update_connections::{ConnectionFailure, UpdateConnections};
+pub use iceoryx2::port::{ReceiveError, SendError};
+pub use iceoryx2::prelude::PortFactory;

@@ -1,0 +1,155 @@
+//! The id of a run, [`RunId`], and what is derived from it: service names, the file
+//! prefix and the root directory that keep one run's iceoryx2 files apart from another's.
+
+use std::fmt;
+use std::path::PathBuf;
+use std::str::FromStr;
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+/// The id of one run: 1 to 40 characters of `a-z`, `0-9` and `-`. Every service and file
+/// of the run carries it.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct RunId(String);
+
+/// Why a string is not a run id.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum RunIdError {
+    /// The id is empty.
+    #[error("run id is empty (it takes 1 to {max} characters of a-z, 0-9 and -)", max = RunId::MAX_LEN)]
+    Empty,
+    /// The id is longer than [`RunId::MAX_LEN`].
+    #[error("run id `{id}` has {len} characters, at most {max} are allowed", max = RunId::MAX_LEN)]
+    TooLong { id: String, len: usize },
+    /// The id has a character other than `a-z`, `0-9` and `-`.
+    #[error("run id `{id}` has {found:?} at position {index}; only a-z, 0-9 and - are allowed")]
+    BadCharacter {
+        id: String,
+        found: char,
+        index: usize,
+    },
+}
+
+impl RunId {
+    /// The longest run id.
+    pub const MAX_LEN: usize = 40;
+
+    /// Checks `id` and makes it a run id.
+    pub fn new(id: &str) -> Result<RunId, RunIdError> {
+        if id.is_empty() {
+            return Err(RunIdError::Empty);
+        }
+        let len = id.chars().count();
+        if len > Self::MAX_LEN {
+            return Err(RunIdError::TooLong {
+                id: id.to_owned(),
+                len,
+            });
+        }
+        if let Some((index, found)) = id
+            .chars()
+            .enumerate()
+            .find(|(_, c)| !matches!(c, 'a'..='z' | '0'..='9' | '-'))
+        {
+            return Err(RunIdError::BadCharacter {
+                id: id.to_owned(),
+                found,
+                index,
+            });
+        }
+        Ok(RunId(id.to_owned()))
+    }
+
+    /// A run id no other run on this machine has: process id, wall time in nanoseconds and
+    /// a per-process counter, in hex.
+    pub fn generate() -> RunId {
+        static COUNTER: AtomicU32 = AtomicU32::new(0);
+        let count = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let nanos = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos() as u64);
+        RunId(format!("{:x}-{nanos:x}-{count:x}", std::process::id()))
+    }
+
+    /// The id as text.
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+
+    /// The full name of one of the run's services, `swarm/<run>/<what>`.
+    pub fn service_name(&self, what: &str) -> String {
+        format!("swarm/{}/{what}", self.0)
+    }
+
+    /// The prefix of every file of the run, in its root directory and in the shared-memory
+    /// file system: `sw<hash>_` with a 64-bit FNV-1a hash of the id in hex. A hash rather
+    /// than the id itself, because iceoryx2 puts event sockets at
+    /// `<root>/<prefix><39-digit port id>.event` and a Unix socket path has at most 107
+    /// bytes.
+    pub fn file_prefix(&self) -> String {
+        format!("sw{:016x}_", self.hash())
+    }
+
+    /// The run's iceoryx2 root directory: `swarm-<hash>` in the system temp dir (see
+    /// [`RunId::file_prefix`]).
+    pub fn root_dir(&self) -> PathBuf {
+        std::env::temp_dir().join(format!("swarm-{:016x}", self.hash()))
+    }
+
+    /// FNV-1a, 64 bits: the same in every process and build.
+    fn hash(&self) -> u64 {
+        self.0.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+        })
+    }
+}
+
+impl fmt::Display for RunId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl FromStr for RunId {
+    type Err = RunIdError;
+
+    fn from_str(s: &str) -> Result<RunId, RunIdError> {
+        RunId::new(s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn run_ids_take_only_lowercase_digits_and_dashes() {
+        assert!(RunId::new("c1-goal-2").is_ok());
+        assert_eq!(RunId::new(""), Err(RunIdError::Empty));
+        assert!(matches!(
+            RunId::new("Run"),
+            Err(RunIdError::BadCharacter {
+                found: 'R',
+                index: 0,
+                ..
+            })
+        ));
+        assert!(matches!(
+            RunId::new("a/b"),
+            Err(RunIdError::BadCharacter { found: '/', .. })
+        ));
+        assert!(RunId::new(&"a".repeat(40)).is_ok());
+        assert!(matches!(
+            RunId::new(&"a".repeat(41)),
+            Err(RunIdError::TooLong { len: 41, .. })
+        ));
+    }
+
+    #[test]
+    fn generated_run_ids_are_valid_and_unique() {
+        let (a, b) = (RunId::generate(), RunId::generate());
+        assert_ne!(a, b);
+        assert_eq!(RunId::new(a.as_str()), Ok(a.clone()));
+        assert_eq!(a.service_name("frame"), format!("swarm/{a}/frame"));
+    }
+}
