@@ -1,14 +1,13 @@
 //! A follower's inbox for its leader's beacons (thesis §4.5/§4.6: the follower's reference
 //! is built from its leader's state).
 //!
-//! Which beacon a step uses: the newest one from before the step's tick. A leader
-//! publishes its beacon of tick n after its step n; in lockstep the world publishes frame
-//! n + 1 only once every command of tick n is in, so at step n + 1 the follower always
-//! has beacon n. The leader may already have stepped n + 1 too, and whether its beacon
-//! n + 1 has arrived depends on scheduling; ignoring it makes the choice the same in every
-//! run and in the in-process runner, which is what bit-for-bit reproducible lockstep
-//! needs. The cost is one control period of delay, which the follower's prediction
-//! over the beacon's age (module `reference_follower`) takes out.
+//! Which beacon a step uses: the newest one from before the step's tick. A leader sends
+//! its beacon of tick n to the world after its step n; the world's scheduler delivers
+//! the beacons of tick n with frame n + 1, so at step n + 1 the follower has beacon n, in
+//! every run and in the in-process runner alike, which is what bit-for-bit reproducible
+//! lockstep needs. The cost is one control period of delay, which the follower's
+//! prediction over the beacon's age (module `reference_follower`) takes out. A link model
+//! that delays beacons further only changes which ones have arrived.
 
 use swarm_schemas::wire::Beacon;
 

@@ -2,13 +2,15 @@
 //! ([`swarm_schemas::services`]). The controller does not know about any of it.
 //!
 //! Each round: sleep on `frame-ready` (event-driven, bounded so a dead world is noticed),
-//! take the newest frame (older queued ones are skipped), take in a follower's leader
-//! beacons, perceive the frame through the sensing layer, step the controller, publish a
-//! leader's beacon, then the command and the telemetry, notify `command-ready`. The
-//! beacon goes out before the command, so by the time the world has every command of a
-//! tick, every beacon of that tick is in its followers' buffers (module `beacon`). On the final frame the agent keeps its ports until the supervisor
-//! notifies `shutdown` (bounded), so nothing it published is lost, and returns. It is the
-//! same [`Agent::new`] and the same calls as the in-process runner.
+//! take the newest frame (older queued ones are skipped), take in the beacons the world
+//! delivered with it (a follower), perceive the frame through the sensing layer, step the
+//! controller, publish a leader's beacon to the world, then the command and the
+//! telemetry, notify `command-ready`. The beacon goes out before the command, so by the
+//! time the world has every command of a tick it has every beacon of that tick, and
+//! delivers them with the next frame (module `beacon`). On the final frame the agent keeps
+//! its ports until the supervisor notifies `shutdown` (bounded), so nothing it published
+//! is lost, and returns. It is the same [`Agent::new`] and the same calls as the
+//! in-process runner.
 
 use std::time::{Duration, Instant};
 
@@ -146,27 +148,23 @@ pub fn run_agent(
             .map_err(setup)?,
         command_ready: services.command_ready_notifier(id).map_err(setup)?,
         beacon_out: match scenario.role(id as usize) {
-            Some((_, Role::Leader)) => {
-                let service = services.beacon(&node, id).map_err(setup)?;
-                let publisher = Services::beacon_publisher(&service, id).map_err(setup)?;
-                let log = services
-                    .beacon_log_publisher(id, options.stall_timeout)
-                    .map_err(setup)?;
-                Some((service, publisher, log))
-            }
+            Some((_, Role::Leader)) => Some(
+                services
+                    .beacon_publisher(id, options.stall_timeout)
+                    .map_err(setup)?,
+            ),
             _ => None,
         },
         beacon_in: match scenario.role(id as usize) {
-            Some((g, Role::Follower(_))) => {
-                let leader = scenario.fleet.groups[g].leader as u32;
-                let service = services.beacon(&node, leader).map_err(setup)?;
-                let subscriber = Services::beacon_subscriber(&service, id).map_err(setup)?;
-                Some((service, subscriber))
-            }
+            Some((_, Role::Follower(_))) => Some(
+                services
+                    .delivered_beacon_subscriber(FrameReader::Agent(id))
+                    .map_err(setup)?,
+            ),
             _ => None,
         },
         // Last: the world starts once it sees every agent's frame subscriber, so every
-        // beacon port exists before the first beacon is sent.
+        // beacon port exists before the first beacon is delivered.
         frames: services
             .frame_subscriber(FrameReader::Agent(id))
             .map_err(setup)?,
@@ -189,17 +187,10 @@ struct Ports {
     commands: services::TopicPublisher<swarm_schemas::wire::Command>,
     telemetry: services::TopicPublisher<swarm_schemas::wire::Telemetry>,
     command_ready: services::EventNotifier,
-    /// A group leader's beacon service and publisher, and its publisher to the log.
-    beacon_out: Option<(
-        services::TopicService<Beacon>,
-        services::TopicPublisher<Beacon>,
-        services::TopicPublisher<Beacon>,
-    )>,
-    /// A follower's subscription to its leader's beacon.
-    beacon_in: Option<(
-        services::TopicService<Beacon>,
-        services::TopicSubscriber<Beacon>,
-    )>,
+    /// A group leader's beacon publisher, to the world.
+    beacon_out: Option<services::TopicPublisher<Beacon>>,
+    /// A follower's subscription to the beacons the world delivers.
+    beacon_in: Option<services::TopicSubscriber<Beacon>>,
     frames: FrameSubscriber,
 }
 
@@ -254,15 +245,13 @@ impl AgentProcess<'_> {
                 tick: header.tick,
                 source,
             })?;
-            if let (Some((service, publisher, log)), Some(beacon)) =
+            // The beacon before the command: once the world holds every command of a
+            // tick, it holds every beacon of that tick too.
+            if let (Some(publisher), Some(beacon)) =
                 (&self.ports.beacon_out, agent.controller.beacon())
+                && let Err(e) = publisher.send_copy(beacon)
             {
-                if let Err(e) = publisher.send_copy(beacon) {
-                    return Err(self.transport(service, "sending", e));
-                }
-                if let Err(e) = log.send_copy(beacon) {
-                    return Err(self.send_failure(&self.services.beacon_log, e));
-                }
+                return Err(self.send_failure(&self.services.beacon, e));
             }
             if let Err(e) = self.ports.commands.send_copy(command) {
                 return Err(self.send_failure(&self.services.command, e));
@@ -277,16 +266,18 @@ impl AgentProcess<'_> {
         }
     }
 
-    /// Hands every queued beacon of a follower's leader to `agent`.
+    /// Hands every delivered beacon to a follower's `agent`, which keeps its leader's.
     fn take_beacons(&self, agent: &mut Agent) -> Result<(), NodeError> {
-        let Some((service, subscriber)) = &self.ports.beacon_in else {
+        let Some(subscriber) = &self.ports.beacon_in else {
             return Ok(());
         };
         loop {
             match subscriber.receive() {
                 Ok(Some(sample)) => agent.receive_beacon(*sample.payload()),
                 Ok(None) => return Ok(()),
-                Err(e) => return Err(self.transport(service, "receiving", e)),
+                Err(e) => {
+                    return Err(self.transport(&self.services.delivered_beacons, "receiving", e));
+                }
             }
         }
     }

@@ -14,20 +14,17 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
-use nalgebra::Vector3;
 use swarm_schemas::Scenario;
-use swarm_schemas::scenario::VehicleModel;
 use swarm_schemas::services::{
     self, EventListener, FrameReader, FrameSubscriber, ListenerWaitError, RunId, Services,
-    TopicSubscriber,
+    TickSample, TickSubscriber, TopicSubscriber, ZeroCopySend,
 };
 use swarm_schemas::summary::{CommStats, Percentiles, Summary};
 use swarm_schemas::wire::{
-    Beacon, Command as WireCommand, FrameHeader, LatencyStats, Telemetry, VehicleState, WorldEvent,
-    WorldEventKind, WorldStats,
+    AppliedCommand, Beacon, FrameHeader, LatencyStats, Telemetry, VehicleState,
+    VehicleTruth as WireTruth, WorldEvent, WorldEventKind, WorldStats,
 };
 use swarm_world::Clock;
-use swarm_world::{Perturbations, TruthModel};
 
 use crate::launch::{Children, Role, describe};
 use crate::progress::Progress;
@@ -52,28 +49,31 @@ const WATCH_PERIOD: Duration = Duration::from_millis(50);
 /// Longest wait for frame 0: process start-up plus the world's wait for its readers.
 const STARTUP_TIMEOUT: Duration = Duration::from_secs(60);
 
-/// The supervisor's ports.
+/// The supervisor's ports: what the world delivered, applied and measured, and each
+/// agent's telemetry.
 struct Ports {
     frames: FrameSubscriber,
     frame_ready: EventListener,
-    commands: TopicSubscriber<WireCommand>,
+    applied: TickSubscriber<AppliedCommand>,
+    truth: TickSubscriber<WireTruth>,
+    beacons: TopicSubscriber<Beacon>,
     telemetry: TopicSubscriber<Telemetry>,
     events: TopicSubscriber<WorldEvent>,
     stats: TopicSubscriber<WorldStats>,
-    /// Every leader's beacons, for the log.
-    beacons: TopicSubscriber<Beacon>,
 }
 
 impl Ports {
     fn open(services: &Services) -> Result<Ports, services::ServiceError> {
         Ok(Ports {
-            beacons: services.beacon_log_subscriber()?,
-            frames: services.frame_subscriber(FrameReader::Supervisor)?,
-            frame_ready: services.frame_ready_listener(FrameReader::Supervisor)?,
-            commands: services.command_subscriber("supervisor")?,
+            applied: services.applied_commands_subscriber()?,
+            truth: services.truth_subscriber()?,
+            beacons: services.delivered_beacon_subscriber(FrameReader::Supervisor)?,
             telemetry: services.telemetry_subscriber()?,
             events: services.world_event_subscriber()?,
             stats: services.world_stats_subscriber()?,
+            frame_ready: services.frame_ready_listener(FrameReader::Supervisor)?,
+            // Last: the world starts once it sees this one.
+            frames: services.frame_subscriber(FrameReader::Supervisor)?,
         })
     }
 }
@@ -98,54 +98,12 @@ struct Observed {
     stats: Option<WorldStats>,
     /// Per vehicle: the time it was declared lost and not since returned.
     lost_at: Vec<Option<f64>>,
-    /// The world's truth model, for `/truth` (scenarios with `[truth]`).
-    truth: Option<TruthLog>,
-}
-
-/// Evaluates the same truth model as the world, to log it beside the agents' estimates.
-struct TruthLog {
-    model: TruthModel,
-    mass_kg: f64,
-    inertia_kg_m2: Vector3<f64>,
-    buffer: Vec<VehicleTruth>,
-}
-
-impl TruthLog {
-    fn new(scenario: &Scenario) -> Option<TruthLog> {
-        scenario.truth.as_ref()?;
-        let (mass_kg, inertia_kg_m2) = match &scenario.fleet.model {
-            VehicleModel::Quadrotor(q) => (q.mass_kg, Vector3::from(q.inertia_kg_m2)),
-            VehicleModel::PointMass(p) => (p.mass_kg, Vector3::zeros()),
-        };
-        Some(TruthLog {
-            model: TruthModel::new(scenario),
-            mass_kg,
-            inertia_kg_m2,
-            buffer: Vec::with_capacity(scenario.fleet.count),
-        })
-    }
-
-    fn record(
-        &mut self,
-        recorder: &mut Recorder,
-        header: &FrameHeader,
-        vehicles: usize,
-    ) -> anyhow::Result<()> {
-        let t = header.sim_time_ns as f64 * 1e-9;
-        self.buffer.clear();
-        for id in 0..vehicles {
-            let p = self.model.at(id, t);
-            self.buffer.push(VehicleTruth {
-                id: id as u32,
-                velocity_disturbance: p.d_v.into(),
-                angular_disturbance: p.d_omega.into(),
-                mass_kg: self.mass_kg * p.mass_scale,
-                inertia_kg_m2: self.inertia_kg_m2.component_mul(&p.inertia_scale).into(),
-            });
-        }
-        recorder.truth(header, &self.buffer)?;
-        Ok(())
-    }
+    /// The world's truth of one frame, in the recorder's form.
+    truth: Vec<VehicleTruth>,
+    /// The first truth and applied-commands samples of a tick not yet recorded: they are
+    /// recorded in tick order with the frames, so log times never go back.
+    held_truth: Option<TickSample<WireTruth>>,
+    held_applied: Option<TickSample<AppliedCommand>>,
 }
 
 /// Runs `scenario` with one process per vehicle, writing `out/run.mcap`,
@@ -208,7 +166,9 @@ pub fn run(
         next_tick: 0,
         stats: None,
         lost_at: vec![None; count],
-        truth: TruthLog::new(scenario),
+        truth: Vec::with_capacity(if scenario.truth.is_some() { count } else { 0 }),
+        held_truth: None,
+        held_applied: None,
     };
     let ending = match spawned {
         Ok(()) => supervise(
@@ -423,11 +383,9 @@ fn drain(ports: &Ports, recorder: &mut Recorder, observed: &mut Observed) -> any
         observed.next_tick = header.tick + 1;
         let time_s = header.sim_time_ns as f64 * 1e-9;
         let (closest, entered) = observed.safety.observe(time_s, states);
+        record_truth(ports, recorder, observed, header.tick)?;
         recorder.frame(&header, states)?;
         recorder.safety(&header, closest, entered)?;
-        if let Some(truth) = &mut observed.truth {
-            truth.record(recorder, &header, states.len())?;
-        }
         if entered > 0 {
             let c = closest.expect("a collision needs two vehicles");
             recorder.event_with_kind(
@@ -449,15 +407,12 @@ fn drain(ports: &Ports, recorder: &mut Recorder, observed: &mut Observed) -> any
         observed.last_frame.extend_from_slice(states);
         observed.frames += 1;
         frames += 1;
+        record_applied(ports, recorder, observed, header.tick)?;
     }
+    let last = observed.last_header.tick;
+    record_truth(ports, recorder, observed, last)?;
+    record_applied(ports, recorder, observed, last)?;
     let time = observed.last_header.sim_time_ns;
-    while let Some(c) = ports
-        .commands
-        .receive()
-        .context("cannot receive a command")?
-    {
-        recorder.command(time, c.payload())?;
-    }
     while let Some(t) = ports
         .telemetry
         .receive()
@@ -483,6 +438,69 @@ fn drain(ports: &Ports, recorder: &mut Recorder, observed: &mut Observed) -> any
         observed.stats = Some(*s.payload());
     }
     Ok(frames)
+}
+
+/// The next sample of `subscriber` (or the one `held`) if its tick is at most `tick`; a
+/// later one is held for the next call.
+fn next_through<T: std::fmt::Debug + ZeroCopySend>(
+    subscriber: &TickSubscriber<T>,
+    held: &mut Option<TickSample<T>>,
+    tick: u64,
+) -> anyhow::Result<Option<TickSample<T>>> {
+    let sample = match held.take() {
+        Some(sample) => sample,
+        None => match subscriber
+            .receive()
+            .context("cannot receive from the world")?
+        {
+            Some(sample) => sample,
+            None => return Ok(None),
+        },
+    };
+    if sample.user_header().tick > tick {
+        *held = Some(sample);
+        return Ok(None);
+    }
+    Ok(Some(sample))
+}
+
+/// Records the world's truth at every frame up to `tick`.
+fn record_truth(
+    ports: &Ports,
+    recorder: &mut Recorder,
+    observed: &mut Observed,
+    tick: u64,
+) -> anyhow::Result<()> {
+    while let Some(sample) = next_through(&ports.truth, &mut observed.held_truth, tick)? {
+        observed.truth.clear();
+        observed
+            .truth
+            .extend(sample.payload().iter().map(|t| VehicleTruth {
+                id: t.id,
+                velocity_disturbance: t.velocity_disturbance,
+                angular_disturbance: t.angular_disturbance,
+                mass_kg: t.mass_kg,
+                inertia_kg_m2: t.inertia_kg_m2,
+            }));
+        recorder.truth(sample.user_header(), &observed.truth)?;
+    }
+    Ok(())
+}
+
+/// Records the commands the world applied in every tick up to `tick`, at the time each
+/// took effect.
+fn record_applied(
+    ports: &Ports,
+    recorder: &mut Recorder,
+    observed: &mut Observed,
+    tick: u64,
+) -> anyhow::Result<()> {
+    while let Some(sample) = next_through(&ports.applied, &mut observed.held_applied, tick)? {
+        for applied in sample.payload() {
+            recorder.command(applied.applied_time_ns, &applied.command)?;
+        }
+    }
+    Ok(())
 }
 
 fn world_event(

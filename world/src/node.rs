@@ -13,9 +13,11 @@ use std::time::{Duration, Instant};
 use swarm_schemas::Scenario;
 use swarm_schemas::services::{
     self, EventListener, EventNotifier, FramePublisher, RunId, ServiceError, Services,
-    TopicPublisher, TopicSubscriber, UpdateConnections, termination_requested,
+    TickPublisher, TopicPublisher, TopicSubscriber, UpdateConnections, termination_requested,
 };
-use swarm_schemas::wire::{AppliedCommand, Command, FrameHeader, WorldEvent, WorldStats};
+use swarm_schemas::wire::{
+    AppliedCommand, Beacon, Command, FrameHeader, VehicleTruth, WorldEvent, WorldStats,
+};
 
 use crate::schedule::{Clock, Frame, Scheduler, Transport, Uplink};
 use crate::world::World;
@@ -127,7 +129,7 @@ pub fn run_world(
         let waited = options.startup_timeout.as_secs_f64();
         scheduler.absent_at_start(&mut ipc, id, waited)?;
     }
-    services.fix_lossless_frame_readers();
+    services.fix_lossless_readers();
     ipc.attach()?;
     scheduler.run(&mut ipc, options.deadline)?;
     let stats = scheduler.stats();
@@ -148,7 +150,11 @@ struct IpcTransport<'a> {
     tick: u64,
     frames: FramePublisher,
     frame_ready: EventNotifier,
+    delivered_beacons: TopicPublisher<Beacon>,
+    truth: TickPublisher<VehicleTruth>,
+    applied: TickPublisher<AppliedCommand>,
     commands: TopicSubscriber<Command>,
+    beacons: TopicSubscriber<Beacon>,
     command_ready: EventListener,
     shutdown: EventListener,
     events: TopicPublisher<WorldEvent>,
@@ -175,7 +181,11 @@ impl<'a> IpcTransport<'a> {
             tick: 0,
             frames: services.frame_publisher(stall).map_err(setup)?,
             frame_ready: services.frame_ready_notifier().map_err(setup)?,
-            commands: services.command_subscriber("world").map_err(setup)?,
+            delivered_beacons: services.delivered_beacon_publisher(stall).map_err(setup)?,
+            truth: services.truth_publisher(stall).map_err(setup)?,
+            applied: services.applied_commands_publisher(stall).map_err(setup)?,
+            commands: services.command_subscriber().map_err(setup)?,
+            beacons: services.beacon_subscriber().map_err(setup)?,
             command_ready: services.command_ready_listener().map_err(setup)?,
             shutdown: services.shutdown_listener("world").map_err(setup)?,
             events: services.world_event_publisher(stall).map_err(setup)?,
@@ -222,7 +232,11 @@ impl<'a> IpcTransport<'a> {
     fn attach(&self) -> Result<(), NodeError> {
         let services = self.services;
         self.connect_port(&self.frames, &services.frame)?;
+        self.connect_port(&self.delivered_beacons, &services.delivered_beacons)?;
+        self.connect_port(&self.truth, &services.truth)?;
+        self.connect_port(&self.applied, &services.applied_commands)?;
         self.connect_port(&self.commands, &services.command)?;
+        self.connect_port(&self.beacons, &services.beacon)?;
         self.connect_port(&self.events, &services.world_events)?;
         self.connect_port(&self.stats, &services.world_stats)
     }
@@ -301,15 +315,17 @@ impl Transport for IpcTransport<'_> {
 
     fn publish_frame(&mut self, frame: &Frame<'_>) -> Result<(), NodeError> {
         self.tick = frame.header.tick;
-        let sent = self
-            .frames
-            .loan_slice_uninit(frame.states.len())
-            .map_err(services::SendError::from)
-            .and_then(|mut sample| {
-                *sample.user_header_mut() = frame.header;
-                sample.write_from_slice(frame.states).send()
-            });
-        if let Err(e) = sent {
+        for &beacon in frame.beacons {
+            if let Err(e) = self.delivered_beacons.send_copy(beacon) {
+                return Err(self.send_failure(&self.services.delivered_beacons, e));
+            }
+        }
+        if !frame.truth.is_empty()
+            && let Err(e) = services::send_slice(&self.truth, &frame.header, frame.truth)
+        {
+            return Err(self.send_failure(&self.services.truth, e));
+        }
+        if let Err(e) = services::send_slice(&self.frames, &frame.header, frame.states) {
             return Err(self.send_failure(&self.services.frame, e));
         }
         if let Err(e) = self.frame_ready.notify() {
@@ -319,6 +335,11 @@ impl Transport for IpcTransport<'_> {
     }
 
     fn receive(&mut self) -> Result<Option<Uplink>, NodeError> {
+        match self.beacons.receive() {
+            Ok(Some(sample)) => return Ok(Some(Uplink::Beacon(*sample.payload()))),
+            Ok(None) => {}
+            Err(e) => return Err(self.transport(&self.services.beacon, "receiving", e)),
+        }
         match self.commands.receive() {
             Ok(sample) => Ok(sample.map(|s| Uplink::Command(*s.payload()))),
             Err(e) => Err(self.transport(&self.services.command, "receiving", e)),
@@ -344,9 +365,14 @@ impl Transport for IpcTransport<'_> {
 
     fn publish_applied(
         &mut self,
-        _header: &FrameHeader,
-        _applied: &[AppliedCommand],
+        header: &FrameHeader,
+        applied: &[AppliedCommand],
     ) -> Result<(), NodeError> {
+        for chunk in applied.chunks(self.services.applied_commands_per_sample()) {
+            if let Err(e) = services::send_slice(&self.applied, header, chunk) {
+                return Err(self.send_failure(&self.services.applied_commands, e));
+            }
+        }
         Ok(())
     }
 

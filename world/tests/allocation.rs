@@ -1,7 +1,7 @@
 //! The world's per-tick path allocates nothing of its own once warmed up. What remains is
 //! iceoryx2 0.10's: every loaned sample carries a reference-counted shared state, one heap
-//! allocation per frame. A run 200 ticks longer makes 200 more allocations on the world's
-//! thread, give or take where the measuring window starts. (Its own test binary, since it
+//! allocation per sample, and the world sends two per tick (the frame and the commands it
+//! applied). A run 200 ticks longer makes 400 more allocations on the world's thread, give or take where the measuring window starts. (Its own test binary, since it
 //! installs a counting global allocator.)
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -123,7 +123,7 @@ fn world_allocations(duration_s: f64) -> u64 {
         let services = Services::open(&node, &run, 1).unwrap();
         let events = services.world_event_subscriber().unwrap();
         let stats = services.world_stats_subscriber().unwrap();
-        let commands = services.command_subscriber("supervisor").unwrap();
+        let applied = services.applied_commands_subscriber().unwrap();
         let ready = services
             .frame_ready_listener(FrameReader::Supervisor)
             .unwrap();
@@ -133,7 +133,7 @@ fn world_allocations(duration_s: f64) -> u64 {
         while !done {
             ready.timed_wait(|_| {}, Duration::from_millis(50)).unwrap();
             while events.receive().unwrap().is_some() {}
-            while commands.receive().unwrap().is_some() {}
+            while applied.receive().unwrap().is_some() {}
             while let Some(frame) = frames.receive().unwrap() {
                 logged.store(frame.user_header().tick + 1, Ordering::Release);
                 done |= frame.user_header().is_final();
@@ -156,10 +156,11 @@ fn world_tick_path_allocates_only_iceoryx2s_sample_state() {
     // what every run has.
     let fewest = |duration_s| (0..5).map(|_| world_allocations(duration_s)).min().unwrap();
     let (short, long) = (fewest(0.1), fewest(0.5));
-    // 200 more ticks: one frame, so one iceoryx2 sample state, each.
+    // 200 more ticks: one frame and one sample of applied commands, so two iceoryx2
+    // sample states, each.
     assert_eq!(
         long - short,
-        200,
+        400,
         "200 more ticks made {} more allocations ({short} → {long})",
         long as i64 - short as i64
     );

@@ -9,10 +9,16 @@ use iceoryx2::service::port_factory::{event, publish_subscribe};
 
 use super::error::{cause, open_error};
 use super::{Ipc, RunId, ServiceError, qos};
-use crate::wire::{Beacon, Command, FrameHeader, Telemetry, VehicleState, WorldEvent, WorldStats};
+use crate::wire::{
+    AppliedCommand, Beacon, Command, FrameHeader, Telemetry, VehicleState, VehicleTruth,
+    WorldEvent, WorldStats,
+};
 
+/// A service of per-tick slices with the tick's [`FrameHeader`]: `frame`,
+/// `applied-commands`, `truth`.
+pub type TickService<T> = publish_subscribe::PortFactory<Ipc, [T], FrameHeader>;
 /// The `frame` service.
-pub type FrameService = publish_subscribe::PortFactory<Ipc, [VehicleState], FrameHeader>;
+pub type FrameService = TickService<VehicleState>;
 /// A publish-subscribe service without user header.
 pub type TopicService<T> = publish_subscribe::PortFactory<Ipc, T, ()>;
 /// An event service (`frame-ready`, `command-ready`, `shutdown`).
@@ -26,18 +32,27 @@ pub struct Services {
     pub vehicles: usize,
     pub frame: FrameService,
     pub frame_ready: EventService,
+    /// Agents' commands, to the world.
     pub command: TopicService<Command>,
+    /// Group leaders' beacons, to the world.
+    pub beacon: TopicService<Beacon>,
+    /// The beacons the world delivers, to the followers and the log.
+    pub delivered_beacons: TopicService<Beacon>,
+    /// What the world applied in each tick, to the log.
+    pub applied_commands: TickService<AppliedCommand>,
+    /// The world's truth at each frame, to the log (scenarios with `[truth]`).
+    pub truth: TickService<VehicleTruth>,
     pub command_ready: EventService,
     pub telemetry: TopicService<Telemetry>,
     pub world_events: TopicService<WorldEvent>,
     pub world_stats: TopicService<WorldStats>,
-    /// Every leader's beacons, losslessly to the supervisor (the log).
-    pub beacon_log: TopicService<Beacon>,
     pub shutdown: EventService,
     /// Frame subscribers that must get every frame, fixed by
-    /// [`Services::fix_lossless_frame_readers`]; shared with the frame publisher's
+    /// [`Services::fix_lossless_readers`]; shared with the frame publisher's
     /// backpressure handler.
     pub(super) lossless_frame_readers: Arc<OnceLock<Vec<u128>>>,
+    /// The same for `delivered-beacons`.
+    pub(super) lossless_beacon_readers: Arc<OnceLock<Vec<u128>>>,
 }
 
 impl Services {
@@ -47,28 +62,34 @@ impl Services {
         let vehicles = vehicles.max(1);
         // The world, the supervisor, every agent, and spares.
         let nodes = vehicles + 2 + qos::SPARE;
-        let frame = {
-            let name = run.service_name("frame");
-            node.service_builder(&service_name(&name)?)
-                .publish_subscribe::<[VehicleState]>()
-                .user_header::<FrameHeader>()
-                .enable_safe_overflow(false)
-                .history_size(qos::HISTORY)
-                .subscriber_max_buffer_size(qos::FRAME_BUFFER)
-                .subscriber_max_borrowed_samples(qos::MAX_BORROWED)
-                .max_publishers(1 + qos::SPARE)
-                .max_subscribers(vehicles + 1 + qos::SPARE)
-                .max_nodes(nodes)
-                .open_or_create()
-                .map_err(|e| open_error(&name)(cause(e)))?
-        };
+        let frame = tick_service(node, run, "frame", vehicles + 1 + qos::SPARE, nodes)?;
+        let applied_commands = tick_service(node, run, "applied-commands", 1 + qos::SPARE, nodes)?;
+        let truth = tick_service(node, run, "truth", 1 + qos::SPARE, nodes)?;
         let command = topic::<Command>(
             node,
             run,
             "command",
             qos::COMMAND_BUFFER,
             vehicles + qos::SPARE,
-            2 + qos::SPARE,
+            1 + qos::SPARE,
+            nodes,
+        )?;
+        let beacon = topic::<Beacon>(
+            node,
+            run,
+            "beacon",
+            qos::COMMAND_BUFFER,
+            vehicles + qos::SPARE,
+            1 + qos::SPARE,
+            nodes,
+        )?;
+        let delivered_beacons = topic::<Beacon>(
+            node,
+            run,
+            "delivered-beacons",
+            qos::BEACON_LOG_BUFFER,
+            1 + qos::SPARE,
+            vehicles + 1 + qos::SPARE,
             nodes,
         )?;
         let telemetry = topic::<Telemetry>(
@@ -86,15 +107,6 @@ impl Services {
             "world-events",
             qos::WORLD_EVENT_BUFFER + 2 * vehicles,
             1 + qos::SPARE,
-            1 + qos::SPARE,
-            nodes,
-        )?;
-        let beacon_log = topic::<Beacon>(
-            node,
-            run,
-            "beacon-log",
-            qos::TELEMETRY_BUFFER,
-            vehicles + qos::SPARE,
             1 + qos::SPARE,
             nodes,
         )?;
@@ -120,6 +132,10 @@ impl Services {
                 nodes,
             )?,
             command,
+            beacon,
+            delivered_beacons,
+            applied_commands,
+            truth,
             command_ready: event_service(
                 node,
                 run,
@@ -131,7 +147,6 @@ impl Services {
             telemetry,
             world_events,
             world_stats,
-            beacon_log,
             shutdown: event_service(
                 node,
                 run,
@@ -141,34 +156,37 @@ impl Services {
                 nodes,
             )?,
             lossless_frame_readers: Arc::new(OnceLock::new()),
+            lossless_beacon_readers: Arc::new(OnceLock::new()),
         })
-    }
-
-    /// The beacon service of group leader `leader`, opened (or created) through `node`:
-    /// one publisher, the leader, and a subscriber per follower. Unlike the other topics
-    /// it overflows safely (module `qos`, [`qos::BEACON_BUFFER`]).
-    pub fn beacon(
-        &self,
-        node: &Node<Ipc>,
-        leader: u32,
-    ) -> Result<TopicService<Beacon>, ServiceError> {
-        let name = self.run.service_name(&format!("beacon-{leader}"));
-        node.service_builder(&service_name(&name)?)
-            .publish_subscribe::<Beacon>()
-            .enable_safe_overflow(true)
-            .history_size(qos::HISTORY)
-            .subscriber_max_buffer_size(qos::BEACON_BUFFER)
-            .subscriber_max_borrowed_samples(qos::MAX_BORROWED)
-            .max_publishers(1 + qos::SPARE)
-            .max_subscribers(self.vehicles + qos::SPARE)
-            .max_nodes(self.vehicles + 2 + qos::SPARE)
-            .open_or_create()
-            .map_err(|e| open_error(&name)(cause(e)))
     }
 }
 
 fn service_name(name: &str) -> Result<ServiceName, ServiceError> {
     ServiceName::new(name).map_err(|e| open_error(name)(cause(e)))
+}
+
+/// A per-tick slice service, lossless to every reader but the agents (see
+/// [`Services::frame_publisher`]).
+fn tick_service<T: std::fmt::Debug + ZeroCopySend>(
+    node: &Node<Ipc>,
+    run: &RunId,
+    what: &str,
+    subscribers: usize,
+    nodes: usize,
+) -> Result<TickService<T>, ServiceError> {
+    let name = run.service_name(what);
+    node.service_builder(&service_name(&name)?)
+        .publish_subscribe::<[T]>()
+        .user_header::<FrameHeader>()
+        .enable_safe_overflow(false)
+        .history_size(qos::HISTORY)
+        .subscriber_max_buffer_size(qos::FRAME_BUFFER)
+        .subscriber_max_borrowed_samples(qos::MAX_BORROWED)
+        .max_publishers(1 + qos::SPARE)
+        .max_subscribers(subscribers)
+        .max_nodes(nodes)
+        .open_or_create()
+        .map_err(|e| open_error(&name)(cause(e)))
 }
 
 fn topic<T: std::fmt::Debug + ZeroCopySend>(

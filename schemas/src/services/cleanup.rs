@@ -169,7 +169,7 @@ mod tests {
             .unwrap();
         let publisher = services.frame_publisher(qos::STALL_TIMEOUT).unwrap();
         let commands = services.command_publisher(0, qos::STALL_TIMEOUT).unwrap();
-        let _command_reader = services.command_subscriber("world").unwrap();
+        let _command_reader = services.command_subscriber().unwrap();
         let sample = publisher.loan_slice_uninit(2).unwrap();
         sample
             .write_from_fn(|_| VehicleState::default())

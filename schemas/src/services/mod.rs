@@ -12,24 +12,33 @@
 //! |------------------|----------------------------------------|----------------|----------------------|
 //! | `frame`          | `[VehicleState]` + `FrameHeader`       | world          | every agent, supervisor |
 //! | `frame-ready`    | event                                  | world          | every agent, supervisor |
-//! | `command`        | `Command`                              | every agent    | world, supervisor    |
+//! | `command`        | `Command`                              | every agent    | world                |
 //! | `command-ready`  | event                                  | every agent    | world                |
+//! | `beacon`         | `Beacon`                               | group leaders  | world                |
+//! | `delivered-beacons` | `Beacon`                            | world          | followers, supervisor |
+//! | `applied-commands` | `[AppliedCommand]` + `FrameHeader`   | world          | supervisor           |
+//! | `truth`          | `[VehicleTruth]` + `FrameHeader`       | world          | supervisor           |
 //! | `telemetry`      | `Telemetry`                            | every agent    | supervisor           |
 //! | `world-events`   | `WorldEvent`                           | world          | supervisor           |
 //! | `world-stats`    | `WorldStats`, once per run             | world          | supervisor           |
 //! | `shutdown`       | event                                  | supervisor     | world, every agent   |
 //!
+//! The world is the one place that knows what was delivered and applied: agents send it
+//! commands and beacons only, and it publishes the frames, the beacons it delivers, the
+//! commands it applied and its truth.
+//!
 //! Nothing is lost on the way to the supervisor: no service overflows safely and every
-//! publisher blocks while a lossless reader's buffer is full (see [`qos`]). Frames to an
-//! agent are the one exception: an agent only ever uses the newest frame, so when an
-//! agent's (small) frame buffer is full — it is dead or far behind — the world drops that
-//! frame for that agent instead of stalling the swarm.
+//! publisher blocks while a lossless reader's buffer is full (see [`qos`]). Frames and
+//! delivered beacons to an agent are the one exception: an agent only ever uses the
+//! newest, so when an agent's (small) buffer is full — it is dead or far behind — the
+//! world drops them for that agent instead of stalling the swarm.
 //!
 //! ## The supervisor's part
 //!
 //! 1. [`create_node`]`(run, "supervisor")`, then [`Services::open`] with the fleet size.
 //! 2. Create its ports: [`Services::world_event_subscriber`],
-//!    [`Services::world_stats_subscriber`], [`Services::command_subscriber`]`("supervisor")`,
+//!    [`Services::world_stats_subscriber`], [`Services::applied_commands_subscriber`],
+//!    [`Services::truth_subscriber`], [`Services::delivered_beacon_subscriber`],
 //!    [`Services::telemetry_subscriber`], [`Services::frame_ready_listener`] and
 //!    [`Services::shutdown_notifier`]; the frame subscriber
 //!    ([`Services::frame_subscriber`]`(FrameReader::Supervisor)`) last, because the world
@@ -67,13 +76,13 @@ pub mod qos;
 mod run_id;
 mod signals;
 
-pub use catalogue::{EventService, FrameService, Services, TopicService};
+pub use catalogue::{EventService, FrameService, Services, TickService, TopicService};
 pub use cleanup::{CleanupError, RunCleanup, remove_run_resources, shared_memory_files};
 pub use error::{Cause, ServiceError};
 pub use node::{Ipc, config, create_node};
 pub use ports::{
     EventListener, EventNotifier, FramePublisher, FrameReader, FrameSample, FrameSubscriber,
-    TopicPublisher, TopicSubscriber,
+    TickPublisher, TickSample, TickSubscriber, TopicPublisher, TopicSubscriber, send_slice,
 };
 pub use run_id::{RunId, RunIdError};
 pub use signals::{IDLE_CHECK_INTERVAL, termination_requested, timed_wait};
@@ -82,4 +91,4 @@ pub use signals::{IDLE_CHECK_INTERVAL, termination_requested, timed_wait};
 pub use iceoryx2::port::listener::ListenerWaitError;
 pub use iceoryx2::port::update_connections::{ConnectionFailure, UpdateConnections};
 pub use iceoryx2::port::{ReceiveError, SendError};
-pub use iceoryx2::prelude::PortFactory;
+pub use iceoryx2::prelude::{PortFactory, ZeroCopySend};

@@ -3,27 +3,40 @@
 //! names tell the world's readers apart: agents' ports are `agent-<id>`, the supervisor's
 //! `supervisor`.
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 use std::time::Duration;
 
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
-use iceoryx2::port::{BackpressureAction, BackpressureInfo};
+use iceoryx2::port::{BackpressureAction, BackpressureInfo, SendError};
 use iceoryx2::prelude::*;
 use iceoryx2::sample::Sample;
+use iceoryx2::service::dynamic_config::publish_subscribe::SubscriberDetails;
 
 use super::error::{cause, port_error};
-use super::{EventService, Ipc, ServiceError, Services, TopicService, qos, termination_requested};
-use crate::wire::{Beacon, Command, FrameHeader, Telemetry, VehicleState, WorldEvent, WorldStats};
+use super::{
+    EventService, Ipc, ServiceError, Services, TickService, TopicService, qos,
+    termination_requested,
+};
+use crate::wire::{
+    AppliedCommand, Beacon, Command, FrameHeader, Telemetry, VehicleState, VehicleTruth,
+    WorldEvent, WorldStats,
+};
 
+/// The world's publisher of per-tick slices.
+pub type TickPublisher<T> = Publisher<Ipc, [T], FrameHeader>;
+/// A reader of per-tick slices.
+pub type TickSubscriber<T> = Subscriber<Ipc, [T], FrameHeader>;
 /// The world's frame publisher.
-pub type FramePublisher = Publisher<Ipc, [VehicleState], FrameHeader>;
+pub type FramePublisher = TickPublisher<VehicleState>;
 /// A frame reader.
-pub type FrameSubscriber = Subscriber<Ipc, [VehicleState], FrameHeader>;
+pub type FrameSubscriber = TickSubscriber<VehicleState>;
+/// One received per-tick slice: `user_header()` is its [`FrameHeader`].
+pub type TickSample<T> = Sample<Ipc, [T], FrameHeader>;
 /// One received frame: `user_header()` is its [`FrameHeader`], `payload()` the states.
-pub type FrameSample = Sample<Ipc, [VehicleState], FrameHeader>;
+pub type FrameSample = TickSample<VehicleState>;
 /// A publisher of a topic without user header.
 pub type TopicPublisher<T> = Publisher<Ipc, T, ()>;
 /// A subscriber of a topic without user header.
@@ -70,7 +83,7 @@ impl Services {
     /// any reader subscribes: a subscriber attaches to the publishers that exist when it
     /// is created, and iceoryx2 blocks a publisher only for attached subscribers (one
     /// created earlier attaches on its first `receive`). Then, once the readers are there,
-    /// [`Services::fix_lossless_frame_readers`]: those readers block the publisher while
+    /// [`Services::fix_lossless_readers`]: those readers block the publisher while
     /// their buffer is full (up to `stall`, then sending fails); agents, and readers that
     /// come later, have frames dropped instead. Until then every reader is lossless.
     pub fn frame_publisher(&self, stall: Duration) -> Result<FramePublisher, ServiceError> {
@@ -89,29 +102,102 @@ impl Services {
             // AGENT_FRAME_BUFFER, so this many samples suffice and the segment stays small
             // for large swarms.
             .override_sample_preallocation(move |worst| worst.min(slots))
-            .set_backpressure_handler(move |info: &BackpressureInfo| match lossless.get() {
-                Some(readers) if !readers.contains(&info.receiver_port_id) => {
-                    BackpressureAction::DiscardData
-                }
-                _ => block_unless_stalled(info, stall),
+            .set_backpressure_handler(move |info: &BackpressureInfo| {
+                block_only_lossless(&lossless, info, stall)
             })
             .create()
             .map_err(|e| port_error(self.frame.name(), "frame publisher".into())(cause(e)))
     }
 
-    /// Fixes the frame subscribers connected now that are not agents (the supervisor) as
-    /// the readers that must get every frame; returns how many there are. Only the first
-    /// call counts.
-    pub fn fix_lossless_frame_readers(&self) -> usize {
-        let mut lossless = Vec::with_capacity(1 + qos::SPARE);
-        self.frame.dynamic_config().list_subscribers(|details| {
-            if agent_of_port(details.subscriber_name.as_str()).is_none() {
-                lossless.push(details.subscriber_id.value());
-            }
-            CallbackProgression::Continue
+    /// The world's publisher of the beacons it delivers: like the frame publisher, it
+    /// blocks for the lossless readers (the log) and drops beacons for an agent whose
+    /// buffer is full.
+    pub fn delivered_beacon_publisher(
+        &self,
+        stall: Duration,
+    ) -> Result<TopicPublisher<Beacon>, ServiceError> {
+        let slots = self.vehicles * (qos::BEACON_BUFFER + qos::MAX_BORROWED)
+            + (1 + qos::SPARE) * (qos::BEACON_LOG_BUFFER + qos::MAX_BORROWED)
+            + qos::MAX_LOANED;
+        let lossless = Arc::clone(&self.lossless_beacon_readers);
+        let service = &self.delivered_beacons;
+        service
+            .publisher_builder()
+            .name(&port_name("world")?)
+            .max_loaned_samples(qos::MAX_LOANED)
+            .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
+            .override_sample_preallocation(move |worst| worst.min(slots))
+            .set_backpressure_handler(move |info: &BackpressureInfo| {
+                block_only_lossless(&lossless, info, stall)
+            })
+            .create()
+            .map_err(|e| port_error(service.name(), "publisher `world`".into())(cause(e)))
+    }
+
+    /// Fixes the subscribers of `frame` and `delivered-beacons` connected now that are not
+    /// agents (the supervisor) as the readers that must get everything; returns how many
+    /// frame readers that is. Only the first call counts.
+    pub fn fix_lossless_readers(&self) -> usize {
+        fix_lossless(&self.lossless_beacon_readers, |each| {
+            self.delivered_beacons
+                .dynamic_config()
+                .list_subscribers(each)
         });
-        let _ = self.lossless_frame_readers.set(lossless);
-        self.lossless_frame_readers.get().map_or(0, Vec::len)
+        fix_lossless(&self.lossless_frame_readers, |each| {
+            self.frame.dynamic_config().list_subscribers(each)
+        })
+    }
+
+    /// A `delivered-beacons` subscriber for `reader` (a follower, or the log).
+    pub fn delivered_beacon_subscriber(
+        &self,
+        reader: FrameReader,
+    ) -> Result<TopicSubscriber<Beacon>, ServiceError> {
+        let buffer = match reader {
+            FrameReader::Agent(_) => qos::BEACON_BUFFER,
+            FrameReader::Supervisor => qos::BEACON_LOG_BUFFER,
+        };
+        topic_subscriber(&self.delivered_beacons, &reader.port_name(), buffer)
+    }
+
+    /// The world's publisher of the commands it applied in each tick: slices of at most
+    /// [`Services::applied_commands_per_sample`]; blocks for a full reader, up to `stall`.
+    pub fn applied_commands_publisher(
+        &self,
+        stall: Duration,
+    ) -> Result<TickPublisher<AppliedCommand>, ServiceError> {
+        tick_publisher(
+            &self.applied_commands,
+            self.applied_commands_per_sample(),
+            stall,
+        )
+    }
+
+    /// Most applied commands in one sample: two per vehicle (in realtime an agent's late
+    /// command and its current one can both land in a period); more go in further samples.
+    pub fn applied_commands_per_sample(&self) -> usize {
+        2 * self.vehicles
+    }
+
+    /// The supervisor's subscriber to the applied commands.
+    pub fn applied_commands_subscriber(
+        &self,
+    ) -> Result<TickSubscriber<AppliedCommand>, ServiceError> {
+        tick_subscriber(&self.applied_commands, SUPERVISOR_PORT)
+    }
+
+    /// The world's publisher of every vehicle's truth at each frame; blocks for a full
+    /// reader, up to `stall`.
+    pub fn truth_publisher(
+        &self,
+        stall: Duration,
+    ) -> Result<TickPublisher<VehicleTruth>, ServiceError> {
+        tick_publisher(&self.truth, self.vehicles, stall)
+    }
+
+    /// The supervisor's subscriber to the world's truth.
+    pub fn truth_subscriber(&self) -> Result<TickSubscriber<VehicleTruth>, ServiceError> {
+        tick_subscriber(&self.truth, SUPERVISOR_PORT)
     }
 
     /// A frame subscriber for `reader`.
@@ -142,12 +228,9 @@ impl Services {
         lossless_publisher(&self.command, &agent_port_name(agent), stall)
     }
 
-    /// A command subscriber, named `reader` (`world` or `supervisor`).
-    pub fn command_subscriber(
-        &self,
-        reader: &str,
-    ) -> Result<TopicSubscriber<Command>, ServiceError> {
-        topic_subscriber(&self.command, reader, qos::COMMAND_BUFFER)
+    /// The world's command subscriber.
+    pub fn command_subscriber(&self) -> Result<TopicSubscriber<Command>, ServiceError> {
+        topic_subscriber(&self.command, "world", qos::COMMAND_BUFFER)
     }
 
     /// Agent `agent`'s telemetry publisher; blocks while the reader's buffer is full, up to
@@ -165,42 +248,19 @@ impl Services {
         topic_subscriber(&self.telemetry, SUPERVISOR_PORT, qos::TELEMETRY_BUFFER)
     }
 
-    /// The leader's publisher on its `beacon` service; never blocks.
+    /// Group leader `leader`'s beacon publisher, to the world; blocks while the world's
+    /// buffer is full, up to `stall`, like commands.
     pub fn beacon_publisher(
-        beacon: &TopicService<Beacon>,
-        leader: u32,
-    ) -> Result<TopicPublisher<Beacon>, ServiceError> {
-        let name = agent_port_name(leader);
-        beacon
-            .publisher_builder()
-            .name(&port_name(&name)?)
-            .max_loaned_samples(qos::MAX_LOANED)
-            .create()
-            .map_err(|e| port_error(beacon.name(), format!("publisher `{name}`"))(cause(e)))
-    }
-
-    /// Group leader `leader`'s publisher of its beacons for the log; blocks while the
-    /// supervisor's buffer is full, up to `stall`, like telemetry. (The followers' own
-    /// `beacon` services drop the oldest instead, so they cannot serve a complete log.)
-    pub fn beacon_log_publisher(
         &self,
         leader: u32,
         stall: Duration,
     ) -> Result<TopicPublisher<Beacon>, ServiceError> {
-        lossless_publisher(&self.beacon_log, &agent_port_name(leader), stall)
+        lossless_publisher(&self.beacon, &agent_port_name(leader), stall)
     }
 
-    /// The supervisor's subscriber to every leader's beacons for the log.
-    pub fn beacon_log_subscriber(&self) -> Result<TopicSubscriber<Beacon>, ServiceError> {
-        topic_subscriber(&self.beacon_log, SUPERVISOR_PORT, qos::TELEMETRY_BUFFER)
-    }
-
-    /// Follower `follower`'s subscriber on a `beacon` service.
-    pub fn beacon_subscriber(
-        beacon: &TopicService<Beacon>,
-        follower: u32,
-    ) -> Result<TopicSubscriber<Beacon>, ServiceError> {
-        topic_subscriber(beacon, &agent_port_name(follower), qos::BEACON_BUFFER)
+    /// The world's subscriber to the leaders' beacons.
+    pub fn beacon_subscriber(&self) -> Result<TopicSubscriber<Beacon>, ServiceError> {
+        topic_subscriber(&self.beacon, "world", qos::COMMAND_BUFFER)
     }
 
     /// The world's event publisher; blocks while a reader's buffer is full, up to `stall`.
@@ -294,12 +354,54 @@ impl Services {
     }
 }
 
+/// Sends `items` as one slice sample with `header`.
+pub fn send_slice<T: Copy + std::fmt::Debug + ZeroCopySend>(
+    publisher: &TickPublisher<T>,
+    header: &FrameHeader,
+    items: &[T],
+) -> Result<(), SendError> {
+    let mut sample = publisher.loan_slice_uninit(items.len())?;
+    *sample.user_header_mut() = *header;
+    sample.write_from_slice(items).send().map(|_| ())
+}
+
 fn port_name(name: &str) -> Result<PortName, ServiceError> {
     PortName::new(name).map_err(|e| ServiceError::Port {
         service: String::new(),
         port: format!("port `{name}`"),
         source: cause(e),
     })
+}
+
+/// Block for the readers fixed in `lossless` (and for every reader until they are fixed);
+/// drop the sample for any other.
+fn block_only_lossless(
+    lossless: &OnceLock<Vec<u128>>,
+    info: &BackpressureInfo,
+    stall: Duration,
+) -> BackpressureAction {
+    match lossless.get() {
+        Some(readers) if !readers.contains(&info.receiver_port_id) => {
+            BackpressureAction::DiscardData
+        }
+        _ => block_unless_stalled(info, stall),
+    }
+}
+
+/// Fixes the subscribers `list` names that are not agents in `lossless`; returns how many.
+fn fix_lossless(
+    lossless: &OnceLock<Vec<u128>>,
+    list: impl FnOnce(&mut dyn FnMut(&SubscriberDetails) -> CallbackProgression),
+) -> usize {
+    let mut readers = Vec::with_capacity(1 + qos::SPARE);
+    list(&mut |details| {
+        if agent_of_port(details.subscriber_name.as_str()).is_none() {
+            readers.push(details.subscriber_id.value());
+        }
+        CallbackProgression::Continue
+    });
+    let _ = lossless.set(readers);
+    lossless.get().map_or(0, Vec::len)
 }
 
 /// Block (retry) while the reader's buffer is full, until a termination signal or `stall`.
@@ -324,6 +426,36 @@ fn lossless_publisher<T: std::fmt::Debug + ZeroCopySend>(
         .set_backpressure_handler(move |info: &BackpressureInfo| block_unless_stalled(info, stall))
         .create()
         .map_err(|e| port_error(service.name(), format!("publisher `{name}`"))(cause(e)))
+}
+
+fn tick_publisher<T: std::fmt::Debug + ZeroCopySend>(
+    service: &TickService<T>,
+    slice_len: usize,
+    stall: Duration,
+) -> Result<TickPublisher<T>, ServiceError> {
+    service
+        .publisher_builder()
+        .name(&port_name("world")?)
+        .initial_max_slice_len(slice_len.max(1))
+        .allocation_strategy(AllocationStrategy::Static)
+        .max_loaned_samples(qos::MAX_LOANED)
+        .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
+        .set_backpressure_handler(move |info: &BackpressureInfo| block_unless_stalled(info, stall))
+        .create()
+        .map_err(|e| port_error(service.name(), "publisher `world`".into())(cause(e)))
+}
+
+fn tick_subscriber<T: std::fmt::Debug + ZeroCopySend>(
+    service: &TickService<T>,
+    name: &str,
+) -> Result<TickSubscriber<T>, ServiceError> {
+    service
+        .subscriber_builder()
+        .name(&port_name(name)?)
+        .buffer_size(qos::FRAME_BUFFER)
+        .history_request(qos::HISTORY)
+        .create()
+        .map_err(|e| port_error(service.name(), format!("subscriber `{name}`"))(cause(e)))
 }
 
 fn topic_subscriber<T: std::fmt::Debug + ZeroCopySend>(

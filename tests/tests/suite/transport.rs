@@ -67,7 +67,7 @@ fn supervise(run: &RunId, vehicles: usize, stop_at: Option<u64>) -> Record {
     let services = Services::open(&node, run, vehicles).unwrap();
     let events = services.world_event_subscriber().unwrap();
     let stats = services.world_stats_subscriber().unwrap();
-    let commands = services.command_subscriber("supervisor").unwrap();
+    let applied = services.applied_commands_subscriber().unwrap();
     let telemetry = services.telemetry_subscriber().unwrap();
     let frame_ready = services
         .frame_ready_listener(FrameReader::Supervisor)
@@ -89,8 +89,10 @@ fn supervise(run: &RunId, vehicles: usize, stop_at: Option<u64>) -> Record {
         while let Some(sample) = events.receive().unwrap() {
             record.events.push(*sample.payload());
         }
-        while let Some(sample) = commands.receive().unwrap() {
-            record.commands.push(*sample.payload());
+        while let Some(sample) = applied.receive().unwrap() {
+            record
+                .commands
+                .extend(sample.payload().iter().map(|a| a.command));
         }
         while telemetry.receive().unwrap().is_some() {
             record.telemetry += 1;
