@@ -21,8 +21,6 @@ use serde::{Serialize, Serializer};
 use serde_json::{Value, json};
 use swarm_schemas::wire::VehicleState;
 
-use super::VerticalCylinder;
-
 /// Root frame of the tree: x east, y north, z up.
 pub const ENU_FRAME: &str = "world_enu";
 /// The simulation's earth frame: x north, y east, z down.
@@ -353,6 +351,15 @@ pub(super) fn vehicles_scene(timestamp: Time, ids: impl Iterator<Item = u32>) ->
         deletions: [],
         entities,
     }
+}
+
+/// A vertical cylinder obstacle as drawn on `/scene`: standing on the ground (z = 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VerticalCylinder {
+    /// North and east of its axis, m.
+    pub centre_m: [f64; 2],
+    pub radius_m: f64,
+    pub height_m: f64,
 }
 
 /// One entity per obstacle in frame `world` (NED), ids `obstacle_<n>` in iteration order.

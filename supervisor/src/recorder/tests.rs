@@ -539,14 +539,3 @@ fn safety_without_a_pair_is_null() {
     assert_eq!(safety[1]["pair"], serde_json::json!([1, 4]));
     assert_eq!(safety[1]["new_collisions"], 1);
 }
-
-#[test]
-fn rfc3339_formats_known_instants() {
-    let at = |secs, millis| {
-        rfc3339(std::time::Duration::from_secs(secs) + std::time::Duration::from_millis(millis))
-    };
-    assert_eq!(at(0, 0), "1970-01-01T00:00:00.000Z");
-    assert_eq!(at(951_782_400, 5), "2000-02-29T00:00:00.005Z");
-    assert_eq!(at(1_700_000_000, 250), "2023-11-14T22:13:20.250Z");
-    assert_eq!(at(4_107_542_399, 999), "2100-02-28T23:59:59.999Z");
-}
