@@ -12,18 +12,19 @@ use std::time::{Duration, Instant};
 use nix::sys::signal::{Signal, kill};
 use nix::unistd::Pid;
 
-/// Which process of the run a child is.
+/// Which process of the run a child is: the world or the agent of one vehicle (not to be
+/// confused with a vehicle's leader or follower role in the scenario).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Role {
+pub enum ProcessKind {
     World,
     Agent(u32),
 }
 
-impl std::fmt::Display for Role {
+impl std::fmt::Display for ProcessKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Role::World => write!(f, "world"),
-            Role::Agent(id) => write!(f, "agent-{id}"),
+            ProcessKind::World => write!(f, "world"),
+            ProcessKind::Agent(id) => write!(f, "agent-{id}"),
         }
     }
 }
@@ -42,7 +43,7 @@ pub fn describe(status: &ExitStatus) -> String {
 }
 
 struct Running {
-    role: Role,
+    kind: ProcessKind,
     child: Child,
     status: Option<ExitStatus>,
 }
@@ -54,9 +55,9 @@ pub struct Children {
 
 /// Why a child could not be started.
 #[derive(Debug, thiserror::Error)]
-#[error("cannot start the {role} process")]
+#[error("cannot start the {kind} process")]
 pub struct SpawnError {
-    pub role: Role,
+    pub kind: ProcessKind,
     #[source]
     pub source: std::io::Error,
 }
@@ -69,8 +70,8 @@ impl Children {
         }
     }
 
-    /// Starts `command` as `role`.
-    pub fn spawn(&mut self, role: Role, mut command: Command) -> Result<(), SpawnError> {
+    /// Starts `command` as the `kind` process.
+    pub fn spawn(&mut self, kind: ProcessKind, mut command: Command) -> Result<(), SpawnError> {
         // SAFETY: prctl is async-signal-safe and touches no memory of the parent.
         unsafe {
             command.pre_exec(|| {
@@ -79,40 +80,40 @@ impl Children {
         }
         let child = command
             .spawn()
-            .map_err(|source| SpawnError { role, source })?;
+            .map_err(|source| SpawnError { kind, source })?;
         self.running.push(Running {
-            role,
+            kind,
             child,
             status: None,
         });
         Ok(())
     }
 
-    /// The process id of `role`, while it runs.
-    pub fn pid(&self, role: Role) -> Option<u32> {
+    /// The process id of the `kind` process, while it runs.
+    pub fn pid(&self, kind: ProcessKind) -> Option<u32> {
         self.running
             .iter()
-            .find(|r| r.role == role && r.status.is_none())
+            .find(|r| r.kind == kind && r.status.is_none())
             .map(|r| r.child.id())
     }
 
     /// Children that ended since the last call, with how.
-    pub fn reap(&mut self) -> Vec<(Role, ExitStatus)> {
+    pub fn reap(&mut self) -> Vec<(ProcessKind, ExitStatus)> {
         let mut ended = Vec::new();
         for r in self.running.iter_mut().filter(|r| r.status.is_none()) {
             if let Ok(Some(status)) = r.child.try_wait() {
                 r.status = Some(status);
-                ended.push((r.role, status));
+                ended.push((r.kind, status));
             }
         }
         ended
     }
 
-    /// How `role` ended, if it has.
-    pub fn status(&self, role: Role) -> Option<ExitStatus> {
+    /// How the `kind` process ended, if it has.
+    pub fn status(&self, kind: ProcessKind) -> Option<ExitStatus> {
         self.running
             .iter()
-            .find(|r| r.role == role)
+            .find(|r| r.kind == kind)
             .and_then(|r| r.status)
     }
 
@@ -125,14 +126,14 @@ impl Children {
     /// Waits up to `grace` for every child to end, then SIGTERMs the rest, waits up to
     /// `grace` again and SIGKILLs what is left. Returns the children that had to be
     /// signalled.
-    pub fn stop(&mut self, grace: Duration) -> Vec<Role> {
+    pub fn stop(&mut self, grace: Duration) -> Vec<ProcessKind> {
         let mut signalled = Vec::new();
         for signal in [None, Some(Signal::SIGTERM), Some(Signal::SIGKILL)] {
             if let Some(signal) = signal {
                 for r in self.running.iter().filter(|r| r.status.is_none()) {
                     let _ = kill(Pid::from_raw(r.child.id() as i32), signal);
-                    if !signalled.contains(&r.role) {
-                        signalled.push(r.role);
+                    if !signalled.contains(&r.kind) {
+                        signalled.push(r.kind);
                     }
                 }
             }

@@ -29,7 +29,7 @@ use swarm_schemas::wire::{
 use swarm_world::node::Clock;
 use swarm_world::{Perturbations, TruthModel};
 
-use crate::launch::{Children, Role, describe};
+use crate::launch::{Children, ProcessKind as Role, describe};
 use crate::progress::Progress;
 use crate::recorder::{EventKind, Level, Recorder, RunMetadata, VehicleTruth, VerticalCylinder};
 use crate::report::{self, RunRecord};
