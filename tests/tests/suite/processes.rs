@@ -1,6 +1,7 @@
 //! The multi-process runtime end to end: the real `swarm` binary starting the world and
 //! one agent process per vehicle over iceoryx2.
 
+use std::path::{Path, PathBuf};
 use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
 
@@ -12,33 +13,53 @@ use swarm_tests::{
     agent_pid, eventually, processes_mentioning, read_summary, scenario_path, swarm, temp_dir,
 };
 
-fn start(name: &str, out: &std::path::Path, extra: &[&str]) -> Child {
-    swarm()
-        .arg("run")
-        .arg(scenario_path(name))
-        .arg("--out")
-        .arg(out)
-        .args(extra)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("swarm starts")
+/// A `swarm run` of a shipped scenario in a process of its own, writing to `out`.
+struct Run {
+    child: Child,
+    out: PathBuf,
 }
 
-/// Waits for `child` up to `timeout`, killing it if it takes longer.
-fn finish(mut child: Child, timeout: Duration) -> std::process::Output {
-    let deadline = Instant::now() + timeout;
-    while child.try_wait().unwrap().is_none() {
-        if Instant::now() > deadline {
-            let _ = child.kill();
-            panic!("swarm did not end within {timeout:?}");
+impl Run {
+    fn start(name: &str, out: &Path, extra: &[&str]) -> Run {
+        let child = swarm()
+            .arg("run")
+            .arg(scenario_path(name))
+            .arg("--out")
+            .arg(out)
+            .args(extra)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("swarm starts");
+        Run {
+            child,
+            out: out.to_owned(),
         }
-        std::thread::sleep(Duration::from_millis(20));
     }
-    child.wait_with_output().unwrap()
+
+    /// Waits for the run up to `timeout`, killing it if it takes longer; asserts that it
+    /// exited with one of `codes` (showing its stderr if not) and reads its summary.
+    fn finish(mut self, timeout: Duration, codes: &[i32]) -> Summary {
+        let deadline = Instant::now() + timeout;
+        while self.child.try_wait().unwrap().is_none() {
+            if Instant::now() > deadline {
+                let _ = self.child.kill();
+                panic!("swarm did not end within {timeout:?}");
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let output = self.child.wait_with_output().unwrap();
+        let code = output.status.code();
+        assert!(
+            code.is_some_and(|code| codes.contains(&code)),
+            "exit {code:?}, expected one of {codes:?}: {}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        read_summary(&self.out)
+    }
 }
 
-fn no_process_left(out: &std::path::Path) {
+fn no_process_left(out: &Path) {
     let needle = out.display().to_string();
     assert!(
         eventually(Duration::from_secs(5), || processes_mentioning(&needle)
@@ -48,31 +69,15 @@ fn no_process_left(out: &std::path::Path) {
     );
 }
 
-fn in_process(name: &str, out: &std::path::Path, extra: &[&str]) -> Summary {
-    let output = finish(
-        start(name, out, &[&["--in-process"], extra].concat()),
-        Duration::from_secs(120),
-    );
-    assert_eq!(
-        output.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    read_summary(out)
+fn in_process(name: &str, out: &Path, extra: &[&str]) -> Summary {
+    Run::start(name, out, &[&["--in-process"], extra].concat())
+        .finish(Duration::from_secs(120), &[0])
 }
 
 #[test]
 fn c1_goal_across_processes_equals_in_process_and_its_log_is_complete() {
     let (dir, local) = (temp_dir(), temp_dir());
-    let output = finish(start("c1-goal", dir.path(), &[]), Duration::from_secs(300));
-    assert_eq!(
-        output.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let summary = read_summary(dir.path());
+    let summary = Run::start("c1-goal", dir.path(), &[]).finish(Duration::from_secs(300), &[0]);
     let expected = in_process("c1-goal", local.path(), &[]);
     assert_eq!(summary.clock, "lockstep");
     for (a, b) in summary.agents.iter().zip(&expected.agents) {
@@ -119,7 +124,7 @@ fn c1_goal_across_processes_equals_in_process_and_its_log_is_complete() {
 #[test]
 fn a_killed_agent_is_reported_and_the_others_fly_on() {
     let dir = temp_dir();
-    let child = start(
+    let run = Run::start(
         "c1-goal",
         dir.path(),
         &["--duration", "20", "--deadline", "0.5"],
@@ -136,9 +141,8 @@ fn a_killed_agent_is_reported_and_the_others_fly_on() {
         .metadata()
         .is_ok_and(|m| m.len() > 100_000)));
     kill(Pid::from_raw(pid as i32), Signal::SIGKILL).unwrap();
-    let output = finish(child, Duration::from_secs(120));
-    assert_eq!(output.status.code(), Some(1), "a dead agent is an error");
-    let summary = read_summary(dir.path());
+    // A dead agent is an error.
+    let summary = run.finish(Duration::from_secs(120), &[1]);
     assert_eq!(summary.agents[3].outcome, "killed by SIGKILL");
     assert!(
         summary
@@ -156,39 +160,23 @@ fn a_killed_agent_is_reported_and_the_others_fly_on() {
 
     // The next run starts cleanly.
     let next = temp_dir();
-    let output = finish(
-        start("c1-goal", next.path(), &["--duration", "1"]),
-        Duration::from_secs(60),
-    );
-    assert_eq!(
-        output.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    Run::start("c1-goal", next.path(), &["--duration", "1"]).finish(Duration::from_secs(60), &[0]);
 }
 
 #[test]
 fn ctrl_c_stops_every_process_and_leaves_a_readable_log() {
     let dir = temp_dir();
-    let child = start("c1-goal", dir.path(), &["--duration", "600"]);
+    let run = Run::start("c1-goal", dir.path(), &["--duration", "600"]);
     assert!(eventually(Duration::from_secs(30), || dir
         .path()
         .join("run.mcap")
         .metadata()
         .is_ok_and(|m| m.len() > 100_000)));
-    kill(Pid::from_raw(child.id() as i32), Signal::SIGINT).unwrap();
-    let output = finish(child, Duration::from_secs(30));
-    assert_eq!(
-        output.status.code(),
-        Some(1),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    kill(Pid::from_raw(run.child.id() as i32), Signal::SIGINT).unwrap();
+    let summary = run.finish(Duration::from_secs(30), &[1]);
     no_process_left(dir.path());
     let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
     assert!(mcap.summary_agrees() && mcap.frames.consecutive && mcap.count(Topic::Frame) > 0);
-    let summary = read_summary(dir.path());
     assert!(
         summary.agents.iter().all(|a| a.outcome == "interrupted"),
         "{:?}",
@@ -200,22 +188,13 @@ fn ctrl_c_stops_every_process_and_leaves_a_readable_log() {
 fn two_runs_at_once_do_not_interfere() {
     let (a, b, local) = (temp_dir(), temp_dir(), temp_dir());
     let args = ["--duration", "3"];
-    let (first, second) = (
-        start("c1-helix", a.path(), &args),
-        start("c1-helix", b.path(), &args),
-    );
-    for child in [first, second] {
-        let output = finish(child, Duration::from_secs(120));
-        assert_eq!(
-            output.status.code(),
-            Some(0),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
-        );
-    }
+    let runs = [
+        Run::start("c1-helix", a.path(), &args),
+        Run::start("c1-helix", b.path(), &args),
+    ];
+    let summaries = runs.map(|run| run.finish(Duration::from_secs(120), &[0]));
     let expected = in_process("c1-helix", local.path(), &args);
-    for dir in [&a, &b] {
-        let summary = read_summary(dir.path());
+    for (dir, summary) in [&a, &b].into_iter().zip(summaries) {
         assert_eq!(summary.frames_lost, 0);
         let states: Vec<_> = summary.agents.iter().map(|a| a.final_state).collect();
         let want: Vec<_> = expected.agents.iter().map(|a| a.final_state).collect();
@@ -233,20 +212,13 @@ fn realtime_clock_runs_on_the_wall_clock_and_measures_command_age() {
     let dir = temp_dir();
     let started = Instant::now();
     let args = ["--clock", "realtime", "--speed", "2", "--duration", "3"];
-    let output = finish(start("c1-goal", dir.path(), &args), Duration::from_secs(60));
     // How well the swarm flies on the wall clock depends on the machine's load; what is
     // checked here is the clock and its bookkeeping, so a safety violation (2) is allowed.
-    let code = output.status.code();
-    assert!(
-        matches!(code, Some(0 | 2)),
-        "exit {code:?}: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    let summary = Run::start("c1-goal", dir.path(), &args).finish(Duration::from_secs(60), &[0, 2]);
     assert!(
         started.elapsed() >= Duration::from_millis(1500),
         "3 s at 2× take 1.5 s of wall time"
     );
-    let summary = read_summary(dir.path());
     assert_eq!(
         (summary.clock.as_str(), summary.frames_lost),
         ("realtime", 0)
@@ -262,17 +234,8 @@ fn realtime_clock_runs_on_the_wall_clock_and_measures_command_age() {
 #[test]
 fn world_truth_is_logged_beside_the_estimates() {
     let dir = temp_dir();
-    let output = finish(
-        start("c2-sine", dir.path(), &["--duration", "1"]),
-        Duration::from_secs(60),
-    );
-    assert_eq!(
-        output.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let summary = read_summary(dir.path());
+    let summary = Run::start("c2-sine", dir.path(), &["--duration", "1"])
+        .finish(Duration::from_secs(60), &[0]);
     let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
     assert_eq!(mcap.count(Topic::Truth), summary.frames_recorded);
     assert_eq!(
@@ -291,17 +254,8 @@ fn world_truth_is_logged_beside_the_estimates() {
 fn c5_beacons_across_processes_equal_the_in_process_handover() {
     let (dir, local) = (temp_dir(), temp_dir());
     let extra = ["--duration", "5"];
-    let output = finish(
-        start("c5-rot-both", dir.path(), &extra),
-        Duration::from_secs(300),
-    );
-    assert_eq!(
-        output.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let summary = read_summary(dir.path());
+    let summary =
+        Run::start("c5-rot-both", dir.path(), &extra).finish(Duration::from_secs(300), &[0]);
     let expected = in_process("c5-rot-both", local.path(), &extra);
     assert_eq!(summary.clock, "lockstep");
     for (a, b) in summary.agents.iter().zip(&expected.agents) {
