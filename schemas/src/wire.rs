@@ -120,8 +120,9 @@ pub struct AppliedCommand {
     pub command: Command,
 }
 
-/// The world truth of one vehicle at one instant, which its agent never sees.
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+/// The world truth of one vehicle at one instant, which its agent never sees; serialised
+/// as it is logged on `/truth`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, serde::Serialize)]
 #[type_name("swarm.v1.VehicleTruth")]
 #[repr(C)]
 pub struct VehicleTruth {
@@ -134,6 +135,7 @@ pub struct VehicleTruth {
     /// True principal moments of inertia, kg m² (zero for a point mass).
     pub inertia_kg_m2: [f64; 3],
     pub id: u32,
+    #[serde(skip)]
     pub _reserved: u32,
 }
 

@@ -62,8 +62,8 @@ pub use error::RecordError;
 pub use event::{EventKind, Level};
 pub use foxglove::{ENU_FRAME, VerticalCylinder, WORLD_FRAME};
 pub use inspect::{FrameTicks, Inspection, SummaryCounts, TopicInspection, inspect};
-pub use messages::VehicleTruth;
 pub use metadata::{RUN_METADATA, RunMetadata};
+pub use swarm_schemas::wire::VehicleTruth;
 pub use topic::Topic;
 pub use writer::{RecordCounts, Recorder};
 

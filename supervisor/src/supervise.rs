@@ -21,14 +21,14 @@ use swarm_schemas::services::{
 };
 use swarm_schemas::summary::{CommStats, Percentiles, Summary};
 use swarm_schemas::wire::{
-    AppliedCommand, Beacon, FrameHeader, LatencyStats, Telemetry, VehicleState,
-    VehicleTruth as WireTruth, WorldEvent, WorldEventKind, WorldStats,
+    AppliedCommand, Beacon, FrameHeader, LatencyStats, Telemetry, VehicleState, VehicleTruth,
+    WorldEvent, WorldEventKind, WorldStats,
 };
 use swarm_world::Clock;
 
-use crate::launch::{Children, ProcessKind as Role, describe};
+use crate::launch::{Children, ProcessKind, describe};
 use crate::progress::Progress;
-use crate::recorder::{EventKind, Level, Recorder, RunMetadata, VehicleTruth, VerticalCylinder};
+use crate::recorder::{EventKind, Level, Recorder, RunMetadata, VerticalCylinder};
 use crate::report::{self, RunRecord};
 use crate::safety::SafetyMonitor;
 
@@ -55,7 +55,7 @@ struct Ports {
     frames: FrameSubscriber,
     frame_ready: EventListener,
     applied: TickSubscriber<AppliedCommand>,
-    truth: TickSubscriber<WireTruth>,
+    truth: TickSubscriber<VehicleTruth>,
     beacons: TopicSubscriber<Beacon>,
     telemetry: TopicSubscriber<Telemetry>,
     events: TopicSubscriber<WorldEvent>,
@@ -98,11 +98,9 @@ struct Observed {
     stats: Option<WorldStats>,
     /// Per vehicle: the time it was declared lost and not since returned.
     lost_at: Vec<Option<f64>>,
-    /// The world's truth of one frame, in the recorder's form.
-    truth: Vec<VehicleTruth>,
     /// The first truth and applied-commands samples of a tick not yet recorded: they are
     /// recorded in tick order with the frames, so log times never go back.
-    held_truth: Option<TickSample<WireTruth>>,
+    held_truth: Option<TickSample<VehicleTruth>>,
     held_applied: Option<TickSample<AppliedCommand>>,
 }
 
@@ -166,7 +164,6 @@ pub fn run(
         next_tick: 0,
         stats: None,
         lost_at: vec![None; count],
-        truth: Vec::with_capacity(if scenario.truth.is_some() { count } else { 0 }),
         held_truth: None,
         held_applied: None,
     };
@@ -248,8 +245,8 @@ fn spawn(
     options: &Options,
 ) -> anyhow::Result<()> {
     let exe = std::env::current_exe().context("cannot find the swarm executable")?;
-    let log = |role: Role| -> anyhow::Result<Stdio> {
-        let path: PathBuf = logs.join(format!("{role}.log"));
+    let log = |kind: ProcessKind| -> anyhow::Result<Stdio> {
+        let path: PathBuf = logs.join(format!("{kind}.log"));
         Ok(File::create(&path)
             .with_context(|| format!("cannot create {}", path.display()))?
             .into())
@@ -264,11 +261,11 @@ fn spawn(
     }
     world
         .stdin(Stdio::null())
-        .stdout(log(Role::World)?)
-        .stderr(log(Role::World)?);
-    children.spawn(Role::World, world)?;
+        .stdout(log(ProcessKind::World)?)
+        .stderr(log(ProcessKind::World)?);
+    children.spawn(ProcessKind::World, world)?;
     for id in 0..count as u32 {
-        let role = Role::Agent(id);
+        let role = ProcessKind::Agent(id);
         let args = [
             "agent",
             "--run",
@@ -338,13 +335,13 @@ fn supervise(
             let time = observed.last_header.sim_time_ns;
             let message = format!("{role} {} before the end of the run", describe(&status));
             match role {
-                Role::World => {
+                ProcessKind::World => {
                     return Ok(Ending::WorldFailed(format!(
                         "the world process {}",
                         describe(&status)
                     )));
                 }
-                Role::Agent(agent) => recorder.event_with_kind(
+                ProcessKind::Agent(agent) => recorder.event_with_kind(
                     time,
                     Level::Error,
                     "supervisor",
@@ -472,17 +469,7 @@ fn record_truth(
     tick: u64,
 ) -> anyhow::Result<()> {
     while let Some(sample) = next_through(&ports.truth, &mut observed.held_truth, tick)? {
-        observed.truth.clear();
-        observed
-            .truth
-            .extend(sample.payload().iter().map(|t| VehicleTruth {
-                id: t.id,
-                velocity_disturbance: t.velocity_disturbance,
-                angular_disturbance: t.angular_disturbance,
-                mass_kg: t.mass_kg,
-                inertia_kg_m2: t.inertia_kg_m2,
-            }));
-        recorder.truth(sample.user_header(), &observed.truth)?;
+        recorder.truth(sample.user_header(), sample.payload())?;
     }
     Ok(())
 }
@@ -578,7 +565,9 @@ fn outcomes(
     let mut outcomes = Vec::with_capacity(count);
     for id in 0..count as u32 {
         // A manual agent has no exit status: the world's view is all there is.
-        let exit = children.status(Role::Agent(id)).map(|s| describe(&s));
+        let exit = children
+            .status(ProcessKind::Agent(id))
+            .map(|s| describe(&s));
         let outcome = match (exit, observed.lost_at[id as usize]) {
             (Some(exit), _) if exit != "completed" => exit,
             (_, Some(at)) => format!("lost: no command since t = {at:.3} s"),

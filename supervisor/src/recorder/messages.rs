@@ -140,23 +140,11 @@ impl<'a> From<&'a Beacon> for BeaconMessage<'a> {
     }
 }
 
-/// The world truth of one vehicle at one instant, for `/truth`.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct VehicleTruth {
-    pub id: u32,
-    /// d_v, m/s².
-    pub velocity_disturbance: [f64; 3],
-    /// d_ω, rad/s².
-    pub angular_disturbance: [f64; 3],
-    pub mass_kg: f64,
-    pub inertia_kg_m2: [f64; 3],
-}
-
 /// `/truth`: the world truth of every vehicle at one frame.
 #[derive(Serialize)]
 pub(super) struct TruthMessage<'a> {
     pub tick: u64,
-    pub vehicles: &'a [VehicleTruth],
+    pub vehicles: &'a [swarm_schemas::wire::VehicleTruth],
 }
 
 /// `/safety`: the supervisor's measurement of one frame.
