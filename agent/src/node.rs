@@ -64,7 +64,7 @@ pub enum AgentExit {
 
 /// Why an agent process failed.
 #[derive(Debug, thiserror::Error)]
-pub enum NodeError {
+pub enum AgentError {
     /// The run's node or services could not be set up.
     #[error("agent {id} of run {run}: shared-memory setup failed")]
     Setup {
@@ -126,8 +126,8 @@ pub fn run_agent(
     run: &RunId,
     id: u32,
     options: &AgentOptions,
-) -> Result<AgentExit, NodeError> {
-    let setup = |source| NodeError::Setup {
+) -> Result<AgentExit, AgentError> {
+    let setup = |source| AgentError::Setup {
         run: run.clone(),
         id,
         source,
@@ -211,7 +211,7 @@ enum Next {
 }
 
 impl AgentProcess<'_> {
-    fn run(&mut self, mut agent: Agent, vehicles: usize) -> Result<AgentExit, NodeError> {
+    fn run(&mut self, mut agent: Agent, vehicles: usize) -> Result<AgentExit, AgentError> {
         let mut perception = Perception::with_capacity(vehicles);
         loop {
             let timeout = match self.last_tick {
@@ -239,7 +239,7 @@ impl AgentProcess<'_> {
             self.take_beacons(&mut agent)?;
             let stepped = agent.step(&header, sample.payload(), &mut perception);
             drop(sample);
-            let command = stepped.map_err(|source| NodeError::Sensing {
+            let command = stepped.map_err(|source| AgentError::Sensing {
                 run: self.run.clone(),
                 id: self.id,
                 tick: header.tick,
@@ -267,7 +267,7 @@ impl AgentProcess<'_> {
     }
 
     /// Hands every delivered beacon to a follower's `agent`, which keeps its leader's.
-    fn take_beacons(&self, agent: &mut Agent) -> Result<(), NodeError> {
+    fn take_beacons(&self, agent: &mut Agent) -> Result<(), AgentError> {
         let Some(subscriber) = &self.ports.beacon_in else {
             return Ok(());
         };
@@ -284,7 +284,7 @@ impl AgentProcess<'_> {
 
     /// The newest queued frame, sleeping on `frame-ready` until one comes, for at most
     /// `timeout`.
-    fn next_frame(&mut self, timeout: Duration) -> Result<Next, NodeError> {
+    fn next_frame(&mut self, timeout: Duration) -> Result<Next, AgentError> {
         let until = Instant::now() + timeout;
         loop {
             let mut newest = None;
@@ -303,7 +303,7 @@ impl AgentProcess<'_> {
             }
             let now = Instant::now();
             if now >= until {
-                return Err(NodeError::WorldSilent {
+                return Err(AgentError::WorldSilent {
                     run: self.run.clone(),
                     id: self.id,
                     waited: timeout,
@@ -329,7 +329,7 @@ impl AgentProcess<'_> {
     }
 
     /// Waits for `shutdown`; false if the timeout passed or a signal came first.
-    fn wait_for_shutdown(&mut self) -> Result<bool, NodeError> {
+    fn wait_for_shutdown(&mut self) -> Result<bool, AgentError> {
         let until = Instant::now() + self.options.shutdown_timeout;
         loop {
             let now = Instant::now();
@@ -344,8 +344,8 @@ impl AgentProcess<'_> {
         }
     }
 
-    fn interrupted(&self) -> NodeError {
-        NodeError::Interrupted {
+    fn interrupted(&self) -> AgentError {
+        AgentError::Interrupted {
             run: self.run.clone(),
             id: self.id,
         }
@@ -355,12 +355,12 @@ impl AgentProcess<'_> {
         &self,
         service: &impl services::PortFactory,
         error: services::SendError,
-    ) -> NodeError {
+    ) -> AgentError {
         if error == services::SendError::UnableToDeliver {
             if termination_requested() {
                 return self.interrupted();
             }
-            return NodeError::Stalled {
+            return AgentError::Stalled {
                 run: self.run.clone(),
                 id: self.id,
                 service: service.name().to_string(),
@@ -375,8 +375,8 @@ impl AgentProcess<'_> {
         service: &impl services::PortFactory,
         action: &'static str,
         error: E,
-    ) -> NodeError {
-        NodeError::Transport {
+    ) -> AgentError {
+        AgentError::Transport {
             run: self.run.clone(),
             id: self.id,
             service: service.name().to_string(),

@@ -15,7 +15,7 @@ use std::time::Duration;
 use swarm_agent::node::{AgentOptions, run_agent};
 use swarm_schemas::services::RunId;
 use swarm_world::Clock;
-use swarm_world::node::{WorldOptions, run_world};
+use swarm_world::node::{DEFAULT_DEADLINE, WorldOptions, run_world};
 
 use crate::bench;
 use crate::exit_codes;
@@ -98,7 +98,7 @@ pub struct RunArgs {
     pub in_process: bool,
     /// Wall-clock time the lockstep world waits for an agent's command before it
     /// declares the agent lost and goes on without it.
-    #[arg(long, value_name = "SECONDS", value_parser = positive, default_value_t = 2.0)]
+    #[arg(long, value_name = "SECONDS", value_parser = positive, default_value_t = DEFAULT_DEADLINE.as_secs_f64())]
     pub deadline: f64,
     /// Do not start the agent of vehicle ID; print the command that starts it, for a
     /// terminal of its own (repeatable).
@@ -136,7 +136,7 @@ pub struct WorldArgs {
     #[arg(long, value_name = "X", value_parser = positive, default_value_t = 1.0)]
     pub speed: f64,
     /// Lockstep wait for an agent's command.
-    #[arg(long, value_name = "SECONDS", value_parser = positive, default_value_t = 2.0)]
+    #[arg(long, value_name = "SECONDS", value_parser = positive, default_value_t = DEFAULT_DEADLINE.as_secs_f64())]
     pub deadline: f64,
 }
 

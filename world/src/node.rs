@@ -6,7 +6,7 @@
 //! The run ends alike on both clocks: `WorldStats` is published, then the final frame
 //! (flag `FINAL`, the state after the last step), then `frame-ready`; the world then keeps
 //! its ports until the supervisor notifies `shutdown` (bounded), so the supervisor can
-//! drain everything. SIGINT/SIGTERM end every loop with [`NodeError::Interrupted`].
+//! drain everything. SIGINT/SIGTERM end every loop with [`WorldError::Interrupted`].
 
 use std::time::{Duration, Instant};
 
@@ -22,12 +22,15 @@ use swarm_schemas::wire::{
 use crate::schedule::{Clock, Frame, Scheduler, Transport, Uplink};
 use crate::world::World;
 
+/// How long lockstep waits for an agent's command before it declares the agent lost.
+pub const DEFAULT_DEADLINE: Duration = Duration::from_secs(2);
+
 /// Settings of the world process.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WorldOptions {
     pub clock: Clock,
     /// Lockstep: wall time to wait for the commands of one tick before the missing agents
-    /// are declared to have missed the deadline. Default 2 s.
+    /// are declared to have missed the deadline. Default [`DEFAULT_DEADLINE`].
     pub deadline: Duration,
     /// Wall time to wait for every agent and the supervisor to connect before frame 0.
     /// Agents still missing then are reported (`AGENT_ABSENT_AT_START`) and the run
@@ -44,7 +47,7 @@ impl Default for WorldOptions {
     fn default() -> Self {
         WorldOptions {
             clock: Clock::Lockstep,
-            deadline: Duration::from_secs(2),
+            deadline: DEFAULT_DEADLINE,
             startup_timeout: Duration::from_secs(30),
             shutdown_timeout: Duration::from_secs(10),
             stall_timeout: services::qos::STALL_TIMEOUT,
@@ -54,7 +57,7 @@ impl Default for WorldOptions {
 
 /// Why the world process stopped before the end of the run.
 #[derive(Debug, thiserror::Error)]
-pub enum NodeError {
+pub enum WorldError {
     /// The run's node or services could not be set up.
     #[error("world of run {run}: shared-memory setup failed")]
     Setup {
@@ -107,16 +110,16 @@ pub fn run_world(
     scenario: &Scenario,
     run: &RunId,
     options: &WorldOptions,
-) -> Result<WorldStats, NodeError> {
+) -> Result<WorldStats, WorldError> {
     if let Clock::Realtime { speed } = options.clock
         && !(speed.is_finite() && speed > 0.0)
     {
-        return Err(NodeError::BadSpeed {
+        return Err(WorldError::BadSpeed {
             run: run.clone(),
             speed,
         });
     }
-    let setup = |source| NodeError::Setup {
+    let setup = |source| WorldError::Setup {
         run: run.clone(),
         source,
     };
@@ -168,8 +171,8 @@ impl<'a> IpcTransport<'a> {
         run: &'a RunId,
         services: &'a Services,
         options: &'a WorldOptions,
-    ) -> Result<IpcTransport<'a>, NodeError> {
-        let setup = |source| NodeError::Setup {
+    ) -> Result<IpcTransport<'a>, WorldError> {
+        let setup = |source| WorldError::Setup {
             run: run.clone(),
             source,
         };
@@ -197,7 +200,7 @@ impl<'a> IpcTransport<'a> {
     /// command publisher and a supervisor subscribes to the frames, so nobody misses
     /// frame 0. Returns the agents still absent when the startup timeout passed; a missing
     /// supervisor is an error.
-    fn wait_for_readers(&mut self, agents: usize) -> Result<Vec<u32>, NodeError> {
+    fn wait_for_readers(&mut self, agents: usize) -> Result<Vec<u32>, WorldError> {
         const POLL: Duration = Duration::from_millis(5);
         let started = Instant::now();
         let mut present = vec![false; agents];
@@ -210,7 +213,7 @@ impl<'a> IpcTransport<'a> {
             }
             if started.elapsed() >= self.options.startup_timeout {
                 if !supervisor {
-                    return Err(NodeError::SupervisorMissing {
+                    return Err(WorldError::SupervisorMissing {
                         run: self.run.clone(),
                         waited: self.options.startup_timeout,
                     });
@@ -229,7 +232,7 @@ impl<'a> IpcTransport<'a> {
     /// Connects every port to the readers and writers that are there now. iceoryx2 would
     /// do it on the first send or receive; done here, the allocations it takes happen
     /// before frame 0 and not when the first event of the run goes out.
-    fn attach(&self) -> Result<(), NodeError> {
+    fn attach(&self) -> Result<(), WorldError> {
         let services = self.services;
         self.connect_port(&self.frames, &services.frame)?;
         self.connect_port(&self.delivered_beacons, &services.delivered_beacons)?;
@@ -245,13 +248,13 @@ impl<'a> IpcTransport<'a> {
         &self,
         port: &impl UpdateConnections,
         service: &impl services::PortFactory,
-    ) -> Result<(), NodeError> {
+    ) -> Result<(), WorldError> {
         port.update_connections()
             .map_err(|e| self.transport(service, "connecting", e))
     }
 
     /// Keeps the ports until the supervisor's `shutdown`, at most the shutdown timeout.
-    fn wait_for_shutdown(&mut self) -> Result<(), NodeError> {
+    fn wait_for_shutdown(&mut self) -> Result<(), WorldError> {
         let until = Instant::now() + self.options.shutdown_timeout;
         loop {
             let now = Instant::now();
@@ -267,8 +270,8 @@ impl<'a> IpcTransport<'a> {
         }
     }
 
-    fn interrupted(&self) -> NodeError {
-        NodeError::Interrupted {
+    fn interrupted(&self) -> WorldError {
+        WorldError::Interrupted {
             run: self.run.clone(),
             tick: self.tick,
         }
@@ -279,12 +282,12 @@ impl<'a> IpcTransport<'a> {
         &self,
         service: &impl services::PortFactory,
         error: services::SendError,
-    ) -> NodeError {
+    ) -> WorldError {
         if error == services::SendError::UnableToDeliver {
             if termination_requested() {
                 return self.interrupted();
             }
-            return NodeError::Stalled {
+            return WorldError::Stalled {
                 run: self.run.clone(),
                 service: service.name().to_string(),
                 tick: self.tick,
@@ -299,8 +302,8 @@ impl<'a> IpcTransport<'a> {
         service: &impl services::PortFactory,
         action: &'static str,
         error: E,
-    ) -> NodeError {
-        NodeError::Transport {
+    ) -> WorldError {
+        WorldError::Transport {
             run: self.run.clone(),
             service: service.name().to_string(),
             action,
@@ -311,9 +314,9 @@ impl<'a> IpcTransport<'a> {
 }
 
 impl Transport for IpcTransport<'_> {
-    type Error = NodeError;
+    type Error = WorldError;
 
-    fn publish_frame(&mut self, frame: &Frame<'_>) -> Result<(), NodeError> {
+    fn publish_frame(&mut self, frame: &Frame<'_>) -> Result<(), WorldError> {
         self.tick = frame.header.tick;
         for &beacon in frame.beacons {
             if let Err(e) = self.delivered_beacons.send_copy(beacon) {
@@ -334,7 +337,7 @@ impl Transport for IpcTransport<'_> {
         Ok(())
     }
 
-    fn receive(&mut self) -> Result<Option<Uplink>, NodeError> {
+    fn receive(&mut self) -> Result<Option<Uplink>, WorldError> {
         match self.beacons.receive() {
             Ok(Some(sample)) => return Ok(Some(Uplink::Beacon(*sample.payload()))),
             Ok(None) => {}
@@ -348,7 +351,7 @@ impl Transport for IpcTransport<'_> {
 
     /// Sleeps on `command-ready`, at most [`services::IDLE_CHECK_INTERVAL`] at a time so
     /// that the scheduler checks for a stop while nothing comes.
-    fn wait(&mut self, timeout: Duration) -> Result<(), NodeError> {
+    fn wait(&mut self, timeout: Duration) -> Result<(), WorldError> {
         let slice = timeout.min(services::IDLE_CHECK_INTERVAL);
         match services::timed_wait(&self.command_ready, slice) {
             Ok(_) | Err(services::ListenerWaitError::InterruptSignal) => Ok(()),
@@ -356,7 +359,7 @@ impl Transport for IpcTransport<'_> {
         }
     }
 
-    fn event(&mut self, event: &WorldEvent) -> Result<(), NodeError> {
+    fn event(&mut self, event: &WorldEvent) -> Result<(), WorldError> {
         match self.events.send_copy(*event) {
             Ok(_) => Ok(()),
             Err(e) => Err(self.send_failure(&self.services.world_events, e)),
@@ -367,7 +370,7 @@ impl Transport for IpcTransport<'_> {
         &mut self,
         header: &FrameHeader,
         applied: &[AppliedCommand],
-    ) -> Result<(), NodeError> {
+    ) -> Result<(), WorldError> {
         for chunk in applied.chunks(self.services.applied_commands_per_sample()) {
             if let Err(e) = services::send_slice(&self.applied, header, chunk) {
                 return Err(self.send_failure(&self.services.applied_commands, e));
@@ -377,14 +380,14 @@ impl Transport for IpcTransport<'_> {
     }
 
     /// A signal, or the supervisor's `shutdown` before the end.
-    fn check_stop(&mut self, tick: u64) -> Result<(), NodeError> {
+    fn check_stop(&mut self, tick: u64) -> Result<(), WorldError> {
         self.tick = tick;
         if termination_requested() {
             return Err(self.interrupted());
         }
         match self.shutdown.try_wait(|_| {}) {
             Ok(0) => Ok(()),
-            Ok(_) => Err(NodeError::Stopped {
+            Ok(_) => Err(WorldError::Stopped {
                 run: self.run.clone(),
                 tick,
             }),

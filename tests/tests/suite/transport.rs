@@ -14,7 +14,7 @@ use swarm_schemas::wire::{
 use swarm_supervisor::in_process;
 use swarm_supervisor::progress::Progress;
 use swarm_world::Clock;
-use swarm_world::node::{NodeError, WorldOptions, run_world};
+use swarm_world::node::{WorldError, WorldOptions, run_world};
 
 const C1_GOAL: &str = include_str!("../../../scenarios/c1-goal.toml");
 
@@ -113,8 +113,8 @@ fn supervise(run: &RunId, vehicles: usize, stop_at: Option<u64>) -> Record {
 
 /// Outcome of one run over shared memory.
 struct Run {
-    world: Result<WorldStats, NodeError>,
-    agents: Vec<Result<AgentExit, swarm_agent::node::NodeError>>,
+    world: Result<WorldStats, WorldError>,
+    agents: Vec<Result<AgentExit, swarm_agent::node::AgentError>>,
     record: Record,
     wall: Duration,
 }
@@ -309,7 +309,7 @@ fn supervisor_shutdown_stops_the_world_and_the_agents() {
     let outcome = run_threads(&scenario, &run, WorldOptions::default(), &[0, 1], Some(10));
 
     assert!(
-        matches!(outcome.world, Err(NodeError::Stopped { tick, .. }) if tick >= 10),
+        matches!(outcome.world, Err(WorldError::Stopped { tick, .. }) if tick >= 10),
         "{:?}",
         outcome.world
     );
@@ -480,10 +480,10 @@ fn interrupted_process() {
         let agent = scope.spawn(|| run_agent(&scenario, &run, 0, &AgentOptions::default()));
         (world.join().unwrap(), agent.join().unwrap())
     });
-    let world_interrupted = matches!(world, Err(NodeError::Interrupted { tick: 0, .. }));
+    let world_interrupted = matches!(world, Err(WorldError::Interrupted { tick: 0, .. }));
     let agent_interrupted = matches!(
         agent,
-        Err(swarm_agent::node::NodeError::Interrupted { id: 0, .. })
+        Err(swarm_agent::node::AgentError::Interrupted { id: 0, .. })
     );
     std::process::exit(if world_interrupted && agent_interrupted {
         0

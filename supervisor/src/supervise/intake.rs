@@ -1,0 +1,273 @@
+//! What the supervisor takes in: its ports on the run's services, and the recording of
+//! every frame, applied command, truth sample, beacon, telemetry sample and world event,
+//! with the safety measurement and what the world said of each agent.
+
+use swarm_schemas::Scenario;
+use swarm_schemas::services::{
+    self, EventListener, FrameReader, FrameSubscriber, ReceiveError, Services, TickSample,
+    TickSubscriber, TopicSubscriber, ZeroCopySend,
+};
+use swarm_schemas::wire::{
+    AppliedCommand, Beacon, FrameHeader, Telemetry, VehicleState, VehicleTruth, WorldEvent,
+    WorldEventKind, WorldStats,
+};
+
+use super::RunError;
+use crate::recorder::{EventKind, Level, Recorder};
+use crate::safety::SafetyMonitor;
+
+/// The supervisor's ports: what the world delivered, applied and measured, and each
+/// agent's telemetry.
+pub(super) struct Ports {
+    frames: FrameSubscriber,
+    pub(super) frame_ready: EventListener,
+    applied: TickSubscriber<AppliedCommand>,
+    truth: TickSubscriber<VehicleTruth>,
+    beacons: TopicSubscriber<Beacon>,
+    telemetry: TopicSubscriber<Telemetry>,
+    events: TopicSubscriber<WorldEvent>,
+    stats: TopicSubscriber<WorldStats>,
+}
+
+impl Ports {
+    pub(super) fn open(services: &Services) -> Result<Ports, services::ServiceError> {
+        Ok(Ports {
+            applied: services.applied_commands_subscriber()?,
+            truth: services.truth_subscriber()?,
+            beacons: services.delivered_beacon_subscriber(FrameReader::Supervisor)?,
+            telemetry: services.telemetry_subscriber()?,
+            events: services.world_event_subscriber()?,
+            stats: services.world_stats_subscriber()?,
+            frame_ready: services.frame_ready_listener(FrameReader::Supervisor)?,
+            // Last: the world starts once it sees this one.
+            frames: services.frame_subscriber(FrameReader::Supervisor)?,
+        })
+    }
+}
+
+/// What the loop accumulates.
+pub(super) struct Observed {
+    pub(super) safety: SafetyMonitor,
+    pub(super) last_header: FrameHeader,
+    pub(super) last_frame: Vec<VehicleState>,
+    pub(super) frames: u64,
+    pub(super) frames_lost: u64,
+    pub(super) next_tick: u64,
+    pub(super) stats: Option<WorldStats>,
+    /// Per vehicle: the time it was declared lost and not since returned.
+    pub(super) lost_at: Vec<Option<f64>>,
+    /// The first truth and applied-commands samples of a tick not yet recorded: they are
+    /// recorded in tick order with the frames, so log times never go back.
+    pub(super) held_truth: Option<TickSample<VehicleTruth>>,
+    pub(super) held_applied: Option<TickSample<AppliedCommand>>,
+}
+
+impl Observed {
+    pub(super) fn new(scenario: &Scenario) -> Observed {
+        let count = scenario.fleet.count;
+        Observed {
+            safety: SafetyMonitor::for_scenario(scenario),
+            last_header: FrameHeader::default(),
+            last_frame: Vec::with_capacity(count),
+            frames: 0,
+            frames_lost: 0,
+            next_tick: 0,
+            stats: None,
+            lost_at: vec![None; count],
+            held_truth: None,
+            held_applied: None,
+        }
+    }
+}
+
+/// Receives everything waiting on every topic; returns the number of frames.
+pub(super) fn drain(
+    ports: &Ports,
+    recorder: &mut Recorder,
+    observed: &mut Observed,
+) -> Result<u64, RunError> {
+    let mut frames = 0;
+    while let Some(sample) = ports.frames.receive().map_err(received("frame"))? {
+        let header = *sample.user_header();
+        let states = sample.payload();
+        if header.tick > observed.next_tick {
+            observed.frames_lost += header.tick - observed.next_tick;
+        }
+        observed.next_tick = header.tick + 1;
+        let time_s = header.sim_time_ns as f64 * 1e-9;
+        let (closest, entered) = observed.safety.observe(time_s, states);
+        record_truth(ports, recorder, observed, header.tick)?;
+        recorder.frame(&header, states)?;
+        recorder.safety(&header, closest, entered)?;
+        if entered > 0 {
+            let c = closest.expect("a collision needs two vehicles");
+            recorder.event_with_kind(
+                header.sim_time_ns,
+                Level::Error,
+                "supervisor",
+                &format!(
+                    "collision: vehicles {} and {} within {:.3} m",
+                    c.pair[0], c.pair[1], c.distance
+                ),
+                &EventKind::Collision {
+                    pair: c.pair,
+                    distance_m: c.distance,
+                },
+            )?;
+        }
+        observed.last_header = header;
+        observed.last_frame.clear();
+        observed.last_frame.extend_from_slice(states);
+        observed.frames += 1;
+        frames += 1;
+        record_applied(ports, recorder, observed, header.tick)?;
+    }
+    let last = observed.last_header.tick;
+    record_truth(ports, recorder, observed, last)?;
+    record_applied(ports, recorder, observed, last)?;
+    let time = observed.last_header.sim_time_ns;
+    while let Some(t) = ports.telemetry.receive().map_err(received("telemetry"))? {
+        recorder.telemetry(time, t.payload())?;
+    }
+    while let Some(b) = ports
+        .beacons
+        .receive()
+        .map_err(received("delivered-beacons"))?
+    {
+        recorder.beacon(b.payload())?;
+    }
+    while let Some(e) = ports.events.receive().map_err(received("world-events"))? {
+        world_event(recorder, observed, e.payload())?;
+    }
+    while let Some(s) = ports.stats.receive().map_err(received("world-stats"))? {
+        observed.stats = Some(*s.payload());
+    }
+    Ok(frames)
+}
+
+/// The next sample of `subscriber` (of service `what`) (or the one `held`) if its tick is at most `tick`; a
+/// later one is held for the next call.
+fn next_through<T: std::fmt::Debug + ZeroCopySend>(
+    what: &'static str,
+    subscriber: &TickSubscriber<T>,
+    held: &mut Option<TickSample<T>>,
+    tick: u64,
+) -> Result<Option<TickSample<T>>, RunError> {
+    let sample = match held.take() {
+        Some(sample) => sample,
+        None => match subscriber.receive().map_err(received(what))? {
+            Some(sample) => sample,
+            None => return Ok(None),
+        },
+    };
+    if sample.user_header().tick > tick {
+        *held = Some(sample);
+        return Ok(None);
+    }
+    Ok(Some(sample))
+}
+
+/// Records the world's truth at every frame up to `tick`.
+fn record_truth(
+    ports: &Ports,
+    recorder: &mut Recorder,
+    observed: &mut Observed,
+    tick: u64,
+) -> Result<(), RunError> {
+    while let Some(sample) = next_through("truth", &ports.truth, &mut observed.held_truth, tick)? {
+        recorder.truth(sample.user_header(), sample.payload())?;
+    }
+    Ok(())
+}
+
+/// Records the commands the world applied in every tick up to `tick`, at the time each
+/// took effect.
+fn record_applied(
+    ports: &Ports,
+    recorder: &mut Recorder,
+    observed: &mut Observed,
+    tick: u64,
+) -> Result<(), RunError> {
+    while let Some(sample) = next_through(
+        "applied-commands",
+        &ports.applied,
+        &mut observed.held_applied,
+        tick,
+    )? {
+        for applied in sample.payload() {
+            recorder.command(applied.applied_time_ns, &applied.command)?;
+        }
+    }
+    Ok(())
+}
+
+fn world_event(
+    recorder: &mut Recorder,
+    observed: &mut Observed,
+    e: &WorldEvent,
+) -> Result<(), RunError> {
+    let (agent, time) = (e.agent, e.sim_time_ns);
+    let lost = observed.lost_at.get_mut(agent as usize);
+    match e.kind {
+        WorldEventKind::DEADLINE_MISS => {
+            if let Some(lost) = lost {
+                lost.get_or_insert(time as f64 * 1e-9);
+            }
+            recorder.event_with_kind(
+                time,
+                Level::Error,
+                "world",
+                &format!(
+                    "agent {agent} sent no command within {:.1} s; its vehicle's motors are cut",
+                    e.value
+                ),
+                &EventKind::DeadlineMiss {
+                    agent,
+                    tick: e.tick,
+                },
+            )?;
+        }
+        WorldEventKind::AGENT_RETURNED => {
+            if let Some(lost) = lost {
+                *lost = None;
+            }
+            recorder.event(
+                time,
+                Level::Warning,
+                "world",
+                &format!("agent {agent} answers again after {} ticks", e.value),
+            )?;
+        }
+        WorldEventKind::COMMAND_REJECTED => recorder.event_with_kind(
+            time,
+            Level::Warning,
+            "world",
+            &format!("command of agent {agent} rejected (reason {})", e.value),
+            &EventKind::CommandRejected {
+                agent,
+                tick: e.tick,
+            },
+        )?,
+        WorldEventKind::AGENT_ABSENT_AT_START => recorder.event(
+            time,
+            Level::Warning,
+            "world",
+            &format!("agent {agent} had not connected after {:.0} s", e.value),
+        )?,
+        other => recorder.event(
+            time,
+            Level::Info,
+            "world",
+            &format!("world event {} for agent {agent}", other.0),
+        )?,
+    }
+    Ok(())
+}
+
+/// The error of a failed receive on service `what`.
+fn received(what: &'static str) -> impl FnOnce(ReceiveError) -> RunError {
+    move |source| RunError::Receive {
+        service: what,
+        source,
+    }
+}

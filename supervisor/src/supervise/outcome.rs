@@ -1,0 +1,66 @@
+//! How each agent ended and how the commands travelled, for the summary.
+
+use swarm_schemas::summary::{CommStats, Percentiles};
+use swarm_schemas::wire::{LatencyStats, WorldStats};
+
+use super::intake::Observed;
+use crate::launch::{Children, ProcessKind, describe};
+use crate::recorder::{Level, RecordError, Recorder};
+
+/// Each vehicle's outcome, from its agent's exit and the world's view of it.
+pub(super) fn outcomes(
+    children: &Children,
+    recorder: &mut Recorder,
+    observed: &Observed,
+    interrupted: bool,
+    count: usize,
+) -> Result<Vec<String>, RecordError> {
+    let time = observed.last_header.sim_time_ns;
+    let mut outcomes = Vec::with_capacity(count);
+    for id in 0..count as u32 {
+        // A manual agent has no exit status: the world's view is all there is.
+        let exit = children
+            .status(ProcessKind::Agent(id))
+            .map(|s| describe(&s));
+        let outcome = match (exit, observed.lost_at[id as usize]) {
+            (Some(exit), _) if exit != "completed" => exit,
+            (_, Some(at)) => format!("lost: no command since t = {at:.3} s"),
+            _ if interrupted => "interrupted".to_owned(),
+            _ => "completed".to_owned(),
+        };
+        if outcome != "completed" {
+            recorder.event(time, Level::Warning, &format!("agent-{id}"), &outcome)?;
+        }
+        outcomes.push(outcome);
+    }
+    Ok(outcomes)
+}
+
+fn percentiles(l: &LatencyStats) -> Percentiles {
+    Percentiles {
+        count: l.count,
+        p50: l.p50_ns,
+        p99: l.p99_ns,
+        max: l.max_ns,
+    }
+}
+
+pub(super) fn comm_stats(s: &WorldStats) -> CommStats {
+    let (latency_kind, latency) = if s.clock == WorldStats::REALTIME {
+        ("command age at application (simulated)", &s.command_age)
+    } else {
+        (
+            "lockstep round trip: frame out to every command in (wall)",
+            &s.lockstep_latency,
+        )
+    };
+    CommStats {
+        stepping_wall_time_s: s.wall_time_ns as f64 * 1e-9,
+        commands_applied: s.commands_applied,
+        commands_late: s.commands_late,
+        commands_missing: s.commands_missing,
+        deadline_misses: s.deadline_misses,
+        latency_kind: latency_kind.to_owned(),
+        latency_ns: percentiles(latency),
+    }
+}
