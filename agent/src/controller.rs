@@ -146,10 +146,12 @@ impl Agent {
         }
     }
 
-    /// Takes in a beacon of this follower's leader (others are ignored).
+    /// Takes in a beacon of this follower's leader addressed to it (others are ignored).
     pub fn receive_beacon(&mut self, beacon: Beacon) {
+        let for_me = beacon.recipient == self.sensing.id || beacon.recipient == Beacon::EVERY;
         if let Some((leader, inbox)) = &mut self.leader
             && beacon.leader == *leader
+            && for_me
         {
             inbox.offer(beacon);
         }

@@ -190,7 +190,7 @@ struct Ports {
     /// A group leader's beacon publisher, to the world.
     beacon_out: Option<services::TopicPublisher<Beacon>>,
     /// A follower's subscription to the beacons the world delivers.
-    beacon_in: Option<services::TopicSubscriber<Beacon>>,
+    beacon_in: Option<services::TickSubscriber<Beacon>>,
     frames: FrameSubscriber,
 }
 
@@ -273,7 +273,11 @@ impl AgentProcess<'_> {
         };
         loop {
             match subscriber.receive() {
-                Ok(Some(sample)) => agent.receive_beacon(*sample.payload()),
+                Ok(Some(sample)) => {
+                    for &beacon in sample.payload() {
+                        agent.receive_beacon(beacon);
+                    }
+                }
                 Ok(None) => return Ok(()),
                 Err(e) => {
                     return Err(self.transport(&self.services.delivered_beacons, "receiving", e));

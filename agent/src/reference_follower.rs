@@ -253,7 +253,7 @@ final_heading_error_rad = 0.05
             acceleration: [0.2, 0.0, -0.4],
             heading: [0.2, 0.1, 0.01],
             leader: 0,
-            _reserved: 0,
+            recipient: Beacon::EVERY,
         }
     }
 

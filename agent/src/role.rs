@@ -99,7 +99,7 @@ impl FormationReference {
                 reference.heading_acceleration,
             ],
             leader: id,
-            _reserved: 0,
+            recipient: Beacon::EVERY,
         })
     }
 }

@@ -4,6 +4,7 @@
 //! Units are SI and every length is in metres; the earth frame is NED (z down), so an
 //! altitude h is written z = -h.
 
+pub mod comm;
 mod leader_follower;
 mod locate;
 mod obstacle;
@@ -45,6 +46,10 @@ pub struct Scenario {
     /// absent. `Scenario::cylinders` expands them.
     #[serde(default)]
     pub obstacles: Vec<ObstacleSpec>,
+    /// The links between world and agents and between agents (module [`comm`]); absent:
+    /// perfect links.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub comm: Option<comm::Comm>,
 }
 
 /// Durations and rates.
@@ -819,26 +824,52 @@ fn format_problems(problems: &[Problem]) -> String {
 impl Scenario {
     /// Reads and validates a scenario file.
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+        Scenario::load_with(path, &[], |_| {})
+    }
+
+    /// Reads a scenario file, changes it with `adjust` (command-line overrides), then
+    /// validates it once. `overridden` names the keys `adjust` sets; a problem with one of
+    /// them is reported as set on the command line rather than located in the file.
+    pub fn load_with(
+        path: &Path,
+        overridden: &[&str],
+        adjust: impl FnOnce(&mut Scenario),
+    ) -> Result<Scenario, ScenarioError> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
             file: file.clone(),
             source,
         })?;
-        Scenario::parse(&text, &file)
+        Scenario::parse_with(&text, &file, overridden, adjust)
     }
 
     /// Parses and validates scenario text; `file` names it in messages.
     pub fn parse(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
-        let scenario: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+        Scenario::parse_with(text, file, &[], |_| {})
+    }
+
+    /// [`Scenario::parse`] with overrides, as [`Scenario::load_with`].
+    pub fn parse_with(
+        text: &str,
+        file: &str,
+        overridden: &[&str],
+        adjust: impl FnOnce(&mut Scenario),
+    ) -> Result<Scenario, ScenarioError> {
+        let mut scenario: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
             file: file.to_owned(),
             message: e.to_string().trim_end().to_owned(),
         })?;
+        adjust(&mut scenario);
         let mut problems = validate::check(&scenario);
         if problems.is_empty() {
             return Ok(scenario);
         }
         for problem in &mut problems {
-            problem.location = locate::line_column(text, &problem.key);
+            if overridden.iter().any(|key| problem.key.starts_with(key)) {
+                problem.message.push_str(" (set on the command line)");
+            } else {
+                problem.location = locate::line_column(text, &problem.key);
+            }
         }
         Err(ScenarioError::Invalid {
             file: file.to_owned(),

@@ -37,7 +37,33 @@ pub struct Summary {
     /// Timing of the links between world and agents; `None` in-process, where there are
     /// none.
     pub comm: Option<CommStats>,
+    /// What the modelled links did (scenarios with `[comm]`); absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub network: Option<NetworkStats>,
     pub agents: Vec<AgentOutcome>,
+}
+
+/// The network layer's channels over a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NetworkStats {
+    pub command: ChannelStats,
+    pub beacon: ChannelStats,
+    /// Times the `[comm.failsafe]` acted on a vehicle.
+    pub failsafes: u64,
+}
+
+/// One channel: what was handed to it and what became of it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ChannelStats {
+    pub sent: u64,
+    /// Took effect: commands applied, beacons delivered.
+    pub delivered: u64,
+    pub lost: u64,
+    pub rate_limited: u64,
+    pub blackout: u64,
+    /// Age when it took effect (simulated time since it was sent), ns. A command takes
+    /// effect at the first control tick at or after its arrival.
+    pub age_ns: Percentiles,
 }
 
 /// The followers' distances from their leaders over a run (true positions).

@@ -219,10 +219,15 @@ pub struct Beacon {
     pub heading: [f64; 3],
     /// The leader's vehicle id.
     pub leader: u32,
-    pub _reserved: u32,
+    /// The follower the world delivered this copy to; [`Beacon::EVERY`] as the leader
+    /// sends it.
+    pub recipient: u32,
 }
 
 impl Beacon {
+    /// `recipient` of a beacon not yet addressed to one follower.
+    pub const EVERY: u32 = u32::MAX;
+
     /// A beacon older than this (simulated time) is not used: the link counts as lost.
     /// In lockstep a follower always has the beacon of the previous tick, so scenarios
     /// with groups need a control period of at most half of it (validation).
@@ -253,6 +258,10 @@ impl WorldEventKind {
     /// `DEADLINE_MISS` follows unless it connects in time). Sent before frame 0. `value`:
     /// the startup wait, s.
     pub const AGENT_ABSENT_AT_START: WorldEventKind = WorldEventKind(4);
+    /// No command of the agent's had taken effect for the `[comm.failsafe]` time, and the
+    /// failsafe acted (its action applies until a command arrives again). `value`: the
+    /// age of the newest applied command, s.
+    pub const FAILSAFE: WorldEventKind = WorldEventKind(5);
 }
 
 /// Something the world noticed about one agent, for the log.
@@ -295,6 +304,25 @@ pub struct LatencyStats {
     pub max_ns: u64,
 }
 
+/// What the links of one channel did over a run (module `swarm_network`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
+#[type_name("swarm.v1.LinkStats")]
+#[repr(C)]
+pub struct LinkStats {
+    /// Messages handed to the channel.
+    pub sent: u64,
+    /// Messages that took effect (commands applied, beacons delivered).
+    pub delivered: u64,
+    /// Lost at random (loss, bursts, range).
+    pub lost: u64,
+    /// Not sent: above the link's rate.
+    pub rate_limited: u64,
+    /// Sent inside a blackout.
+    pub blackout: u64,
+    /// Age of each delivered message when it took effect, simulated ns.
+    pub age: LatencyStats,
+}
+
 /// What the world counted over a whole run; published once, just before the final frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[type_name("swarm.v1.WorldStats")]
@@ -332,6 +360,11 @@ pub struct WorldStats {
     /// Realtime, per applied command: simulated time at application minus simulated time
     /// of the frame it answers, ns.
     pub command_age: LatencyStats,
+    /// The `command` and `beacon` channels of the network layer.
+    pub command_link: LinkStats,
+    pub beacon_link: LinkStats,
+    /// Failsafe actions taken ([`WorldEventKind::FAILSAFE`] events).
+    pub failsafes: u64,
 }
 
 impl WorldStats {

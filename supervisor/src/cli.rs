@@ -20,6 +20,7 @@ use swarm_world::node::{DEFAULT_DEADLINE, WorldOptions, run_world};
 use crate::bench;
 use crate::exit_codes;
 use crate::in_process;
+use crate::overrides::Overrides;
 use crate::progress::Bar;
 use crate::supervise;
 
@@ -87,12 +88,8 @@ pub struct RunArgs {
     /// Simulated seconds per wall-clock second (realtime clock only).
     #[arg(long, value_name = "X", value_parser = positive)]
     pub speed: Option<f64>,
-    /// Simulated time to run instead of the scenario's duration.
-    #[arg(long, value_name = "SECONDS", value_parser = positive)]
-    pub duration: Option<f64>,
-    /// Seed instead of the scenario's.
-    #[arg(long, value_name = "N")]
-    pub seed: Option<u64>,
+    #[command(flatten)]
+    pub overrides: Overrides,
     /// Run world and agents in this one process, without IPC (no run.mcap).
     #[arg(long, conflicts_with_all = ["speed", "manual_agent"])]
     pub in_process: bool,
@@ -203,13 +200,7 @@ fn run(args: &RunArgs) -> anyhow::Result<i32> {
     if args.speed.is_some() && args.clock != ClockArg::Realtime {
         anyhow::bail!("--speed sets the pace of the realtime clock (hint: add --clock realtime)");
     }
-    let mut scenario = Scenario::load(&args.scenario)?;
-    if let Some(duration) = args.duration {
-        scenario.timing.duration_s = duration;
-    }
-    if let Some(seed) = args.seed {
-        scenario.seed = seed;
-    }
+    let scenario = args.overrides.load(&args.scenario)?;
     if let Some(&id) = args
         .manual_agent
         .iter()
@@ -377,6 +368,28 @@ fn print_summary(s: &Summary, dir: &Path) -> std::io::Result<()> {
             comm.commands_missing,
             comm.deadline_misses
         )?;
+    }
+    if let Some(n) = &s.network {
+        for (name, c) in [("commands", &n.command), ("beacons", &n.beacon)] {
+            if c.sent == 0 {
+                continue;
+            }
+            writeln!(
+                out,
+                "  links, {name}: {} sent, {} delivered, {} lost, {} above the rate, {} in blackouts; age p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
+                c.sent,
+                c.delivered,
+                c.lost,
+                c.rate_limited,
+                c.blackout,
+                c.age_ns.p50 as f64 * 1e-6,
+                c.age_ns.p99 as f64 * 1e-6,
+                c.age_ns.max as f64 * 1e-6
+            )?;
+        }
+        if n.failsafes > 0 {
+            writeln!(out, "  the command failsafe acted {} times", n.failsafes)?;
+        }
     }
     for a in s.agents.iter().filter(|a| a.outcome != "completed") {
         writeln!(out, "  agent {}: {}", a.id, a.outcome)?;

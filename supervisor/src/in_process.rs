@@ -11,6 +11,7 @@ use std::time::{Duration, Instant};
 
 use swarm_agent::Agent;
 use swarm_agent::sensing::Perception;
+use swarm_network::Network;
 use swarm_schemas::Scenario;
 use swarm_schemas::summary::Summary;
 use swarm_schemas::wire::{AppliedCommand, FrameHeader, VehicleState, WorldEvent};
@@ -28,10 +29,11 @@ const NO_DEADLINE: Duration = Duration::from_secs(3600);
 pub fn run(scenario: &Scenario, progress: &mut dyn Progress) -> Summary {
     let started = Instant::now();
     let ticks = scenario.timing.ticks();
-    let mut scheduler = Scheduler::new(World::new(scenario), ticks, Clock::Lockstep);
+    let network = Network::new(scenario);
+    let mut scheduler = Scheduler::new(World::new(scenario), network, ticks, Clock::Lockstep);
     let mut loopback = Loopback::new(scenario, progress);
     let Ok(()) = scheduler.run(&mut loopback, NO_DEADLINE);
-    let Ok(()) = scheduler.publish_final(&mut loopback);
+    let Ok(stats) = scheduler.publish_final(&mut loopback, |_, _| Ok(()));
     let world = scheduler.world();
     loopback.progress.advance(ticks, ticks);
 
@@ -45,6 +47,7 @@ pub fn run(scenario: &Scenario, progress: &mut dyn Progress) -> Summary {
         frames_lost: 0,
         commands_rejected: world.rejected_commands(),
         comm: None,
+        world_stats: Some(stats),
         outcomes: vec!["completed".to_owned(); scenario.fleet.count],
         wall_time_s: started.elapsed().as_secs_f64(),
     })
@@ -89,7 +92,7 @@ impl Transport for Loopback<'_> {
     fn publish_frame(&mut self, frame: &Frame<'_>) -> Result<(), Infallible> {
         let header = &frame.header;
         for &beacon in frame.beacons {
-            for agent in &mut self.agents {
+            if let Some(agent) = self.agents.get_mut(beacon.recipient as usize) {
                 agent.receive_beacon(beacon);
             }
         }

@@ -7,8 +7,11 @@ use swarm_agent::control::attitude::heading_error;
 use swarm_agent::reference::ReferenceTrajectory;
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::Role;
-use swarm_schemas::summary::{AgentOutcome, CommStats, ErrorStats, FinalState, MaxStat, Summary};
-use swarm_schemas::wire::{FrameHeader, VehicleState};
+use swarm_schemas::summary::{
+    AgentOutcome, ChannelStats, CommStats, ErrorStats, FinalState, MaxStat, NetworkStats,
+    Percentiles, Summary,
+};
+use swarm_schemas::wire::{FrameHeader, LatencyStats, LinkStats, VehicleState, WorldStats};
 
 use crate::safety::SafetyMonitor;
 
@@ -25,6 +28,8 @@ pub struct RunRecord<'a> {
     pub frames_lost: u64,
     pub commands_rejected: u64,
     pub comm: Option<CommStats>,
+    /// The world's counts; the network's part is reported for scenarios with `[comm]`.
+    pub world_stats: Option<WorldStats>,
     /// Per vehicle: `completed` or what happened to its agent.
     pub outcomes: Vec<String>,
     pub wall_time_s: f64,
@@ -84,7 +89,12 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
         .zip(record.outcomes)
         .map(|((s, &(position, heading)), outcome)| AgentOutcome {
             id: s.id,
-            outcome,
+            // A state that is no longer a number is a failure whatever the agent did.
+            outcome: if is_finite(s) {
+                outcome
+            } else {
+                "diverged: its state is not finite".to_owned()
+            },
             final_position_error_m: position,
             final_heading_error_rad: heading,
             final_state: FinalState {
@@ -123,6 +133,44 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
         frames_lost: record.frames_lost,
         commands_rejected: record.commands_rejected,
         comm: record.comm,
+        network: record
+            .world_stats
+            .filter(|_| scenario.comm.is_some())
+            .map(|w| NetworkStats {
+                command: channel(&w.command_link),
+                beacon: channel(&w.beacon_link),
+                failsafes: w.failsafes,
+            }),
         agents,
+    }
+}
+
+fn is_finite(s: &VehicleState) -> bool {
+    let [p, v, w] = [s.position, s.velocity, s.angular_velocity];
+    p.iter()
+        .chain(&v)
+        .chain(&w)
+        .chain(&s.attitude)
+        .all(|x| x.is_finite())
+}
+
+/// A latency distribution in the summary's form.
+pub fn percentiles(l: &LatencyStats) -> Percentiles {
+    Percentiles {
+        count: l.count,
+        p50: l.p50_ns,
+        p99: l.p99_ns,
+        max: l.max_ns,
+    }
+}
+
+fn channel(l: &LinkStats) -> ChannelStats {
+    ChannelStats {
+        sent: l.sent,
+        delivered: l.delivered,
+        lost: l.lost,
+        rate_limited: l.rate_limited,
+        blackout: l.blackout,
+        age_ns: percentiles(&l.age),
     }
 }

@@ -11,7 +11,7 @@ pub mod command;
 pub mod convert;
 pub mod dynamics;
 pub mod ground;
-mod histogram;
+mod in_flight;
 pub mod integrator;
 pub mod node;
 pub mod perturbation;

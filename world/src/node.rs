@@ -19,6 +19,8 @@ use swarm_schemas::wire::{
     AppliedCommand, Beacon, Command, FrameHeader, VehicleTruth, WorldEvent, WorldStats,
 };
 
+use swarm_network::Network;
+
 use crate::schedule::{Clock, Frame, Scheduler, Transport, Uplink};
 use crate::world::World;
 
@@ -126,8 +128,9 @@ pub fn run_world(
     let node = services::create_node(run, "world").map_err(setup)?;
     let services = Services::open(&node, run, scenario.fleet.count).map_err(setup)?;
     let mut ipc = IpcTransport::connect(run, &services, options)?;
-    let mut scheduler =
-        Scheduler::new(World::new(scenario), scenario.timing.ticks(), options.clock);
+    let world = World::new(scenario);
+    let ticks = scenario.timing.ticks();
+    let mut scheduler = Scheduler::new(world, Network::new(scenario), ticks, options.clock);
     for id in ipc.wait_for_readers(scenario.fleet.count)? {
         let waited = options.startup_timeout.as_secs_f64();
         scheduler.absent_at_start(&mut ipc, id, waited)?;
@@ -135,11 +138,12 @@ pub fn run_world(
     services.fix_lossless_readers();
     ipc.attach()?;
     scheduler.run(&mut ipc, options.deadline)?;
-    let stats = scheduler.stats();
-    if let Err(e) = ipc.stats.send_copy(stats) {
-        return Err(ipc.send_failure(&services.world_stats, e));
-    }
-    scheduler.publish_final(&mut ipc)?;
+    let stats = scheduler.publish_final(&mut ipc, |ipc, stats| {
+        ipc.stats
+            .send_copy(*stats)
+            .map(|_| ())
+            .map_err(|e| ipc.send_failure(&ipc.services.world_stats, e))
+    })?;
     ipc.wait_for_shutdown()?;
     Ok(stats)
 }
@@ -153,7 +157,7 @@ struct IpcTransport<'a> {
     tick: u64,
     frames: FramePublisher,
     frame_ready: EventNotifier,
-    delivered_beacons: TopicPublisher<Beacon>,
+    delivered_beacons: TickPublisher<Beacon>,
     truth: TickPublisher<VehicleTruth>,
     applied: TickPublisher<AppliedCommand>,
     commands: TopicSubscriber<Command>,
@@ -318,8 +322,11 @@ impl Transport for IpcTransport<'_> {
 
     fn publish_frame(&mut self, frame: &Frame<'_>) -> Result<(), WorldError> {
         self.tick = frame.header.tick;
-        for &beacon in frame.beacons {
-            if let Err(e) = self.delivered_beacons.send_copy(beacon) {
+        for chunk in frame
+            .beacons
+            .chunks(self.services.delivered_beacons_per_sample())
+        {
+            if let Err(e) = services::send_slice(&self.delivered_beacons, &frame.header, chunk) {
                 return Err(self.send_failure(&self.services.delivered_beacons, e));
             }
         }

@@ -25,8 +25,11 @@ use swarm_schemas::wire::{
     WorldEventKind, WorldStats,
 };
 
+use swarm_network::{Fate, Histogram, Network};
+use swarm_schemas::scenario::comm::FailsafeAction;
+
 use crate::command::CommandRejected;
-use crate::histogram::Histogram;
+use crate::in_flight::InFlight;
 use crate::world::World;
 
 /// How the world keeps time.
@@ -122,9 +125,18 @@ pub struct Scheduler {
     agents: Vec<AgentSlot>,
     counts: Counts,
     frame: Vec<VehicleState>,
-    /// Beacons received during the current tick, delivered with the next frame.
-    beacons: Vec<Beacon>,
+    /// The links every command and beacon passes through.
+    network: Network,
+    commands_in_flight: InFlight<Command>,
+    /// Beacon copies addressed to followers, delivered with the first frame they are
+    /// due by.
+    beacons_in_flight: InFlight<Beacon>,
     delivered: Vec<Beacon>,
+    /// Per vehicle: when its newest command took effect (ns), and whether the failsafe
+    /// has acted since.
+    last_applied_ns: Vec<u64>,
+    failsafe_on: Vec<bool>,
+    failsafes: u64,
     /// Commands read while looking for beacons, before the frame they meet.
     held_back: VecDeque<Command>,
     applied: Vec<AppliedCommand>,
@@ -135,9 +147,9 @@ pub struct Scheduler {
 }
 
 impl Scheduler {
-    /// `world` run for `ticks` control periods on `clock`; every buffer is allocated
-    /// here, none per tick.
-    pub fn new(world: World, ticks: u64, clock: Clock) -> Scheduler {
+    /// `world` run for `ticks` control periods on `clock`, its messages passing through
+    /// `network`; every buffer is allocated here, none per tick.
+    pub fn new(world: World, network: Network, ticks: u64, clock: Clock) -> Scheduler {
         let count = world.vehicle_count();
         Scheduler {
             clock,
@@ -153,8 +165,13 @@ impl Scheduler {
             ],
             counts: Counts::default(),
             frame: Vec::with_capacity(count),
-            beacons: Vec::with_capacity(count),
+            network,
+            commands_in_flight: InFlight::with_capacity(2 * count),
+            beacons_in_flight: InFlight::with_capacity(2 * count),
             delivered: Vec::with_capacity(count),
+            last_applied_ns: vec![0; count],
+            failsafe_on: vec![false; count],
+            failsafes: 0,
             held_back: VecDeque::with_capacity(count),
             applied: Vec::with_capacity(2 * count),
             truth: Vec::with_capacity(if world.has_truth() { count } else { 0 }),
@@ -197,10 +214,19 @@ impl Scheduler {
         }
     }
 
-    /// Publishes the final frame (flag `FINAL`, the state after the last step), which no
-    /// agent answers.
-    pub fn publish_final<T: Transport>(&mut self, transport: &mut T) -> Result<(), T::Error> {
-        self.publish_frame(transport, FrameHeader::FINAL)
+    /// Ends the run: delivers what is due, hands the run's stats to `announce`, then
+    /// publishes the final frame (flag `FINAL`, the state after the last step), which no
+    /// agent answers. Returns the stats.
+    pub fn publish_final<T: Transport>(
+        &mut self,
+        transport: &mut T,
+        announce: impl FnOnce(&mut T, &WorldStats) -> Result<(), T::Error>,
+    ) -> Result<WorldStats, T::Error> {
+        let header = self.prepare_frame(transport, FrameHeader::FINAL)?;
+        let stats = self.stats();
+        announce(transport, &stats)?;
+        self.send_frame(transport, header)?;
+        Ok(stats)
     }
 
     fn lockstep<T: Transport>(
@@ -230,6 +256,8 @@ impl Scheduler {
             }
             self.lockstep_latency
                 .record(published.elapsed().as_nanos() as u64);
+            self.deliver_commands(transport, self.world.sim_time_ns(), None)?;
+            self.check_failsafe(transport)?;
             for agent in &self.agents {
                 if agent.answered != Some(tick) {
                     self.counts.missing += 1;
@@ -253,8 +281,7 @@ impl Scheduler {
             } else if command.tick < tick {
                 self.counts.late += 1;
             } else {
-                let now = self.world.sim_time_ns();
-                self.apply(transport, &command, now)?;
+                self.send_command(transport, &command, self.world.sim_time_ns())?;
                 let Some(agent) = self.agents.get_mut(command.id as usize) else {
                     continue;
                 };
@@ -311,8 +338,13 @@ impl Scheduler {
                 if now >= next {
                     break;
                 }
-                self.wait(transport, tick, next - now)?;
+                // Wake for the next command the links deliver, or the next frame.
+                let wake = self.commands_in_flight.next_due_ns().map_or(next, |at| {
+                    next.min(t0 + Duration::from_secs_f64(at as f64 * 1e-9 / speed))
+                });
+                self.wait(transport, tick, wake.saturating_duration_since(now))?;
             }
+            self.check_failsafe(transport)?;
             for agent in &mut self.agents {
                 if !agent.fresh {
                     self.counts.missing += 1;
@@ -346,19 +378,83 @@ impl Scheduler {
                 continue;
             }
             let sim_now = self.started.elapsed().as_secs_f64() * speed * 1e9;
-            if self.apply(transport, &command, sim_now as u64)? {
-                let age = sim_now - (command.tick * period_ns) as f64;
-                self.command_age.record(age.max(0.0) as u64);
-            }
+            self.send_command(transport, &command, sim_now as u64)?;
             if let Some(agent) = self.agents.get_mut(command.id as usize) {
                 agent.answered = Some(command.tick);
                 agent.fresh = true;
             }
         }
+        let sim_now = self.started.elapsed().as_secs_f64() * speed * 1e9;
+        self.deliver_commands(transport, sim_now as u64, Some(period_ns))
+    }
+
+    /// Hands `command`, sent at `now`, to its link; one the link delivers is applied
+    /// when due ([`Scheduler::deliver_commands`]). An id that names no vehicle has no
+    /// link and goes straight to the world, which rejects it.
+    fn send_command<T: Transport>(
+        &mut self,
+        transport: &mut T,
+        command: &Command,
+        now: u64,
+    ) -> Result<(), T::Error> {
+        match self.network.send_command(command.id, now) {
+            Some(Fate::Delivered(due)) => self.commands_in_flight.push(due, now, *command),
+            Some(_) => {}
+            None => {
+                self.apply(transport, command, now)?;
+            }
+        }
         Ok(())
     }
 
-    /// The next queued command; beacons met on the way are kept for the next frame.
+    /// Applies every command due by `now`, in delivery order. In realtime
+    /// (`period_ns`), each applied command's age since its frame is measured too.
+    fn deliver_commands<T: Transport>(
+        &mut self,
+        transport: &mut T,
+        now: u64,
+        period_ns: Option<u64>,
+    ) -> Result<(), T::Error> {
+        let mut due = std::mem::replace(&mut self.commands_in_flight, InFlight::with_capacity(0));
+        let result = due.take_due(now, |sent, command| {
+            if self.apply(transport, &command, now)? {
+                self.network.command_stats.delivered(sent, now);
+                if let Some(period_ns) = period_ns {
+                    let age = now.saturating_sub(command.tick * period_ns);
+                    self.command_age.record(age);
+                }
+            }
+            Ok(())
+        });
+        self.commands_in_flight = due;
+        result
+    }
+
+    /// Acts for every vehicle whose newest command is older than the failsafe time.
+    fn check_failsafe<T: Transport>(&mut self, transport: &mut T) -> Result<(), T::Error> {
+        let failsafe = self.network.failsafe();
+        let Some(after_s) = failsafe.after_s else {
+            return Ok(());
+        };
+        let now = self.world.sim_time_ns();
+        let after_ns = (after_s * 1e9).round() as u64;
+        for id in 0..self.last_applied_ns.len() {
+            let age = now.saturating_sub(self.last_applied_ns[id]);
+            if self.failsafe_on[id] || age <= after_ns {
+                continue;
+            }
+            self.failsafe_on[id] = true;
+            self.failsafes += 1;
+            if failsafe.action == FailsafeAction::Cut {
+                self.world.cut_motors(id as u32);
+            }
+            let age_s = age as f64 * 1e-9;
+            self.event(transport, WorldEventKind::FAILSAFE, id as u32, age_s)?;
+        }
+        Ok(())
+    }
+
+    /// The next queued command; beacons met on the way go to their links.
     fn next_command<T: Transport>(
         &mut self,
         transport: &mut T,
@@ -369,7 +465,7 @@ impl Scheduler {
         loop {
             match transport.receive()? {
                 Some(Uplink::Command(command)) => return Ok(Some(command)),
-                Some(Uplink::Beacon(beacon)) => self.beacons.push(beacon),
+                Some(Uplink::Beacon(beacon)) => self.send_beacon(&beacon),
                 None => return Ok(None),
             }
         }
@@ -396,6 +492,10 @@ impl Scheduler {
         match self.world.apply(command) {
             Ok(()) => {
                 self.counts.applied += 1;
+                if let Some(id) = self.last_applied_ns.get_mut(command.id as usize) {
+                    *id = now;
+                    self.failsafe_on[command.id as usize] = false;
+                }
                 self.applied.push(AppliedCommand {
                     applied_tick: self.world.tick(),
                     applied_time_ns: now,
@@ -439,27 +539,52 @@ impl Scheduler {
         Ok(())
     }
 
-    /// Delivers the beacons received since the last frame with the current frame.
+    /// Publishes the current frame with the beacons due by its time.
     fn publish_frame<T: Transport>(
         &mut self,
         transport: &mut T,
         flags: u64,
     ) -> Result<(), T::Error> {
+        let header = self.prepare_frame(transport, flags)?;
+        self.send_frame(transport, header)
+    }
+
+    /// Takes in what is still queued and collects the beacons due by the current frame.
+    fn prepare_frame<T: Transport>(
+        &mut self,
+        transport: &mut T,
+        flags: u64,
+    ) -> Result<FrameHeader, T::Error> {
         // A beacon sent before the last command of the tick may still be queued behind
         // it: read the queue to its end, holding back the commands for the next drain,
         // which judges them against the tick they meet.
         while let Some(message) = transport.receive()? {
             match message {
-                Uplink::Beacon(beacon) => self.beacons.push(beacon),
+                Uplink::Beacon(beacon) => self.send_beacon(&beacon),
                 Uplink::Command(command) => self.held_back.push_back(command),
             }
         }
-        std::mem::swap(&mut self.beacons, &mut self.delivered);
-        self.beacons.clear();
         let header = FrameHeader {
             flags,
             ..self.world.header()
         };
+        self.delivered.clear();
+        let (delivered, stats) = (&mut self.delivered, &mut self.network.beacon_stats);
+        let _: Result<(), ()> =
+            self.beacons_in_flight
+                .take_due(header.sim_time_ns, |sent, beacon| {
+                    stats.delivered(sent, header.sim_time_ns);
+                    delivered.push(beacon);
+                    Ok(())
+                });
+        Ok(header)
+    }
+
+    fn send_frame<T: Transport>(
+        &mut self,
+        transport: &mut T,
+        header: FrameHeader,
+    ) -> Result<(), T::Error> {
         self.world.write_frame(&mut self.frame);
         self.world.write_truth(&mut self.truth);
         transport.publish_frame(&Frame {
@@ -468,6 +593,25 @@ impl Scheduler {
             beacons: &self.delivered,
             truth: &self.truth,
         })
+    }
+
+    /// Hands a copy of `beacon` to the link to each of its leader's followers; the
+    /// distances are those of the frame the leader answered.
+    fn send_beacon(&mut self, beacon: &Beacon) {
+        let frame = &self.frame;
+        let in_flight = &mut self.beacons_in_flight;
+        let distance = |a: u32, b: u32| match (frame.get(a as usize), frame.get(b as usize)) {
+            (Some(a), Some(b)) => {
+                let d: f64 = (0..3)
+                    .map(|k| (a.position[k] - b.position[k]).powi(2))
+                    .sum();
+                d.sqrt()
+            }
+            _ => 0.0,
+        };
+        self.network.send_beacon(beacon, distance, |copy, due| {
+            in_flight.push(due, beacon.sim_time_ns, copy);
+        });
     }
 
     fn event<T: Transport>(
@@ -508,6 +652,9 @@ impl Scheduler {
             overruns: self.counts.overruns,
             lockstep_latency: self.lockstep_latency.stats(),
             command_age: self.command_age.stats(),
+            command_link: self.network.command_stats.to_wire(),
+            beacon_link: self.network.beacon_stats.to_wire(),
+            failsafes: self.failsafes,
         }
     }
 }

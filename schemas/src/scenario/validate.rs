@@ -29,6 +29,9 @@ pub(super) fn check(s: &Scenario) -> Vec<Problem> {
     if let Some(truth) = &s.truth {
         check_truth(&mut c, truth);
     }
+    if let Some(comm) = &s.comm {
+        c.problems.extend(super::comm::check(comm, s));
+    }
     c.positive(
         "expect.final_position_error_m",
         s.expect.final_position_error_m,

@@ -15,7 +15,7 @@ use crate::wire::{
 };
 
 /// A service of per-tick slices with the tick's [`FrameHeader`]: `frame`,
-/// `applied-commands`, `truth`.
+/// `applied-commands`, `truth`, `delivered-beacons`.
 pub type TickService<T> = publish_subscribe::PortFactory<Ipc, [T], FrameHeader>;
 /// The `frame` service.
 pub type FrameService = TickService<VehicleState>;
@@ -37,7 +37,7 @@ pub struct Services {
     /// Group leaders' beacons, to the world.
     pub beacon: TopicService<Beacon>,
     /// The beacons the world delivers, to the followers and the log.
-    pub delivered_beacons: TopicService<Beacon>,
+    pub delivered_beacons: TickService<Beacon>,
     /// What the world applied in each tick, to the log.
     pub applied_commands: TickService<AppliedCommand>,
     /// The world's truth at each frame, to the log (scenarios with `[truth]`).
@@ -83,12 +83,10 @@ impl Services {
             1 + qos::SPARE,
             nodes,
         )?;
-        let delivered_beacons = topic::<Beacon>(
+        let delivered_beacons = tick_service(
             node,
             run,
             "delivered-beacons",
-            qos::BEACON_LOG_BUFFER,
-            1 + qos::SPARE,
             vehicles + 1 + qos::SPARE,
             nodes,
         )?;

@@ -109,21 +109,24 @@ impl Services {
             .map_err(|e| port_error(self.frame.name(), "frame publisher".into())(cause(e)))
     }
 
-    /// The world's publisher of the beacons it delivers: like the frame publisher, it
-    /// blocks for the lossless readers (the log) and drops beacons for an agent whose
-    /// buffer is full.
+    /// The world's publisher of the beacons it delivers with each frame: slices of at
+    /// most [`Services::delivered_beacons_per_sample`] (more go in further samples). Like
+    /// the frame publisher, it blocks for the lossless readers (the log) and drops samples
+    /// for an agent whose buffer is full.
     pub fn delivered_beacon_publisher(
         &self,
         stall: Duration,
-    ) -> Result<TopicPublisher<Beacon>, ServiceError> {
-        let slots = self.vehicles * (qos::BEACON_BUFFER + qos::MAX_BORROWED)
-            + (1 + qos::SPARE) * (qos::BEACON_LOG_BUFFER + qos::MAX_BORROWED)
+    ) -> Result<TickPublisher<Beacon>, ServiceError> {
+        let slots = self.vehicles * (qos::AGENT_FRAME_BUFFER + qos::MAX_BORROWED)
+            + (1 + qos::SPARE) * (qos::FRAME_BUFFER + qos::MAX_BORROWED)
             + qos::MAX_LOANED;
         let lossless = Arc::clone(&self.lossless_beacon_readers);
         let service = &self.delivered_beacons;
         service
             .publisher_builder()
             .name(&port_name("world")?)
+            .initial_max_slice_len(self.delivered_beacons_per_sample())
+            .allocation_strategy(AllocationStrategy::Static)
             .max_loaned_samples(qos::MAX_LOANED)
             .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
             .override_sample_preallocation(move |worst| worst.min(slots))
@@ -132,6 +135,12 @@ impl Services {
             })
             .create()
             .map_err(|e| port_error(service.name(), "publisher `world`".into())(cause(e)))
+    }
+
+    /// Most delivered beacons in one sample: two copies per vehicle (a follower's beacons
+    /// bunch when a jittered link lets one through late).
+    pub fn delivered_beacons_per_sample(&self) -> usize {
+        2 * self.vehicles
     }
 
     /// Fixes the subscribers of `frame` and `delivered-beacons` connected now that are not
@@ -152,12 +161,24 @@ impl Services {
     pub fn delivered_beacon_subscriber(
         &self,
         reader: FrameReader,
-    ) -> Result<TopicSubscriber<Beacon>, ServiceError> {
+    ) -> Result<TickSubscriber<Beacon>, ServiceError> {
         let buffer = match reader {
-            FrameReader::Agent(_) => qos::BEACON_BUFFER,
-            FrameReader::Supervisor => qos::BEACON_LOG_BUFFER,
+            FrameReader::Agent(_) => qos::AGENT_FRAME_BUFFER,
+            FrameReader::Supervisor => qos::FRAME_BUFFER,
         };
-        topic_subscriber(&self.delivered_beacons, &reader.port_name(), buffer)
+        let name = reader.port_name();
+        self.delivered_beacons
+            .subscriber_builder()
+            .name(&port_name(&name)?)
+            .buffer_size(buffer)
+            .history_request(qos::HISTORY)
+            .create()
+            .map_err(|e| {
+                port_error(
+                    self.delivered_beacons.name(),
+                    format!("subscriber `{name}`"),
+                )(cause(e))
+            })
     }
 
     /// The world's publisher of the commands it applied in each tick: slices of at most

@@ -28,13 +28,6 @@ pub const TELEMETRY_BUFFER: usize = 128;
 /// World events a reader can have queued, beyond two per vehicle (a tick can raise one
 /// event per agent).
 pub const WORLD_EVENT_BUFFER: usize = 64;
-/// Delivered beacons a follower can have queued. It uses only the newest (from before
-/// its tick); when its buffer is full (it is dead or far behind) the world drops beacons
-/// for it rather than wait, as it drops frames.
-pub const BEACON_BUFFER: usize = 16;
-/// Delivered beacons a lossless reader (the log) can have queued: one per group per frame
-/// for [`FRAME_BUFFER`] frames, so the frame publisher blocks on a lagging log first.
-pub const BEACON_LOG_BUFFER: usize = 4 * FRAME_BUFFER;
 /// `WorldStats` is published once; room for it and a spare.
 pub const WORLD_STATS_BUFFER: usize = 2;
 /// No service keeps a history for late subscribers: everyone connects before frame 0.

@@ -120,6 +120,7 @@ impl<'a> From<&'a Telemetry> for TelemetryMessage<'a> {
 #[derive(Serialize)]
 pub(super) struct BeaconMessage<'a> {
     leader: u32,
+    recipient: u32,
     tick: u64,
     position: &'a [f64; 3],
     velocity: &'a [f64; 3],
@@ -131,6 +132,7 @@ impl<'a> From<&'a Beacon> for BeaconMessage<'a> {
     fn from(b: &'a Beacon) -> Self {
         BeaconMessage {
             leader: b.leader,
+            recipient: b.recipient,
             tick: b.tick,
             position: &b.position,
             velocity: &b.velocity,
@@ -268,9 +270,10 @@ pub(super) fn telemetry_schema() -> Value {
 pub(super) fn beacon_schema() -> Value {
     object(
         "swarm.Beacon",
-        "What a group leader told its followers after one step",
+        "What a group leader told one follower after one step, as the world delivered it",
         json!({
             "leader": unsigned("The leader's vehicle id"),
+            "recipient": unsigned("The follower the world delivered it to"),
             "tick": unsigned("Tick of the frame the leader's step answered"),
             "position": numbers(3, "The leader's position, m (NED)"),
             "velocity": numbers(3, "The leader's velocity, m/s"),

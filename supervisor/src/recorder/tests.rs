@@ -111,14 +111,17 @@ fn record_run(dir: &Path, frames: u64) -> Written {
             };
             rec.telemetry(header.sim_time_ns + 1000, &t).unwrap();
         }
-        rec.beacon(&Beacon {
-            tick: k,
-            sim_time_ns: header.sim_time_ns,
-            position: states[0].position,
-            heading: [0.1, 0.0, 0.0],
-            leader: 0,
-            ..Beacon::default()
-        })
+        rec.beacon(
+            header.sim_time_ns,
+            &Beacon {
+                tick: k,
+                sim_time_ns: header.sim_time_ns,
+                position: states[0].position,
+                heading: [0.1, 0.0, 0.0],
+                leader: 0,
+                ..Beacon::default()
+            },
+        )
         .unwrap();
     }
     let last = (frames - 1) * PERIOD_NS;

@@ -152,11 +152,11 @@ impl Recorder {
         )
     }
 
-    /// Records a group leader's beacon on `/beacon`.
-    pub fn beacon(&mut self, b: &Beacon) -> Result<(), RecordError> {
+    /// Records a group leader's beacon on `/beacon`, as delivered at `sim_time_ns`.
+    pub fn beacon(&mut self, sim_time_ns: u64, b: &Beacon) -> Result<(), RecordError> {
         self.write(
             Topic::Beacon,
-            b.sim_time_ns,
+            sim_time_ns,
             &messages::BeaconMessage::from(b),
         )
     }

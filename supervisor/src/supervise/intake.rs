@@ -23,7 +23,7 @@ pub(super) struct Ports {
     pub(super) frame_ready: EventListener,
     applied: TickSubscriber<AppliedCommand>,
     truth: TickSubscriber<VehicleTruth>,
-    beacons: TopicSubscriber<Beacon>,
+    beacons: TickSubscriber<Beacon>,
     telemetry: TopicSubscriber<Telemetry>,
     events: TopicSubscriber<WorldEvent>,
     stats: TopicSubscriber<WorldStats>,
@@ -134,7 +134,9 @@ pub(super) fn drain(
         .receive()
         .map_err(received("delivered-beacons"))?
     {
-        recorder.beacon(b.payload())?;
+        for beacon in b.payload() {
+            recorder.beacon(b.user_header().sim_time_ns, beacon)?;
+        }
     }
     while let Some(e) = ports.events.receive().map_err(received("world-events"))? {
         world_event(recorder, observed, e.payload())?;

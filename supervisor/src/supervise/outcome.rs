@@ -1,11 +1,12 @@
 //! How each agent ended and how the commands travelled, for the summary.
 
-use swarm_schemas::summary::{CommStats, Percentiles};
-use swarm_schemas::wire::{LatencyStats, WorldStats};
+use swarm_schemas::summary::CommStats;
+use swarm_schemas::wire::WorldStats;
 
 use super::intake::Observed;
 use crate::launch::{Children, ProcessKind, describe};
 use crate::recorder::{Level, RecordError, Recorder};
+use crate::report::percentiles;
 
 /// Each vehicle's outcome, from its agent's exit and the world's view of it.
 pub(super) fn outcomes(
@@ -34,15 +35,6 @@ pub(super) fn outcomes(
         outcomes.push(outcome);
     }
     Ok(outcomes)
-}
-
-fn percentiles(l: &LatencyStats) -> Percentiles {
-    Percentiles {
-        count: l.count,
-        p50: l.p50_ns,
-        p99: l.p99_ns,
-        max: l.max_ns,
-    }
 }
 
 pub(super) fn comm_stats(s: &WorldStats) -> CommStats {

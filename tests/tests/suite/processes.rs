@@ -269,11 +269,41 @@ fn c5_beacons_across_processes_equal_the_in_process_handover() {
     let range = summary.leader_range.expect("c5 has groups");
     assert_eq!(range, expected.leader_range.unwrap());
     assert_eq!(range.out_of_range_s, 0.0);
-    // Every beacon is in the log: one per leader and tick.
+    // Every delivered beacon is in the log: one per follower and tick (each tick's
+    // beacons arrive with the next frame, the last ones with the final frame).
     let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
     let ticks = summary.frames_recorded - 1;
     assert_eq!(mcap.count(Topic::Telemetry), 16 * ticks);
-    assert_eq!(mcap.count(Topic::Beacon), 4 * ticks);
+    assert_eq!(mcap.count(Topic::Beacon), 12 * ticks);
     assert!(mcap.summary_agrees());
+    no_process_left(dir.path());
+}
+
+/// The network layer sits in the world's scheduler, which both runners drive: with
+/// latency, jitter and loss on every command and beacon link, the lockstep run over
+/// processes still equals the in-process one bit for bit, and so do the link counts.
+#[test]
+fn comm_model_across_processes_equals_in_process() {
+    let (dir, local) = (temp_dir(), temp_dir());
+    let extra = [
+        "--duration",
+        "3",
+        "--latency",
+        "4ms",
+        "--jitter",
+        "3ms",
+        "--loss",
+        "0.1",
+    ];
+    let summary =
+        Run::start("c5-rot-followers", dir.path(), &extra).finish(Duration::from_secs(300), &[0]);
+    let expected = in_process("c5-rot-followers", local.path(), &extra);
+    for (a, b) in summary.agents.iter().zip(&expected.agents) {
+        assert_eq!(a.final_state, b.final_state, "vehicle {}", a.id);
+    }
+    let (network, in_process) = (summary.network.unwrap(), expected.network.unwrap());
+    assert_eq!(network, in_process);
+    assert!(network.command.lost > 0 && network.beacon.lost > 0);
+    assert!(network.beacon.age_ns.p50 >= 4_000_000);
     no_process_left(dir.path());
 }

@@ -4,6 +4,7 @@ use swarm_schemas::wire::LatencyStats;
 
 /// A log-linear histogram of nanosecond values, allocated once: values below 64 have a
 /// bucket each, larger ones 32 buckets per power of two (relative width 1/32).
+#[derive(Debug, Clone)]
 pub struct Histogram {
     buckets: Vec<u64>,
     count: u64,

@@ -1,0 +1,130 @@
+//! The network layer on the shipped scenarios, in-process: perfect links change nothing,
+//! a seed repeats a lossy run exactly, delayed beacons still hold the formation together,
+//! the command failsafe acts, and a bad `[comm]` table is refused with its location.
+
+use swarm_schemas::Scenario;
+use swarm_schemas::scenario::comm::{Blackout, Comm, Failsafe, FailsafeAction, Jitter, Link};
+use swarm_supervisor::in_process;
+use swarm_tests::{scenario, scenario_path};
+
+fn lossy(latency_s: f64, loss: f64) -> Link {
+    Link {
+        latency_s,
+        jitter: Some(Jitter::Uniform { width_s: 0.002 }),
+        loss,
+        ..Link::default()
+    }
+}
+
+#[test]
+fn perfect_links_give_the_run_without_a_comm_table() {
+    let mut with = scenario("c5-rot-both");
+    with.timing.duration_s = 5.0;
+    let without = in_process::run(&with, &mut ());
+    with.comm = Some(Comm::default());
+    let perfect = in_process::run(&with, &mut ());
+    assert_eq!(perfect.agents, without.agents);
+    let n = perfect.network.expect("a [comm] table is reported");
+    assert_eq!((n.command.lost, n.beacon.lost), (0, 0));
+    assert_eq!(
+        n.command.age_ns.max, 0,
+        "a perfect command link adds no delay"
+    );
+    assert!(without.network.is_none());
+}
+
+#[test]
+fn a_lossy_run_repeats_bit_for_bit_for_its_seed() {
+    let mut s = scenario("c5-rot-both");
+    s.timing.duration_s = 5.0;
+    s.comm = Some(Comm {
+        command: Some(lossy(0.004, 0.1)),
+        beacon: Some(lossy(0.01, 0.3)),
+        ..Comm::default()
+    });
+    let a = in_process::run(&s, &mut ());
+    let b = in_process::run(&s, &mut ());
+    assert_eq!(a.agents, b.agents);
+    assert_eq!(a.network, b.network);
+    s.seed += 1;
+    let c = in_process::run(&s, &mut ());
+    assert_ne!(a.network, c.network, "the links draw from the seed");
+}
+
+/// c5-goal's followers steer by beacons 20 ms late and a third of them lost: the
+/// prediction over the beacon's age keeps every follower inside its leader's range and
+/// the formation collision-free.
+#[test]
+fn delayed_and_lost_beacons_keep_the_followers_with_their_leaders() {
+    let mut s = scenario("c5-goal");
+    s.comm = Some(Comm {
+        beacon: Some(lossy(0.02, 0.3)),
+        ..Comm::default()
+    });
+    let summary = in_process::run(&s, &mut ());
+    let beacons = summary.network.unwrap().beacon;
+    let lost = beacons.lost as f64 / beacons.sent as f64;
+    assert!((lost - 0.3).abs() < 0.02, "lost share {lost}");
+    assert!(beacons.age_ns.p50 >= 20_000_000);
+    assert_eq!(summary.collisions, 0);
+    assert_eq!(summary.leader_range.unwrap().out_of_range_s, 0.0);
+    assert!(
+        summary.final_position_error_m.max <= 0.1,
+        "final error {}",
+        summary.final_position_error_m.max
+    );
+}
+
+/// Vehicle 3's commands stop at t = 10 s; 0.2 s later the failsafe cuts its motors and
+/// it falls to the ground, while the rest of c1-goal flies on.
+#[test]
+fn the_failsafe_cuts_the_motors_of_a_vehicle_whose_commands_stop() {
+    let mut s = scenario("c1-goal");
+    s.timing.duration_s = 15.0;
+    s.comm = Some(Comm {
+        blackouts: vec![Blackout {
+            vehicles: vec![3],
+            from_s: 10.0,
+            ..Blackout::default()
+        }],
+        failsafe: Failsafe {
+            after_s: Some(0.2),
+            action: FailsafeAction::Cut,
+        },
+        ..Comm::default()
+    });
+    let summary = in_process::run(&s, &mut ());
+    let network = summary.network.unwrap();
+    assert_eq!(network.failsafes, 1);
+    assert!(network.command.blackout > 0);
+    let fallen = &summary.agents[3].final_state;
+    assert!(
+        fallen.position[2] > -0.5,
+        "vehicle 3 ends at z = {}",
+        fallen.position[2]
+    );
+    for a in summary.agents.iter().filter(|a| a.id != 3) {
+        assert!(
+            a.final_state.position[2] < -5.0,
+            "vehicle {} flies on",
+            a.id
+        );
+    }
+}
+
+#[test]
+fn an_impossible_comm_table_is_refused_with_its_location() {
+    let text = std::fs::read_to_string(scenario_path("c1-goal")).unwrap()
+        + "\n[comm.command]\nlatency_s = -0.01\nloss = 1.5\n\n[[comm.blackout]]\nvehicles = [40]\n";
+    let message = Scenario::parse(&text, "c1-goal.toml")
+        .unwrap_err()
+        .to_string();
+    for needle in [
+        "`comm.command.latency_s` must be a delay >= 0 s",
+        "`comm.command.loss` must be a probability in [0, 1], got 1.5",
+        "`comm.blackout[0].vehicles` names vehicle 40",
+        "line ",
+    ] {
+        assert!(message.contains(needle), "{needle:?} not in:\n{message}");
+    }
+}
