@@ -40,7 +40,10 @@ use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector1, Vector3};
 
 use super::adaptive_backstepping::{AdaptationRates, AdaptiveBackstepping, Parametrization};
 use super::attitude::{AttitudeGains, AttitudeReference, AttitudeTracking};
+use super::attitude_reference::Shaped;
+use super::cascade::{AttitudeLaw, RotationalStep};
 use super::projection::ProjectedEstimate;
+use crate::sensing::OwnState;
 
 /// The adaptive attitude loop of one vehicle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -179,6 +182,20 @@ impl AdaptiveAttitude {
                 )
             })
             .sum()
+    }
+}
+
+impl AttitudeLaw for AdaptiveAttitude {
+    type Output = AdaptiveAttitudeOutput;
+
+    /// Thesis (4.108), as derived in the module doc.
+    fn step(&self, own: &OwnState, target: &Shaped) -> RotationalStep<AdaptiveAttitudeOutput> {
+        let out = self.torque(&own.attitude, &own.angular_velocity, &target.attitude);
+        RotationalStep {
+            torque: out.torque,
+            error: out.tracking.error,
+            output: out,
+        }
     }
 }
 

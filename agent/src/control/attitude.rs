@@ -18,6 +18,10 @@
 
 use nalgebra::{UnitQuaternion, Vector3};
 
+use super::attitude_reference::Shaped;
+use super::cascade::{AttitudeLaw, RotationalStep};
+use crate::sensing::OwnState;
+
 /// What the attitude loop tracks: Q_d with the desired frame's body rate and its rate.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AttitudeReference {
@@ -161,6 +165,73 @@ pub fn attitude_torque_rejecting(
         torque,
         error: tracking.error,
         rate_error: tracking.rate_error,
+    }
+}
+
+/// Controller 1's rotational step: the loop of (4.25)–(4.32) for a known inertia diag(J).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KnownInertiaLoop {
+    pub gains: AttitudeGains,
+    /// Principal moments diag(J), kg m².
+    pub inertia: Vector3<f64>,
+}
+
+impl KnownInertiaLoop {
+    /// This loop cancelling `disturbance`, an estimate of d_ω. Thesis (4.74).
+    pub fn rejecting(&self, disturbance: Vector3<f64>) -> RejectingLoop {
+        RejectingLoop {
+            known: *self,
+            disturbance,
+        }
+    }
+}
+
+impl AttitudeLaw for KnownInertiaLoop {
+    type Output = ();
+
+    /// Thesis (4.25)–(4.32).
+    fn step(&self, own: &OwnState, target: &Shaped) -> RotationalStep<()> {
+        let out = attitude_torque(
+            &self.gains,
+            &self.inertia,
+            &own.attitude,
+            &own.angular_velocity,
+            &target.attitude,
+        );
+        RotationalStep {
+            torque: out.torque,
+            error: out.error,
+            output: (),
+        }
+    }
+}
+
+/// Controller 2's rotational step: the known-inertia loop with an estimated d̂_ω cancelled.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RejectingLoop {
+    known: KnownInertiaLoop,
+    /// d̂_ω, rad/s².
+    disturbance: Vector3<f64>,
+}
+
+impl AttitudeLaw for RejectingLoop {
+    type Output = ();
+
+    /// Thesis (4.67)–(4.74).
+    fn step(&self, own: &OwnState, target: &Shaped) -> RotationalStep<()> {
+        let out = attitude_torque_rejecting(
+            &self.known.gains,
+            &self.known.inertia,
+            &own.attitude,
+            &own.angular_velocity,
+            &target.attitude,
+            &self.disturbance,
+        );
+        RotationalStep {
+            torque: out.torque,
+            error: out.error,
+            output: (),
+        }
     }
 }
 

@@ -22,18 +22,15 @@
 use nalgebra::Vector3;
 use swarm_schemas::GRAVITY_M_S2;
 use swarm_schemas::scenario::{C1Gains, QuadrotorParams};
-use swarm_schemas::wire::{Command, Telemetry};
+use swarm_schemas::wire::{Beacon, Command, Telemetry};
 
-use super::attitude::{AttitudeGains, attitude_torque, heading_error};
-use super::attitude_reference::AttitudeShaper;
-use super::command_filter::CommandFilter;
+use super::attitude::{AttitudeGains, KnownInertiaLoop};
+use super::cascade::{Cascade, Demand};
 use super::neighbourhood::Avoidance;
-use super::thrust_limits::limit;
 use super::translational_error::TranslationalError;
 use crate::controller::Controller;
 use crate::role::FormationReference;
 use crate::sensing::Perception;
-use swarm_schemas::wire::Beacon;
 
 /// Controller 1 of one vehicle.
 #[derive(Debug, Clone)]
@@ -41,10 +38,10 @@ pub struct FormationC1 {
     id: u32,
     gains: C1Gains,
     mass: f64,
-    inertia: Vector3<f64>,
     reference: FormationReference,
     avoidance: Avoidance,
-    shaper: AttitudeShaper,
+    cascade: Cascade,
+    attitude: KnownInertiaLoop,
     telemetry: Telemetry,
     beacon: Option<Beacon>,
 }
@@ -60,18 +57,20 @@ impl FormationC1 {
         avoidance: Avoidance,
         period: f64,
     ) -> Self {
-        let filter = CommandFilter::new(
-            gains.attitude_filter.natural_frequency_rad_s,
-            gains.attitude_filter.damping,
-        );
         FormationC1 {
             id,
             gains,
             mass: params.mass_kg,
-            inertia: Vector3::from(params.inertia_kg_m2),
             reference,
             avoidance,
-            shaper: AttitudeShaper::new(filter, period),
+            cascade: Cascade::new(id, gains.limits, &gains.attitude_filter, period),
+            attitude: KnownInertiaLoop {
+                gains: AttitudeGains {
+                    k3: gains.k3,
+                    k4: gains.k4,
+                },
+                inertia: Vector3::from(params.inertia_kg_m2),
+            },
             telemetry: Telemetry {
                 id,
                 ..Telemetry::default()
@@ -83,61 +82,37 @@ impl FormationC1 {
 
 impl Controller for FormationC1 {
     fn step(&mut self, perception: &Perception) -> Command {
-        let gains = self.gains;
-        let (k1, k2) = (gains.k1, gains.k2);
+        let (k1, k2) = (self.gains.k1, self.gains.k2);
         let own = &perception.own;
         let r = self.reference.at(perception);
         let e = TranslationalError::new(k1, own, &r, &perception.neighbours, Some(&self.avoidance));
         let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
-        // (4.21)
-        let demanded = k2 * e.velocity + gravity - e.virtual_velocity_rate + e.omega;
-
         // F = g e3 + F_avoid + F_track; the avoidance part collects every A and Ȧ term:
         // k2·(k1 A) through v_e, k1 Ȧ through −α̇_v, and A through Ω.
-        let base = gravity + e.avoidance_force(k1, k2);
-        let force = limit(&gains.limits, &base, &(demanded - base));
-
-        let shaped = self.shaper.shape(&force, &r, self.mass);
-        let reference = shaped.attitude;
-        let attitude_gains = AttitudeGains {
-            k3: gains.k3,
-            k4: gains.k4,
-        };
-        let attitude = attitude_torque(
-            &attitude_gains,
-            &self.inertia,
-            &own.attitude,
-            &own.angular_velocity,
-            &reference,
+        let out = self.cascade.step(
+            &self.attitude,
+            &Demand {
+                perception,
+                reference: &r,
+                error: &e,
+                // (4.21)
+                force: k2 * e.velocity + gravity - e.virtual_velocity_rate + e.omega,
+                base: gravity + e.avoidance_force(k1, k2),
+                mass: self.mass,
+            },
         );
-
         self.telemetry = Telemetry {
-            tick: perception.tick,
-            position_error: e.position.into(),
-            velocity_error: e.velocity.into(),
-            heading_error: heading_error(&own.attitude, r.heading),
-            attitude_error: attitude.error.angle(),
-            demanded_force: demanded.into(),
-            force: force.into(),
-            avoidance: e.avoidance.into(),
-            neighbours: perception.neighbours.len() as u32,
-            id: self.id,
             leader_link: self.reference.link(),
-            ..Telemetry::default()
+            ..out.telemetry
         };
         // v̇ = g e3 − (T/m) R_Qᵀ(Q) e3 with the measured attitude: what the command does
         // now, not what F asks for once the attitude has followed (in a take-off the two
         // differ by metres per second squared, and a follower would copy the difference).
-        let acceleration = gravity - (shaped.thrust / self.mass) * (own.attitude * Vector3::z());
+        let acceleration = gravity - (out.thrust / self.mass) * (own.attitude * Vector3::z());
         self.beacon = self
             .reference
             .beacon(self.id, perception, &r, &acceleration);
-        Command::thrust_torque(
-            self.id,
-            perception.tick,
-            shaped.thrust,
-            attitude.torque.into(),
-        )
+        out.command
     }
 
     fn telemetry(&self) -> Telemetry {

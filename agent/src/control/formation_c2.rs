@@ -61,11 +61,9 @@ use swarm_schemas::GRAVITY_M_S2;
 use swarm_schemas::scenario::{C2Gains, QuadrotorParams};
 use swarm_schemas::wire::{Command, Telemetry};
 
-use super::attitude::{AttitudeGains, attitude_torque_rejecting, heading_error};
-use super::attitude_reference::AttitudeShaper;
-use super::command_filter::CommandFilter;
+use super::attitude::{AttitudeGains, KnownInertiaLoop};
+use super::cascade::{Cascade, Demand};
 use super::neighbourhood::Avoidance;
-use super::thrust_limits::limit;
 use super::translational_error::TranslationalError;
 use crate::controller::Controller;
 use crate::estimation::disturbance_observer::DisturbanceObserver;
@@ -92,13 +90,12 @@ struct Applied {
 /// Controller 2 of one vehicle.
 #[derive(Debug, Clone)]
 pub struct FormationC2 {
-    id: u32,
     gains: C2Gains,
     mass: f64,
-    inertia: Vector3<f64>,
     reference: ReferenceTrajectory,
     avoidance: Avoidance,
-    shaper: AttitudeShaper,
+    cascade: Cascade,
+    attitude: KnownInertiaLoop,
     period: f64,
     translation: ExtendedStateObserver,
     rotation: DisturbanceObserver,
@@ -126,10 +123,6 @@ impl FormationC2 {
         avoidance: Avoidance,
         period: f64,
     ) -> Self {
-        let filter = CommandFilter::new(
-            gains.attitude_filter.natural_frequency_rad_s,
-            gains.attitude_filter.damping,
-        );
         let inertia = Vector3::from(params.inertia_kg_m2);
         let o = &gains.observer;
         let slot = NeighbourSlot {
@@ -137,13 +130,18 @@ impl FormationC2 {
             last_tick: None,
         };
         FormationC2 {
-            id,
             gains,
             mass: params.mass_kg,
-            inertia,
             reference,
             avoidance,
-            shaper: AttitudeShaper::new(filter, period),
+            cascade: Cascade::new(id, gains.limits, &gains.attitude_filter, period),
+            attitude: KnownInertiaLoop {
+                gains: AttitudeGains {
+                    k3: gains.k3,
+                    k4: gains.k4,
+                },
+                inertia,
+            },
             period,
             translation: ExtendedStateObserver::new(o.velocity_bandwidth_rad_s, period),
             rotation: DisturbanceObserver::new(o.angular_disturbance_gain_1_s, inertia, period),
@@ -246,57 +244,36 @@ impl Controller for FormationC2 {
         let e = TranslationalError::new(k1, &own_estimated, &r, &estimated, Some(&self.avoidance));
         self.estimated = estimated;
         let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
-        let demanded =
-            k2 * e.velocity + gravity - e.virtual_velocity_rate + e.omega + velocity_disturbance;
-
         // F = g e3 + d̂_v + F_avoid + F_track; the base kept whole by the limits holds
         // station against the disturbance and collects every A and Ȧ term, as in C1.
-        let base = gravity + velocity_disturbance + e.avoidance_force(k1, k2);
-        let force = limit(&gains.limits, &base, &(demanded - base));
-
-        let shaped = self.shaper.shape(&force, &r, self.mass);
-        let reference = shaped.attitude;
-        let attitude_gains = AttitudeGains {
-            k3: gains.k3,
-            k4: gains.k4,
-        };
-        let attitude = attitude_torque_rejecting(
-            &attitude_gains,
-            &self.inertia,
-            &own.attitude,
-            &own.angular_velocity,
-            &reference,
-            &angular_disturbance,
+        let out = self.cascade.step(
+            &self.attitude.rejecting(angular_disturbance),
+            &Demand {
+                perception,
+                reference: &r,
+                error: &e,
+                // (4.63)
+                force: k2 * e.velocity + gravity - e.virtual_velocity_rate
+                    + e.omega
+                    + velocity_disturbance,
+                base: gravity + velocity_disturbance + e.avoidance_force(k1, k2),
+                mass: self.mass,
+            },
         );
 
         self.last_step = Some(perception.tick);
         self.applied = Applied {
-            thrust: shaped.thrust,
+            thrust: out.thrust,
             thrust_axis: axis,
-            torque: attitude.torque,
+            torque: out.torque,
         };
         self.telemetry = Telemetry {
-            tick: perception.tick,
-            position_error: e.position.into(),
-            velocity_error: e.velocity.into(),
-            heading_error: heading_error(&own.attitude, r.heading),
-            attitude_error: attitude.error.angle(),
-            demanded_force: demanded.into(),
-            force: force.into(),
-            avoidance: e.avoidance.into(),
             velocity_estimate: velocity.into(),
             velocity_disturbance_estimate: velocity_disturbance.into(),
             angular_disturbance_estimate: angular_disturbance.into(),
-            neighbours: perception.neighbours.len() as u32,
-            id: self.id,
-            ..Telemetry::default()
+            ..out.telemetry
         };
-        Command::thrust_torque(
-            self.id,
-            perception.tick,
-            shaped.thrust,
-            attitude.torque.into(),
-        )
+        out.command
     }
 
     fn telemetry(&self) -> Telemetry {

@@ -86,12 +86,10 @@ use swarm_schemas::wire::{Command, Telemetry};
 
 use super::adaptive_attitude::AdaptiveAttitude;
 use super::adaptive_backstepping::{AdaptationRates, AdaptiveBackstepping, Parametrization};
-use super::attitude::{AttitudeGains, AttitudeTracking, heading_error};
-use super::attitude_reference::AttitudeShaper;
-use super::command_filter::CommandFilter;
+use super::attitude::{AttitudeGains, AttitudeTracking};
+use super::cascade::{Cascade, Demand};
 use super::neighbourhood::Avoidance;
 use super::projection::ProjectedEstimate;
-use super::thrust_limits::limit;
 use super::translational_error::TranslationalError;
 use crate::controller::Controller;
 use crate::role::FormationReference;
@@ -243,7 +241,7 @@ pub struct FormationC3 {
     attitude: AdaptiveAttitude,
     /// ξ, the part of v_e the thrust limits cause (module doc).
     saturation: Vector3<f64>,
-    shaper: AttitudeShaper,
+    cascade: Cascade,
     period: f64,
     last: Option<C3Step>,
     telemetry: Telemetry,
@@ -290,10 +288,6 @@ impl FormationC3 {
             Parametrization::Inverse => 1.0 / setup.nominal_mass,
             Parametrization::Direct => setup.nominal_mass,
         };
-        let filter = CommandFilter::new(
-            setup.attitude_filter.natural_frequency_rad_s,
-            setup.attitude_filter.damping,
-        );
         FormationC3 {
             id,
             setup,
@@ -319,7 +313,7 @@ impl FormationC3 {
                 setup.attitude_rates,
             ),
             saturation: Vector3::zeros(),
-            shaper: AttitudeShaper::new(filter, period),
+            cascade: Cascade::new(id, setup.limits, &setup.attitude_filter, period),
             period,
             last: None,
             telemetry: Telemetry {
@@ -362,19 +356,21 @@ impl Controller for FormationC3 {
         let demanded = k2 * e.velocity + gravity - e.virtual_velocity_rate + e.omega + d_v;
         // Hover against gravity and the estimated disturbance, and the avoidance, are
         // kept whole by the limits; the tracking part is scaled.
-        let base = gravity + d_v + e.avoidance_force(k1, k2);
-        let force = limit(&self.setup.limits, &base, &(demanded - base));
-
-        let shaped = self
-            .shaper
-            .shape(&force, &r, self.translation.input_scale());
-        let reference = shaped.attitude;
-        let attitude = self
-            .attitude
-            .torque(&own.attitude, &own.angular_velocity, &reference);
+        let out = self.cascade.step(
+            &self.attitude,
+            &Demand {
+                perception,
+                reference: &r,
+                error: &e,
+                force: demanded,
+                base: gravity + d_v + e.avoidance_force(k1, k2),
+                mass: self.translation.input_scale(),
+            },
+        );
+        let (force, attitude) = (out.force, out.attitude);
 
         // The thrust vector u = T R_Qᵀ(Q) e3 as applied, with the measured attitude.
-        let thrust_vector = shaped.thrust * (own.attitude * Vector3::z());
+        let thrust_vector = out.thrust * (own.attitude * Vector3::z());
         let gain = self.translation.gain_estimate();
         self.last = Some(C3Step {
             translation: e,
@@ -386,22 +382,12 @@ impl Controller for FormationC3 {
             attitude_law: self.attitude,
         });
         self.telemetry = Telemetry {
-            tick: perception.tick,
-            position_error: e.position.into(),
-            velocity_error: e.velocity.into(),
-            heading_error: heading_error(&own.attitude, r.heading),
-            attitude_error: attitude.tracking.error.angle(),
-            demanded_force: demanded.into(),
-            force: force.into(),
-            avoidance: e.avoidance.into(),
             velocity_disturbance_estimate: d_v.into(),
             angular_disturbance_estimate: self.attitude.disturbance().into(),
             inverse_mass_estimate: gain,
             inverse_inertia_estimate: self.attitude.inverse_inertia().into(),
-            neighbours: perception.neighbours.len() as u32,
-            id: self.id,
             leader_link: self.reference.link(),
-            ..Telemetry::default()
+            ..out.telemetry
         };
         // v̇ = g e3 − θ1 u + d_v, estimated with the applied u (as for Controller 1).
         let acceleration = gravity - gain * thrust_vector + d_v;
@@ -429,13 +415,7 @@ impl Controller for FormationC3 {
         if let Some(step) = &mut self.last {
             step.projecting = projecting;
         }
-
-        Command::thrust_torque(
-            self.id,
-            perception.tick,
-            shaped.thrust,
-            attitude.torque.into(),
-        )
+        out.command
     }
 
     fn telemetry(&self) -> Telemetry {

@@ -5,6 +5,7 @@ pub mod adaptive_backstepping;
 pub mod attitude;
 pub mod attitude_reference;
 pub mod avoidance;
+pub mod cascade;
 pub mod command_filter;
 pub mod extraction;
 pub mod formation_c1;

@@ -22,20 +22,19 @@
 //!   evaluated with |cos θ| kept above a small floor: the thrust limits keep the pitch
 //!   far from the ±π/2 singularity that §3.2 removes with quaternions.
 
-use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Vector3};
 use swarm_schemas::GRAVITY_M_S2;
 use swarm_schemas::scenario::{Ch3EulerGains, QuadrotorParams};
 use swarm_schemas::wire::{Command, Telemetry};
 
-use super::attitude::{AttitudeGains, attitude_error, heading_error, wrap_angle};
-use super::attitude_reference::AttitudeShaper;
-use super::command_filter::CommandFilter;
+use super::attitude::{AttitudeGains, attitude_error, wrap_angle};
+use super::attitude_reference::Shaped;
+use super::cascade::{AttitudeLaw, Cascade, Demand, RotationalStep};
 use super::extraction::{EulerMotion, euler_rate_matrix, euler_rate_matrix_rate};
-use super::thrust_limits::limit;
 use super::translational_error::TranslationalError;
 use crate::controller::Controller;
 use crate::reference::ReferenceTrajectory;
-use crate::sensing::Perception;
+use crate::sensing::{OwnState, Perception};
 
 /// Smallest |cos θ| K_η is evaluated at (θ ≈ ±89.9°).
 const MIN_COS_PITCH: f64 = 1e-3;
@@ -104,15 +103,43 @@ pub fn euler_attitude_torque(
     }
 }
 
+/// The §3.1 tracker's rotational step: the Euler-angle loop for a known inertia diag(J).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EulerLoop {
+    pub gains: AttitudeGains,
+    /// Principal moments diag(J), kg m².
+    pub inertia: Vector3<f64>,
+}
+
+impl AttitudeLaw for EulerLoop {
+    type Output = EulerAttitudeOutput;
+
+    /// Thesis (3.20)–(3.29) on the filtered extraction (3.16)–(3.19).
+    fn step(&self, own: &OwnState, target: &Shaped) -> RotationalStep<EulerAttitudeOutput> {
+        let (roll, pitch, yaw) = own.attitude.euler_angles();
+        let out = euler_attitude_torque(
+            &self.gains,
+            &self.inertia,
+            &Vector3::new(roll, pitch, yaw),
+            &own.angular_velocity,
+            &target.motion,
+        );
+        RotationalStep {
+            torque: out.torque,
+            error: attitude_error(&target.attitude.attitude, &own.attitude),
+            output: out,
+        }
+    }
+}
+
 /// The §3.1 tracker of one vehicle.
 #[derive(Debug, Clone)]
 pub struct EulerTracker {
-    id: u32,
     gains: Ch3EulerGains,
     mass: f64,
-    inertia: Vector3<f64>,
     reference: ReferenceTrajectory,
-    shaper: AttitudeShaper,
+    cascade: Cascade,
+    attitude: EulerLoop,
     last: Option<EulerAttitudeOutput>,
     telemetry: Telemetry,
 }
@@ -126,17 +153,18 @@ impl EulerTracker {
         reference: ReferenceTrajectory,
         period: f64,
     ) -> Self {
-        let filter = CommandFilter::new(
-            gains.attitude_filter.natural_frequency_rad_s,
-            gains.attitude_filter.damping,
-        );
         EulerTracker {
-            id,
             gains,
             mass: params.mass_kg,
-            inertia: Vector3::from(params.inertia_kg_m2),
             reference,
-            shaper: AttitudeShaper::new(filter, period),
+            cascade: Cascade::new(id, gains.limits, &gains.attitude_filter, period),
+            attitude: EulerLoop {
+                gains: AttitudeGains {
+                    k3: gains.k3,
+                    k4: gains.k4,
+                },
+                inertia: Vector3::from(params.inertia_kg_m2),
+            },
             last: None,
             telemetry: Telemetry {
                 id,
@@ -153,45 +181,25 @@ impl EulerTracker {
 
 impl Controller for EulerTracker {
     fn step(&mut self, perception: &Perception) -> Command {
-        let Ch3EulerGains { k1, k2, k3, k4, .. } = self.gains;
-        let own = &perception.own;
+        let (k1, k2) = (self.gains.k1, self.gains.k2);
         let r = self.reference.at(perception.time_s);
-        let e = TranslationalError::new(k1, own, &r, &[], None);
+        let e = TranslationalError::new(k1, &perception.own, &r, &[], None);
         let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
-        // (3.13): F = k2 v_e + g e3 − α̇_v + p_e.
-        let demanded = k2 * e.velocity + gravity - e.virtual_velocity_rate + e.omega;
-        let force = limit(&self.gains.limits, &gravity, &(demanded - gravity));
-        // (3.16)–(3.19).
-        let shaped = self.shaper.shape(&force, &r, self.mass);
-        let reference = shaped.motion;
-        let (roll_now, pitch_now, yaw_now) = own.attitude.euler_angles();
-        let attitude = euler_attitude_torque(
-            &AttitudeGains { k3, k4 },
-            &self.inertia,
-            &Vector3::new(roll_now, pitch_now, yaw_now),
-            &own.angular_velocity,
-            &reference,
+        let out = self.cascade.step(
+            &self.attitude,
+            &Demand {
+                perception,
+                reference: &r,
+                error: &e,
+                // (3.13): F = k2 v_e + g e3 − α̇_v + p_e.
+                force: k2 * e.velocity + gravity - e.virtual_velocity_rate + e.omega,
+                base: gravity,
+                mass: self.mass,
+            },
         );
-        self.last = Some(attitude);
-        let desired: UnitQuaternion<f64> = shaped.attitude.attitude;
-        self.telemetry = Telemetry {
-            tick: perception.tick,
-            position_error: e.position.into(),
-            velocity_error: e.velocity.into(),
-            heading_error: heading_error(&own.attitude, r.heading),
-            attitude_error: attitude_error(&desired, &own.attitude).angle(),
-            demanded_force: demanded.into(),
-            force: force.into(),
-            neighbours: perception.neighbours.len() as u32,
-            id: self.id,
-            ..Telemetry::default()
-        };
-        Command::thrust_torque(
-            self.id,
-            perception.tick,
-            shaped.thrust,
-            attitude.torque.into(),
-        )
+        self.last = Some(out.attitude);
+        self.telemetry = out.telemetry;
+        out.command
     }
 
     fn telemetry(&self) -> Telemetry {
@@ -201,6 +209,8 @@ impl Controller for EulerTracker {
 
 #[cfg(test)]
 mod tests {
+    use nalgebra::UnitQuaternion;
+
     use super::*;
     use crate::control::attitude::tests::advance;
 

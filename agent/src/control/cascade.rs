@@ -1,0 +1,138 @@
+//! The quadrotor cascade every quadrotor law runs below its translational step: the
+//! demanded specific force F through the thrust limits (module `thrust_limits`), T and Q_d
+//! extracted and command-filtered (module `attitude_reference`), the law's own rotational
+//! step for the torque, and the step's telemetry and command.
+//!
+//! A law feeds it what only the law knows: its demanded F with the part the limits keep
+//! whole, the reference and errors it used, and the mass (known or estimated) that turns F
+//! into T. Its rotational step plugs in as an [`AttitudeLaw`]: the known-inertia loop of
+//! Controller 1 (module `attitude`), Controller 2's loop cancelling d̂_ω, the adaptive loop
+//! of Controllers 3 and 4 (module `adaptive_attitude`), or the Euler-angle loop of the §3.1
+//! tracker (module `tracker_euler`).
+
+use nalgebra::{UnitQuaternion, Vector3};
+use swarm_schemas::scenario::{CommandFilter as FilterSpec, ThrustLimits};
+use swarm_schemas::wire::{Command, Telemetry};
+
+use super::attitude::heading_error;
+use super::attitude_reference::{AttitudeShaper, Shaped};
+use super::command_filter::CommandFilter;
+use super::thrust_limits::limit;
+use super::translational_error::TranslationalError;
+use crate::reference::ReferencePoint;
+use crate::sensing::{OwnState, Perception};
+
+/// A quadrotor law's rotational step: the body torque that tracks the attitude reference
+/// the cascade extracted.
+pub trait AttitudeLaw {
+    /// What the law computed besides the torque (its errors, for an update law or a test).
+    type Output;
+
+    /// τ for the measured attitude and body rate in `own`, towards `target`.
+    fn step(&self, own: &OwnState, target: &Shaped) -> RotationalStep<Self::Output>;
+}
+
+/// What a rotational step hands back to the cascade.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RotationalStep<O> {
+    /// τ, N m, in the body frame.
+    pub torque: Vector3<f64>,
+    /// Q_e = Q_d⁻¹ ⊙ Q as the shortest rotation, whose angle the telemetry reports.
+    pub error: UnitQuaternion<f64>,
+    pub output: O,
+}
+
+/// What a translational law hands the cascade at one step.
+#[derive(Debug, Clone, Copy)]
+pub struct Demand<'a> {
+    pub perception: &'a Perception,
+    /// The reference of this step; its heading is ψ_d of the extraction.
+    pub reference: &'a ReferencePoint,
+    /// The errors the demand came from, for the telemetry.
+    pub error: &'a TranslationalError,
+    /// F as the law asks for it, m/s².
+    pub force: Vector3<f64>,
+    /// The part of `force` the limits keep whole: g e3 with any disturbance compensation
+    /// and the avoidance terms (module `thrust_limits`).
+    pub base: Vector3<f64>,
+    /// The mass in T = m‖F‖, kg: the known one, or the law's estimate.
+    pub mass: f64,
+}
+
+/// What one pass through the cascade produced.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cascaded<O> {
+    pub command: Command,
+    /// The fields every quadrotor law reports; a law adds its estimates.
+    pub telemetry: Telemetry,
+    /// F after the limits, m/s².
+    pub force: Vector3<f64>,
+    /// T, N.
+    pub thrust: f64,
+    /// τ, N m.
+    pub torque: Vector3<f64>,
+    /// The rotational step's own output.
+    pub attitude: O,
+}
+
+/// The cascade of one vehicle: its thrust limits and its attitude command filters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cascade {
+    id: u32,
+    limits: ThrustLimits,
+    shaper: AttitudeShaper,
+}
+
+impl Cascade {
+    /// Vehicle `id`'s cascade with `limits` on F and the roll and pitch filters of
+    /// `filter`, stepped every `period` seconds.
+    pub fn new(id: u32, limits: ThrustLimits, filter: &FilterSpec, period: f64) -> Self {
+        let filter = CommandFilter::new(filter.natural_frequency_rad_s, filter.damping);
+        Cascade {
+            id,
+            limits,
+            shaper: AttitudeShaper::new(filter, period),
+        }
+    }
+
+    /// One step from `demand` to the command, with `law` as the rotational step.
+    pub fn step<L: AttitudeLaw>(&mut self, law: &L, demand: &Demand) -> Cascaded<L::Output> {
+        let Demand {
+            perception,
+            reference,
+            error,
+            force: demanded,
+            base,
+            mass,
+        } = *demand;
+        let own = &perception.own;
+        let force = limit(&self.limits, &base, &(demanded - base));
+        let shaped = self.shaper.shape(&force, reference, mass);
+        let rotation = law.step(own, &shaped);
+        Cascaded {
+            command: Command::thrust_torque(
+                self.id,
+                perception.tick,
+                shaped.thrust,
+                rotation.torque.into(),
+            ),
+            telemetry: Telemetry {
+                tick: perception.tick,
+                position_error: error.position.into(),
+                velocity_error: error.velocity.into(),
+                heading_error: heading_error(&own.attitude, reference.heading),
+                attitude_error: rotation.error.angle(),
+                demanded_force: demanded.into(),
+                force: force.into(),
+                avoidance: error.avoidance.into(),
+                neighbours: perception.neighbours.len() as u32,
+                id: self.id,
+                ..Telemetry::default()
+            },
+            force,
+            thrust: shaped.thrust,
+            torque: rotation.torque,
+            attitude: rotation.output,
+        }
+    }
+}
