@@ -1,5 +1,5 @@
-//! The one interface between the runtime and the control laws: a perception in, a
-//! command out.
+//! The one interface between the runtime and the control laws: a perception in, and out
+//! everything the step produced (command, telemetry, a leader's beacon).
 
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::{C1Gains, C3Gains, ControllerSpec, Role, VehicleModel};
@@ -17,18 +17,21 @@ use crate::reference::ReferenceTrajectory;
 use crate::role::FormationReference;
 use crate::sensing::{Perception, Sensing, SensingError};
 
+/// Everything one control step produced.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step {
+    /// What the actuators get.
+    pub command: Command,
+    /// What the law computed, for the log.
+    pub telemetry: Telemetry,
+    /// A group leader's beacon for its followers; `None` for every other vehicle.
+    pub beacon: Option<Beacon>,
+}
+
 /// A vehicle's control law, stepped once per control period.
 pub trait Controller {
-    /// The command for the tick `perception` describes.
-    fn step(&mut self, perception: &Perception) -> Command;
-
-    /// What the last step computed.
-    fn telemetry(&self) -> Telemetry;
-
-    /// A group leader's beacon from the last step; `None` for every other vehicle.
-    fn beacon(&self) -> Option<Beacon> {
-        None
-    }
+    /// The step for the tick `perception` describes.
+    fn step(&mut self, perception: &Perception) -> Step;
 }
 
 /// What an agent runs: its sensing layer and its controller, built from the scenario,
@@ -162,7 +165,7 @@ impl Agent {
         header: &FrameHeader,
         frame: &[VehicleState],
         perception: &mut Perception,
-    ) -> Result<Command, SensingError> {
+    ) -> Result<Step, SensingError> {
         self.sensing.perceive(header, frame, perception)?;
         if let Some((_, inbox)) = &self.leader {
             self.sensing

@@ -12,4 +12,4 @@ pub mod reference_follower;
 pub mod role;
 pub mod sensing;
 
-pub use controller::{Agent, Controller};
+pub use controller::{Agent, Controller, Step};

@@ -248,14 +248,14 @@ impl AgentProcess<'_> {
             self.take_beacons(&mut agent)?;
             let stepped = agent.step(&header, sample.payload(), &mut perception);
             drop(sample);
-            let command = stepped.map_err(|source| NodeError::Sensing {
+            let step = stepped.map_err(|source| NodeError::Sensing {
                 run: self.run.clone(),
                 id: self.id,
                 tick: header.tick,
                 source,
             })?;
             if let (Some((service, publisher, log)), Some(beacon)) =
-                (&self.ports.beacon_out, agent.controller.beacon())
+                (&self.ports.beacon_out, step.beacon)
             {
                 if let Err(e) = publisher.send_copy(beacon) {
                     return Err(self.transport(service, "sending", e));
@@ -264,11 +264,11 @@ impl AgentProcess<'_> {
                     return Err(self.send_failure(&self.services.beacon_log, e));
                 }
             }
-            if let Err(e) = self.ports.commands.send_copy(command) {
+            if let Err(e) = self.ports.commands.send_copy(step.command) {
                 return Err(self.send_failure(&self.services.command, e));
             }
             self.commands += 1;
-            if let Err(e) = self.ports.telemetry.send_copy(agent.controller.telemetry()) {
+            if let Err(e) = self.ports.telemetry.send_copy(step.telemetry) {
                 return Err(self.send_failure(&self.services.telemetry, e));
             }
             if let Err(e) = self.ports.command_ready.notify() {

@@ -39,13 +39,13 @@ pub fn run(scenario: &Scenario, progress: &mut dyn Progress) -> Summary {
         safety.observe(world.time_s(), &frame);
         progress.frame(&header, &frame);
         for agent in &mut agents {
-            let command = agent
+            let step = agent
                 .step(&header, &frame, &mut perception)
                 .expect("the world's frame holds every vehicle");
-            progress.telemetry(perception.time_s, &agent.controller.telemetry());
-            beacons.extend(agent.controller.beacon());
+            progress.telemetry(perception.time_s, &step.telemetry);
+            beacons.extend(step.beacon);
             // A rejected command is counted by the world, which holds the previous one.
-            let _ = world.apply(&command);
+            let _ = world.apply(&step.command);
         }
         for beacon in beacons.drain(..) {
             for agent in &mut agents {

@@ -46,7 +46,7 @@ fn in_process_frames(scenario: &Scenario) -> Vec<Vec<VehicleState>> {
                 .sensing
                 .perceive(&header, &frame, &mut perception)
                 .unwrap();
-            let command = agent.controller.step(&perception);
+            let command = agent.controller.step(&perception).command;
             let _ = world.apply(&command);
         }
         world.step();

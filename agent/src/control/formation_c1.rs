@@ -22,13 +22,13 @@
 use nalgebra::Vector3;
 use swarm_schemas::GRAVITY_M_S2;
 use swarm_schemas::scenario::{C1Gains, QuadrotorParams};
-use swarm_schemas::wire::{Beacon, Command, Telemetry};
+use swarm_schemas::wire::Telemetry;
 
 use super::attitude::{AttitudeGains, KnownInertiaLoop};
 use super::cascade::{Cascade, Demand};
 use super::neighbourhood::Avoidance;
 use super::translational_error::TranslationalError;
-use crate::controller::Controller;
+use crate::controller::{Controller, Step};
 use crate::role::FormationReference;
 use crate::sensing::Perception;
 
@@ -42,8 +42,6 @@ pub struct FormationC1 {
     avoidance: Avoidance,
     cascade: Cascade,
     attitude: KnownInertiaLoop,
-    telemetry: Telemetry,
-    beacon: Option<Beacon>,
 }
 
 impl FormationC1 {
@@ -71,17 +69,12 @@ impl FormationC1 {
                 },
                 inertia: Vector3::from(params.inertia_kg_m2),
             },
-            telemetry: Telemetry {
-                id,
-                ..Telemetry::default()
-            },
-            beacon: None,
         }
     }
 }
 
 impl Controller for FormationC1 {
-    fn step(&mut self, perception: &Perception) -> Command {
+    fn step(&mut self, perception: &Perception) -> Step {
         let (k1, k2) = (self.gains.k1, self.gains.k2);
         let own = &perception.own;
         let r = self.reference.at(perception);
@@ -101,25 +94,19 @@ impl Controller for FormationC1 {
                 mass: self.mass,
             },
         );
-        self.telemetry = Telemetry {
-            leader_link: self.reference.link(),
-            ..out.telemetry
-        };
         // v̇ = g e3 − (T/m) R_Qᵀ(Q) e3 with the measured attitude: what the command does
         // now, not what F asks for once the attitude has followed (in a take-off the two
         // differ by metres per second squared, and a follower would copy the difference).
         let acceleration = gravity - (out.thrust / self.mass) * (own.attitude * Vector3::z());
-        self.beacon = self
-            .reference
-            .beacon(self.id, perception, &r, &acceleration);
-        out.command
-    }
-
-    fn telemetry(&self) -> Telemetry {
-        self.telemetry
-    }
-
-    fn beacon(&self) -> Option<Beacon> {
-        self.beacon
+        Step {
+            command: out.command,
+            telemetry: Telemetry {
+                leader_link: self.reference.link(),
+                ..out.telemetry
+            },
+            beacon: self
+                .reference
+                .beacon(self.id, perception, &r, &acceleration),
+        }
     }
 }

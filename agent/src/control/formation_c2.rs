@@ -59,13 +59,13 @@
 use nalgebra::{UnitQuaternion, Vector3};
 use swarm_schemas::GRAVITY_M_S2;
 use swarm_schemas::scenario::{C2Gains, QuadrotorParams};
-use swarm_schemas::wire::{Command, Telemetry};
+use swarm_schemas::wire::Telemetry;
 
 use super::attitude::{AttitudeGains, KnownInertiaLoop};
 use super::cascade::{Cascade, Demand};
 use super::neighbourhood::Avoidance;
 use super::translational_error::TranslationalError;
-use crate::controller::Controller;
+use crate::controller::{Controller, Step};
 use crate::estimation::disturbance_observer::DisturbanceObserver;
 use crate::estimation::extended_state_observer::ExtendedStateObserver;
 use crate::reference::ReferenceTrajectory;
@@ -108,7 +108,6 @@ pub struct FormationC2 {
     /// last; a realtime agent may skip frames, and the observers then predict over the
     /// periods actually elapsed.
     last_step: Option<u64>,
-    telemetry: Telemetry,
 }
 
 impl FormationC2 {
@@ -153,10 +152,6 @@ impl FormationC2 {
                 torque: Vector3::zeros(),
             },
             last_step: None,
-            telemetry: Telemetry {
-                id,
-                ..Telemetry::default()
-            },
         }
     }
 
@@ -198,7 +193,7 @@ fn thrust_axis(attitude: &UnitQuaternion<f64>) -> Vector3<f64> {
 }
 
 impl Controller for FormationC2 {
-    fn step(&mut self, perception: &Perception) -> Command {
+    fn step(&mut self, perception: &Perception) -> Step {
         let gains = self.gains;
         let (k1, k2) = (gains.k1, gains.k2);
         let own = &perception.own;
@@ -267,17 +262,16 @@ impl Controller for FormationC2 {
             thrust_axis: axis,
             torque: out.torque,
         };
-        self.telemetry = Telemetry {
-            velocity_estimate: velocity.into(),
-            velocity_disturbance_estimate: velocity_disturbance.into(),
-            angular_disturbance_estimate: angular_disturbance.into(),
-            ..out.telemetry
-        };
-        out.command
-    }
-
-    fn telemetry(&self) -> Telemetry {
-        self.telemetry
+        Step {
+            command: out.command,
+            telemetry: Telemetry {
+                velocity_estimate: velocity.into(),
+                velocity_disturbance_estimate: velocity_disturbance.into(),
+                angular_disturbance_estimate: angular_disturbance.into(),
+                ..out.telemetry
+            },
+            beacon: None,
+        }
     }
 }
 
@@ -357,15 +351,15 @@ mod tests {
         let mut perception = Perception::with_capacity(0);
         perception.own.position = Vector3::new(0.0, 0.0, -3.0);
         perception.own.attitude = UnitQuaternion::new_unchecked(Quaternion::identity());
-        let mut command = c2.step(&perception);
+        let mut step = c2.step(&perception);
         for tick in 1..500 {
             perception.tick = tick;
             perception.time_s = tick as f64 * 0.002;
-            command = c2.step(&perception);
+            step = c2.step(&perception);
         }
-        assert!((command.thrust - params.mass_kg * GRAVITY_M_S2).abs() < 1e-9);
-        assert!(Vector3::from(command.vector).norm() < 1e-12);
-        let t = c2.telemetry();
+        assert!((step.command.thrust - params.mass_kg * GRAVITY_M_S2).abs() < 1e-9);
+        assert!(Vector3::from(step.command.vector).norm() < 1e-12);
+        let t = step.telemetry;
         assert!(Vector3::from(t.velocity_estimate).norm() < 1e-12);
         assert!(Vector3::from(t.velocity_disturbance_estimate).norm() < 1e-9);
         assert!(Vector3::from(t.angular_disturbance_estimate).norm() < 1e-12);

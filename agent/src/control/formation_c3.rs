@@ -82,7 +82,7 @@ use swarm_schemas::GRAVITY_M_S2;
 use swarm_schemas::scenario::{
     C3Gains, CommandFilter as FilterSpec, QuadrotorParams, ThrustLimits,
 };
-use swarm_schemas::wire::{Command, Telemetry};
+use swarm_schemas::wire::Telemetry;
 
 use super::adaptive_attitude::AdaptiveAttitude;
 use super::adaptive_backstepping::{AdaptationRates, AdaptiveBackstepping, Parametrization};
@@ -91,10 +91,9 @@ use super::cascade::{Cascade, Demand};
 use super::neighbourhood::Avoidance;
 use super::projection::ProjectedEstimate;
 use super::translational_error::TranslationalError;
-use crate::controller::Controller;
+use crate::controller::{Controller, Step};
 use crate::role::FormationReference;
 use crate::sensing::Perception;
-use swarm_schemas::wire::Beacon;
 
 /// How an adaptive tracker is set up: gains, parametrisation, starting estimates, bounds
 /// and rates. Controller 3 and the §3.2 tracker (module `tracker_quaternion`) differ
@@ -244,8 +243,6 @@ pub struct FormationC3 {
     cascade: Cascade,
     period: f64,
     last: Option<C3Step>,
-    telemetry: Telemetry,
-    beacon: Option<Beacon>,
 }
 
 /// Height above the ground (m) below which a vehicle counts as resting on it.
@@ -316,11 +313,6 @@ impl FormationC3 {
             cascade: Cascade::new(id, setup.limits, &setup.attitude_filter, period),
             period,
             last: None,
-            telemetry: Telemetry {
-                id,
-                ..Telemetry::default()
-            },
-            beacon: None,
         }
     }
 
@@ -343,7 +335,7 @@ impl FormationC3 {
 }
 
 impl Controller for FormationC3 {
-    fn step(&mut self, perception: &Perception) -> Command {
+    fn step(&mut self, perception: &Perception) -> Step {
         let AdaptiveSetup { k1, k2, .. } = self.setup;
         let own = &perception.own;
         let r = self.reference.at(perception);
@@ -381,7 +373,7 @@ impl Controller for FormationC3 {
             translation_law: self.translation,
             attitude_law: self.attitude,
         });
-        self.telemetry = Telemetry {
+        let telemetry = Telemetry {
             velocity_disturbance_estimate: d_v.into(),
             angular_disturbance_estimate: self.attitude.disturbance().into(),
             inverse_mass_estimate: gain,
@@ -391,7 +383,7 @@ impl Controller for FormationC3 {
         };
         // v̇ = g e3 − θ1 u + d_v, estimated with the applied u (as for Controller 1).
         let acceleration = gravity - gain * thrust_vector + d_v;
-        self.beacon = self
+        let beacon = self
             .reference
             .beacon(self.id, perception, &r, &acceleration);
 
@@ -415,14 +407,10 @@ impl Controller for FormationC3 {
         if let Some(step) = &mut self.last {
             step.projecting = projecting;
         }
-        out.command
-    }
-
-    fn telemetry(&self) -> Telemetry {
-        self.telemetry
-    }
-
-    fn beacon(&self) -> Option<Beacon> {
-        self.beacon
+        Step {
+            command: out.command,
+            telemetry,
+            beacon,
+        }
     }
 }

@@ -35,11 +35,11 @@
 use nalgebra::Vector3;
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::C5Gains;
-use swarm_schemas::wire::{Beacon, Command, Telemetry};
+use swarm_schemas::wire::{Command, Telemetry};
 
 use super::neighbourhood::Avoidance;
 use super::translational_error::TranslationalError;
-use crate::controller::Controller;
+use crate::controller::{Controller, Step};
 use crate::role::FormationReference;
 use crate::sensing::Perception;
 
@@ -51,8 +51,6 @@ pub struct FormationC5 {
     mass: f64,
     reference: FormationReference,
     avoidance: Avoidance,
-    telemetry: Telemetry,
-    beacon: Option<Beacon>,
 }
 
 impl FormationC5 {
@@ -64,17 +62,12 @@ impl FormationC5 {
             mass,
             reference: FormationReference::for_vehicle(scenario, id),
             avoidance: Avoidance::for_vehicle(scenario, id),
-            telemetry: Telemetry {
-                id,
-                ..Telemetry::default()
-            },
-            beacon: None,
         }
     }
 }
 
 impl Controller for FormationC5 {
-    fn step(&mut self, perception: &Perception) -> Command {
+    fn step(&mut self, perception: &Perception) -> Step {
         let (k1, k2) = (self.gains.k1, self.gains.k2);
         let r = self.reference.at(perception);
         let e = TranslationalError::new(
@@ -86,7 +79,7 @@ impl Controller for FormationC5 {
         );
         // (4.180), (4.188)
         let force: Vector3<f64> = -k2 * e.velocity + e.virtual_velocity_rate - e.omega;
-        self.telemetry = Telemetry {
+        let telemetry = Telemetry {
             tick: perception.tick,
             position_error: e.position.into(),
             velocity_error: e.velocity.into(),
@@ -103,16 +96,11 @@ impl Controller for FormationC5 {
             leader_link: self.reference.link(),
             ..Telemetry::default()
         };
-        self.beacon = self.reference.beacon(self.id, perception, &r, &force);
-        // The thesis's F is an acceleration (4.164); the wire carries newtons.
-        Command::force(self.id, perception.tick, (self.mass * force).into())
-    }
-
-    fn telemetry(&self) -> Telemetry {
-        self.telemetry
-    }
-
-    fn beacon(&self) -> Option<Beacon> {
-        self.beacon
+        Step {
+            // The thesis's F is an acceleration (4.164); the wire carries newtons.
+            command: Command::force(self.id, perception.tick, (self.mass * force).into()),
+            telemetry,
+            beacon: self.reference.beacon(self.id, perception, &r, &force),
+        }
     }
 }

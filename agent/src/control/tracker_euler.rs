@@ -25,14 +25,13 @@
 use nalgebra::{Matrix3, Vector3};
 use swarm_schemas::GRAVITY_M_S2;
 use swarm_schemas::scenario::{Ch3EulerGains, QuadrotorParams};
-use swarm_schemas::wire::{Command, Telemetry};
 
 use super::attitude::{AttitudeGains, attitude_error, wrap_angle};
 use super::attitude_reference::Shaped;
 use super::cascade::{AttitudeLaw, Cascade, Demand, RotationalStep};
 use super::extraction::{EulerMotion, euler_rate_matrix, euler_rate_matrix_rate};
 use super::translational_error::TranslationalError;
-use crate::controller::Controller;
+use crate::controller::{Controller, Step};
 use crate::reference::ReferenceTrajectory;
 use crate::sensing::{OwnState, Perception};
 
@@ -141,7 +140,6 @@ pub struct EulerTracker {
     cascade: Cascade,
     attitude: EulerLoop,
     last: Option<EulerAttitudeOutput>,
-    telemetry: Telemetry,
 }
 
 impl EulerTracker {
@@ -166,10 +164,6 @@ impl EulerTracker {
                 inertia: Vector3::from(params.inertia_kg_m2),
             },
             last: None,
-            telemetry: Telemetry {
-                id,
-                ..Telemetry::default()
-            },
         }
     }
 
@@ -180,7 +174,7 @@ impl EulerTracker {
 }
 
 impl Controller for EulerTracker {
-    fn step(&mut self, perception: &Perception) -> Command {
+    fn step(&mut self, perception: &Perception) -> Step {
         let (k1, k2) = (self.gains.k1, self.gains.k2);
         let r = self.reference.at(perception.time_s);
         let e = TranslationalError::new(k1, &perception.own, &r, &[], None);
@@ -198,12 +192,11 @@ impl Controller for EulerTracker {
             },
         );
         self.last = Some(out.attitude);
-        self.telemetry = out.telemetry;
-        out.command
-    }
-
-    fn telemetry(&self) -> Telemetry {
-        self.telemetry
+        Step {
+            command: out.command,
+            telemetry: out.telemetry,
+            beacon: None,
+        }
     }
 }
 

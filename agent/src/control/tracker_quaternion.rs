@@ -29,14 +29,13 @@
 //!   none.
 
 use swarm_schemas::scenario::{Ch3QuaternionGains, QuadrotorParams};
-use swarm_schemas::wire::{Command, Telemetry};
 
 use nalgebra::{Vector1, Vector2, Vector3};
 
 use super::adaptive_backstepping::{AdaptationRates, Parametrization};
 use super::attitude::AttitudeGains;
 use super::formation_c3::{AdaptiveSetup, FormationC3};
-use crate::controller::Controller;
+use crate::controller::{Controller, Step};
 use crate::reference::ReferenceTrajectory;
 use crate::role::FormationReference;
 use crate::sensing::Perception;
@@ -104,11 +103,7 @@ fn setup(gains: &Ch3QuaternionGains, params: &QuadrotorParams) -> AdaptiveSetup 
 }
 
 impl Controller for QuaternionTracker {
-    fn step(&mut self, perception: &Perception) -> Command {
+    fn step(&mut self, perception: &Perception) -> Step {
         self.0.step(perception)
-    }
-
-    fn telemetry(&self) -> Telemetry {
-        self.0.telemetry()
     }
 }

@@ -300,7 +300,7 @@ fn lyapunov_run(period: f64) -> LyapunovFigures {
         sensing
             .perceive(&world.header(), &frame, &mut perception)
             .expect("the frame holds the vehicle");
-        let command = controller.step(&perception);
+        let command = controller.step(&perception).command;
         world.apply(&command).expect("a finite command");
         let step = controller.last_step().expect("stepped");
         let t = perception.time_s;
@@ -439,14 +439,10 @@ fn ideal_attitude_run(period: f64) -> IdealFigures {
         perception.time_s = tick as f64 * period;
         perception.own.position = position;
         perception.own.velocity = Some(velocity);
-        let force = {
-            let mut probe = controller.clone();
-            probe.step(&perception);
-            Vector3::from(probe.telemetry().force)
-        };
+        let force = Vector3::from(controller.clone().step(&perception).telemetry.force);
         perception.own.attitude = UnitQuaternion::rotation_between(&Vector3::z(), &force)
             .expect("F points up, never opposite to e3");
-        let command = controller.step(&perception);
+        let command = controller.step(&perception).command;
         let step = controller.last_step().expect("stepped");
         assert!(
             !step.limited,
