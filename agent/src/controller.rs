@@ -2,7 +2,7 @@
 //! everything the step produced (command, telemetry, a leader's beacon).
 
 use swarm_schemas::Scenario;
-use swarm_schemas::scenario::{C1Gains, C3Gains, ControllerSpec, Role, VehicleModel};
+use swarm_schemas::scenario::{ControllerSpec, Role, VehicleModel};
 use swarm_schemas::wire::{Beacon, Command, FrameHeader, Telemetry, VehicleState};
 
 use crate::beacon::BeaconInbox;
@@ -55,8 +55,8 @@ impl Agent {
         let period = scenario.timing.control_period_s;
         let controller: Box<dyn Controller + Send> =
             match (&scenario.controller, &scenario.fleet.model) {
-                (ControllerSpec::C1(gains), VehicleModel::Quadrotor(params)) => Box::new(
-                    FormationC1::new(id, *gains, params, reference(), avoidance(), period),
+                (ControllerSpec::C1(g), VehicleModel::Quadrotor(params)) => Box::new(
+                    FormationC1::new(scenario, id, g.k1, g.k2, &g.attitude, params),
                 ),
                 (ControllerSpec::C2(gains), VehicleModel::Quadrotor(params)) => {
                     Box::new(FormationC2::new(
@@ -69,54 +69,29 @@ impl Agent {
                         period,
                     ))
                 }
-                (ControllerSpec::C3(gains), VehicleModel::Quadrotor(params)) => Box::new(
-                    FormationC3::new(id, gains, params, reference(), avoidance(), period),
-                ),
-                (ControllerSpec::C4(g), VehicleModel::Quadrotor(params)) => {
-                    let gains = C3Gains {
-                        k1: g.k1,
-                        k2: g.k2,
-                        k3: g.k3,
-                        k4: g.k4,
-                        adaptation: g.adaptation,
-                        limits: g.limits,
-                        attitude_filter: g.attitude_filter,
-                    };
-                    Box::new(FormationC3::new(
-                        id,
-                        &gains,
-                        params,
-                        reference(),
-                        avoidance(),
-                        period,
-                    ))
-                }
+                (
+                    ControllerSpec::C3(gains) | ControllerSpec::C4(gains),
+                    VehicleModel::Quadrotor(params),
+                ) => Box::new(FormationC3::new(
+                    id,
+                    gains,
+                    params,
+                    reference(),
+                    avoidance(),
+                    period,
+                )),
                 (ControllerSpec::C5(gains), VehicleModel::PointMass(params)) => {
                     Box::new(FormationC5::new(scenario, id, *gains, params.mass_kg))
                 }
                 (ControllerSpec::C5(g), VehicleModel::Quadrotor(params)) => {
-                    let a = g
+                    let attitude = g
                         .attitude
+                        .as_ref()
                         .expect("validation: c5 on quadrotors has an attitude loop");
-                    let gains = C1Gains {
-                        k1: g.k1,
-                        k2: g.k2,
-                        k3: a.k3,
-                        k4: a.k4,
-                        limits: a.limits,
-                        attitude_filter: a.attitude_filter,
-                    };
-                    Box::new(FormationC1::new(
-                        id,
-                        gains,
-                        params,
-                        reference(),
-                        avoidance(),
-                        period,
-                    ))
+                    Box::new(FormationC1::new(scenario, id, g.k1, g.k2, attitude, params))
                 }
                 (ControllerSpec::Ch3Euler(gains), VehicleModel::Quadrotor(params)) => {
-                    Box::new(EulerTracker::new(id, *gains, params, trajectory(), period))
+                    Box::new(EulerTracker::new(id, gains, params, trajectory(), period))
                 }
                 (ControllerSpec::Ch3Quaternion(gains), VehicleModel::Quadrotor(params)) => {
                     Box::new(QuaternionTracker::new(

@@ -196,6 +196,7 @@ motion = { rotation_rad = { rate = 0.1 } }
 kind = "c1"
 k1 = 1.0
 k2 = 2.0
+[controller.attitude]
 k3 = 5.0
 k4 = 2.0
 limits = { min_vertical_m_s2 = 2.9, max_tilt_rad = 0.6, max_m_s2 = 30.0 }

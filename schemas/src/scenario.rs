@@ -265,7 +265,9 @@ impl FormationSpec {
     }
 }
 
-/// Which formation controller every agent runs, with its gains.
+/// Which formation controller every agent runs, with its gains. Every quadrotor law
+/// writes its translational gains k1, k2 in `[controller]` and the cascade under its force
+/// law in `[controller.attitude]` ([`AttitudeLoop`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ControllerSpec {
@@ -277,15 +279,16 @@ pub enum ControllerSpec {
     /// Controller 3: adaptive backstepping with projection for unknown mass, inertia and
     /// disturbances, thesis (4.87)–(4.110) with the update laws rederived (DESIGN.md).
     C3(C3Gains),
-    /// Controller 4: adaptive leader–follower formation of quadrotors with two-sided
-    /// avoidance, thesis (4.116)–(4.157), its update laws as in Controller 3.
-    C4(C4Gains),
+    /// Controller 4: Controller 3's law on leader–follower groups of quadrotors with the
+    /// two-sided avoidance of `[avoidance.two_sided]`, thesis (4.116)–(4.157).
+    C4(C3Gains),
     /// Controller 5: leader–follower formation of point-mass vehicles with two-sided
     /// avoidance of neighbours and obstacles, thesis (4.164)–(4.189); on quadrotors with
-    /// `attitude` set, its force law is the outer loop of extraction and attitude control.
+    /// `attitude` set, its force law is the outer loop of Controller 1's cascade.
     C5(C5Gains),
-    /// Thesis §3.1: single-vehicle Euler-angle backstepping tracker, (3.4)–(3.29).
-    Ch3Euler(Ch3EulerGains),
+    /// Thesis §3.1: single-vehicle Euler-angle backstepping tracker, (3.4)–(3.29):
+    /// Controller 1's translational law without neighbours over an Euler-angle loop.
+    Ch3Euler(C1Gains),
     /// Thesis §3.2: single-vehicle adaptive quaternion tracker, (3.36)–(3.44).
     Ch3Quaternion(Ch3QuaternionGains),
 }
@@ -310,56 +313,40 @@ impl ControllerSpec {
         !matches!(self, ControllerSpec::C2(_))
     }
 
-    /// The two-sided avoidance of a leader–follower controller (c4, c5); `None` for the
-    /// virtual-structure ones, which use the one-sided β between all pairs.
-    pub fn two_sided(&self) -> Option<TwoSided> {
-        match self {
-            ControllerSpec::C4(g) => Some(TwoSided {
-                delta_m2: g.delta_m2,
-                avoidance_gain: g.avoidance_gain,
-                pull: g.pull,
-            }),
-            ControllerSpec::C5(g) => Some(TwoSided {
-                delta_m2: g.delta_m2,
-                avoidance_gain: g.avoidance_gain,
-                pull: g.pull,
-            }),
-            _ => None,
-        }
+    /// Whether the controller runs leader–follower groups with the two-sided β (c4, c5);
+    /// the virtual-structure ones use the one-sided β between all pairs.
+    pub fn leader_follower(&self) -> bool {
+        matches!(self, ControllerSpec::C4(_) | ControllerSpec::C5(_))
     }
 }
 
-/// Gains and limits of Controller 1.
+/// Gains of Controller 1 (thesis §4.2), and of the §3.1 tracker, whose translational law
+/// is Controller 1's for one vehicle (Ω = p_e).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct C1Gains {
-    /// Position gain of (4.18); thesis 1.
+    /// k1 > 0 of the virtual control α_v = −k1 Ω + ṗ_d (4.18), (3.8): the rate, 1/s, at
+    /// which the position error closes. Thesis 1 (2 in §3.1.3).
     pub k1: f64,
-    /// Velocity gain of (4.21); thesis 2.
+    /// k2 > 0 of F = k2 v_e + g e3 − α̇_v + Ω (4.21), (3.13): the rate, 1/s, at which the
+    /// velocity error closes. Thesis 2 (3 in §3.1.3).
     pub k2: f64,
-    /// Attitude gain of (4.29); thesis 5.
-    pub k3: f64,
-    /// Angular-rate gain of (4.32); thesis 2.
-    pub k4: f64,
-    pub limits: ThrustLimits,
-    pub attitude_filter: CommandFilter,
+    /// The cascade under F: (4.22)–(4.32), or the Euler-angle loop (3.16)–(3.29).
+    pub attitude: AttitudeLoop,
 }
 
-/// Gains, observers and limits of Controller 2 (thesis §4.3).
+/// Gains and observers of Controller 2 (thesis §4.3).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct C2Gains {
-    /// Position gain of (4.60); thesis 1.
+    /// k1 > 0 of α_v = −k1 Ω + ṗ_d (4.60), 1/s. Thesis 1.
     pub k1: f64,
-    /// Velocity gain of (4.63); thesis 2.
+    /// k2 > 0 of F = k2 v_e + g e3 − α̇_v + Ω + d̂_v (4.63), 1/s. Thesis 2.
     pub k2: f64,
-    /// Attitude gain of (4.71); thesis 5.
-    pub k3: f64,
-    /// Angular-rate gain of (4.74); thesis 2.
-    pub k4: f64,
     pub observer: C2Observers,
-    pub limits: ThrustLimits,
-    pub attitude_filter: CommandFilter,
+    /// The cascade under F, (4.64)–(4.74), with the d̂_ω of the disturbance observer
+    /// cancelled in the torque.
+    pub attitude: AttitudeLoop,
 }
 
 /// The observers of Controller 2. Each bandwidth times the control period must be at
@@ -378,21 +365,19 @@ pub struct C2Observers {
     pub angular_disturbance_gain_1_s: f64,
 }
 
-/// Gains, adaptation and limits of Controller 3 (thesis §4.4).
+/// Gains and adaptation of Controller 3 (thesis §4.4), and of Controller 4 (§4.5), which
+/// runs the same law on leader–follower references.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct C3Gains {
-    /// Position gain of (4.93); thesis 1.
+    /// k1 > 0 of α_v = −k1 Ω + ṗ_d (4.93), (4.128)/(4.137), 1/s. Thesis 1 (3 in §4.5.3).
     pub k1: f64,
-    /// Velocity gain of (4.96); thesis 2.
+    /// k2 > 0 of F̂ = k2 v_e + g e3 − α̇_v + Ω + d̂_v (4.96), (4.131)/(4.140), 1/s.
+    /// Thesis 2.
     pub k2: f64,
-    /// Attitude gain of (4.105); thesis 5.
-    pub k3: f64,
-    /// Angular-rate gain of (4.108); thesis 2.
-    pub k4: f64,
     pub adaptation: C3Adaptation,
-    pub limits: ThrustLimits,
-    pub attitude_filter: CommandFilter,
+    /// The cascade under F̂, (4.98)–(4.109), with the adaptive torque law.
+    pub attitude: AttitudeLoop,
 }
 
 /// Adaptation rates and projection bounds of Controller 3, which estimates θ1 = 1/m and
@@ -435,116 +420,53 @@ pub struct C3Adaptation {
     pub max_angular_disturbance_rad_s2: Option<f64>,
 }
 
-/// The two-sided β of (4.120)/(4.169) that Controllers 4 and 5 use: a push near the
-/// safety distance α^S (`avoidance.safety_radius_m`) and a pull near the sensing edge α^R
-/// (`sensing.radius_m`). Its fields are written in the `[controller]` table itself.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TwoSided {
-    /// δ of (4.169): width of the push zone (α^S, α^S + δ) and of the pull zone
-    /// (α^R − δ, α^R), in α = ½‖p‖² units (m²), since (4.169) adds it to α.
-    pub delta_m2: f64,
-    /// k_β of (4.169); the thesis gives no value.
-    pub avoidance_gain: f64,
-    /// Whether the pull acts between a follower and its leader (the only pairs that
-    /// pull; module `neighbourhood` of the agent crate says why); `false` keeps only the
-    /// push (a comparison run, not the thesis's law). Obstacles never pull.
-    pub pull: bool,
-}
-
-fn pull_default() -> bool {
-    true
-}
-
 /// Gains of Controller 5 (thesis §4.6).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct C5Gains {
-    /// Position gain of (4.177)/(4.185); thesis 2.
+    /// k1 > 0 of α_v = −k1 Ω + ṗ_d (4.177)/(4.185), 1/s. Thesis 2.
     pub k1: f64,
-    /// Velocity gain of (4.180)/(4.188); thesis 5.
+    /// k2 > 0 of F = −k2 v_e + α̇_v − Ω (4.180)/(4.188), 1/s. Thesis 5.
     pub k2: f64,
-    /// δ of the two-sided β ([`TwoSided::delta_m2`]), m².
-    pub delta_m2: f64,
-    /// k_β ([`TwoSided::avoidance_gain`]).
-    pub avoidance_gain: f64,
-    /// [`TwoSided::pull`]; default true.
-    #[serde(default = "pull_default")]
-    pub pull: bool,
-    /// The attitude loop that turns the force law into thrust and torque on quadrotors
-    /// (required there, refused on point masses): Controller 1's extraction, filter and
-    /// attitude control (4.22)–(4.32) with the known nominal model.
+    /// The cascade that turns the force law into thrust and torque on quadrotors
+    /// (required there, refused on point masses): Controller 1's, (4.22)–(4.32), with
+    /// the known nominal model.
     #[serde(default)]
     pub attitude: Option<AttitudeLoop>,
 }
 
-/// Gains and limits of an attitude loop under a force law (Controller 5 on quadrotors).
+/// The cascade under a quadrotor force law, `[controller.attitude]`: the bounds on the
+/// specific force F, the command filter on the extracted attitude, and the attitude
+/// gains. Controllers 1–4 and the §3.2 tracker run the quaternion loop (4.25)–(4.32) (or
+/// its variants (4.67)–(4.74), (4.101)–(4.109), (3.42)–(3.44)); the §3.1 tracker runs the
+/// Euler-angle loop (3.20)–(3.29) with the same two gains.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AttitudeLoop {
-    /// Attitude gain of (4.29).
+    /// k3 > 0 of the virtual control α_ω = −k3 Gᵀq_e + R(Q_e)ᵀω_d (4.29), (4.71),
+    /// (4.105), (4.152), (3.42), or α_ω = W(η)(−k3 η_e + α̇_η) (3.24): the rate, 1/s, at
+    /// which the attitude error closes. Thesis 5 (1 in §3.1.3 and §4.5.3). Well below
+    /// the filter's natural frequency, which it cannot outpace.
     pub k3: f64,
-    /// Angular-rate gain of (4.32).
+    /// k4 > 0 of the torque τ = J(−k4 ω_e + α̇_ω − Gᵀq_e) + ω × Jω (4.32), (4.74),
+    /// (4.108), (4.155), (3.44), (3.29): the rate, 1/s, at which the body-rate error
+    /// closes. Thesis 2 (1 in §3.1.3 and §4.5.3).
     pub k4: f64,
     pub limits: ThrustLimits,
     pub attitude_filter: CommandFilter,
 }
 
-/// Gains, adaptation and limits of Controller 4 (thesis §4.5): Controller 3's law on
-/// leader–follower references with the two-sided β.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct C4Gains {
-    /// Position gain of (4.128)/(4.137); thesis 3.
-    pub k1: f64,
-    /// Velocity gain of (4.131)/(4.140); thesis 2.
-    pub k2: f64,
-    /// Attitude gain of (4.152); thesis 1.
-    pub k3: f64,
-    /// Angular-rate gain of (4.155); thesis 1.
-    pub k4: f64,
-    /// δ of the two-sided β ([`TwoSided::delta_m2`]), m².
-    pub delta_m2: f64,
-    /// k_β ([`TwoSided::avoidance_gain`]).
-    pub avoidance_gain: f64,
-    /// [`TwoSided::pull`]; default true.
-    #[serde(default = "pull_default")]
-    pub pull: bool,
-    pub adaptation: C3Adaptation,
-    pub limits: ThrustLimits,
-    pub attitude_filter: CommandFilter,
-}
-
-/// Gains and limits of the §3.1 Euler-angle tracker.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Ch3EulerGains {
-    /// Position gain of (3.8); thesis 2.
-    pub k1: f64,
-    /// Velocity gain of (3.13); thesis 3.
-    pub k2: f64,
-    /// Euler-angle gain of (3.24); thesis 1.
-    pub k3: f64,
-    /// Angular-rate gain of (3.29); thesis 1.
-    pub k4: f64,
-    pub limits: ThrustLimits,
-    pub attitude_filter: CommandFilter,
-}
-
-/// Gains, adaptation and limits of the §3.2 adaptive quaternion tracker.
+/// Gains and adaptation of the §3.2 adaptive quaternion tracker.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Ch3QuaternionGains {
-    /// Position gain of (3.38); thesis 1.
+    /// k1 > 0 of α_v = −k1 p_e + ṗ_d (3.36), 1/s. Thesis 1.
     pub k1: f64,
-    /// Velocity gain of (3.38); thesis 2.
+    /// k2 > 0 of F = Ĵ1(k2 v_e + p_e − α̇_v + g e3 + d̂_v) (3.38), 1/s. Thesis 2.
     pub k2: f64,
-    /// Attitude gain of (3.44); thesis 5.
-    pub k3: f64,
-    /// Angular-rate gain of (3.44); thesis 2.
-    pub k4: f64,
     pub adaptation: Ch3Adaptation,
-    pub limits: ThrustLimits,
-    pub attitude_filter: CommandFilter,
+    /// The cascade under F, (3.39)–(3.44), with the adaptive torque law.
+    pub attitude: AttitudeLoop,
 }
 
 /// Adaptation rates and projection bounds of the §3.2 tracker, which estimates the mass
@@ -572,24 +494,33 @@ pub struct Ch3Adaptation {
 }
 
 /// Bounds on the commanded specific force F, which (4.21) leaves unbounded although rotors
-/// only push (DESIGN.md: the thesis's own climb asks for F3 < 0).
+/// only push (DESIGN.md: the thesis's own climb asks for F3 < 0): the admissible set K of
+/// module `thrust_limits` of the agent crate.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ThrustLimits {
-    /// Lower bound on the upward component F3 (m/s²); 0.3 g keeps thrust positive.
+    /// f_min, the least upward component F3, m/s²: in (0, g), so thrust stays positive
+    /// and the vehicle can still descend; 0.3 g = 2.943 in the shipped files.
     pub min_vertical_m_s2: f64,
-    /// Largest tilt of the thrust axis from vertical.
+    /// θ_max, the largest tilt of the thrust axis from vertical, rad: in (0, π/2);
+    /// 0.698 (40°) in the shipped files, 1.0 for the §3.1 figure-eight.
     pub max_tilt_rad: f64,
-    /// Upper bound on ‖F‖ = T/m (m/s²).
+    /// f_max, the largest ‖F‖ = T/m, m/s²: above g or the vehicle cannot hover; 2 g in
+    /// the shipped files (3 g for the figure-eight).
     pub max_m_s2: f64,
 }
 
-/// Second-order filter that turns the extracted attitude angles into a smooth reference
-/// with exact first and second derivatives (for ω_d of (2.18) and its rate).
+/// Second-order filter ẍ_c = ω_n²(x − x_c) − 2ζω_n ẋ_c on the extracted roll and pitch,
+/// which gives the attitude reference its exact first and second derivatives (for ω_d of
+/// (2.18) and its rate) instead of differencing it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CommandFilter {
+    /// ω_n > 0, rad/s, with ω_n × control period ≤ 0.5 for the discrete filter to follow
+    /// the continuous one; 40–100 in the shipped files. Its lag, about 2ζ/ω_n, is a
+    /// tracking error the attitude loop does not remove.
     pub natural_frequency_rad_s: f64,
+    /// ζ > 0; 1 (critically damped, no overshoot) in the shipped files.
     pub damping: f64,
 }
 
@@ -604,6 +535,35 @@ pub struct Avoidance {
     pub inner_radius_m: f64,
     /// Beyond this distance β = 0 (b of (4.4)).
     pub outer_radius_m: f64,
+    /// The two-sided β of the leader–follower controllers (c4, c5): required with them,
+    /// refused otherwise.
+    #[serde(default)]
+    pub two_sided: Option<TwoSided>,
+}
+
+/// The two-sided β of (4.120)/(4.169) that Controllers 4 and 5 use, `[avoidance.two_sided]`:
+/// a push near the safety distance α^S (`avoidance.safety_radius_m`) and a pull near the
+/// sensing edge α^R (`sensing.radius_m`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TwoSided {
+    /// δ > 0 of (4.169): width of the push zone (α^S, α^S + δ) and of the pull zone
+    /// (α^R − δ, α^R), in α = ½‖p‖² units (m²), since (4.169) adds it to α. The zones
+    /// must not overlap: ½ safety² + δ ≤ ½ sensing² − δ. Thesis 0.5 (1 in §4.5.3).
+    pub delta_m2: f64,
+    /// k_β > 0 of (4.169), the weight of β in Ω; the thesis gives no value (1 here).
+    pub avoidance_gain: f64,
+    /// Whether the pull acts between a follower and its leader (the only pairs that
+    /// pull; module `neighbourhood` of the agent crate says why); `false` keeps only the
+    /// push (a comparison run, not the thesis's law). Obstacles never pull. Default true.
+    #[serde(default = "TwoSided::pull_default")]
+    pub pull: bool,
+}
+
+impl TwoSided {
+    fn pull_default() -> bool {
+        true
+    }
 }
 
 /// What each agent can perceive.

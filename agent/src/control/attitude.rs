@@ -17,6 +17,7 @@
 //! choice and never unwinds; the error is still reported as the shortest rotation.
 
 use nalgebra::{UnitQuaternion, Vector3};
+use swarm_schemas::scenario::AttitudeLoop;
 
 use super::attitude_reference::Shaped;
 use super::cascade::{AttitudeLaw, RotationalStep};
@@ -39,6 +40,16 @@ pub struct AttitudeGains {
     pub k3: f64,
     /// k4 of (4.32).
     pub k4: f64,
+}
+
+impl AttitudeGains {
+    /// The gains of the scenario's `[controller.attitude]`.
+    pub fn of(spec: &AttitudeLoop) -> Self {
+        AttitudeGains {
+            k3: spec.k3,
+            k4: spec.k4,
+        }
+    }
 }
 
 /// The torque and the errors it came from.

@@ -11,7 +11,7 @@
 //! tracker (module `tracker_euler`).
 
 use nalgebra::{UnitQuaternion, Vector3};
-use swarm_schemas::scenario::{CommandFilter as FilterSpec, ThrustLimits};
+use swarm_schemas::scenario::{AttitudeLoop, ThrustLimits};
 use swarm_schemas::wire::{Command, Telemetry};
 
 use super::attitude::heading_error;
@@ -84,13 +84,14 @@ pub struct Cascade {
 }
 
 impl Cascade {
-    /// Vehicle `id`'s cascade with `limits` on F and the roll and pitch filters of
-    /// `filter`, stepped every `period` seconds.
-    pub fn new(id: u32, limits: ThrustLimits, filter: &FilterSpec, period: f64) -> Self {
+    /// Vehicle `id`'s cascade with the thrust limits and the roll and pitch filters of
+    /// `spec`, stepped every `period` seconds.
+    pub fn new(id: u32, spec: &AttitudeLoop, period: f64) -> Self {
+        let filter = &spec.attitude_filter;
         let filter = CommandFilter::new(filter.natural_frequency_rad_s, filter.damping);
         Cascade {
             id,
-            limits,
+            limits: spec.limits,
             shaper: AttitudeShaper::new(filter, period),
         }
     }

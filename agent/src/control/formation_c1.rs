@@ -20,9 +20,9 @@
 //! Only the reference, the β and the attitude gains differ.
 
 use nalgebra::Vector3;
-use swarm_schemas::GRAVITY_M_S2;
-use swarm_schemas::scenario::{C1Gains, QuadrotorParams};
+use swarm_schemas::scenario::{AttitudeLoop, QuadrotorParams};
 use swarm_schemas::wire::Telemetry;
+use swarm_schemas::{GRAVITY_M_S2, Scenario};
 
 use super::attitude::{AttitudeGains, KnownInertiaLoop};
 use super::cascade::{Cascade, Demand};
@@ -36,7 +36,10 @@ use crate::sensing::Perception;
 #[derive(Debug, Clone)]
 pub struct FormationC1 {
     id: u32,
-    gains: C1Gains,
+    /// k1 of (4.18).
+    k1: f64,
+    /// k2 of (4.21).
+    k2: f64,
     mass: f64,
     reference: FormationReference,
     avoidance: Avoidance,
@@ -45,28 +48,27 @@ pub struct FormationC1 {
 }
 
 impl FormationC1 {
-    /// Controller 1 for vehicle `id` with known model `params` (C1 assumes m and J known),
-    /// stepping every `period` seconds.
+    /// Controller 1's law with gains k1, k2 over the cascade `attitude`, for vehicle `id`
+    /// of a validated `scenario` of quadrotors with model `params` (C1 assumes m and J
+    /// known): Controller 1 itself, or Controller 5 on quadrotors.
     pub fn new(
+        scenario: &Scenario,
         id: u32,
-        gains: C1Gains,
+        k1: f64,
+        k2: f64,
+        attitude: &AttitudeLoop,
         params: &QuadrotorParams,
-        reference: FormationReference,
-        avoidance: Avoidance,
-        period: f64,
     ) -> Self {
         FormationC1 {
             id,
-            gains,
+            k1,
+            k2,
             mass: params.mass_kg,
-            reference,
-            avoidance,
-            cascade: Cascade::new(id, gains.limits, &gains.attitude_filter, period),
+            reference: FormationReference::for_vehicle(scenario, id),
+            avoidance: Avoidance::for_vehicle(scenario, id),
+            cascade: Cascade::new(id, attitude, scenario.timing.control_period_s),
             attitude: KnownInertiaLoop {
-                gains: AttitudeGains {
-                    k3: gains.k3,
-                    k4: gains.k4,
-                },
+                gains: AttitudeGains::of(attitude),
                 inertia: Vector3::from(params.inertia_kg_m2),
             },
         }
@@ -75,7 +77,7 @@ impl FormationC1 {
 
 impl Controller for FormationC1 {
     fn step(&mut self, perception: &Perception) -> Step {
-        let (k1, k2) = (self.gains.k1, self.gains.k2);
+        let (k1, k2) = (self.k1, self.k2);
         let own = &perception.own;
         let r = self.reference.at(perception);
         let e = TranslationalError::new(k1, own, &r, &perception.neighbours, Some(&self.avoidance));

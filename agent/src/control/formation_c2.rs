@@ -133,12 +133,9 @@ impl FormationC2 {
             mass: params.mass_kg,
             reference,
             avoidance,
-            cascade: Cascade::new(id, gains.limits, &gains.attitude_filter, period),
+            cascade: Cascade::new(id, &gains.attitude, period),
             attitude: KnownInertiaLoop {
-                gains: AttitudeGains {
-                    k3: gains.k3,
-                    k4: gains.k4,
-                },
+                gains: AttitudeGains::of(&gains.attitude),
                 inertia,
             },
             period,

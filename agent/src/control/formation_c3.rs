@@ -79,9 +79,7 @@
 
 use nalgebra::{SMatrix, Vector1, Vector2, Vector3};
 use swarm_schemas::GRAVITY_M_S2;
-use swarm_schemas::scenario::{
-    C3Gains, CommandFilter as FilterSpec, QuadrotorParams, ThrustLimits,
-};
+use swarm_schemas::scenario::{AttitudeLoop, C3Gains, QuadrotorParams};
 use swarm_schemas::wire::Telemetry;
 
 use super::adaptive_attitude::AdaptiveAttitude;
@@ -102,7 +100,8 @@ use crate::sensing::Perception;
 pub struct AdaptiveSetup {
     pub k1: f64,
     pub k2: f64,
-    pub attitude: AttitudeGains,
+    /// The cascade: k3, k4, thrust limits and attitude filter.
+    pub attitude: AttitudeLoop,
     pub parametrization: Parametrization,
     /// Nominal mass and principal moments: the estimates' starting points.
     pub nominal_mass: f64,
@@ -119,8 +118,6 @@ pub struct AdaptiveSetup {
     pub angular_disturbance_bound: f64,
     /// γ1ω; Γ2ω = [γ_c, γ2ω].
     pub attitude_rates: AdaptationRates<2>,
-    pub limits: ThrustLimits,
-    pub attitude_filter: FilterSpec,
 }
 
 impl AdaptiveSetup {
@@ -130,10 +127,7 @@ impl AdaptiveSetup {
         AdaptiveSetup {
             k1: gains.k1,
             k2: gains.k2,
-            attitude: AttitudeGains {
-                k3: gains.k3,
-                k4: gains.k4,
-            },
+            attitude: gains.attitude,
             parametrization: Parametrization::Inverse,
             nominal_mass: params.mass_kg,
             nominal_inertia: Vector3::from(params.inertia_kg_m2),
@@ -158,8 +152,6 @@ impl AdaptiveSetup {
                 gain: a.inverse_inertia_rate,
                 weights: Vector2::new(a.gyroscopic_rate, a.angular_disturbance_rate),
             },
-            limits: gains.limits,
-            attitude_filter: gains.attitude_filter,
         }
     }
 }
@@ -302,7 +294,7 @@ impl FormationC3 {
                 SMatrix::<f64, 1, 1>::new(setup.velocity_disturbance_bound),
             ),
             attitude: AdaptiveAttitude::new(
-                setup.attitude,
+                AttitudeGains::of(&setup.attitude),
                 setup.parametrization,
                 &setup.nominal_inertia,
                 &setup.inertia_bounds,
@@ -310,7 +302,7 @@ impl FormationC3 {
                 setup.attitude_rates,
             ),
             saturation: Vector3::zeros(),
-            cascade: Cascade::new(id, setup.limits, &setup.attitude_filter, period),
+            cascade: Cascade::new(id, &setup.attitude, period),
             period,
             last: None,
         }

@@ -57,7 +57,7 @@ impl Avoidance {
     /// The avoidance of vehicle `id` in a validated `scenario`: two-sided for the
     /// leader–follower controllers, one-sided between the avoidance radii otherwise.
     pub fn for_vehicle(scenario: &Scenario, id: u32) -> Self {
-        match scenario.controller.two_sided() {
+        match scenario.avoidance.two_sided {
             Some(two_sided) => Avoidance::LeaderFollower(LeaderFollowerAvoidance::for_vehicle(
                 scenario, id, two_sided,
             )),

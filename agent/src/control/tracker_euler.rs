@@ -24,7 +24,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 use swarm_schemas::GRAVITY_M_S2;
-use swarm_schemas::scenario::{Ch3EulerGains, QuadrotorParams};
+use swarm_schemas::scenario::{C1Gains, QuadrotorParams};
 
 use super::attitude::{AttitudeGains, attitude_error, wrap_angle};
 use super::attitude_reference::Shaped;
@@ -134,7 +134,10 @@ impl AttitudeLaw for EulerLoop {
 /// The §3.1 tracker of one vehicle.
 #[derive(Debug, Clone)]
 pub struct EulerTracker {
-    gains: Ch3EulerGains,
+    /// k1 of (3.8).
+    k1: f64,
+    /// k2 of (3.13).
+    k2: f64,
     mass: f64,
     reference: ReferenceTrajectory,
     cascade: Cascade,
@@ -146,21 +149,19 @@ impl EulerTracker {
     /// The tracker for vehicle `id` with known model `params`, stepping every `period`.
     pub fn new(
         id: u32,
-        gains: Ch3EulerGains,
+        gains: &C1Gains,
         params: &QuadrotorParams,
         reference: ReferenceTrajectory,
         period: f64,
     ) -> Self {
         EulerTracker {
-            gains,
+            k1: gains.k1,
+            k2: gains.k2,
             mass: params.mass_kg,
             reference,
-            cascade: Cascade::new(id, gains.limits, &gains.attitude_filter, period),
+            cascade: Cascade::new(id, &gains.attitude, period),
             attitude: EulerLoop {
-                gains: AttitudeGains {
-                    k3: gains.k3,
-                    k4: gains.k4,
-                },
+                gains: AttitudeGains::of(&gains.attitude),
                 inertia: Vector3::from(params.inertia_kg_m2),
             },
             last: None,
@@ -175,7 +176,7 @@ impl EulerTracker {
 
 impl Controller for EulerTracker {
     fn step(&mut self, perception: &Perception) -> Step {
-        let (k1, k2) = (self.gains.k1, self.gains.k2);
+        let (k1, k2) = (self.k1, self.k2);
         let r = self.reference.at(perception.time_s);
         let e = TranslationalError::new(k1, &perception.own, &r, &[], None);
         let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);

@@ -33,7 +33,6 @@ use swarm_schemas::scenario::{Ch3QuaternionGains, QuadrotorParams};
 use nalgebra::{Vector1, Vector2, Vector3};
 
 use super::adaptive_backstepping::{AdaptationRates, Parametrization};
-use super::attitude::AttitudeGains;
 use super::formation_c3::{AdaptiveSetup, FormationC3};
 use crate::controller::{Controller, Step};
 use crate::reference::ReferenceTrajectory;
@@ -75,10 +74,7 @@ fn setup(gains: &Ch3QuaternionGains, params: &QuadrotorParams) -> AdaptiveSetup 
     AdaptiveSetup {
         k1: gains.k1,
         k2: gains.k2,
-        attitude: AttitudeGains {
-            k3: gains.k3,
-            k4: gains.k4,
-        },
+        attitude: gains.attitude,
         parametrization: Parametrization::Direct,
         nominal_mass: params.mass_kg,
         nominal_inertia: Vector3::from(params.inertia_kg_m2),
@@ -97,8 +93,6 @@ fn setup(gains: &Ch3QuaternionGains, params: &QuadrotorParams) -> AdaptiveSetup 
             gain: a.inertia_rate,
             weights: Vector2::new(a.gyroscopic_rate, a.angular_disturbance_rate),
         },
-        limits: gains.limits,
-        attitude_filter: gains.attitude_filter,
     }
 }
 

@@ -207,7 +207,10 @@ fn c2_sine_reads_the_thesis_values() {
     let ControllerSpec::C2(g) = s.controller else {
         panic!("c2-sine runs controller 2, got {:?}", s.controller)
     };
-    assert_eq!((g.k1, g.k2, g.k3, g.k4), (1.0, 2.0, 5.0, 2.0));
+    assert_eq!(
+        (g.k1, g.k2, g.attitude.k3, g.attitude.k4),
+        (1.0, 2.0, 5.0, 2.0)
+    );
     assert!(!s.controller.measures_linear_velocity());
     let truth = s.truth.expect("c2-sine has a truth table");
     assert!(!truth.random_phases);
@@ -254,7 +257,10 @@ fn c3_sine_reads_the_thesis_values() {
     let ControllerSpec::C3(g) = &s.controller else {
         panic!("c3-sine runs {}", s.controller.name());
     };
-    assert_eq!((g.k1, g.k2, g.k3, g.k4), (1.0, 2.0, 5.0, 2.0));
+    assert_eq!(
+        (g.k1, g.k2, g.attitude.k3, g.attitude.k4),
+        (1.0, 2.0, 5.0, 2.0)
+    );
     assert_eq!(s.start_positions()[2], [3.0, 0.0, 0.0]);
     let truth = s.truth.unwrap();
     // (4.114) read as relative: m = m0 (1 + 0.3 sin(0.25 t)), at most 1.3 m0.
@@ -575,7 +581,7 @@ fn c5_needs_an_attitude_loop_on_quadrotors_only_and_separate_zones() {
     let text = C5_GOAL.replace("delta_m2 = 0.5", "delta_m2 = 30.0");
     let p = problems(&text);
     assert_eq!(p.len(), 1, "{p:?}");
-    assert_eq!(p[0].key, "controller.delta_m2");
+    assert_eq!(p[0].key, "avoidance.two_sided.delta_m2");
     assert!(p[0].message.contains("overlap"), "{p:?}");
 }
 
@@ -610,4 +616,42 @@ fn c4_needs_groups_a_beacon_paced_period_and_bounds_that_hold_the_truth() {
         "",
     );
     assert!(keys(&alone).contains(&"fleet.groups".to_owned()));
+}
+
+#[test]
+fn attitude_loop_problems_are_located_in_its_table() {
+    let text = C1_GOAL.replace("k3 = 5.0", "k3 = -5.0");
+    let p = problems(&text);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert_eq!(p[0].key, "controller.attitude.k3");
+    let line = text.lines().position(|l| l == "k3 = -5.0").unwrap() + 1;
+    assert_eq!(p[0].location, Some((line, 6)));
+    let text = C1_GOAL.replace("max_m_s2 = 19.62", "max_m_s2 = 9.0");
+    let p = problems(&text);
+    assert_eq!(p[0].key, "controller.attitude.limits.max_m_s2");
+    assert!(p[0].message.contains("hover"), "{p:?}");
+    let line = text.lines().position(|l| l == "max_m_s2 = 9.0").unwrap() + 1;
+    assert_eq!(p[0].location.map(|(l, _)| l), Some(line));
+}
+
+#[test]
+fn two_sided_avoidance_is_required_by_c4_and_c5_and_refused_by_the_others() {
+    let cut = C5_GOAL;
+    let start = cut.find("[avoidance.two_sided]").unwrap();
+    let end = start + cut[start..].find("\n\n").unwrap();
+    let without = format!("{}{}", &cut[..start], &cut[end + 2..]);
+    let p = problems(&without);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert_eq!(p[0].key, "avoidance.two_sided");
+    assert!(p[0].message.contains("required for c5"), "{p:?}");
+    let text = format!("{C1_GOAL}\n[avoidance.two_sided]\ndelta_m2 = 0.5\navoidance_gain = 1.0\n");
+    let p = problems(&text);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert_eq!(p[0].key, "avoidance.two_sided");
+    let line = text
+        .lines()
+        .position(|l| l == "[avoidance.two_sided]")
+        .unwrap()
+        + 1;
+    assert_eq!(p[0].location.map(|(l, _)| l), Some(line));
 }

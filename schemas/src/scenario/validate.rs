@@ -2,10 +2,9 @@
 //! radii out of order, rates that do not divide, non-finite numbers, overlapping starts.
 
 use super::{
-    Avoidance, ControllerSpec, FormationMotion, FormationSpec, ObstacleSpec, PathSpec, Problem,
-    Scenario, Signal, StartLayout, Truth, Variation, VehicleModel,
+    AttitudeLoop, Avoidance, ControllerSpec, FormationMotion, FormationSpec, ObstacleSpec,
+    PathSpec, Problem, Scenario, Signal, StartLayout, Truth, TwoSided, Variation, VehicleModel,
 };
-use super::{CommandFilter, ThrustLimits};
 
 /// Largest fleet the runtime is sized for.
 pub const MAX_VEHICLES: usize = 256;
@@ -25,7 +24,7 @@ pub(super) fn check(s: &Scenario) -> Vec<Problem> {
     check_groups(&mut c, s);
     check_obstacles(&mut c, s);
     check_controller(&mut c, s);
-    check_radii(&mut c, &s.avoidance, s.sensing.radius_m);
+    check_avoidance(&mut c, s);
     if let Some(truth) = &s.truth {
         check_truth(&mut c, truth);
     }
@@ -319,7 +318,7 @@ fn check_groups(c: &mut Checker, s: &Scenario) {
     }
     // Only Controllers 4 and 5 (thesis §4.5, §4.6) run groups; refuse rather than
     // silently fly a virtual structure.
-    if s.controller.two_sided().is_none() {
+    if !s.controller.leader_follower() {
         c.fail(
             "fleet.groups",
             format!(
@@ -480,23 +479,9 @@ fn check_obstacles(c: &mut Checker, s: &Scenario) {
 
 fn check_controller(c: &mut Checker, s: &Scenario) {
     match &s.controller {
-        ControllerSpec::C1(g) => {
-            check_quadrotor_law(
-                c,
-                s,
-                [g.k1, g.k2, g.k3, g.k4],
-                &g.limits,
-                &g.attitude_filter,
-            );
-        }
+        ControllerSpec::C1(g) => check_quadrotor_law(c, s, g.k1, g.k2, &g.attitude),
         ControllerSpec::C2(g) => {
-            check_quadrotor_law(
-                c,
-                s,
-                [g.k1, g.k2, g.k3, g.k4],
-                &g.limits,
-                &g.attitude_filter,
-            );
+            check_quadrotor_law(c, s, g.k1, g.k2, &g.attitude);
             let o = &g.observer;
             for (key, rate) in [
                 ("velocity_bandwidth_rad_s", o.velocity_bandwidth_rad_s),
@@ -509,46 +494,17 @@ fn check_controller(c: &mut Checker, s: &Scenario) {
                 check_discrete_rate(c, &format!("controller.observer.{key}"), rate, s);
             }
         }
-        ControllerSpec::C3(g) => {
-            check_quadrotor_law(
-                c,
-                s,
-                [g.k1, g.k2, g.k3, g.k4],
-                &g.limits,
-                &g.attitude_filter,
-            );
+        ControllerSpec::C3(g) | ControllerSpec::C4(g) => {
+            check_quadrotor_law(c, s, g.k1, g.k2, &g.attitude);
             check_c3_adaptation(c, s, &g.adaptation);
-        }
-        ControllerSpec::C4(g) => {
-            check_quadrotor_law(
-                c,
-                s,
-                [g.k1, g.k2, g.k3, g.k4],
-                &g.limits,
-                &g.attitude_filter,
-            );
-            check_c3_adaptation(c, s, &g.adaptation);
-            check_leader_follower(c, s);
         }
         ControllerSpec::C5(g) => check_c5(c, s, g),
         ControllerSpec::Ch3Euler(g) => {
-            check_quadrotor_law(
-                c,
-                s,
-                [g.k1, g.k2, g.k3, g.k4],
-                &g.limits,
-                &g.attitude_filter,
-            );
+            check_quadrotor_law(c, s, g.k1, g.k2, &g.attitude);
             check_single_vehicle(c, s);
         }
         ControllerSpec::Ch3Quaternion(g) => {
-            check_quadrotor_law(
-                c,
-                s,
-                [g.k1, g.k2, g.k3, g.k4],
-                &g.limits,
-                &g.attitude_filter,
-            );
+            check_quadrotor_law(c, s, g.k1, g.k2, &g.attitude);
             check_single_vehicle(c, s);
             let a = &g.adaptation;
             check_adaptation_rates(
@@ -563,6 +519,9 @@ fn check_controller(c: &mut Checker, s: &Scenario) {
             );
             check_projection_bounds(c, s, Bound::Lower, a.min_mass_kg, &a.min_inertia_kg_m2);
         }
+    }
+    if s.controller.leader_follower() {
+        check_leader_follower(c, s);
     }
 }
 
@@ -634,9 +593,7 @@ fn check_c5(c: &mut Checker, s: &Scenario, g: &super::C5Gains) {
             "controller.attitude",
             "is for quadrotors; point-mass vehicles (4.164) take the force law directly",
         ),
-        (VehicleModel::Quadrotor(_), Some(a)) => {
-            check_attitude_loop(c, s, "controller.attitude", [a.k3, a.k4], &a.limits, &a.attitude_filter)
-        }
+        (VehicleModel::Quadrotor(_), Some(a)) => check_attitude_loop(c, s, a),
         (VehicleModel::Quadrotor(_), None) => c.fail(
             "controller.attitude",
             "is required for c5 on quadrotors: k3, k4, limits and attitude_filter of the attitude loop under the force law",
@@ -644,15 +601,10 @@ fn check_c5(c: &mut Checker, s: &Scenario, g: &super::C5Gains) {
     }
     c.positive("controller.k1", g.k1);
     c.positive("controller.k2", g.k2);
-    check_leader_follower(c, s);
 }
 
-/// Controllers 4 and 5: groups named, zones of (4.169) in order.
+/// Controllers 4 and 5: groups named, beacons fresh.
 fn check_leader_follower(c: &mut Checker, s: &Scenario) {
-    let g = s
-        .controller
-        .two_sided()
-        .expect("a leader–follower controller");
     if s.fleet.groups.is_empty() {
         c.fail(
             "fleet.groups",
@@ -672,17 +624,6 @@ fn check_leader_follower(c: &mut Checker, s: &Scenario) {
                 crate::wire::Beacon::MAX_AGE_S
             ),
         );
-    }
-    c.positive("controller.avoidance_gain", g.avoidance_gain);
-    if c.positive("controller.delta_m2", g.delta_m2) {
-        let safety = 0.5 * s.avoidance.safety_radius_m.powi(2);
-        let sensing = 0.5 * s.sensing.radius_m.powi(2);
-        if safety + g.delta_m2 > sensing - g.delta_m2 {
-            c.fail(
-                "controller.delta_m2",
-                format!("makes the push zone ({safety}, {}) and the pull zone ({}, {sensing}) overlap (α = ½ d², m²)", safety + g.delta_m2, sensing - g.delta_m2),
-            );
-        }
     }
 }
 
@@ -785,16 +726,9 @@ fn scale_range(v: &Variation) -> (f64, f64) {
     }
 }
 
-/// What every quadrotor formation law of chapter 4 shares: a quadrotor fleet, positive
-/// gains k1–k4, thrust limits that allow hovering and descending, a command filter the
-/// control period can integrate.
-fn check_quadrotor_law(
-    c: &mut Checker,
-    s: &Scenario,
-    gains: [f64; 4],
-    l: &ThrustLimits,
-    f: &CommandFilter,
-) {
+/// What every quadrotor law shares: a quadrotor fleet, positive gains k1, k2 and a valid
+/// attitude loop.
+fn check_quadrotor_law(c: &mut Checker, s: &Scenario, k1: f64, k2: f64, attitude: &AttitudeLoop) {
     if !matches!(s.fleet.model, VehicleModel::Quadrotor(_)) {
         c.fail(
             "controller.kind",
@@ -804,28 +738,21 @@ fn check_quadrotor_law(
             ),
         );
     }
-    c.positive("controller.k1", gains[0]);
-    c.positive("controller.k2", gains[1]);
-    check_attitude_loop(c, s, "controller", [gains[2], gains[3]], l, f);
+    c.positive("controller.k1", k1);
+    c.positive("controller.k2", k2);
+    check_attitude_loop(c, s, attitude);
 }
 
-/// The gains k3, k4, thrust limits and command filter of an attitude loop, written under
-/// `table`.
-fn check_attitude_loop(
-    c: &mut Checker,
-    s: &Scenario,
-    table: &str,
-    gains: [f64; 2],
-    l: &ThrustLimits,
-    f: &CommandFilter,
-) {
-    for (key, k) in ["k3", "k4"].iter().zip(gains) {
-        c.positive(&format!("{table}.{key}"), k);
-    }
-    let min_key = format!("{table}.limits.min_vertical_m_s2");
-    let max_key = format!("{table}.limits.max_m_s2");
-    let min_ok = c.positive(&min_key, l.min_vertical_m_s2);
-    let max_ok = c.positive(&max_key, l.max_m_s2);
+/// `[controller.attitude]`: positive gains k3, k4, thrust limits that allow hovering and
+/// descending, a command filter the control period can integrate.
+fn check_attitude_loop(c: &mut Checker, s: &Scenario, a: &AttitudeLoop) {
+    c.positive("controller.attitude.k3", a.k3);
+    c.positive("controller.attitude.k4", a.k4);
+    let l = &a.limits;
+    let min_key = "controller.attitude.limits.min_vertical_m_s2";
+    let max_key = "controller.attitude.limits.max_m_s2";
+    let min_ok = c.positive(min_key, l.min_vertical_m_s2);
+    let max_ok = c.positive(max_key, l.max_m_s2);
     if min_ok && l.min_vertical_m_s2 >= GRAVITY {
         c.fail(
             min_key,
@@ -838,17 +765,18 @@ fn check_attitude_loop(
             format!("must exceed g = {GRAVITY} m/s² or the vehicle cannot hover"),
         );
     }
-    let tilt_key = format!("{table}.limits.max_tilt_rad");
-    if c.positive(&tilt_key, l.max_tilt_rad) && l.max_tilt_rad >= std::f64::consts::FRAC_PI_2 {
+    let tilt_key = "controller.attitude.limits.max_tilt_rad";
+    if c.positive(tilt_key, l.max_tilt_rad) && l.max_tilt_rad >= std::f64::consts::FRAC_PI_2 {
         c.fail(tilt_key, "must be below π/2");
     }
+    let f = &a.attitude_filter;
     check_discrete_rate(
         c,
-        &format!("{table}.attitude_filter.natural_frequency_rad_s"),
+        "controller.attitude.attitude_filter.natural_frequency_rad_s",
         f.natural_frequency_rad_s,
         s,
     );
-    c.positive(&format!("{table}.attitude_filter.damping"), f.damping);
+    c.positive("controller.attitude.attitude_filter.damping", f.damping);
 }
 
 /// A positive rate (rad/s or 1/s) of a filter or observer stepped at the control period:
@@ -903,16 +831,40 @@ fn check_variation(c: &mut Checker, key: &str, v: &Variation) {
     c.positive(&format!("{key}.step_factor"), v.step_factor);
 }
 
-fn check_radii(c: &mut Checker, a: &Avoidance, sensing: f64) {
+fn check_avoidance(c: &mut Checker, s: &Scenario) {
+    let a = &s.avoidance;
+    let sensing = s.sensing.radius_m;
     let all = [
         c.positive("avoidance.safety_radius_m", a.safety_radius_m),
         c.positive("avoidance.inner_radius_m", a.inner_radius_m),
         c.positive("avoidance.outer_radius_m", a.outer_radius_m),
         c.positive("sensing.radius_m", sensing),
     ];
-    if !all.iter().all(|ok| *ok) {
-        return;
+    if all.iter().all(|ok| *ok) {
+        check_radii(c, a, sensing);
     }
+    match (s.controller.leader_follower(), &a.two_sided) {
+        (true, Some(two_sided)) => check_two_sided(c, s, two_sided),
+        (true, None) => c.fail(
+            "avoidance.two_sided",
+            format!(
+                "is required for {}: delta_m2 and avoidance_gain of the two-sided β (4.169)",
+                s.controller.name()
+            ),
+        ),
+        (false, Some(_)) => c.fail(
+            "avoidance.two_sided",
+            format!(
+                "is used by c4 and c5 only; {} avoids with the one-sided β between inner_radius_m and outer_radius_m",
+                s.controller.name()
+            ),
+        ),
+        (false, None) => {}
+    }
+}
+
+/// The one-sided β's radii in order, and inside the sensing radius.
+fn check_radii(c: &mut Checker, a: &Avoidance, sensing: f64) {
     let rules = [
         (
             "avoidance.inner_radius_m",
@@ -937,5 +889,20 @@ fn check_radii(c: &mut Checker, a: &Avoidance, sensing: f64) {
             "avoidance.outer_radius_m",
             format!("({} m) must not exceed sensing.radius_m ({sensing} m): a vehicle cannot avoid what it cannot see", a.outer_radius_m),
         );
+    }
+}
+
+/// The zones of (4.169) in order: the push zone ends before the pull zone begins.
+fn check_two_sided(c: &mut Checker, s: &Scenario, g: &TwoSided) {
+    c.positive("avoidance.two_sided.avoidance_gain", g.avoidance_gain);
+    if c.positive("avoidance.two_sided.delta_m2", g.delta_m2) {
+        let safety = 0.5 * s.avoidance.safety_radius_m.powi(2);
+        let sensing = 0.5 * s.sensing.radius_m.powi(2);
+        if safety + g.delta_m2 > sensing - g.delta_m2 {
+            c.fail(
+                "avoidance.two_sided.delta_m2",
+                format!("makes the push zone ({safety}, {}) and the pull zone ({}, {sensing}) overlap (α = ½ d², m²)", safety + g.delta_m2, sensing - g.delta_m2),
+            );
+        }
     }
 }

@@ -138,10 +138,7 @@ fn c2_beats_c1_on_the_disturbed_scenario() {
     c1.controller = ControllerSpec::C1(C1Gains {
         k1: g.k1,
         k2: g.k2,
-        k3: g.k3,
-        k4: g.k4,
-        limits: g.limits,
-        attitude_filter: g.attitude_filter,
+        attitude: g.attitude,
     });
     let with_c2 = in_process::run(&c2, &mut ());
     let with_c1 = in_process::run(&c1, &mut ());

@@ -13,8 +13,7 @@ use swarm_agent::role::FormationReference;
 use swarm_agent::sensing::{Perception, Sensing};
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::{
-    C1Gains, C3Gains, C4Gains, ControllerSpec, PathSpec, StartLayout, Truth, Variation,
-    VehicleModel,
+    C1Gains, C3Gains, ControllerSpec, PathSpec, StartLayout, Truth, Variation, VehicleModel,
 };
 use swarm_schemas::wire::{Telemetry, VehicleState};
 use swarm_supervisor::in_process;
@@ -53,7 +52,7 @@ impl EstimateWatch {
         };
         let (mass_floor, inertia_floor, mass_ceiling, inertia_ceiling) = match &s.controller {
             ControllerSpec::C3(C3Gains { adaptation: a, .. })
-            | ControllerSpec::C4(C4Gains { adaptation: a, .. }) => (
+            | ControllerSpec::C4(C3Gains { adaptation: a, .. }) => (
                 1.0 / a.max_mass_kg,
                 a.max_inertia_kg_m2.map(|j| 1.0 / j),
                 a.min_mass_kg.map_or(10.0 / q.mass_kg, |m| 1.0 / m),
@@ -173,10 +172,7 @@ fn with_controller_1(s: &Scenario) -> Scenario {
     c1.controller = ControllerSpec::C1(C1Gains {
         k1: g.k1,
         k2: g.k2,
-        k3: g.k3,
-        k4: g.k4,
-        limits: g.limits,
-        attitude_filter: g.attitude_filter,
+        attitude: g.attitude,
     });
     c1
 }

@@ -4,8 +4,7 @@
 
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::{
-    AttitudeLoop, C5Gains, ControllerSpec, Cylinder, FormationSpec, ObstacleSpec, PathSpec, Signal,
-    StartLayout,
+    ControllerSpec, Cylinder, FormationSpec, ObstacleSpec, PathSpec, Signal, StartLayout,
 };
 use swarm_schemas::wire::{FrameHeader, LeaderLink, Telemetry, VehicleState};
 use swarm_supervisor::in_process;
@@ -98,10 +97,11 @@ fn stretched(pull: bool) -> Scenario {
         rate: 0.0043,
         sines: vec![],
     };
-    let ControllerSpec::C5(gains) = s.controller else {
-        panic!("c5-goal runs c5")
-    };
-    s.controller = ControllerSpec::C5(C5Gains { pull, ..gains });
+    s.avoidance
+        .two_sided
+        .as_mut()
+        .expect("c5-goal runs c5 with the two-sided β")
+        .pull = pull;
     s.timing.duration_s = 10.0;
     s
 }
@@ -185,13 +185,12 @@ fn a_post_on_the_path_is_avoided_and_the_goal_still_reached() {
     // The post is in the way: with the avoidance weight k_β all but zero the pair flies
     // through it.
     let mut blind = s.clone();
-    let ControllerSpec::C5(gains) = blind.controller else {
-        unreachable!()
-    };
-    blind.controller = ControllerSpec::C5(C5Gains {
-        avoidance_gain: 1e-9,
-        ..gains
-    });
+    blind
+        .avoidance
+        .two_sided
+        .as_mut()
+        .expect("c5 runs the two-sided β")
+        .avoidance_gain = 1e-9;
     let through = in_process::run(&blind, &mut ());
     assert!(
         through.min_obstacle_distance_m.unwrap() < 0.0 && through.collisions > 0,
@@ -392,19 +391,14 @@ fn followers_hear_their_leaders_beacon_from_the_second_tick_on() {
 fn c5_on_quadrotors_keeps_square_and_triangles_turning() {
     let mut s = scenario("c5-rot-both");
     let c1 = scenario("c1-goal");
-    let ControllerSpec::C1(attitude) = c1.controller else {
+    let ControllerSpec::C1(c1_gains) = c1.controller else {
         unreachable!("c1-goal runs Controller 1")
     };
     s.fleet.model = c1.fleet.model;
     let ControllerSpec::C5(gains) = &mut s.controller else {
         unreachable!("c5-rot-both runs Controller 5")
     };
-    gains.attitude = Some(AttitudeLoop {
-        k3: attitude.k3,
-        k4: attitude.k4,
-        limits: attitude.limits,
-        attitude_filter: attitude.attitude_filter,
-    });
+    gains.attitude = Some(c1_gains.attitude);
     let text = toml::to_string(&s).expect("a scenario serialises");
     let s = Scenario::parse(&text, "c5-quadrotors.toml").expect("valid with an attitude loop");
     let summary = assert_meets_claims(&s, &mut ());
