@@ -101,10 +101,20 @@ impl FormationMotion {
     }
 }
 
+/// A vehicle's place in a leader–follower group.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// Tracks p_d + L_L of its group (4.177).
+    Leader,
+    /// Follower number k (from 0) of its group's `followers`; tracks p_L + L_F (4.185).
+    Follower(usize),
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::Sine;
+    use crate::scenario::fixtures::*;
+    use crate::scenario::{Scenario, Sine};
 
     #[test]
     fn moving_offsets_have_exact_derivatives() {
@@ -157,5 +167,53 @@ mod tests {
         assert_eq!(l, [1.0, 2.0, 3.0]);
         assert_eq!(dl, [0.0; 3]);
         assert_eq!(ddl, [0.0; 3]);
+    }
+
+    #[test]
+    fn groups_and_obstacles_parse_into_roles_and_cylinders() {
+        let s = unvalidated(&grouped());
+        assert_eq!(s.fleet.groups.len(), 3);
+        assert_eq!(s.fleet.groups[1].followers, [5, 6, 7]);
+        assert_eq!(s.role(4), Some((1, Role::Leader)));
+        assert_eq!(s.role(10), Some((2, Role::Follower(1))));
+        assert_eq!(s.reference.motion.rotation_rad.rate, 0.1);
+        assert_eq!(s.reference.motion.scale.offset, 1.0, "scale defaults to 1");
+        let followers = s.reference.followers.as_ref().unwrap();
+        assert_eq!(followers.motion.scale.rate, 0.01);
+        let cylinders = s.cylinders();
+        assert_eq!(cylinders.len(), 37);
+        assert_eq!(cylinders[0].centre_m, [20.0, 20.0]);
+        assert_eq!(cylinders[1].centre_m, [30.0, 0.0]);
+        assert_eq!(
+            cylinders,
+            unvalidated(&grouped()).cylinders(),
+            "same file, same draw"
+        );
+    }
+
+    #[test]
+    fn scenarios_without_groups_or_obstacles_keep_their_meaning() {
+        let s = Scenario::parse(C1_GOAL, "c1-goal.toml").unwrap();
+        assert!(s.fleet.groups.is_empty() && s.obstacles.is_empty());
+        assert_eq!(s.role(0), None);
+        assert_eq!(s.reference.motion, FormationMotion::default());
+    }
+
+    #[test]
+    fn c5_goal_reads_the_thesis_groups() {
+        let s = Scenario::parse(C5_GOAL, "c5-goal.toml").unwrap();
+        assert_eq!(s.fleet.count, 16);
+        assert_eq!(s.fleet.groups.len(), 4);
+        // Group i stands in column x = 1.5 i, its leader at y = 0 (4.191).
+        for (i, group) in s.fleet.groups.iter().enumerate() {
+            assert_eq!(
+                s.start_positions()[group.leader],
+                [1.5 * i as f64, 0.0, 0.0]
+            );
+            for (j, &f) in group.followers.iter().enumerate() {
+                assert_eq!(s.role(f), Some((i, Role::Follower(j))));
+                assert_eq!(s.start_positions()[f][0], 1.5 * i as f64);
+            }
+        }
     }
 }

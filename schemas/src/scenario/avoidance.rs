@@ -1,0 +1,55 @@
+//! `[avoidance]` and `[sensing]`: how vehicles keep apart — the one-sided β (4.3) of the
+//! virtual-structure laws, the two-sided β (4.120)/(4.169) of the leader–follower ones —
+//! and how far each one perceives.
+
+use serde::{Deserialize, Serialize};
+
+/// Pairwise avoidance of (4.3): β = (1 − h(α, a, b))/α with α = ½‖p_ij‖².
+/// The radii are distances in metres; a = ½·inner², b = ½·outer².
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Avoidance {
+    /// Distance two vehicles must never come closer than (α^S of (4.7)).
+    pub safety_radius_m: f64,
+    /// Below this distance β = 1/α exactly (a of (4.4)).
+    pub inner_radius_m: f64,
+    /// Beyond this distance β = 0 (b of (4.4)).
+    pub outer_radius_m: f64,
+    /// The two-sided β of the leader–follower controllers (c4, c5): required with them,
+    /// refused otherwise.
+    #[serde(default)]
+    pub two_sided: Option<TwoSided>,
+}
+
+/// The two-sided β of (4.120)/(4.169) that Controllers 4 and 5 use, `[avoidance.two_sided]`:
+/// a push near the safety distance α^S (`avoidance.safety_radius_m`) and a pull near the
+/// sensing edge α^R (`sensing.radius_m`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TwoSided {
+    /// δ > 0 of (4.169): width of the push zone (α^S, α^S + δ) and of the pull zone
+    /// (α^R − δ, α^R), in α = ½‖p‖² units (m²), since (4.169) adds it to α. The zones
+    /// must not overlap: ½ safety² + δ ≤ ½ sensing² − δ. Thesis 0.5 (1 in §4.5.3).
+    pub delta_m2: f64,
+    /// k_β > 0 of (4.169), the weight of β in Ω; the thesis gives no value (1 here).
+    pub avoidance_gain: f64,
+    /// Whether the pull acts between a follower and its leader (the only pairs that
+    /// pull; module `neighbourhood` of the agent crate says why); `false` keeps only the
+    /// push (a comparison run, not the thesis's law). Obstacles never pull. Default true.
+    #[serde(default = "TwoSided::pull_default")]
+    pub pull: bool,
+}
+
+impl TwoSided {
+    fn pull_default() -> bool {
+        true
+    }
+}
+
+/// What each agent can perceive.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sensing {
+    /// Neighbours farther than this are invisible (α^R of (4.8)).
+    pub radius_m: f64,
+}

@@ -1,0 +1,210 @@
+//! `[controller]`: which law every agent runs and its gains, each documented with the
+//! thesis equation it enters and its typical range. The cascade under a quadrotor force
+//! law is module `attitude_loop`'s; adaptation rates and bounds are module `adaptation`'s.
+
+use serde::{Deserialize, Serialize};
+
+use super::{AttitudeLoop, C3Adaptation, Ch3Adaptation};
+
+/// Which formation controller every agent runs, with its gains. Every quadrotor law
+/// writes its translational gains k1, k2 in `[controller]` and the cascade under its force
+/// law in `[controller.attitude]` ([`AttitudeLoop`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ControllerSpec {
+    /// Controller 1: virtual structure, full state, thesis (4.12)–(4.32).
+    C1(C1Gains),
+    /// Controller 2: linear velocity not measured, disturbances observed, thesis
+    /// (4.45)–(4.74) with the velocity observer replaced (DESIGN.md).
+    C2(C2Gains),
+    /// Controller 3: adaptive backstepping with projection for unknown mass, inertia and
+    /// disturbances, thesis (4.87)–(4.110) with the update laws rederived (DESIGN.md).
+    C3(C3Gains),
+    /// Controller 4: Controller 3's law on leader–follower groups of quadrotors with the
+    /// two-sided avoidance of `[avoidance.two_sided]`, thesis (4.116)–(4.157).
+    C4(C3Gains),
+    /// Controller 5: leader–follower formation of point-mass vehicles with two-sided
+    /// avoidance of neighbours and obstacles, thesis (4.164)–(4.189); on quadrotors with
+    /// `attitude` set, its force law is the outer loop of Controller 1's cascade.
+    C5(C5Gains),
+    /// Thesis §3.1: single-vehicle Euler-angle backstepping tracker, (3.4)–(3.29):
+    /// Controller 1's translational law without neighbours over an Euler-angle loop.
+    Ch3Euler(C1Gains),
+    /// Thesis §3.2: single-vehicle adaptive quaternion tracker, (3.36)–(3.44).
+    Ch3Quaternion(Ch3QuaternionGains),
+}
+
+impl ControllerSpec {
+    /// The name written in the scenario file.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ControllerSpec::C1(_) => "c1",
+            ControllerSpec::C2(_) => "c2",
+            ControllerSpec::C3(_) => "c3",
+            ControllerSpec::C4(_) => "c4",
+            ControllerSpec::C5(_) => "c5",
+            ControllerSpec::Ch3Euler(_) => "ch3_euler",
+            ControllerSpec::Ch3Quaternion(_) => "ch3_quaternion",
+        }
+    }
+
+    /// Whether the controller assumes measured linear velocity (own and neighbours'); the
+    /// sensing layer withholds it from those that do not.
+    pub fn measures_linear_velocity(&self) -> bool {
+        !matches!(self, ControllerSpec::C2(_))
+    }
+
+    /// Whether the controller runs leader–follower groups with the two-sided β (c4, c5);
+    /// the virtual-structure ones use the one-sided β between all pairs.
+    pub fn leader_follower(&self) -> bool {
+        matches!(self, ControllerSpec::C4(_) | ControllerSpec::C5(_))
+    }
+}
+
+/// Gains of Controller 1 (thesis §4.2), and of the §3.1 tracker, whose translational law
+/// is Controller 1's for one vehicle (Ω = p_e).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct C1Gains {
+    /// k1 > 0 of the virtual control α_v = −k1 Ω + ṗ_d (4.18), (3.8): the rate, 1/s, at
+    /// which the position error closes. Thesis 1 (2 in §3.1.3).
+    pub k1: f64,
+    /// k2 > 0 of F = k2 v_e + g e3 − α̇_v + Ω (4.21), (3.13): the rate, 1/s, at which the
+    /// velocity error closes. Thesis 2 (3 in §3.1.3).
+    pub k2: f64,
+    /// The cascade under F: (4.22)–(4.32), or the Euler-angle loop (3.16)–(3.29).
+    pub attitude: AttitudeLoop,
+}
+
+/// Gains and observers of Controller 2 (thesis §4.3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct C2Gains {
+    /// k1 > 0 of α_v = −k1 Ω + ṗ_d (4.60), 1/s. Thesis 1.
+    pub k1: f64,
+    /// k2 > 0 of F = k2 v_e + g e3 − α̇_v + Ω + d̂_v (4.63), 1/s. Thesis 2.
+    pub k2: f64,
+    pub observer: C2Observers,
+    /// The cascade under F, (4.64)–(4.74), with the d̂_ω of the disturbance observer
+    /// cancelled in the torque.
+    pub attitude: AttitudeLoop,
+}
+
+/// The observers of Controller 2. Each bandwidth times the control period must be at
+/// most 0.5.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct C2Observers {
+    /// ω_o of the extended-state observer of p, v and d_v on the own position (triple
+    /// pole at −ω_o), which replaces the ill-posed (4.45); typically 10–30 rad/s.
+    pub velocity_bandwidth_rad_s: f64,
+    /// ω_o of the observers of each neighbour's relative position, velocity and
+    /// acceleration, which give the v_ij that α̇_v needs; typically 10–30 rad/s.
+    pub neighbour_bandwidth_rad_s: f64,
+    /// K0 = k0·I of the disturbance observer (4.52) for d_ω: d̂_ω follows d_ω with time
+    /// constant 1/k0; typically 10–50 1/s.
+    pub angular_disturbance_gain_1_s: f64,
+}
+
+/// Gains and adaptation of Controller 3 (thesis §4.4), and of Controller 4 (§4.5), which
+/// runs the same law on leader–follower references.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct C3Gains {
+    /// k1 > 0 of α_v = −k1 Ω + ṗ_d (4.93), (4.128)/(4.137), 1/s. Thesis 1 (3 in §4.5.3).
+    pub k1: f64,
+    /// k2 > 0 of F̂ = k2 v_e + g e3 − α̇_v + Ω + d̂_v (4.96), (4.131)/(4.140), 1/s.
+    /// Thesis 2.
+    pub k2: f64,
+    pub adaptation: C3Adaptation,
+    /// The cascade under F̂, (4.98)–(4.109), with the adaptive torque law.
+    pub attitude: AttitudeLoop,
+}
+
+/// Gains of Controller 5 (thesis §4.6).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct C5Gains {
+    /// k1 > 0 of α_v = −k1 Ω + ṗ_d (4.177)/(4.185), 1/s. Thesis 2.
+    pub k1: f64,
+    /// k2 > 0 of F = −k2 v_e + α̇_v − Ω (4.180)/(4.188), 1/s. Thesis 5.
+    pub k2: f64,
+    /// The cascade that turns the force law into thrust and torque on quadrotors
+    /// (required there, refused on point masses): Controller 1's, (4.22)–(4.32), with
+    /// the known nominal model.
+    #[serde(default)]
+    pub attitude: Option<AttitudeLoop>,
+}
+
+/// Gains and adaptation of the §3.2 adaptive quaternion tracker.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ch3QuaternionGains {
+    /// k1 > 0 of α_v = −k1 p_e + ṗ_d (3.36), 1/s. Thesis 1.
+    pub k1: f64,
+    /// k2 > 0 of F = Ĵ1(k2 v_e + p_e − α̇_v + g e3 + d̂_v) (3.38), 1/s. Thesis 2.
+    pub k2: f64,
+    pub adaptation: Ch3Adaptation,
+    /// The cascade under F, (3.39)–(3.44), with the adaptive torque law.
+    pub attitude: AttitudeLoop,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ControllerSpec;
+    use crate::scenario::Scenario;
+    use crate::scenario::fixtures::*;
+
+    #[test]
+    fn c2_sine_reads_the_thesis_values() {
+        let s = Scenario::parse(C2_SINE, "c2-sine.toml").unwrap();
+        assert_eq!((s.fleet.count, s.timing.ticks()), (9, 20_000));
+        let ControllerSpec::C2(g) = s.controller else {
+            panic!("c2-sine runs controller 2, got {:?}", s.controller)
+        };
+        assert_eq!(
+            (g.k1, g.k2, g.attitude.k3, g.attitude.k4),
+            (1.0, 2.0, 5.0, 2.0)
+        );
+        assert!(!s.controller.measures_linear_velocity());
+        let truth = s.truth.expect("c2-sine has a truth table");
+        assert!(!truth.random_phases);
+        // (4.79) at s = 0.5 t = 1: d_v y = 1 + 0.2 cos(2s), d_ω z = 1.5 + 0.2 sin(2.5 s).
+        let t = 2.0;
+        assert!(
+            (truth.velocity_disturbance[1].value(t) - (1.0 + 0.2 * 2.0f64.cos())).abs() < 1e-15
+        );
+        assert!((truth.angular_disturbance[2].value(t) - (1.5 + 0.2 * 2.5f64.sin())).abs() < 1e-15);
+        let [x, y, _] = s.reference.formation.offset(0, 9);
+        assert_eq!((x, y), (0.0, 5.0));
+    }
+
+    #[test]
+    fn c3_sine_reads_the_thesis_values() {
+        let s = Scenario::parse(C3_SINE, "c3-sine.toml").unwrap();
+        let ControllerSpec::C3(g) = &s.controller else {
+            panic!("c3-sine runs {}", s.controller.name());
+        };
+        assert_eq!(
+            (g.k1, g.k2, g.attitude.k3, g.attitude.k4),
+            (1.0, 2.0, 5.0, 2.0)
+        );
+        assert_eq!(s.start_positions()[2], [3.0, 0.0, 0.0]);
+        let truth = s.truth.unwrap();
+        // (4.114) read as relative: m = m0 (1 + 0.3 sin(0.25 t)), at most 1.3 m0.
+        let peak = truth.mass.scale(std::f64::consts::PI / 0.5);
+        assert!((peak - 1.3).abs() < 1e-12);
+        assert!(g.adaptation.max_mass_kg >= 1.3 * 0.35);
+    }
+
+    #[test]
+    fn chapter_3_trackers_read_their_kinds() {
+        let s = Scenario::parse(CH3_TRACK, "ch3-track.toml").unwrap();
+        assert!(matches!(s.controller, ControllerSpec::Ch3Euler(_)));
+        assert_eq!(s.controller.name(), "ch3_euler");
+        let s = Scenario::parse(CH3_ADAPTIVE, "ch3-adaptive.toml").unwrap();
+        assert_eq!(s.controller.name(), "ch3_quaternion");
+        let truth = s.truth.unwrap();
+        assert_eq!((truth.mass.scale(9.9), truth.mass.scale(10.0)), (1.0, 2.0));
+    }
+}

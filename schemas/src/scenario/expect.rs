@@ -1,0 +1,17 @@
+//! `[expect]`: the claims a run of the scenario must meet, which the test suite checks.
+
+use serde::{Deserialize, Serialize};
+
+/// The claims a run of this scenario must meet.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Expect {
+    /// Largest final distance of any vehicle from its reference.
+    pub final_position_error_m: f64,
+    /// Largest final heading error.
+    pub final_heading_error_rad: f64,
+    /// The most time any follower may spend, in all, farther from its leader than the
+    /// sensing radius (leader–follower scenarios); 0 unless the file documents why.
+    #[serde(default)]
+    pub leader_out_of_range_s: f64,
+}

@@ -1,0 +1,71 @@
+//! `[reference]`: the virtual structure's path p_0d, heading ψ_d and offsets L_i (thesis
+//! (4.36)); for leader–follower groups the leaders' offsets, with the followers' in
+//! module `leader_follower`.
+
+use serde::{Deserialize, Serialize};
+
+use super::{FollowerReference, FormationMotion, Signal};
+
+/// The virtual structure: a path for its base point p_0d, a heading ψ_d and the offsets
+/// L_i of each vehicle, so that vehicle i tracks p_di = p_0d + L_i (thesis (4.36)).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Reference {
+    pub path: PathSpec,
+    /// ψ_d(t) in radians.
+    #[serde(default)]
+    pub heading: Signal,
+    /// L_i of every vehicle; with `fleet.groups`, L⁰_g of the leader of group g (one
+    /// offset per group, counted over the groups).
+    pub formation: FormationSpec,
+    /// Rotation and scaling of `formation` in time; fixed if absent.
+    #[serde(default)]
+    pub motion: FormationMotion,
+    /// The followers' offsets from their leader; required with `fleet.groups`.
+    #[serde(default)]
+    pub followers: Option<FollowerReference>,
+}
+
+/// The path of the formation's base point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum PathSpec {
+    /// A fixed point.
+    Goal { point_m: [f64; 3] },
+    /// `[cx + r sin(ωt + φ), cy + r cos(ωt + φ), cz − c·t]`: a circle for c = 0, a helix
+    /// climbing at c m/s otherwise (climbing is towards negative z).
+    Helix {
+        centre_m: [f64; 3],
+        radius_m: f64,
+        angular_rate_rad_s: f64,
+        #[serde(default)]
+        phase_rad: f64,
+        #[serde(default)]
+        climb_rate_m_s: f64,
+    },
+    /// Each coordinate its own signal.
+    Axes { x: Signal, y: Signal, z: Signal },
+}
+
+/// The offsets L_i of the vehicles from the base point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum FormationSpec {
+    /// `L_i = [a sin(2π(i−1)/N), b cos(2π(i−1)/N), 0]` (thesis (4.36), i counted from 1).
+    Ellipse { semi_x_m: f64, semi_y_m: f64 },
+    /// One offset per vehicle.
+    Offsets { offsets_m: Vec<[f64; 3]> },
+}
+
+impl FormationSpec {
+    /// Offset of vehicle `index` (counted from 0) in a fleet of `count`.
+    pub fn offset(&self, index: usize, count: usize) -> [f64; 3] {
+        match self {
+            FormationSpec::Ellipse { semi_x_m, semi_y_m } => {
+                let angle = index as f64 * std::f64::consts::TAU / count as f64;
+                [semi_x_m * angle.sin(), semi_y_m * angle.cos(), 0.0]
+            }
+            FormationSpec::Offsets { offsets_m } => offsets_m[index],
+        }
+    }
+}

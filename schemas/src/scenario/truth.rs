@@ -1,0 +1,155 @@
+//! `[truth]`: world truth the agents never see — disturbances, noise, varying mass and
+//! inertia.
+
+use serde::{Deserialize, Serialize};
+
+use super::Signal;
+
+/// World truth the agents never see: the disturbances d_v, d_ω of thesis (4.38)/(4.81)
+/// and the departure of the true mass and inertia from the nominal ones of
+/// `fleet.model`. The world integrates it (module `truth` of the world crate); the
+/// supervisor may evaluate the same model to log it next to the agents' estimates.
+///
+/// For vehicle i at time t:
+///   d_v(t) = signal(t) + noise_v(t),  d_ω(t) = signal(t) + noise_ω(t),
+///   m(t) = m0·mass.scale(t),  J(t) = J0·inertia.scale(t) (every axis alike).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Truth {
+    /// d_v per earth axis (NED), m/s², added to v̇ as in (4.38).
+    #[serde(default)]
+    pub velocity_disturbance: [Signal; 3],
+    /// d_ω per body axis, rad/s²: ω̇ = J⁻¹(τ − ω × Jω) + d_ω, as (4.81) writes it
+    /// (J ω̇ = … + J d_ω). (4.38) adds d_ω to J ω̇ instead, i.e. as a torque; the
+    /// scenario files say which reading they take.
+    #[serde(default)]
+    pub angular_disturbance: [Signal; 3],
+    /// Adds a phase drawn from U(0, 2π) to every sine term of both disturbances, one draw
+    /// per vehicle and term, from the scenario seed: the "+ rand" of (4.80).
+    #[serde(default)]
+    pub random_phases: bool,
+    /// Uniform noise on top of the signals, held piecewise constant.
+    #[serde(default)]
+    pub noise: Option<Noise>,
+    /// How the true mass departs from `fleet.model.mass_kg`.
+    #[serde(default)]
+    pub mass: Variation,
+    /// How the true inertia departs from `fleet.model.inertia_kg_m2`.
+    #[serde(default)]
+    pub inertia: Variation,
+}
+
+/// Noise added to the disturbances: each component is drawn from U(−a, a) with its own
+/// amplitude a, independently per vehicle, axis and hold period, and held for
+/// `period_s` (period k covers [k·period_s, (k+1)·period_s)). It is zero-mean: a
+/// one-sided noise such as 0.1·rand with rand ~ U(0, 1) is written as offset 0.05 in the
+/// signal plus amplitude 0.05 here.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Noise {
+    /// Amplitudes on d_v, m/s².
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    /// Amplitudes on d_ω, rad/s².
+    #[serde(default)]
+    pub angular: [f64; 3],
+    /// How long each draw is held, s.
+    pub period_s: f64,
+}
+
+/// A positive scale on a nominal parameter:
+/// `scale(t) = (1 + relative_amplitude·sin(frequency_rad_s·t + phase_rad)) ·
+/// (step_factor if t ≥ step_at_s else 1)`.
+///
+/// Relative, not additive as (4.114) prints (m0 + sin(0.5 s) is negative for
+/// m0 = 0.35 kg; DESIGN.md): |relative_amplitude| < 1 and step_factor > 0 keep the scale
+/// positive for every t. The default is 1 throughout.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Variation {
+    #[serde(default)]
+    pub relative_amplitude: f64,
+    #[serde(default)]
+    pub frequency_rad_s: f64,
+    #[serde(default)]
+    pub phase_rad: f64,
+    /// Time of a step change, s; none if absent.
+    #[serde(default)]
+    pub step_at_s: Option<f64>,
+    /// Factor applied from `step_at_s` on (2 doubles the parameter).
+    #[serde(default = "Variation::no_step")]
+    pub step_factor: f64,
+}
+
+impl Variation {
+    fn no_step() -> f64 {
+        1.0
+    }
+
+    /// The scale at time `t`.
+    pub fn scale(&self, t: f64) -> f64 {
+        let wave =
+            1.0 + self.relative_amplitude * (self.frequency_rad_s * t + self.phase_rad).sin();
+        match self.step_at_s {
+            Some(at) if t >= at => wave * self.step_factor,
+            _ => wave,
+        }
+    }
+}
+
+impl Default for Variation {
+    /// No variation: scale 1 at every t.
+    fn default() -> Variation {
+        Variation {
+            relative_amplitude: 0.0,
+            frequency_rad_s: 0.0,
+            phase_rad: 0.0,
+            step_at_s: None,
+            step_factor: 1.0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Truth;
+    use crate::scenario::fixtures::*;
+    use crate::scenario::{Scenario, Signal};
+
+    #[test]
+    fn truth_defaults_to_the_nominal_world() {
+        let s = Scenario::parse(C1_GOAL, "c1-goal.toml").unwrap();
+        assert_eq!(s.truth, None);
+        let s = Scenario::parse(&with_truth(""), "test.toml").unwrap();
+        let truth = s.truth.unwrap();
+        assert_eq!(truth, Truth::default());
+        assert_eq!(truth.mass.scale(123.0), 1.0);
+    }
+
+    #[test]
+    fn truth_reads_disturbances_noise_and_variations() {
+        let s = Scenario::parse(
+            &with_truth(
+                r#"random_phases = true
+    velocity_disturbance = [
+      { offset = 0.5, sines = [{ amplitude = 0.2, frequency_rad_s = 0.5 }] },
+      { offset = 1.0 },
+      { offset = 1.5 },
+    ]
+    noise = { velocity = [0.1, 0.1, 0.1], period_s = 0.01 }
+    mass = { step_at_s = 10.0, step_factor = 2.0 }
+    inertia = { relative_amplitude = 0.3, frequency_rad_s = 0.25 }"#,
+            ),
+            "test.toml",
+        )
+        .unwrap();
+        let truth = s.truth.unwrap();
+        assert!(truth.random_phases);
+        assert_eq!(truth.velocity_disturbance[0].value(0.0), 0.5);
+        assert_eq!(truth.angular_disturbance[2], Signal::default());
+        assert_eq!(truth.noise.unwrap().angular, [0.0; 3]);
+        assert_eq!((truth.mass.scale(9.99), truth.mass.scale(10.0)), (1.0, 2.0));
+        let peak = truth.inertia.scale(std::f64::consts::PI / 0.5);
+        assert!((peak - 1.3).abs() < 1e-12);
+    }
+}

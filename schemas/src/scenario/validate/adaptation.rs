@@ -1,0 +1,207 @@
+//! `[controller.adaptation]`: non-negative rates, and projection bounds (2.19) on the right
+//! side of the nominal and the true parameters at every instant.
+
+use super::Checker;
+use crate::scenario::{C3Adaptation, Ch3Adaptation, Scenario, Variation, VehicleModel};
+
+/// Controller 3's adaptation (also Controller 4's).
+pub(super) fn check_c3_adaptation(c: &mut Checker, s: &Scenario, a: &C3Adaptation) {
+    check_adaptation_rates(
+        c,
+        [
+            ("inverse_mass_rate", a.inverse_mass_rate),
+            ("velocity_disturbance_rate", a.velocity_disturbance_rate),
+            ("inverse_inertia_rate", a.inverse_inertia_rate),
+            ("gyroscopic_rate", a.gyroscopic_rate),
+            ("angular_disturbance_rate", a.angular_disturbance_rate),
+        ],
+    );
+    check_projection_bounds(c, s, Bound::Upper, a.max_mass_kg, &a.max_inertia_kg_m2);
+    match (a.min_mass_kg, &a.min_inertia_kg_m2) {
+        (Some(mass), Some(inertia)) => {
+            check_projection_bounds(c, s, Bound::Lower, mass, inertia);
+        }
+        (None, None) => {}
+        _ => c.fail(
+            "controller.adaptation",
+            "min_mass_kg and min_inertia_kg_m2 come together (the two-sided projection of 1/m̂ and 1/Ĵ)",
+        ),
+    }
+    let truth = s.truth.clone().unwrap_or_default();
+    for (name, bound, signals, noise) in [
+        (
+            "max_velocity_disturbance_m_s2",
+            a.max_velocity_disturbance_m_s2,
+            &truth.velocity_disturbance,
+            truth.noise.as_ref().map(|n| n.velocity),
+        ),
+        (
+            "max_angular_disturbance_rad_s2",
+            a.max_angular_disturbance_rad_s2,
+            &truth.angular_disturbance,
+            truth.noise.as_ref().map(|n| n.angular),
+        ),
+    ] {
+        let Some(bound) = bound else { continue };
+        let key = format!("controller.adaptation.{name}");
+        if !c.positive(&key, bound) {
+            continue;
+        }
+        let peak = (0..3)
+            .map(|k| {
+                let sg = &signals[k];
+                let drift = (sg.rate * s.timing.duration_s).abs();
+                let ripple: f64 = sg.sines.iter().map(|w| w.amplitude.abs()).sum();
+                sg.offset.abs() + drift + ripple + noise.map_or(0.0, |n| n[k].abs())
+            })
+            .fold(0.0, f64::max);
+        if bound < peak {
+            c.fail(
+                key,
+                format!("must be at least the largest true disturbance ({peak:.6}), got {bound}: the projection would cut off the truth"),
+            );
+        }
+    }
+}
+
+/// The §3.2 tracker's adaptation: bounds below the smallest mass and moments.
+pub(super) fn check_ch3_adaptation(c: &mut Checker, s: &Scenario, a: &Ch3Adaptation) {
+    check_adaptation_rates(
+        c,
+        [
+            ("mass_rate", a.mass_rate),
+            ("velocity_disturbance_rate", a.velocity_disturbance_rate),
+            ("inertia_rate", a.inertia_rate),
+            ("gyroscopic_rate", a.gyroscopic_rate),
+            ("angular_disturbance_rate", a.angular_disturbance_rate),
+        ],
+    );
+    check_projection_bounds(c, s, Bound::Lower, a.min_mass_kg, &a.min_inertia_kg_m2);
+}
+
+/// Adaptation rates: finite and ≥ 0 (0 freezes the estimate).
+fn check_adaptation_rates<const N: usize>(c: &mut Checker, rates: [(&str, f64); N]) {
+    for (name, rate) in rates {
+        let key = format!("controller.adaptation.{name}");
+        if c.finite(&key, rate) && rate < 0.0 {
+            c.fail(key, format!("must be >= 0, got {rate}"));
+        }
+    }
+}
+
+/// Which side of the true parameter a projection bound lies on.
+#[derive(Clone, Copy, PartialEq)]
+enum Bound {
+    /// Largest mass and moments (the estimate is of 1/m and 1/J).
+    Upper,
+    /// Smallest mass and moments (the estimate is of m and J).
+    Lower,
+}
+
+/// The projection bounds of an adaptive law: positive, on the right side of the nominal
+/// values (the initial estimates) and of the true ones at every instant (`[truth]`), for
+/// the projection (2.19) never to cut off the truth.
+fn check_projection_bounds(
+    c: &mut Checker,
+    s: &Scenario,
+    bound: Bound,
+    mass: f64,
+    inertia: &[f64; 3],
+) {
+    let VehicleModel::Quadrotor(q) = &s.fleet.model else {
+        return;
+    };
+    let (prefix, side) = match bound {
+        Bound::Upper => ("max", "at least the largest"),
+        Bound::Lower => ("min", "at most the smallest"),
+    };
+    let (mass_range, inertia_range) = match &s.truth {
+        Some(t) => (scale_range(&t.mass), scale_range(&t.inertia)),
+        None => ((1.0, 1.0), (1.0, 1.0)),
+    };
+    let mass_entry = (format!("{prefix}_mass_kg"), mass, q.mass_kg, mass_range);
+    let inertia_entries = (0..3).map(|k| {
+        (
+            format!("{prefix}_inertia_kg_m2.{k}"),
+            inertia[k],
+            q.inertia_kg_m2[k],
+            inertia_range,
+        )
+    });
+    for (name, value, nominal, (low, high)) in std::iter::once(mass_entry).chain(inertia_entries) {
+        let key = format!("controller.adaptation.{name}");
+        if !c.positive(&key, value) {
+            continue;
+        }
+        let (extreme, ok) = match bound {
+            Bound::Upper => (nominal * high.max(1.0), value >= nominal * high.max(1.0)),
+            Bound::Lower => (nominal * low.min(1.0), value <= nominal * low.min(1.0)),
+        };
+        if !ok {
+            c.fail(
+                key,
+                format!("must be {side} value of the parameter, nominal or true ({extreme:.6}), got {value}: the projection (2.19) would cut off the truth"),
+            );
+        }
+    }
+}
+
+/// Smallest and largest value a [`Variation`]'s scale takes over all t.
+fn scale_range(v: &Variation) -> (f64, f64) {
+    let a = v.relative_amplitude.abs();
+    let (wave_low, wave_high) = if v.frequency_rad_s == 0.0 {
+        let at = 1.0 + v.relative_amplitude * v.phase_rad.sin();
+        (at, at)
+    } else {
+        (1.0 - a, 1.0 + a)
+    };
+    match v.step_at_s {
+        Some(_) => {
+            let f = v.step_factor;
+            (wave_low * f.min(1.0), wave_high * f.max(1.0))
+        }
+        None => (wave_low, wave_high),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::scenario::Scenario;
+    use crate::scenario::fixtures::*;
+
+    #[test]
+    fn projection_bounds_must_cover_the_nominal_and_true_parameters() {
+        // Controller 3 bounds 1/m̂ from below by 1/max_mass_kg: the largest true mass of
+        // c3-sine is 1.3 × 0.35 = 0.455 kg.
+        let text = C3_SINE.replace("max_mass_kg = 0.6", "max_mass_kg = 0.4");
+        let p = problems(&text);
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert_eq!(p[0].key, "controller.adaptation.max_mass_kg");
+        assert!(p[0].message.contains("0.455"), "{}", p[0].message);
+        // The §3.2 tracker bounds m̂ from below: the smallest mass of ch3-adaptive is 1 kg.
+        let text = CH3_ADAPTIVE.replace("min_mass_kg = 0.5", "min_mass_kg = 1.5");
+        assert_eq!(problems(&text)[0].key, "controller.adaptation.min_mass_kg");
+        let text = C3_SINE.replace(
+            "max_inertia_kg_m2 = [23.5e-3, 23.5e-3, 42.5e-3]",
+            "max_inertia_kg_m2 = [23.5e-3, 0.0, 42.5e-3]",
+        );
+        assert_eq!(
+            problems(&text)[0].key,
+            "controller.adaptation.max_inertia_kg_m2.1"
+        );
+    }
+
+    #[test]
+    fn adaptation_rates_must_be_non_negative() {
+        let text = C3_SINE.replace("inverse_mass_rate = 3.0", "inverse_mass_rate = -3.0");
+        assert_eq!(
+            problems(&text)[0].key,
+            "controller.adaptation.inverse_mass_rate"
+        );
+        let text = C3_SINE.replace("gyroscopic_rate = 0.5", "gyroscopic_rate = 0.0");
+        assert!(
+            Scenario::parse(&text, "test.toml").is_ok(),
+            "0 freezes an estimate"
+        );
+    }
+}

@@ -1,0 +1,129 @@
+//! `[avoidance]`, `[sensing]`: positive radii in order inside the sensing radius, and the
+//! two-sided β exactly where a leader–follower law runs, with its zones apart.
+
+use super::Checker;
+use crate::scenario::{Avoidance, Scenario, TwoSided};
+
+pub(super) fn check_avoidance(c: &mut Checker, s: &Scenario) {
+    let a = &s.avoidance;
+    let sensing = s.sensing.radius_m;
+    let all = [
+        c.positive("avoidance.safety_radius_m", a.safety_radius_m),
+        c.positive("avoidance.inner_radius_m", a.inner_radius_m),
+        c.positive("avoidance.outer_radius_m", a.outer_radius_m),
+        c.positive("sensing.radius_m", sensing),
+    ];
+    if all.iter().all(|ok| *ok) {
+        check_radii(c, a, sensing);
+    }
+    match (s.controller.leader_follower(), &a.two_sided) {
+        (true, Some(two_sided)) => check_two_sided(c, s, two_sided),
+        (true, None) => c.fail(
+            "avoidance.two_sided",
+            format!(
+                "is required for {}: delta_m2 and avoidance_gain of the two-sided β (4.169)",
+                s.controller.name()
+            ),
+        ),
+        (false, Some(_)) => c.fail(
+            "avoidance.two_sided",
+            format!(
+                "is used by c4 and c5 only; {} avoids with the one-sided β between inner_radius_m and outer_radius_m",
+                s.controller.name()
+            ),
+        ),
+        (false, None) => {}
+    }
+}
+
+/// The one-sided β's radii in order, and inside the sensing radius.
+fn check_radii(c: &mut Checker, a: &Avoidance, sensing: f64) {
+    let rules = [
+        (
+            "avoidance.inner_radius_m",
+            a.inner_radius_m,
+            "avoidance.outer_radius_m",
+            a.outer_radius_m,
+        ),
+        (
+            "avoidance.safety_radius_m",
+            a.safety_radius_m,
+            "avoidance.outer_radius_m",
+            a.outer_radius_m,
+        ),
+    ];
+    for (lo_key, lo, hi_key, hi) in rules {
+        if lo >= hi {
+            c.fail(lo_key, format!("({lo} m) must be below {hi_key} ({hi} m)"));
+        }
+    }
+    if a.outer_radius_m > sensing {
+        c.fail(
+            "avoidance.outer_radius_m",
+            format!("({} m) must not exceed sensing.radius_m ({sensing} m): a vehicle cannot avoid what it cannot see", a.outer_radius_m),
+        );
+    }
+}
+
+/// The zones of (4.169) in order: the push zone ends before the pull zone begins.
+fn check_two_sided(c: &mut Checker, s: &Scenario, g: &TwoSided) {
+    c.positive("avoidance.two_sided.avoidance_gain", g.avoidance_gain);
+    if c.positive("avoidance.two_sided.delta_m2", g.delta_m2) {
+        let safety = 0.5 * s.avoidance.safety_radius_m.powi(2);
+        let sensing = 0.5 * s.sensing.radius_m.powi(2);
+        if safety + g.delta_m2 > sensing - g.delta_m2 {
+            c.fail(
+                "avoidance.two_sided.delta_m2",
+                format!("makes the push zone ({safety}, {}) and the pull zone ({}, {sensing}) overlap (α = ½ d², m²)", safety + g.delta_m2, sensing - g.delta_m2),
+            );
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::scenario::fixtures::*;
+
+    #[test]
+    fn radii_out_of_order_are_rejected() {
+        let text = C1_GOAL.replace("outer_radius_m = 2.236", "outer_radius_m = 0.5");
+        let keys: Vec<String> = problems(&text).into_iter().map(|p| p.key).collect();
+        assert_eq!(keys, ["avoidance.inner_radius_m"]);
+        let text = C1_GOAL.replace("radius_m = 5.0", "radius_m = 2.0");
+        let p = problems(&text);
+        assert_eq!(p[0].key, "avoidance.outer_radius_m");
+        assert!(p[0].message.contains("sensing"));
+    }
+
+    #[test]
+    fn two_sided_zones_must_not_overlap() {
+        let text = C5_GOAL.replace("delta_m2 = 0.5", "delta_m2 = 30.0");
+        let p = problems(&text);
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert_eq!(p[0].key, "avoidance.two_sided.delta_m2");
+        assert!(p[0].message.contains("overlap"), "{p:?}");
+    }
+
+    #[test]
+    fn two_sided_avoidance_is_required_by_c4_and_c5_and_refused_by_the_others() {
+        let cut = C5_GOAL;
+        let start = cut.find("[avoidance.two_sided]").unwrap();
+        let end = start + cut[start..].find("\n\n").unwrap();
+        let without = format!("{}{}", &cut[..start], &cut[end + 2..]);
+        let p = problems(&without);
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert_eq!(p[0].key, "avoidance.two_sided");
+        assert!(p[0].message.contains("required for c5"), "{p:?}");
+        let text =
+            format!("{C1_GOAL}\n[avoidance.two_sided]\ndelta_m2 = 0.5\navoidance_gain = 1.0\n");
+        let p = problems(&text);
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert_eq!(p[0].key, "avoidance.two_sided");
+        let line = text
+            .lines()
+            .position(|l| l == "[avoidance.two_sided]")
+            .unwrap()
+            + 1;
+        assert_eq!(p[0].location.map(|(l, _)| l), Some(line));
+    }
+}

@@ -1,0 +1,113 @@
+//! `[[obstacles]]`: cylinders of positive size, grids whose cylinders do not touch, and no
+//! vehicle starting inside an obstacle's safety distance.
+
+use super::Checker;
+use crate::scenario::{ObstacleSpec, Scenario};
+
+pub(super) fn check_obstacles(c: &mut Checker, s: &Scenario) {
+    let before = c.problems.len();
+    for (i, o) in s.obstacles.iter().enumerate() {
+        let key = format!("obstacles.{i}");
+        match o {
+            ObstacleSpec::Cylinder(cyl) => {
+                c.finite(&format!("{key}.centre_m.0"), cyl.centre_m[0]);
+                c.finite(&format!("{key}.centre_m.1"), cyl.centre_m[1]);
+                c.positive(&format!("{key}.radius_m"), cyl.radius_m);
+                c.positive(&format!("{key}.height_m"), cyl.height_m);
+            }
+            ObstacleSpec::Grid {
+                rows,
+                columns,
+                spacing_m,
+                origin_m,
+                max_radius_m,
+                max_height_m,
+                ..
+            } => {
+                if *rows == 0 || *columns == 0 {
+                    c.fail(&key, "grid needs at least one row and one column");
+                }
+                c.positive(&format!("{key}.spacing_m"), *spacing_m);
+                c.finite(&format!("{key}.origin_m.0"), origin_m[0]);
+                c.finite(&format!("{key}.origin_m.1"), origin_m[1]);
+                c.positive(&format!("{key}.max_radius_m"), *max_radius_m);
+                c.positive(&format!("{key}.max_height_m"), *max_height_m);
+                if spacing_m.is_finite()
+                    && max_radius_m.is_finite()
+                    && 2.0 * max_radius_m >= *spacing_m
+                {
+                    c.fail(
+                        format!("{key}.max_radius_m"),
+                        format!("lets neighbouring cylinders touch: 2 × {max_radius_m} m >= spacing_m {spacing_m} m"),
+                    );
+                }
+            }
+        }
+    }
+    if c.problems.len() > before || s.fleet.start.capacity() < s.fleet.count {
+        return;
+    }
+    // A vehicle must start outside every obstacle's safety distance, as it must from
+    // every other vehicle: inside, the push of (4.169) grows without bound as the
+    // surface nears (a start 0.11 m from a cylinder threw the vehicle off by 10⁶ m).
+    let cylinders = s.cylinders();
+    let safety = s.avoidance.safety_radius_m;
+    for i in 0..s.fleet.count {
+        let p = s.fleet.start.position(i).expect("capacity checked");
+        if let Some((k, d)) = cylinders
+            .iter()
+            .map(|cyl| cyl.surface_distance(p))
+            .enumerate()
+            .find(|(_, d)| *d <= safety)
+        {
+            let place = if d <= 0.0 {
+                format!("inside cylinder {k} ({:.3} m deep)", -d)
+            } else {
+                format!("{d:.3} m from cylinder {k}, inside the safety radius {safety} m")
+            };
+            c.fail("obstacles", format!("vehicle {i} starts {place}"));
+            return;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::scenario::fixtures::*;
+
+    #[test]
+    fn impossible_obstacles_are_located() {
+        let text = grouped().replace("radius_m = 0.5", "radius_m = -0.5");
+        let p = group_problems(&text);
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert_eq!(p[0].key, "obstacles.0.radius_m");
+        let line = text.lines().position(|l| l == "radius_m = -0.5").unwrap() + 1;
+        assert_eq!(p[0].location, Some((line, 12)));
+        let text = grouped().replace("max_radius_m = 1.0", "max_radius_m = 1.3");
+        let p = group_problems(&text);
+        assert_eq!(p[0].key, "obstacles.1.max_radius_m");
+        assert!(p[0].message.contains("touch"), "{p:?}");
+    }
+
+    #[test]
+    fn a_start_inside_an_obstacle_or_its_safety_radius_is_rejected() {
+        // Vehicle 5 starts at [1.5, 1.5, 0], on the ground inside this cylinder's footprint.
+        let text = grouped().replace("centre_m = [20.0, 20.0]", "centre_m = [1.6, 1.4]");
+        let p = group_problems(&text);
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert_eq!(p[0].key, "obstacles");
+        assert!(
+            p[0].message.contains("vehicle 5 starts inside cylinder 0"),
+            "{p:?}"
+        );
+        // 0.2 m from the surface, inside the 0.3 m safety radius.
+        let text = grouped().replace("centre_m = [20.0, 20.0]", "centre_m = [2.2, 1.5]");
+        let p = group_problems(&text);
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert!(
+            p[0].message
+                .contains("vehicle 5 starts 0.200 m from cylinder 0, inside the safety radius"),
+            "{p:?}"
+        );
+    }
+}
