@@ -30,8 +30,8 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 pub use adaptation::{C3Adaptation, Ch3Adaptation};
-pub use attitude_loop::{AttitudeLoop, CommandFilter, ThrustLimits};
-pub use avoidance::{Avoidance, Sensing, TwoSided};
+pub use attitude_loop::{AttitudeLoop, CommandFilterSpec, ThrustLimits};
+pub use avoidance::{AvoidanceSpec, SensingSpec, TwoSided};
 pub use controller::{
     C1Gains, C2Gains, C2Observers, C3Gains, C5Gains, Ch3QuaternionGains, ControllerSpec,
 };
@@ -62,8 +62,8 @@ pub struct Scenario {
     pub fleet: Fleet,
     pub reference: Reference,
     pub controller: ControllerSpec,
-    pub avoidance: Avoidance,
-    pub sensing: Sensing,
+    pub avoidance: AvoidanceSpec,
+    pub sensing: SensingSpec,
     /// What the run is expected to achieve; the test suite checks these.
     pub expect: Expect,
     /// How the world departs from the nominal model: disturbances, noise, varying mass

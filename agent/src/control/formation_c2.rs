@@ -52,7 +52,8 @@
 //!
 //! F is extracted to T and Q_d (4.64)–(4.65), the extracted angles are command-filtered
 //! to give ω_d (4.66) and its rate, and the rotational step is the attitude loop of module
-//! `attitude` with the d̂_ω compensation of (4.74) ([`attitude_torque_rejecting`]).
+//! `attitude` with the d̂_ω compensation of (4.74)
+//! ([`RejectingLoop`](super::attitude::RejectingLoop)).
 //!
 //! C2 assumes m and J known (§4.3); it takes them from the scenario's nominal model.
 

@@ -21,7 +21,7 @@ pub struct AttitudeLoop {
     /// closes. Thesis 2 (1 in §3.1.3 and §4.5.3).
     pub k4: f64,
     pub limits: ThrustLimits,
-    pub attitude_filter: CommandFilter,
+    pub attitude_filter: CommandFilterSpec,
 }
 
 /// Bounds on the commanded specific force F, which (4.21) leaves unbounded although rotors
@@ -43,10 +43,11 @@ pub struct ThrustLimits {
 
 /// Second-order filter ẍ_c = ω_n²(x − x_c) − 2ζω_n ẋ_c on the extracted roll and pitch,
 /// which gives the attitude reference its exact first and second derivatives (for ω_d of
-/// (2.18) and its rate) instead of differencing it.
+/// (2.18) and its rate) instead of differencing it. (The agent crate's `CommandFilter` is
+/// the filter itself.)
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct CommandFilter {
+pub struct CommandFilterSpec {
     /// ω_n > 0, rad/s, with ω_n × control period ≤ 0.5 for the discrete filter to follow
     /// the continuous one; 40–100 in the shipped files. Its lag, about 2ζ/ω_n, is a
     /// tracking error the attitude loop does not remove.

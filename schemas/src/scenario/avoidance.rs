@@ -4,16 +4,20 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Pairwise avoidance of (4.3): β = (1 − h(α, a, b))/α with α = ½‖p_ij‖².
-/// The radii are distances in metres; a = ½·inner², b = ½·outer².
+/// `[avoidance]`: the pairwise avoidance of (4.3), β = (1 − h(α, a, b))/α with
+/// α = ½‖p_ij‖², and the safety distance every run is measured against. The radii are
+/// distances in metres; a = ½·inner², b = ½·outer². (The agent crate's `Avoidance` is the
+/// field built from it.)
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Avoidance {
-    /// Distance two vehicles must never come closer than (α^S of (4.7)).
+pub struct AvoidanceSpec {
+    /// Distance two vehicles must never come closer than (α^S of (4.7)), m: > 0 and below
+    /// `outer_radius_m`; 0.3–0.4 in the shipped files.
     pub safety_radius_m: f64,
-    /// Below this distance β = 1/α exactly (a of (4.4)).
+    /// Below this distance β = 1/α exactly (a of (4.4)), m: > 0 and below
+    /// `outer_radius_m`.
     pub inner_radius_m: f64,
-    /// Beyond this distance β = 0 (b of (4.4)).
+    /// Beyond this distance β = 0 (b of (4.4)), m: at most `sensing.radius_m`.
     pub outer_radius_m: f64,
     /// The two-sided β of the leader–follower controllers (c4, c5): required with them,
     /// refused otherwise.
@@ -46,10 +50,12 @@ impl TwoSided {
     }
 }
 
-/// What each agent can perceive.
+/// `[sensing]`: what each agent can perceive. (The agent crate's `Sensing` is the layer
+/// that applies it.)
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Sensing {
-    /// Neighbours farther than this are invisible (α^R of (4.8)).
+pub struct SensingSpec {
+    /// Neighbours farther than this are invisible (α^R of (4.8)), m: > 0 and at least
+    /// `avoidance.outer_radius_m`; 5–10 in the shipped files.
     pub radius_m: f64,
 }

@@ -2,7 +2,7 @@
 //! two-sided β exactly where a leader–follower law runs, with its zones apart.
 
 use super::Checker;
-use crate::scenario::{Avoidance, Scenario, TwoSided};
+use crate::scenario::{AvoidanceSpec, Scenario, TwoSided};
 
 pub(super) fn check_avoidance(c: &mut Checker, s: &Scenario) {
     let a = &s.avoidance;
@@ -37,7 +37,7 @@ pub(super) fn check_avoidance(c: &mut Checker, s: &Scenario) {
 }
 
 /// The one-sided β's radii in order, and inside the sensing radius.
-fn check_radii(c: &mut Checker, a: &Avoidance, sensing: f64) {
+fn check_radii(c: &mut Checker, a: &AvoidanceSpec, sensing: f64) {
     let rules = [
         (
             "avoidance.inner_radius_m",
