@@ -51,7 +51,7 @@ impl ReferenceTrajectory {
         }
     }
 
-    /// p_di, ṗ_di, p̈_di and ψ_d with two derivatives at time `t`.
+    /// p_di, ṗ_di, p̈_di and ψ_d with two derivatives at time `t`. Thesis (4.36), (4.37).
     pub fn at(&self, t: f64) -> ReferencePoint {
         let [heading, heading_rate, heading_acceleration] = signal_at(&self.heading, t);
         let (position, velocity, acceleration) = match &self.path {

@@ -16,7 +16,7 @@ use crate::reference::{ReferencePoint, ReferenceTrajectory};
 use crate::reference_follower::FollowerTrajectory;
 use crate::sensing::Perception;
 
-/// The reference a vehicle tracks, by its role.
+/// The reference a vehicle tracks, by its role. Thesis (4.117)–(4.118).
 #[derive(Debug, Clone, PartialEq)]
 pub enum FormationReference {
     /// A place in a virtual structure, or a single vehicle's trajectory.

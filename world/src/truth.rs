@@ -157,7 +157,8 @@ fn draw_noise(key: &[u8; 32], period: i64, noise: &Noise) -> NoiseSample {
 }
 
 impl Perturbations for TruthModel {
-    /// The truth of `vehicle` at `t`. Panics for a vehicle outside the fleet.
+    /// The truth of `vehicle` at `t`: d_v, d_ω as Thesis (4.79), (4.80) build them, with
+    /// noise, and the mass and inertia scales. Panics for a vehicle outside the fleet.
     fn at(&self, vehicle: usize, t: f64) -> Perturbation {
         let phases = self.phases(vehicle);
         let noise = self.noise_at(vehicle, t);

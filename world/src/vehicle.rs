@@ -24,7 +24,7 @@ pub enum Vehicle {
     PointMass(PointMass),
 }
 
-/// A quadrotor, thesis (2.9), with the rotor model of (2.11) when the scenario has one.
+/// A quadrotor with the rotor model of (2.11) when the scenario has one. Thesis (2.9).
 #[derive(Debug, Clone)]
 pub struct Quadrotor {
     pub nominal: RigidBody,
@@ -35,7 +35,7 @@ pub struct Quadrotor {
     pub state: QuadrotorState,
 }
 
-/// A point-mass vehicle, thesis (4.164).
+/// A point-mass vehicle. Thesis (4.164).
 #[derive(Debug, Clone)]
 pub struct PointMass {
     pub nominal_mass: f64,

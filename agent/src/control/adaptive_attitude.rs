@@ -45,7 +45,8 @@ use super::cascade::{AttitudeLaw, RotationalStep};
 use super::projection::ProjectedEstimate;
 use crate::sensing::OwnState;
 
-/// The adaptive attitude loop of one vehicle.
+/// The adaptive attitude loop of one vehicle. Thesis (4.101)–(4.109), (3.42)–(3.44), as
+/// derived in the module doc.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdaptiveAttitude {
     gains: AttitudeGains,

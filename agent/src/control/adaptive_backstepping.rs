@@ -76,7 +76,8 @@ pub struct AdaptationRates<const P: usize> {
     pub weights: SVector<f64, P>,
 }
 
-/// The adaptive law of Lemma 2.3 on N axes sharing θ1, with P weights per axis.
+/// The adaptive law of Lemma 2.3 on N axes sharing θ1, with P weights per axis. Thesis
+/// (2.21)–(2.22).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdaptiveBackstepping<const N: usize, const P: usize> {
     parametrization: Parametrization,

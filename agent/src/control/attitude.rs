@@ -120,12 +120,13 @@ impl AttitudeTracking {
     }
 
     /// The angular acceleration ω̇ the loop needs for V̇4 = −k3‖Gᵀq_e‖² − k4‖ω_e‖²:
-    /// −k4 ω_e + α̇_ω − Gᵀq_e, the bracket of (4.32).
+    /// −k4 ω_e + α̇_ω − Gᵀq_e. Thesis (4.32), its bracket.
     pub fn demand(&self, k4: f64) -> Vector3<f64> {
         -k4 * self.rate_error + self.virtual_rate_dot - self.g_q
     }
 
-    /// V4 = ½‖q_e‖² + ½‖ω_e‖², the loop's Lyapunov function (4.30) without estimates.
+    /// V4 = ½‖q_e‖² + ½‖ω_e‖², the loop's Lyapunov function without estimates. Thesis
+    /// (4.30).
     pub fn lyapunov(&self) -> f64 {
         0.5 * self.error.imag().norm_squared() + 0.5 * self.rate_error.norm_squared()
     }
@@ -179,7 +180,8 @@ pub fn attitude_torque_rejecting(
     }
 }
 
-/// Controller 1's rotational step: the loop of (4.25)–(4.32) for a known inertia diag(J).
+/// Controller 1's rotational step: the quaternion loop for a known inertia diag(J).
+/// Thesis (4.25)–(4.32).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KnownInertiaLoop {
     pub gains: AttitudeGains,
@@ -218,6 +220,7 @@ impl AttitudeLaw for KnownInertiaLoop {
 }
 
 /// Controller 2's rotational step: the known-inertia loop with an estimated d̂_ω cancelled.
+/// Thesis (4.67)–(4.74).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RejectingLoop {
     known: KnownInertiaLoop,

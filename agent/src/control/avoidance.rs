@@ -30,8 +30,8 @@ pub fn alpha_of_distance(distance: f64) -> f64 {
     0.5 * distance * distance
 }
 
-/// The one-sided β of (4.3): β = (1 − h(α, a, b))/α, which satisfies Definition 4.1
-/// with α* = b.
+/// The one-sided β = (1 − h(α, a, b))/α, which satisfies Definition 4.1 with α* = b.
+/// Thesis (4.3)–(4.4).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PairwiseAvoidance {
     /// a of (4.4) in α units: below it β = 1/α exactly.
@@ -66,8 +66,8 @@ impl PairwiseAvoidance {
     }
 }
 
-/// The two-sided β of (4.120): a push near the safety distance and a pull near the edge of
-/// the sensing range, zero in between.
+/// The two-sided β: a push near the safety distance and a pull near the edge of the
+/// sensing range, zero in between. Thesis (4.120), (4.169), with the pull fixed as below.
 ///
 /// The thesis writes β = k_β [1 − h(α, α^S, α^S + δ) ± h(α, α^R − δ, α^R)]/α, and (4.120)
 /// and (4.169) disagree on the sign. Neither sign makes the pull attract over the whole
@@ -112,7 +112,8 @@ impl TwoSidedAvoidance {
         }
     }
 
-    /// k_β (1 − h(α, α^S, α^S + δ))/α: the push alone.
+    /// k_β (1 − h(α, α^S, α^S + δ))/α: the push alone. Thesis (4.169) without its pull
+    /// term.
     pub fn push(&self, alpha: f64) -> Potential {
         let p = self.unweighted_push(alpha);
         let k = self.gain;

@@ -96,7 +96,9 @@ impl Cascade {
         }
     }
 
-    /// One step from `demand` to the command, with `law` as the rotational step.
+    /// One step from `demand` to the command, with `law` as the rotational step. Thesis
+    /// (4.22)–(4.24), (4.64)–(4.66), (4.98)–(4.100), (3.16)–(3.19), (3.39)–(3.41): F to T,
+    /// Q_d and ω_d, then the law's torque.
     pub fn step<L: AttitudeLaw>(&mut self, law: &L, demand: &Demand) -> Cascaded<L::Output> {
         let Demand {
             perception,

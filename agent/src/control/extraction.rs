@@ -40,7 +40,7 @@ pub fn extract(force: &Vector3<f64>, yaw: f64, mass: f64) -> Extraction {
     }
 }
 
-/// The unit quaternion of ZYX Euler angles, as written in (2.17).
+/// The unit quaternion of ZYX Euler angles. Thesis (2.17), as written there.
 pub fn quaternion_from_euler(roll: f64, pitch: f64, yaw: f64) -> UnitQuaternion<f64> {
     let (sr, cr) = (0.5 * roll).sin_cos();
     let (sp, cp) = (0.5 * pitch).sin_cos();
@@ -53,8 +53,8 @@ pub fn quaternion_from_euler(roll: f64, pitch: f64, yaw: f64) -> UnitQuaternion<
     ))
 }
 
-/// The matrix W(φ, θ) of (2.18) mapping ZYX Euler-angle rates to body rates; the inverse
-/// of K_η of (2.3).
+/// The matrix W(φ, θ) mapping ZYX Euler-angle rates to body rates, the inverse of K_η of
+/// (2.3). Thesis (2.18).
 pub fn euler_rate_matrix(roll: f64, pitch: f64) -> Matrix3<f64> {
     let (sr, cr) = roll.sin_cos();
     let (sp, cp) = pitch.sin_cos();

@@ -32,7 +32,7 @@ use crate::controller::{Controller, Step};
 use crate::role::FormationReference;
 use crate::sensing::Perception;
 
-/// Controller 1 of one vehicle.
+/// Controller 1 of one vehicle. Thesis (4.12)–(4.32).
 #[derive(Debug, Clone)]
 pub struct FormationC1 {
     id: u32,
@@ -76,6 +76,7 @@ impl FormationC1 {
 }
 
 impl Controller for FormationC1 {
+    /// Thesis (4.12)–(4.21) for F, then the cascade, (4.22)–(4.32).
     fn step(&mut self, perception: &Perception) -> Step {
         let (k1, k2) = (self.k1, self.k2);
         let own = &perception.own;

@@ -88,7 +88,8 @@ struct Applied {
     torque: Vector3<f64>,
 }
 
-/// Controller 2 of one vehicle.
+/// Controller 2 of one vehicle. Thesis (4.38)–(4.75), with the observers of the module
+/// doc.
 #[derive(Debug, Clone)]
 pub struct FormationC2 {
     gains: C2Gains,
@@ -154,7 +155,7 @@ impl FormationC2 {
     }
 
     /// u = g e3 − (T/m) a for thrust T along the earth-frame axis a, the known input of
-    /// the translational ESO (4.44).
+    /// the translational ESO. Thesis (4.44).
     fn input(&self, thrust: f64, axis: &Vector3<f64>) -> Vector3<f64> {
         Vector3::new(0.0, 0.0, GRAVITY_M_S2) - axis * (thrust / self.mass)
     }
@@ -191,6 +192,8 @@ fn thrust_axis(attitude: &UnitQuaternion<f64>) -> Vector3<f64> {
 }
 
 impl Controller for FormationC2 {
+    /// Thesis (4.54)–(4.74): the observers, F of (4.63), then the cascade with d̂_ω
+    /// cancelled.
     fn step(&mut self, perception: &Perception) -> Step {
         let gains = self.gains;
         let (k1, k2) = (gains.k1, gains.k2);

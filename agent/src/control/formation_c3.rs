@@ -186,8 +186,9 @@ pub struct C3Step {
 
 impl C3Step {
     /// This vehicle's share of V (module doc) for its true parameters; summed over the
-    /// fleet it is V. It uses v_e, which is the compensated error z of the updates only
-    /// while the thrust limits have not acted (ξ = 0).
+    /// fleet it is V. Thesis (4.89), (4.94), (4.103), (4.106) with the estimates' errors.
+    /// It uses v_e, which is the compensated error z of the updates only while the thrust
+    /// limits have not acted (ξ = 0).
     pub fn lyapunov(&self, truth: &TrueParameters) -> f64 {
         self.translational_lyapunov(truth)
             + self.attitude.lyapunov()
@@ -196,7 +197,7 @@ impl C3Step {
                 .parameter_energy(&truth.inertia, &truth.angular_disturbance)
     }
 
-    /// The translational share of [`lyapunov`](Self::lyapunov), V2 of (4.94) with the
+    /// The translational share of [`lyapunov`](Self::lyapunov), Thesis (4.94) with the
     /// estimates' errors: ½‖p_e‖² + ½Σβ + ½‖v_e‖² + θ̃1²/(2γ1v) + ‖d̃_v‖²/(2γ2v). In the
     /// thesis's ideal case (the thrust along Q_d) its rate is −k1‖Ω‖² − k2‖v_e‖²
     /// (module doc with ρ = 0).
@@ -220,7 +221,8 @@ impl C3Step {
     }
 }
 
-/// Controller 3 of one vehicle.
+/// Controller 3 of one vehicle, and Controller 4's. Thesis (4.87)–(4.110),
+/// (4.122)–(4.157).
 #[derive(Debug, Clone)]
 pub struct FormationC3 {
     id: u32,
@@ -327,6 +329,8 @@ impl FormationC3 {
 }
 
 impl Controller for FormationC3 {
+    /// Thesis (4.87)–(4.96) for F̂, the cascade with the adaptive torque, (4.98)–(4.108),
+    /// then the update laws (4.97), (4.109) as derived in the module doc.
     fn step(&mut self, perception: &Perception) -> Step {
         let AdaptiveSetup { k1, k2, .. } = self.setup;
         let own = &perception.own;

@@ -43,7 +43,7 @@ use crate::controller::{Controller, Step};
 use crate::role::FormationReference;
 use crate::sensing::Perception;
 
-/// Controller 5 of one point-mass vehicle.
+/// Controller 5 of one point-mass vehicle. Thesis (4.164)–(4.189).
 #[derive(Debug, Clone)]
 pub struct FormationC5 {
     id: u32,
@@ -67,6 +67,7 @@ impl FormationC5 {
 }
 
 impl Controller for FormationC5 {
+    /// Thesis (4.171)–(4.188).
     fn step(&mut self, perception: &Perception) -> Step {
         let (k1, k2) = (self.gains.k1, self.gains.k2);
         let r = self.reference.at(perception);

@@ -69,7 +69,8 @@ impl Avoidance {
     }
 
     /// The field at own position `p`, velocity `v`, with `neighbours` (relative
-    /// velocities required).
+    /// velocities required). Thesis (4.17), (4.92), (4.127), (4.136), (4.176), (4.184): A
+    /// of Ω, with its exact rate.
     pub fn field(
         &self,
         p: &Vector3<f64>,
@@ -125,7 +126,7 @@ impl AvoidanceField {
     }
 }
 
-/// The leader–follower avoidance of one vehicle (module doc).
+/// The leader–follower avoidance of one vehicle (module doc). Thesis (4.168)–(4.169).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LeaderFollowerAvoidance {
     /// β of (4.169) between vehicles, pull as fixed in `TwoSidedAvoidance`.

@@ -43,7 +43,8 @@ impl ProjectedEstimate {
         }
     }
 
-    /// θ̂ ← θ̂ + dt·proj(τ), kept in [ς_lo, ς_hi].
+    /// θ̂ ← θ̂ + dt·proj(τ), kept in [ς_lo, ς_hi]. Thesis (2.19)–(2.20), in discrete
+    /// time.
     pub fn update(&mut self, update: f64, dt: f64) {
         let rate = project(self.value, update, self.lower, self.upper);
         self.value = (self.value + dt * rate).clamp(self.lower, self.upper);

@@ -38,7 +38,7 @@ use crate::sensing::{OwnState, Perception};
 /// Smallest |cos θ| K_η is evaluated at (θ ≈ ±89.9°).
 const MIN_COS_PITCH: f64 = 1e-3;
 
-/// K_η(η) of (2.3): body rates to ZYX Euler-angle rates.
+/// K_η(η): body rates to ZYX Euler-angle rates. Thesis (2.3).
 pub fn euler_kinematics(roll: f64, pitch: f64) -> Matrix3<f64> {
     let (sr, cr) = roll.sin_cos();
     let (sp, cp) = pitch.sin_cos();
@@ -62,7 +62,7 @@ pub struct EulerAttitudeOutput {
 }
 
 impl EulerAttitudeOutput {
-    /// V4 = ½‖η_e‖² + ½‖ω_e‖² of (3.27).
+    /// V4 = ½‖η_e‖² + ½‖ω_e‖². Thesis (3.27).
     pub fn lyapunov(&self) -> f64 {
         0.5 * self.angle_error.norm_squared() + 0.5 * self.rate_error.norm_squared()
     }
@@ -103,6 +103,7 @@ pub fn euler_attitude_torque(
 }
 
 /// The §3.1 tracker's rotational step: the Euler-angle loop for a known inertia diag(J).
+/// Thesis (3.20)–(3.29).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EulerLoop {
     pub gains: AttitudeGains,
@@ -131,7 +132,7 @@ impl AttitudeLaw for EulerLoop {
     }
 }
 
-/// The §3.1 tracker of one vehicle.
+/// The §3.1 tracker of one vehicle. Thesis (3.4)–(3.29).
 #[derive(Debug, Clone)]
 pub struct EulerTracker {
     /// k1 of (3.8).
@@ -175,6 +176,7 @@ impl EulerTracker {
 }
 
 impl Controller for EulerTracker {
+    /// Thesis (3.4)–(3.13) for F, then the cascade, (3.16)–(3.29).
     fn step(&mut self, perception: &Perception) -> Step {
         let (k1, k2) = (self.k1, self.k2);
         let r = self.reference.at(perception.time_s);

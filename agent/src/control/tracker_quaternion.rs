@@ -39,7 +39,7 @@ use crate::reference::ReferenceTrajectory;
 use crate::role::FormationReference;
 use crate::sensing::Perception;
 
-/// The §3.2 tracker of one vehicle.
+/// The §3.2 tracker of one vehicle. Thesis (3.36)–(3.44).
 #[derive(Debug, Clone)]
 pub struct QuaternionTracker(FormationC3);
 
@@ -97,6 +97,7 @@ fn setup(gains: &Ch3QuaternionGains, params: &QuadrotorParams) -> AdaptiveSetup 
 }
 
 impl Controller for QuaternionTracker {
+    /// Controller 3's step in the parametrisation of Thesis (3.38), (3.44).
     fn step(&mut self, perception: &Perception) -> Step {
         self.0.step(perception)
     }

@@ -21,7 +21,8 @@ use crate::sensing::{Neighbour, OwnState};
 const MEASURED_VELOCITY: &str =
     "full-state laws run with velocity sensing (ControllerSpec::measures_linear_velocity)";
 
-/// The errors of one vehicle at one instant.
+/// The errors of one vehicle at one instant. Thesis (4.12)–(4.18), (4.87)–(4.93),
+/// (3.4)–(3.8).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TranslationalError {
     /// p_e = p − p_d.
@@ -42,9 +43,9 @@ pub struct TranslationalError {
 }
 
 impl TranslationalError {
-    /// The errors for gain k1 of (4.18)/(4.93), from the own state, the reference and the
-    /// perceived neighbours; without `avoidance` (a single-vehicle tracker) the neighbours
-    /// are ignored and Ω = p_e.
+    /// The errors for gain k1 from the own state, the reference and the perceived
+    /// neighbours; without `avoidance` (a single-vehicle tracker) the neighbours are
+    /// ignored and Ω = p_e. Thesis (4.12)–(4.18), (4.87)–(4.93).
     pub fn new(
         k1: f64,
         own: &OwnState,
@@ -73,9 +74,9 @@ impl TranslationalError {
         }
     }
 
-    /// The part of F = k2 v_e + g e3 − α̇_v + Ω (4.21)/(4.96) that the avoidance terms
-    /// contribute: k2·(k1 A) through v_e, k1 Ȧ through −α̇_v and A through Ω. The thrust
-    /// limits keep it whole (module `thrust_limits`).
+    /// The part of F = k2 v_e + g e3 − α̇_v + Ω that the avoidance terms contribute:
+    /// k2·(k1 A) through v_e, k1 Ȧ through −α̇_v and A through Ω. Thesis (4.21), (4.96).
+    /// The thrust limits keep it whole (module `thrust_limits`).
     pub fn avoidance_force(&self, k1: f64, k2: f64) -> Vector3<f64> {
         (1.0 + k1 * k2) * self.avoidance + k1 * self.avoidance_rate
     }

@@ -22,7 +22,7 @@
 
 use nalgebra::Vector3;
 
-/// The observer of d_ω for a body of known principal inertia.
+/// The observer of d_ω for a body of known principal inertia. Thesis (4.52).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DisturbanceObserver {
     gain: f64,

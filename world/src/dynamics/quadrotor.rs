@@ -53,8 +53,8 @@ pub struct QuadrotorRates {
     pub angular_acceleration: Vector3<f64>,
 }
 
-/// The actuator input of (2.9): total thrust T (N, along −z of the body) and body torque
-/// τ (N m).
+/// The actuator input of Thesis (2.9): total thrust T (N, along −z of the body) and body
+/// torque τ (N m).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ThrustTorque {
     pub thrust: f64,
