@@ -92,7 +92,7 @@ impl Controller for FormationC1 {
                 reference: &r,
                 error: &e,
                 // (4.21)
-                force: k2 * e.velocity + gravity - e.virtual_velocity_rate + e.omega,
+                force: e.specific_force(k2),
                 base: gravity + e.avoidance_force(k1, k2),
                 mass: self.mass,
             },

@@ -249,9 +249,7 @@ impl Controller for FormationC2 {
                 reference: &r,
                 error: &e,
                 // (4.63)
-                force: k2 * e.velocity + gravity - e.virtual_velocity_rate
-                    + e.omega
-                    + velocity_disturbance,
+                force: e.specific_force(k2) + velocity_disturbance,
                 base: gravity + velocity_disturbance + e.avoidance_force(k1, k2),
                 mass: self.mass,
             },

@@ -341,7 +341,7 @@ impl Controller for FormationC3 {
         let d_v = self.translation.compensation(&unit);
         let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
         // (4.96): θ̂1 u = F̂ = k2 v_e + g e3 − α̇_v + Ω + d̂_v.
-        let demanded = k2 * e.velocity + gravity - e.virtual_velocity_rate + e.omega + d_v;
+        let demanded = e.specific_force(k2) + d_v;
         // Hover against gravity and the estimated disturbance, and the avoidance, are
         // kept whole by the limits; the tracking part is scaled.
         let out = self.cascade.step(

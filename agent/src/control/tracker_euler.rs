@@ -189,7 +189,7 @@ impl Controller for EulerTracker {
                 reference: &r,
                 error: &e,
                 // (3.13): F = k2 v_e + g e3 − α̇_v + p_e.
-                force: k2 * e.velocity + gravity - e.virtual_velocity_rate + e.omega,
+                force: e.specific_force(k2),
                 base: gravity,
                 mass: self.mass,
             },

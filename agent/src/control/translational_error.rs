@@ -11,6 +11,7 @@
 //! acceleration is needed, so no signal is differentiated numerically.
 
 use nalgebra::Vector3;
+use swarm_schemas::GRAVITY_M_S2;
 
 use super::neighbourhood::Avoidance;
 use crate::reference::ReferencePoint;
@@ -72,6 +73,13 @@ impl TranslationalError {
             avoidance_rate: push_rate,
             potential,
         }
+    }
+
+    /// F = k2 v_e + g e3 − α̇_v + Ω, the specific force the quadrotor laws ask for before
+    /// any disturbance compensation. Thesis (4.21), (3.13); (4.63) and (4.96) add d̂_v.
+    pub fn specific_force(&self, k2: f64) -> Vector3<f64> {
+        let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
+        k2 * self.velocity + gravity - self.virtual_velocity_rate + self.omega
     }
 
     /// The part of F = k2 v_e + g e3 − α̇_v + Ω that the avoidance terms contribute:
