@@ -12,15 +12,16 @@ use serde::{Deserialize, Serialize};
 #[serde(deny_unknown_fields)]
 pub struct AttitudeLoop {
     /// k3 > 0 of the virtual control α_ω = −k3 Gᵀq_e + R(Q_e)ᵀω_d (4.29), (4.71),
-    /// (4.105), (4.152), (3.42), or α_ω = W(η)(−k3 η_e + α̇_η) (3.24): the rate, 1/s, at
-    /// which the attitude error closes. Thesis 5 (1 in §3.1.3 and §4.5.3). Well below
-    /// the filter's natural frequency, which it cannot outpace.
+    /// (4.105), (4.152), (3.44), or α_ω = W(η)(−k3 η_e + α̇_η) (3.24): the rate, 1/s, at
+    /// which the attitude error closes. Thesis 5 (1 in §3.1.3 and §4.5.3).
     pub k3: f64,
     /// k4 > 0 of the torque τ = J(−k4 ω_e + α̇_ω − Gᵀq_e) + ω × Jω (4.32), (4.74),
     /// (4.108), (4.155), (3.44), (3.29): the rate, 1/s, at which the body-rate error
     /// closes. Thesis 2 (1 in §3.1.3 and §4.5.3).
     pub k4: f64,
+    /// `[controller.attitude.limits]`: the set F is kept in; the thesis has none.
     pub limits: ThrustLimits,
+    /// `[controller.attitude.attitude_filter]`: the filter ω_d and its rate come from.
     pub attitude_filter: CommandFilterSpec,
 }
 

@@ -84,6 +84,7 @@ pub struct C2Gains {
     pub k1: f64,
     /// k2 > 0 of F = k2 v_e + g e3 − α̇_v + Ω + d̂_v (4.63), 1/s. Thesis 2.
     pub k2: f64,
+    /// `[controller.observer]`: the observers of v, d_v, v_ij and d_ω.
     pub observer: C2Observers,
     /// The cascade under F, (4.64)–(4.74), with the d̂_ω of the disturbance observer
     /// cancelled in the torque.
@@ -116,6 +117,7 @@ pub struct C3Gains {
     /// k2 > 0 of F̂ = k2 v_e + g e3 − α̇_v + Ω + d̂_v (4.96), (4.131)/(4.140), 1/s.
     /// Thesis 2.
     pub k2: f64,
+    /// `[controller.adaptation]`: the update laws of 1/m̂, d̂_v, 1/Ĵ, ĉ, d̂_ω.
     pub adaptation: C3Adaptation,
     /// The cascade under F̂, (4.98)–(4.109), with the adaptive torque law.
     pub attitude: AttitudeLoop,
@@ -140,10 +142,11 @@ pub struct C5Gains {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Ch3QuaternionGains {
-    /// k1 > 0 of α_v = −k1 p_e + ṗ_d (3.36), 1/s. Thesis 1.
+    /// k1 > 0 of α_v = −k1 p_e + ṗ_d (3.38), 1/s. Thesis 1.
     pub k1: f64,
     /// k2 > 0 of F = Ĵ1(k2 v_e + p_e − α̇_v + g e3 + d̂_v) (3.38), 1/s. Thesis 2.
     pub k2: f64,
+    /// `[controller.adaptation]`: the update laws of m̂, d̂_v, Ĵ, ĉ, d̂_ω.
     pub adaptation: Ch3Adaptation,
     /// The cascade under F, (3.39)–(3.44), with the adaptive torque law.
     pub attitude: AttitudeLoop,
