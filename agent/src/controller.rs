@@ -11,7 +11,7 @@ use crate::control::formation_c2::FormationC2;
 use crate::control::formation_c3::FormationC3;
 use crate::control::formation_c5::FormationC5;
 use crate::control::neighbourhood::Avoidance;
-use crate::control::tracker_euler::EulerTracker;
+use crate::control::tracker_euler::euler_tracker;
 use crate::control::tracker_quaternion::QuaternionTracker;
 use crate::reference::ReferenceTrajectory;
 use crate::role::FormationReference;
@@ -91,7 +91,7 @@ impl Agent {
                     Box::new(FormationC1::new(scenario, id, g.k1, g.k2, attitude, params))
                 }
                 (ControllerSpec::Ch3Euler(gains), VehicleModel::Quadrotor(params)) => {
-                    Box::new(EulerTracker::new(id, gains, params, trajectory(), period))
+                    Box::new(euler_tracker(scenario, id, gains, params))
                 }
                 (ControllerSpec::Ch3Quaternion(gains), VehicleModel::Quadrotor(params)) => {
                     Box::new(QuaternionTracker::new(

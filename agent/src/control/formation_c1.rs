@@ -18,6 +18,10 @@
 //! integrator v̇ = F₅ with F₅ = −k2 v_e + α̇_v − Ω; for v̇ = g e3 − F the thrust vector that
 //! gives v̇ = F₅ is F = g e3 − F₅ = k2 v_e + g e3 − α̇_v + Ω, which is (4.21) term for term.
 //! Only the reference, the β and the attitude gains differ.
+//!
+//! The §3.1 tracker is this controller's translational law for one vehicle (Ω = p_e, no
+//! neighbours) over an Euler-angle loop in place of the quaternion one (module
+//! `tracker_euler`): the rotational step is a type parameter.
 
 use nalgebra::Vector3;
 use swarm_schemas::scenario::{AttitudeLoop, QuadrotorParams};
@@ -25,16 +29,16 @@ use swarm_schemas::wire::Telemetry;
 use swarm_schemas::{GRAVITY_M_S2, Scenario};
 
 use super::attitude::{AttitudeGains, KnownInertiaLoop};
-use super::cascade::{Cascade, Demand};
+use super::cascade::{AttitudeLaw, Cascade, Demand};
 use super::neighbourhood::Avoidance;
 use super::translational_error::TranslationalError;
 use crate::controller::{Controller, Step};
 use crate::role::FormationReference;
 use crate::sensing::Perception;
 
-/// Controller 1 of one vehicle. Thesis (4.12)–(4.32).
+/// Controller 1 of one vehicle, over the rotational step `L`. Thesis (4.12)–(4.32).
 #[derive(Debug, Clone)]
-pub struct FormationC1 {
+pub struct FormationC1<L = KnownInertiaLoop> {
     id: u32,
     /// k1 of (4.18).
     k1: f64,
@@ -42,9 +46,10 @@ pub struct FormationC1 {
     k2: f64,
     mass: f64,
     reference: FormationReference,
-    avoidance: Avoidance,
+    /// `None` for a single-vehicle tracker: neighbours are ignored.
+    avoidance: Option<Avoidance>,
     cascade: Cascade,
-    attitude: KnownInertiaLoop,
+    attitude: L,
 }
 
 impl FormationC1 {
@@ -65,7 +70,7 @@ impl FormationC1 {
             k2,
             mass: params.mass_kg,
             reference: FormationReference::for_vehicle(scenario, id),
-            avoidance: Avoidance::for_vehicle(scenario, id),
+            avoidance: Some(Avoidance::for_vehicle(scenario, id)),
             cascade: Cascade::new(id, attitude, scenario.timing.control_period_s),
             attitude: KnownInertiaLoop {
                 gains: AttitudeGains::of(attitude),
@@ -75,13 +80,31 @@ impl FormationC1 {
     }
 }
 
-impl Controller for FormationC1 {
+impl<L> FormationC1<L> {
+    /// This law for a single vehicle, which ignores neighbours, with `attitude` as its
+    /// rotational step.
+    pub fn single_vehicle<M: AttitudeLaw>(self, attitude: M) -> FormationC1<M> {
+        FormationC1 {
+            id: self.id,
+            k1: self.k1,
+            k2: self.k2,
+            mass: self.mass,
+            reference: self.reference,
+            avoidance: None,
+            cascade: self.cascade,
+            attitude,
+        }
+    }
+}
+
+impl<L: AttitudeLaw> Controller for FormationC1<L> {
     /// Thesis (4.12)–(4.21) for F, then the cascade, (4.22)–(4.32).
     fn step(&mut self, perception: &Perception) -> Step {
         let (k1, k2) = (self.k1, self.k2);
         let own = &perception.own;
         let r = self.reference.at(perception);
-        let e = TranslationalError::new(k1, own, &r, &perception.neighbours, Some(&self.avoidance));
+        let e =
+            TranslationalError::new(k1, own, &r, &perception.neighbours, self.avoidance.as_ref());
         let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
         // F = g e3 + F_avoid + F_track; the avoidance part collects every A and Ȧ term:
         // k2·(k1 A) through v_e, k1 Ȧ through −α̇_v, and A through Ω.

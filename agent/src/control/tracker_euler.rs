@@ -1,7 +1,8 @@
 //! The single-vehicle Euler-angle backstepping tracker of thesis §3.1, (3.4)–(3.29):
 //! known mass and inertia, no disturbance, attitude as ZYX Euler angles η = [φ, θ, ψ].
 //!
-//! Translational step (3.4)–(3.19), as Controller 1 without neighbours (Ω = p_e):
+//! Translational step (3.4)–(3.19), Controller 1's without neighbours (Ω = p_e; module
+//! `formation_c1`, whose controller this tracker is over the loop below):
 //!   α_v = −k1 p_e + ṗ_d,  v_e = v − α_v,  F = k2 v_e + g e3 − α̇_v + p_e,      (3.8), (3.13)
 //! bounded by the thrust limits (DESIGN.md; the thesis has none), and extracted to
 //! T = m‖F‖ and α_η = [α_φ, α_θ, ψ_d] (3.16)–(3.19), whose roll and pitch are
@@ -23,17 +24,15 @@
 //!   far from the ±π/2 singularity that §3.2 removes with quaternions.
 
 use nalgebra::{Matrix3, Vector3};
-use swarm_schemas::GRAVITY_M_S2;
+use swarm_schemas::Scenario;
 use swarm_schemas::scenario::{C1Gains, QuadrotorParams};
 
 use super::attitude::{AttitudeGains, attitude_error, wrap_angle};
 use super::attitude_reference::Shaped;
-use super::cascade::{AttitudeLaw, Cascade, Demand, RotationalStep};
+use super::cascade::{AttitudeLaw, RotationalStep};
 use super::extraction::{EulerMotion, euler_rate_matrix, euler_rate_matrix_rate};
-use super::translational_error::TranslationalError;
-use crate::controller::{Controller, Step};
-use crate::reference::ReferenceTrajectory;
-use crate::sensing::{OwnState, Perception};
+use super::formation_c1::FormationC1;
+use crate::sensing::OwnState;
 
 /// Smallest |cos θ| K_η is evaluated at (θ ≈ ±89.9°).
 const MIN_COS_PITCH: f64 = 1e-3;
@@ -112,10 +111,10 @@ pub struct EulerLoop {
 }
 
 impl AttitudeLaw for EulerLoop {
-    type Output = EulerAttitudeOutput;
+    type Output = ();
 
     /// Thesis (3.20)–(3.29) on the filtered extraction (3.16)–(3.19).
-    fn step(&self, own: &OwnState, target: &Shaped) -> RotationalStep<EulerAttitudeOutput> {
+    fn step(&self, own: &OwnState, target: &Shaped) -> RotationalStep<()> {
         let (roll, pitch, yaw) = own.attitude.euler_angles();
         let out = euler_attitude_torque(
             &self.gains,
@@ -127,80 +126,29 @@ impl AttitudeLaw for EulerLoop {
         RotationalStep {
             torque: out.torque,
             error: attitude_error(&target.attitude.attitude, &own.attitude),
-            output: out,
+            output: (),
         }
     }
 }
 
-/// The §3.1 tracker of one vehicle. Thesis (3.4)–(3.29).
-#[derive(Debug, Clone)]
-pub struct EulerTracker {
-    /// k1 of (3.8).
-    k1: f64,
-    /// k2 of (3.13).
-    k2: f64,
-    mass: f64,
-    reference: ReferenceTrajectory,
-    cascade: Cascade,
-    attitude: EulerLoop,
-    last: Option<EulerAttitudeOutput>,
-}
+/// The §3.1 tracker of one vehicle: Controller 1's translational law for one vehicle
+/// over the Euler-angle loop. Thesis (3.4)–(3.29).
+pub type EulerTracker = FormationC1<EulerLoop>;
 
-impl EulerTracker {
-    /// The tracker for vehicle `id` with known model `params`, stepping every `period`.
-    pub fn new(
-        id: u32,
-        gains: &C1Gains,
-        params: &QuadrotorParams,
-        reference: ReferenceTrajectory,
-        period: f64,
-    ) -> Self {
-        EulerTracker {
-            k1: gains.k1,
-            k2: gains.k2,
-            mass: params.mass_kg,
-            reference,
-            cascade: Cascade::new(id, &gains.attitude, period),
-            attitude: EulerLoop {
-                gains: AttitudeGains::of(&gains.attitude),
-                inertia: Vector3::from(params.inertia_kg_m2),
-            },
-            last: None,
-        }
-    }
-
-    /// The attitude loop's output of the last step; `None` before the first.
-    pub fn last_attitude(&self) -> Option<&EulerAttitudeOutput> {
-        self.last.as_ref()
-    }
-}
-
-impl Controller for EulerTracker {
-    /// Thesis (3.4)–(3.13) for F, then the cascade, (3.16)–(3.29).
-    fn step(&mut self, perception: &Perception) -> Step {
-        let (k1, k2) = (self.k1, self.k2);
-        let r = self.reference.at(perception.time_s);
-        let e = TranslationalError::new(k1, &perception.own, &r, &[], None);
-        let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
-        let out = self.cascade.step(
-            &self.attitude,
-            &Demand {
-                perception,
-                reference: &r,
-                error: &e,
-                // (3.13): F = k2 v_e + g e3 − α̇_v + p_e.
-                force: e.specific_force(k2),
-                base: gravity,
-                mass: self.mass,
-            },
-        );
-        self.last = Some(out.attitude);
-        Step {
-            command: out.command,
-            telemetry: out.telemetry,
-            beacon: None,
-        }
-    }
+/// The tracker for vehicle `id` of a validated single-vehicle `scenario` with known model
+/// `params`.
+pub fn euler_tracker(
+    scenario: &Scenario,
+    id: u32,
+    gains: &C1Gains,
+    params: &QuadrotorParams,
+) -> EulerTracker {
+    FormationC1::new(scenario, id, gains.k1, gains.k2, &gains.attitude, params).single_vehicle(
+        EulerLoop {
+            gains: AttitudeGains::of(&gains.attitude),
+            inertia: Vector3::from(params.inertia_kg_m2),
+        },
+    )
 }
 
 #[cfg(test)]
