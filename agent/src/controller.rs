@@ -1,8 +1,8 @@
-//! The one interface between the runtime and the control laws: a perception in, a
-//! command out.
+//! The one interface between the runtime and the control laws: a perception in, and out
+//! everything the step produced (command, telemetry, a leader's beacon).
 
 use swarm_schemas::Scenario;
-use swarm_schemas::scenario::{C1Gains, C3Gains, ControllerSpec, Role, VehicleModel};
+use swarm_schemas::scenario::{ControllerSpec, Role, VehicleModel};
 use swarm_schemas::wire::{Beacon, Command, FrameHeader, Telemetry, VehicleState};
 
 use crate::beacon::BeaconInbox;
@@ -11,24 +11,27 @@ use crate::control::formation_c2::FormationC2;
 use crate::control::formation_c3::FormationC3;
 use crate::control::formation_c5::FormationC5;
 use crate::control::neighbourhood::Avoidance;
-use crate::control::tracker_euler::EulerTracker;
+use crate::control::tracker_euler::euler_tracker;
 use crate::control::tracker_quaternion::QuaternionTracker;
 use crate::reference::ReferenceTrajectory;
 use crate::role::FormationReference;
 use crate::sensing::{Perception, Sensing, SensingError};
 
+/// Everything one control step produced.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step {
+    /// What the actuators get.
+    pub command: Command,
+    /// What the law computed, for the log.
+    pub telemetry: Telemetry,
+    /// A group leader's beacon for its followers; `None` for every other vehicle.
+    pub beacon: Option<Beacon>,
+}
+
 /// A vehicle's control law, stepped once per control period.
 pub trait Controller {
-    /// The command for the tick `perception` describes.
-    fn step(&mut self, perception: &Perception) -> Command;
-
-    /// What the last step computed.
-    fn telemetry(&self) -> Telemetry;
-
-    /// A group leader's beacon from the last step; `None` for every other vehicle.
-    fn beacon(&self) -> Option<Beacon> {
-        None
-    }
+    /// The step for the tick `perception` describes.
+    fn step(&mut self, perception: &Perception) -> Step;
 }
 
 /// What an agent runs: its sensing layer and its controller, built from the scenario,
@@ -52,8 +55,8 @@ impl Agent {
         let period = scenario.timing.control_period_s;
         let controller: Box<dyn Controller + Send> =
             match (&scenario.controller, &scenario.fleet.model) {
-                (ControllerSpec::C1(gains), VehicleModel::Quadrotor(params)) => Box::new(
-                    FormationC1::new(id, *gains, params, reference(), avoidance(), period),
+                (ControllerSpec::C1(g), VehicleModel::Quadrotor(params)) => Box::new(
+                    FormationC1::new(scenario, id, g.k1, g.k2, &g.attitude, params),
                 ),
                 (ControllerSpec::C2(gains), VehicleModel::Quadrotor(params)) => {
                     Box::new(FormationC2::new(
@@ -66,54 +69,29 @@ impl Agent {
                         period,
                     ))
                 }
-                (ControllerSpec::C3(gains), VehicleModel::Quadrotor(params)) => Box::new(
-                    FormationC3::new(id, gains, params, reference(), avoidance(), period),
-                ),
-                (ControllerSpec::C4(g), VehicleModel::Quadrotor(params)) => {
-                    let gains = C3Gains {
-                        k1: g.k1,
-                        k2: g.k2,
-                        k3: g.k3,
-                        k4: g.k4,
-                        adaptation: g.adaptation,
-                        limits: g.limits,
-                        attitude_filter: g.attitude_filter,
-                    };
-                    Box::new(FormationC3::new(
-                        id,
-                        &gains,
-                        params,
-                        reference(),
-                        avoidance(),
-                        period,
-                    ))
-                }
+                (
+                    ControllerSpec::C3(gains) | ControllerSpec::C4(gains),
+                    VehicleModel::Quadrotor(params),
+                ) => Box::new(FormationC3::new(
+                    id,
+                    gains,
+                    params,
+                    reference(),
+                    avoidance(),
+                    period,
+                )),
                 (ControllerSpec::C5(gains), VehicleModel::PointMass(params)) => {
                     Box::new(FormationC5::new(scenario, id, *gains, params.mass_kg))
                 }
                 (ControllerSpec::C5(g), VehicleModel::Quadrotor(params)) => {
-                    let a = g
+                    let attitude = g
                         .attitude
+                        .as_ref()
                         .expect("validation: c5 on quadrotors has an attitude loop");
-                    let gains = C1Gains {
-                        k1: g.k1,
-                        k2: g.k2,
-                        k3: a.k3,
-                        k4: a.k4,
-                        limits: a.limits,
-                        attitude_filter: a.attitude_filter,
-                    };
-                    Box::new(FormationC1::new(
-                        id,
-                        gains,
-                        params,
-                        reference(),
-                        avoidance(),
-                        period,
-                    ))
+                    Box::new(FormationC1::new(scenario, id, g.k1, g.k2, attitude, params))
                 }
                 (ControllerSpec::Ch3Euler(gains), VehicleModel::Quadrotor(params)) => {
-                    Box::new(EulerTracker::new(id, *gains, params, trajectory(), period))
+                    Box::new(euler_tracker(scenario, id, gains, params))
                 }
                 (ControllerSpec::Ch3Quaternion(gains), VehicleModel::Quadrotor(params)) => {
                     Box::new(QuaternionTracker::new(
@@ -164,7 +142,7 @@ impl Agent {
         header: &FrameHeader,
         frame: &[VehicleState],
         perception: &mut Perception,
-    ) -> Result<Command, SensingError> {
+    ) -> Result<Step, SensingError> {
         self.sensing.perceive(header, frame, perception)?;
         if let Some((_, inbox)) = &self.leader {
             self.sensing

@@ -239,7 +239,7 @@ impl AgentProcess<'_> {
             self.take_beacons(&mut agent)?;
             let stepped = agent.step(&header, sample.payload(), &mut perception);
             drop(sample);
-            let command = stepped.map_err(|source| AgentError::Sensing {
+            let step = stepped.map_err(|source| AgentError::Sensing {
                 run: self.run.clone(),
                 id: self.id,
                 tick: header.tick,
@@ -247,17 +247,16 @@ impl AgentProcess<'_> {
             })?;
             // The beacon before the command: once the world holds every command of a
             // tick, it holds every beacon of that tick too.
-            if let (Some(publisher), Some(beacon)) =
-                (&self.ports.beacon_out, agent.controller.beacon())
+            if let (Some(publisher), Some(beacon)) = (&self.ports.beacon_out, step.beacon)
                 && let Err(e) = publisher.send_copy(beacon)
             {
                 return Err(self.send_failure(&self.services.beacon, e));
             }
-            if let Err(e) = self.ports.commands.send_copy(command) {
+            if let Err(e) = self.ports.commands.send_copy(step.command) {
                 return Err(self.send_failure(&self.services.command, e));
             }
             self.commands += 1;
-            if let Err(e) = self.ports.telemetry.send_copy(agent.controller.telemetry()) {
+            if let Err(e) = self.ports.telemetry.send_copy(step.telemetry) {
                 return Err(self.send_failure(&self.services.telemetry, e));
             }
             if let Err(e) = self.ports.command_ready.notify() {

@@ -105,15 +105,15 @@ impl Transport for Loopback<'_> {
             return Ok(());
         }
         for agent in &mut self.agents {
-            let command = agent
+            let step = agent
                 .step(header, frame.states, &mut self.perception)
                 .expect("the world's frame holds every vehicle");
             self.progress
-                .telemetry(self.perception.time_s, &agent.controller.telemetry());
-            if let Some(beacon) = agent.controller.beacon() {
+                .telemetry(self.perception.time_s, &step.telemetry);
+            if let Some(beacon) = step.beacon {
                 self.queue.push_back(Uplink::Beacon(beacon));
             }
-            self.queue.push_back(Uplink::Command(command));
+            self.queue.push_back(Uplink::Command(step.command));
         }
         if header.tick.is_multiple_of(self.report_every) {
             self.progress.advance(header.tick, self.ticks);

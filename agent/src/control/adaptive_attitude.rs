@@ -40,9 +40,13 @@ use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector1, Vector3};
 
 use super::adaptive_backstepping::{AdaptationRates, AdaptiveBackstepping, Parametrization};
 use super::attitude::{AttitudeGains, AttitudeReference, AttitudeTracking};
+use super::attitude_reference::Shaped;
+use super::cascade::{AttitudeLaw, RotationalStep};
 use super::projection::ProjectedEstimate;
+use crate::sensing::OwnState;
 
-/// The adaptive attitude loop of one vehicle.
+/// The adaptive attitude loop of one vehicle. Thesis (4.101)–(4.109), (3.42)–(3.44), as
+/// derived in the module doc.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdaptiveAttitude {
     gains: AttitudeGains,
@@ -179,6 +183,20 @@ impl AdaptiveAttitude {
                 )
             })
             .sum()
+    }
+}
+
+impl AttitudeLaw for AdaptiveAttitude {
+    type Output = AdaptiveAttitudeOutput;
+
+    /// Thesis (4.108), as derived in the module doc.
+    fn step(&self, own: &OwnState, target: &Shaped) -> RotationalStep<AdaptiveAttitudeOutput> {
+        let out = self.torque(&own.attitude, &own.angular_velocity, &target.attitude);
+        RotationalStep {
+            torque: out.torque,
+            error: out.tracking.error,
+            output: out,
+        }
     }
 }
 

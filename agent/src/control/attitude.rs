@@ -17,6 +17,11 @@
 //! choice and never unwinds; the error is still reported as the shortest rotation.
 
 use nalgebra::{UnitQuaternion, Vector3};
+use swarm_schemas::scenario::AttitudeLoop;
+
+use super::attitude_reference::Shaped;
+use super::cascade::{AttitudeLaw, RotationalStep};
+use crate::sensing::OwnState;
 
 /// What the attitude loop tracks: Q_d with the desired frame's body rate and its rate.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -35,6 +40,16 @@ pub struct AttitudeGains {
     pub k3: f64,
     /// k4 of (4.32).
     pub k4: f64,
+}
+
+impl AttitudeGains {
+    /// The gains of the scenario's `[controller.attitude]`.
+    pub fn of(spec: &AttitudeLoop) -> Self {
+        AttitudeGains {
+            k3: spec.k3,
+            k4: spec.k4,
+        }
+    }
 }
 
 /// The torque and the errors it came from.
@@ -105,12 +120,13 @@ impl AttitudeTracking {
     }
 
     /// The angular acceleration ω̇ the loop needs for V̇4 = −k3‖Gᵀq_e‖² − k4‖ω_e‖²:
-    /// −k4 ω_e + α̇_ω − Gᵀq_e, the bracket of (4.32).
+    /// −k4 ω_e + α̇_ω − Gᵀq_e. Thesis (4.32), its bracket.
     pub fn demand(&self, k4: f64) -> Vector3<f64> {
         -k4 * self.rate_error + self.virtual_rate_dot - self.g_q
     }
 
-    /// V4 = ½‖q_e‖² + ½‖ω_e‖², the loop's Lyapunov function (4.30) without estimates.
+    /// V4 = ½‖q_e‖² + ½‖ω_e‖², the loop's Lyapunov function without estimates. Thesis
+    /// (4.30).
     pub fn lyapunov(&self) -> f64 {
         0.5 * self.error.imag().norm_squared() + 0.5 * self.rate_error.norm_squared()
     }
@@ -161,6 +177,75 @@ pub fn attitude_torque_rejecting(
         torque,
         error: tracking.error,
         rate_error: tracking.rate_error,
+    }
+}
+
+/// Controller 1's rotational step: the quaternion loop for a known inertia diag(J).
+/// Thesis (4.25)–(4.32).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KnownInertiaLoop {
+    pub gains: AttitudeGains,
+    /// Principal moments diag(J), kg m².
+    pub inertia: Vector3<f64>,
+}
+
+impl KnownInertiaLoop {
+    /// This loop cancelling `disturbance`, an estimate of d_ω. Thesis (4.74).
+    pub fn rejecting(&self, disturbance: Vector3<f64>) -> RejectingLoop {
+        RejectingLoop {
+            known: *self,
+            disturbance,
+        }
+    }
+}
+
+impl AttitudeLaw for KnownInertiaLoop {
+    type Output = ();
+
+    /// Thesis (4.25)–(4.32).
+    fn step(&self, own: &OwnState, target: &Shaped) -> RotationalStep<()> {
+        let out = attitude_torque(
+            &self.gains,
+            &self.inertia,
+            &own.attitude,
+            &own.angular_velocity,
+            &target.attitude,
+        );
+        RotationalStep {
+            torque: out.torque,
+            error: out.error,
+            output: (),
+        }
+    }
+}
+
+/// Controller 2's rotational step: the known-inertia loop with an estimated d̂_ω cancelled.
+/// Thesis (4.67)–(4.74).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RejectingLoop {
+    known: KnownInertiaLoop,
+    /// d̂_ω, rad/s².
+    disturbance: Vector3<f64>,
+}
+
+impl AttitudeLaw for RejectingLoop {
+    type Output = ();
+
+    /// Thesis (4.67)–(4.74).
+    fn step(&self, own: &OwnState, target: &Shaped) -> RotationalStep<()> {
+        let out = attitude_torque_rejecting(
+            &self.known.gains,
+            &self.known.inertia,
+            &own.attitude,
+            &own.angular_velocity,
+            &target.attitude,
+            &self.disturbance,
+        );
+        RotationalStep {
+            torque: out.torque,
+            error: out.error,
+            output: (),
+        }
     }
 }
 

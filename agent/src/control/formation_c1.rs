@@ -18,133 +18,121 @@
 //! integrator v̇ = F₅ with F₅ = −k2 v_e + α̇_v − Ω; for v̇ = g e3 − F the thrust vector that
 //! gives v̇ = F₅ is F = g e3 − F₅ = k2 v_e + g e3 − α̇_v + Ω, which is (4.21) term for term.
 //! Only the reference, the β and the attitude gains differ.
+//!
+//! The §3.1 tracker is this controller's translational law for one vehicle (Ω = p_e, no
+//! neighbours) over an Euler-angle loop in place of the quaternion one (module
+//! `tracker_euler`): the rotational step is a type parameter.
 
 use nalgebra::Vector3;
-use swarm_schemas::GRAVITY_M_S2;
-use swarm_schemas::scenario::{C1Gains, QuadrotorParams};
-use swarm_schemas::wire::{Command, Telemetry};
+use swarm_schemas::scenario::{AttitudeLoop, QuadrotorParams};
+use swarm_schemas::wire::Telemetry;
+use swarm_schemas::{GRAVITY_M_S2, Scenario};
 
-use super::attitude::{AttitudeGains, attitude_torque, heading_error};
-use super::attitude_reference::AttitudeShaper;
-use super::command_filter::CommandFilter;
+use super::attitude::{AttitudeGains, KnownInertiaLoop};
+use super::cascade::{AttitudeLaw, Cascade, Demand};
 use super::neighbourhood::Avoidance;
-use super::thrust_limits::limit;
 use super::translational_error::TranslationalError;
-use crate::controller::Controller;
+use crate::controller::{Controller, Step};
 use crate::role::FormationReference;
 use crate::sensing::Perception;
-use swarm_schemas::wire::Beacon;
 
-/// Controller 1 of one vehicle.
+/// Controller 1 of one vehicle, over the rotational step `L`. Thesis (4.12)–(4.32).
 #[derive(Debug, Clone)]
-pub struct FormationC1 {
+pub struct FormationC1<L = KnownInertiaLoop> {
     id: u32,
-    gains: C1Gains,
+    /// k1 of (4.18).
+    k1: f64,
+    /// k2 of (4.21).
+    k2: f64,
     mass: f64,
-    inertia: Vector3<f64>,
     reference: FormationReference,
-    avoidance: Avoidance,
-    shaper: AttitudeShaper,
-    telemetry: Telemetry,
-    beacon: Option<Beacon>,
+    /// `None` for a single-vehicle tracker: neighbours are ignored.
+    avoidance: Option<Avoidance>,
+    cascade: Cascade,
+    attitude: L,
 }
 
 impl FormationC1 {
-    /// Controller 1 for vehicle `id` with known model `params` (C1 assumes m and J known),
-    /// stepping every `period` seconds.
+    /// Controller 1's law with gains k1, k2 over the cascade `attitude`, for vehicle `id`
+    /// of a validated `scenario` of quadrotors with model `params` (C1 assumes m and J
+    /// known): Controller 1 itself, or Controller 5 on quadrotors.
     pub fn new(
+        scenario: &Scenario,
         id: u32,
-        gains: C1Gains,
+        k1: f64,
+        k2: f64,
+        attitude: &AttitudeLoop,
         params: &QuadrotorParams,
-        reference: FormationReference,
-        avoidance: Avoidance,
-        period: f64,
     ) -> Self {
-        let filter = CommandFilter::new(
-            gains.attitude_filter.natural_frequency_rad_s,
-            gains.attitude_filter.damping,
-        );
         FormationC1 {
             id,
-            gains,
+            k1,
+            k2,
             mass: params.mass_kg,
-            inertia: Vector3::from(params.inertia_kg_m2),
-            reference,
-            avoidance,
-            shaper: AttitudeShaper::new(filter, period),
-            telemetry: Telemetry {
-                id,
-                ..Telemetry::default()
+            reference: FormationReference::for_vehicle(scenario, id),
+            avoidance: Some(Avoidance::for_vehicle(scenario, id)),
+            cascade: Cascade::new(id, attitude, scenario.timing.control_period_s),
+            attitude: KnownInertiaLoop {
+                gains: AttitudeGains::of(attitude),
+                inertia: Vector3::from(params.inertia_kg_m2),
             },
-            beacon: None,
         }
     }
 }
 
-impl Controller for FormationC1 {
-    fn step(&mut self, perception: &Perception) -> Command {
-        let gains = self.gains;
-        let (k1, k2) = (gains.k1, gains.k2);
+impl<L> FormationC1<L> {
+    /// This law for a single vehicle, which ignores neighbours, with `attitude` as its
+    /// rotational step.
+    pub fn single_vehicle<M: AttitudeLaw>(self, attitude: M) -> FormationC1<M> {
+        FormationC1 {
+            id: self.id,
+            k1: self.k1,
+            k2: self.k2,
+            mass: self.mass,
+            reference: self.reference,
+            avoidance: None,
+            cascade: self.cascade,
+            attitude,
+        }
+    }
+}
+
+impl<L: AttitudeLaw> Controller for FormationC1<L> {
+    /// Thesis (4.12)–(4.21) for F, then the cascade, (4.22)–(4.32).
+    fn step(&mut self, perception: &Perception) -> Step {
+        let (k1, k2) = (self.k1, self.k2);
         let own = &perception.own;
         let r = self.reference.at(perception);
-        let e = TranslationalError::new(k1, own, &r, &perception.neighbours, Some(&self.avoidance));
+        let e =
+            TranslationalError::new(k1, own, &r, &perception.neighbours, self.avoidance.as_ref());
         let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
-        // (4.21)
-        let demanded = k2 * e.velocity + gravity - e.virtual_velocity_rate + e.omega;
-
         // F = g e3 + F_avoid + F_track; the avoidance part collects every A and Ȧ term:
         // k2·(k1 A) through v_e, k1 Ȧ through −α̇_v, and A through Ω.
-        let base = gravity + e.avoidance_force(k1, k2);
-        let force = limit(&gains.limits, &base, &(demanded - base));
-
-        let shaped = self.shaper.shape(&force, &r, self.mass);
-        let reference = shaped.attitude;
-        let attitude_gains = AttitudeGains {
-            k3: gains.k3,
-            k4: gains.k4,
-        };
-        let attitude = attitude_torque(
-            &attitude_gains,
-            &self.inertia,
-            &own.attitude,
-            &own.angular_velocity,
-            &reference,
+        let out = self.cascade.step(
+            &self.attitude,
+            &Demand {
+                perception,
+                reference: &r,
+                error: &e,
+                // (4.21)
+                force: e.specific_force(k2),
+                base: gravity + e.avoidance_force(k1, k2),
+                mass: self.mass,
+            },
         );
-
-        self.telemetry = Telemetry {
-            tick: perception.tick,
-            position_error: e.position.into(),
-            velocity_error: e.velocity.into(),
-            heading_error: heading_error(&own.attitude, r.heading),
-            attitude_error: attitude.error.angle(),
-            demanded_force: demanded.into(),
-            force: force.into(),
-            avoidance: e.avoidance.into(),
-            neighbours: perception.neighbours.len() as u32,
-            id: self.id,
-            leader_link: self.reference.link(),
-            ..Telemetry::default()
-        };
         // v̇ = g e3 − (T/m) R_Qᵀ(Q) e3 with the measured attitude: what the command does
         // now, not what F asks for once the attitude has followed (in a take-off the two
         // differ by metres per second squared, and a follower would copy the difference).
-        let acceleration = gravity - (shaped.thrust / self.mass) * (own.attitude * Vector3::z());
-        self.beacon = self
-            .reference
-            .beacon(self.id, perception, &r, &acceleration);
-        Command::thrust_torque(
-            self.id,
-            perception.tick,
-            shaped.thrust,
-            attitude.torque.into(),
-        )
-    }
-
-    fn telemetry(&self) -> Telemetry {
-        self.telemetry
-    }
-
-    fn beacon(&self) -> Option<Beacon> {
-        self.beacon
+        let acceleration = gravity - (out.thrust / self.mass) * (own.attitude * Vector3::z());
+        Step {
+            command: out.command,
+            telemetry: Telemetry {
+                leader_link: self.reference.link(),
+                ..out.telemetry
+            },
+            beacon: self
+                .reference
+                .beacon(self.id, perception, &r, &acceleration),
+        }
     }
 }

@@ -52,22 +52,21 @@
 //!
 //! F is extracted to T and Q_d (4.64)–(4.65), the extracted angles are command-filtered
 //! to give ω_d (4.66) and its rate, and the rotational step is the attitude loop of module
-//! `attitude` with the d̂_ω compensation of (4.74) ([`attitude_torque_rejecting`]).
+//! `attitude` with the d̂_ω compensation of (4.74)
+//! ([`RejectingLoop`](super::attitude::RejectingLoop)).
 //!
 //! C2 assumes m and J known (§4.3); it takes them from the scenario's nominal model.
 
 use nalgebra::{UnitQuaternion, Vector3};
 use swarm_schemas::GRAVITY_M_S2;
 use swarm_schemas::scenario::{C2Gains, QuadrotorParams};
-use swarm_schemas::wire::{Command, Telemetry};
+use swarm_schemas::wire::Telemetry;
 
-use super::attitude::{AttitudeGains, attitude_torque_rejecting, heading_error};
-use super::attitude_reference::AttitudeShaper;
-use super::command_filter::CommandFilter;
+use super::attitude::{AttitudeGains, KnownInertiaLoop};
+use super::cascade::{Cascade, Demand};
 use super::neighbourhood::Avoidance;
-use super::thrust_limits::limit;
 use super::translational_error::TranslationalError;
-use crate::controller::Controller;
+use crate::controller::{Controller, Step};
 use crate::estimation::disturbance_observer::DisturbanceObserver;
 use crate::estimation::extended_state_observer::ExtendedStateObserver;
 use crate::reference::ReferenceTrajectory;
@@ -89,16 +88,16 @@ struct Applied {
     torque: Vector3<f64>,
 }
 
-/// Controller 2 of one vehicle.
+/// Controller 2 of one vehicle. Thesis (4.38)–(4.75), with the observers of the module
+/// doc.
 #[derive(Debug, Clone)]
 pub struct FormationC2 {
-    id: u32,
     gains: C2Gains,
     mass: f64,
-    inertia: Vector3<f64>,
     reference: ReferenceTrajectory,
     avoidance: Avoidance,
-    shaper: AttitudeShaper,
+    cascade: Cascade,
+    attitude: KnownInertiaLoop,
     period: f64,
     translation: ExtendedStateObserver,
     rotation: DisturbanceObserver,
@@ -111,7 +110,6 @@ pub struct FormationC2 {
     /// last; a realtime agent may skip frames, and the observers then predict over the
     /// periods actually elapsed.
     last_step: Option<u64>,
-    telemetry: Telemetry,
 }
 
 impl FormationC2 {
@@ -126,10 +124,6 @@ impl FormationC2 {
         avoidance: Avoidance,
         period: f64,
     ) -> Self {
-        let filter = CommandFilter::new(
-            gains.attitude_filter.natural_frequency_rad_s,
-            gains.attitude_filter.damping,
-        );
         let inertia = Vector3::from(params.inertia_kg_m2);
         let o = &gains.observer;
         let slot = NeighbourSlot {
@@ -137,13 +131,15 @@ impl FormationC2 {
             last_tick: None,
         };
         FormationC2 {
-            id,
             gains,
             mass: params.mass_kg,
-            inertia,
             reference,
             avoidance,
-            shaper: AttitudeShaper::new(filter, period),
+            cascade: Cascade::new(id, &gains.attitude, period),
+            attitude: KnownInertiaLoop {
+                gains: AttitudeGains::of(&gains.attitude),
+                inertia,
+            },
             period,
             translation: ExtendedStateObserver::new(o.velocity_bandwidth_rad_s, period),
             rotation: DisturbanceObserver::new(o.angular_disturbance_gain_1_s, inertia, period),
@@ -155,15 +151,11 @@ impl FormationC2 {
                 torque: Vector3::zeros(),
             },
             last_step: None,
-            telemetry: Telemetry {
-                id,
-                ..Telemetry::default()
-            },
         }
     }
 
     /// u = g e3 − (T/m) a for thrust T along the earth-frame axis a, the known input of
-    /// the translational ESO (4.44).
+    /// the translational ESO. Thesis (4.44).
     fn input(&self, thrust: f64, axis: &Vector3<f64>) -> Vector3<f64> {
         Vector3::new(0.0, 0.0, GRAVITY_M_S2) - axis * (thrust / self.mass)
     }
@@ -200,7 +192,9 @@ fn thrust_axis(attitude: &UnitQuaternion<f64>) -> Vector3<f64> {
 }
 
 impl Controller for FormationC2 {
-    fn step(&mut self, perception: &Perception) -> Command {
+    /// Thesis (4.54)–(4.74): the observers, F of (4.63), then the cascade with d̂_ω
+    /// cancelled.
+    fn step(&mut self, perception: &Perception) -> Step {
         let gains = self.gains;
         let (k1, k2) = (gains.k1, gains.k2);
         let own = &perception.own;
@@ -246,61 +240,37 @@ impl Controller for FormationC2 {
         let e = TranslationalError::new(k1, &own_estimated, &r, &estimated, Some(&self.avoidance));
         self.estimated = estimated;
         let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
-        let demanded =
-            k2 * e.velocity + gravity - e.virtual_velocity_rate + e.omega + velocity_disturbance;
-
         // F = g e3 + d̂_v + F_avoid + F_track; the base kept whole by the limits holds
         // station against the disturbance and collects every A and Ȧ term, as in C1.
-        let base = gravity + velocity_disturbance + e.avoidance_force(k1, k2);
-        let force = limit(&gains.limits, &base, &(demanded - base));
-
-        let shaped = self.shaper.shape(&force, &r, self.mass);
-        let reference = shaped.attitude;
-        let attitude_gains = AttitudeGains {
-            k3: gains.k3,
-            k4: gains.k4,
-        };
-        let attitude = attitude_torque_rejecting(
-            &attitude_gains,
-            &self.inertia,
-            &own.attitude,
-            &own.angular_velocity,
-            &reference,
-            &angular_disturbance,
+        let out = self.cascade.step(
+            &self.attitude.rejecting(angular_disturbance),
+            &Demand {
+                perception,
+                reference: &r,
+                error: &e,
+                // (4.63)
+                force: e.specific_force(k2) + velocity_disturbance,
+                base: gravity + velocity_disturbance + e.avoidance_force(k1, k2),
+                mass: self.mass,
+            },
         );
 
         self.last_step = Some(perception.tick);
         self.applied = Applied {
-            thrust: shaped.thrust,
+            thrust: out.thrust,
             thrust_axis: axis,
-            torque: attitude.torque,
+            torque: out.torque,
         };
-        self.telemetry = Telemetry {
-            tick: perception.tick,
-            position_error: e.position.into(),
-            velocity_error: e.velocity.into(),
-            heading_error: heading_error(&own.attitude, r.heading),
-            attitude_error: attitude.error.angle(),
-            demanded_force: demanded.into(),
-            force: force.into(),
-            avoidance: e.avoidance.into(),
-            velocity_estimate: velocity.into(),
-            velocity_disturbance_estimate: velocity_disturbance.into(),
-            angular_disturbance_estimate: angular_disturbance.into(),
-            neighbours: perception.neighbours.len() as u32,
-            id: self.id,
-            ..Telemetry::default()
-        };
-        Command::thrust_torque(
-            self.id,
-            perception.tick,
-            shaped.thrust,
-            attitude.torque.into(),
-        )
-    }
-
-    fn telemetry(&self) -> Telemetry {
-        self.telemetry
+        Step {
+            command: out.command,
+            telemetry: Telemetry {
+                velocity_estimate: velocity.into(),
+                velocity_disturbance_estimate: velocity_disturbance.into(),
+                angular_disturbance_estimate: angular_disturbance.into(),
+                ..out.telemetry
+            },
+            beacon: None,
+        }
     }
 }
 
@@ -380,15 +350,15 @@ mod tests {
         let mut perception = Perception::with_capacity(0);
         perception.own.position = Vector3::new(0.0, 0.0, -3.0);
         perception.own.attitude = UnitQuaternion::new_unchecked(Quaternion::identity());
-        let mut command = c2.step(&perception);
+        let mut step = c2.step(&perception);
         for tick in 1..500 {
             perception.tick = tick;
             perception.time_s = tick as f64 * 0.002;
-            command = c2.step(&perception);
+            step = c2.step(&perception);
         }
-        assert!((command.thrust - params.mass_kg * GRAVITY_M_S2).abs() < 1e-9);
-        assert!(Vector3::from(command.vector).norm() < 1e-12);
-        let t = c2.telemetry();
+        assert!((step.command.thrust - params.mass_kg * GRAVITY_M_S2).abs() < 1e-9);
+        assert!(Vector3::from(step.command.vector).norm() < 1e-12);
+        let t = step.telemetry;
         assert!(Vector3::from(t.velocity_estimate).norm() < 1e-12);
         assert!(Vector3::from(t.velocity_disturbance_estimate).norm() < 1e-9);
         assert!(Vector3::from(t.angular_disturbance_estimate).norm() < 1e-12);

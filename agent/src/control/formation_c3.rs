@@ -79,24 +79,19 @@
 
 use nalgebra::{SMatrix, Vector1, Vector2, Vector3};
 use swarm_schemas::GRAVITY_M_S2;
-use swarm_schemas::scenario::{
-    C3Gains, CommandFilter as FilterSpec, QuadrotorParams, ThrustLimits,
-};
-use swarm_schemas::wire::{Command, Telemetry};
+use swarm_schemas::scenario::{AttitudeLoop, C3Gains, QuadrotorParams};
+use swarm_schemas::wire::Telemetry;
 
 use super::adaptive_attitude::AdaptiveAttitude;
 use super::adaptive_backstepping::{AdaptationRates, AdaptiveBackstepping, Parametrization};
-use super::attitude::{AttitudeGains, AttitudeTracking, heading_error};
-use super::attitude_reference::AttitudeShaper;
-use super::command_filter::CommandFilter;
+use super::attitude::{AttitudeGains, AttitudeTracking};
+use super::cascade::{Cascade, Demand};
 use super::neighbourhood::Avoidance;
 use super::projection::ProjectedEstimate;
-use super::thrust_limits::limit;
 use super::translational_error::TranslationalError;
-use crate::controller::Controller;
+use crate::controller::{Controller, Step};
 use crate::role::FormationReference;
 use crate::sensing::Perception;
-use swarm_schemas::wire::Beacon;
 
 /// How an adaptive tracker is set up: gains, parametrisation, starting estimates, bounds
 /// and rates. Controller 3 and the §3.2 tracker (module `tracker_quaternion`) differ
@@ -105,7 +100,8 @@ use swarm_schemas::wire::Beacon;
 pub struct AdaptiveSetup {
     pub k1: f64,
     pub k2: f64,
-    pub attitude: AttitudeGains,
+    /// The cascade: k3, k4, thrust limits and attitude filter.
+    pub attitude: AttitudeLoop,
     pub parametrization: Parametrization,
     /// Nominal mass and principal moments: the estimates' starting points.
     pub nominal_mass: f64,
@@ -122,8 +118,6 @@ pub struct AdaptiveSetup {
     pub angular_disturbance_bound: f64,
     /// γ1ω; Γ2ω = [γ_c, γ2ω].
     pub attitude_rates: AdaptationRates<2>,
-    pub limits: ThrustLimits,
-    pub attitude_filter: FilterSpec,
 }
 
 impl AdaptiveSetup {
@@ -133,10 +127,7 @@ impl AdaptiveSetup {
         AdaptiveSetup {
             k1: gains.k1,
             k2: gains.k2,
-            attitude: AttitudeGains {
-                k3: gains.k3,
-                k4: gains.k4,
-            },
+            attitude: gains.attitude,
             parametrization: Parametrization::Inverse,
             nominal_mass: params.mass_kg,
             nominal_inertia: Vector3::from(params.inertia_kg_m2),
@@ -161,8 +152,6 @@ impl AdaptiveSetup {
                 gain: a.inverse_inertia_rate,
                 weights: Vector2::new(a.gyroscopic_rate, a.angular_disturbance_rate),
             },
-            limits: gains.limits,
-            attitude_filter: gains.attitude_filter,
         }
     }
 }
@@ -197,8 +186,9 @@ pub struct C3Step {
 
 impl C3Step {
     /// This vehicle's share of V (module doc) for its true parameters; summed over the
-    /// fleet it is V. It uses v_e, which is the compensated error z of the updates only
-    /// while the thrust limits have not acted (ξ = 0).
+    /// fleet it is V. Thesis (4.89), (4.94), (4.103), (4.106) with the estimates' errors.
+    /// It uses v_e, which is the compensated error z of the updates only while the thrust
+    /// limits have not acted (ξ = 0).
     pub fn lyapunov(&self, truth: &TrueParameters) -> f64 {
         self.translational_lyapunov(truth)
             + self.attitude.lyapunov()
@@ -207,7 +197,7 @@ impl C3Step {
                 .parameter_energy(&truth.inertia, &truth.angular_disturbance)
     }
 
-    /// The translational share of [`lyapunov`](Self::lyapunov), V2 of (4.94) with the
+    /// The translational share of [`lyapunov`](Self::lyapunov), Thesis (4.94) with the
     /// estimates' errors: ½‖p_e‖² + ½Σβ + ½‖v_e‖² + θ̃1²/(2γ1v) + ‖d̃_v‖²/(2γ2v). In the
     /// thesis's ideal case (the thrust along Q_d) its rate is −k1‖Ω‖² − k2‖v_e‖²
     /// (module doc with ρ = 0).
@@ -231,7 +221,8 @@ impl C3Step {
     }
 }
 
-/// Controller 3 of one vehicle.
+/// Controller 3 of one vehicle, and Controller 4's. Thesis (4.87)–(4.110),
+/// (4.122)–(4.157).
 #[derive(Debug, Clone)]
 pub struct FormationC3 {
     id: u32,
@@ -243,11 +234,9 @@ pub struct FormationC3 {
     attitude: AdaptiveAttitude,
     /// ξ, the part of v_e the thrust limits cause (module doc).
     saturation: Vector3<f64>,
-    shaper: AttitudeShaper,
+    cascade: Cascade,
     period: f64,
     last: Option<C3Step>,
-    telemetry: Telemetry,
-    beacon: Option<Beacon>,
 }
 
 /// Height above the ground (m) below which a vehicle counts as resting on it.
@@ -290,10 +279,6 @@ impl FormationC3 {
             Parametrization::Inverse => 1.0 / setup.nominal_mass,
             Parametrization::Direct => setup.nominal_mass,
         };
-        let filter = CommandFilter::new(
-            setup.attitude_filter.natural_frequency_rad_s,
-            setup.attitude_filter.damping,
-        );
         FormationC3 {
             id,
             setup,
@@ -311,7 +296,7 @@ impl FormationC3 {
                 SMatrix::<f64, 1, 1>::new(setup.velocity_disturbance_bound),
             ),
             attitude: AdaptiveAttitude::new(
-                setup.attitude,
+                AttitudeGains::of(&setup.attitude),
                 setup.parametrization,
                 &setup.nominal_inertia,
                 &setup.inertia_bounds,
@@ -319,14 +304,9 @@ impl FormationC3 {
                 setup.attitude_rates,
             ),
             saturation: Vector3::zeros(),
-            shaper: AttitudeShaper::new(filter, period),
+            cascade: Cascade::new(id, &setup.attitude, period),
             period,
             last: None,
-            telemetry: Telemetry {
-                id,
-                ..Telemetry::default()
-            },
-            beacon: None,
         }
     }
 
@@ -349,7 +329,9 @@ impl FormationC3 {
 }
 
 impl Controller for FormationC3 {
-    fn step(&mut self, perception: &Perception) -> Command {
+    /// Thesis (4.87)–(4.96) for F̂, the cascade with the adaptive torque, (4.98)–(4.108),
+    /// then the update laws (4.97), (4.109) as derived in the module doc.
+    fn step(&mut self, perception: &Perception) -> Step {
         let AdaptiveSetup { k1, k2, .. } = self.setup;
         let own = &perception.own;
         let r = self.reference.at(perception);
@@ -359,22 +341,24 @@ impl Controller for FormationC3 {
         let d_v = self.translation.compensation(&unit);
         let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
         // (4.96): θ̂1 u = F̂ = k2 v_e + g e3 − α̇_v + Ω + d̂_v.
-        let demanded = k2 * e.velocity + gravity - e.virtual_velocity_rate + e.omega + d_v;
+        let demanded = e.specific_force(k2) + d_v;
         // Hover against gravity and the estimated disturbance, and the avoidance, are
         // kept whole by the limits; the tracking part is scaled.
-        let base = gravity + d_v + e.avoidance_force(k1, k2);
-        let force = limit(&self.setup.limits, &base, &(demanded - base));
-
-        let shaped = self
-            .shaper
-            .shape(&force, &r, self.translation.input_scale());
-        let reference = shaped.attitude;
-        let attitude = self
-            .attitude
-            .torque(&own.attitude, &own.angular_velocity, &reference);
+        let out = self.cascade.step(
+            &self.attitude,
+            &Demand {
+                perception,
+                reference: &r,
+                error: &e,
+                force: demanded,
+                base: gravity + d_v + e.avoidance_force(k1, k2),
+                mass: self.translation.input_scale(),
+            },
+        );
+        let (force, attitude) = (out.force, out.attitude);
 
         // The thrust vector u = T R_Qᵀ(Q) e3 as applied, with the measured attitude.
-        let thrust_vector = shaped.thrust * (own.attitude * Vector3::z());
+        let thrust_vector = out.thrust * (own.attitude * Vector3::z());
         let gain = self.translation.gain_estimate();
         self.last = Some(C3Step {
             translation: e,
@@ -385,27 +369,17 @@ impl Controller for FormationC3 {
             translation_law: self.translation,
             attitude_law: self.attitude,
         });
-        self.telemetry = Telemetry {
-            tick: perception.tick,
-            position_error: e.position.into(),
-            velocity_error: e.velocity.into(),
-            heading_error: heading_error(&own.attitude, r.heading),
-            attitude_error: attitude.tracking.error.angle(),
-            demanded_force: demanded.into(),
-            force: force.into(),
-            avoidance: e.avoidance.into(),
+        let telemetry = Telemetry {
             velocity_disturbance_estimate: d_v.into(),
             angular_disturbance_estimate: self.attitude.disturbance().into(),
             inverse_mass_estimate: gain,
             inverse_inertia_estimate: self.attitude.inverse_inertia().into(),
-            neighbours: perception.neighbours.len() as u32,
-            id: self.id,
             leader_link: self.reference.link(),
-            ..Telemetry::default()
+            ..out.telemetry
         };
         // v̇ = g e3 − θ1 u + d_v, estimated with the applied u (as for Controller 1).
         let acceleration = gravity - gain * thrust_vector + d_v;
-        self.beacon = self
+        let beacon = self
             .reference
             .beacon(self.id, perception, &r, &acceleration);
 
@@ -429,20 +403,10 @@ impl Controller for FormationC3 {
         if let Some(step) = &mut self.last {
             step.projecting = projecting;
         }
-
-        Command::thrust_torque(
-            self.id,
-            perception.tick,
-            shaped.thrust,
-            attitude.torque.into(),
-        )
-    }
-
-    fn telemetry(&self) -> Telemetry {
-        self.telemetry
-    }
-
-    fn beacon(&self) -> Option<Beacon> {
-        self.beacon
+        Step {
+            command: out.command,
+            telemetry,
+            beacon,
+        }
     }
 }

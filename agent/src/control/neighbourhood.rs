@@ -57,7 +57,7 @@ impl Avoidance {
     /// The avoidance of vehicle `id` in a validated `scenario`: two-sided for the
     /// leader–follower controllers, one-sided between the avoidance radii otherwise.
     pub fn for_vehicle(scenario: &Scenario, id: u32) -> Self {
-        match scenario.controller.two_sided() {
+        match scenario.avoidance.two_sided {
             Some(two_sided) => Avoidance::LeaderFollower(LeaderFollowerAvoidance::for_vehicle(
                 scenario, id, two_sided,
             )),
@@ -69,7 +69,8 @@ impl Avoidance {
     }
 
     /// The field at own position `p`, velocity `v`, with `neighbours` (relative
-    /// velocities required).
+    /// velocities required). Thesis (4.17), (4.92), (4.127), (4.136), (4.176), (4.184): A
+    /// of Ω, with its exact rate.
     pub fn field(
         &self,
         p: &Vector3<f64>,
@@ -125,7 +126,7 @@ impl AvoidanceField {
     }
 }
 
-/// The leader–follower avoidance of one vehicle (module doc).
+/// The leader–follower avoidance of one vehicle (module doc). Thesis (4.168)–(4.169).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LeaderFollowerAvoidance {
     /// β of (4.169) between vehicles, pull as fixed in `TwoSidedAvoidance`.

@@ -1,7 +1,8 @@
 //! The single-vehicle Euler-angle backstepping tracker of thesis §3.1, (3.4)–(3.29):
 //! known mass and inertia, no disturbance, attitude as ZYX Euler angles η = [φ, θ, ψ].
 //!
-//! Translational step (3.4)–(3.19), as Controller 1 without neighbours (Ω = p_e):
+//! Translational step (3.4)–(3.19), Controller 1's without neighbours (Ω = p_e; module
+//! `formation_c1`, whose controller this tracker is over the loop below):
 //!   α_v = −k1 p_e + ṗ_d,  v_e = v − α_v,  F = k2 v_e + g e3 − α̇_v + p_e,      (3.8), (3.13)
 //! bounded by the thrust limits (DESIGN.md; the thesis has none), and extracted to
 //! T = m‖F‖ and α_η = [α_φ, α_θ, ψ_d] (3.16)–(3.19), whose roll and pitch are
@@ -22,25 +23,21 @@
 //!   evaluated with |cos θ| kept above a small floor: the thrust limits keep the pitch
 //!   far from the ±π/2 singularity that §3.2 removes with quaternions.
 
-use nalgebra::{Matrix3, UnitQuaternion, Vector3};
-use swarm_schemas::GRAVITY_M_S2;
-use swarm_schemas::scenario::{Ch3EulerGains, QuadrotorParams};
-use swarm_schemas::wire::{Command, Telemetry};
+use nalgebra::{Matrix3, Vector3};
+use swarm_schemas::Scenario;
+use swarm_schemas::scenario::{C1Gains, QuadrotorParams};
 
-use super::attitude::{AttitudeGains, attitude_error, heading_error, wrap_angle};
-use super::attitude_reference::AttitudeShaper;
-use super::command_filter::CommandFilter;
+use super::attitude::{AttitudeGains, attitude_error, wrap_angle};
+use super::attitude_reference::Shaped;
+use super::cascade::{AttitudeLaw, RotationalStep};
 use super::extraction::{EulerMotion, euler_rate_matrix, euler_rate_matrix_rate};
-use super::thrust_limits::limit;
-use super::translational_error::TranslationalError;
-use crate::controller::Controller;
-use crate::reference::ReferenceTrajectory;
-use crate::sensing::Perception;
+use super::formation_c1::FormationC1;
+use crate::sensing::OwnState;
 
 /// Smallest |cos θ| K_η is evaluated at (θ ≈ ±89.9°).
 const MIN_COS_PITCH: f64 = 1e-3;
 
-/// K_η(η) of (2.3): body rates to ZYX Euler-angle rates.
+/// K_η(η): body rates to ZYX Euler-angle rates. Thesis (2.3).
 pub fn euler_kinematics(roll: f64, pitch: f64) -> Matrix3<f64> {
     let (sr, cr) = roll.sin_cos();
     let (sp, cp) = pitch.sin_cos();
@@ -64,7 +61,7 @@ pub struct EulerAttitudeOutput {
 }
 
 impl EulerAttitudeOutput {
-    /// V4 = ½‖η_e‖² + ½‖ω_e‖² of (3.27).
+    /// V4 = ½‖η_e‖² + ½‖ω_e‖². Thesis (3.27).
     pub fn lyapunov(&self) -> f64 {
         0.5 * self.angle_error.norm_squared() + 0.5 * self.rate_error.norm_squared()
     }
@@ -104,103 +101,60 @@ pub fn euler_attitude_torque(
     }
 }
 
-/// The §3.1 tracker of one vehicle.
-#[derive(Debug, Clone)]
-pub struct EulerTracker {
-    id: u32,
-    gains: Ch3EulerGains,
-    mass: f64,
-    inertia: Vector3<f64>,
-    reference: ReferenceTrajectory,
-    shaper: AttitudeShaper,
-    last: Option<EulerAttitudeOutput>,
-    telemetry: Telemetry,
+/// The §3.1 tracker's rotational step: the Euler-angle loop for a known inertia diag(J).
+/// Thesis (3.20)–(3.29).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EulerLoop {
+    pub gains: AttitudeGains,
+    /// Principal moments diag(J), kg m².
+    pub inertia: Vector3<f64>,
 }
 
-impl EulerTracker {
-    /// The tracker for vehicle `id` with known model `params`, stepping every `period`.
-    pub fn new(
-        id: u32,
-        gains: Ch3EulerGains,
-        params: &QuadrotorParams,
-        reference: ReferenceTrajectory,
-        period: f64,
-    ) -> Self {
-        let filter = CommandFilter::new(
-            gains.attitude_filter.natural_frequency_rad_s,
-            gains.attitude_filter.damping,
+impl AttitudeLaw for EulerLoop {
+    type Output = ();
+
+    /// Thesis (3.20)–(3.29) on the filtered extraction (3.16)–(3.19).
+    fn step(&self, own: &OwnState, target: &Shaped) -> RotationalStep<()> {
+        let (roll, pitch, yaw) = own.attitude.euler_angles();
+        let out = euler_attitude_torque(
+            &self.gains,
+            &self.inertia,
+            &Vector3::new(roll, pitch, yaw),
+            &own.angular_velocity,
+            &target.motion,
         );
-        EulerTracker {
-            id,
-            gains,
-            mass: params.mass_kg,
-            inertia: Vector3::from(params.inertia_kg_m2),
-            reference,
-            shaper: AttitudeShaper::new(filter, period),
-            last: None,
-            telemetry: Telemetry {
-                id,
-                ..Telemetry::default()
-            },
+        RotationalStep {
+            torque: out.torque,
+            error: attitude_error(&target.attitude.attitude, &own.attitude),
+            output: (),
         }
     }
-
-    /// The attitude loop's output of the last step; `None` before the first.
-    pub fn last_attitude(&self) -> Option<&EulerAttitudeOutput> {
-        self.last.as_ref()
-    }
 }
 
-impl Controller for EulerTracker {
-    fn step(&mut self, perception: &Perception) -> Command {
-        let Ch3EulerGains { k1, k2, k3, k4, .. } = self.gains;
-        let own = &perception.own;
-        let r = self.reference.at(perception.time_s);
-        let e = TranslationalError::new(k1, own, &r, &[], None);
-        let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
-        // (3.13): F = k2 v_e + g e3 − α̇_v + p_e.
-        let demanded = k2 * e.velocity + gravity - e.virtual_velocity_rate + e.omega;
-        let force = limit(&self.gains.limits, &gravity, &(demanded - gravity));
-        // (3.16)–(3.19).
-        let shaped = self.shaper.shape(&force, &r, self.mass);
-        let reference = shaped.motion;
-        let (roll_now, pitch_now, yaw_now) = own.attitude.euler_angles();
-        let attitude = euler_attitude_torque(
-            &AttitudeGains { k3, k4 },
-            &self.inertia,
-            &Vector3::new(roll_now, pitch_now, yaw_now),
-            &own.angular_velocity,
-            &reference,
-        );
-        self.last = Some(attitude);
-        let desired: UnitQuaternion<f64> = shaped.attitude.attitude;
-        self.telemetry = Telemetry {
-            tick: perception.tick,
-            position_error: e.position.into(),
-            velocity_error: e.velocity.into(),
-            heading_error: heading_error(&own.attitude, r.heading),
-            attitude_error: attitude_error(&desired, &own.attitude).angle(),
-            demanded_force: demanded.into(),
-            force: force.into(),
-            neighbours: perception.neighbours.len() as u32,
-            id: self.id,
-            ..Telemetry::default()
-        };
-        Command::thrust_torque(
-            self.id,
-            perception.tick,
-            shaped.thrust,
-            attitude.torque.into(),
-        )
-    }
+/// The §3.1 tracker of one vehicle: Controller 1's translational law for one vehicle
+/// over the Euler-angle loop. Thesis (3.4)–(3.29).
+pub type EulerTracker = FormationC1<EulerLoop>;
 
-    fn telemetry(&self) -> Telemetry {
-        self.telemetry
-    }
+/// The tracker for vehicle `id` of a validated single-vehicle `scenario` with known model
+/// `params`.
+pub fn euler_tracker(
+    scenario: &Scenario,
+    id: u32,
+    gains: &C1Gains,
+    params: &QuadrotorParams,
+) -> EulerTracker {
+    FormationC1::new(scenario, id, gains.k1, gains.k2, &gains.attitude, params).single_vehicle(
+        EulerLoop {
+            gains: AttitudeGains::of(&gains.attitude),
+            inertia: Vector3::from(params.inertia_kg_m2),
+        },
+    )
 }
 
 #[cfg(test)]
 mod tests {
+    use nalgebra::UnitQuaternion;
+
     use super::*;
     use crate::control::attitude::tests::advance;
 

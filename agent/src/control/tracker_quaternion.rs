@@ -29,19 +29,17 @@
 //!   none.
 
 use swarm_schemas::scenario::{Ch3QuaternionGains, QuadrotorParams};
-use swarm_schemas::wire::{Command, Telemetry};
 
 use nalgebra::{Vector1, Vector2, Vector3};
 
 use super::adaptive_backstepping::{AdaptationRates, Parametrization};
-use super::attitude::AttitudeGains;
 use super::formation_c3::{AdaptiveSetup, FormationC3};
-use crate::controller::Controller;
+use crate::controller::{Controller, Step};
 use crate::reference::ReferenceTrajectory;
 use crate::role::FormationReference;
 use crate::sensing::Perception;
 
-/// The §3.2 tracker of one vehicle.
+/// The §3.2 tracker of one vehicle. Thesis (3.36)–(3.44).
 #[derive(Debug, Clone)]
 pub struct QuaternionTracker(FormationC3);
 
@@ -76,10 +74,7 @@ fn setup(gains: &Ch3QuaternionGains, params: &QuadrotorParams) -> AdaptiveSetup 
     AdaptiveSetup {
         k1: gains.k1,
         k2: gains.k2,
-        attitude: AttitudeGains {
-            k3: gains.k3,
-            k4: gains.k4,
-        },
+        attitude: gains.attitude,
         parametrization: Parametrization::Direct,
         nominal_mass: params.mass_kg,
         nominal_inertia: Vector3::from(params.inertia_kg_m2),
@@ -98,17 +93,12 @@ fn setup(gains: &Ch3QuaternionGains, params: &QuadrotorParams) -> AdaptiveSetup 
             gain: a.inertia_rate,
             weights: Vector2::new(a.gyroscopic_rate, a.angular_disturbance_rate),
         },
-        limits: gains.limits,
-        attitude_filter: gains.attitude_filter,
     }
 }
 
 impl Controller for QuaternionTracker {
-    fn step(&mut self, perception: &Perception) -> Command {
+    /// Controller 3's step in the parametrisation of Thesis (3.38), (3.44).
+    fn step(&mut self, perception: &Perception) -> Step {
         self.0.step(perception)
-    }
-
-    fn telemetry(&self) -> Telemetry {
-        self.0.telemetry()
     }
 }
