@@ -226,8 +226,10 @@ fn realtime_clock_runs_on_the_wall_clock_and_measures_command_age() {
     let comm = summary.comm.as_ref().unwrap();
     assert!(comm.latency_kind.contains("age"), "{}", comm.latency_kind);
     assert!(comm.commands_applied > 0 && comm.latency_ns.count == comm.commands_applied);
-    // A command answers the frame before it, so it is at least one period old.
-    assert!(comm.latency_ns.p50 >= 2_000_000, "{:?}", comm.latency_ns);
+    // A command is applied when it comes; its age is the time since the frame it answers
+    // was due, mostly less than the period (2 ms of simulated time).
+    let age = &comm.latency_ns;
+    assert!(age.p50 > 0 && age.p50 < 2_000_000, "{age:?}");
     no_process_left(dir.path());
 }
 
