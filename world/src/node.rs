@@ -111,13 +111,15 @@ pub fn run_world(
     run: &RunId,
     options: &WorldOptions,
 ) -> Result<WorldStats, WorldError> {
-    if let Clock::Realtime { speed } = options.clock
-        && !(speed.is_finite() && speed > 0.0)
-    {
-        return Err(WorldError::BadSpeed {
-            run: run.clone(),
-            speed,
-        });
+    if let Clock::Realtime { speed } = options.clock {
+        if !(speed.is_finite() && speed > 0.0) {
+            return Err(WorldError::BadSpeed {
+                run: run.clone(),
+                speed,
+            });
+        }
+        // Frames go out when the wait for their due time ends.
+        services::wake_on_time();
     }
     let setup = |source| WorldError::Setup {
         run: run.clone(),

@@ -63,9 +63,10 @@
 //!
 //! `run_id` names a run ([`RunId`]); `node` gives a process the run's iceoryx2 instance
 //! and its node ([`config`], [`create_node`]); `signals` covers SIGINT/SIGTERM and bounded
-//! waits ([`termination_requested`], [`timed_wait`]); [`qos`] holds every QoS value;
-//! `catalogue` declares and opens the services ([`Services::open`]); `ports` builds their
-//! ends; `error` says why one could not be made; `cleanup` removes what a run left behind.
+//! waits ([`termination_requested`], [`timed_wait`], [`wake_on_time`]); [`qos`] holds
+//! every QoS value; `catalogue` declares and opens the services ([`Services::open`]);
+//! `ports` builds their ends; `error` says why one could not be made; `cleanup` removes
+//! what a run left behind.
 
 mod catalogue;
 mod cleanup;
@@ -85,7 +86,7 @@ pub use ports::{
     TickPublisher, TickSample, TickSubscriber, TopicPublisher, TopicSubscriber, send_slice,
 };
 pub use run_id::{RunId, RunIdError};
-pub use signals::{IDLE_CHECK_INTERVAL, termination_requested, timed_wait};
+pub use signals::{IDLE_CHECK_INTERVAL, termination_requested, timed_wait, wake_on_time};
 
 /// iceoryx2 types the processes handle when they use the ports.
 pub use iceoryx2::port::listener::ListenerWaitError;

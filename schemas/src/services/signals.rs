@@ -1,5 +1,6 @@
 //! How a process notices that it is to stop ([`termination_requested`]) and sleeps on an
-//! event without missing that ([`timed_wait`], [`IDLE_CHECK_INTERVAL`]).
+//! event without missing that ([`timed_wait`], [`IDLE_CHECK_INTERVAL`]), waking on time
+//! ([`wake_on_time`]).
 
 use std::os::fd::BorrowedFd;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -58,6 +59,15 @@ pub fn timed_wait(listener: &EventListener, timeout: Duration) -> Result<u64, Li
             Err(_) => return Err(ListenerWaitError::InternalFailure),
         }
     }
+}
+
+/// Lets this thread's timed waits end at their timeout: by default the kernel may end
+/// them up to the thread's timer slack (50 µs) later, to batch wake-ups. A loop that
+/// keeps a wall clock (the realtime world) wants its due times. A kernel that refuses
+/// (a sandbox that filters `prctl`) keeps the default, which costs only that precision.
+pub fn wake_on_time() {
+    // 1 ns: 0 would restore the default.
+    let _ = nix::sys::prctl::set_timerslack(1);
 }
 
 static TERMINATION: AtomicBool = AtomicBool::new(false);
@@ -158,6 +168,17 @@ mod tests {
         });
         assert_eq!(woken, 1);
         assert!(waited < TIMEOUT / 2, "woke after {waited:?}");
+    }
+
+    #[test]
+    fn wake_on_time_takes_the_timer_slack_away() {
+        // Per thread: a fresh one leaves this test's thread as it was.
+        std::thread::spawn(|| {
+            wake_on_time();
+            assert_eq!(nix::sys::prctl::get_timerslack(), Ok(1));
+        })
+        .join()
+        .unwrap();
     }
 
     #[test]
