@@ -10,7 +10,8 @@ use nix::unistd::Pid;
 use swarm_schemas::summary::Summary;
 use swarm_supervisor::recorder::{self, Topic};
 use swarm_tests::{
-    agent_pid, eventually, processes_mentioning, read_summary, scenario_path, swarm, temp_dir,
+    agent_pid, eventually, processes_mentioning, read_summary, scenario, scenario_path, swarm,
+    temp_dir,
 };
 
 /// A `swarm run` of a shipped scenario in a process of its own, writing to `out`.
@@ -21,9 +22,14 @@ struct Run {
 
 impl Run {
     fn start(name: &str, out: &Path, extra: &[&str]) -> Run {
+        Run::start_file(&scenario_path(name), out, extra)
+    }
+
+    /// A run of the scenario file `scenario`.
+    fn start_file(scenario: &Path, out: &Path, extra: &[&str]) -> Run {
         let child = swarm()
             .arg("run")
-            .arg(scenario_path(name))
+            .arg(scenario)
             .arg("--out")
             .arg(out)
             .args(extra)
@@ -231,6 +237,37 @@ fn realtime_clock_runs_on_the_wall_clock_and_measures_command_age() {
     let age = &comm.latency_ns;
     assert!(age.p50 > 0 && age.p50 < 2_000_000, "{age:?}");
     no_process_left(dir.path());
+}
+
+/// Regression: every timed wait ended in iceoryx2's socket timeout, which the kernel
+/// counts in whole timer ticks (4–8 ms for any wait up to 4 ms), so the realtime world
+/// woke periods late and more than half of the control ticks of 2 vehicles at speed 1
+/// went without a fresh command. With precise waits a tick goes without one only when
+/// the machine keeps an agent off the CPU for a whole period, which a loaded machine does
+/// now and then: a run may miss 5 % of its ticks, and one of three runs must do no worse.
+#[test]
+fn realtime_two_vehicles_at_speed_1_miss_few_commands() {
+    const TRIES: usize = 3;
+    let dir = temp_dir();
+    let mut scenario = scenario("c1-goal");
+    scenario.fleet.count = 2;
+    let file = dir.path().join("c1-goal-2.toml");
+    std::fs::write(&file, toml::to_string(&scenario).unwrap()).unwrap();
+    let args = ["--clock", "realtime", "--speed", "1", "--duration", "2"];
+    let mut runs = Vec::new();
+    for attempt in 0..TRIES {
+        let out = dir.path().join(format!("run-{attempt}"));
+        // The clock is checked here, not the flight: a safety violation (2) is allowed.
+        let summary = Run::start_file(&file, &out, &args).finish(Duration::from_secs(60), &[0, 2]);
+        let ticks = summary.ticks * summary.agents.len() as u64;
+        assert_eq!((summary.clock.as_str(), ticks), ("realtime", 2_000));
+        let missing = summary.comm.as_ref().unwrap().commands_missing;
+        runs.push(format!("{missing} of {ticks}"));
+        if missing * 20 <= ticks {
+            return;
+        }
+    }
+    panic!("commands missing in every run: {runs:?}");
 }
 
 #[test]
