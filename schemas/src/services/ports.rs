@@ -87,26 +87,8 @@ impl Services {
     /// their buffer is full (up to `stall`, then sending fails); agents, and readers that
     /// come later, have frames dropped instead. Until then every reader is lossless.
     pub fn frame_publisher(&self, stall: Duration) -> Result<FramePublisher, ServiceError> {
-        let slots = self.vehicles * (qos::AGENT_FRAME_BUFFER + qos::MAX_BORROWED)
-            + (1 + qos::SPARE) * (qos::FRAME_BUFFER + qos::MAX_BORROWED)
-            + qos::MAX_LOANED;
         let lossless = Arc::clone(&self.lossless_frame_readers);
-        self.frame
-            .publisher_builder()
-            .name(&port_name("world")?)
-            .initial_max_slice_len(self.vehicles)
-            .allocation_strategy(AllocationStrategy::Static)
-            .max_loaned_samples(qos::MAX_LOANED)
-            .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
-            // The worst case assumes every subscriber asks for FRAME_BUFFER; agents ask for
-            // AGENT_FRAME_BUFFER, so this many samples suffice and the segment stays small
-            // for large swarms.
-            .override_sample_preallocation(move |worst| worst.min(slots))
-            .set_backpressure_handler(move |info: &BackpressureInfo| {
-                block_only_lossless(&lossless, info, stall)
-            })
-            .create()
-            .map_err(|e| port_error(self.frame.name(), "frame publisher".into())(cause(e)))
+        agents_drop_publisher(&self.frame, self.vehicles, self.vehicles, lossless, stall)
     }
 
     /// The world's publisher of the beacons it delivers with each frame: slices of at
@@ -117,24 +99,9 @@ impl Services {
         &self,
         stall: Duration,
     ) -> Result<TickPublisher<Beacon>, ServiceError> {
-        let slots = self.vehicles * (qos::AGENT_FRAME_BUFFER + qos::MAX_BORROWED)
-            + (1 + qos::SPARE) * (qos::FRAME_BUFFER + qos::MAX_BORROWED)
-            + qos::MAX_LOANED;
         let lossless = Arc::clone(&self.lossless_beacon_readers);
-        let service = &self.delivered_beacons;
-        service
-            .publisher_builder()
-            .name(&port_name("world")?)
-            .initial_max_slice_len(self.delivered_beacons_per_sample())
-            .allocation_strategy(AllocationStrategy::Static)
-            .max_loaned_samples(qos::MAX_LOANED)
-            .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
-            .override_sample_preallocation(move |worst| worst.min(slots))
-            .set_backpressure_handler(move |info: &BackpressureInfo| {
-                block_only_lossless(&lossless, info, stall)
-            })
-            .create()
-            .map_err(|e| port_error(service.name(), "publisher `world`".into())(cause(e)))
+        let len = self.delivered_beacons_per_sample();
+        agents_drop_publisher(&self.delivered_beacons, len, self.vehicles, lossless, stall)
     }
 
     /// Most delivered beacons in one sample: two copies per vehicle (a follower's beacons
@@ -162,23 +129,7 @@ impl Services {
         &self,
         reader: FrameReader,
     ) -> Result<TickSubscriber<Beacon>, ServiceError> {
-        let buffer = match reader {
-            FrameReader::Agent(_) => qos::AGENT_FRAME_BUFFER,
-            FrameReader::Supervisor => qos::FRAME_BUFFER,
-        };
-        let name = reader.port_name();
-        self.delivered_beacons
-            .subscriber_builder()
-            .name(&port_name(&name)?)
-            .buffer_size(buffer)
-            .history_request(qos::HISTORY)
-            .create()
-            .map_err(|e| {
-                port_error(
-                    self.delivered_beacons.name(),
-                    format!("subscriber `{name}`"),
-                )(cause(e))
-            })
+        reader_subscriber(&self.delivered_beacons, reader)
     }
 
     /// The world's publisher of the commands it applied in each tick: slices of at most
@@ -223,20 +174,7 @@ impl Services {
 
     /// A frame subscriber for `reader`.
     pub fn frame_subscriber(&self, reader: FrameReader) -> Result<FrameSubscriber, ServiceError> {
-        let buffer = match reader {
-            FrameReader::Agent(_) => qos::AGENT_FRAME_BUFFER,
-            FrameReader::Supervisor => qos::FRAME_BUFFER,
-        };
-        let name = reader.port_name();
-        self.frame
-            .subscriber_builder()
-            .name(&port_name(&name)?)
-            .buffer_size(buffer)
-            .history_request(qos::HISTORY)
-            .create()
-            .map_err(|e| {
-                port_error(self.frame.name(), format!("frame subscriber `{name}`"))(cause(e))
-            })
+        reader_subscriber(&self.frame, reader)
     }
 
     /// Agent `agent`'s command publisher; blocks while a reader's buffer is full, up to
@@ -447,6 +385,57 @@ fn lossless_publisher<T: std::fmt::Debug + ZeroCopySend>(
         .set_backpressure_handler(move |info: &BackpressureInfo| block_unless_stalled(info, stall))
         .create()
         .map_err(|e| port_error(service.name(), format!("publisher `{name}`"))(cause(e)))
+}
+
+/// The world's publisher on a per-tick service that agents and lossless readers share:
+/// slices of up to `slice_len`, blocking (up to `stall`) only for the readers fixed in
+/// `lossless`, dropping samples for an agent whose buffer is full.
+fn agents_drop_publisher<T: std::fmt::Debug + ZeroCopySend>(
+    service: &TickService<T>,
+    slice_len: usize,
+    agents: usize,
+    lossless: Arc<OnceLock<Vec<u128>>>,
+    stall: Duration,
+) -> Result<TickPublisher<T>, ServiceError> {
+    // The worst case assumes every subscriber asks for FRAME_BUFFER; agents ask for
+    // AGENT_FRAME_BUFFER, so this many samples suffice and the segment stays small for
+    // large swarms.
+    let slots = agents * (qos::AGENT_FRAME_BUFFER + qos::MAX_BORROWED)
+        + (1 + qos::SPARE) * (qos::FRAME_BUFFER + qos::MAX_BORROWED)
+        + qos::MAX_LOANED;
+    service
+        .publisher_builder()
+        .name(&port_name("world")?)
+        .initial_max_slice_len(slice_len.max(1))
+        .allocation_strategy(AllocationStrategy::Static)
+        .max_loaned_samples(qos::MAX_LOANED)
+        .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
+        .override_sample_preallocation(move |worst| worst.min(slots))
+        .set_backpressure_handler(move |info: &BackpressureInfo| {
+            block_only_lossless(&lossless, info, stall)
+        })
+        .create()
+        .map_err(|e| port_error(service.name(), "publisher `world`".into())(cause(e)))
+}
+
+/// A subscriber on a service of [`agents_drop_publisher`]: an agent's small buffer, or a
+/// lossless reader's deep one.
+fn reader_subscriber<T: std::fmt::Debug + ZeroCopySend>(
+    service: &TickService<T>,
+    reader: FrameReader,
+) -> Result<TickSubscriber<T>, ServiceError> {
+    let buffer = match reader {
+        FrameReader::Agent(_) => qos::AGENT_FRAME_BUFFER,
+        FrameReader::Supervisor => qos::FRAME_BUFFER,
+    };
+    let name = reader.port_name();
+    service
+        .subscriber_builder()
+        .name(&port_name(&name)?)
+        .buffer_size(buffer)
+        .history_request(qos::HISTORY)
+        .create()
+        .map_err(|e| port_error(service.name(), format!("subscriber `{name}`"))(cause(e)))
 }
 
 fn tick_publisher<T: std::fmt::Debug + ZeroCopySend>(
