@@ -3,95 +3,40 @@
 //! `node`) and the in-process runner. Whatever reaches or leaves the world passes here, so
 //! this is where a model of the links (delay, loss, rate) takes hold.
 //!
-//! Lockstep tick k: hand out the leaders' beacons of tick k − 1, publish frame k, take
-//! commands until every agent waited for has answered tick k or the deadline passes,
-//! publish what was applied, integrate one control period. A command of an older tick is
-//! late and discarded. An agent that misses the deadline gets a `DEADLINE_MISS` event and
-//! is not waited for until it answers a current frame again (`AGENT_RETURNED`); meanwhile
-//! its vehicle's motors are cut ([`World::cut_motors`]) and it falls to the ground.
+//! Lockstep tick k: publish frame k with the beacons due by then, take commands until
+//! every agent waited for has answered tick k or the deadline passes, hand each to its
+//! link, apply the commands due, publish what was applied, integrate one control period.
+//! A command of an older tick is late and discarded. An agent that misses the deadline
+//! gets a `DEADLINE_MISS` event and is not waited for until it answers a current frame
+//! again (`AGENT_RETURNED`); meanwhile its vehicle's motors are cut ([`World::cut_motors`])
+//! and it falls to the ground.
 //!
 //! Realtime: frame k is due at t0 + k·period/speed of wall time. Between frames the world
-//! applies each command as it arrives (zero-order hold) and measures its age; at the next
-//! due time it integrates the period with the commands then held, so a command that
-//! arrives within the period of its frame acts over that whole period. Commands answering
-//! an older frame are late (applied unless a newer one from the agent is held); an agent
-//! without a new command in a period counts as missing.
+//! applies each command as its link delivers it (zero-order hold) and measures its age; at
+//! the next due time it integrates the period with the commands then held. Commands
+//! answering an older frame are late (applied unless a newer one from the agent is held);
+//! an agent without a new command in a period counts as missing.
+//!
+//! Files: `transport` (the [`Transport`] trait and what crosses it), `delivery` (what the
+//! network layer decides for each message, and the failsafe).
+
+mod delivery;
+mod transport;
+
+pub use transport::{Clock, Frame, Transport, Uplink};
 
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
+use swarm_network::{Histogram, Network};
 use swarm_schemas::wire::{
     AppliedCommand, Beacon, Command, FrameHeader, VehicleState, VehicleTruth, WorldEvent,
     WorldEventKind, WorldStats,
 };
 
-use swarm_network::{Fate, Histogram, Network};
-use swarm_schemas::scenario::comm::FailsafeAction;
-
 use crate::command::CommandRejected;
 use crate::in_flight::InFlight;
 use crate::world::World;
-
-/// How the world keeps time.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Clock {
-    /// Every tick waits for every agent's command (bounded by the deadline).
-    Lockstep,
-    /// Ticks follow the wall clock, `speed` simulated seconds per wall second.
-    Realtime { speed: f64 },
-}
-
-/// What the agents send the world.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Uplink {
-    Command(Command),
-    /// A group leader's beacon, for its followers.
-    Beacon(Beacon),
-}
-
-/// How the world reaches the agents and the observers of a run. Implementations move
-/// bytes and wait; they decide nothing about time, order or admission.
-pub trait Transport {
-    type Error;
-
-    /// Sends a frame to every agent and observer, its beacons first (an agent woken by
-    /// the frame finds them).
-    fn publish_frame(&mut self, frame: &Frame<'_>) -> Result<(), Self::Error>;
-
-    /// The next message an agent sent, if one is queued; never blocks.
-    fn receive(&mut self) -> Result<Option<Uplink>, Self::Error>;
-
-    /// Sleeps until a message may have arrived, at most `timeout`.
-    fn wait(&mut self, timeout: Duration) -> Result<(), Self::Error>;
-
-    /// Reports what happened to an agent or a command.
-    fn event(&mut self, event: &WorldEvent) -> Result<(), Self::Error>;
-
-    /// The commands applied during tick `header`, published before it is integrated: for
-    /// the log.
-    fn publish_applied(
-        &mut self,
-        header: &FrameHeader,
-        applied: &[AppliedCommand],
-    ) -> Result<(), Self::Error>;
-
-    /// Fails when the run is to end early (a signal, a stop from the supervisor);
-    /// checked once per tick and whenever a wait comes back empty.
-    fn check_stop(&mut self, tick: u64) -> Result<(), Self::Error>;
-}
-
-/// What the world sends at the start of a tick.
-#[derive(Debug, Clone, Copy)]
-pub struct Frame<'a> {
-    pub header: FrameHeader,
-    /// Every vehicle's state, in vehicle order.
-    pub states: &'a [VehicleState],
-    /// The leaders' beacons delivered with this frame.
-    pub beacons: &'a [Beacon],
-    /// Each vehicle's world truth at this instant, for the log; empty without a
-    /// `[truth]` table.
-    pub truth: &'a [VehicleTruth],
-}
 
 /// What the world knows of one agent.
 #[derive(Debug, Clone, Copy)]
@@ -388,72 +333,6 @@ impl Scheduler {
         self.deliver_commands(transport, sim_now as u64, Some(period_ns))
     }
 
-    /// Hands `command`, sent at `now`, to its link; one the link delivers is applied
-    /// when due ([`Scheduler::deliver_commands`]). An id that names no vehicle has no
-    /// link and goes straight to the world, which rejects it.
-    fn send_command<T: Transport>(
-        &mut self,
-        transport: &mut T,
-        command: &Command,
-        now: u64,
-    ) -> Result<(), T::Error> {
-        match self.network.send_command(command.id, now) {
-            Some(Fate::Delivered(due)) => self.commands_in_flight.push(due, now, *command),
-            Some(_) => {}
-            None => {
-                self.apply(transport, command, now)?;
-            }
-        }
-        Ok(())
-    }
-
-    /// Applies every command due by `now`, in delivery order. In realtime
-    /// (`period_ns`), each applied command's age since its frame is measured too.
-    fn deliver_commands<T: Transport>(
-        &mut self,
-        transport: &mut T,
-        now: u64,
-        period_ns: Option<u64>,
-    ) -> Result<(), T::Error> {
-        let mut due = std::mem::replace(&mut self.commands_in_flight, InFlight::with_capacity(0));
-        let result = due.take_due(now, |sent, command| {
-            if self.apply(transport, &command, now)? {
-                self.network.command_stats.delivered(sent, now);
-                if let Some(period_ns) = period_ns {
-                    let age = now.saturating_sub(command.tick * period_ns);
-                    self.command_age.record(age);
-                }
-            }
-            Ok(())
-        });
-        self.commands_in_flight = due;
-        result
-    }
-
-    /// Acts for every vehicle whose newest command is older than the failsafe time.
-    fn check_failsafe<T: Transport>(&mut self, transport: &mut T) -> Result<(), T::Error> {
-        let failsafe = self.network.failsafe();
-        let Some(after_s) = failsafe.after_s else {
-            return Ok(());
-        };
-        let now = self.world.sim_time_ns();
-        let after_ns = (after_s * 1e9).round() as u64;
-        for id in 0..self.last_applied_ns.len() {
-            let age = now.saturating_sub(self.last_applied_ns[id]);
-            if self.failsafe_on[id] || age <= after_ns {
-                continue;
-            }
-            self.failsafe_on[id] = true;
-            self.failsafes += 1;
-            if failsafe.action == FailsafeAction::Cut {
-                self.world.cut_motors(id as u32);
-            }
-            let age_s = age as f64 * 1e-9;
-            self.event(transport, WorldEventKind::FAILSAFE, id as u32, age_s)?;
-        }
-        Ok(())
-    }
-
     /// The next queued command; beacons met on the way go to their links.
     fn next_command<T: Transport>(
         &mut self,
@@ -593,25 +472,6 @@ impl Scheduler {
             beacons: &self.delivered,
             truth: &self.truth,
         })
-    }
-
-    /// Hands a copy of `beacon` to the link to each of its leader's followers; the
-    /// distances are those of the frame the leader answered.
-    fn send_beacon(&mut self, beacon: &Beacon) {
-        let frame = &self.frame;
-        let in_flight = &mut self.beacons_in_flight;
-        let distance = |a: u32, b: u32| match (frame.get(a as usize), frame.get(b as usize)) {
-            (Some(a), Some(b)) => {
-                let d: f64 = (0..3)
-                    .map(|k| (a.position[k] - b.position[k]).powi(2))
-                    .sum();
-                d.sqrt()
-            }
-            _ => 0.0,
-        };
-        self.network.send_beacon(beacon, distance, |copy, due| {
-            in_flight.push(due, beacon.sim_time_ns, copy);
-        });
     }
 
     fn event<T: Transport>(

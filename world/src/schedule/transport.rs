@@ -1,0 +1,69 @@
+//! What the scheduler needs of a transport, and what crosses it: the frame out, the
+//! agents' messages in, events and the log.
+
+use std::time::Duration;
+
+use swarm_schemas::wire::{
+    AppliedCommand, Beacon, Command, FrameHeader, VehicleState, VehicleTruth, WorldEvent,
+};
+
+/// How the world keeps time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Clock {
+    /// Every tick waits for every agent's command (bounded by the deadline).
+    Lockstep,
+    /// Ticks follow the wall clock, `speed` simulated seconds per wall second.
+    Realtime { speed: f64 },
+}
+
+/// What the agents send the world.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Uplink {
+    Command(Command),
+    /// A group leader's beacon, for its followers.
+    Beacon(Beacon),
+}
+
+/// How the world reaches the agents and the observers of a run. Implementations move
+/// bytes and wait; they decide nothing about time, order or admission.
+pub trait Transport {
+    type Error;
+
+    /// Sends a frame to every agent and observer, its beacons first (an agent woken by
+    /// the frame finds them).
+    fn publish_frame(&mut self, frame: &Frame<'_>) -> Result<(), Self::Error>;
+
+    /// The next message an agent sent, if one is queued; never blocks.
+    fn receive(&mut self) -> Result<Option<Uplink>, Self::Error>;
+
+    /// Sleeps until a message may have arrived, at most `timeout`.
+    fn wait(&mut self, timeout: Duration) -> Result<(), Self::Error>;
+
+    /// Reports what happened to an agent or a command.
+    fn event(&mut self, event: &WorldEvent) -> Result<(), Self::Error>;
+
+    /// The commands applied during tick `header`, published before it is integrated: for
+    /// the log.
+    fn publish_applied(
+        &mut self,
+        header: &FrameHeader,
+        applied: &[AppliedCommand],
+    ) -> Result<(), Self::Error>;
+
+    /// Fails when the run is to end early (a signal, a stop from the supervisor);
+    /// checked once per tick and whenever a wait comes back empty.
+    fn check_stop(&mut self, tick: u64) -> Result<(), Self::Error>;
+}
+
+/// What the world sends at the start of a tick.
+#[derive(Debug, Clone, Copy)]
+pub struct Frame<'a> {
+    pub header: FrameHeader,
+    /// Every vehicle's state, in vehicle order.
+    pub states: &'a [VehicleState],
+    /// The leaders' beacons delivered with this frame.
+    pub beacons: &'a [Beacon],
+    /// Each vehicle's world truth at this instant, for the log; empty without a
+    /// `[truth]` table.
+    pub truth: &'a [VehicleTruth],
+}
