@@ -123,11 +123,11 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
         safety_radius_m: scenario.avoidance.safety_radius_m,
         collisions: record.safety.collisions(),
         final_position_error_m: ErrorStats {
-            max: positions.clone().fold(0.0, f64::max),
+            max: positions.clone().fold(0.0, max_or_nan),
             mean: positions.sum::<f64>() / errors.len().max(1) as f64,
         },
         final_heading_error_rad: MaxStat {
-            max: errors.iter().map(|e| e.1).fold(0.0, f64::max),
+            max: errors.iter().map(|e| e.1).fold(0.0, max_or_nan),
         },
         frames_recorded: record.frames_recorded,
         frames_lost: record.frames_lost,
@@ -142,6 +142,16 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
                 failsafes: w.failsafes,
             }),
         agents,
+    }
+}
+
+/// The larger of `a` and `b`, or NaN if either is: a diverged vehicle must not vanish
+/// from the worst error (`f64::max` ignores NaN).
+fn max_or_nan(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
     }
 }
 
