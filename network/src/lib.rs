@@ -68,8 +68,6 @@ impl ChannelStats {
 
 /// Every link of a run.
 pub struct Network {
-    /// Whether the scenario has a `[comm]` table (otherwise every link is perfect).
-    modelled: bool,
     radius_m: f64,
     /// Per vehicle: its agent's command link.
     commands: Vec<Link>,
@@ -127,7 +125,6 @@ impl Network {
                 .collect();
         }
         Network {
-            modelled: scenario.comm.is_some(),
             radius_m: scenario.sensing.radius_m,
             commands,
             beacons,
@@ -135,11 +132,6 @@ impl Network {
             command_stats: ChannelStats::default(),
             beacon_stats: ChannelStats::default(),
         }
-    }
-
-    /// Whether the scenario models its links (and so reports them).
-    pub fn is_modelled(&self) -> bool {
-        self.modelled
     }
 
     /// What the command failsafe does, and when.
