@@ -5,7 +5,18 @@ use swarm_supervisor::cli::{Cli, execute};
 use swarm_supervisor::exit_codes;
 
 fn main() {
-    let code = match execute(Cli::parse()) {
+    // A command line clap refuses is an error like any other (exit code 1), not the 2 of
+    // a safety violation; help and version go to stdout with 0.
+    let cli = Cli::try_parse().unwrap_or_else(|refused| {
+        let _ = refused.print();
+        let code = if refused.use_stderr() {
+            exit_codes::ERROR
+        } else {
+            exit_codes::OK
+        };
+        std::process::exit(code)
+    });
+    let code = match execute(cli) {
         Ok(code) => code,
         Err(error) => {
             eprintln!("error: {error}");
