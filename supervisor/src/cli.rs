@@ -20,9 +20,10 @@ use swarm_world::node::{DEFAULT_DEADLINE, WorldOptions, run_world};
 use crate::bench;
 use crate::exit_codes;
 use crate::in_process;
-use crate::overrides::Overrides;
+use crate::overrides::{Overrides, positive};
 use crate::progress::Bar;
 use crate::supervise;
+use crate::sweep::{self, grid, record::Runner};
 
 /// Formation control of underactuated quadrotors, one process per vehicle.
 ///
@@ -55,6 +56,24 @@ pub enum Command {
     /// Measure lockstep ticks per second, one process per vehicle against all in one
     /// process, for fleets of several sizes built from SCENARIO (side by side, one run).
     Bench(BenchArgs),
+    /// Run a scenario over a grid of link latencies, jitters, losses and seeds, and write
+    /// a CSV row per run, sweep.json and heat maps.
+    ///
+    /// The grid is the cartesian product of the lists given; an axis not given is the
+    /// scenario's own setting. Each point is the scenario with `--latency`, `--jitter`,
+    /// `--loss` and `--seed` overrides, validated as `swarm run` validates them. Writes
+    /// DIR/results.csv (one row per run in grid order: latency_s, jitter_s, loss, seed,
+    /// min_distance_m, collisions, crashed, final_error_max_m, final_error_mean_m, ok),
+    /// DIR/sweep.json (the grid, the command line, aggregates per cell over the seeds) and
+    /// DIR/min_distance.png, DIR/final_error.png (latency × loss). A run is ok if no two
+    /// vehicles came closer than the safety radius, every agent completed (`crashed`
+    /// counts those that did not, a diverged vehicle included) and the worst final
+    /// position error is within the scenario's `expect.final_position_error_m`.
+    ///
+    /// Exit code 0: every run finished, whatever its outcome (the CSV says which are ok);
+    /// 1: error.
+    #[command(after_help = SHARDS_HELP)]
+    Sweep(SweepArgs),
     /// Run the world process of a run. `swarm run` starts it; run it by hand only to
     /// debug the world.
     World(WorldArgs),
@@ -119,6 +138,84 @@ pub struct BenchArgs {
     pub out: PathBuf,
 }
 
+const SHARDS_HELP: &str = r#"Sharding over a cluster:
+  --shard I/N runs the points whose index modulo N is I and writes a partial directory
+  (results.csv and sweep.json, no heat maps); `swarm sweep merge` joins the N parts into
+  the directory the whole grid would have written, heat maps included.
+
+  A Slurm job array with task ids 0 to N-1, `sbatch --array=0-9 sweep.sh`, whose
+  sweep.sh runs
+    swarm sweep scenarios/c1-goal.toml --latency 0,5ms,10ms,20ms --loss 0,0.1,0.3 \
+      --seeds 1-10 --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT \
+      --out results/shard-$SLURM_ARRAY_TASK_ID
+  then, once every task has finished (e.g. sbatch --dependency=afterok:<job id>):
+    swarm sweep merge results/shard-* --out results/c1-goal
+
+  An indexed Kubernetes Job (completionMode: Indexed, completions: 10), every pod with
+  the same volume at /results, whose container runs swarm with (Kubernetes expands
+  $(VAR) in args)
+    args: ["sweep", "scenarios/c1-goal.toml", "--latency", "0,5ms,10ms,20ms",
+           "--loss", "0,0.1,0.3", "--seeds", "1-10",
+           "--shard", "$(JOB_COMPLETION_INDEX)/10",
+           "--out", "/results/shard-$(JOB_COMPLETION_INDEX)"]
+  then: swarm sweep merge /results/shard-* --out /results/c1-goal"#;
+
+#[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct SweepArgs {
+    #[command(subcommand)]
+    pub command: Option<SweepCommand>,
+    /// The scenario file.
+    #[arg(value_name = "SCENARIO", required = true)]
+    pub scenario: Option<PathBuf>,
+    /// Latencies of every command and beacon link, e.g. `0,2ms,5ms,10ms,20ms` (a bare
+    /// number is seconds) [default: the scenario's].
+    #[arg(long, value_name = "DURATION,...", value_parser = grid::duration_list)]
+    pub latency: Option<grid::Levels>,
+    /// Widths of a uniform jitter of every command and beacon link, e.g. `0,1ms`
+    /// [default: the scenario's].
+    #[arg(long, value_name = "DURATION,...", value_parser = grid::duration_list)]
+    pub jitter: Option<grid::Levels>,
+    /// Loss probabilities of every command and beacon link, e.g. `0,0.1,0.3`
+    /// [default: the scenario's].
+    #[arg(long, value_name = "P,...", value_parser = grid::probability_list)]
+    pub loss: Option<grid::Levels>,
+    /// Seeds: a range `1-10`, a list `1,4,7` or both `1-3,7` [default: the scenario's].
+    #[arg(long, value_name = "SEEDS", value_parser = grid::seed_list)]
+    pub seeds: Option<grid::Seeds>,
+    /// Simulated time of each run instead of the scenario's duration.
+    #[arg(long, value_name = "SECONDS", value_parser = positive)]
+    pub duration: Option<f64>,
+    /// In-process runs at once [default: the available parallelism].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub jobs: Option<u32>,
+    /// Run each point as a multi-process lockstep run (world and agent processes), one
+    /// at a time, each in DIR/runs/<point>/ with its summary.json and run.mcap.
+    #[arg(long, conflicts_with = "jobs")]
+    pub processes: bool,
+    /// Directory for the outputs [default: out/sweep/<scenario name>, a shard's in
+    /// shard-<I>-of-<N>/ under it].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Run only the points whose index modulo N is I (0-based), e.g. `0/4`.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<grid::Shard>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum SweepCommand {
+    /// Join the directories of a sweep's shards into one and draw its heat maps;
+    /// results.csv is then exactly the one the unsharded sweep writes.
+    Merge {
+        /// The shards' output directories.
+        #[arg(required = true, value_name = "DIR")]
+        dirs: Vec<PathBuf>,
+        /// Directory for the merged outputs [default: out/sweep/<scenario name>].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+    },
+}
+
 #[derive(Debug, clap::Args)]
 pub struct WorldArgs {
     /// The run id `swarm run` chose.
@@ -150,14 +247,6 @@ pub struct AgentArgs {
     pub scenario: PathBuf,
 }
 
-fn positive(text: &str) -> Result<f64, String> {
-    match text.parse::<f64>() {
-        Ok(s) if s.is_finite() && s > 0.0 => Ok(s),
-        Ok(s) => Err(format!("must be a positive number, got {s}")),
-        Err(e) => Err(e.to_string()),
-    }
-}
-
 /// Executes a parsed command line; the result is the process's exit code.
 pub fn execute(cli: Cli) -> anyhow::Result<i32> {
     match cli.command {
@@ -168,6 +257,7 @@ pub fn execute(cli: Cli) -> anyhow::Result<i32> {
             bench::run(&scenario, &args.vehicles, args.ticks, &args.out)?;
             Ok(exit_codes::OK)
         }
+        Command::Sweep(args) => sweep(args),
         Command::World(args) => world(&args),
         Command::Agent(args) => agent(&args),
     }
@@ -259,6 +349,50 @@ fn exit_code(summary: &Summary) -> i32 {
     } else {
         exit_codes::OK
     }
+}
+
+fn sweep(args: SweepArgs) -> anyhow::Result<i32> {
+    let command_line = std::env::args_os()
+        .map(|a| a.to_string_lossy().into_owned())
+        .collect();
+    let outcome = match args.command {
+        Some(SweepCommand::Merge { dirs, out }) => {
+            sweep::merge(&dirs, out.as_deref(), command_line)?
+        }
+        None => {
+            let scenario = args
+                .scenario
+                .ok_or_else(|| anyhow::anyhow!("SCENARIO is missing"))?;
+            let jobs = match args.jobs {
+                Some(n) => n as usize,
+                None => std::thread::available_parallelism().map_or(1, usize::from),
+            };
+            let request = sweep::Request {
+                scenario,
+                latency_s: args.latency.map(|l| l.0),
+                jitter_s: args.jitter.map(|l| l.0),
+                loss: args.loss.map(|l| l.0),
+                seeds: args.seeds.map(|s| s.0),
+                duration_s: args.duration,
+                runner: if args.processes {
+                    Runner::Processes
+                } else {
+                    Runner::InProcess
+                },
+                jobs,
+                out: args.out,
+                shard: args.shard.unwrap_or(grid::Shard::ALL),
+                command_line,
+            };
+            sweep::run(&request)?
+        }
+    };
+    if let Err(e) = sweep::table::write(&mut std::io::stdout().lock(), &outcome)
+        && e.kind() != std::io::ErrorKind::BrokenPipe
+    {
+        return Err(e.into());
+    }
+    Ok(exit_codes::OK)
 }
 
 fn load_run(run: &str, scenario: &Path) -> anyhow::Result<(RunId, Scenario)> {
@@ -416,6 +550,11 @@ mod tests {
             "swarm check a.toml b.toml",
             "swarm world --run r1 --scenario s.toml --clock realtime --speed 0.5",
             "swarm agent --run r1 --id 3 --scenario s.toml",
+            "swarm sweep s.toml",
+            "swarm sweep s.toml --latency 0,2ms,5ms --jitter 0,1ms --loss 0,0.1 --seeds 1-10",
+            "swarm sweep s.toml --seeds 1,4,7 --duration 2 --jobs 2 --out dir --shard 1/3",
+            "swarm sweep s.toml --processes --latency 5ms",
+            "swarm sweep merge a b --out c",
         ];
         let invalid = [
             "swarm",
@@ -428,6 +567,17 @@ mod tests {
             "swarm check",
             "swarm agent --run r1 --scenario s.toml",
             "swarm agent --run r1 --id -1 --scenario s.toml",
+            "swarm sweep",
+            "swarm sweep s.toml --latency 0,,5ms",
+            "swarm sweep s.toml --latency 5min",
+            "swarm sweep s.toml --loss 0,1.5",
+            "swarm sweep s.toml --seeds 5-3",
+            "swarm sweep s.toml --shard 2/2",
+            "swarm sweep s.toml --shard 2",
+            "swarm sweep s.toml --jobs 0",
+            "swarm sweep s.toml --processes --jobs 2",
+            "swarm sweep merge",
+            "swarm sweep merge a --latency 5ms",
         ];
         for line in valid {
             assert!(parses(line), "should parse: {line}");

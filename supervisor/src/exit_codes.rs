@@ -1,6 +1,7 @@
 //! The exit codes of `swarm`, in one place.
 
-/// The run completed and no pair came closer than the safety radius.
+/// The run completed and no pair came closer than the safety radius; for `swarm sweep`,
+/// every run finished, whatever its outcome.
 pub const OK: i32 = 0;
 /// Something went wrong: a bad scenario or argument, an I/O error.
 pub const ERROR: i32 = 1;

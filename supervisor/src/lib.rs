@@ -13,3 +13,4 @@ pub mod recorder;
 pub mod report;
 pub mod safety;
 pub mod supervise;
+pub mod sweep;

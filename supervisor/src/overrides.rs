@@ -93,7 +93,8 @@ impl Overrides {
     }
 }
 
-fn positive(text: &str) -> Result<f64, String> {
+/// A positive finite number of seconds (or other unit), for `value_parser`.
+pub fn positive(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(s) if s.is_finite() && s > 0.0 => Ok(s),
         Ok(s) => Err(format!("must be a positive number, got {s}")),

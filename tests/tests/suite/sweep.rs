@@ -1,0 +1,215 @@
+//! `swarm sweep` as a user runs it: the grid's CSV, sweep.json and heat maps; shards that
+//! merge into the unsharded CSV byte for byte; the same rows on every run and with any
+//! number of threads or as separate processes; bad lists refused with a clear message.
+
+use std::path::Path;
+use std::process::Output;
+
+use swarm_tests::{scenario_path, swarm, temp_dir};
+
+/// 4 latencies × 3 losses × 3 seeds of c1-goal, 2 s each.
+const GRID: [&str; 8] = [
+    "--duration",
+    "2",
+    "--latency",
+    "0,2ms,5ms,10ms",
+    "--loss",
+    "0,0.1,0.3",
+    "--seeds",
+    "1-3",
+];
+
+/// Runs `swarm sweep c1-goal <args> --out <out>`.
+fn sweep(args: &[&str], out: &Path) -> Output {
+    swarm()
+        .arg("sweep")
+        .arg(scenario_path("c1-goal"))
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+fn succeeded(output: &Output) -> &Output {
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    output
+}
+
+fn csv(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join("results.csv")).unwrap()
+}
+
+#[test]
+fn a_sweep_writes_a_row_per_run_its_json_and_heat_maps() {
+    let out = temp_dir();
+    let output = sweep(&GRID, out.path());
+    let stdout = String::from_utf8_lossy(&succeeded(&output).stdout).into_owned();
+    assert!(stdout.contains("36 of 36 runs"), "{stdout}");
+
+    let text = csv(out.path());
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(
+        lines[0],
+        "latency_s,jitter_s,loss,seed,min_distance_m,collisions,crashed,final_error_max_m,final_error_mean_m,ok"
+    );
+    assert_eq!(lines.len(), 1 + 36);
+    let cells = |i: usize| lines[1 + i].split(',').collect::<Vec<_>>();
+    assert!((0..36).all(|i| cells(i).len() == 10));
+    // Grid order: latency slowest, then loss, seed fastest; c1-goal has no jitter.
+    assert_eq!(cells(0)[..4], ["0", "0", "0", "1"]);
+    assert_eq!(cells(5)[..4], ["0", "0", "0.1", "3"]);
+    assert_eq!(cells(35)[..4], ["0.01", "0", "0.3", "3"]);
+    assert!(
+        cells(0)[9] == "false",
+        "2 s is too short to settle within expect.final_position_error_m"
+    );
+
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("sweep.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["plan"]["points"], 36);
+    assert_eq!(json["plan"]["grid"]["latency_s"]["swept"][3], 0.01);
+    assert_eq!(json["plan"]["grid"]["jitter_s"]["scenario"], 0.0);
+    assert_eq!(json["command_line"][1], "sweep");
+    let cells = json["cells"].as_array().unwrap();
+    assert_eq!(
+        cells.len(),
+        12,
+        "one per latency × loss: jitter is not swept"
+    );
+    assert_eq!(cells[0]["runs"], 3);
+    for name in ["min_distance.png", "final_error.png"] {
+        let png = std::fs::read(out.path().join(name)).unwrap();
+        assert_eq!(png[..8], *b"\x89PNG\r\n\x1a\n", "{name}");
+    }
+}
+
+/// `ok` can be true, and a collision alone makes it false: c1-goal's full 30 s settle
+/// with 2 ms of latency, and with 30 % of the commands lost too, but seed 2 then brings
+/// two vehicles 4 cm apart.
+#[test]
+fn ok_is_false_for_a_run_that_settles_after_a_collision() {
+    let out = temp_dir();
+    succeeded(&sweep(
+        &["--latency", "2ms", "--loss", "0,0.3", "--seeds", "2"],
+        out.path(),
+    ));
+    let text = csv(out.path());
+    let rows: Vec<Vec<&str>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    let (collisions, final_error_max, ok) = (5, 7, 9);
+    assert_eq!((rows[0][collisions], rows[0][ok]), ("0", "true"));
+    let settled = rows[1][final_error_max].parse::<f64>().unwrap() < 0.05;
+    assert!(
+        settled && rows[1][collisions] != "0" && rows[1][ok] == "false",
+        "{text}"
+    );
+}
+
+#[test]
+fn shards_merge_into_the_unsharded_csv_byte_for_byte() {
+    let dir = temp_dir();
+    let whole = dir.path().join("whole");
+    succeeded(&sweep(&GRID, &whole));
+    let parts: Vec<_> = (0..2)
+        .map(|i| dir.path().join(format!("shard-{i}")))
+        .collect();
+    for (i, part) in parts.iter().enumerate() {
+        let shard = format!("{i}/2");
+        succeeded(&sweep(&[&GRID[..], &["--shard", &shard]].concat(), part));
+        assert_eq!(csv(part).lines().count(), 1 + 18);
+        assert!(
+            !part.join("min_distance.png").exists(),
+            "a part draws no map"
+        );
+    }
+    let merged = dir.path().join("merged");
+    let output = swarm()
+        .args(["sweep", "merge"])
+        .args(&parts)
+        .arg("--out")
+        .arg(&merged)
+        .output()
+        .unwrap();
+    succeeded(&output);
+    assert_eq!(csv(&merged), csv(&whole));
+    assert!(merged.join("min_distance.png").exists());
+
+    let incomplete = swarm()
+        .args(["sweep", "merge"])
+        .arg(&parts[1])
+        .arg("--out")
+        .arg(&merged)
+        .output()
+        .unwrap();
+    assert_eq!(incomplete.status.code(), Some(1));
+    let message = String::from_utf8_lossy(&incomplete.stderr);
+    assert!(
+        message.contains("18 of the 36 grid points; point 0 is missing"),
+        "{message}"
+    );
+}
+
+#[test]
+fn rows_repeat_on_every_run_whatever_the_number_of_threads() {
+    let dir = temp_dir();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    let grid = ["--duration", "1", "--loss", "0.1,0.3", "--seeds", "1-3"];
+    succeeded(&sweep(&[&grid[..], &["--jobs", "1"]].concat(), &a));
+    succeeded(&sweep(&[&grid[..], &["--jobs", "3"]].concat(), &b));
+    assert_eq!(csv(&a), csv(&b));
+}
+
+/// The multi-process runner gives the rows of the in-process one: lockstep runs equal
+/// in-process runs bit for bit, link model included.
+#[test]
+fn a_multi_process_sweep_gives_the_in_process_rows() {
+    let dir = temp_dir();
+    let (local, processes) = (dir.path().join("local"), dir.path().join("processes"));
+    let grid = ["--duration", "0.5", "--latency", "5ms", "--loss", "0,0.3"];
+    succeeded(&sweep(&grid, &local));
+    succeeded(&sweep(&[&grid[..], &["--processes"]].concat(), &processes));
+    assert_eq!(csv(&processes), csv(&local));
+    assert!(
+        processes
+            .join("runs/1_latency-5ms_loss-0.3_seed-1/run.mcap")
+            .exists()
+    );
+}
+
+#[test]
+fn bad_lists_and_shards_are_refused_with_a_clear_message() {
+    let out = temp_dir();
+    for (args, message) in [
+        (
+            &["--latency", "0,,5ms"][..],
+            "'--latency <DURATION,...>': item 2 of the list is empty",
+        ),
+        (&["--latency", "0,5min"], "unknown unit `min`"),
+        (&["--loss", "0.1,1.5"], "1.5 is not a probability in [0, 1]"),
+        (&["--seeds", "9-1"], "the range 9-1 is empty"),
+        (
+            &["--shard", "2/2"],
+            "shard index 2 is out of range for 2 shards (0 to 1)",
+        ),
+        (
+            &["--seeds", "1-2", "--shard", "3/4"],
+            "shard 3/4 has no points: the grid has 2",
+        ),
+    ] {
+        let output = sweep(args, out.path());
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(1), "{args:?}: {stderr}");
+        assert!(stderr.contains(message), "{args:?}: {stderr}");
+        assert!(!out.path().join("results.csv").exists(), "{args:?} ran");
+    }
+}
