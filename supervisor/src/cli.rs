@@ -98,7 +98,7 @@ pub struct RunArgs {
     /// The scenario file.
     #[arg(value_name = "SCENARIO")]
     pub scenario: PathBuf,
-    /// Directory for the outputs [default: out/<scenario name>].
+    /// Directory for the outputs (default: `out/<scenario name>`).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// How simulated time advances.
@@ -190,11 +190,11 @@ pub struct SweepArgs {
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
     pub jobs: Option<u32>,
     /// Run each point as a multi-process lockstep run (world and agent processes), one
-    /// at a time, each in DIR/runs/<point>/ with its summary.json and run.mcap.
+    /// at a time, each in `DIR/runs/<point>/` with its summary.json and run.mcap.
     #[arg(long, conflicts_with = "jobs")]
     pub processes: bool,
-    /// Directory for the outputs [default: out/sweep/<scenario name>, a shard's in
-    /// shard-<I>-of-<N>/ under it].
+    /// Directory for the outputs (default: `out/sweep/<scenario name>`, a shard's in
+    /// `shard-<I>-of-<N>/` under it).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Run only the points whose index modulo N is I (0-based), e.g. `0/4`.
@@ -210,7 +210,7 @@ pub enum SweepCommand {
         /// The shards' output directories.
         #[arg(required = true, value_name = "DIR")]
         dirs: Vec<PathBuf>,
-        /// Directory for the merged outputs [default: out/sweep/<scenario name>].
+        /// Directory for the merged outputs (default: `out/sweep/<scenario name>`).
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
     },

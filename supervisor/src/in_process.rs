@@ -1,6 +1,6 @@
 //! The in-process runner: every vehicle's sensing and controller and the world in one
 //! process. The world's [`Scheduler`] drives it exactly as it drives the world process,
-//! over [`Loopback`], a transport that steps the agents when a frame is published and
+//! over `Loopback`, a transport that steps the agents when a frame is published and
 //! queues what they send; so it runs the same physics, sensing, control and admission
 //! code as the separate processes, and is both the fast path for closed-loop tests and
 //! the baseline the multi-process runtime must match.
