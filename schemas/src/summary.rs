@@ -37,6 +37,10 @@ pub struct Summary {
     /// Timing of the links between world and agents; `None` in-process, where there are
     /// none.
     pub comm: Option<CommStats>,
+    /// Why the run ended before its end (the world died or fell silent, or the
+    /// supervisor could not go on); absent for a run that reached its final frame.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failure: Option<String>,
     /// What the modelled links did (scenarios with `[comm]`); absent otherwise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub network: Option<NetworkStats>,

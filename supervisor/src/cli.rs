@@ -323,21 +323,34 @@ fn run(args: &RunArgs) -> anyhow::Result<i32> {
             deadline: Duration::from_secs_f64(args.deadline),
             manual_agents: args.manual_agent.clone(),
         };
-        supervise::run(&scenario, &out, &options, &mut bar)?
+        match supervise::run(&scenario, &out, &options, &mut bar) {
+            Ok(summary) => summary,
+            // The run failed, but what it observed until then is written all the same.
+            Err(supervise::RunError::Ended { why, out, summary }) => {
+                bar.finish();
+                write_outputs(&summary, &out)?;
+                anyhow::bail!("{why} (what was recorded is in {})", out.display());
+            }
+            Err(e) => return Err(e.into()),
+        }
     };
     bar.finish();
+    write_outputs(&summary, &out)?;
+    Ok(exit_code(&summary))
+}
+
+/// Writes `out/summary.json` and prints the summary.
+fn write_outputs(summary: &Summary, out: &Path) -> anyhow::Result<()> {
     let path = out.join("summary.json");
-    let json = serde_json::to_string_pretty(&summary)?;
+    let json = serde_json::to_string_pretty(summary)?;
     std::fs::write(&path, json + "\n")
         .with_context(|| format!("cannot write {}", path.display()))?;
     // A reader that went away (`swarm run … | head`) is no error of the run: the outputs
     // are already written.
-    if let Err(e) = print_summary(&summary, &out)
-        && e.kind() != std::io::ErrorKind::BrokenPipe
-    {
-        return Err(e.into());
+    match print_summary(summary, out) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(()),
     }
-    Ok(exit_code(&summary))
 }
 
 /// 2 for a safety violation, 1 when an agent did not complete, else 0.
@@ -524,6 +537,9 @@ fn print_summary(s: &Summary, dir: &Path) -> std::io::Result<()> {
         if n.failsafes > 0 {
             writeln!(out, "  the command failsafe acted {} times", n.failsafes)?;
         }
+    }
+    if let Some(why) = &s.failure {
+        writeln!(out, "  the run failed: {why}")?;
     }
     for a in s.agents.iter().filter(|a| a.outcome != "completed") {
         writeln!(out, "  agent {}: {}", a.id, a.outcome)?;

@@ -133,6 +133,7 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
         frames_lost: record.frames_lost,
         commands_rejected: record.commands_rejected,
         comm: record.comm,
+        failure: None,
         network: record
             .world_stats
             .filter(|_| scenario.comm.is_some())

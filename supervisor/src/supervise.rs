@@ -63,9 +63,14 @@ pub enum RunError {
     },
     #[error(transparent)]
     Record(#[from] RecordError),
-    /// The world failed or fell silent, or the run itself failed, before the end.
+    /// The world failed or fell silent, or the run itself failed, before the end; the
+    /// summary of what was observed until then says so in `failure`.
     #[error("{why} (what was recorded is in {})", out.display())]
-    Ended { why: String, out: PathBuf },
+    Ended {
+        why: String,
+        out: PathBuf,
+        summary: Box<Summary>,
+    },
 }
 
 /// `error` and its causes on one line, for the log.
@@ -204,8 +209,13 @@ pub fn run(
     if let Some(why) = &failure {
         recorder.event(time, Level::Error, "supervisor", why)?;
     }
-    let interrupted = matches!(ending, Ok(Ending::Interrupted));
-    let outcomes = outcomes(&children, &mut recorder, &observed, interrupted, count)?;
+    // An agent that exited cleanly did not complete a run that ended early.
+    let cut_short = match (&ending, &failure) {
+        (Ok(Ending::Interrupted), _) => Some("interrupted"),
+        (_, Some(_)) => Some("stopped: the run failed"),
+        _ => None,
+    };
+    let outcomes = outcomes(&children, &mut recorder, &observed, cut_short, count)?;
     recorder.finish()?;
     drop(ports);
     drop(services);
@@ -213,14 +223,7 @@ pub fn run(
     if let Err(e) = services::remove_run_resources(&run) {
         eprintln!("warning: run {run} left shared-memory resources behind: {e}");
     }
-    if let Some(why) = failure {
-        return Err(RunError::Ended {
-            why,
-            out: out.to_path_buf(),
-        });
-    }
-
-    Ok(report::summarise(RunRecord {
+    let mut summary = report::summarise(RunRecord {
         scenario,
         clock,
         last_header: observed.last_header,
@@ -233,7 +236,18 @@ pub fn run(
         world_stats: observed.stats,
         outcomes,
         wall_time_s: started.elapsed().as_secs_f64(),
-    }))
+    });
+    match failure {
+        None => Ok(summary),
+        Some(why) => {
+            summary.failure = Some(why.clone());
+            Err(RunError::Ended {
+                why,
+                out: out.to_path_buf(),
+                summary: Box::new(summary),
+            })
+        }
+    }
 }
 
 /// The loop: until the final frame, Ctrl-C, or the world's end.

@@ -8,12 +8,13 @@ use crate::launch::{Children, ProcessKind, describe};
 use crate::recorder::{Level, RecordError, Recorder};
 use crate::report::percentiles;
 
-/// Each vehicle's outcome, from its agent's exit and the world's view of it.
+/// Each vehicle's outcome, from its agent's exit and the world's view of it; `cut_short`
+/// names why the run ended early, which a cleanly exited agent then did not complete.
 pub(super) fn outcomes(
     children: &Children,
     recorder: &mut Recorder,
     observed: &Observed,
-    interrupted: bool,
+    cut_short: Option<&str>,
     count: usize,
 ) -> Result<Vec<String>, RecordError> {
     let time = observed.last_header.sim_time_ns;
@@ -23,10 +24,10 @@ pub(super) fn outcomes(
         let exit = children
             .status(ProcessKind::Agent(id))
             .map(|s| describe(&s));
-        let outcome = match (exit, observed.lost_at[id as usize]) {
-            (Some(exit), _) if exit != "completed" => exit,
-            (_, Some(at)) => format!("lost: no command since t = {at:.3} s"),
-            _ if interrupted => "interrupted".to_owned(),
+        let outcome = match (exit, observed.lost_at[id as usize], cut_short) {
+            (Some(exit), _, _) if exit != "completed" => exit,
+            (_, Some(at), _) => format!("lost: no command since t = {at:.3} s"),
+            (_, None, Some(why)) => why.to_owned(),
             _ => "completed".to_owned(),
         };
         if outcome != "completed" {

@@ -346,3 +346,34 @@ fn comm_model_across_processes_equals_in_process() {
     assert!(network.beacon.age_ns.p50 >= 4_000_000);
     no_process_left(dir.path());
 }
+
+/// Regression: a killed world used to leave no `summary.json`. Now the summary of what was
+/// observed until then is written with the failure in it, the run exits 1 and the log
+/// stays readable.
+#[test]
+fn a_killed_world_still_leaves_a_summary_that_names_the_failure() {
+    let dir = temp_dir();
+    let run = Run::start("c1-goal", dir.path(), &["--duration", "20"]);
+    let needle = dir.path().display().to_string();
+    let world = || {
+        processes_mentioning(&needle).into_iter().find(|pid| {
+            std::fs::read(format!("/proc/{pid}/cmdline"))
+                .is_ok_and(|c| c.split(|&b| b == 0).any(|arg| arg == b"world"))
+        })
+    };
+    assert!(eventually(Duration::from_secs(30), || dir
+        .path()
+        .join("run.mcap")
+        .metadata()
+        .is_ok_and(|m| m.len() > 100_000)));
+    let pid = world().expect("the world runs");
+    kill(Pid::from_raw(pid as i32), Signal::SIGKILL).unwrap();
+    let summary = run.finish(Duration::from_secs(120), &[1]);
+    let failure = summary.failure.expect("the summary names the failure");
+    assert!(failure.contains("world"), "{failure}");
+    assert!(summary.frames_recorded > 0 && summary.ticks < 10_000);
+    assert!(summary.agents.iter().all(|a| a.outcome != "completed"));
+    let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
+    assert!(mcap.frames.consecutive);
+    no_process_left(dir.path());
+}
