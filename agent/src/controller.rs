@@ -3,7 +3,7 @@
 
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::{ControllerSpec, Role, VehicleModel};
-use swarm_schemas::wire::{Beacon, Command, FrameHeader, Telemetry, VehicleState};
+use swarm_schemas::wire::{Beacon, Command, FrameHeader, StateDelivery, Telemetry, VehicleState};
 
 use crate::beacon::BeaconInbox;
 use crate::control::formation_c1::FormationC1;
@@ -13,6 +13,7 @@ use crate::control::formation_c5::FormationC5;
 use crate::control::neighbourhood::Avoidance;
 use crate::control::tracker_euler::euler_tracker;
 use crate::control::tracker_quaternion::QuaternionTracker;
+use crate::heard::Heard;
 use crate::reference::ReferenceTrajectory;
 use crate::role::FormationReference;
 use crate::sensing::{Perception, Sensing, SensingError};
@@ -35,12 +36,15 @@ pub trait Controller {
 }
 
 /// What an agent runs: its sensing layer and its controller, built from the scenario,
-/// and a follower's inbox for its leader's beacons.
+/// a follower's inbox for its leader's beacons, and with state channels what it heard.
 pub struct Agent {
     pub sensing: Sensing,
     pub controller: Box<dyn Controller + Send>,
     /// A follower's leader and the beacons received from it.
     leader: Option<(u32, BeaconInbox)>,
+    /// With state channels: the states the links delivered, perceived instead of the
+    /// frame.
+    heard: Option<Heard>,
 }
 
 impl Agent {
@@ -113,6 +117,11 @@ impl Agent {
             )),
             _ => None,
         };
+        let heard = scenario
+            .comm
+            .as_ref()
+            .filter(|c| c.models_states())
+            .map(|c| Heard::new(id, scenario.fleet.count, c.neighbour_timeout_s()));
         Agent {
             sensing: Sensing {
                 id,
@@ -121,6 +130,19 @@ impl Agent {
             },
             controller,
             leader,
+            heard,
+        }
+    }
+
+    /// Whether the agent perceives the states its links deliver rather than the frame.
+    pub fn hears_states(&self) -> bool {
+        self.heard.is_some()
+    }
+
+    /// Takes in a state the links delivered to this agent.
+    pub fn receive_state(&mut self, delivery: StateDelivery) {
+        if let Some(heard) = &mut self.heard {
+            heard.offer(delivery);
         }
     }
 
@@ -135,15 +157,29 @@ impl Agent {
         }
     }
 
-    /// One control step on `frame`: perceive it (and the leader's beacon), step the
-    /// controller; `perception` is reused storage.
+    /// One control step on `frame`: perceive it, or with state channels what the links
+    /// delivered (and the leader's beacon), step the controller; `perception` is reused
+    /// storage.
     pub fn step(
         &mut self,
         header: &FrameHeader,
         frame: &[VehicleState],
         perception: &mut Perception,
     ) -> Result<Step, SensingError> {
-        self.sensing.perceive(header, frame, perception)?;
+        match &mut self.heard {
+            None => self.sensing.perceive(header, frame, perception)?,
+            Some(heard) => {
+                if let Some(own) = frame.get(self.sensing.id as usize) {
+                    heard.know_start(own, header.sim_time_ns);
+                }
+                self.sensing
+                    .perceive_heard(header, heard, perception)
+                    .ok_or(SensingError::MissingSelf {
+                        id: self.sensing.id,
+                        vehicles: frame.len(),
+                    })?;
+            }
+        }
         if let Some((_, inbox)) = &self.leader {
             self.sensing
                 .perceive_leader(inbox.before(header.tick), perception);

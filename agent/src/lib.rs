@@ -6,6 +6,7 @@ pub mod beacon;
 pub mod control;
 pub mod controller;
 pub mod estimation;
+pub mod heard;
 pub mod node;
 pub mod reference;
 pub mod reference_follower;

@@ -3,7 +3,7 @@
 //!
 //! Each round: sleep on `frame-ready` (event-driven, bounded so a dead world is noticed),
 //! take the newest frame (older queued ones are skipped), take in the beacons the world
-//! delivered with it (a follower), perceive the frame through the sensing layer, step the
+//! delivered with it (a follower) and, with state channels, the states, perceive the frame through the sensing layer, step the
 //! controller, publish a leader's beacon to the world, then the command and the
 //! telemetry, notify `command-ready`. The beacon goes out before the command, so by the
 //! time the world has every command of a tick it has every beacon of that tick, and
@@ -18,9 +18,9 @@ use swarm_schemas::Scenario;
 use swarm_schemas::scenario::Role;
 use swarm_schemas::services::{
     self, EventListener, FrameReader, FrameSample, FrameSubscriber, RunId, ServiceError, Services,
-    termination_requested,
+    TickService, TickSubscriber, termination_requested,
 };
-use swarm_schemas::wire::{Beacon, FrameHeader};
+use swarm_schemas::wire::{Beacon, FrameHeader, StateDelivery};
 
 use crate::controller::Agent;
 use crate::sensing::{Perception, SensingError};
@@ -135,6 +135,16 @@ pub fn run_agent(
     let name = format!("agent-{id}");
     let node = services::create_node(run, &name).map_err(setup)?;
     let services = Services::open(&node, run, scenario.fleet.count).map_err(setup)?;
+    let agent = Agent::new(scenario, id);
+    let states_in = match agent.hears_states() {
+        true => {
+            let service = services::delivered_states_service(&node, run, scenario.fleet.count, id)
+                .map_err(setup)?;
+            let subscriber = services::delivered_states_subscriber(&service, id).map_err(setup)?;
+            Some((service, subscriber))
+        }
+        false => None,
+    };
     let ports = Ports {
         shutdown: services.shutdown_listener(&name).map_err(setup)?,
         frame_ready: services
@@ -163,6 +173,7 @@ pub fn run_agent(
             ),
             _ => None,
         },
+        states_in,
         // Last: the world starts once it sees every agent's frame subscriber, so every
         // beacon port exists before the first beacon is delivered.
         frames: services
@@ -178,7 +189,7 @@ pub fn run_agent(
         commands: 0,
         last_tick: None,
     };
-    process.run(Agent::new(scenario, id), scenario.fleet.count)
+    process.run(agent, scenario.fleet.count)
 }
 
 struct Ports {
@@ -191,6 +202,8 @@ struct Ports {
     beacon_out: Option<services::TopicPublisher<Beacon>>,
     /// A follower's subscription to the beacons the world delivers.
     beacon_in: Option<services::TickSubscriber<Beacon>>,
+    /// With state channels: this agent's `delivered-states` service and subscription.
+    states_in: Option<(TickService<StateDelivery>, TickSubscriber<StateDelivery>)>,
     frames: FrameSubscriber,
 }
 
@@ -237,6 +250,7 @@ impl AgentProcess<'_> {
             }
             self.last_tick = Some(header.tick);
             self.take_beacons(&mut agent)?;
+            self.take_states(&mut agent)?;
             let stepped = agent.step(&header, sample.payload(), &mut perception);
             drop(sample);
             let step = stepped.map_err(|source| AgentError::Sensing {
@@ -281,6 +295,25 @@ impl AgentProcess<'_> {
                 Err(e) => {
                     return Err(self.transport(&self.services.delivered_beacons, "receiving", e));
                 }
+            }
+        }
+    }
+
+    /// Hands every state the links delivered to `agent`, which keeps the newest of each
+    /// sender.
+    fn take_states(&self, agent: &mut Agent) -> Result<(), AgentError> {
+        let Some((service, subscriber)) = &self.ports.states_in else {
+            return Ok(());
+        };
+        loop {
+            match subscriber.receive() {
+                Ok(Some(sample)) => {
+                    for &delivery in sample.payload() {
+                        agent.receive_state(delivery);
+                    }
+                }
+                Ok(None) => return Ok(()),
+                Err(e) => return Err(self.transport(service, "receiving", e)),
             }
         }
     }

@@ -10,9 +10,16 @@
 //! A follower's leader reaches it on the leader's beacon (module `beacon`), under the same
 //! range limit: [`Sensing::perceive_leader`] accepts a beacon only from inside the sensing
 //! radius and no older than [`Beacon::MAX_AGE_S`].
+//!
+//! With the network layer's state channels, the states come from what the links delivered
+//! ([`Heard`], [`Sensing::perceive_heard`]) instead of the frame: each with its age, the
+//! own state however old, a neighbour's while its newest state is fresher than the
+//! timeout. Controllers use the newest state they have.
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use swarm_schemas::wire::{Beacon, FrameHeader, VehicleState};
+
+use crate::heard::Heard;
 
 /// The vehicle's own measured state.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,6 +29,9 @@ pub struct OwnState {
     pub velocity: Option<Vector3<f64>>,
     pub attitude: UnitQuaternion<f64>,
     pub angular_velocity: Vector3<f64>,
+    /// How old the measurement is, s: 0 from the frame, the link's delay with state
+    /// channels.
+    pub age_s: f64,
 }
 
 /// A vehicle inside the sensing radius, seen relative to the observer.
@@ -32,6 +42,8 @@ pub struct Neighbour {
     pub relative_position: Vector3<f64>,
     /// v_ij = v_i − v_j; `None` when the sensing layer withholds linear velocity.
     pub relative_velocity: Option<Vector3<f64>>,
+    /// How old the neighbour's state is, s (its own; the observer's is in [`OwnState`]).
+    pub age_s: f64,
 }
 
 /// What a follower knows of its leader from the leader's last beacon.
@@ -69,6 +81,7 @@ impl Perception {
                 velocity: None,
                 attitude: UnitQuaternion::identity(),
                 angular_velocity: Vector3::zeros(),
+                age_s: 0.0,
             },
             neighbours: Vec::with_capacity(neighbours),
             leader: None,
@@ -120,6 +133,35 @@ impl Sensing {
                 id: self.id,
                 vehicles: frame.len(),
             })?;
+        let others = frame.iter().filter(|s| s.id != self.id).map(|s| (s, 0.0));
+        self.fill(header, (own, 0.0), others, out);
+        Ok(())
+    }
+
+    /// Fills `out` from the states the links delivered; `None` if no own state has come
+    /// yet.
+    pub fn perceive_heard(
+        &self,
+        header: &FrameHeader,
+        heard: &Heard,
+        out: &mut Perception,
+    ) -> Option<()> {
+        let now = header.sim_time_ns;
+        let age = |sent_ns: u64| now.saturating_sub(sent_ns) as f64 * 1e-9;
+        let own = heard.own()?;
+        let others = heard.neighbours(now).map(|d| (&d.state, age(d.sent_ns)));
+        self.fill(header, (&own.state, age(own.sent_ns)), others, out);
+        Some(())
+    }
+
+    /// Fills `out` from the own state and the others', each with its age (s).
+    fn fill<'s>(
+        &self,
+        header: &FrameHeader,
+        (own, own_age_s): (&VehicleState, f64),
+        others: impl Iterator<Item = (&'s VehicleState, f64)>,
+        out: &mut Perception,
+    ) {
         out.tick = header.tick;
         out.time_s = header.sim_time_ns as f64 * 1e-9;
         let velocity = self.velocity.then(|| Vector3::from(own.velocity));
@@ -133,21 +175,22 @@ impl Sensing {
                 own.attitude[3],
             )),
             angular_velocity: Vector3::from(own.angular_velocity),
+            age_s: own_age_s,
         };
         out.neighbours.clear();
         out.leader = None;
         let radius_squared = self.radius_m * self.radius_m;
-        for other in frame.iter().filter(|s| s.id != self.id) {
+        for (other, age_s) in others {
             let relative_position = out.own.position - Vector3::from(other.position);
             if relative_position.norm_squared() <= radius_squared {
                 out.neighbours.push(Neighbour {
                     id: other.id,
                     relative_position,
                     relative_velocity: velocity.map(|v| v - Vector3::from(other.velocity)),
+                    age_s,
                 });
             }
         }
-        Ok(())
     }
 
     /// Sets `out.leader` from `beacon` if it came from inside the sensing radius of the

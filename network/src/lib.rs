@@ -4,8 +4,10 @@
 //! it what becomes of each message and delivers accordingly, in the world process and in
 //! the in-process runner alike, so a lockstep run with any model on repeats bit for bit.
 //!
-//! Channels: `command` (agent i → its vehicle, one link per agent) and `beacon` (group
-//! leader → each follower, one link per pair). Each link draws from its own seeded stream
+//! Channels: `command` (agent i → its vehicle, one link per agent), `beacon` (group
+//! leader → each follower, one link per pair), and, when the scenario models them,
+//! `own_state` (vehicle i's state → agent i) and `neighbour_state` (vehicle j's state →
+//! agent i, one link per ordered pair). Each link draws from its own seeded stream
 //! (module `link`); what the links did is counted per channel ([`ChannelStats`]).
 
 mod histogram;
@@ -73,9 +75,23 @@ pub struct Network {
     commands: Vec<Link>,
     /// Per vehicle: if it leads a group, each follower and the link to it.
     beacons: Vec<Vec<(u32, Link)>>,
+    /// The state channels, when modelled.
+    states: Option<StateLinks>,
     failsafe: Failsafe,
     pub command_stats: ChannelStats,
     pub beacon_stats: ChannelStats,
+    pub own_state_stats: ChannelStats,
+    pub neighbour_state_stats: ChannelStats,
+}
+
+/// The links of the state channels.
+struct StateLinks {
+    count: usize,
+    /// Per vehicle: its state to its own agent.
+    own: Vec<Link>,
+    /// Vehicle `from`'s state to agent `to` at `from * count + to` (the diagonal unused).
+    neighbour: Vec<Link>,
+    neighbour_timeout_s: f64,
 }
 
 impl Network {
@@ -124,14 +140,84 @@ impl Network {
                 })
                 .collect();
         }
+        let states = comm.models_states().then(|| {
+            let own = (0..count)
+                .map(|v| {
+                    let ends = Ends {
+                        from: v,
+                        to: Some(v),
+                    };
+                    link(ChannelName::OwnState, 2, ends, comm.own_state.as_ref())
+                })
+                .collect();
+            let neighbour = (0..count * count)
+                .map(|k| {
+                    let ends = Ends {
+                        from: k / count,
+                        to: Some(k % count),
+                    };
+                    link(
+                        ChannelName::NeighbourState,
+                        3,
+                        ends,
+                        comm.neighbour_state.as_ref(),
+                    )
+                })
+                .collect();
+            StateLinks {
+                count,
+                own,
+                neighbour,
+                neighbour_timeout_s: comm.neighbour_timeout_s(),
+            }
+        });
         Network {
             radius_m: scenario.sensing.radius_m,
             commands,
             beacons,
+            states,
             failsafe: comm.failsafe,
             command_stats: ChannelStats::default(),
             beacon_stats: ChannelStats::default(),
+            own_state_stats: ChannelStats::default(),
+            neighbour_state_stats: ChannelStats::default(),
         }
+    }
+
+    /// With the state channels modelled: how long an agent keeps using a neighbour's
+    /// newest state, s. `None`: agents read the frame.
+    pub fn neighbour_timeout_s(&self) -> Option<f64> {
+        self.states.as_ref().map(|s| s.neighbour_timeout_s)
+    }
+
+    /// The fate of vehicle `vehicle`'s state, measured at `sent_ns`, on its way to its
+    /// own agent; `None` without state channels.
+    pub fn send_own_state(&mut self, vehicle: usize, sent_ns: u64) -> Option<Fate> {
+        let link = self.states.as_mut()?.own.get_mut(vehicle)?;
+        let fate = link.send(sent_ns, None, self.radius_m);
+        self.own_state_stats.count(fate);
+        Some(fate)
+    }
+
+    /// The fate of vehicle `from`'s state, measured at `sent_ns`, on its way to agent
+    /// `to`, `distance_m` away; `None` without state channels.
+    pub fn send_neighbour_state(
+        &mut self,
+        from: usize,
+        to: usize,
+        sent_ns: u64,
+        distance_m: f64,
+    ) -> Option<Fate> {
+        let states = self.states.as_mut()?;
+        let link = states.neighbour.get_mut(from * states.count + to)?;
+        let fate = link.send(sent_ns, Some(distance_m), self.radius_m);
+        self.neighbour_state_stats.count(fate);
+        Some(fate)
+    }
+
+    /// The sensing radius, m: the farthest a neighbour's state is sent.
+    pub fn radius_m(&self) -> f64 {
+        self.radius_m
     }
 
     /// What the command failsafe does, and when.

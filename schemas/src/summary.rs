@@ -52,6 +52,11 @@ pub struct Summary {
 pub struct NetworkStats {
     pub command: ChannelStats,
     pub beacon: ChannelStats,
+    /// The state channels, when the scenario models them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub own_state: Option<ChannelStats>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub neighbour_state: Option<ChannelStats>,
     /// Times the `[comm.failsafe]` acted on a vehicle.
     pub failsafes: u64,
 }
@@ -60,7 +65,7 @@ pub struct NetworkStats {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ChannelStats {
     pub sent: u64,
-    /// Took effect: commands applied, beacons delivered.
+    /// Took effect: commands applied, beacons and states delivered.
     pub delivered: u64,
     pub lost: u64,
     pub rate_limited: u64,

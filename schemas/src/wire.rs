@@ -49,6 +49,18 @@ pub struct VehicleState {
     pub _reserved: u32,
 }
 
+/// A vehicle's state as a state channel of the network layer delivered it to one agent
+/// (`[comm.own_state]`, `[comm.neighbour_state]`): the agent perceives it with its age.
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("swarm.v1.StateDelivery")]
+#[repr(C)]
+pub struct StateDelivery {
+    /// When the world sent it: the time of the frame it was measured in.
+    pub sent_ns: SimTimeNs,
+    /// The sender's state then (its `id` names the sender).
+    pub state: VehicleState,
+}
+
 /// What a command asks the vehicle's actuators for. A plain integer rather than a Rust
 /// enum: a byte pattern from another process must never be an invalid value.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ZeroCopySend)]
@@ -360,9 +372,11 @@ pub struct WorldStats {
     /// Realtime, per applied command: simulated time at application minus simulated time
     /// of the frame it answers, ns.
     pub command_age: LatencyStats,
-    /// The `command` and `beacon` channels of the network layer.
+    /// The channels of the network layer.
     pub command_link: LinkStats,
     pub beacon_link: LinkStats,
+    pub own_state_link: LinkStats,
+    pub neighbour_state_link: LinkStats,
     /// Failsafe actions taken ([`WorldEventKind::FAILSAFE`] events).
     pub failsafes: u64,
 }

@@ -20,7 +20,7 @@ use swarm_world::node::{DEFAULT_DEADLINE, WorldOptions, run_world};
 use crate::bench;
 use crate::exit_codes;
 use crate::in_process;
-use crate::overrides::{Overrides, positive};
+use crate::overrides::{LinkChannel, Overrides, positive};
 use crate::progress::Bar;
 use crate::supervise;
 use crate::sweep::{self, grid, record::Runner};
@@ -168,18 +168,23 @@ pub struct SweepArgs {
     /// The scenario file.
     #[arg(value_name = "SCENARIO", required = true)]
     pub scenario: Option<PathBuf>,
-    /// Latencies of every command and beacon link, e.g. `0,2ms,5ms,10ms,20ms` (a bare
-    /// number is seconds) [default: the scenario's].
+    /// Latencies of every link of the `--links` channels, e.g. `0,2ms,5ms,10ms,20ms` (a
+    /// bare number is seconds) [default: the scenario's].
     #[arg(long, value_name = "DURATION,...", value_parser = grid::duration_list)]
     pub latency: Option<grid::Levels>,
-    /// Widths of a uniform jitter of every command and beacon link, e.g. `0,1ms`
+    /// Widths of a uniform jitter of every link of the `--links` channels, e.g. `0,1ms`
     /// [default: the scenario's].
     #[arg(long, value_name = "DURATION,...", value_parser = grid::duration_list)]
     pub jitter: Option<grid::Levels>,
-    /// Loss probabilities of every command and beacon link, e.g. `0,0.1,0.3`
+    /// Loss probabilities of every link of the `--links` channels, e.g. `0,0.1,0.3`
     /// [default: the scenario's].
     #[arg(long, value_name = "P,...", value_parser = grid::probability_list)]
     pub loss: Option<grid::Levels>,
+    /// The channels whose links `--latency`, `--jitter` and `--loss` set [default:
+    /// command,beacon]; `own_state`, `neighbour_state` sweep the delay of what the agents
+    /// perceive.
+    #[arg(long, value_name = "CHANNEL,...", value_delimiter = ',')]
+    pub links: Vec<LinkChannel>,
     /// Seeds: a range `1-10`, a list `1,4,7` or both `1-3,7` [default: the scenario's].
     #[arg(long, value_name = "SEEDS", value_parser = grid::seed_list)]
     pub seeds: Option<grid::Seeds>,
@@ -382,6 +387,7 @@ fn sweep(args: SweepArgs) -> anyhow::Result<i32> {
             };
             let request = sweep::Request {
                 scenario,
+                links: args.links,
                 latency_s: args.latency.map(|l| l.0),
                 jitter_s: args.jitter.map(|l| l.0),
                 loss: args.loss.map(|l| l.0),
@@ -517,10 +523,16 @@ fn print_summary(s: &Summary, dir: &Path) -> std::io::Result<()> {
         )?;
     }
     if let Some(n) = &s.network {
-        for (name, c) in [("commands", &n.command), ("beacons", &n.beacon)] {
-            if c.sent == 0 {
+        let channels = [
+            ("commands", Some(&n.command)),
+            ("beacons", Some(&n.beacon)),
+            ("own states", n.own_state.as_ref()),
+            ("neighbour states", n.neighbour_state.as_ref()),
+        ];
+        for (name, c) in channels {
+            let Some(c) = c.filter(|c| c.sent > 0) else {
                 continue;
-            }
+            };
             writeln!(
                 out,
                 "  links, {name}: {} sent, {} delivered, {} lost, {} above the rate, {} in blackouts; age p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms",

@@ -96,6 +96,11 @@ impl Transport for Loopback<'_> {
                 agent.receive_beacon(beacon);
             }
         }
+        for (agent, heard) in self.agents.iter_mut().zip(frame.heard) {
+            for &delivery in heard {
+                agent.receive_state(delivery);
+            }
+        }
         self.safety
             .observe(header.sim_time_ns as f64 / 1e9, frame.states);
         self.progress.frame(header, frame.states);

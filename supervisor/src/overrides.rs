@@ -1,5 +1,6 @@
 //! Changes to a scenario given on the command line (`--duration`, `--seed`, and the quick
-//! link settings `--latency`, `--jitter`, `--loss`): merged into the file's values before
+//! link settings `--latency`, `--jitter`, `--loss` on the channels `--links` names):
+//! merged into the file's values before
 //! the scenario is validated, once, here, so every check sees what will run.
 
 use std::path::Path;
@@ -17,50 +18,105 @@ pub struct Overrides {
     /// Seed instead of the scenario's.
     #[arg(long, value_name = "N")]
     pub seed: Option<u64>,
-    /// Latency of every command and beacon link, e.g. `5ms` (a bare number is seconds);
-    /// replaces `[comm.command]`/`[comm.beacon]` `latency_s`.
+    /// Latency of every link of the `--links` channels, e.g. `5ms` (a bare number is
+    /// seconds); replaces their `[comm.<channel>]` `latency_s`.
     #[arg(long, value_name = "DURATION", value_parser = duration_s)]
     pub latency: Option<f64>,
-    /// Uniform jitter of every command and beacon link, from 0 to this, e.g. `1ms`.
+    /// Uniform jitter of every link of the `--links` channels, from 0 to this, e.g. `1ms`.
     #[arg(long, value_name = "DURATION", value_parser = duration_s)]
     pub jitter: Option<f64>,
-    /// Probability that a command or a beacon is lost, in [0, 1].
+    /// Probability that a message on the `--links` channels is lost, in [0, 1].
     #[arg(long, value_name = "P")]
     pub loss: Option<f64>,
+    /// The channels `--latency`, `--jitter` and `--loss` set [default: command,beacon].
+    /// `own_state` and `neighbour_state` make the agents perceive states through their
+    /// links instead of the frame.
+    #[arg(long, value_name = "CHANNEL,...", value_delimiter = ',')]
+    pub links: Vec<LinkChannel>,
+}
+
+/// A channel of the network layer, as `--links` names it.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize,
+)]
+#[value(rename_all = "snake_case")]
+#[serde(rename_all = "snake_case")]
+pub enum LinkChannel {
+    Command,
+    Beacon,
+    OwnState,
+    NeighbourState,
+}
+
+impl LinkChannel {
+    /// The channels the quick settings apply to by default.
+    pub const DEFAULT: [LinkChannel; 2] = [LinkChannel::Command, LinkChannel::Beacon];
+
+    /// Its table's name under `[comm]`.
+    pub fn name(self) -> &'static str {
+        match self {
+            LinkChannel::Command => "command",
+            LinkChannel::Beacon => "beacon",
+            LinkChannel::OwnState => "own_state",
+            LinkChannel::NeighbourState => "neighbour_state",
+        }
+    }
+
+    /// Its link model in `comm`, if the table is there.
+    pub fn get(self, comm: &Comm) -> Option<&Link> {
+        match self {
+            LinkChannel::Command => comm.command.as_ref(),
+            LinkChannel::Beacon => comm.beacon.as_ref(),
+            LinkChannel::OwnState => comm.own_state.as_ref(),
+            LinkChannel::NeighbourState => comm.neighbour_state.as_ref(),
+        }
+    }
+
+    fn link(self, comm: &mut Comm) -> &mut Option<Link> {
+        match self {
+            LinkChannel::Command => &mut comm.command,
+            LinkChannel::Beacon => &mut comm.beacon,
+            LinkChannel::OwnState => &mut comm.own_state,
+            LinkChannel::NeighbourState => &mut comm.neighbour_state,
+        }
+    }
 }
 
 impl Overrides {
     /// Loads `path` with these overrides and validates the result.
     pub fn load(&self, path: &Path) -> Result<Scenario, ScenarioError> {
         let keys = self.keys();
+        let keys: Vec<&str> = keys.iter().map(String::as_str).collect();
         Scenario::load_with(path, &keys, |s| self.apply(s))
     }
 
+    /// The channels the quick link settings apply to.
+    pub fn channels(&self) -> &[LinkChannel] {
+        if self.links.is_empty() {
+            &LinkChannel::DEFAULT
+        } else {
+            &self.links
+        }
+    }
+
     /// The scenario keys these overrides set.
-    fn keys(&self) -> Vec<&'static str> {
+    fn keys(&self) -> Vec<String> {
         let mut keys = Vec::new();
         if self.duration.is_some() {
-            keys.push("timing.duration_s");
+            keys.push("timing.duration_s".to_owned());
         }
         if self.seed.is_some() {
-            keys.push("seed");
+            keys.push("seed".to_owned());
         }
-        for (set, fields) in [
-            (
-                self.latency.is_some(),
-                ["comm.command.latency_s", "comm.beacon.latency_s"],
-            ),
-            (
-                self.jitter.is_some(),
-                ["comm.command.jitter", "comm.beacon.jitter"],
-            ),
-            (
-                self.loss.is_some(),
-                ["comm.command.loss", "comm.beacon.loss"],
-            ),
+        for (set, field) in [
+            (self.latency.is_some(), "latency_s"),
+            (self.jitter.is_some(), "jitter"),
+            (self.loss.is_some(), "loss"),
         ] {
             if set {
-                keys.extend(fields);
+                for channel in self.channels() {
+                    keys.push(format!("comm.{}.{field}", channel.name()));
+                }
             }
         }
         keys
@@ -78,8 +134,8 @@ impl Overrides {
             return;
         }
         let comm = s.comm.get_or_insert_with(Comm::default);
-        for link in [&mut comm.command, &mut comm.beacon] {
-            let link = link.get_or_insert_with(Link::default);
+        for channel in self.channels() {
+            let link = channel.link(comm).get_or_insert_with(Link::default);
             if let Some(latency) = self.latency {
                 link.latency_s = latency;
             }
@@ -171,5 +227,13 @@ mod tests {
             message.contains("comm.command.loss") && message.contains("set on the command line"),
             "{message}"
         );
+        let states = Overrides {
+            latency: Some(0.02),
+            links: vec![LinkChannel::NeighbourState],
+            ..Overrides::default()
+        };
+        let comm = states.load(Path::new(path)).unwrap().comm.unwrap();
+        assert_eq!(comm.neighbour_state.unwrap().latency_s, 0.02);
+        assert!(comm.command.is_none() && comm.beacon.is_none());
     }
 }

@@ -82,6 +82,7 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
         .map(|s| tracking_error(scenario, time_s, record.last_frame, s))
         .collect();
     let closest = record.safety.closest();
+    let states = scenario.comm.as_ref().is_some_and(|c| c.models_states());
     let agents = record
         .last_frame
         .iter()
@@ -140,6 +141,8 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
             .map(|w| NetworkStats {
                 command: channel(&w.command_link),
                 beacon: channel(&w.beacon_link),
+                own_state: states.then(|| channel(&w.own_state_link)),
+                neighbour_state: states.then(|| channel(&w.neighbour_state_link)),
                 failsafes: w.failsafes,
             }),
         agents,

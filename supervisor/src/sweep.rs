@@ -23,7 +23,7 @@ use std::time::Instant;
 
 use swarm_schemas::scenario::ScenarioError;
 
-use crate::overrides::Overrides;
+use crate::overrides::{LinkChannel, Overrides};
 use crate::supervise;
 use grid::{Grid, Point, Shard};
 use plot::PlotError;
@@ -34,6 +34,8 @@ use results::Row;
 #[derive(Debug, Clone)]
 pub struct Request {
     pub scenario: PathBuf,
+    /// The channels the link axes set; empty: the default ones.
+    pub links: Vec<LinkChannel>,
     /// The levels of each axis; `None`: the scenario's own setting.
     pub latency_s: Option<Vec<f64>>,
     pub jitter_s: Option<Vec<f64>>,
@@ -180,6 +182,7 @@ pub fn run(request: &Request) -> Result<Outcome, SweepError> {
     .map_err(SweepError::Scenario)?;
     let grid = Grid::new(
         &base,
+        &request.links,
         request.latency_s.clone(),
         request.jitter_s.clone(),
         request.loss.clone(),

@@ -13,10 +13,12 @@ use std::time::{Duration, Instant};
 use swarm_schemas::Scenario;
 use swarm_schemas::services::{
     self, EventListener, EventNotifier, FramePublisher, RunId, ServiceError, Services,
-    TickPublisher, TopicPublisher, TopicSubscriber, UpdateConnections, termination_requested,
+    TickPublisher, TickService, TopicPublisher, TopicSubscriber, UpdateConnections,
+    termination_requested,
 };
 use swarm_schemas::wire::{
-    AppliedCommand, Beacon, Command, FrameHeader, VehicleTruth, WorldEvent, WorldStats,
+    AppliedCommand, Beacon, Command, FrameHeader, StateDelivery, VehicleTruth, WorldEvent,
+    WorldStats,
 };
 
 use swarm_network::Network;
@@ -129,7 +131,11 @@ pub fn run_world(
     };
     let node = services::create_node(run, "world").map_err(setup)?;
     let services = Services::open(&node, run, scenario.fleet.count).map_err(setup)?;
+    let states = scenario.comm.as_ref().is_some_and(|c| c.models_states());
     let mut ipc = IpcTransport::connect(run, &services, options)?;
+    if states {
+        ipc.connect_states(&node)?;
+    }
     let world = World::new(scenario);
     let ticks = scenario.timing.ticks();
     let mut scheduler = Scheduler::new(world, Network::new(scenario), ticks, options.clock);
@@ -168,6 +174,9 @@ struct IpcTransport<'a> {
     shutdown: EventListener,
     events: TopicPublisher<WorldEvent>,
     stats: TopicPublisher<WorldStats>,
+    /// With state channels: each agent's `delivered-states` service and the world's
+    /// publisher on it, in vehicle order.
+    states: Vec<(TickService<StateDelivery>, TickPublisher<StateDelivery>)>,
 }
 
 impl<'a> IpcTransport<'a> {
@@ -199,7 +208,25 @@ impl<'a> IpcTransport<'a> {
             shutdown: services.shutdown_listener("world").map_err(setup)?,
             events: services.world_event_publisher(stall).map_err(setup)?,
             stats: services.world_stats_publisher(stall).map_err(setup)?,
+            states: Vec::new(),
         })
+    }
+
+    /// Every agent's `delivered-states` service and a publisher on it.
+    fn connect_states(&mut self, node: &services::Node<services::Ipc>) -> Result<(), WorldError> {
+        let setup = |source| WorldError::Setup {
+            run: self.run.clone(),
+            source,
+        };
+        let vehicles = self.services.vehicles;
+        for id in 0..vehicles as u32 {
+            let service =
+                services::delivered_states_service(node, self.run, vehicles, id).map_err(setup)?;
+            let publisher =
+                services::delivered_states_publisher(&service, vehicles).map_err(setup)?;
+            self.states.push((service, publisher));
+        }
+        Ok(())
     }
 
     /// Waits, in short sleeps, until every one of `agents` has its frame subscriber and
@@ -247,6 +274,9 @@ impl<'a> IpcTransport<'a> {
         self.connect_port(&self.commands, &services.command)?;
         self.connect_port(&self.beacons, &services.beacon)?;
         self.connect_port(&self.events, &services.world_events)?;
+        for (service, publisher) in &self.states {
+            self.connect_port(publisher, service)?;
+        }
         self.connect_port(&self.stats, &services.world_stats)
     }
 
@@ -330,6 +360,13 @@ impl Transport for IpcTransport<'_> {
         {
             if let Err(e) = services::send_slice(&self.delivered_beacons, &frame.header, chunk) {
                 return Err(self.send_failure(&self.services.delivered_beacons, e));
+            }
+        }
+        for ((service, publisher), heard) in self.states.iter().zip(frame.heard) {
+            if !heard.is_empty()
+                && let Err(e) = services::send_slice(publisher, &frame.header, heard)
+            {
+                return Err(self.send_failure(service, e));
             }
         }
         if !frame.truth.is_empty()

@@ -17,10 +17,17 @@
 //! answering an older frame are late (applied unless a newer one from the agent is held);
 //! an agent without a new command in a period counts as missing.
 //!
+//! With state channels (`[comm.own_state]`, `[comm.neighbour_state]`), each frame also
+//! sends every vehicle's state to its own agent and to every agent within the sensing
+//! radius, and carries, per agent, the newest state of each sender the links delivered
+//! by then ([`Frame::heard`]).
+//!
 //! Files: `transport` (the [`Transport`] trait and what crosses it), `delivery` (what the
-//! network layer decides for each message, and the failsafe).
+//! network layer decides for each message, and the failsafe), `states` (the state
+//! channels).
 
 mod delivery;
+mod states;
 mod transport;
 
 pub use transport::{Clock, Frame, Transport, Uplink};
@@ -77,6 +84,9 @@ pub struct Scheduler {
     /// due by.
     beacons_in_flight: InFlight<Beacon>,
     delivered: Vec<Beacon>,
+    /// The state channels' messages in flight and, per agent, what the current frame
+    /// delivers (empty without state channels).
+    states: states::StateChannels,
     /// Per vehicle: when its newest command took effect (ns), and whether the failsafe
     /// has acted since.
     last_applied_ns: Vec<u64>,
@@ -96,6 +106,7 @@ impl Scheduler {
     /// `network`; every buffer is allocated here, none per tick.
     pub fn new(world: World, network: Network, ticks: u64, clock: Clock) -> Scheduler {
         let count = world.vehicle_count();
+        let states = states::StateChannels::new(network.neighbour_timeout_s().is_some(), count);
         Scheduler {
             clock,
             ticks,
@@ -114,6 +125,7 @@ impl Scheduler {
             commands_in_flight: InFlight::with_capacity(2 * count),
             beacons_in_flight: InFlight::with_capacity(2 * count),
             delivered: Vec::with_capacity(count),
+            states,
             last_applied_ns: vec![0; count],
             failsafe_on: vec![false; count],
             failsafes: 0,
@@ -466,10 +478,17 @@ impl Scheduler {
     ) -> Result<(), T::Error> {
         self.world.write_frame(&mut self.frame);
         self.world.write_truth(&mut self.truth);
+        self.states.exchange(
+            &mut self.network,
+            &self.frame,
+            header.sim_time_ns,
+            !header.is_final(),
+        );
         transport.publish_frame(&Frame {
             header,
             states: &self.frame,
             beacons: &self.delivered,
+            heard: self.states.heard(),
             truth: &self.truth,
         })
     }
@@ -514,6 +533,8 @@ impl Scheduler {
             command_age: self.command_age.stats(),
             command_link: self.network.command_stats.to_wire(),
             beacon_link: self.network.beacon_stats.to_wire(),
+            own_state_link: self.network.own_state_stats.to_wire(),
+            neighbour_state_link: self.network.neighbour_state_stats.to_wire(),
             failsafes: self.failsafes,
         }
     }

@@ -258,6 +258,7 @@ mod tests {
             id,
             relative_position: Vector3::new(x, 0.0, 0.0),
             relative_velocity: Some(Vector3::new(0.1, 0.0, 0.0)),
+            age_s: 0.0,
         }
     }
 
@@ -292,6 +293,7 @@ mod tests {
                 id: 2,
                 relative_position: p - (Vector3::new(2.8, -1.0, -1.0) + t * v_2),
                 relative_velocity: Some(v - v_2),
+                age_s: 0.0,
             };
             a.field(&p, &v, &[n])
         };

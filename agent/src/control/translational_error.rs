@@ -102,6 +102,7 @@ mod tests {
             velocity: Some(velocity),
             attitude: UnitQuaternion::identity(),
             angular_velocity: Vector3::zeros(),
+            age_s: 0.0,
         }
     }
 
@@ -130,6 +131,7 @@ mod tests {
                 id: 1,
                 relative_position: p_self - p_other,
                 relative_velocity: Some(v_self - v_other),
+                age_s: 0.0,
             };
             TranslationalError::new(
                 1.5,

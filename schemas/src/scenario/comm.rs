@@ -23,10 +23,15 @@
 //! [comm.failsafe]               # a vehicle with no command for 0.5 s has its motors cut
 //! after_s = 0.5
 //! action = "cut"
+//! [comm.neighbour_state]        # each vehicle's state → each vehicle in its sensing radius
+//! latency_s = 0.02
+//! rate_hz = 50
 //! ```
 //!
-//! The channels of a vehicle's own state and its neighbours' states (the sensing layer's
-//! input) are not modelled yet: the agents read the frame as the world publishes it.
+//! With `own_state` or `neighbour_state`, an agent perceives its own state and its
+//! neighbours' only as those links deliver them, each with its age (the other of the two
+//! channels is then a perfect link); without either, it reads the frame as the world
+//! publishes it.
 
 use serde::{Deserialize, Serialize};
 
@@ -43,6 +48,20 @@ pub struct Comm {
     /// Beacons, from each group leader to each of its followers. Absent: perfect.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub beacon: Option<Link>,
+    /// Each vehicle's measured state, to its own agent, once per control period. Absent
+    /// (with `neighbour_state` given): perfect.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub own_state: Option<Link>,
+    /// Each vehicle's state, to every vehicle inside its sensing radius when sent, once
+    /// per control period. Absent (with `own_state` given): perfect.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub neighbour_state: Option<Link>,
+    /// With a state channel: a neighbour whose newest state is older than this is no
+    /// longer perceived, s (> 0). Default [`Comm::DEFAULT_NEIGHBOUR_TIMEOUT_S`]. Make it
+    /// longer than the link's latency, jitter and update interval together, or neighbours
+    /// flicker out of sight.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub neighbour_timeout_s: Option<f64>,
     /// Departures from the channels' models on some links, some of the time; later
     /// entries win where several match.
     #[serde(default, rename = "override", skip_serializing_if = "Vec::is_empty")]
@@ -53,6 +72,28 @@ pub struct Comm {
     /// What the world does for a vehicle whose commands stop arriving.
     #[serde(default)]
     pub failsafe: Failsafe,
+}
+
+impl Comm {
+    /// How long a neighbour's state is used, without `neighbour_timeout_s`.
+    pub const DEFAULT_NEIGHBOUR_TIMEOUT_S: f64 = 0.1;
+
+    /// Whether agents perceive states through the state channels rather than the frame:
+    /// with a state channel's table, or an override or blackout naming one.
+    pub fn models_states(&self) -> bool {
+        let names_states =
+            |c: ChannelName| matches!(c, ChannelName::OwnState | ChannelName::NeighbourState);
+        self.own_state.is_some()
+            || self.neighbour_state.is_some()
+            || self.overrides.iter().any(|o| names_states(o.channel))
+            || self.blackouts.iter().any(|b| names_states(b.channel))
+    }
+
+    /// How long a neighbour's newest state stays in use, s.
+    pub fn neighbour_timeout_s(&self) -> f64 {
+        self.neighbour_timeout_s
+            .unwrap_or(Self::DEFAULT_NEIGHBOUR_TIMEOUT_S)
+    }
 }
 
 /// One channel's link model, the same on each of its links (each link draws its own
@@ -77,7 +118,7 @@ pub struct Link {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rate_hz: Option<f64>,
     /// Loss that rises with the distance between the ends, towards the sensing radius
-    /// (beacons only).
+    /// (links between vehicles: beacons, neighbour states).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub range_loss: Option<RangeLoss>,
     /// Let a message overtake an earlier one whose jitter was larger. Default false:
@@ -134,6 +175,8 @@ pub enum ChannelName {
     All,
     Command,
     Beacon,
+    OwnState,
+    NeighbourState,
 }
 
 /// Which links, and when: a link matches if it touches one of `vehicles` (sender or
@@ -279,12 +322,41 @@ pub(super) fn check(comm: &Comm, s: &Scenario) -> Vec<Problem> {
         if l.range_loss.is_some() {
             fail(
                 "comm.command.range_loss".into(),
-                "applies to links between vehicles (comm.beacon), not commands".into(),
+                "applies to links between vehicles (comm.beacon, comm.neighbour_state), \
+                 not commands"
+                    .into(),
             );
         }
     }
     if let Some(l) = &comm.beacon {
         link("comm.beacon", l, &mut fail);
+    }
+    if let Some(l) = &comm.own_state {
+        link("comm.own_state", l, &mut fail);
+        if l.range_loss.is_some() {
+            fail(
+                "comm.own_state.range_loss".into(),
+                "applies to links between vehicles (comm.beacon, comm.neighbour_state), \
+                 not a vehicle's own state"
+                    .into(),
+            );
+        }
+    }
+    if let Some(l) = &comm.neighbour_state {
+        link("comm.neighbour_state", l, &mut fail);
+    }
+    if let Some(t) = comm.neighbour_timeout_s {
+        if !(t.is_finite() && t > 0.0) {
+            fail(
+                "comm.neighbour_timeout_s".into(),
+                format!("must be a positive number of seconds, got {t}"),
+            );
+        } else if !comm.models_states() {
+            fail(
+                "comm.neighbour_timeout_s".into(),
+                "applies only with comm.own_state or comm.neighbour_state".into(),
+            );
+        }
     }
     for (i, o) in comm.overrides.iter().enumerate() {
         let key = format!("comm.override[{i}]");

@@ -10,8 +10,8 @@ use iceoryx2::service::port_factory::{event, publish_subscribe};
 use super::error::{cause, open_error};
 use super::{Ipc, RunId, ServiceError, qos};
 use crate::wire::{
-    AppliedCommand, Beacon, Command, FrameHeader, Telemetry, VehicleState, VehicleTruth,
-    WorldEvent, WorldStats,
+    AppliedCommand, Beacon, Command, FrameHeader, StateDelivery, Telemetry, VehicleState,
+    VehicleTruth, WorldEvent, WorldStats,
 };
 
 /// A service of per-tick slices with the tick's [`FrameHeader`]: `frame`,
@@ -157,6 +157,26 @@ impl Services {
             lossless_beacon_readers: Arc::new(OnceLock::new()),
         })
     }
+}
+
+/// Agent `id`'s `delivered-states-<id>` (scenarios with state channels): the states its
+/// links delivered with each frame. One service per agent, so each slice holds at most
+/// one state per vehicle and an agent reads only its own; the world and that agent open
+/// it, nobody else.
+pub fn delivered_states_service(
+    node: &Node<Ipc>,
+    run: &RunId,
+    vehicles: usize,
+    id: u32,
+) -> Result<TickService<StateDelivery>, ServiceError> {
+    let nodes = vehicles.max(1) + 2 + qos::SPARE;
+    tick_service(
+        node,
+        run,
+        &format!("delivered-states-{id}"),
+        1 + qos::SPARE,
+        nodes,
+    )
 }
 
 fn service_name(name: &str) -> Result<ServiceName, ServiceError> {

@@ -16,6 +16,7 @@
 //! | `command-ready`  | event                                  | every agent    | world                |
 //! | `beacon`         | `Beacon`                               | group leaders  | world                |
 //! | `delivered-beacons` | `Beacon`                            | world          | followers, supervisor |
+//! | `delivered-states-<id>` | `[StateDelivery]` + `FrameHeader` | world        | agent `id`           |
 //! | `applied-commands` | `[AppliedCommand]` + `FrameHeader`   | world          | supervisor           |
 //! | `truth`          | `[VehicleTruth]` + `FrameHeader`       | world          | supervisor           |
 //! | `telemetry`      | `Telemetry`                            | every agent    | supervisor           |
@@ -29,8 +30,9 @@
 //!
 //! Nothing is lost on the way to the supervisor: no service overflows safely and every
 //! publisher blocks while a lossless reader's buffer is full (see [`qos`]). Frames and
-//! delivered beacons to an agent are the one exception: an agent only ever uses the
-//! newest, so when an agent's (small) buffer is full — it is dead or far behind — the
+//! delivered beacons to an agent are the one exception (and the states, which only
+//! scenarios with state channels have, one service per agent): an agent only ever uses
+//! the newest, so when an agent's (small) buffer is full — it is dead or far behind — the
 //! world drops them for that agent instead of stalling the swarm.
 //!
 //! ## The supervisor's part
@@ -77,13 +79,16 @@ pub mod qos;
 mod run_id;
 mod signals;
 
-pub use catalogue::{EventService, FrameService, Services, TickService, TopicService};
+pub use catalogue::{
+    EventService, FrameService, Services, TickService, TopicService, delivered_states_service,
+};
 pub use cleanup::{CleanupError, RunCleanup, remove_run_resources, shared_memory_files};
 pub use error::{Cause, ServiceError};
 pub use node::{Ipc, config, create_node};
 pub use ports::{
     EventListener, EventNotifier, FramePublisher, FrameReader, FrameSample, FrameSubscriber,
-    TickPublisher, TickSample, TickSubscriber, TopicPublisher, TopicSubscriber, send_slice,
+    TickPublisher, TickSample, TickSubscriber, TopicPublisher, TopicSubscriber,
+    delivered_states_publisher, delivered_states_subscriber, send_slice,
 };
 pub use run_id::{RunId, RunIdError};
 pub use signals::{IDLE_CHECK_INTERVAL, termination_requested, timed_wait, wake_on_time};
@@ -92,4 +97,4 @@ pub use signals::{IDLE_CHECK_INTERVAL, termination_requested, timed_wait, wake_o
 pub use iceoryx2::port::listener::ListenerWaitError;
 pub use iceoryx2::port::update_connections::{ConnectionFailure, UpdateConnections};
 pub use iceoryx2::port::{ReceiveError, SendError};
-pub use iceoryx2::prelude::{PortFactory, ZeroCopySend};
+pub use iceoryx2::prelude::{Node, PortFactory, ZeroCopySend};

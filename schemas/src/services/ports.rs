@@ -21,8 +21,8 @@ use super::{
     termination_requested,
 };
 use crate::wire::{
-    AppliedCommand, Beacon, Command, FrameHeader, Telemetry, VehicleState, VehicleTruth,
-    WorldEvent, WorldStats,
+    AppliedCommand, Beacon, Command, FrameHeader, StateDelivery, Telemetry, VehicleState,
+    VehicleTruth, WorldEvent, WorldStats,
 };
 
 /// The world's publisher of per-tick slices.
@@ -311,6 +311,34 @@ impl Services {
     pub fn command_publishers(&self) -> usize {
         self.command.dynamic_config().number_of_publishers()
     }
+}
+
+/// The world's publisher on agent `agent`'s `delivered-states` service: slices of at most
+/// one state per vehicle of `vehicles`. Like frames to an agent, a sample that finds the
+/// agent's buffer full is dropped for it (it is dead or far behind).
+pub fn delivered_states_publisher(
+    service: &TickService<StateDelivery>,
+    vehicles: usize,
+) -> Result<TickPublisher<StateDelivery>, ServiceError> {
+    let slots = (1 + qos::SPARE) * (qos::AGENT_FRAME_BUFFER + qos::MAX_BORROWED) + qos::MAX_LOANED;
+    service
+        .publisher_builder()
+        .name(&port_name("world")?)
+        .initial_max_slice_len(vehicles.max(1))
+        .allocation_strategy(AllocationStrategy::Static)
+        .max_loaned_samples(qos::MAX_LOANED)
+        .backpressure_strategy(BackpressureStrategy::DiscardData)
+        .override_sample_preallocation(move |worst| worst.min(slots))
+        .create()
+        .map_err(|e| port_error(service.name(), "publisher `world`".into())(cause(e)))
+}
+
+/// Agent `agent`'s subscriber to its `delivered-states` service.
+pub fn delivered_states_subscriber(
+    service: &TickService<StateDelivery>,
+    agent: u32,
+) -> Result<TickSubscriber<StateDelivery>, ServiceError> {
+    reader_subscriber(service, FrameReader::Agent(agent))
 }
 
 /// Sends `items` as one slice sample with `header`.

@@ -138,9 +138,12 @@ mod tests {
         }
     }
 
+    use crate::overrides::LinkChannel;
+
     #[test]
     fn cells_take_the_worst_distance_and_the_mean_error_over_seeds() {
         let grid = Grid {
+            links: LinkChannel::DEFAULT.to_vec(),
             latency_s: Axis::Swept(vec![0.0, 0.01]),
             jitter_s: Axis::Scenario(Some(0.0)),
             loss: Axis::Swept(vec![0.0, 0.5]),

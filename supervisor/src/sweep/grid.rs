@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::comm::{Jitter, Link};
 
-use crate::overrides::{Overrides, duration_s};
+use crate::overrides::{LinkChannel, Overrides, duration_s};
 
 /// The levels of one link setting.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -53,13 +53,20 @@ impl Axis {
 /// fastest.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Grid {
-    /// Latency of every command and beacon link, s.
+    /// The channels whose links the axes set (`--links`).
+    #[serde(default = "default_links")]
+    pub links: Vec<LinkChannel>,
+    /// Latency of every link of those channels, s.
     pub latency_s: Axis,
-    /// Width of the uniform jitter of every command and beacon link, s.
+    /// Width of the uniform jitter of every link of those channels, s.
     pub jitter_s: Axis,
-    /// Loss probability of every command and beacon link.
+    /// Loss probability of every link of those channels.
     pub loss: Axis,
     pub seeds: Vec<u64>,
+}
+
+fn default_links() -> Vec<LinkChannel> {
+    LinkChannel::DEFAULT.to_vec()
 }
 
 /// One point of a grid, by its index in grid order and the level it takes on each axis.
@@ -73,18 +80,24 @@ pub struct Point {
 }
 
 impl Grid {
-    /// The grid of `scenario` with the given lists; an axis not given keeps the
-    /// scenario's own setting (its seed, for the seeds).
+    /// The grid of `scenario` with the given lists on the `links` channels (empty: the
+    /// default ones); an axis not given keeps the scenario's own setting (its seed, for
+    /// the seeds).
     pub fn new(
         scenario: &Scenario,
+        links: &[LinkChannel],
         latency_s: Option<Vec<f64>>,
         jitter_s: Option<Vec<f64>>,
         loss: Option<Vec<f64>>,
         seeds: Option<Vec<u64>>,
     ) -> Grid {
+        let links = match links {
+            [] => default_links(),
+            given => given.to_vec(),
+        };
         let axis = |given: Option<Vec<f64>>, own: fn(&Link) -> Option<f64>| match given {
             Some(values) => Axis::Swept(values),
-            None => Axis::Scenario(own_setting(scenario, own)),
+            None => Axis::Scenario(own_setting(scenario, &links, own)),
         };
         Grid {
             latency_s: axis(latency_s, |l| Some(l.latency_s)),
@@ -95,6 +108,7 @@ impl Grid {
             }),
             loss: axis(loss, |l| Some(l.loss)),
             seeds: seeds.unwrap_or_else(|| vec![scenario.seed]),
+            links,
         }
     }
 
@@ -135,6 +149,7 @@ impl Grid {
             latency: self.latency_s.override_at(p.latency),
             jitter: self.jitter_s.override_at(p.jitter),
             loss: self.loss.override_at(p.loss),
+            links: self.links.clone(),
         }
     }
 
@@ -190,17 +205,22 @@ pub fn in_ms(seconds: f64) -> f64 {
 /// The setting `get` reads from the scenario's links when every link that carries
 /// messages has the same one: the command link, and the beacon link in a leader–follower
 /// fleet. A channel without a table is perfect.
-fn own_setting(scenario: &Scenario, get: fn(&Link) -> Option<f64>) -> Option<f64> {
+fn own_setting(
+    scenario: &Scenario,
+    links: &[LinkChannel],
+    get: fn(&Link) -> Option<f64>,
+) -> Option<f64> {
     let perfect = Link::default();
-    let comm = scenario.comm.as_ref();
-    let command = comm.and_then(|c| c.command.as_ref()).unwrap_or(&perfect);
-    let beacon = comm.and_then(|c| c.beacon.as_ref()).unwrap_or(&perfect);
-    let value = get(command)?;
-    if scenario.fleet.groups.is_empty() || get(beacon)? == value {
-        Some(value)
-    } else {
-        None
-    }
+    let mut values = links
+        .iter()
+        // Without groups the beacon channel carries nothing.
+        .filter(|&&c| c != LinkChannel::Beacon || !scenario.fleet.groups.is_empty())
+        .map(|c| {
+            let link = scenario.comm.as_ref().and_then(|comm| c.get(comm));
+            get(link.unwrap_or(&perfect))
+        });
+    let first = values.next().unwrap_or(get(&perfect))?;
+    values.all(|v| v == Some(first)).then_some(first)
 }
 
 /// Which part of a grid one invocation runs: the points whose index modulo `count` is
@@ -346,6 +366,7 @@ mod tests {
     fn points_run_latency_slowest_and_seed_fastest() {
         let grid = Grid::new(
             &c1_goal(),
+            &[],
             Some(vec![0.0, 0.005]),
             None,
             Some(vec![0.0, 0.1, 0.3]),
@@ -365,7 +386,7 @@ mod tests {
 
     #[test]
     fn an_axis_not_swept_reports_the_scenarios_own_setting() {
-        let grid = Grid::new(&c1_goal(), None, None, None, None);
+        let grid = Grid::new(&c1_goal(), &[], None, None, None, None);
         assert_eq!(grid.point_count(), 1);
         assert_eq!(
             grid.latency_s,
@@ -385,7 +406,7 @@ mod tests {
             }),
             ..Default::default()
         });
-        let grid = Grid::new(&lognormal, None, None, None, None);
+        let grid = Grid::new(&lognormal, &[], None, None, None, None);
         assert_eq!(grid.latency_s, Axis::Scenario(Some(0.004)));
         assert_eq!(grid.jitter_s, Axis::Scenario(None), "not one number");
     }

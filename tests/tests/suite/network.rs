@@ -1,6 +1,7 @@
 //! The network layer on the shipped scenarios, in-process: perfect links change nothing,
 //! a seed repeats a lossy run exactly, delayed beacons still hold the formation together,
-//! the command failsafe acts, and a bad `[comm]` table is refused with its location.
+//! the command failsafe acts, the state channels deliver what the agents perceive, and a
+//! bad `[comm]` table is refused with its location.
 
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::comm::{Blackout, Comm, Failsafe, FailsafeAction, Jitter, Link};
@@ -151,4 +152,92 @@ fn a_diverged_vehicle_is_a_failure_not_a_completion() {
         .count();
     assert!(diverged > 0, "{:?}", summary.agents);
     assert!(summary.final_position_error_m.max.is_nan());
+}
+
+/// Perfect state links with a timeout shorter than a control period give the agents
+/// exactly what the frame shows, so the run is the run without state channels: the
+/// agents' perception really comes from the links.
+#[test]
+fn perfect_state_links_perceive_what_the_frame_shows() {
+    let mut s = scenario("c5-rot-both");
+    s.timing.duration_s = 5.0;
+    let frame = in_process::run(&s, &mut ());
+    s.comm = Some(Comm {
+        neighbour_state: Some(Link::default()),
+        neighbour_timeout_s: Some(0.5 * s.timing.control_period_s),
+        ..Comm::default()
+    });
+    let links = in_process::run(&s, &mut ());
+    assert_eq!(links.agents, frame.agents);
+    let n = links.network.unwrap();
+    let (own, neighbours) = (n.own_state.unwrap(), n.neighbour_state.unwrap());
+    let frames = (5.0 / s.timing.control_period_s).round() as u64;
+    assert_eq!(
+        own.sent,
+        frames * s.fleet.count as u64,
+        "one per vehicle and frame"
+    );
+    assert_eq!((own.delivered, own.age_ns.max), (own.sent, 0));
+    assert!(neighbours.sent > 0 && neighbours.delivered == neighbours.sent);
+}
+
+/// Neighbour states 20 ms late and 20 % lost: the ages and the losses are what the link
+/// says, and the run differs from the one with perfect links; a seed repeats it.
+#[test]
+fn delayed_and_lost_neighbour_states_are_counted_and_change_the_run() {
+    let mut s = scenario("c1-goal");
+    s.timing.duration_s = 10.0;
+    let perfect = in_process::run(&s, &mut ());
+    s.comm = Some(Comm {
+        neighbour_state: Some(Link {
+            latency_s: 0.02,
+            loss: 0.2,
+            ..Link::default()
+        }),
+        ..Comm::default()
+    });
+    let a = in_process::run(&s, &mut ());
+    let b = in_process::run(&s, &mut ());
+    assert_eq!(a.agents, b.agents);
+    let n = a.network.unwrap().neighbour_state.unwrap();
+    let (sent, lost) = (n.sent as f64, n.lost as f64);
+    // Four standard deviations of a binomial count.
+    let bound = 4.0 * (sent * 0.2 * 0.8).sqrt();
+    assert!((lost - 0.2 * sent).abs() < bound, "{lost} of {sent} lost");
+    assert_eq!(n.age_ns.p50, 20_000_000);
+    assert_ne!(a.agents, perfect.agents);
+    assert_eq!(a.collisions, 0);
+}
+
+/// Only neighbours whose state is fresher than `neighbour_timeout_s` are perceived: with
+/// states at 5 Hz and a timeout shorter than their interval, vehicles lose sight of each
+/// other between updates and c1-goal's closest approach shrinks.
+#[test]
+fn a_neighbour_state_older_than_the_timeout_is_not_perceived() {
+    let mut s = scenario("c1-goal");
+    s.timing.duration_s = 5.0;
+    let comm = |timeout_s| Comm {
+        neighbour_state: Some(Link {
+            rate_hz: Some(5.0),
+            ..Link::default()
+        }),
+        neighbour_timeout_s: Some(timeout_s),
+        ..Comm::default()
+    };
+    s.comm = Some(comm(0.25));
+    let held = in_process::run(&s, &mut ());
+    s.comm = Some(comm(0.01));
+    let forgotten = in_process::run(&s, &mut ());
+    let rate_limited = forgotten
+        .network
+        .unwrap()
+        .neighbour_state
+        .unwrap()
+        .rate_limited;
+    assert!(rate_limited > 0);
+    let (h, f) = (
+        held.min_inter_agent_distance_m.unwrap(),
+        forgotten.min_inter_agent_distance_m.unwrap(),
+    );
+    assert!(f < h, "closest approach {f} m forgetting, {h} m holding");
 }

@@ -347,6 +347,35 @@ fn comm_model_across_processes_equals_in_process() {
     no_process_left(dir.path());
 }
 
+/// With the state channels on, each agent perceives what its `delivered-states` service
+/// brings, late and lossy; the multi-process lockstep run still equals the in-process
+/// one bit for bit.
+#[test]
+fn state_channels_across_processes_equal_in_process() {
+    let (dir, local) = (temp_dir(), temp_dir());
+    let extra = [
+        "--duration",
+        "2",
+        "--links",
+        "own_state,neighbour_state",
+        "--latency",
+        "4ms",
+        "--loss",
+        "0.1",
+    ];
+    let summary =
+        Run::start("c5-rot-followers", dir.path(), &extra).finish(Duration::from_secs(300), &[0]);
+    let expected = in_process("c5-rot-followers", local.path(), &extra);
+    for (a, b) in summary.agents.iter().zip(&expected.agents) {
+        assert_eq!(a.final_state, b.final_state, "vehicle {}", a.id);
+    }
+    let (network, in_process) = (summary.network.unwrap(), expected.network.unwrap());
+    assert_eq!(network, in_process);
+    let neighbours = network.neighbour_state.unwrap();
+    assert!(neighbours.lost > 0 && neighbours.age_ns.p50 >= 4_000_000);
+    no_process_left(dir.path());
+}
+
 /// Regression: a killed world used to leave no `summary.json`. Now the summary of what was
 /// observed until then is written with the failure in it, the run exits 1 and the log
 /// stays readable.

@@ -4,7 +4,8 @@
 use std::time::Duration;
 
 use swarm_schemas::wire::{
-    AppliedCommand, Beacon, Command, FrameHeader, VehicleState, VehicleTruth, WorldEvent,
+    AppliedCommand, Beacon, Command, FrameHeader, StateDelivery, VehicleState, VehicleTruth,
+    WorldEvent,
 };
 
 /// How the world keeps time.
@@ -63,6 +64,10 @@ pub struct Frame<'a> {
     pub states: &'a [VehicleState],
     /// The leaders' beacons delivered with this frame.
     pub beacons: &'a [Beacon],
+    /// With state channels, per agent (in vehicle order): the newest state of each sender
+    /// its links delivered since the last frame. Empty without state channels: agents
+    /// perceive `states`.
+    pub heard: &'a [Vec<StateDelivery>],
     /// Each vehicle's world truth at this instant, for the log; empty without a
     /// `[truth]` table.
     pub truth: &'a [VehicleTruth],
