@@ -120,6 +120,12 @@ pub struct RunArgs {
     /// terminal of its own (repeatable).
     #[arg(long, value_name = "ID")]
     pub manual_agent: Vec<u32>,
+    /// Run the world and agent processes under the SCHED_FIFO real-time policy at this
+    /// priority (1–99), for realtime runs on a loaded machine; needs CAP_SYS_NICE or an
+    /// RLIMIT_RTPRIO at least as high. The supervisor keeps the normal policy.
+    #[arg(long, value_name = "PRIORITY", conflicts_with = "in_process",
+          value_parser = clap::value_parser!(u8).range(1..=99))]
+    pub rt_priority: Option<u8>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -323,10 +329,14 @@ fn run(args: &RunArgs) -> anyhow::Result<i32> {
                 speed: args.speed.unwrap_or(1.0),
             },
         };
+        if let Some(priority) = args.rt_priority {
+            crate::rt_priority::check(priority)?;
+        }
         let options = supervise::Options {
             clock,
             deadline: Duration::from_secs_f64(args.deadline),
             manual_agents: args.manual_agent.clone(),
+            rt_priority: args.rt_priority,
         };
         match supervise::run(&scenario, &out, &options, &mut bar) {
             Ok(summary) => summary,

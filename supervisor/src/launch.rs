@@ -70,12 +70,23 @@ impl Children {
         }
     }
 
-    /// Starts `command` as the `kind` process.
-    pub fn spawn(&mut self, kind: ProcessKind, mut command: Command) -> Result<(), SpawnError> {
-        // SAFETY: prctl is async-signal-safe and touches no memory of the parent.
+    /// Starts `command` as the `kind` process, under SCHED_FIFO at `rt_priority` if given
+    /// (see [`crate::rt_priority`]).
+    pub fn spawn(
+        &mut self,
+        kind: ProcessKind,
+        mut command: Command,
+        rt_priority: Option<u8>,
+    ) -> Result<(), SpawnError> {
+        // SAFETY: prctl and sched_setscheduler are async-signal-safe and touch no memory
+        // of the parent.
         unsafe {
-            command.pre_exec(|| {
-                nix::sys::prctl::set_pdeathsig(Signal::SIGTERM).map_err(std::io::Error::from)
+            command.pre_exec(move || {
+                nix::sys::prctl::set_pdeathsig(Signal::SIGTERM).map_err(std::io::Error::from)?;
+                match rt_priority {
+                    Some(priority) => crate::rt_priority::enter(priority),
+                    None => Ok(()),
+                }
             });
         }
         let child = command

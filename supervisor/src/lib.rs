@@ -11,6 +11,7 @@ pub mod progress;
 pub mod proximity;
 pub mod recorder;
 pub mod report;
+pub mod rt_priority;
 pub mod safety;
 pub mod supervise;
 pub mod sweep;

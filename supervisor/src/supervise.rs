@@ -93,6 +93,9 @@ pub struct Options {
     pub deadline: Duration,
     /// Vehicles whose agents the user starts by hand.
     pub manual_agents: Vec<u32>,
+    /// Run the world and the agents under SCHED_FIFO at this priority (checked by the
+    /// caller with [`crate::rt_priority::check`]).
+    pub rt_priority: Option<u8>,
 }
 
 /// How long the children get to exit after `shutdown` before they are signalled.

@@ -41,7 +41,7 @@ pub(super) fn spawn(
         .stdin(Stdio::null())
         .stdout(log(ProcessKind::World)?)
         .stderr(log(ProcessKind::World)?);
-    children.spawn(ProcessKind::World, world)?;
+    children.spawn(ProcessKind::World, world, options.rt_priority)?;
     for id in 0..count as u32 {
         let role = ProcessKind::Agent(id);
         let args = [
@@ -67,7 +67,7 @@ pub(super) fn spawn(
             .stdin(Stdio::null())
             .stdout(log(role)?)
             .stderr(log(role)?);
-        children.spawn(role, agent)?;
+        children.spawn(role, agent, options.rt_priority)?;
     }
     Ok(())
 }

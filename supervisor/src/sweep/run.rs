@@ -73,6 +73,7 @@ pub fn processes(jobs: &[Job], out: &Path) -> Result<Vec<Summary>, SweepError> {
         clock: Clock::Lockstep,
         deadline: DEFAULT_DEADLINE,
         manual_agents: Vec::new(),
+        rt_priority: None,
     };
     let mut summaries = Vec::with_capacity(jobs.len());
     for (k, job) in jobs.iter().enumerate() {
