@@ -18,7 +18,7 @@ pub use link::{Ends, Fate, Link};
 
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::comm::{ChannelName, Comm, Failsafe};
-use swarm_schemas::wire::{Beacon, LinkStats};
+use swarm_schemas::wire::{AgentLinkStats, Beacon, LinkStats};
 
 use link::LinkSetup;
 
@@ -26,7 +26,7 @@ use link::LinkSetup;
 /// draw numbers unrelated to the world truth's.
 const COMM_DOMAIN: u64 = 0x636f_6d6d_6c69_6e6b;
 
-/// What the links of one channel did over a run.
+/// What the links of one channel did over a run, in all and per vehicle.
 #[derive(Debug, Default)]
 pub struct ChannelStats {
     pub sent: u64,
@@ -36,23 +36,76 @@ pub struct ChannelStats {
     pub blackout: u64,
     /// Age of each delivered message when it took effect (simulated ns).
     pub age: Histogram,
+    /// The same counts per vehicle (the sender of a command, the recipient of a beacon or
+    /// a state), with the age's sum and maximum instead of a histogram.
+    per_vehicle: Vec<VehicleCounts>,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct VehicleCounts {
+    sent: u64,
+    delivered: u64,
+    lost: u64,
+    rate_limited: u64,
+    blackout: u64,
+    age_sum_ns: u64,
+    age_max_ns: u64,
 }
 
 impl ChannelStats {
-    fn count(&mut self, fate: Fate) {
-        self.sent += 1;
-        match fate {
-            Fate::Delivered(_) => {}
-            Fate::Lost => self.lost += 1,
-            Fate::RateLimited => self.rate_limited += 1,
-            Fate::Blackout => self.blackout += 1,
+    fn for_fleet(count: usize) -> ChannelStats {
+        ChannelStats {
+            per_vehicle: vec![VehicleCounts::default(); count],
+            ..ChannelStats::default()
         }
     }
 
-    /// A message sent at `sent_ns` took effect at `now_ns`.
-    pub fn delivered(&mut self, sent_ns: u64, now_ns: u64) {
+    /// What became of a message for `vehicle`.
+    fn count(&mut self, vehicle: usize, fate: Fate) {
+        let mut each = self.per_vehicle.get_mut(vehicle);
+        self.sent += 1;
+        if let Some(v) = each.as_deref_mut() {
+            v.sent += 1;
+        }
+        let (total, mine) = match fate {
+            Fate::Delivered(_) => return,
+            Fate::Lost => (&mut self.lost, each.map(|v| &mut v.lost)),
+            Fate::RateLimited => (&mut self.rate_limited, each.map(|v| &mut v.rate_limited)),
+            Fate::Blackout => (&mut self.blackout, each.map(|v| &mut v.blackout)),
+        };
+        *total += 1;
+        if let Some(mine) = mine {
+            *mine += 1;
+        }
+    }
+
+    /// A message for `vehicle` sent at `sent_ns` took effect at `now_ns`.
+    pub fn delivered(&mut self, vehicle: usize, sent_ns: u64, now_ns: u64) {
+        let age = now_ns.saturating_sub(sent_ns);
         self.delivered += 1;
-        self.age.record(now_ns.saturating_sub(sent_ns));
+        self.age.record(age);
+        if let Some(v) = self.per_vehicle.get_mut(vehicle) {
+            v.delivered += 1;
+            v.age_sum_ns += age;
+            v.age_max_ns = v.age_max_ns.max(age);
+        }
+    }
+
+    /// Vehicle `vehicle`'s counts on this channel (`channel`, an [`AgentLinkStats`]
+    /// constant).
+    fn vehicle_stats(&self, vehicle: usize, channel: u32) -> AgentLinkStats {
+        let v = self.per_vehicle.get(vehicle).copied().unwrap_or_default();
+        AgentLinkStats {
+            vehicle: vehicle as u32,
+            channel,
+            sent: v.sent,
+            delivered: v.delivered,
+            lost: v.lost,
+            rate_limited: v.rate_limited,
+            blackout: v.blackout,
+            age_mean_ns: v.age_sum_ns.checked_div(v.delivered).unwrap_or(0),
+            age_max_ns: v.age_max_ns,
+        }
     }
 
     /// The counts in their wire form.
@@ -70,6 +123,8 @@ impl ChannelStats {
 
 /// Every link of a run.
 pub struct Network {
+    /// The scenario has a `[comm]` table (links may be perfect all the same).
+    modelled: bool,
     radius_m: f64,
     /// Per vehicle: its agent's command link.
     commands: Vec<Link>,
@@ -172,16 +227,39 @@ impl Network {
             }
         });
         Network {
+            modelled: scenario.comm.is_some(),
             radius_m: scenario.sensing.radius_m,
             commands,
             beacons,
             states,
             failsafe: comm.failsafe,
-            command_stats: ChannelStats::default(),
-            beacon_stats: ChannelStats::default(),
-            own_state_stats: ChannelStats::default(),
-            neighbour_state_stats: ChannelStats::default(),
+            command_stats: ChannelStats::for_fleet(count),
+            beacon_stats: ChannelStats::for_fleet(count),
+            own_state_stats: ChannelStats::for_fleet(count),
+            neighbour_state_stats: ChannelStats::for_fleet(count),
         }
+    }
+
+    /// Every vehicle's counts on every channel so far, into `out` (cleared first): in
+    /// vehicle order, the channels in the order of the [`AgentLinkStats`] constants.
+    pub fn vehicle_stats(&self, out: &mut Vec<AgentLinkStats>) {
+        out.clear();
+        let channels = [
+            (&self.command_stats, AgentLinkStats::COMMAND),
+            (&self.beacon_stats, AgentLinkStats::BEACON),
+            (&self.own_state_stats, AgentLinkStats::OWN_STATE),
+            (&self.neighbour_state_stats, AgentLinkStats::NEIGHBOUR_STATE),
+        ];
+        for vehicle in 0..self.commands.len() {
+            for (stats, channel) in channels {
+                out.push(stats.vehicle_stats(vehicle, channel));
+            }
+        }
+    }
+
+    /// Whether the scenario has a `[comm]` table, so that what the links do is reported.
+    pub fn is_modelled(&self) -> bool {
+        self.modelled
     }
 
     /// With the state channels modelled: how long an agent keeps using a neighbour's
@@ -195,7 +273,7 @@ impl Network {
     pub fn send_own_state(&mut self, vehicle: usize, sent_ns: u64) -> Option<Fate> {
         let link = self.states.as_mut()?.own.get_mut(vehicle)?;
         let fate = link.send(sent_ns, None, self.radius_m);
-        self.own_state_stats.count(fate);
+        self.own_state_stats.count(vehicle, fate);
         Some(fate)
     }
 
@@ -211,7 +289,7 @@ impl Network {
         let states = self.states.as_mut()?;
         let link = states.neighbour.get_mut(from * states.count + to)?;
         let fate = link.send(sent_ns, Some(distance_m), self.radius_m);
-        self.neighbour_state_stats.count(fate);
+        self.neighbour_state_stats.count(to, fate);
         Some(fate)
     }
 
@@ -230,7 +308,7 @@ impl Network {
     pub fn send_command(&mut self, vehicle: u32, sent_ns: u64) -> Option<Fate> {
         let link = self.commands.get_mut(vehicle as usize)?;
         let fate = link.send(sent_ns, None, self.radius_m);
-        self.command_stats.count(fate);
+        self.command_stats.count(vehicle as usize, fate);
         Some(fate)
     }
 
@@ -249,7 +327,7 @@ impl Network {
         for (follower, link) in links {
             let d = distance(beacon.leader, *follower);
             let fate = link.send(beacon.sim_time_ns, Some(d), self.radius_m);
-            self.beacon_stats.count(fate);
+            self.beacon_stats.count(*follower as usize, fate);
             if let Fate::Delivered(due) = fate {
                 let copy = Beacon {
                     recipient: *follower,

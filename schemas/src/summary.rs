@@ -59,6 +59,26 @@ pub struct NetworkStats {
     pub neighbour_state: Option<ChannelStats>,
     /// Times the `[comm.failsafe]` acted on a vehicle.
     pub failsafes: u64,
+    /// Per vehicle and channel that carried anything for it: its commands, the beacons
+    /// and states addressed to it.
+    #[serde(default)]
+    pub vehicles: Vec<VehicleChannel>,
+}
+
+/// What one channel's links did for one vehicle over the run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VehicleChannel {
+    pub vehicle: u32,
+    /// `command`, `beacon`, `own_state` or `neighbour_state`.
+    pub channel: String,
+    pub sent: u64,
+    pub delivered: u64,
+    pub lost: u64,
+    pub rate_limited: u64,
+    pub blackout: u64,
+    /// Mean and largest age when the messages took effect, ns.
+    pub age_mean_ns: u64,
+    pub age_max_ns: u64,
 }
 
 /// One channel: what was handed to it and what became of it.

@@ -335,6 +335,38 @@ pub struct LinkStats {
     pub age: LatencyStats,
 }
 
+/// What one channel's links did for one vehicle so far: its commands sent, or the
+/// beacons and states addressed to it. Published as a slice (every vehicle, every
+/// channel) every [`AgentLinkStats::PERIOD_S`] of simulated time and with the final frame,
+/// in runs with `[comm]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
+#[type_name("swarm.v1.AgentLinkStats")]
+#[repr(C)]
+pub struct AgentLinkStats {
+    pub vehicle: u32,
+    /// [`AgentLinkStats::COMMAND`], `BEACON`, `OWN_STATE` or `NEIGHBOUR_STATE`.
+    pub channel: u32,
+    pub sent: u64,
+    pub delivered: u64,
+    pub lost: u64,
+    pub rate_limited: u64,
+    pub blackout: u64,
+    /// Mean and largest age of the delivered messages when they took effect, ns.
+    pub age_mean_ns: u64,
+    pub age_max_ns: u64,
+}
+
+impl AgentLinkStats {
+    pub const COMMAND: u32 = 0;
+    pub const BEACON: u32 = 1;
+    pub const OWN_STATE: u32 = 2;
+    pub const NEIGHBOUR_STATE: u32 = 3;
+    /// Channels, in the order of their constants.
+    pub const CHANNELS: [&'static str; 4] = ["command", "beacon", "own_state", "neighbour_state"];
+    /// How often the counts are published, simulated seconds.
+    pub const PERIOD_S: f64 = 0.1;
+}
+
 /// What the world counted over a whole run; published once, just before the final frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[type_name("swarm.v1.WorldStats")]

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use swarm_schemas::Scenario;
-use swarm_schemas::summary::Summary;
+use swarm_schemas::summary::{Summary, VehicleChannel};
 
 use std::time::Duration;
 
@@ -534,12 +534,16 @@ fn print_summary(s: &Summary, dir: &Path) -> std::io::Result<()> {
     }
     if let Some(n) = &s.network {
         let channels = [
-            ("commands", Some(&n.command)),
-            ("beacons", Some(&n.beacon)),
-            ("own states", n.own_state.as_ref()),
-            ("neighbour states", n.neighbour_state.as_ref()),
+            ("commands", "command", Some(&n.command)),
+            ("beacons", "beacon", Some(&n.beacon)),
+            ("own states", "own_state", n.own_state.as_ref()),
+            (
+                "neighbour states",
+                "neighbour_state",
+                n.neighbour_state.as_ref(),
+            ),
         ];
-        for (name, c) in channels {
+        for (name, key, c) in channels {
             let Some(c) = c.filter(|c| c.sent > 0) else {
                 continue;
             };
@@ -555,6 +559,23 @@ fn print_summary(s: &Summary, dir: &Path) -> std::io::Result<()> {
                 c.age_ns.p99 as f64 * 1e-6,
                 c.age_ns.max as f64 * 1e-6
             )?;
+            let delivered_share = |v: &&VehicleChannel| v.delivered as f64 / v.sent as f64;
+            let worst = n
+                .vehicles
+                .iter()
+                .filter(|v| v.channel == key && v.sent > 0)
+                .min_by(|a, b| delivered_share(a).total_cmp(&delivered_share(b)));
+            if let Some(w) = worst.filter(|w| w.delivered < w.sent) {
+                writeln!(
+                    out,
+                    "    worst vehicle {}: {} of {} delivered, age mean {:.2} ms, max {:.2} ms",
+                    w.vehicle,
+                    w.delivered,
+                    w.sent,
+                    w.age_mean_ns as f64 * 1e-6,
+                    w.age_max_ns as f64 * 1e-6
+                )?;
+            }
         }
         if n.failsafes > 0 {
             writeln!(out, "  the command failsafe acted {} times", n.failsafes)?;

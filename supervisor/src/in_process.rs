@@ -14,7 +14,7 @@ use swarm_agent::sensing::Perception;
 use swarm_network::Network;
 use swarm_schemas::Scenario;
 use swarm_schemas::summary::Summary;
-use swarm_schemas::wire::{AppliedCommand, FrameHeader, VehicleState, WorldEvent};
+use swarm_schemas::wire::{AgentLinkStats, AppliedCommand, FrameHeader, VehicleState, WorldEvent};
 use swarm_world::{Clock, Frame, Scheduler, Transport, Uplink, World};
 
 use crate::progress::Progress;
@@ -48,6 +48,7 @@ pub fn run(scenario: &Scenario, progress: &mut dyn Progress) -> Summary {
         commands_rejected: world.rejected_commands(),
         comm: None,
         world_stats: Some(stats),
+        links: &loopback.links,
         outcomes: vec!["completed".to_owned(); scenario.fleet.count],
         wall_time_s: started.elapsed().as_secs_f64(),
     })
@@ -63,6 +64,8 @@ struct Loopback<'a> {
     safety: SafetyMonitor,
     progress: &'a mut dyn Progress,
     last_frame: Vec<VehicleState>,
+    /// The newest per-vehicle link counts.
+    links: Vec<AgentLinkStats>,
     ticks: u64,
     report_every: u64,
 }
@@ -80,6 +83,7 @@ impl<'a> Loopback<'a> {
             safety: SafetyMonitor::for_scenario(scenario),
             progress,
             last_frame: Vec::with_capacity(count),
+            links: Vec::new(),
             ticks,
             report_every: (ticks / 100).max(1),
         }
@@ -143,6 +147,16 @@ impl Transport for Loopback<'_> {
         _header: &FrameHeader,
         _applied: &[AppliedCommand],
     ) -> Result<(), Infallible> {
+        Ok(())
+    }
+
+    fn publish_link_stats(
+        &mut self,
+        _header: &FrameHeader,
+        stats: &[AgentLinkStats],
+    ) -> Result<(), Infallible> {
+        self.links.clear();
+        self.links.extend_from_slice(stats);
         Ok(())
     }
 

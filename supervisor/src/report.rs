@@ -9,9 +9,11 @@ use swarm_schemas::Scenario;
 use swarm_schemas::scenario::Role;
 use swarm_schemas::summary::{
     AgentOutcome, ChannelStats, CommStats, ErrorStats, FinalState, MaxStat, NetworkStats,
-    Percentiles, Summary,
+    Percentiles, Summary, VehicleChannel,
 };
-use swarm_schemas::wire::{FrameHeader, LatencyStats, LinkStats, VehicleState, WorldStats};
+use swarm_schemas::wire::{
+    AgentLinkStats, FrameHeader, LatencyStats, LinkStats, VehicleState, WorldStats,
+};
 
 use crate::safety::SafetyMonitor;
 
@@ -30,6 +32,8 @@ pub struct RunRecord<'a> {
     pub comm: Option<CommStats>,
     /// The world's counts; the network's part is reported for scenarios with `[comm]`.
     pub world_stats: Option<WorldStats>,
+    /// The newest per-vehicle link counts (runs with `[comm]`).
+    pub links: &'a [AgentLinkStats],
     /// Per vehicle: `completed` or what happened to its agent.
     pub outcomes: Vec<String>,
     pub wall_time_s: f64,
@@ -144,6 +148,12 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
                 own_state: states.then(|| channel(&w.own_state_link)),
                 neighbour_state: states.then(|| channel(&w.neighbour_state_link)),
                 failsafes: w.failsafes,
+                vehicles: record
+                    .links
+                    .iter()
+                    .filter(|l| l.sent > 0)
+                    .map(vehicle_channel)
+                    .collect(),
             }),
         agents,
     }
@@ -175,6 +185,22 @@ pub fn percentiles(l: &LatencyStats) -> Percentiles {
         p50: l.p50_ns,
         p99: l.p99_ns,
         max: l.max_ns,
+    }
+}
+
+fn vehicle_channel(l: &AgentLinkStats) -> VehicleChannel {
+    VehicleChannel {
+        vehicle: l.vehicle,
+        channel: AgentLinkStats::CHANNELS
+            .get(l.channel as usize)
+            .map_or_else(|| format!("channel {}", l.channel), |c| (*c).to_owned()),
+        sent: l.sent,
+        delivered: l.delivered,
+        lost: l.lost,
+        rate_limited: l.rate_limited,
+        blackout: l.blackout,
+        age_mean_ns: l.age_mean_ns,
+        age_max_ns: l.age_max_ns,
     }
 }
 

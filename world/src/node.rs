@@ -17,8 +17,8 @@ use swarm_schemas::services::{
     termination_requested,
 };
 use swarm_schemas::wire::{
-    AppliedCommand, Beacon, Command, FrameHeader, StateDelivery, VehicleTruth, WorldEvent,
-    WorldStats,
+    AgentLinkStats, AppliedCommand, Beacon, Command, FrameHeader, StateDelivery, VehicleTruth,
+    WorldEvent, WorldStats,
 };
 
 use swarm_network::Network;
@@ -168,6 +168,7 @@ struct IpcTransport<'a> {
     delivered_beacons: TickPublisher<Beacon>,
     truth: TickPublisher<VehicleTruth>,
     applied: TickPublisher<AppliedCommand>,
+    link_stats: TickPublisher<AgentLinkStats>,
     commands: TopicSubscriber<Command>,
     beacons: TopicSubscriber<Beacon>,
     command_ready: EventListener,
@@ -202,6 +203,7 @@ impl<'a> IpcTransport<'a> {
             delivered_beacons: services.delivered_beacon_publisher(stall).map_err(setup)?,
             truth: services.truth_publisher(stall).map_err(setup)?,
             applied: services.applied_commands_publisher(stall).map_err(setup)?,
+            link_stats: services.link_stats_publisher(stall).map_err(setup)?,
             commands: services.command_subscriber().map_err(setup)?,
             beacons: services.beacon_subscriber().map_err(setup)?,
             command_ready: services.command_ready_listener().map_err(setup)?,
@@ -271,6 +273,7 @@ impl<'a> IpcTransport<'a> {
         self.connect_port(&self.delivered_beacons, &services.delivered_beacons)?;
         self.connect_port(&self.truth, &services.truth)?;
         self.connect_port(&self.applied, &services.applied_commands)?;
+        self.connect_port(&self.link_stats, &services.link_stats)?;
         self.connect_port(&self.commands, &services.command)?;
         self.connect_port(&self.beacons, &services.beacon)?;
         self.connect_port(&self.events, &services.world_events)?;
@@ -423,6 +426,17 @@ impl Transport for IpcTransport<'_> {
             }
         }
         Ok(())
+    }
+
+    fn publish_link_stats(
+        &mut self,
+        header: &FrameHeader,
+        stats: &[AgentLinkStats],
+    ) -> Result<(), WorldError> {
+        match services::send_slice(&self.link_stats, header, stats) {
+            Ok(()) => Ok(()),
+            Err(e) => Err(self.send_failure(&self.services.link_stats, e)),
+        }
     }
 
     /// A signal, or the supervisor's `shutdown` before the end.

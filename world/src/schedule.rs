@@ -37,8 +37,8 @@ use std::time::{Duration, Instant};
 
 use swarm_network::{Histogram, Network};
 use swarm_schemas::wire::{
-    AppliedCommand, Beacon, Command, FrameHeader, VehicleState, VehicleTruth, WorldEvent,
-    WorldEventKind, WorldStats,
+    AgentLinkStats, AppliedCommand, Beacon, Command, FrameHeader, VehicleState, VehicleTruth,
+    WorldEvent, WorldEventKind, WorldStats,
 };
 
 use crate::command::CommandRejected;
@@ -95,6 +95,10 @@ pub struct Scheduler {
     /// Commands read while looking for beacons, before the frame they meet.
     held_back: VecDeque<Command>,
     applied: Vec<AppliedCommand>,
+    /// With `[comm]`: ticks between publications of the per-vehicle link counts, and
+    /// their buffer.
+    link_stats_every: Option<u64>,
+    link_stats: Vec<AgentLinkStats>,
     truth: Vec<VehicleTruth>,
     lockstep_latency: Histogram,
     command_age: Histogram,
@@ -107,6 +111,10 @@ impl Scheduler {
     pub fn new(world: World, network: Network, ticks: u64, clock: Clock) -> Scheduler {
         let count = world.vehicle_count();
         let states = states::StateChannels::new(network.neighbour_timeout_s().is_some(), count);
+        let period_s = world.control_period_ns() as f64 * 1e-9;
+        let link_stats_every = network
+            .is_modelled()
+            .then(|| ((AgentLinkStats::PERIOD_S / period_s).round() as u64).max(1));
         Scheduler {
             clock,
             ticks,
@@ -131,6 +139,12 @@ impl Scheduler {
             failsafes: 0,
             held_back: VecDeque::with_capacity(count),
             applied: Vec::with_capacity(2 * count),
+            link_stats_every,
+            link_stats: Vec::with_capacity(if link_stats_every.is_some() {
+                4 * count
+            } else {
+                0
+            }),
             truth: Vec::with_capacity(if world.has_truth() { count } else { 0 }),
             lockstep_latency: Histogram::new(),
             command_age: Histogram::new(),
@@ -180,6 +194,9 @@ impl Scheduler {
         announce: impl FnOnce(&mut T, &WorldStats) -> Result<(), T::Error>,
     ) -> Result<WorldStats, T::Error> {
         let header = self.prepare_frame(transport, FrameHeader::FINAL)?;
+        if self.link_stats_every.is_some() {
+            self.publish_link_stats(transport)?;
+        }
         let stats = self.stats();
         announce(transport, &stats)?;
         self.send_frame(transport, header)?;
@@ -422,12 +439,23 @@ impl Scheduler {
         )
     }
 
-    /// Hands the log what the tick applied, then integrates it.
+    /// Hands the log what the tick applied (and now and then the link counts), then
+    /// integrates it.
     fn step<T: Transport>(&mut self, transport: &mut T) -> Result<(), T::Error> {
         transport.publish_applied(&self.world.header(), &self.applied)?;
         self.applied.clear();
+        if let Some(every) = self.link_stats_every
+            && (self.world.tick() + 1).is_multiple_of(every)
+        {
+            self.publish_link_stats(transport)?;
+        }
         self.world.step();
         Ok(())
+    }
+
+    fn publish_link_stats<T: Transport>(&mut self, transport: &mut T) -> Result<(), T::Error> {
+        self.network.vehicle_stats(&mut self.link_stats);
+        transport.publish_link_stats(&self.world.header(), &self.link_stats)
     }
 
     /// Publishes the current frame with the beacons due by its time.
@@ -464,7 +492,7 @@ impl Scheduler {
         let _: Result<(), ()> =
             self.beacons_in_flight
                 .take_due(header.sim_time_ns, |sent, beacon| {
-                    stats.delivered(sent, header.sim_time_ns);
+                    stats.delivered(beacon.recipient as usize, sent, header.sim_time_ns);
                     delivered.push(beacon);
                     Ok(())
                 });

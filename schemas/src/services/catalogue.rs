@@ -10,8 +10,8 @@ use iceoryx2::service::port_factory::{event, publish_subscribe};
 use super::error::{cause, open_error};
 use super::{Ipc, RunId, ServiceError, qos};
 use crate::wire::{
-    AppliedCommand, Beacon, Command, FrameHeader, StateDelivery, Telemetry, VehicleState,
-    VehicleTruth, WorldEvent, WorldStats,
+    AgentLinkStats, AppliedCommand, Beacon, Command, FrameHeader, StateDelivery, Telemetry,
+    VehicleState, VehicleTruth, WorldEvent, WorldStats,
 };
 
 /// A service of per-tick slices with the tick's [`FrameHeader`]: `frame`,
@@ -42,6 +42,8 @@ pub struct Services {
     pub applied_commands: TickService<AppliedCommand>,
     /// The world's truth at each frame, to the log (scenarios with `[truth]`).
     pub truth: TickService<VehicleTruth>,
+    /// What the links did for each vehicle so far, to the log (scenarios with `[comm]`).
+    pub link_stats: TickService<AgentLinkStats>,
     pub command_ready: EventService,
     pub telemetry: TopicService<Telemetry>,
     pub world_events: TopicService<WorldEvent>,
@@ -65,6 +67,7 @@ impl Services {
         let frame = tick_service(node, run, "frame", vehicles + 1 + qos::SPARE, nodes)?;
         let applied_commands = tick_service(node, run, "applied-commands", 1 + qos::SPARE, nodes)?;
         let truth = tick_service(node, run, "truth", 1 + qos::SPARE, nodes)?;
+        let link_stats = tick_service(node, run, "link-stats", 1 + qos::SPARE, nodes)?;
         let command = topic::<Command>(
             node,
             run,
@@ -134,6 +137,7 @@ impl Services {
             delivered_beacons,
             applied_commands,
             truth,
+            link_stats,
             command_ready: event_service(
                 node,
                 run,

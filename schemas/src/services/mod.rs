@@ -19,6 +19,7 @@
 //! | `delivered-states-<id>` | `[StateDelivery]` + `FrameHeader` | world        | agent `id`           |
 //! | `applied-commands` | `[AppliedCommand]` + `FrameHeader`   | world          | supervisor           |
 //! | `truth`          | `[VehicleTruth]` + `FrameHeader`       | world          | supervisor           |
+//! | `link-stats`     | `[AgentLinkStats]` + `FrameHeader`     | world          | supervisor           |
 //! | `telemetry`      | `Telemetry`                            | every agent    | supervisor           |
 //! | `world-events`   | `WorldEvent`                           | world          | supervisor           |
 //! | `world-stats`    | `WorldStats`, once per run             | world          | supervisor           |

@@ -21,8 +21,8 @@ use super::{
     termination_requested,
 };
 use crate::wire::{
-    AppliedCommand, Beacon, Command, FrameHeader, StateDelivery, Telemetry, VehicleState,
-    VehicleTruth, WorldEvent, WorldStats,
+    AgentLinkStats, AppliedCommand, Beacon, Command, FrameHeader, StateDelivery, Telemetry,
+    VehicleState, VehicleTruth, WorldEvent, WorldStats,
 };
 
 /// The world's publisher of per-tick slices.
@@ -165,6 +165,21 @@ impl Services {
         stall: Duration,
     ) -> Result<TickPublisher<VehicleTruth>, ServiceError> {
         tick_publisher(&self.truth, self.vehicles, stall)
+    }
+
+    /// The world's publisher of the per-vehicle link counts: slices of one entry per
+    /// vehicle and channel; blocks for a full reader, up to `stall`.
+    pub fn link_stats_publisher(
+        &self,
+        stall: Duration,
+    ) -> Result<TickPublisher<AgentLinkStats>, ServiceError> {
+        let len = AgentLinkStats::CHANNELS.len() * self.vehicles;
+        tick_publisher(&self.link_stats, len, stall)
+    }
+
+    /// The supervisor's subscriber to the per-vehicle link counts.
+    pub fn link_stats_subscriber(&self) -> Result<TickSubscriber<AgentLinkStats>, ServiceError> {
+        tick_subscriber(&self.link_stats, SUPERVISOR_PORT)
     }
 
     /// The supervisor's subscriber to the world's truth.

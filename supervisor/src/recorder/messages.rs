@@ -149,6 +149,47 @@ pub(super) struct TruthMessage<'a> {
     pub vehicles: &'a [swarm_schemas::wire::VehicleTruth],
 }
 
+/// `/comm`: what the network layer's links did for each vehicle so far.
+#[derive(Serialize)]
+pub(super) struct CommMessage {
+    pub tick: u64,
+    pub links: Vec<LinkCounts>,
+}
+
+/// One vehicle's counts on one channel.
+#[derive(Serialize)]
+pub(super) struct LinkCounts {
+    pub vehicle: u32,
+    pub channel: &'static str,
+    pub sent: u64,
+    pub delivered: u64,
+    pub lost: u64,
+    pub rate_limited: u64,
+    pub blackout: u64,
+    pub age_mean_ms: f64,
+    pub age_max_ms: f64,
+}
+
+impl From<&swarm_schemas::wire::AgentLinkStats> for LinkCounts {
+    fn from(l: &swarm_schemas::wire::AgentLinkStats) -> LinkCounts {
+        let channels = swarm_schemas::wire::AgentLinkStats::CHANNELS;
+        LinkCounts {
+            vehicle: l.vehicle,
+            channel: channels
+                .get(l.channel as usize)
+                .copied()
+                .unwrap_or("unknown"),
+            sent: l.sent,
+            delivered: l.delivered,
+            lost: l.lost,
+            rate_limited: l.rate_limited,
+            blackout: l.blackout,
+            age_mean_ms: l.age_mean_ns as f64 * 1e-6,
+            age_max_ms: l.age_max_ns as f64 * 1e-6,
+        }
+    }
+}
+
 /// `/safety`: the supervisor's measurement of one frame.
 #[derive(Serialize)]
 pub(super) struct SafetyMessage {
@@ -302,6 +343,37 @@ pub(super) fn truth_schema() -> Value {
         json!({
             "tick": unsigned("Control tick"),
             "vehicles": { "type": "array", "items": vehicle, "description": "In vehicle order" },
+        }),
+    )
+}
+
+/// Schema of `/comm` (`swarm.Comm`).
+pub(super) fn comm_schema() -> Value {
+    let link = object(
+        "swarm.LinkCounts",
+        "What one channel's links did for one vehicle since the start: its commands, or the beacons and states addressed to it",
+        json!({
+            "vehicle": unsigned("Vehicle id"),
+            "channel": {
+                "type": "string",
+                "enum": ["command", "beacon", "own_state", "neighbour_state", "unknown"],
+                "description": "The network layer's channel",
+            },
+            "sent": unsigned("Messages handed to the links"),
+            "delivered": unsigned("Messages that took effect"),
+            "lost": unsigned("Lost at random (loss, bursts, range)"),
+            "rate_limited": unsigned("Not sent: above the link's rate"),
+            "blackout": unsigned("Sent inside a blackout"),
+            "age_mean_ms": { "type": "number", "description": "Mean age of the delivered messages when they took effect, ms" },
+            "age_max_ms": { "type": "number", "description": "Largest such age, ms" },
+        }),
+    );
+    object(
+        "swarm.Comm",
+        "The network layer's counts per vehicle and channel, every 0.1 s of simulated time and at the end (runs with [comm])",
+        json!({
+            "tick": unsigned("Control tick"),
+            "links": { "type": "array", "items": link, "description": "By vehicle, then channel" },
         }),
     )
 }

@@ -3,7 +3,7 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 use swarm_schemas::Scenario;
-use swarm_schemas::wire::{Beacon, Command, FrameHeader, Telemetry, VehicleState};
+use swarm_schemas::wire::{AgentLinkStats, Beacon, Command, FrameHeader, Telemetry, VehicleState};
 
 use super::*;
 
@@ -91,6 +91,20 @@ fn record_run(dir: &Path, frames: u64) -> Written {
             })
             .collect();
         rec.truth(&header, &truth).unwrap();
+        let links: Vec<AgentLinkStats> = states
+            .iter()
+            .map(|s| AgentLinkStats {
+                vehicle: s.id,
+                channel: AgentLinkStats::COMMAND,
+                sent: k + 1,
+                delivered: k,
+                lost: 1,
+                age_mean_ns: 2_000_000,
+                age_max_ns: 4_000_000,
+                ..AgentLinkStats::default()
+            })
+            .collect();
+        rec.comm(&header, &links).unwrap();
         if header.is_final() {
             continue;
         }

@@ -16,11 +16,12 @@ pub enum Topic {
     Scene,
     Truth,
     Beacon,
+    Comm,
 }
 
 impl Topic {
     /// Every channel, in the order the file declares them.
-    pub const ALL: [Topic; 10] = [
+    pub const ALL: [Topic; 11] = [
         Topic::Frame,
         Topic::Tf,
         Topic::Safety,
@@ -31,6 +32,7 @@ impl Topic {
         Topic::Scene,
         Topic::Truth,
         Topic::Beacon,
+        Topic::Comm,
     ];
 
     /// The MCAP topic, e.g. `/frame`.
@@ -46,6 +48,7 @@ impl Topic {
             Topic::Scene => "/scene",
             Topic::Truth => "/truth",
             Topic::Beacon => "/beacon",
+            Topic::Comm => "/comm",
         }
     }
 
@@ -62,6 +65,7 @@ impl Topic {
             Topic::Scene => "foxglove.SceneUpdate",
             Topic::Truth => "swarm.Truth",
             Topic::Beacon => "swarm.Beacon",
+            Topic::Comm => "swarm.Comm",
         }
     }
 
@@ -78,6 +82,7 @@ impl Topic {
             Topic::Scene => foxglove::scene_update_schema(),
             Topic::Truth => messages::truth_schema(),
             Topic::Beacon => messages::beacon_schema(),
+            Topic::Comm => messages::comm_schema(),
         }
     }
 

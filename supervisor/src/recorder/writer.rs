@@ -246,6 +246,19 @@ impl Recorder {
         self.write(Topic::Truth, header.sim_time_ns, &message)
     }
 
+    /// Records what the links did for each vehicle so far on `/comm`.
+    pub fn comm(
+        &mut self,
+        header: &FrameHeader,
+        links: &[swarm_schemas::wire::AgentLinkStats],
+    ) -> Result<(), RecordError> {
+        let message = messages::CommMessage {
+            tick: header.tick,
+            links: links.iter().map(messages::LinkCounts::from).collect(),
+        };
+        self.write(Topic::Comm, header.sim_time_ns, &message)
+    }
+
     /// Ends the current chunk and flushes it to the file, so that everything recorded so
     /// far survives even a process that is killed outright.
     pub fn flush(&mut self) -> Result<(), RecordError> {

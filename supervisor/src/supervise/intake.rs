@@ -8,8 +8,8 @@ use swarm_schemas::services::{
     TickSubscriber, TopicSubscriber, ZeroCopySend,
 };
 use swarm_schemas::wire::{
-    AppliedCommand, Beacon, FrameHeader, Telemetry, VehicleState, VehicleTruth, WorldEvent,
-    WorldEventKind, WorldStats,
+    AgentLinkStats, AppliedCommand, Beacon, FrameHeader, Telemetry, VehicleState, VehicleTruth,
+    WorldEvent, WorldEventKind, WorldStats,
 };
 
 use super::RunError;
@@ -23,6 +23,7 @@ pub(super) struct Ports {
     pub(super) frame_ready: EventListener,
     applied: TickSubscriber<AppliedCommand>,
     truth: TickSubscriber<VehicleTruth>,
+    link_stats: TickSubscriber<AgentLinkStats>,
     beacons: TickSubscriber<Beacon>,
     telemetry: TopicSubscriber<Telemetry>,
     events: TopicSubscriber<WorldEvent>,
@@ -34,6 +35,7 @@ impl Ports {
         Ok(Ports {
             applied: services.applied_commands_subscriber()?,
             truth: services.truth_subscriber()?,
+            link_stats: services.link_stats_subscriber()?,
             beacons: services.delivered_beacon_subscriber(FrameReader::Supervisor)?,
             telemetry: services.telemetry_subscriber()?,
             events: services.world_event_subscriber()?,
@@ -60,6 +62,9 @@ pub(super) struct Observed {
     /// recorded in tick order with the frames, so log times never go back.
     pub(super) held_truth: Option<TickSample<VehicleTruth>>,
     pub(super) held_applied: Option<TickSample<AppliedCommand>>,
+    pub(super) held_links: Option<TickSample<AgentLinkStats>>,
+    /// The newest per-vehicle link counts (runs with `[comm]`).
+    pub(super) links: Vec<AgentLinkStats>,
 }
 
 impl Observed {
@@ -76,6 +81,8 @@ impl Observed {
             lost_at: vec![None; count],
             held_truth: None,
             held_applied: None,
+            held_links: None,
+            links: Vec::new(),
         }
     }
 }
@@ -121,10 +128,12 @@ pub(super) fn drain(
         observed.frames += 1;
         frames += 1;
         record_applied(ports, recorder, observed, header.tick)?;
+        record_links(ports, recorder, observed, header.tick)?;
     }
     let last = observed.last_header.tick;
     record_truth(ports, recorder, observed, last)?;
     record_applied(ports, recorder, observed, last)?;
+    record_links(ports, recorder, observed, last)?;
     let time = observed.last_header.sim_time_ns;
     while let Some(t) = ports.telemetry.receive().map_err(received("telemetry"))? {
         recorder.telemetry(time, t.payload())?;
@@ -199,6 +208,26 @@ fn record_applied(
         for applied in sample.payload() {
             recorder.command(applied.applied_time_ns, &applied.command)?;
         }
+    }
+    Ok(())
+}
+
+/// Records the link counts published in every tick up to `tick`, keeping the newest.
+fn record_links(
+    ports: &Ports,
+    recorder: &mut Recorder,
+    observed: &mut Observed,
+    tick: u64,
+) -> Result<(), RunError> {
+    while let Some(sample) = next_through(
+        "link-stats",
+        &ports.link_stats,
+        &mut observed.held_links,
+        tick,
+    )? {
+        recorder.comm(sample.user_header(), sample.payload())?;
+        observed.links.clear();
+        observed.links.extend_from_slice(sample.payload());
     }
     Ok(())
 }

@@ -199,6 +199,19 @@ fn delayed_and_lost_neighbour_states_are_counted_and_change_the_run() {
     let a = in_process::run(&s, &mut ());
     let b = in_process::run(&s, &mut ());
     assert_eq!(a.agents, b.agents);
+    let network = a.network.clone().unwrap();
+    // The per-vehicle counts add up to the channel's.
+    let of = |channel: &'static str| {
+        network
+            .vehicles
+            .iter()
+            .filter(move |v| v.channel == channel)
+    };
+    let (sent, lost) = of("neighbour_state").fold((0, 0), |(s, l), v| (s + v.sent, l + v.lost));
+    let states = network.neighbour_state.as_ref().unwrap();
+    assert_eq!((sent, lost), (states.sent, states.lost));
+    assert_eq!(of("command").count(), s.fleet.count);
+    assert!(of("neighbour_state").all(|v| v.age_mean_ns >= 20_000_000));
     let n = a.network.unwrap().neighbour_state.unwrap();
     let (sent, lost) = (n.sent as f64, n.lost as f64);
     // Four standard deviations of a binomial count.

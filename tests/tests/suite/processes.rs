@@ -344,6 +344,9 @@ fn comm_model_across_processes_equals_in_process() {
     assert_eq!(network, in_process);
     assert!(network.command.lost > 0 && network.beacon.lost > 0);
     assert!(network.beacon.age_ns.p50 >= 4_000_000);
+    // The per-vehicle counts on /comm: every 0.1 s of simulated time and at the end.
+    let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
+    assert_eq!(mcap.count(Topic::Comm), 3_000 / 100 + 1);
     no_process_left(dir.path());
 }
 

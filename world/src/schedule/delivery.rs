@@ -39,7 +39,8 @@ impl Scheduler {
         let mut due = std::mem::replace(&mut self.commands_in_flight, InFlight::with_capacity(0));
         let result = due.take_due(now, |sent, command| {
             if self.apply(transport, &command, now)? {
-                self.network.command_stats.delivered(sent, now);
+                let vehicle = command.id as usize;
+                self.network.command_stats.delivered(vehicle, sent, now);
                 if let Some(period_ns) = period_ns {
                     let age = now.saturating_sub(command.tick * period_ns);
                     self.command_age.record(age);

@@ -71,8 +71,8 @@ impl StateChannels {
             } else {
                 &mut *neighbour_stats
             };
-            stats.delivered(sent_ns, now_ns);
             let (to, from) = (to as usize, state.id as usize);
+            stats.delivered(to, sent_ns, now_ns);
             let delivery = StateDelivery { sent_ns, state };
             match slot[to * count + from] {
                 0 => {

@@ -4,8 +4,8 @@
 use std::time::Duration;
 
 use swarm_schemas::wire::{
-    AppliedCommand, Beacon, Command, FrameHeader, StateDelivery, VehicleState, VehicleTruth,
-    WorldEvent,
+    AgentLinkStats, AppliedCommand, Beacon, Command, FrameHeader, StateDelivery, VehicleState,
+    VehicleTruth, WorldEvent,
 };
 
 /// How the world keeps time.
@@ -49,6 +49,14 @@ pub trait Transport {
         &mut self,
         header: &FrameHeader,
         applied: &[AppliedCommand],
+    ) -> Result<(), Self::Error>;
+
+    /// What the links did for each vehicle so far (runs with `[comm]`, every
+    /// [`AgentLinkStats::PERIOD_S`] and at the end): for the log.
+    fn publish_link_stats(
+        &mut self,
+        header: &FrameHeader,
+        stats: &[AgentLinkStats],
     ) -> Result<(), Self::Error>;
 
     /// Fails when the run is to end early (a signal, a stop from the supervisor);
