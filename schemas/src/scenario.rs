@@ -11,6 +11,7 @@ mod attitude_loop;
 mod avoidance;
 pub mod comm;
 mod controller;
+mod crash;
 mod error;
 mod expect;
 mod fleet;
@@ -36,6 +37,7 @@ pub use avoidance::{AvoidanceSpec, SensingSpec, TwoSided};
 pub use controller::{
     C1Gains, C2Gains, C2Observers, C3Gains, C5Gains, Ch3QuaternionGains, ControllerSpec,
 };
+pub use crash::CrashRule;
 pub use error::{Problem, ScenarioError};
 pub use expect::Expect;
 pub use fleet::{Fleet, PointMassParams, QuadrotorParams, RotorParams, StartLayout, VehicleModel};
@@ -79,6 +81,10 @@ pub struct Scenario {
     /// perfect links.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub comm: Option<comm::Comm>,
+    /// When the world counts a vehicle as crashed (module `crash`); absent: the
+    /// [`CrashRule`] defaults.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crash: Option<CrashRule>,
 }
 
 impl Scenario {
@@ -159,6 +165,11 @@ impl Scenario {
                     .map(|k| (g, Role::Follower(k)))
             }
         })
+    }
+
+    /// The scenario's crash rule, its defaults where it sets none.
+    pub fn crash_rule(&self) -> CrashRule {
+        self.crash.unwrap_or_default()
     }
 
     /// Start position of every vehicle, in vehicle order.

@@ -7,6 +7,7 @@ mod adaptation;
 mod attitude_loop;
 mod avoidance;
 mod controller;
+mod crash;
 mod expect;
 mod fleet;
 mod leader_follower;
@@ -36,6 +37,9 @@ pub(super) fn check(s: &Scenario) -> Vec<Problem> {
     }
     if let Some(comm) = &s.comm {
         c.problems.extend(super::comm::check(comm, s));
+    }
+    if let Some(rule) = &s.crash {
+        crash::check_crash(&mut c, s, rule);
     }
     expect::check_expect(&mut c, s);
     c.problems
