@@ -291,6 +291,51 @@ impl WorldEvent {
     pub const REJECTED_FUTURE_TICK: f64 = 4.0;
 }
 
+/// Why the world counts a vehicle as crashed, in a [`Crash`]. A plain integer, like
+/// [`CommandKind`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ZeroCopySend)]
+#[type_name("swarm.v1.CrashCause")]
+#[repr(C)]
+pub struct CrashCause(pub u32);
+
+impl CrashCause {
+    /// It touched the ground faster than the scenario's landing speed.
+    pub const GROUND_IMPACT: CrashCause = CrashCause(1);
+    /// It tipped past 90°: its thrust axis pointed below the horizon.
+    pub const TIPPED: CrashCause = CrashCause(2);
+    /// It left the world's bounds.
+    pub const OUT_OF_BOUNDS: CrashCause = CrashCause(3);
+
+    /// Its name in the summary and the log: `ground_impact`, `tipped`, `out_of_bounds`.
+    pub fn name(self) -> &'static str {
+        match self {
+            CrashCause::GROUND_IMPACT => "ground_impact",
+            CrashCause::TIPPED => "tipped",
+            CrashCause::OUT_OF_BOUNDS => "out_of_bounds",
+            _ => "unknown",
+        }
+    }
+}
+
+/// The first crash of one vehicle, as the world found it after a physics step. The
+/// world goes on simulating the vehicle as before; only this first crash is reported.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[type_name("swarm.v1.Crash")]
+#[repr(C)]
+pub struct Crash {
+    /// The first frame that shows it: the end of the control period it happened in.
+    pub tick: u64,
+    /// End of the physics step that found it (at most the frame's time).
+    pub sim_time_ns: SimTimeNs,
+    /// Where the vehicle was then (NED), m; for a ground impact, where it hit.
+    pub position: [f64; 3],
+    /// For a ground impact, the downward speed at contact; otherwise the vehicle's speed,
+    /// m/s.
+    pub speed_m_s: f64,
+    pub id: u32,
+    pub cause: CrashCause,
+}
+
 /// Count and percentiles of one latency, in nanoseconds (wall or simulated, as the field
 /// that holds it says). Percentiles come from a log-linear histogram and are exact below
 /// 64 ns and within 1/32 above; `max_ns` is exact. All zero when `count` is zero.

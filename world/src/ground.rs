@@ -4,16 +4,21 @@
 //! ground is put back on it, and its downward and horizontal velocity are zeroed, so it
 //! neither sinks nor slides. There is no bounce, friction model or contact torque; the
 //! attitude and angular velocity are left to the rigid-body dynamics. That is enough for
-//! the thesis scenarios, which take off from the ground and never land.
+//! the thesis scenarios, which take off from the ground and never land. How fast a body
+//! met the ground is what decides a crash (module `crash`).
 
 use nalgebra::Vector3;
 
 /// Puts a body found below the ground back on it at rest, keeping only an upward
-/// velocity.
-pub fn rest_on_ground(position: &mut Vector3<f64>, velocity: &mut Vector3<f64>) {
+/// velocity. Returns the downward speed it had (m/s), 0 if it was not below the ground.
+pub fn rest_on_ground(position: &mut Vector3<f64>, velocity: &mut Vector3<f64>) -> f64 {
     if position.z > 0.0 {
+        let impact = velocity.z.max(0.0);
         position.z = 0.0;
         *velocity = Vector3::new(0.0, 0.0, velocity.z.min(0.0));
+        impact
+    } else {
+        0.0
     }
 }
 
@@ -24,7 +29,7 @@ mod tests {
     #[test]
     fn airborne_body_is_untouched() {
         let (mut p, mut v) = (Vector3::new(1.0, 2.0, -0.5), Vector3::new(1.0, 0.0, 3.0));
-        rest_on_ground(&mut p, &mut v);
+        assert_eq!(rest_on_ground(&mut p, &mut v), 0.0);
         assert_eq!(
             (p, v),
             (Vector3::new(1.0, 2.0, -0.5), Vector3::new(1.0, 0.0, 3.0))
@@ -34,7 +39,7 @@ mod tests {
     #[test]
     fn body_below_ground_rests_on_it_without_sliding() {
         let (mut p, mut v) = (Vector3::new(1.0, 2.0, 0.01), Vector3::new(1.0, -2.0, 3.0));
-        rest_on_ground(&mut p, &mut v);
+        assert_eq!(rest_on_ground(&mut p, &mut v), 3.0);
         assert_eq!((p, v), (Vector3::new(1.0, 2.0, 0.0), Vector3::zeros()));
     }
 }

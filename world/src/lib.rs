@@ -9,6 +9,7 @@
 
 pub mod command;
 pub mod convert;
+pub mod crash;
 pub mod dynamics;
 pub mod ground;
 mod in_flight;

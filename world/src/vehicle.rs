@@ -2,9 +2,10 @@
 //! advances by one physics step.
 
 use nalgebra::Vector3;
-use swarm_schemas::scenario::VehicleModel;
-use swarm_schemas::wire::{Command, CommandKind, VehicleState};
+use swarm_schemas::scenario::{CrashRule, VehicleModel};
+use swarm_schemas::wire::{Command, CommandKind, CrashCause, VehicleState};
 
+use crate::crash;
 use crate::dynamics::point_mass::{self, PointMassState};
 use crate::dynamics::quadrotor::{self, QuadrotorState, RigidBody, ThrustTorque};
 use crate::dynamics::rotor_model::{RotorModel, Rotors};
@@ -108,11 +109,41 @@ impl Vehicle {
     }
 
     /// Advances one physics step of `h` seconds from time `t`; `index` is the vehicle's
-    /// place in the fleet, for its perturbations.
-    pub fn step(&mut self, index: usize, t: f64, h: f64, perturbations: &dyn Perturbations) {
+    /// place in the fleet, for its perturbations. Returns the downward speed with which
+    /// it met the ground in the step, 0 if it did not.
+    pub fn step(&mut self, index: usize, t: f64, h: f64, perturbations: &dyn Perturbations) -> f64 {
         match self {
             Vehicle::Quadrotor(q) => q.step(index, t, h, perturbations),
             Vehicle::PointMass(p) => p.step(index, t, h, perturbations),
+        }
+    }
+
+    /// Whether the step just taken, which met the ground at `impact_m_s`, crashed the
+    /// vehicle by `rule` ([`crash::judge`]).
+    pub fn crash(&self, rule: &CrashRule, impact_m_s: f64) -> Option<(CrashCause, f64)> {
+        match self {
+            Vehicle::Quadrotor(q) => {
+                let s = &q.state;
+                crash::judge(
+                    rule,
+                    impact_m_s,
+                    &s.position,
+                    &s.velocity,
+                    Some(&s.attitude),
+                )
+            }
+            Vehicle::PointMass(p) => {
+                let s = &p.state;
+                crash::judge(rule, impact_m_s, &s.position, &s.velocity, None)
+            }
+        }
+    }
+
+    /// Earth-frame (NED) position, m.
+    pub fn position(&self) -> Vector3<f64> {
+        match self {
+            Vehicle::Quadrotor(q) => q.state.position,
+            Vehicle::PointMass(p) => p.state.position,
         }
     }
 
@@ -126,7 +157,7 @@ impl Vehicle {
 }
 
 impl Quadrotor {
-    fn step(&mut self, index: usize, t: f64, h: f64, perturbations: &dyn Perturbations) {
+    fn step(&mut self, index: usize, t: f64, h: f64, perturbations: &dyn Perturbations) -> f64 {
         let (nominal, rotors, command) = (self.nominal, self.rotors, self.command);
         // The motors follow their lag within the step, so the input is sampled at each
         // stage time like the perturbations.
@@ -138,17 +169,17 @@ impl Quadrotor {
         if let Some(rotors) = &mut self.rotors {
             rotors.advance(h);
         }
-        rest_on_ground(&mut self.state.position, &mut self.state.velocity);
+        rest_on_ground(&mut self.state.position, &mut self.state.velocity)
     }
 }
 
 impl PointMass {
-    fn step(&mut self, index: usize, t: f64, h: f64, perturbations: &dyn Perturbations) {
+    fn step(&mut self, index: usize, t: f64, h: f64, perturbations: &dyn Perturbations) -> f64 {
         let (mass, force) = (self.nominal_mass, self.force);
         self.state = rk4_step(&self.state, t, h, |s, x| {
             let p = perturbations.at(index, s);
             point_mass::rates(x, &force, mass * p.mass_scale, &p.d_v)
         });
-        rest_on_ground(&mut self.state.position, &mut self.state.velocity);
+        rest_on_ground(&mut self.state.position, &mut self.state.velocity)
     }
 }

@@ -1,6 +1,7 @@
-//! The simulated world: every vehicle, the commands they hold, the tick counter and the
-//! simulated clock. The world process and the in-process runner drive it through
-//! [`World::apply`], [`World::step`] and [`World::write_frame`].
+//! The simulated world: every vehicle, the commands they hold, the tick counter, the
+//! simulated clock and each vehicle's first crash (module `crash`). The world process and
+//! the in-process runner drive it through [`World::apply`], [`World::step`] and
+//! [`World::write_frame`].
 //!
 //! Time is kept in integer nanoseconds: the physics step is the scenario's
 //! `physics_step_s` rounded to a whole nanosecond, the control period is `substeps` of
@@ -10,8 +11,9 @@ use std::fmt;
 
 use nalgebra::Vector3;
 use swarm_schemas::Scenario;
+use swarm_schemas::scenario::CrashRule;
 use swarm_schemas::wire::{
-    Command, CommandKind, FrameHeader, SimTimeNs, VehicleState, VehicleTruth,
+    Command, CommandKind, Crash, FrameHeader, SimTimeNs, VehicleState, VehicleTruth,
 };
 
 use crate::command::CommandRejected;
@@ -31,6 +33,9 @@ pub struct World {
     substeps: u32,
     tick: u64,
     rejected_commands: u64,
+    crash_rule: CrashRule,
+    /// Per vehicle, its first crash.
+    crashes: Vec<Option<Crash>>,
 }
 
 impl World {
@@ -54,12 +59,14 @@ impl World {
         perturbations: Box<dyn Perturbations + Send>,
     ) -> World {
         let timing = &scenario.timing;
-        let vehicles = scenario
+        let vehicles: Vec<Vehicle> = scenario
             .start_positions()
             .into_iter()
             .map(|p| Vehicle::new(&scenario.fleet.model, Vector3::from(p)))
             .collect();
         World {
+            crashes: vec![None; vehicles.len()],
+            crash_rule: scenario.crash_rule(),
             vehicles,
             perturbations,
             has_truth: false,
@@ -122,7 +129,8 @@ impl World {
     }
 
     /// Integrates one control period (`substeps` RK4 steps) with the held commands, then
-    /// counts the tick.
+    /// counts the tick. A vehicle's first crash is recorded at the physics step that
+    /// finds it.
     pub fn step(&mut self) {
         let h = self.physics_step_ns as f64 / NS_PER_S;
         let first_step = self.tick * u64::from(self.substeps);
@@ -130,10 +138,31 @@ impl World {
         for (index, vehicle) in self.vehicles.iter_mut().enumerate() {
             for k in 0..u64::from(self.substeps) {
                 let t = ((first_step + k) * self.physics_step_ns) as f64 / NS_PER_S;
-                vehicle.step(index, t, h, perturbations);
+                let impact = vehicle.step(index, t, h, perturbations);
+                let first = &mut self.crashes[index];
+                if first.is_none()
+                    && let Some((cause, speed_m_s)) = vehicle.crash(&self.crash_rule, impact)
+                {
+                    *first = Some(Crash {
+                        tick: self.tick + 1,
+                        sim_time_ns: (first_step + k + 1) * self.physics_step_ns,
+                        position: vehicle.position().into(),
+                        speed_m_s,
+                        id: index as u32,
+                        cause,
+                    });
+                }
             }
         }
         self.tick += 1;
+    }
+
+    /// The crashes the last [`World::step`] found, in vehicle order.
+    pub fn new_crashes(&self) -> impl Iterator<Item = &Crash> {
+        self.crashes
+            .iter()
+            .flatten()
+            .filter(|crash| crash.tick == self.tick)
     }
 
     /// Replaces `out` with the frame of the current tick, in vehicle order; no allocation
@@ -226,6 +255,7 @@ impl fmt::Debug for World {
             .field("substeps", &self.substeps)
             .field("tick", &self.tick)
             .field("rejected_commands", &self.rejected_commands)
+            .field("crashes", &self.crashes)
             .finish_non_exhaustive()
     }
 }
