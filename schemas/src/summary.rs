@@ -26,6 +26,10 @@ pub struct Summary {
     pub safety_radius_m: f64,
     /// Times a pair of vehicles came closer than the safety radius.
     pub collisions: u64,
+    /// Every vehicle's first crash (the world's `[crash]` rule), in the order they
+    /// happened; absent when none crashed.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub crashes: Vec<Crash>,
     pub final_position_error_m: ErrorStats,
     pub final_heading_error_rad: MaxStat,
     /// Frames the supervisor received, the final one included.
@@ -45,6 +49,22 @@ pub struct Summary {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub network: Option<NetworkStats>,
     pub agents: Vec<AgentOutcome>,
+}
+
+/// How and where a vehicle crashed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Crash {
+    pub vehicle: u32,
+    /// `ground_impact` (faster than the landing speed), `tipped` (past 90°) or
+    /// `out_of_bounds`.
+    pub cause: String,
+    /// End of the physics step that found it, and the first frame that shows it.
+    pub time_s: f64,
+    pub tick: u64,
+    /// For a ground impact, the downward speed at contact; otherwise the vehicle's speed.
+    pub speed_m_s: f64,
+    /// Where it was then (NED); for a ground impact, where it hit.
+    pub position_m: [f64; 3],
 }
 
 /// The network layer's channels over a run.

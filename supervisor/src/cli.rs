@@ -43,9 +43,11 @@ pub enum Command {
     /// (or all in this process with --in-process), then write DIR/summary.json and
     /// DIR/run.mcap.
     ///
-    /// Exit code 0: the run completed without collision; 2: it completed, but two
-    /// vehicles came closer than the safety radius; 1: error, an agent died or the run
-    /// was interrupted (the outputs are still written).
+    /// Exit code 0: the run completed without collision or crash; 2: it completed, but
+    /// two vehicles came closer than the safety radius or a vehicle crashed (hit the
+    /// ground faster than `crash.landing_speed_m_s`, tipped past 90° or left
+    /// `crash.bounds_m`); 1: error, an agent died or the run was interrupted (the outputs
+    /// are still written).
     Run(RunArgs),
     /// Check scenario files without running them; report every problem found.
     Check {
@@ -67,8 +69,8 @@ pub enum Command {
     /// DIR/sweep.json (the grid, the command line, aggregates per cell over the seeds) and
     /// DIR/min_distance.png, DIR/final_error.png (latency × loss). A run is ok if no two
     /// vehicles came closer than the safety radius, every agent completed (`crashed`
-    /// counts those that did not, a diverged vehicle included) and the worst final
-    /// position error is within the scenario's `expect.final_position_error_m`.
+    /// counts those that did not, a crashed or diverged vehicle included) and the worst
+    /// final position error is within the scenario's `expect.final_position_error_m`.
     ///
     /// Exit code 0: every run finished, whatever its outcome (the CSV says which are ok);
     /// 1: error.
@@ -353,9 +355,10 @@ fn write_outputs(summary: &Summary, out: &Path) -> anyhow::Result<()> {
     }
 }
 
-/// 2 for a safety violation, 1 when an agent did not complete, else 0.
+/// 2 for a safety violation (a collision or a crash), 1 when an agent did not complete,
+/// else 0.
 fn exit_code(summary: &Summary) -> i32 {
-    if summary.collisions > 0 {
+    if summary.collisions > 0 || !summary.crashes.is_empty() {
         exit_codes::SAFETY_VIOLATION
     } else if summary.agents.iter().any(|a| a.outcome != "completed") {
         exit_codes::ERROR
@@ -471,6 +474,20 @@ fn print_summary(s: &Summary, dir: &Path) -> std::io::Result<()> {
             s.safety_radius_m
         )?,
         _ => writeln!(out, "  a single vehicle: no inter-agent distance")?,
+    }
+    if !s.crashes.is_empty() {
+        let ids: Vec<String> = s.crashes.iter().map(|c| c.vehicle.to_string()).collect();
+        let vehicles = if ids.len() == 1 {
+            "vehicle"
+        } else {
+            "vehicles"
+        };
+        writeln!(
+            out,
+            "  {} {vehicles} CRASHED: {} (see the agents below)",
+            ids.len(),
+            ids.join(", ")
+        )?;
     }
     if let Some(d) = s.min_obstacle_distance_m {
         writeln!(out, "  closest approach to an obstacle's surface {d:.3} m")?;

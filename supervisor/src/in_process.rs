@@ -14,7 +14,7 @@ use swarm_agent::sensing::Perception;
 use swarm_network::Network;
 use swarm_schemas::Scenario;
 use swarm_schemas::summary::Summary;
-use swarm_schemas::wire::{AppliedCommand, FrameHeader, VehicleState, WorldEvent};
+use swarm_schemas::wire::{AppliedCommand, Crash, FrameHeader, VehicleState, WorldEvent};
 use swarm_world::{Clock, Frame, Scheduler, Transport, Uplink, World};
 
 use crate::progress::Progress;
@@ -48,6 +48,7 @@ pub fn run(scenario: &Scenario, progress: &mut dyn Progress) -> Summary {
         commands_rejected: world.rejected_commands(),
         comm: None,
         world_stats: Some(stats),
+        crashes: &loopback.crashes,
         outcomes: vec!["completed".to_owned(); scenario.fleet.count],
         wall_time_s: started.elapsed().as_secs_f64(),
     })
@@ -55,7 +56,7 @@ pub fn run(scenario: &Scenario, progress: &mut dyn Progress) -> Summary {
 
 /// The agents of a run in this process: a published frame is observed (safety,
 /// progress) and stepped by every agent at once; their commands and beacons wait in a
-/// queue for the scheduler.
+/// queue for the scheduler. The world's crash reports are kept for the summary.
 struct Loopback<'a> {
     agents: Vec<Agent>,
     perception: Perception,
@@ -63,6 +64,7 @@ struct Loopback<'a> {
     safety: SafetyMonitor,
     progress: &'a mut dyn Progress,
     last_frame: Vec<VehicleState>,
+    crashes: Vec<Crash>,
     ticks: u64,
     report_every: u64,
 }
@@ -80,6 +82,8 @@ impl<'a> Loopback<'a> {
             safety: SafetyMonitor::for_scenario(scenario),
             progress,
             last_frame: Vec::with_capacity(count),
+            // At most one per vehicle.
+            crashes: Vec::with_capacity(count),
             ticks,
             report_every: (ticks / 100).max(1),
         }
@@ -130,6 +134,11 @@ impl Transport for Loopback<'_> {
     }
 
     fn event(&mut self, _event: &WorldEvent) -> Result<(), Infallible> {
+        Ok(())
+    }
+
+    fn crash(&mut self, crash: &Crash) -> Result<(), Infallible> {
+        self.crashes.push(*crash);
         Ok(())
     }
 

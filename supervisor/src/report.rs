@@ -1,6 +1,6 @@
 //! Turns what a run observed into its `summary.json`: final tracking errors against each
-//! vehicle's reference, the safety record and each agent's outcome. Shared by the
-//! in-process and the multi-process runtimes, so both report the same way.
+//! vehicle's reference, the safety record, the crashes and each agent's outcome. Shared
+//! by the in-process and the multi-process runtimes, so both report the same way.
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use swarm_agent::control::attitude::heading_error;
@@ -8,10 +8,12 @@ use swarm_agent::reference::ReferenceTrajectory;
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::Role;
 use swarm_schemas::summary::{
-    AgentOutcome, ChannelStats, CommStats, ErrorStats, FinalState, MaxStat, NetworkStats,
+    self, AgentOutcome, ChannelStats, CommStats, ErrorStats, FinalState, MaxStat, NetworkStats,
     Percentiles, Summary,
 };
-use swarm_schemas::wire::{FrameHeader, LatencyStats, LinkStats, VehicleState, WorldStats};
+use swarm_schemas::wire::{
+    Crash, CrashCause, FrameHeader, LatencyStats, LinkStats, VehicleState, WorldStats,
+};
 
 use crate::safety::SafetyMonitor;
 
@@ -30,6 +32,8 @@ pub struct RunRecord<'a> {
     pub comm: Option<CommStats>,
     /// The world's counts; the network's part is reported for scenarios with `[comm]`.
     pub world_stats: Option<WorldStats>,
+    /// Every vehicle's first crash, as the world reported them.
+    pub crashes: &'a [Crash],
     /// Per vehicle: `completed` or what happened to its agent.
     pub outcomes: Vec<String>,
     pub wall_time_s: f64,
@@ -89,12 +93,7 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
         .zip(record.outcomes)
         .map(|((s, &(position, heading)), outcome)| AgentOutcome {
             id: s.id,
-            // A state that is no longer a number is a failure whatever the agent did.
-            outcome: if is_finite(s) {
-                outcome
-            } else {
-                "diverged: its state is not finite".to_owned()
-            },
+            outcome: outcome_of(s, outcome, record.crashes),
             final_position_error_m: position,
             final_heading_error_rad: heading,
             final_state: FinalState {
@@ -122,6 +121,7 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
         leader_range: record.safety.leader_range(),
         safety_radius_m: scenario.avoidance.safety_radius_m,
         collisions: record.safety.collisions(),
+        crashes: record.crashes.iter().map(crash).collect(),
         final_position_error_m: ErrorStats {
             max: positions.clone().fold(0.0, max_or_nan),
             mean: positions.sum::<f64>() / errors.len().max(1) as f64,
@@ -143,6 +143,47 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
                 failsafes: w.failsafes,
             }),
         agents,
+    }
+}
+
+/// How vehicle `s` ended: a crash first, then what its agent's `outcome` says unless it
+/// completed. A state that is no longer a number is a failure whatever the agent did.
+fn outcome_of(s: &VehicleState, outcome: String, crashes: &[Crash]) -> String {
+    let outcome = if is_finite(s) {
+        outcome
+    } else {
+        "diverged: its state is not finite".to_owned()
+    };
+    match crashes.iter().find(|c| c.id == s.id) {
+        None => outcome,
+        Some(c) if outcome == "completed" => crash_outcome(c),
+        Some(c) => format!("{}; {outcome}", crash_outcome(c)),
+    }
+}
+
+/// A crash as an agent's outcome, e.g. `crashed at 1.234 s: hit the ground at 4.10 m/s`.
+pub fn crash_outcome(c: &Crash) -> String {
+    let at = c.sim_time_ns as f64 * 1e-9;
+    let [x, y, z] = c.position;
+    let what = match c.cause {
+        CrashCause::GROUND_IMPACT => format!("hit the ground at {:.2} m/s", c.speed_m_s),
+        CrashCause::TIPPED => format!("tipped past 90° at {:.2} m/s", c.speed_m_s),
+        CrashCause::OUT_OF_BOUNDS => {
+            format!("left the world's bounds at [{x:.1}, {y:.1}, {z:.1}] m")
+        }
+        CrashCause(other) => format!("cause {other}, unknown to this version"),
+    };
+    format!("crashed at {at:.3} s: {what}")
+}
+
+fn crash(c: &Crash) -> summary::Crash {
+    summary::Crash {
+        vehicle: c.id,
+        cause: c.cause.name().to_owned(),
+        time_s: c.sim_time_ns as f64 * 1e-9,
+        tick: c.tick,
+        speed_m_s: c.speed_m_s,
+        position_m: c.position,
     }
 }
 

@@ -234,6 +234,7 @@ pub fn run(
         commands_rejected: observed.stats.map_or(0, |s| s.commands_rejected),
         comm: observed.stats.as_ref().map(comm_stats),
         world_stats: observed.stats,
+        crashes: &observed.crashes,
         outcomes,
         wall_time_s: started.elapsed().as_secs_f64(),
     });

@@ -105,8 +105,9 @@ pub fn in_process_run(s: &Scenario) -> swarm_schemas::summary::Summary {
 }
 
 /// Runs `s` in-process (reporting to `progress`) and checks what the thesis claims for it
-/// against the tolerances its file states: no pair closer than the safety radius, every
-/// vehicle's final position and heading error within `[expect]`, no command rejected.
+/// against the tolerances its file states: no pair closer than the safety radius, no
+/// vehicle crashed, every vehicle's final position and heading error within `[expect]`,
+/// no command rejected.
 pub fn assert_meets_claims(
     s: &Scenario,
     progress: &mut dyn swarm_supervisor::progress::Progress,
@@ -122,6 +123,7 @@ pub fn assert_meets_claims(
             summary.min_distance_time_s
         );
     }
+    assert!(summary.crashes.is_empty(), "{name}: {:?}", summary.crashes);
     for agent in &summary.agents {
         assert!(
             agent.final_position_error_m <= s.expect.final_position_error_m,

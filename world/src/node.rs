@@ -16,7 +16,7 @@ use swarm_schemas::services::{
     TickPublisher, TopicPublisher, TopicSubscriber, UpdateConnections, termination_requested,
 };
 use swarm_schemas::wire::{
-    AppliedCommand, Beacon, Command, FrameHeader, VehicleTruth, WorldEvent, WorldStats,
+    AppliedCommand, Beacon, Command, Crash, FrameHeader, VehicleTruth, WorldEvent, WorldStats,
 };
 
 use swarm_network::Network;
@@ -167,6 +167,7 @@ struct IpcTransport<'a> {
     command_ready: EventListener,
     shutdown: EventListener,
     events: TopicPublisher<WorldEvent>,
+    crashes: TopicPublisher<Crash>,
     stats: TopicPublisher<WorldStats>,
 }
 
@@ -198,6 +199,7 @@ impl<'a> IpcTransport<'a> {
             command_ready: services.command_ready_listener().map_err(setup)?,
             shutdown: services.shutdown_listener("world").map_err(setup)?,
             events: services.world_event_publisher(stall).map_err(setup)?,
+            crashes: services.crash_publisher(stall).map_err(setup)?,
             stats: services.world_stats_publisher(stall).map_err(setup)?,
         })
     }
@@ -247,6 +249,7 @@ impl<'a> IpcTransport<'a> {
         self.connect_port(&self.commands, &services.command)?;
         self.connect_port(&self.beacons, &services.beacon)?;
         self.connect_port(&self.events, &services.world_events)?;
+        self.connect_port(&self.crashes, &services.crashes)?;
         self.connect_port(&self.stats, &services.world_stats)
     }
 
@@ -372,6 +375,13 @@ impl Transport for IpcTransport<'_> {
         match self.events.send_copy(*event) {
             Ok(_) => Ok(()),
             Err(e) => Err(self.send_failure(&self.services.world_events, e)),
+        }
+    }
+
+    fn crash(&mut self, crash: &Crash) -> Result<(), WorldError> {
+        match self.crashes.send_copy(*crash) {
+            Ok(_) => Ok(()),
+            Err(e) => Err(self.send_failure(&self.services.crashes, e)),
         }
     }
 

@@ -17,6 +17,9 @@
 //! answering an older frame are late (applied unless a newer one from the agent is held);
 //! an agent without a new command in a period counts as missing.
 //!
+//! On either clock, the crashes an integration finds go out right after it
+//! ([`Transport::crash`]), before the frame that shows them.
+//!
 //! Files: `transport` (the [`Transport`] trait and what crosses it), `delivery` (what the
 //! network layer decides for each message, and the failsafe).
 
@@ -410,12 +413,15 @@ impl Scheduler {
         )
     }
 
-    /// Hands the log what the tick applied, then integrates it.
+    /// Hands the log what the tick applied, integrates it, and reports the crashes it
+    /// found.
     fn step<T: Transport>(&mut self, transport: &mut T) -> Result<(), T::Error> {
         transport.publish_applied(&self.world.header(), &self.applied)?;
         self.applied.clear();
         self.world.step();
-        Ok(())
+        self.world
+            .new_crashes()
+            .try_for_each(|crash| transport.crash(crash))
     }
 
     /// Publishes the current frame with the beacons due by its time.

@@ -10,7 +10,7 @@ use iceoryx2::service::port_factory::{event, publish_subscribe};
 use super::error::{cause, open_error};
 use super::{Ipc, RunId, ServiceError, qos};
 use crate::wire::{
-    AppliedCommand, Beacon, Command, FrameHeader, Telemetry, VehicleState, VehicleTruth,
+    AppliedCommand, Beacon, Command, Crash, FrameHeader, Telemetry, VehicleState, VehicleTruth,
     WorldEvent, WorldStats,
 };
 
@@ -45,6 +45,8 @@ pub struct Services {
     pub command_ready: EventService,
     pub telemetry: TopicService<Telemetry>,
     pub world_events: TopicService<WorldEvent>,
+    /// Each vehicle's first crash, to the log.
+    pub crashes: TopicService<Crash>,
     pub world_stats: TopicService<WorldStats>,
     pub shutdown: EventService,
     /// Frame subscribers that must get every frame, fixed by
@@ -108,6 +110,16 @@ impl Services {
             1 + qos::SPARE,
             nodes,
         )?;
+        // A vehicle crashes at most once a run.
+        let crashes = topic::<Crash>(
+            node,
+            run,
+            "crashes",
+            vehicles,
+            1 + qos::SPARE,
+            1 + qos::SPARE,
+            nodes,
+        )?;
         let world_stats = topic::<WorldStats>(
             node,
             run,
@@ -144,6 +156,7 @@ impl Services {
             )?,
             telemetry,
             world_events,
+            crashes,
             world_stats,
             shutdown: event_service(
                 node,

@@ -20,6 +20,7 @@
 //! | `truth`          | `[VehicleTruth]` + `FrameHeader`       | world          | supervisor           |
 //! | `telemetry`      | `Telemetry`                            | every agent    | supervisor           |
 //! | `world-events`   | `WorldEvent`                           | world          | supervisor           |
+//! | `crashes`        | `Crash`, at most one per vehicle       | world          | supervisor           |
 //! | `world-stats`    | `WorldStats`, once per run             | world          | supervisor           |
 //! | `shutdown`       | event                                  | supervisor     | world, every agent   |
 //!
@@ -37,9 +38,10 @@
 //!
 //! 1. [`create_node`]`(run, "supervisor")`, then [`Services::open`] with the fleet size.
 //! 2. Create its ports: [`Services::world_event_subscriber`],
-//!    [`Services::world_stats_subscriber`], [`Services::applied_commands_subscriber`],
-//!    [`Services::truth_subscriber`], [`Services::delivered_beacon_subscriber`],
-//!    [`Services::telemetry_subscriber`], [`Services::frame_ready_listener`] and
+//!    [`Services::crash_subscriber`], [`Services::world_stats_subscriber`],
+//!    [`Services::applied_commands_subscriber`], [`Services::truth_subscriber`],
+//!    [`Services::delivered_beacon_subscriber`], [`Services::telemetry_subscriber`],
+//!    [`Services::frame_ready_listener`] and
 //!    [`Services::shutdown_notifier`]; the frame subscriber
 //!    ([`Services::frame_subscriber`]`(FrameReader::Supervisor)`) last, because the world
 //!    starts frame 0 as soon as it sees it and every agent's. Best create it once

@@ -21,7 +21,7 @@ use super::{
     termination_requested,
 };
 use crate::wire::{
-    AppliedCommand, Beacon, Command, FrameHeader, Telemetry, VehicleState, VehicleTruth,
+    AppliedCommand, Beacon, Command, Crash, FrameHeader, Telemetry, VehicleState, VehicleTruth,
     WorldEvent, WorldStats,
 };
 
@@ -237,6 +237,16 @@ impl Services {
             SUPERVISOR_PORT,
             qos::WORLD_EVENT_BUFFER + 2 * self.vehicles,
         )
+    }
+
+    /// The world's crash publisher; blocks while a reader's buffer is full, up to `stall`.
+    pub fn crash_publisher(&self, stall: Duration) -> Result<TopicPublisher<Crash>, ServiceError> {
+        lossless_publisher(&self.crashes, "world", stall)
+    }
+
+    /// The supervisor's crash subscriber.
+    pub fn crash_subscriber(&self) -> Result<TopicSubscriber<Crash>, ServiceError> {
+        topic_subscriber(&self.crashes, SUPERVISOR_PORT, self.vehicles)
     }
 
     /// The world's stats publisher; blocks while a reader's buffer is full, up to `stall`.

@@ -38,4 +38,13 @@ pub enum EventKind {
     },
     /// The world refused a command holding NaN or infinity.
     CommandRejected { agent: u32, tick: u64 },
+    /// A vehicle crashed (the scenario's `[crash]` rule): `cause` is `ground_impact`,
+    /// `tipped` or `out_of_bounds`; `tick` is the first frame that shows it.
+    Crash {
+        agent: u32,
+        cause: &'static str,
+        tick: u64,
+        speed_m_s: f64,
+        position_m: [f64; 3],
+    },
 }

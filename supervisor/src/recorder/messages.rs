@@ -357,6 +357,13 @@ pub(super) fn event_schema() -> Value {
             "agent": unsigned("Vehicle id"),
             "tick": unsigned("Tick the command answered"),
         })),
+        kind("crash", "A vehicle crashed: hit the ground too fast, tipped past 90° or left the world's bounds", json!({
+            "agent": unsigned("Vehicle id"),
+            "cause": { "type": "string", "enum": ["ground_impact", "tipped", "out_of_bounds"] },
+            "tick": unsigned("First frame that shows the crash"),
+            "speed_m_s": { "type": "number", "description": "Ground impact: downward speed at contact; otherwise the vehicle's speed, m/s" },
+            "position_m": numbers(3, "Where the vehicle was (NED), m"),
+        })),
     ]);
     object(
         "swarm.Event",

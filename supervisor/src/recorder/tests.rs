@@ -137,6 +137,13 @@ fn record_run(dir: &Path, frames: u64) -> Written {
             signal: Some(9),
         },
         EventKind::CommandRejected { agent: 1, tick: 1 },
+        EventKind::Crash {
+            agent: 4,
+            cause: "ground_impact",
+            tick: 3,
+            speed_m_s: 13.9,
+            position_m: [1.0, 2.0, 0.0],
+        },
     ];
     for kind in &kinds {
         rec.event_with_kind(last, Level::Warning, "world", "something happened", kind)
@@ -177,8 +184,8 @@ fn recording_counts_match_what_was_written_and_the_summary() {
     assert_eq!(w.counts.get(Topic::Safety), frames);
     assert_eq!(w.counts.get(Topic::Command), (frames - 1) * vehicles);
     assert_eq!(w.counts.get(Topic::Telemetry), (frames - 1) * vehicles);
-    assert_eq!(w.counts.get(Topic::Events), 6);
-    assert_eq!(w.counts.get(Topic::Log), 6);
+    assert_eq!(w.counts.get(Topic::Events), 7);
+    assert_eq!(w.counts.get(Topic::Log), 7);
     assert_eq!(w.counts.get(Topic::Scene), 2);
 
     let found = inspect(&w.path).unwrap();

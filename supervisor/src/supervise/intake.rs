@@ -1,6 +1,6 @@
 //! What the supervisor takes in: its ports on the run's services, and the recording of
-//! every frame, applied command, truth sample, beacon, telemetry sample and world event,
-//! with the safety measurement and what the world said of each agent.
+//! every frame, applied command, truth sample, beacon, telemetry sample, world event and
+//! crash, with the safety measurement and what the world said of each agent.
 
 use swarm_schemas::Scenario;
 use swarm_schemas::services::{
@@ -8,12 +8,13 @@ use swarm_schemas::services::{
     TickSubscriber, TopicSubscriber, ZeroCopySend,
 };
 use swarm_schemas::wire::{
-    AppliedCommand, Beacon, FrameHeader, Telemetry, VehicleState, VehicleTruth, WorldEvent,
+    AppliedCommand, Beacon, Crash, FrameHeader, Telemetry, VehicleState, VehicleTruth, WorldEvent,
     WorldEventKind, WorldStats,
 };
 
 use super::RunError;
 use crate::recorder::{EventKind, Level, Recorder};
+use crate::report::crash_outcome;
 use crate::safety::SafetyMonitor;
 
 /// The supervisor's ports: what the world delivered, applied and measured, and each
@@ -26,6 +27,7 @@ pub(super) struct Ports {
     beacons: TickSubscriber<Beacon>,
     telemetry: TopicSubscriber<Telemetry>,
     events: TopicSubscriber<WorldEvent>,
+    crashes: TopicSubscriber<Crash>,
     stats: TopicSubscriber<WorldStats>,
 }
 
@@ -37,6 +39,7 @@ impl Ports {
             beacons: services.delivered_beacon_subscriber(FrameReader::Supervisor)?,
             telemetry: services.telemetry_subscriber()?,
             events: services.world_event_subscriber()?,
+            crashes: services.crash_subscriber()?,
             stats: services.world_stats_subscriber()?,
             frame_ready: services.frame_ready_listener(FrameReader::Supervisor)?,
             // Last: the world starts once it sees this one.
@@ -56,6 +59,8 @@ pub(super) struct Observed {
     pub(super) stats: Option<WorldStats>,
     /// Per vehicle: the time it was declared lost and not since returned.
     pub(super) lost_at: Vec<Option<f64>>,
+    /// The world's crash reports, in the order they came.
+    pub(super) crashes: Vec<Crash>,
     /// The first truth and applied-commands samples of a tick not yet recorded: they are
     /// recorded in tick order with the frames, so log times never go back.
     pub(super) held_truth: Option<TickSample<VehicleTruth>>,
@@ -74,6 +79,7 @@ impl Observed {
             next_tick: 0,
             stats: None,
             lost_at: vec![None; count],
+            crashes: Vec::with_capacity(count),
             held_truth: None,
             held_applied: None,
         }
@@ -140,6 +146,9 @@ pub(super) fn drain(
     }
     while let Some(e) = ports.events.receive().map_err(received("world-events"))? {
         world_event(recorder, observed, e.payload())?;
+    }
+    while let Some(c) = ports.crashes.receive().map_err(received("crashes"))? {
+        crash(recorder, observed, c.payload())?;
     }
     while let Some(s) = ports.stats.receive().map_err(received("world-stats"))? {
         observed.stats = Some(*s.payload());
@@ -263,6 +272,24 @@ fn world_event(
             &format!("world event {} for agent {agent}", other.0),
         )?,
     }
+    Ok(())
+}
+
+fn crash(recorder: &mut Recorder, observed: &mut Observed, c: &Crash) -> Result<(), RunError> {
+    observed.crashes.push(*c);
+    recorder.event_with_kind(
+        c.sim_time_ns,
+        Level::Error,
+        "world",
+        &format!("vehicle {} {}", c.id, crash_outcome(c)),
+        &EventKind::Crash {
+            agent: c.id,
+            cause: c.cause.name(),
+            tick: c.tick,
+            speed_m_s: c.speed_m_s,
+            position_m: c.position,
+        },
+    )?;
     Ok(())
 }
 

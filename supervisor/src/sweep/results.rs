@@ -25,8 +25,8 @@ pub struct Row {
     pub min_distance_m: Option<f64>,
     /// Times a pair came closer than the safety radius.
     pub collisions: u64,
-    /// Vehicles whose agent did not complete the run, a vehicle whose state diverged
-    /// included (`AgentOutcome::outcome` other than `completed`).
+    /// Vehicles whose agent did not complete the run, a crashed vehicle and one whose
+    /// state diverged included (`AgentOutcome::outcome` other than `completed`).
     pub crashed: u64,
     /// Final distance from the reference: the worst vehicle's, and the mean over vehicles.
     pub final_error_max_m: f64,

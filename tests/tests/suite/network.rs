@@ -131,8 +131,9 @@ fn an_impossible_comm_table_is_refused_with_its_location() {
 
 /// Regression: Controller 4 with its commands 5 ms late drives vehicles to non-finite
 /// states (the world integrates finite but unbounded torques); the summary used to call
-/// them completed and report a worst final error of 0. Now they are `diverged`, the worst
-/// error is NaN (null in JSON), and `swarm run` exits 1.
+/// them completed and report a worst final error of 0. Now they are `diverged` (after the
+/// crash that most suffer first), the worst error is NaN (null in JSON), and `swarm run`
+/// exits 1 (2 with the crashes).
 #[test]
 fn a_diverged_vehicle_is_a_failure_not_a_completion() {
     let mut s = scenario("c4-one-leader");
@@ -147,7 +148,7 @@ fn a_diverged_vehicle_is_a_failure_not_a_completion() {
     let diverged = summary
         .agents
         .iter()
-        .filter(|a| a.outcome.starts_with("diverged"))
+        .filter(|a| a.outcome.contains("diverged"))
         .count();
     assert!(diverged > 0, "{:?}", summary.agents);
     assert!(summary.final_position_error_m.max.is_nan());

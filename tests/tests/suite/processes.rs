@@ -75,16 +75,17 @@ fn no_process_left(out: &Path) {
     );
 }
 
-fn in_process(name: &str, out: &Path, extra: &[&str]) -> Summary {
+/// The in-process run of shipped scenario `name`, which must exit with one of `codes`.
+fn in_process(name: &str, out: &Path, extra: &[&str], codes: &[i32]) -> Summary {
     Run::start(name, out, &[&["--in-process"], extra].concat())
-        .finish(Duration::from_secs(120), &[0])
+        .finish(Duration::from_secs(120), codes)
 }
 
 #[test]
 fn c1_goal_across_processes_equals_in_process_and_its_log_is_complete() {
     let (dir, local) = (temp_dir(), temp_dir());
     let summary = Run::start("c1-goal", dir.path(), &[]).finish(Duration::from_secs(300), &[0]);
-    let expected = in_process("c1-goal", local.path(), &[]);
+    let expected = in_process("c1-goal", local.path(), &[], &[0]);
     assert_eq!(summary.clock, "lockstep");
     for (a, b) in summary.agents.iter().zip(&expected.agents) {
         assert_eq!(
@@ -127,8 +128,11 @@ fn c1_goal_across_processes_equals_in_process_and_its_log_is_complete() {
     no_process_left(dir.path());
 }
 
+/// A dead agent's vehicle has its motors cut at the deadline and falls: killed in the
+/// climb, it hits the ground hard, a crash by the world's rule, so the run is a safety
+/// violation (2) rather than only an error (1).
 #[test]
-fn a_killed_agent_is_reported_and_the_others_fly_on() {
+fn a_killed_agent_is_reported_its_vehicle_crashes_and_the_others_fly_on() {
     let dir = temp_dir();
     let run = Run::start(
         "c1-goal",
@@ -140,16 +144,28 @@ fn a_killed_agent_is_reported_and_the_others_fly_on() {
     })
     .then(|| agent_pid(dir.path(), 3).unwrap())
     .expect("agent 3 starts");
-    // Let the run get going, then kill the agent without warning.
+    // Let the swarm climb (the log grows by about 2.7 MB per simulated second; 1 s in,
+    // the vehicles are over a metre up and rising), then kill the agent without warning.
     assert!(eventually(Duration::from_secs(30), || dir
         .path()
         .join("run.mcap")
         .metadata()
-        .is_ok_and(|m| m.len() > 100_000)));
+        .is_ok_and(|m| m.len() > 3_000_000)));
     kill(Pid::from_raw(pid as i32), Signal::SIGKILL).unwrap();
-    // A dead agent is an error.
-    let summary = run.finish(Duration::from_secs(120), &[1]);
-    assert_eq!(summary.agents[3].outcome, "killed by SIGKILL");
+    let summary = run.finish(Duration::from_secs(120), &[2]);
+    let outcome = &summary.agents[3].outcome;
+    assert!(
+        outcome.starts_with("crashed at ") && outcome.contains(": hit the ground at "),
+        "{outcome}"
+    );
+    assert!(outcome.ends_with("; killed by SIGKILL"), "{outcome}");
+    assert_eq!(summary.crashes.len(), 1, "{:?}", summary.crashes);
+    let crash = &summary.crashes[0];
+    assert_eq!((crash.vehicle, crash.cause.as_str()), (3, "ground_impact"));
+    assert!(
+        crash.speed_m_s > 1.0 && crash.position_m[2] == 0.0,
+        "{crash:?}"
+    );
     assert!(
         summary
             .agents
@@ -199,7 +215,7 @@ fn two_runs_at_once_do_not_interfere() {
         Run::start("c1-helix", b.path(), &args),
     ];
     let summaries = runs.map(|run| run.finish(Duration::from_secs(120), &[0]));
-    let expected = in_process("c1-helix", local.path(), &args);
+    let expected = in_process("c1-helix", local.path(), &args, &[0]);
     for (dir, summary) in [&a, &b].into_iter().zip(summaries) {
         assert_eq!(summary.frames_lost, 0);
         let states: Vec<_> = summary.agents.iter().map(|a| a.final_state).collect();
@@ -295,7 +311,7 @@ fn c5_beacons_across_processes_equal_the_in_process_handover() {
     let extra = ["--duration", "5"];
     let summary =
         Run::start("c5-rot-both", dir.path(), &extra).finish(Duration::from_secs(300), &[0]);
-    let expected = in_process("c5-rot-both", local.path(), &extra);
+    let expected = in_process("c5-rot-both", local.path(), &extra, &[0]);
     assert_eq!(summary.clock, "lockstep");
     for (a, b) in summary.agents.iter().zip(&expected.agents) {
         assert_eq!(
@@ -320,7 +336,9 @@ fn c5_beacons_across_processes_equal_the_in_process_handover() {
 
 /// The network layer sits in the world's scheduler, which both runners drive: with
 /// latency, jitter and loss on every command and beacon link, the lockstep run over
-/// processes still equals the in-process one bit for bit, and so do the link counts.
+/// processes still equals the in-process one bit for bit, and so do the link counts and
+/// the crash reports (these links drive point mass 6 into the ground 0.4 s in, so both
+/// runs exit 2).
 #[test]
 fn comm_model_across_processes_equals_in_process() {
     let (dir, local) = (temp_dir(), temp_dir());
@@ -335,11 +353,14 @@ fn comm_model_across_processes_equals_in_process() {
         "0.1",
     ];
     let summary =
-        Run::start("c5-rot-followers", dir.path(), &extra).finish(Duration::from_secs(300), &[0]);
-    let expected = in_process("c5-rot-followers", local.path(), &extra);
+        Run::start("c5-rot-followers", dir.path(), &extra).finish(Duration::from_secs(300), &[2]);
+    let expected = in_process("c5-rot-followers", local.path(), &extra, &[2]);
     for (a, b) in summary.agents.iter().zip(&expected.agents) {
         assert_eq!(a.final_state, b.final_state, "vehicle {}", a.id);
+        assert_eq!(a.outcome, b.outcome, "vehicle {}", a.id);
     }
+    assert!(!summary.crashes.is_empty());
+    assert_eq!(summary.crashes, expected.crashes);
     let (network, in_process) = (summary.network.unwrap(), expected.network.unwrap());
     assert_eq!(network, in_process);
     assert!(network.command.lost > 0 && network.beacon.lost > 0);

@@ -4,7 +4,7 @@
 use std::time::Duration;
 
 use swarm_schemas::wire::{
-    AppliedCommand, Beacon, Command, FrameHeader, VehicleState, VehicleTruth, WorldEvent,
+    AppliedCommand, Beacon, Command, Crash, FrameHeader, VehicleState, VehicleTruth, WorldEvent,
 };
 
 /// How the world keeps time.
@@ -41,6 +41,10 @@ pub trait Transport {
 
     /// Reports what happened to an agent or a command.
     fn event(&mut self, event: &WorldEvent) -> Result<(), Self::Error>;
+
+    /// Reports a vehicle's first crash, after the step that found it and before the
+    /// frame that shows it.
+    fn crash(&mut self, crash: &Crash) -> Result<(), Self::Error>;
 
     /// The commands applied during tick `header`, published before it is integrated: for
     /// the log.
