@@ -14,7 +14,9 @@ use swarm_agent::sensing::Perception;
 use swarm_network::Network;
 use swarm_schemas::Scenario;
 use swarm_schemas::summary::Summary;
-use swarm_schemas::wire::{AgentLinkStats, AppliedCommand, FrameHeader, VehicleState, WorldEvent};
+use swarm_schemas::wire::{
+    AgentLinkStats, AppliedCommand, Crash, FrameHeader, VehicleState, WorldEvent,
+};
 use swarm_world::{Clock, Frame, Scheduler, Transport, Uplink, World};
 
 use crate::progress::Progress;
@@ -49,6 +51,7 @@ pub fn run(scenario: &Scenario, progress: &mut dyn Progress) -> Summary {
         comm: None,
         world_stats: Some(stats),
         links: &loopback.links,
+        crashes: &loopback.crashes,
         outcomes: vec!["completed".to_owned(); scenario.fleet.count],
         wall_time_s: started.elapsed().as_secs_f64(),
     })
@@ -56,7 +59,7 @@ pub fn run(scenario: &Scenario, progress: &mut dyn Progress) -> Summary {
 
 /// The agents of a run in this process: a published frame is observed (safety,
 /// progress) and stepped by every agent at once; their commands and beacons wait in a
-/// queue for the scheduler.
+/// queue for the scheduler. The world's crash reports are kept for the summary.
 struct Loopback<'a> {
     agents: Vec<Agent>,
     perception: Perception,
@@ -66,6 +69,7 @@ struct Loopback<'a> {
     last_frame: Vec<VehicleState>,
     /// The newest per-vehicle link counts.
     links: Vec<AgentLinkStats>,
+    crashes: Vec<Crash>,
     ticks: u64,
     report_every: u64,
 }
@@ -84,6 +88,8 @@ impl<'a> Loopback<'a> {
             progress,
             last_frame: Vec::with_capacity(count),
             links: Vec::new(),
+            // At most one per vehicle.
+            crashes: Vec::with_capacity(count),
             ticks,
             report_every: (ticks / 100).max(1),
         }
@@ -139,6 +145,11 @@ impl Transport for Loopback<'_> {
     }
 
     fn event(&mut self, _event: &WorldEvent) -> Result<(), Infallible> {
+        Ok(())
+    }
+
+    fn crash(&mut self, crash: &Crash) -> Result<(), Infallible> {
+        self.crashes.push(*crash);
         Ok(())
     }
 

@@ -238,6 +238,7 @@ pub fn run(
         comm: observed.stats.as_ref().map(comm_stats),
         world_stats: observed.stats,
         links: &observed.links,
+        crashes: &observed.crashes,
         outcomes,
         wall_time_s: started.elapsed().as_secs_f64(),
     });

@@ -17,8 +17,8 @@ use swarm_schemas::services::{
     termination_requested,
 };
 use swarm_schemas::wire::{
-    AgentLinkStats, AppliedCommand, Beacon, Command, FrameHeader, StateDelivery, VehicleTruth,
-    WorldEvent, WorldStats,
+    AgentLinkStats, AppliedCommand, Beacon, Command, Crash, FrameHeader, StateDelivery,
+    VehicleTruth, WorldEvent, WorldStats,
 };
 
 use swarm_network::Network;
@@ -174,6 +174,7 @@ struct IpcTransport<'a> {
     command_ready: EventListener,
     shutdown: EventListener,
     events: TopicPublisher<WorldEvent>,
+    crashes: TopicPublisher<Crash>,
     stats: TopicPublisher<WorldStats>,
     /// With state channels: each agent's `delivered-states` service and the world's
     /// publisher on it, in vehicle order.
@@ -209,6 +210,7 @@ impl<'a> IpcTransport<'a> {
             command_ready: services.command_ready_listener().map_err(setup)?,
             shutdown: services.shutdown_listener("world").map_err(setup)?,
             events: services.world_event_publisher(stall).map_err(setup)?,
+            crashes: services.crash_publisher(stall).map_err(setup)?,
             stats: services.world_stats_publisher(stall).map_err(setup)?,
             states: Vec::new(),
         })
@@ -280,6 +282,7 @@ impl<'a> IpcTransport<'a> {
         for (service, publisher) in &self.states {
             self.connect_port(publisher, service)?;
         }
+        self.connect_port(&self.crashes, &services.crashes)?;
         self.connect_port(&self.stats, &services.world_stats)
     }
 
@@ -412,6 +415,13 @@ impl Transport for IpcTransport<'_> {
         match self.events.send_copy(*event) {
             Ok(_) => Ok(()),
             Err(e) => Err(self.send_failure(&self.services.world_events, e)),
+        }
+    }
+
+    fn crash(&mut self, crash: &Crash) -> Result<(), WorldError> {
+        match self.crashes.send_copy(*crash) {
+            Ok(_) => Ok(()),
+            Err(e) => Err(self.send_failure(&self.services.crashes, e)),
         }
     }
 

@@ -22,6 +22,9 @@
 //! radius, and carries, per agent, the newest state of each sender the links delivered
 //! by then ([`Frame::heard`]).
 //!
+//! On either clock, the crashes an integration finds go out right after it
+//! ([`Transport::crash`]), before the frame that shows them.
+//!
 //! Files: `transport` (the [`Transport`] trait and what crosses it), `delivery` (what the
 //! network layer decides for each message, and the failsafe), `states` (the state
 //! channels).
@@ -439,8 +442,8 @@ impl Scheduler {
         )
     }
 
-    /// Hands the log what the tick applied (and now and then the link counts), then
-    /// integrates it.
+    /// Hands the log what the tick applied (and now and then the link counts),
+    /// integrates it, and reports the crashes it found.
     fn step<T: Transport>(&mut self, transport: &mut T) -> Result<(), T::Error> {
         transport.publish_applied(&self.world.header(), &self.applied)?;
         self.applied.clear();
@@ -450,7 +453,9 @@ impl Scheduler {
             self.publish_link_stats(transport)?;
         }
         self.world.step();
-        Ok(())
+        self.world
+            .new_crashes()
+            .try_for_each(|crash| transport.crash(crash))
     }
 
     fn publish_link_stats<T: Transport>(&mut self, transport: &mut T) -> Result<(), T::Error> {

@@ -10,7 +10,7 @@ use iceoryx2::service::port_factory::{event, publish_subscribe};
 use super::error::{cause, open_error};
 use super::{Ipc, RunId, ServiceError, qos};
 use crate::wire::{
-    AgentLinkStats, AppliedCommand, Beacon, Command, FrameHeader, StateDelivery, Telemetry,
+    AgentLinkStats, AppliedCommand, Beacon, Command, Crash, FrameHeader, StateDelivery, Telemetry,
     VehicleState, VehicleTruth, WorldEvent, WorldStats,
 };
 
@@ -47,6 +47,8 @@ pub struct Services {
     pub command_ready: EventService,
     pub telemetry: TopicService<Telemetry>,
     pub world_events: TopicService<WorldEvent>,
+    /// Each vehicle's first crash, to the log.
+    pub crashes: TopicService<Crash>,
     pub world_stats: TopicService<WorldStats>,
     pub shutdown: EventService,
     /// Frame subscribers that must get every frame, fixed by
@@ -111,6 +113,16 @@ impl Services {
             1 + qos::SPARE,
             nodes,
         )?;
+        // A vehicle crashes at most once a run.
+        let crashes = topic::<Crash>(
+            node,
+            run,
+            "crashes",
+            vehicles,
+            1 + qos::SPARE,
+            1 + qos::SPARE,
+            nodes,
+        )?;
         let world_stats = topic::<WorldStats>(
             node,
             run,
@@ -148,6 +160,7 @@ impl Services {
             )?,
             telemetry,
             world_events,
+            crashes,
             world_stats,
             shutdown: event_service(
                 node,

@@ -4,8 +4,8 @@
 use std::time::Duration;
 
 use swarm_schemas::wire::{
-    AgentLinkStats, AppliedCommand, Beacon, Command, FrameHeader, StateDelivery, VehicleState,
-    VehicleTruth, WorldEvent,
+    AgentLinkStats, AppliedCommand, Beacon, Command, Crash, FrameHeader, StateDelivery,
+    VehicleState, VehicleTruth, WorldEvent,
 };
 
 /// How the world keeps time.
@@ -42,6 +42,10 @@ pub trait Transport {
 
     /// Reports what happened to an agent or a command.
     fn event(&mut self, event: &WorldEvent) -> Result<(), Self::Error>;
+
+    /// Reports a vehicle's first crash, after the step that found it and before the
+    /// frame that shows it.
+    fn crash(&mut self, crash: &Crash) -> Result<(), Self::Error>;
 
     /// The commands applied during tick `header`, published before it is integrated: for
     /// the log.
