@@ -4,10 +4,12 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
+use iceoryx2::node::DeadNodeView;
 use iceoryx2::prelude::*;
 
 use super::error::cause;
-use super::{Cause, Ipc, RunId, config};
+use super::node::files_config;
+use super::{Cause, Ipc, RunFiles, RunId};
 
 /// What [`remove_run_resources`] removed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -18,23 +20,24 @@ pub struct RunCleanup {
     pub files: usize,
 }
 
-/// Why the resources of a run could not be removed.
+/// Why the resources of a run could not be removed. `run` is the run id, or the name of
+/// its root directory where the id is not known.
 #[derive(Debug, thiserror::Error)]
 pub enum CleanupError {
     /// Processes of the run are still alive; removing their files would break them.
     #[error("run {run} is still running: node(s) {} alive", alive.join(", "))]
-    StillRunning { run: RunId, alive: Vec<String> },
+    StillRunning { run: String, alive: Vec<String> },
     /// iceoryx2 could not list or clean the run's nodes.
     #[error("the nodes of run {run} could not be cleaned up")]
     Nodes {
-        run: RunId,
+        run: String,
         #[source]
         source: Cause,
     },
     /// A file of the run could not be removed.
     #[error("{} of run {run} could not be removed", path.display())]
     Remove {
-        run: RunId,
+        run: String,
         path: PathBuf,
         #[source]
         source: std::io::Error,
@@ -49,55 +52,82 @@ const CLEANUP_TIMEOUT: Duration = Duration::from_secs(1);
 /// the run still in the shared-memory file system and the run's root directory. Refuses,
 /// and removes nothing, while a node of the run is alive.
 pub fn remove_run_resources(run: &RunId) -> Result<RunCleanup, CleanupError> {
-    let root = run.root_dir();
+    remove_files(&run.files(), run.as_str())
+}
+
+/// [`remove_run_resources`] for the run whose files are `files`, called `label` in errors.
+pub(super) fn remove_files(files: &RunFiles, label: &str) -> Result<RunCleanup, CleanupError> {
+    let root = files.root_dir();
     let mut cleanup = RunCleanup::default();
     if root.exists() {
-        let nodes_error = |source: Cause| CleanupError::Nodes {
-            run: run.clone(),
-            source,
+        let dead = match dead_nodes(files, label) {
+            // Removed meanwhile by another cleaner.
+            Err(CleanupError::Nodes { .. }) if !root.exists() => Vec::new(),
+            other => other?,
         };
-        let config = config(run).map_err(|e| nodes_error(cause(e)))?;
-        let mut alive = Vec::new();
-        let mut dead = Vec::new();
-        Node::<Ipc>::list(&config, |state| {
-            match state {
-                NodeState::Alive(view) => alive.push(node_label(&view)),
-                NodeState::Dead(view) => dead.push(view),
-                NodeState::Inaccessible(id) | NodeState::Undefined(id) => {
-                    alive.push(format!("{id:?} (state unknown)"))
-                }
-            }
-            CallbackProgression::Continue
-        })
-        .map_err(|e| nodes_error(cause(e)))?;
-        if !alive.is_empty() {
-            return Err(CleanupError::StillRunning {
-                run: run.clone(),
-                alive,
-            });
-        }
         for view in dead {
             view.blocking_remove_stale_resources(CLEANUP_TIMEOUT)
-                .map_err(|e| nodes_error(cause(e)))?;
+                .map_err(|e| nodes_error(label, cause(e)))?;
             cleanup.dead_nodes += 1;
         }
     }
+    // Another cleaner may be removing the same files: what is gone is no error.
     let remove = |path: PathBuf, result: std::io::Result<()>| match result {
         Ok(()) => Ok(1),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(0),
+        Err(_) if !path.exists() => Ok(0),
         Err(source) => Err(CleanupError::Remove {
-            run: run.clone(),
+            run: label.to_owned(),
             path,
             source,
         }),
     };
-    for path in shared_memory_files(run) {
+    for path in files_in_shared_memory(files) {
         cleanup.files += remove(path.clone(), std::fs::remove_file(&path))?;
     }
     if root.exists() {
         cleanup.files += remove(root.clone(), std::fs::remove_dir_all(&root))?;
     }
     Ok(cleanup)
+}
+
+/// The run's dead nodes, or [`CleanupError::StillRunning`] if any node is alive (or in a
+/// state iceoryx2 cannot tell).
+pub(super) fn dead_nodes(
+    files: &RunFiles,
+    label: &str,
+) -> Result<Vec<DeadNodeView<Ipc>>, CleanupError> {
+    let config = files_config(files).map_err(|root| {
+        let why = format!("iceoryx2 does not take {} as a root", root.display());
+        nodes_error(label, cause(std::io::Error::other(why)))
+    })?;
+    let mut alive = Vec::new();
+    let mut dead = Vec::new();
+    Node::<Ipc>::list(&config, |state| {
+        match state {
+            NodeState::Alive(view) => alive.push(node_label(&view)),
+            NodeState::Dead(view) => dead.push(view),
+            NodeState::Inaccessible(id) | NodeState::Undefined(id) => {
+                alive.push(format!("{id:?} (state unknown)"))
+            }
+        }
+        CallbackProgression::Continue
+    })
+    .map_err(|e| nodes_error(label, cause(e)))?;
+    if alive.is_empty() {
+        Ok(dead)
+    } else {
+        Err(CleanupError::StillRunning {
+            run: label.to_owned(),
+            alive,
+        })
+    }
+}
+
+fn nodes_error(label: &str, source: Cause) -> CleanupError {
+    CleanupError::Nodes {
+        run: label.to_owned(),
+        source,
+    }
 }
 
 fn node_label<V: iceoryx2::node::NodeView>(view: &V) -> String {
@@ -113,7 +143,11 @@ fn node_label<V: iceoryx2::node::NodeView>(view: &V) -> String {
 
 /// The run's files in the shared-memory file system (POSIX shared memory on Linux).
 pub fn shared_memory_files(run: &RunId) -> Vec<PathBuf> {
-    let prefix = run.file_prefix();
+    files_in_shared_memory(&run.files())
+}
+
+pub(super) fn files_in_shared_memory(files: &RunFiles) -> Vec<PathBuf> {
+    let prefix = files.file_prefix();
     let Ok(entries) = std::fs::read_dir(SHM_DIR) else {
         return Vec::new();
     };
@@ -125,7 +159,7 @@ pub fn shared_memory_files(run: &RunId) -> Vec<PathBuf> {
 }
 
 /// Where Linux keeps POSIX shared memory objects.
-const SHM_DIR: &str = "/dev/shm";
+pub(super) const SHM_DIR: &str = "/dev/shm";
 
 #[cfg(test)]
 mod tests {

@@ -23,6 +23,14 @@ pub enum ServiceError {
         max = Path::max_len()
     )]
     TempDir { run: RunId, root: PathBuf },
+    /// The run's root directory could not be created with its owner in it.
+    #[error("the root directory {} of run {run} could not be created", root.display())]
+    Claim {
+        run: RunId,
+        root: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
     /// The iceoryx2 node of a process could not be created.
     #[error("node `{node}` of run {run} could not be created")]
     Node {

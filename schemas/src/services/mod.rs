@@ -5,8 +5,10 @@
 //!
 //! Every run has a [`RunId`]. Its services are named `swarm/<run>/<what>` and live in an
 //! iceoryx2 instance of their own ([`config`]): a per-run file prefix and a per-run root
-//! directory under the system temp dir, so parallel runs and parallel tests never see each
-//! other. [`remove_run_resources`] removes what a finished or crashed run left behind.
+//! directory under the system temp dir ([`RunFiles`]), so parallel runs and parallel tests
+//! never see each other. [`remove_run_resources`] removes what a finished or crashed run
+//! left behind; [`find_leftovers`] finds the runs that died without removing theirs, which
+//! the supervisor claims with [`claim_run`] so that a dead run can be told from a live one.
 //!
 //! | service          | pattern                                | writers        | readers              |
 //! |------------------|----------------------------------------|----------------|----------------------|
@@ -35,7 +37,8 @@
 //!
 //! ## The supervisor's part
 //!
-//! 1. [`create_node`]`(run, "supervisor")`, then [`Services::open`] with the fleet size.
+//! 1. [`claim_run`], then [`create_node`]`(run, "supervisor")`, then [`Services::open`]
+//!    with the fleet size.
 //! 2. Create its ports: [`Services::world_event_subscriber`],
 //!    [`Services::world_stats_subscriber`], [`Services::applied_commands_subscriber`],
 //!    [`Services::truth_subscriber`], [`Services::delivered_beacon_subscriber`],
@@ -61,17 +64,20 @@
 //!
 //! ## Files
 //!
-//! `run_id` names a run ([`RunId`]); `node` gives a process the run's iceoryx2 instance
+//! `run_id` names a run ([`RunId`]) and its files ([`RunFiles`]); `owner` records the
+//! supervisor that claimed it ([`RunOwner`]); `node` gives a process the run's iceoryx2 instance
 //! and its node ([`config`], [`create_node`]); `signals` covers SIGINT/SIGTERM and bounded
 //! waits ([`termination_requested`], [`timed_wait`], [`wake_on_time`]); [`qos`] holds
 //! every QoS value; `catalogue` declares and opens the services ([`Services::open`]);
 //! `ports` builds their ends; `error` says why one could not be made; `cleanup` removes
-//! what a run left behind.
+//! what a run left behind; `leftovers` finds the runs that died and left files.
 
 mod catalogue;
 mod cleanup;
 mod error;
+mod leftovers;
 mod node;
+mod owner;
 mod ports;
 pub mod qos;
 mod run_id;
@@ -80,12 +86,14 @@ mod signals;
 pub use catalogue::{EventService, FrameService, Services, TickService, TopicService};
 pub use cleanup::{CleanupError, RunCleanup, remove_run_resources, shared_memory_files};
 pub use error::{Cause, ServiceError};
+pub use leftovers::{LeftoverRun, Leftovers, OWNERLESS_GRACE, RunState, find_leftovers};
 pub use node::{Ipc, config, create_node};
+pub use owner::{RunOwner, claim_run};
 pub use ports::{
     EventListener, EventNotifier, FramePublisher, FrameReader, FrameSample, FrameSubscriber,
     TickPublisher, TickSample, TickSubscriber, TopicPublisher, TopicSubscriber, send_slice,
 };
-pub use run_id::{RunId, RunIdError};
+pub use run_id::{RunFiles, RunId, RunIdError};
 pub use signals::{IDLE_CHECK_INTERVAL, termination_requested, timed_wait, wake_on_time};
 
 /// iceoryx2 types the processes handle when they use the ports.

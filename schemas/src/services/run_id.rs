@@ -1,5 +1,6 @@
-//! The id of a run, [`RunId`], and what is derived from it: service names, the file
-//! prefix and the root directory that keep one run's iceoryx2 files apart from another's.
+//! The id of a run, [`RunId`], and what is derived from it: service names and the
+//! [`RunFiles`] (file prefix and root directory) that keep one run's iceoryx2 files apart
+//! from another's.
 
 use std::fmt;
 use std::path::PathBuf;
@@ -81,26 +82,70 @@ impl RunId {
         format!("swarm/{}/{what}", self.0)
     }
 
-    /// The prefix of every file of the run, in its root directory and in the shared-memory
-    /// file system: `sw<hash>_` with a 64-bit FNV-1a hash of the id in hex. A hash rather
-    /// than the id itself, because iceoryx2 puts event sockets at
-    /// `<root>/<prefix><39-digit port id>.event` and a Unix socket path has at most 107
-    /// bytes.
-    pub fn file_prefix(&self) -> String {
-        format!("sw{:016x}_", self.hash())
-    }
-
-    /// The run's iceoryx2 root directory: `swarm-<hash>` in the system temp dir (see
-    /// [`RunId::file_prefix`]).
-    pub fn root_dir(&self) -> PathBuf {
-        std::env::temp_dir().join(format!("swarm-{:016x}", self.hash()))
-    }
-
-    /// FNV-1a, 64 bits: the same in every process and build.
-    fn hash(&self) -> u64 {
-        self.0.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+    /// Where the run's files are: [`RunFiles::file_prefix`] and [`RunFiles::root_dir`].
+    pub fn files(&self) -> RunFiles {
+        // FNV-1a, 64 bits: the same in every process and build.
+        let hash = self.0.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
             (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-        })
+        });
+        RunFiles { hash }
+    }
+
+    /// The prefix of every file of the run (see [`RunFiles::file_prefix`]).
+    pub fn file_prefix(&self) -> String {
+        self.files().file_prefix()
+    }
+
+    /// The run's iceoryx2 root directory (see [`RunFiles::root_dir`]).
+    pub fn root_dir(&self) -> PathBuf {
+        self.files().root_dir()
+    }
+}
+
+/// Where one run's files are, named by a 64-bit hash of its id: all that a file name tells
+/// of its run, and all that removing a dead run's files takes. A hash rather than the id
+/// itself, because iceoryx2 puts event sockets at `<root>/<prefix><39-digit port id>.event`
+/// and a Unix socket path has at most 107 bytes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct RunFiles {
+    hash: u64,
+}
+
+impl RunFiles {
+    /// The prefix of every file of the run, in its root directory and in the shared-memory
+    /// file system: `sw<hash>_`, the hash in 16 hex digits.
+    pub fn file_prefix(&self) -> String {
+        format!("sw{:016x}_", self.hash)
+    }
+
+    /// The run's iceoryx2 root directory: `swarm-<hash>` in the system temp dir.
+    pub fn root_dir(&self) -> PathBuf {
+        std::env::temp_dir().join(self.root_dir_name())
+    }
+
+    /// The name of [`RunFiles::root_dir`], which also names the run where its id is unknown.
+    pub fn root_dir_name(&self) -> String {
+        format!("swarm-{:016x}", self.hash)
+    }
+
+    /// The run whose root directory is called `name`, if it is one.
+    pub fn from_root_dir_name(name: &str) -> Option<RunFiles> {
+        name.strip_prefix("swarm-").and_then(Self::from_hex)
+    }
+
+    /// The run whose file in the shared-memory file system is called `name`, if it is one.
+    pub fn from_file_name(name: &str) -> Option<RunFiles> {
+        let (hex, _) = name.strip_prefix("sw")?.split_once('_')?;
+        Self::from_hex(hex)
+    }
+
+    /// Exactly 16 lowercase hex digits, as written: nothing else of the temp dir matches.
+    fn from_hex(hex: &str) -> Option<RunFiles> {
+        let lower_hex = |c: char| c.is_ascii_digit() || ('a'..='f').contains(&c);
+        (hex.len() == 16 && hex.chars().all(lower_hex))
+            .then(|| u64::from_str_radix(hex, 16).ok())
+            .flatten()
+            .map(|hash| RunFiles { hash })
     }
 }
 
@@ -151,5 +196,26 @@ mod tests {
         assert_ne!(a, b);
         assert_eq!(RunId::new(a.as_str()), Ok(a.clone()));
         assert_eq!(a.service_name("frame"), format!("swarm/{a}/frame"));
+    }
+
+    #[test]
+    fn run_files_are_found_again_from_their_names_and_nothing_else_matches() {
+        let files = RunId::generate().files();
+        let root = files.root_dir();
+        let name = root.file_name().unwrap().to_str().unwrap();
+        assert_eq!(RunFiles::from_root_dir_name(name), Some(files));
+        let shm = format!("{}0123_node.0_10_0.global_mgmt", files.file_prefix());
+        assert_eq!(RunFiles::from_file_name(&shm), Some(files));
+        for other in [
+            "swarm-c-final",
+            "swarm-test-a1b2c3",
+            "swarm-0123456789ABCDEF",
+            "swarmbin",
+        ] {
+            assert_eq!(RunFiles::from_root_dir_name(other), None, "{other}");
+        }
+        for other in ["iox2_0123456789abcdef_x", "sw0123_x", "sw0123456789abcdef"] {
+            assert_eq!(RunFiles::from_file_name(other), None, "{other}");
+        }
     }
 }
