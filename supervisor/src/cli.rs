@@ -22,6 +22,7 @@ use crate::exit_codes;
 use crate::in_process;
 use crate::overrides::{Overrides, positive};
 use crate::progress::Bar;
+use crate::recorder::{self, Recovery};
 use crate::supervise;
 use crate::sweep::{self, grid, record::Runner};
 
@@ -74,6 +75,21 @@ pub enum Command {
     /// 1: error.
     #[command(after_help = SHARDS_HELP)]
     Sweep(SweepArgs),
+    /// Make the recording of a killed run readable: rebuild a complete MCAP file from the
+    /// intact chunks of FILE.
+    ///
+    /// A supervisor killed outright (SIGKILL, out of memory) leaves a run.mcap without
+    /// summary or footer, which most MCAP readers refuse. The rebuilt file has them, and
+    /// its chunk indexes and statistics, anew. Every chunk closed until the kill is intact; the recorder closes one at least every half second, so the rebuilt file
+    /// lacks at most about the last half second of the run. The report says how many bytes
+    /// were dropped (the chunk the writer had open, and any damaged chunk) and how many
+    /// messages were kept, over which time range.
+    ///
+    /// Without --out FILE is replaced (through a temporary file and a rename) and the
+    /// original kept beside it as FILE.damaged. A complete file is left as it is, so
+    /// running it twice changes nothing. Exit code 0: FILE was rebuilt or is complete;
+    /// 1: error.
+    Recover(RecoverArgs),
     /// Run the world process of a run. `swarm run` starts it; run it by hand only to
     /// debug the world.
     World(WorldArgs),
@@ -217,6 +233,16 @@ pub enum SweepCommand {
 }
 
 #[derive(Debug, clap::Args)]
+pub struct RecoverArgs {
+    /// The recording, e.g. out/c1-goal/run.mcap.
+    #[arg(value_name = "FILE")]
+    pub file: PathBuf,
+    /// Write the rebuilt recording here and leave FILE as it is.
+    #[arg(long, value_name = "OUT")]
+    pub out: Option<PathBuf>,
+}
+
+#[derive(Debug, clap::Args)]
 pub struct WorldArgs {
     /// The run id `swarm run` chose.
     #[arg(long, value_name = "ID")]
@@ -258,6 +284,7 @@ pub fn execute(cli: Cli) -> anyhow::Result<i32> {
             Ok(exit_codes::OK)
         }
         Command::Sweep(args) => sweep(args),
+        Command::Recover(args) => recover(&args),
         Command::World(args) => world(&args),
         Command::Agent(args) => agent(&args),
     }
@@ -404,6 +431,73 @@ fn sweep(args: SweepArgs) -> anyhow::Result<i32> {
         && e.kind() != std::io::ErrorKind::BrokenPipe
     {
         return Err(e.into());
+    }
+    Ok(exit_codes::OK)
+}
+
+fn recover(args: &RecoverArgs) -> anyhow::Result<i32> {
+    let file = args.file.display();
+    if let Some(out) = &args.out
+        && let (Ok(a), Ok(b)) = (
+            std::fs::canonicalize(out),
+            std::fs::canonicalize(&args.file),
+        )
+        && a == b
+    {
+        anyhow::bail!(
+            "--out {} is {file} itself (hint: leave --out away to recover in place)",
+            out.display()
+        );
+    }
+    let seconds = |range: Option<(u64, u64)>| match range {
+        Some((first, last)) => format!(
+            "{:.3} s to {:.3} s",
+            first as f64 * 1e-9,
+            last as f64 * 1e-9
+        ),
+        None => "no time".to_owned(),
+    };
+    let mut out = std::io::stdout().lock();
+    match recorder::recover(&args.file, args.out.as_deref())? {
+        Recovery::Complete {
+            messages,
+            log_time_range_ns,
+        } => writeln!(
+            out,
+            "{file} is complete ({messages} messages, {}): nothing to do",
+            seconds(log_time_range_ns)
+        )?,
+        Recovery::Rebuilt(r) => {
+            writeln!(
+                out,
+                "{}: rebuilt from {} intact chunk(s) of {file}: {} messages, log time {}",
+                r.written.display(),
+                r.chunks,
+                r.messages,
+                seconds(r.log_time_range_ns)
+            )?;
+            writeln!(
+                out,
+                "  dropped {} of {} bytes",
+                r.dropped_bytes, r.original_bytes
+            )?;
+            if let Some(end) = &r.end {
+                writeln!(out, "  from byte {} on: {}", end.offset, end.reason)?;
+            }
+            if r.damaged_chunks > 0 {
+                writeln!(out, "  skipped {} damaged chunk(s)", r.damaged_chunks)?;
+            }
+            if r.orphaned_messages > 0 {
+                writeln!(
+                    out,
+                    "  dropped {} messages whose channel was in a damaged chunk",
+                    r.orphaned_messages
+                )?;
+            }
+            if let Some(backup) = &r.backup {
+                writeln!(out, "  the original is kept as {}", backup.display())?;
+            }
+        }
     }
     Ok(exit_codes::OK)
 }
@@ -571,6 +665,8 @@ mod tests {
             "swarm sweep s.toml --seeds 1,4,7 --duration 2 --jobs 2 --out dir --shard 1/3",
             "swarm sweep s.toml --processes --latency 5ms",
             "swarm sweep merge a b --out c",
+            "swarm recover out/run.mcap",
+            "swarm recover out/run.mcap --out fixed.mcap",
         ];
         let invalid = [
             "swarm",
@@ -594,6 +690,7 @@ mod tests {
             "swarm sweep s.toml --processes --jobs 2",
             "swarm sweep merge",
             "swarm sweep merge a --latency 5ms",
+            "swarm recover",
         ];
         for line in valid {
             assert!(parses(line), "should parse: {line}");

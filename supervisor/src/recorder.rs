@@ -37,8 +37,13 @@
 //! [`Recorder::finish`] writes the summary section (statistics, indexes) and flushes the
 //! file. A recorder dropped without it — a panic, an early return — finishes the file
 //! from `Drop`, ignoring errors, so a run that ends abnormally still leaves a complete,
-//! indexed file. Only a process killed outright (SIGKILL, abort) leaves a file without a
-//! summary; its chunks written so far remain readable by a streaming reader.
+//! indexed file. Only a process killed outright (SIGKILL, abort, power loss aside) leaves
+//! a file without a summary: every chunk closed until then is on disk, the last one
+//! unfinished. Chunks close at 1 MiB of messages and the supervisor calls
+//! [`Recorder::flush_if_due`] on every wake, which closes one at least every
+//! [`FLUSH_PERIOD`], so such a file lacks at most the last half second or so. [`recover()`]
+//! rebuilds a complete file from its intact chunks; [`is_finished`] tells such a file
+//! from a complete one at a glance.
 //!
 //! Each record method encodes into one reused buffer; after the first frame nothing is
 //! allocated per message by the recorder itself.
@@ -47,7 +52,8 @@
 //! `topic` lists the channels ([`Topic`]); `messages` and `foxglove` define what each
 //! carries and its schema; `metadata` writes the `swarm.run` record ([`RunMetadata`]);
 //! `event` has the [`Level`] and [`EventKind`] of an event; `writer` the [`Recorder`]
-//! itself; `error` its [`RecordError`]; `inspect` reads a file back.
+//! itself; `error` its [`RecordError`]; `inspect` reads a file back; `recover` rebuilds
+//! one whose writer was killed.
 
 mod error;
 mod event;
@@ -55,6 +61,7 @@ mod foxglove;
 mod inspect;
 mod messages;
 mod metadata;
+mod recover;
 mod topic;
 mod writer;
 
@@ -63,9 +70,12 @@ pub use event::{EventKind, Level};
 pub use foxglove::{ENU_FRAME, VerticalCylinder, WORLD_FRAME};
 pub use inspect::{FrameTicks, Inspection, SummaryCounts, TopicInspection, inspect};
 pub use metadata::{RUN_METADATA, RunMetadata};
+pub use recover::{
+    DamagedEnd, RecoverError, Recovered, Recovery, backup_path, is_finished, recover,
+};
 pub use swarm_schemas::wire::VehicleTruth;
 pub use topic::Topic;
-pub use writer::{RecordCounts, Recorder};
+pub use writer::{FLUSH_PERIOD, RecordCounts, Recorder};
 
 #[cfg(test)]
 mod tests;

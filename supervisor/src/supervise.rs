@@ -270,6 +270,7 @@ fn supervise(
             Err(e) => return Err(RunError::Wait(e)),
         }
         let received = drain(ports, recorder, observed)?;
+        recorder.flush_if_due()?;
         if received > 0 {
             last_frame_at = Instant::now();
             progress.advance(observed.last_header.tick.min(ticks), ticks);

@@ -542,3 +542,162 @@ fn safety_without_a_pair_is_null() {
     assert_eq!(safety[1]["pair"], serde_json::json!([1, 4]));
     assert_eq!(safety[1]["new_collisions"], 1);
 }
+
+/// Records `ticks` frames of c1-goal into `path`, flushing after every `flush_every`, and
+/// returns the file's bytes on disk before `finish` (what a SIGKILL then leaves) and after.
+fn killed_and_finished(path: &Path, ticks: u64, flush_every: u64) -> (Vec<u8>, Vec<u8>) {
+    let scenario = scenario();
+    let mut rec = Recorder::create(path, &scenario, &metadata(&scenario)).unwrap();
+    for k in 0..ticks {
+        let header = FrameHeader {
+            tick: k,
+            sim_time_ns: k * PERIOD_NS,
+            flags: 0,
+        };
+        rec.frame(&header, &states(&scenario, k)).unwrap();
+        if (k + 1) % flush_every == 0 {
+            rec.flush().unwrap();
+        }
+    }
+    let killed = std::fs::read(path).unwrap();
+    rec.finish().unwrap();
+    (killed, std::fs::read(path).unwrap())
+}
+
+#[test]
+fn a_killed_recording_is_rebuilt_from_its_intact_chunks_and_recovering_again_changes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    // Flushed after tick 99, 199 and 299; ticks 300 to 349 are in the open chunk.
+    let (killed, _) = killed_and_finished(&path, 350, 100);
+    std::fs::write(&path, &killed).unwrap();
+    assert!(!is_finished(&path).unwrap());
+
+    let Recovery::Rebuilt(rebuilt) = recover(&path, None).unwrap() else {
+        panic!("a killed recording is not complete");
+    };
+    assert_eq!(rebuilt.written, path);
+    assert_eq!(rebuilt.backup, Some(backup_path(&path)));
+    assert_eq!(std::fs::read(backup_path(&path)).unwrap(), killed);
+    assert!(
+        rebuilt.end.is_some() && rebuilt.dropped_bytes > 0,
+        "{rebuilt:?}"
+    );
+    assert_eq!(rebuilt.original_bytes, killed.len() as u64);
+    assert_eq!(rebuilt.damaged_chunks, 0);
+    let found = inspect(&path).unwrap();
+    assert!(found.summary_agrees() && is_finished(&path).unwrap());
+    assert!(found.frames.consecutive && found.frames.first == Some(0));
+    assert!(found.frames.last >= Some(299), "{:?}", found.frames);
+    assert_eq!(found.messages, rebuilt.messages);
+    assert_eq!(found.log_time_range_ns, rebuilt.log_time_range_ns);
+    assert_eq!(found.count(Topic::Frame), found.count(Topic::Tf));
+    assert!(
+        found
+            .run_metadata()
+            .is_some_and(|m| m["run_id"] == "test-run")
+    );
+
+    let before = std::fs::read(&path).unwrap();
+    let again = recover(&path, None).unwrap();
+    assert!(
+        matches!(again, Recovery::Complete { messages, .. } if messages == found.messages),
+        "{again:?}"
+    );
+    assert_eq!(
+        std::fs::read(&path).unwrap(),
+        before,
+        "a complete file is left as it is"
+    );
+}
+
+#[test]
+fn recovering_to_another_file_leaves_the_original_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    let (killed, _) = killed_and_finished(&path, 150, 100);
+    std::fs::write(&path, &killed).unwrap();
+    let out = dir.path().join("fixed.mcap");
+    let Recovery::Rebuilt(rebuilt) = recover(&path, Some(&out)).unwrap() else {
+        panic!("a killed recording is not complete");
+    };
+    assert_eq!(
+        (rebuilt.written.as_path(), rebuilt.backup),
+        (out.as_path(), None)
+    );
+    assert_eq!(std::fs::read(&path).unwrap(), killed);
+    assert!(!backup_path(&path).exists());
+    assert!(inspect(&out).unwrap().summary_agrees());
+    // In place now: the backup it would make must not replace an earlier one.
+    std::fs::write(backup_path(&path), b"earlier").unwrap();
+    let refused = recover(&path, None).unwrap_err();
+    assert!(
+        matches!(refused, RecoverError::BackupExists { .. }),
+        "{refused}"
+    );
+}
+
+/// Wherever the writer stopped, the rebuilt file is complete and holds a prefix of the
+/// messages; a file cut before its header is not taken for a recording.
+#[test]
+fn a_recording_cut_anywhere_is_rebuilt_into_a_complete_prefix() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    let (_, finished) = killed_and_finished(&path, 400, 60);
+    let total = inspect(&path).unwrap().messages;
+    let cuts = (1..24).map(|i| finished.len() * i / 24).chain([4, 8, 20]);
+    for cut in cuts {
+        let file = dir.path().join(format!("cut-{cut}.mcap"));
+        std::fs::write(&file, &finished[..cut]).unwrap();
+        match recover(&file, None) {
+            Ok(Recovery::Rebuilt(r)) => {
+                let found = inspect(&file).unwrap();
+                assert!(found.summary_agrees(), "cut at {cut}");
+                assert!(
+                    found.frames.consecutive && found.messages <= total,
+                    "cut at {cut}"
+                );
+                let end = r.end.as_ref().map_or(cut as u64, |e| e.offset);
+                assert_eq!(r.dropped_bytes, cut as u64 - end, "cut at {cut}");
+            }
+            Ok(complete) => panic!("cut at {cut} taken for complete: {complete:?}"),
+            Err(e) => assert!(
+                cut < 64 && matches!(e, RecoverError::NotMcap { .. }),
+                "cut at {cut}: {e}"
+            ),
+        }
+    }
+}
+
+#[test]
+fn a_damaged_chunk_is_skipped_and_the_chunks_after_it_are_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    let (_, mut bytes) = killed_and_finished(&path, 400, 100);
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let chunks = &summary.chunk_indexes;
+    assert!(chunks.len() >= 4, "{} chunks", chunks.len());
+    // A byte in the middle of the compressed data of the last chunk but one.
+    let damaged = &chunks[chunks.len() - 2];
+    let at = (damaged.chunk_start_offset + damaged.chunk_length / 2) as usize;
+    bytes[at] ^= 0xff;
+    std::fs::write(&path, &bytes).unwrap();
+    let Recovery::Rebuilt(rebuilt) = recover(&path, None).unwrap() else {
+        panic!("a damaged chunk goes unnoticed");
+    };
+    assert_eq!((rebuilt.damaged_chunks, rebuilt.end), (1, None));
+    assert_eq!(rebuilt.chunks as usize, chunks.len() - 1);
+    assert_eq!(rebuilt.dropped_bytes, damaged.chunk_length);
+    let found = inspect(&path).unwrap();
+    assert!(found.summary_agrees());
+    assert_eq!(
+        found.frames.last,
+        Some(399),
+        "the chunks after the damaged one are kept"
+    );
+    assert!(
+        found.frames.first == Some(0) && !found.frames.consecutive,
+        "the damaged chunk's frames are missing: {:?}",
+        found.frames
+    );
+}

@@ -6,6 +6,7 @@ use std::fs::File;
 use std::io::{BufWriter, Write as _};
 use std::panic::Location;
 use std::path::Path;
+use std::time::{Duration, Instant};
 
 use mcap::records::MessageHeader;
 use serde::Serialize;
@@ -44,6 +45,14 @@ impl RecordCounts {
 
 type McapWriter = mcap::Writer<BufWriter<File>>;
 
+/// Longest wall time between two flushes of [`Recorder::flush_if_due`]: what a process
+/// killed outright loses at most, besides the messages still on their way to it.
+pub const FLUSH_PERIOD: Duration = Duration::from_millis(500);
+
+/// Uncompressed bytes after which a chunk is closed and written: a lockstep run records
+/// tens of megabytes a second, so this bound, not [`FLUSH_PERIOD`], ends most chunks there.
+const CHUNK_SIZE: u64 = 1 << 20;
+
 /// Writes one run's `run.mcap`. See the [`recorder`](super) doc for channels, time and
 /// ending.
 pub struct Recorder {
@@ -54,6 +63,8 @@ pub struct Recorder {
     counts: RecordCounts,
     /// Last log time written; no message goes before it.
     last_time_ns: u64,
+    /// When the file last got everything recorded until then.
+    flushed_at: Instant,
     buf: Vec<u8>,
 }
 
@@ -68,8 +79,8 @@ impl std::fmt::Debug for Recorder {
 }
 
 impl Recorder {
-    /// Creates (or truncates) `path` and writes the schemas, channels, the `swarm.run`
-    /// metadata and the vehicles' `/scene` entities (at time 0).
+    /// Creates (or truncates) `path`, writes the schemas, channels, the `swarm.run`
+    /// metadata and the vehicles' `/scene` entities (at time 0), and flushes them.
     pub fn create(
         path: &Path,
         scenario: &Scenario,
@@ -88,7 +99,8 @@ impl Recorder {
         // agents need them more than the recorder needs a zstd thread pool.
         let options = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
-            .compression_threads(0);
+            .compression_threads(0)
+            .chunk_size(Some(CHUNK_SIZE));
         let mut writer = options
             .create(BufWriter::with_capacity(1 << 16, out))
             .map_err(write_err(&file))?;
@@ -116,11 +128,13 @@ impl Recorder {
             channels,
             counts: RecordCounts::default(),
             last_time_ns: 0,
+            flushed_at: Instant::now(),
             buf: Vec::with_capacity(4096),
         };
         let ids = 0..u32::try_from(metadata.vehicles).unwrap_or(u32::MAX);
         let scene = foxglove::vehicles_scene(foxglove::Time::from_ns(0), ids);
         recorder.write(Topic::Scene, 0, &scene)?;
+        recorder.flush()?;
         Ok(recorder)
     }
 
@@ -253,7 +267,18 @@ impl Recorder {
         writer.flush().map_err(|source| RecordError::Write {
             file: self.file.clone(),
             source,
-        })
+        })?;
+        self.flushed_at = Instant::now();
+        Ok(())
+    }
+
+    /// [`Recorder::flush`] if the last flush is [`FLUSH_PERIOD`] ago or more. Called as
+    /// often as the caller likes, it bounds what a kill of the process loses.
+    pub fn flush_if_due(&mut self) -> Result<(), RecordError> {
+        if self.flushed_at.elapsed() >= FLUSH_PERIOD {
+            self.flush()?;
+        }
+        Ok(())
     }
 
     /// Messages written so far, per channel.
