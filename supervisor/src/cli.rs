@@ -18,6 +18,7 @@ use swarm_world::Clock;
 use swarm_world::node::{DEFAULT_DEADLINE, WorldOptions, run_world};
 
 use crate::bench;
+use crate::clean::{self, Report};
 use crate::exit_codes;
 use crate::in_process;
 use crate::overrides::{Overrides, positive};
@@ -90,6 +91,22 @@ pub enum Command {
     /// running it twice changes nothing. Exit code 0: FILE was rebuilt or is complete;
     /// 1: error.
     Recover(RecoverArgs),
+    /// Remove what killed runs left on this machine: iceoryx2 files in /dev/shm and
+    /// directories in the temp dir.
+    ///
+    /// Only this tool's files are touched (`/dev/shm/sw<16 hex digits>_*`,
+    /// `$TMPDIR/swarm-<16 hex digits>/`), and only those of dead runs: a run whose
+    /// supervisor, recorded in its directory, has exited (or, with none recorded, whose
+    /// directory has not changed for 10 s) and of which no iceoryx2 node is alive. `swarm
+    /// run` does the same before it starts. Names the unfinished recording of each dead run.
+    ///
+    /// Exit code 0: every dead run's files are removed (or, with --dry-run, could be);
+    /// 1: some could not be.
+    Clean {
+        /// Say what would be removed, and remove nothing.
+        #[arg(long)]
+        dry_run: bool,
+    },
     /// Run the world process of a run. `swarm run` starts it; run it by hand only to
     /// debug the world.
     World(WorldArgs),
@@ -285,6 +302,14 @@ pub fn execute(cli: Cli) -> anyhow::Result<i32> {
         }
         Command::Sweep(args) => sweep(args),
         Command::Recover(args) => recover(&args),
+        Command::Clean { dry_run } => {
+            let cleaned = clean::clean(dry_run, Report::Everything, &mut std::io::stdout())?;
+            Ok(if cleaned.failed == 0 {
+                exit_codes::OK
+            } else {
+                exit_codes::ERROR
+            })
+        }
         Command::World(args) => world(&args),
         Command::Agent(args) => agent(&args),
     }
@@ -667,6 +692,8 @@ mod tests {
             "swarm sweep merge a b --out c",
             "swarm recover out/run.mcap",
             "swarm recover out/run.mcap --out fixed.mcap",
+            "swarm clean",
+            "swarm clean --dry-run",
         ];
         let invalid = [
             "swarm",
@@ -691,6 +718,7 @@ mod tests {
             "swarm sweep merge",
             "swarm sweep merge a --latency 5ms",
             "swarm recover",
+            "swarm clean out/run.mcap",
         ];
         for line in valid {
             assert!(parses(line), "should parse: {line}");

@@ -2,6 +2,7 @@
 //! results. The `swarm` binary is a thin layer over [`cli`].
 
 pub mod bench;
+pub mod clean;
 pub mod cli;
 pub mod exit_codes;
 pub mod in_process;

@@ -3,6 +3,10 @@
 //! safety, record everything to `run.mcap`, watch the children, and stop them all at the
 //! end, on an error or on Ctrl-C.
 //!
+//! Before anything else the supervisor removes what dead runs left on the machine (see
+//! [`clean`]) and claims the run's root directory, so that a cleaner can tell this run is
+//! alive and, should it be killed, whose files are left.
+//!
 //! Order matters: the supervisor creates its ports before it starts any child, so the
 //! world (which waits for every frame reader before tick 0) cannot publish a frame the
 //! supervisor misses; after the final frame it drains every topic before it notifies
@@ -22,9 +26,12 @@ use swarm_schemas::services::{
 use swarm_schemas::summary::Summary;
 use swarm_world::Clock;
 
+use crate::clean;
 use crate::launch::{Children, ProcessKind, SpawnError, describe};
 use crate::progress::Progress;
-use crate::recorder::{EventKind, Level, RecordError, Recorder, RunMetadata, VerticalCylinder};
+use crate::recorder::{
+    EventKind, Level, RecordError, Recorder, RunMetadata, VerticalCylinder, is_finished,
+};
 use crate::report::{self, RunRecord};
 use intake::{Observed, Ports, drain};
 use outcome::{comm_stats, outcomes};
@@ -74,7 +81,7 @@ pub enum RunError {
 }
 
 /// `error` and its causes on one line, for the log.
-fn chain(error: &dyn std::error::Error) -> String {
+pub(crate) fn chain(error: &dyn std::error::Error) -> String {
     let mut text = error.to_string();
     let mut source = error.source();
     while let Some(cause) = source {
@@ -133,7 +140,11 @@ pub fn run(
         source,
     })?;
 
+    let recording = out.join("run.mcap");
+    keep_unfinished(&recording);
+    clean::before_run();
     let run = RunId::generate();
+    services::claim_run(&run, &recording)?;
     let node = services::create_node(&run, "supervisor")?;
     let services = Services::open(&node, &run, count)?;
     let ports = Ports::open(&services)?;
@@ -142,7 +153,7 @@ pub fn run(
         Clock::Realtime { .. } => "realtime",
     };
     let mut recorder = Recorder::create(
-        &out.join("run.mcap"),
+        &recording,
         scenario,
         &RunMetadata::new(run.as_str(), clock, scenario),
     )?;
@@ -247,6 +258,28 @@ pub fn run(
                 summary: Box::new(summary),
             })
         }
+    }
+}
+
+/// Keeps the unfinished recording that an earlier run into the same directory left (its
+/// supervisor was killed) as `run.unfinished.mcap`, rather than overwriting it.
+fn keep_unfinished(recording: &Path) {
+    if !is_finished(recording).is_ok_and(|finished| !finished) {
+        return;
+    }
+    let kept = recording.with_file_name("run.unfinished.mcap");
+    match std::fs::rename(recording, &kept) {
+        Ok(()) => eprintln!(
+            "warning: {} of an earlier run was never finished; it is kept as {1} \
+             (`swarm recover {1}` makes it readable)",
+            recording.display(),
+            kept.display()
+        ),
+        Err(e) => eprintln!(
+            "warning: {} of an earlier run was never finished and is overwritten: it could \
+             not be renamed ({e})",
+            recording.display()
+        ),
     }
 }
 
