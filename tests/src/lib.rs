@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use std::process::Command;
 
 use swarm_schemas::Scenario;
+use swarm_schemas::services::RunId;
 
 pub mod golden;
 
@@ -78,6 +79,39 @@ pub fn agent_pid(out: &std::path::Path, id: u32) -> Option<u32> {
                     .any(|w| w[0] == b"--id" && w[1] == id.to_string().as_bytes())
         })
     })
+}
+
+/// The run id of the run writing to `out`, from the command line of one of its children
+/// (`--run ID`), while they run.
+pub fn run_id_of(out: &std::path::Path) -> Option<RunId> {
+    processes_mentioning(&out.display().to_string())
+        .into_iter()
+        .find_map(|pid| {
+            let cmdline = std::fs::read(format!("/proc/{pid}/cmdline")).ok()?;
+            let args: Vec<&[u8]> = cmdline.split(|&b| b == 0).collect();
+            let id = args.windows(2).find(|w| w[0] == b"--run")?[1];
+            RunId::new(std::str::from_utf8(id).ok()?).ok()
+        })
+}
+
+/// What of `run` is on the machine: its root directory, if it exists, and its files in the
+/// shared-memory file system.
+pub fn files_left(run: &RunId) -> Vec<PathBuf> {
+    let root = run.root_dir();
+    root.exists()
+        .then_some(root)
+        .into_iter()
+        .chain(swarm_schemas::services::shared_memory_files(run))
+        .collect()
+}
+
+/// What the run whose complete recording is `dir/run.mcap` left on the machine (see
+/// [`files_left`]).
+pub fn files_left_by(dir: &std::path::Path) -> Vec<PathBuf> {
+    let mcap =
+        swarm_supervisor::recorder::inspect(&dir.join("run.mcap")).expect("a complete recording");
+    let id = &mcap.run_metadata().expect("the run's metadata")["run_id"];
+    files_left(&RunId::new(id).expect("a run id"))
 }
 
 /// Polls `condition` every 20 ms for up to `timeout`; whether it became true.

@@ -3,7 +3,7 @@
 use std::process::Output;
 
 use swarm_schemas::summary::Summary;
-use swarm_tests::{scenario_path, swarm, temp_dir};
+use swarm_tests::{files_left_by, scenario_path, swarm, temp_dir};
 
 fn stderr(output: &Output) -> String {
     String::from_utf8_lossy(&output.stderr).into_owned()
@@ -27,6 +27,7 @@ fn run_writes_the_summary_and_exits_zero() {
         ("c1-goal", 12, 1000)
     );
     assert!(String::from_utf8_lossy(&output.stdout).contains("no collision"));
+    assert_eq!(files_left_by(out.path()), Vec::<std::path::PathBuf>::new());
 }
 
 #[test]

@@ -8,6 +8,7 @@ mod controller2;
 mod controller3;
 mod controller4;
 mod controller5;
+mod killed;
 mod network;
 mod processes;
 mod sweep;

@@ -10,23 +10,23 @@ use nix::unistd::Pid;
 use swarm_schemas::summary::Summary;
 use swarm_supervisor::recorder::{self, Topic};
 use swarm_tests::{
-    agent_pid, eventually, processes_mentioning, read_summary, scenario, scenario_path, swarm,
-    temp_dir,
+    agent_pid, eventually, files_left_by, processes_mentioning, read_summary, scenario,
+    scenario_path, swarm, temp_dir,
 };
 
 /// A `swarm run` of a shipped scenario in a process of its own, writing to `out`.
-struct Run {
-    child: Child,
+pub(crate) struct Run {
+    pub(crate) child: Child,
     out: PathBuf,
 }
 
 impl Run {
-    fn start(name: &str, out: &Path, extra: &[&str]) -> Run {
+    pub(crate) fn start(name: &str, out: &Path, extra: &[&str]) -> Run {
         Run::start_file(&scenario_path(name), out, extra)
     }
 
     /// A run of the scenario file `scenario`.
-    fn start_file(scenario: &Path, out: &Path, extra: &[&str]) -> Run {
+    pub(crate) fn start_file(scenario: &Path, out: &Path, extra: &[&str]) -> Run {
         let child = swarm()
             .arg("run")
             .arg(scenario)
@@ -45,7 +45,7 @@ impl Run {
 
     /// Waits for the run up to `timeout`, killing it if it takes longer; asserts that it
     /// exited with one of `codes` (showing its stderr if not) and reads its summary.
-    fn finish(mut self, timeout: Duration, codes: &[i32]) -> Summary {
+    pub(crate) fn finish(mut self, timeout: Duration, codes: &[i32]) -> Summary {
         let deadline = Instant::now() + timeout;
         while self.child.try_wait().unwrap().is_none() {
             if Instant::now() > deadline {
@@ -65,7 +65,7 @@ impl Run {
     }
 }
 
-fn no_process_left(out: &Path) {
+pub(crate) fn no_process_left(out: &Path) {
     let needle = out.display().to_string();
     assert!(
         eventually(Duration::from_secs(5), || processes_mentioning(&needle)
@@ -183,6 +183,7 @@ fn ctrl_c_stops_every_process_and_leaves_a_readable_log() {
     no_process_left(dir.path());
     let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
     assert!(mcap.summary_agrees() && mcap.frames.consecutive && mcap.count(Topic::Frame) > 0);
+    assert_eq!(files_left_by(dir.path()), Vec::<PathBuf>::new());
     assert!(
         summary.agents.iter().all(|a| a.outcome == "interrupted"),
         "{:?}",
