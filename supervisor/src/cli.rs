@@ -95,10 +95,11 @@ pub enum Command {
     /// directories in the temp dir.
     ///
     /// Only this tool's files are touched (`/dev/shm/sw<16 hex digits>_*`,
-    /// `$TMPDIR/swarm-<16 hex digits>/`), and only those of dead runs: a run whose
-    /// supervisor, recorded in its directory, has exited (or, with none recorded, whose
-    /// directory has not changed for 10 s) and of which no iceoryx2 node is alive. `swarm
-    /// run` does the same before it starts. Names the unfinished recording of each dead run.
+    /// `$TMPDIR/swarm-<16 hex digits>/`), only this user's, and only those of dead runs: a
+    /// run whose supervisor, recorded in its directory, has exited (or, with none recorded,
+    /// whose directory has not changed for 10 s) and of which no iceoryx2 node is alive.
+    /// `swarm run` does the same before it starts. Names the unfinished recording of each
+    /// dead run.
     ///
     /// Exit code 0: every dead run's files are removed (or, with --dry-run, could be);
     /// 1: some could not be.

@@ -2,16 +2,17 @@
 //! in the temp dir and every run's file in the shared-memory file system and tells which
 //! runs are dead; [`LeftoverRun::remove`] removes a dead run's files.
 //!
-//! Only this tool's files are looked at: directories named `swarm-<16 hex digits>` and
-//! shared-memory files named `sw<16 hex digits>_…` ([`RunFiles`]). A run is dead when the
-//! owner in its root directory ([`RunOwner`]) has exited, or when it has none (its nodes
-//! were made by something other than `swarm run`, e.g. a test) and neither its directory
-//! nor its iceoryx2 directories of nodes and services (which a node's coming and going
-//! changes) have changed for [`OWNERLESS_GRACE`]. Even a dead run's files stay while
-//! iceoryx2 sees one of its nodes alive (an agent started by hand may outlive its
-//! supervisor).
+//! Only this tool's files are looked at, and only this user's: directories named
+//! `swarm-<16 hex digits>` and shared-memory files named `sw<16 hex digits>_…`
+//! ([`RunFiles`]). A run is dead when the owner in its root directory ([`RunOwner`]) has
+//! exited, or when it has none (its nodes were made by something other than `swarm run`,
+//! e.g. a test) and neither its directory nor its iceoryx2 directories of nodes and
+//! services (which a node's coming and going changes) have changed for
+//! [`OWNERLESS_GRACE`]. Even a dead run's files stay while iceoryx2 sees one of its nodes
+//! alive (an agent started by hand may outlive its supervisor).
 
 use std::collections::BTreeMap;
+use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -26,7 +27,8 @@ pub const OWNERLESS_GRACE: Duration = Duration::from_secs(10);
 /// Every run with files on this machine, and the shared-memory files of no run found here.
 #[derive(Debug, Default)]
 pub struct Leftovers {
-    /// Runs with a root directory in the temp dir, live ones included, in name order.
+    /// This user's runs with a root directory in the temp dir, live ones included, in name
+    /// order.
     pub runs: Vec<LeftoverRun>,
     /// Shared-memory files of runs with no root directory in this temp dir: a run under
     /// another `TMPDIR`, whose state cannot be told from here. They are left alone.
@@ -91,6 +93,7 @@ pub fn find_leftovers() -> Leftovers {
         }
     }
     let mut leftovers = Leftovers::default();
+    let user = nix::unistd::geteuid().as_raw();
     for entry in std::fs::read_dir(std::env::temp_dir())
         .into_iter()
         .flatten()
@@ -103,6 +106,11 @@ pub fn find_leftovers() -> Leftovers {
         else {
             continue;
         };
+        // Another user's runs are theirs to clean up: their owner-only files are not this
+        // user's to read, let alone remove.
+        if entry.metadata().is_ok_and(|m| m.uid() != user) {
+            continue;
+        }
         let owner = RunOwner::read(&files);
         let state = match &owner {
             Some(owner) if owner.is_alive() => RunState::Live,
