@@ -9,6 +9,7 @@ mod controller3;
 mod controller4;
 mod controller5;
 mod crash;
+mod killed;
 mod network;
 mod processes;
 mod sweep;
