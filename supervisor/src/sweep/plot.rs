@@ -15,6 +15,7 @@ use super::aggregate::{self, Stats};
 use super::grid::{Axis, Grid, Point, in_ms};
 use super::record::Plan;
 use super::results::Row;
+use crate::overrides::LinkChannel;
 
 /// Files the heat maps are written to, in a sweep's directory.
 pub const MIN_DISTANCE_PNG: &str = "min_distance.png";
@@ -104,12 +105,18 @@ impl HeatMap {
     fn draw(&self, grid: &Grid, stats: &[Vec<Option<Stats>>]) -> Result<Vec<u8>, String> {
         register_font();
         let mut pixels = vec![0; (WIDTH * HEIGHT * 3) as usize];
-        let cells: Vec<(usize, usize, Stats, Option<f64>)> = stats
+        // Per cell: its value, `None` where there is none or it is not finite (a run
+        // diverged).
+        let cells: Vec<(usize, usize, Stats, Option<f64>, bool)> = stats
             .iter()
             .enumerate()
             .flat_map(|(y, row)| {
                 row.iter().enumerate().filter_map(move |(x, s)| {
-                    s.map(|s| (x, y, s, (self.value)(&s).filter(|v| v.is_finite())))
+                    s.map(|s| {
+                        let raw = (self.value)(&s);
+                        let diverged = raw.is_some_and(|v| !v.is_finite());
+                        (x, y, s, raw.filter(|v| v.is_finite()), diverged)
+                    })
                 })
             })
             .collect();
@@ -122,6 +129,7 @@ impl HeatMap {
             let (nx, ny) = (grid.loss.level_count(), grid.latency_s.level_count());
             let x_ticks = ticks(&grid.loss, |v| v.to_string());
             let y_ticks = ticks(&grid.latency_s, |v| in_ms(v).to_string());
+            let channels = channels(&grid.links);
             let mut chart = ChartBuilder::on(&area)
                 .caption(&self.title, (FONT, 17))
                 .margin(16)
@@ -136,20 +144,20 @@ impl HeatMap {
                 .y_labels(ny)
                 .x_label_formatter(&|v| tick(&x_ticks, v))
                 .y_label_formatter(&|v| tick(&y_ticks, v))
-                .x_desc("loss probability of every command and beacon")
-                .y_desc("latency (ms)")
+                .x_desc(format!("loss probability of every {channels} message"))
+                .y_desc(format!("latency of the {channels} links (ms)"))
                 .label_style((FONT, 16))
                 .axis_desc_style((FONT, 17))
                 .draw()
                 .map_err(message)?;
-            for &(x, y, stats, value) in &cells {
+            for &(x, y, stats, value, diverged) in &cells {
                 let (x, y) = (x as f64, y as f64);
                 let fill = value.map_or(RGBColor(200, 200, 200), |v| colour(v, low, high));
                 let box_corners = [(x, y), (x + 1.0, y + 1.0)];
                 chart
                     .draw_series([Rectangle::new(box_corners, fill.filled())])
                     .map_err(message)?;
-                if value.is_some_and(|v| (self.bad)(v, self.limit)) {
+                if diverged || value.is_some_and(|v| (self.bad)(v, self.limit)) {
                     chart
                         .draw_series([Rectangle::new(box_corners, RED.stroke_width(3))])
                         .map_err(message)?;
@@ -160,7 +168,11 @@ impl HeatMap {
                     WHITE
                 };
                 let centre = Pos::new(HPos::Center, VPos::Center);
-                let text = value.map_or("n/a".to_owned(), |v| format!("{v:.3}"));
+                let text = match value {
+                    Some(v) => format!("{v:.3}"),
+                    None if diverged => "diverged".to_owned(),
+                    None => "n/a".to_owned(),
+                };
                 let label = EmptyElement::at((x + 0.5, y + 0.5))
                     + Text::new(
                         text,
@@ -234,6 +246,15 @@ impl HeatMap {
                 .map_err(message)?;
         }
         Ok(())
+    }
+}
+
+/// The swept channels in words: `command and beacon`, `own_state and neighbour_state`.
+fn channels(links: &[LinkChannel]) -> String {
+    let names: Vec<&str> = links.iter().map(|c| c.name()).collect();
+    match names.as_slice() {
+        [init @ .., last] if !init.is_empty() => format!("{} and {last}", init.join(", ")),
+        _ => names.concat(),
     }
 }
 
