@@ -30,7 +30,7 @@ pub struct Overrides {
     pub loss: Option<f64>,
     /// The channels `--latency`, `--jitter` and `--loss` set [default: command,beacon].
     /// `own_state` and `neighbour_state` make the agents perceive states through their
-    /// links instead of the frame.
+    /// links instead of the frame (given alone, with perfect links).
     #[arg(long, value_name = "CHANNEL,...", value_delimiter = ',')]
     pub links: Vec<LinkChannel>,
 }
@@ -130,7 +130,9 @@ impl Overrides {
         if let Some(seed) = self.seed {
             s.seed = seed;
         }
-        if self.latency.is_none() && self.jitter.is_none() && self.loss.is_none() {
+        // `--links` alone puts those channels' links in place, perfect unless set.
+        let settings = self.latency.is_some() || self.jitter.is_some() || self.loss.is_some();
+        if !settings && self.links.is_empty() {
             return;
         }
         let comm = s.comm.get_or_insert_with(Comm::default);
@@ -235,5 +237,11 @@ mod tests {
         let comm = states.load(Path::new(path)).unwrap().comm.unwrap();
         assert_eq!(comm.neighbour_state.unwrap().latency_s, 0.02);
         assert!(comm.command.is_none() && comm.beacon.is_none());
+        let perfect = Overrides {
+            links: vec![LinkChannel::OwnState],
+            ..Overrides::default()
+        };
+        let comm = perfect.load(Path::new(path)).unwrap().comm.unwrap();
+        assert_eq!(comm.own_state, Some(Link::default()));
     }
 }
