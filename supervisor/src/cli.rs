@@ -696,18 +696,20 @@ fn print_summary(s: &Summary, dir: &Path) -> std::io::Result<()> {
                 c.age_ns.p99 as f64 * 1e-6,
                 c.age_ns.max as f64 * 1e-6
             )?;
-            let delivered_share = |v: &&VehicleChannel| v.delivered as f64 / v.sent as f64;
+            // Messages still in flight at the end are not a loss: judge what was dropped.
+            let dropped = |v: &VehicleChannel| v.lost + v.rate_limited + v.blackout;
+            let dropped_share = |v: &&VehicleChannel| dropped(v) as f64 / v.sent as f64;
             let worst = n
                 .vehicles
                 .iter()
                 .filter(|v| v.channel == key && v.sent > 0)
-                .min_by(|a, b| delivered_share(a).total_cmp(&delivered_share(b)));
-            if let Some(w) = worst.filter(|w| w.delivered < w.sent) {
+                .max_by(|a, b| dropped_share(a).total_cmp(&dropped_share(b)));
+            if let Some(w) = worst.filter(|w| dropped(w) > 0) {
                 writeln!(
                     out,
-                    "    worst vehicle {}: {} of {} delivered, age mean {:.2} ms, max {:.2} ms",
+                    "    worst vehicle {}: {} of {} dropped, age mean {:.2} ms, max {:.2} ms",
                     w.vehicle,
-                    w.delivered,
+                    dropped(w),
                     w.sent,
                     w.age_mean_ns as f64 * 1e-6,
                     w.age_max_ns as f64 * 1e-6
