@@ -287,6 +287,63 @@ fn realtime_two_vehicles_at_speed_1_miss_few_commands() {
     panic!("commands missing in every run: {runs:?}");
 }
 
+/// The scheduling policy of process `pid` (field 41 of `/proc/<pid>/stat`).
+fn scheduling_policy(pid: u32) -> Option<u32> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // Fields after the command name, which ends with the last ')', start at field 3.
+    let rest = &stat[stat.rfind(')')? + 1..];
+    rest.split_whitespace().nth(41 - 3)?.parse().ok()
+}
+
+/// `--rt-priority` puts the world and the agents, not the supervisor, under SCHED_FIFO.
+/// Where this user may not use it, the run is refused before anything starts, with the
+/// reason; the test then checks that instead.
+#[test]
+fn rt_priority_puts_world_and_agents_under_sched_fifo() {
+    const SCHED_FIFO: u32 = 1;
+    let dir = temp_dir();
+    let mut scenario = scenario("c1-goal");
+    scenario.fleet.count = 2;
+    let file = dir.path().join("c1-goal-2.toml");
+    std::fs::write(&file, toml::to_string(&scenario).unwrap()).unwrap();
+    let out = dir.path().join("run");
+    let args = [
+        "--clock",
+        "realtime",
+        "--duration",
+        "3",
+        "--rt-priority",
+        "5",
+    ];
+    let run = Run::start_file(&file, &out, &args);
+    if swarm_supervisor::rt_priority::check(5).is_err() {
+        let output = run.child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(1), "{stderr}");
+        assert!(stderr.contains("CAP_SYS_NICE"), "{stderr}");
+        return;
+    }
+    let needle = out.display().to_string();
+    let supervisor = run.child.id();
+    let children = || -> Vec<u32> {
+        processes_mentioning(&needle)
+            .into_iter()
+            .filter(|&pid| pid != supervisor)
+            .collect()
+    };
+    assert!(
+        eventually(Duration::from_secs(20), || children().len() == 3),
+        "world and two agents: {:?}",
+        children()
+    );
+    for pid in children() {
+        assert_eq!(scheduling_policy(pid), Some(SCHED_FIFO), "process {pid}");
+    }
+    assert_eq!(scheduling_policy(supervisor), Some(0), "the supervisor");
+    run.finish(Duration::from_secs(60), &[0, 2]);
+    no_process_left(&out);
+}
+
 #[test]
 fn world_truth_is_logged_beside_the_estimates() {
     let dir = temp_dir();
