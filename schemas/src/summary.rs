@@ -140,6 +140,11 @@ pub struct CommStats {
     pub commands_missing: u64,
     /// Ticks on which the world stopped waiting for an agent (lockstep).
     pub deadline_misses: u64,
+    /// A lockstep run with deadline misses: the world went on without the agents it
+    /// stopped waiting for (their vehicles' motors cut), so the run depends on the
+    /// machine's timing and does not repeat bit for bit.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub lockstep_broken: bool,
     /// Lockstep: wall time from publishing a frame to holding every command of its tick.
     /// Realtime: age of each applied command (simulated time since its frame).
     pub latency_kind: String,

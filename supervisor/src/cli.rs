@@ -668,6 +668,14 @@ fn print_summary(s: &Summary, dir: &Path) -> std::io::Result<()> {
             comm.commands_missing,
             comm.deadline_misses
         )?;
+        if comm.lockstep_broken {
+            writeln!(
+                out,
+                "  NOT LOCKSTEP: the world went on without agents that missed the deadline \
+                 (their motors cut), so this run depends on the machine's timing and does \
+                 not repeat bit for bit"
+            )?;
+        }
     }
     if let Some(n) = &s.network {
         let channels = [

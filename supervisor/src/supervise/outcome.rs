@@ -53,6 +53,7 @@ pub(super) fn comm_stats(s: &WorldStats) -> CommStats {
         commands_late: s.commands_late,
         commands_missing: s.commands_missing,
         deadline_misses: s.deadline_misses,
+        lockstep_broken: s.clock == WorldStats::LOCKSTEP && s.deadline_misses > 0,
         latency_kind: latency_kind.to_owned(),
         latency_ns: percentiles(latency),
     }

@@ -106,6 +106,7 @@ fn c1_goal_across_processes_equals_in_process_and_its_log_is_complete() {
         .expect("a multi-process run reports its links");
     assert_eq!(comm.latency_ns.count, 15_000);
     assert_eq!(comm.deadline_misses, 0);
+    assert!(!comm.lockstep_broken);
 
     let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
     assert!(mcap.log_time_non_decreasing);
@@ -175,7 +176,8 @@ fn a_killed_agent_is_reported_its_vehicle_crashes_and_the_others_fly_on() {
     );
     assert_eq!(summary.frames_lost, 0);
     assert_eq!(summary.ticks, 10_000, "the run went to its end");
-    assert!(summary.comm.as_ref().unwrap().deadline_misses >= 1);
+    let comm = summary.comm.as_ref().unwrap();
+    assert!(comm.deadline_misses >= 1 && comm.lockstep_broken);
     let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
     assert!(mcap.frames.consecutive && mcap.log_time_non_decreasing);
     no_process_left(dir.path());
