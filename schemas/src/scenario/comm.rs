@@ -35,7 +35,25 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::validate::Range;
 use super::{Problem, Scenario};
+
+/// A latency, or the width of a uniform jitter, s.
+const DELAY_S: Range = Range::new(0.0, 10.0, "s");
+/// A jitter's median or scale, s.
+const JITTER_SCALE_S: Range = Range::new(1e-6, 10.0, "s");
+/// The log-normal jitter's σ.
+const JITTER_SIGMA: Range = Range::new(0.0, 10.0, "");
+/// The Pareto jitter's shape.
+const JITTER_SHAPE: Range = Range::new(0.01, 100.0, "");
+/// A link's `rate_hz`.
+const RATE_HZ: Range = Range::new(0.01, 1e6, "Hz");
+/// `range_loss.exponent`.
+const RANGE_LOSS_EXPONENT: Range = Range::new(0.01, 100.0, "");
+/// `neighbour_timeout_s` and `failsafe.after_s`.
+const TIMEOUT_S: Range = Range::new(1e-4, 60.0, "s");
+/// `from_s`, `to_s` of an override or blackout.
+const WINDOW_S: Range = Range::new(0.0, 86_400.0, "s");
 
 /// `[comm]`: the channels' link models, their per-link departures, blackouts and the
 /// command failsafe.
@@ -346,12 +364,9 @@ pub(super) fn check(comm: &Comm, s: &Scenario) -> Vec<Problem> {
         link("comm.neighbour_state", l, &mut fail);
     }
     if let Some(t) = comm.neighbour_timeout_s {
-        if !(t.is_finite() && t > 0.0) {
-            fail(
-                "comm.neighbour_timeout_s".into(),
-                format!("must be a positive number of seconds, got {t}"),
-            );
-        } else if !comm.models_states() {
+        if check_range("comm.neighbour_timeout_s", t, TIMEOUT_S, &mut fail)
+            && !comm.models_states()
+        {
             fail(
                 "comm.neighbour_timeout_s".into(),
                 "applies only with comm.own_state or comm.neighbour_state".into(),
@@ -377,21 +392,24 @@ pub(super) fn check(comm: &Comm, s: &Scenario) -> Vec<Problem> {
     for (i, b) in comm.blackouts.iter().enumerate() {
         check_selector(&format!("comm.blackout[{i}]"), b, s, &mut fail);
     }
-    if let Some(after) = comm.failsafe.after_s
-        && !(after.is_finite() && after > 0.0)
-    {
-        fail(
-            "comm.failsafe.after_s".into(),
-            format!("must be a positive number of seconds, got {after}"),
-        );
+    if let Some(after) = comm.failsafe.after_s {
+        check_range("comm.failsafe.after_s", after, TIMEOUT_S, &mut fail);
     }
     problems
 }
 
+/// Refuses `value` outside `range`; returns whether it was inside.
+fn check_range(
+    key: &str,
+    value: f64,
+    range: Range,
+    fail: &mut dyn FnMut(String, String),
+) -> bool {
+    range.refuse(value).map(|m| fail(key.into(), m)).is_none()
+}
+
 fn check_delay(key: &str, value: f64, fail: &mut dyn FnMut(String, String)) {
-    if !(value.is_finite() && value >= 0.0) {
-        fail(key.into(), format!("must be a delay >= 0 s, got {value}"));
-    }
+    check_range(key, value, DELAY_S, fail);
 }
 
 fn check_probability(key: &str, value: f64, fail: &mut dyn FnMut(String, String)) {
@@ -412,38 +430,16 @@ fn check_link_parts(
     range_loss: Option<RangeLoss>,
     fail: &mut dyn FnMut(String, String),
 ) {
-    let positive = |v: f64| v.is_finite() && v > 0.0;
+    let jitter_key = |name: &str| format!("{key}.jitter.{name}");
     match jitter {
-        Some(Jitter::Uniform { width_s }) => {
-            check_delay(&format!("{key}.jitter.width_s"), width_s, fail)
-        }
+        Some(Jitter::Uniform { width_s }) => check_delay(&jitter_key("width_s"), width_s, fail),
         Some(Jitter::LogNormal { median_s, sigma }) => {
-            if !positive(median_s) {
-                fail(
-                    format!("{key}.jitter.median_s"),
-                    format!("must be > 0 s, got {median_s}"),
-                );
-            }
-            if !(sigma.is_finite() && sigma >= 0.0) {
-                fail(
-                    format!("{key}.jitter.sigma"),
-                    format!("must be >= 0, got {sigma}"),
-                );
-            }
+            check_range(&jitter_key("median_s"), median_s, JITTER_SCALE_S, fail);
+            check_range(&jitter_key("sigma"), sigma, JITTER_SIGMA, fail);
         }
         Some(Jitter::Pareto { scale_s, shape }) => {
-            if !positive(scale_s) {
-                fail(
-                    format!("{key}.jitter.scale_s"),
-                    format!("must be > 0 s, got {scale_s}"),
-                );
-            }
-            if !positive(shape) {
-                fail(
-                    format!("{key}.jitter.shape"),
-                    format!("must be > 0, got {shape}"),
-                );
-            }
+            check_range(&jitter_key("scale_s"), scale_s, JITTER_SCALE_S, fail);
+            check_range(&jitter_key("shape"), shape, JITTER_SHAPE, fail);
         }
         None => {}
     }
@@ -463,22 +459,13 @@ fn check_link_parts(
             );
         }
     }
-    if let Some(rate) = rate_hz
-        && !positive(rate)
-    {
-        fail(
-            format!("{key}.rate_hz"),
-            format!("must be > 0 Hz, got {rate}"),
-        );
+    if let Some(rate) = rate_hz {
+        check_range(&format!("{key}.rate_hz"), rate, RATE_HZ, fail);
     }
     if let Some(r) = range_loss {
         check_probability(&format!("{key}.range_loss.at_edge"), r.at_edge, fail);
-        if !positive(r.exponent) {
-            fail(
-                format!("{key}.range_loss.exponent"),
-                format!("must be > 0, got {}", r.exponent),
-            );
-        }
+        let exponent_key = format!("{key}.range_loss.exponent");
+        check_range(&exponent_key, r.exponent, RANGE_LOSS_EXPONENT, fail);
     }
 }
 
@@ -506,14 +493,10 @@ fn check_selector(key: &str, on: &Selector, s: &Scenario, fail: &mut dyn FnMut(S
             ),
         );
     }
-    if !(on.from_s.is_finite() && on.from_s >= 0.0) {
-        fail(
-            format!("{key}.from_s"),
-            format!("must be a time >= 0 s, got {}", on.from_s),
-        );
-    }
+    check_range(&format!("{key}.from_s"), on.from_s, WINDOW_S, fail);
     if let Some(to) = on.to_s
-        && !(to.is_finite() && to > on.from_s)
+        && check_range(&format!("{key}.to_s"), to, WINDOW_S, fail)
+        && to <= on.from_s
     {
         fail(
             format!("{key}.to_s"),

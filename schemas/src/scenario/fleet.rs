@@ -92,7 +92,7 @@ impl StartLayout {
                 columns,
                 spacing_m,
                 origin_m,
-            } => (index < rows * columns).then(|| {
+            } => (index < rows.saturating_mul(*columns)).then(|| {
                 let (row, col) = (index / columns, index % columns);
                 [
                     origin_m[0] + col as f64 * spacing_m,
@@ -107,7 +107,7 @@ impl StartLayout {
     /// How many vehicles the layout places.
     pub(super) fn capacity(&self) -> usize {
         match self {
-            StartLayout::Grid { rows, columns, .. } => rows * columns,
+            StartLayout::Grid { rows, columns, .. } => rows.saturating_mul(*columns),
             StartLayout::Positions { positions_m } => positions_m.len(),
         }
     }

@@ -1,7 +1,8 @@
 //! Checks of everything in a scenario that parses but cannot be right: non-positive masses,
 //! radii out of order, rates that do not divide, non-finite numbers, overlapping starts.
-//! One module per table of the file; each problem names the key it is about, which the
-//! caller locates in the text.
+//! One module per table of the file, each with the documented range of every number of
+//! its table as a [`Range`] const at its top; each problem names the key it is about,
+//! which the caller locates in the text.
 
 mod adaptation;
 mod attitude_loop;
@@ -12,12 +13,30 @@ mod expect;
 mod fleet;
 mod leader_follower;
 mod obstacles;
+mod range;
 mod reference;
 mod timing;
 mod truth;
 
+pub(super) use range::Range;
+
 use super::{Problem, Scenario, Signal};
 use crate::GRAVITY_M_S2 as GRAVITY;
+
+/// Where anything may be, per NED axis: starts, reference points, obstacles.
+const POSITION_M: Range = Range::symmetric(1e4, "m");
+/// A phase: more than a turn either way.
+const PHASE_RAD: Range = Range::symmetric(10.0, "rad");
+/// An offset from a formation's base point, per axis.
+const OFFSET_M: Range = Range::symmetric(1e3, "m");
+
+/// The ranges of a [`Signal`]'s parts where it is used; phases are in [`PHASE_RAD`].
+struct SignalRanges {
+    offset: Range,
+    rate: Range,
+    amplitude: Range,
+    frequency: Range,
+}
 
 /// Every problem of `s`, unlocated.
 pub(super) fn check(s: &Scenario) -> Vec<Problem> {
@@ -38,9 +57,7 @@ pub(super) fn check(s: &Scenario) -> Vec<Problem> {
     if let Some(comm) = &s.comm {
         c.problems.extend(super::comm::check(comm, s));
     }
-    if let Some(rule) = &s.crash {
-        crash::check_crash(&mut c, s, rule);
-    }
+    crash::check_crash(&mut c, s);
     expect::check_expect(&mut c, s);
     c.problems
 }
@@ -60,48 +77,48 @@ impl Checker {
         });
     }
 
-    /// Finite; returns whether it was, so callers skip comparisons with NaN.
-    fn finite(&mut self, key: &str, value: f64) -> bool {
-        if !value.is_finite() {
-            self.fail(key, format!("must be a finite number, got {value}"));
+    /// Within `range` (and so finite); returns whether it was, so callers skip
+    /// comparisons with values already refused.
+    fn range(&mut self, key: &str, value: f64, range: Range) -> bool {
+        match range.refuse(value) {
+            Some(message) => {
+                self.fail(key, message);
+                false
+            }
+            None => true,
         }
-        value.is_finite()
     }
 
-    fn positive(&mut self, key: &str, value: f64) -> bool {
-        let ok = self.finite(key, value) && value > 0.0;
-        if value.is_finite() && !ok {
-            self.fail(key, format!("must be > 0, got {value}"));
+    /// Every component within `range`, each refused under its own key (`key.0`, …).
+    fn components(&mut self, key: &str, v: &[f64], range: Range) -> bool {
+        let mut ok = true;
+        for (i, x) in v.iter().enumerate() {
+            ok &= self.range(&format!("{key}.{i}"), *x, range);
         }
         ok
     }
 
-    fn vector(&mut self, key: &str, v: &[f64; 3]) -> bool {
-        v.iter().all(|x| x.is_finite()) || {
-            self.fail(key, format!("must have finite components, got {v:?}"));
-            false
-        }
-    }
-
-    fn signal(&mut self, key: &str, s: &Signal) {
-        self.finite(&format!("{key}.offset"), s.offset);
-        self.finite(&format!("{key}.rate"), s.rate);
+    fn signal(&mut self, key: &str, s: &Signal, r: &SignalRanges) {
+        self.range(&format!("{key}.offset"), s.offset, r.offset);
+        self.range(&format!("{key}.rate"), s.rate, r.rate);
         for (i, sine) in s.sines.iter().enumerate() {
-            self.finite(&format!("{key}.sines.{i}.amplitude"), sine.amplitude);
-            self.finite(
-                &format!("{key}.sines.{i}.frequency_rad_s"),
+            let key = format!("{key}.sines.{i}");
+            self.range(&format!("{key}.amplitude"), sine.amplitude, r.amplitude);
+            self.range(
+                &format!("{key}.frequency_rad_s"),
                 sine.frequency_rad_s,
+                r.frequency,
             );
-            self.finite(&format!("{key}.sines.{i}.phase_rad"), sine.phase_rad);
+            self.range(&format!("{key}.phase_rad"), sine.phase_rad, PHASE_RAD);
         }
     }
 
-    /// A positive rate (rad/s or 1/s) of a filter or observer stepped at the control
-    /// period: rate × period at most 0.5, or the discrete one departs from the continuous
-    /// design.
-    fn discrete_rate(&mut self, key: &str, rate: f64, s: &Scenario) {
+    /// A rate (rad/s or 1/s) of a filter or observer stepped at the control period:
+    /// within `range`, and rate × period at most 0.5, or the discrete one departs from
+    /// the continuous design.
+    fn discrete_rate(&mut self, key: &str, rate: f64, range: Range, s: &Scenario) {
         let product = rate * s.timing.control_period_s;
-        if self.positive(key, rate) && product > 0.5 {
+        if self.range(key, rate, range) && product > 0.5 {
             self.fail(
                 key,
                 format!("times control_period_s must be at most 0.5 for the discrete filter to be accurate, got {product}"),

@@ -121,7 +121,7 @@ fn an_impossible_comm_table_is_refused_with_its_location() {
         .unwrap_err()
         .to_string();
     for needle in [
-        "`comm.command.latency_s` must be a delay >= 0 s",
+        "`comm.command.latency_s` must be in [0, 10] s, got -0.01",
         "`comm.command.loss` must be a probability in [0, 1], got 1.5",
         "`comm.blackout[0].vehicles` names vehicle 40",
         "line ",

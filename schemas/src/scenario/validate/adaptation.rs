@@ -1,19 +1,38 @@
-//! `[controller.adaptation]`: non-negative rates, and projection bounds (2.19) on the right
+//! `[controller.adaptation]`: rates and bounds in range, and projection bounds (2.19) on the right
 //! side of the nominal and the true parameters at every instant.
 
-use super::Checker;
+use super::{Checker, Range};
 use crate::scenario::{C3Adaptation, Ch3Adaptation, Scenario, Variation, VehicleModel};
+
+/// Every adaptation rate but the inertia ones; 0 freezes the estimate.
+const RATE: Range = Range::new(0.0, 1e3, "");
+/// Controller 3's `inverse_inertia_rate` (1/J is of order 50).
+const INVERSE_INERTIA_RATE: Range = Range::new(0.0, 1e8, "");
+/// The §3.2 tracker's `inertia_rate`.
+const INERTIA_RATE: Range = Range::new(0.0, 1.0, "");
+/// Projection bounds on the mass: room above the fleet's heaviest under a varying truth.
+const BOUND_MASS_KG: Range = Range::new(1e-3, 1e4, "kg");
+/// Projection bounds on each principal moment.
+const BOUND_INERTIA_KG_M2: Range = Range::new(1e-7, 1e4, "kg m²");
+/// `max_velocity_disturbance_m_s2`.
+const BOUND_VELOCITY_DISTURBANCE_M_S2: Range = Range::new(1e-3, 1e3, "m/s²");
+/// `max_angular_disturbance_rad_s2`.
+const BOUND_ANGULAR_DISTURBANCE_RAD_S2: Range = Range::new(1e-3, 1e4, "rad/s²");
 
 /// Controller 3's adaptation (also Controller 4's).
 pub(super) fn check_c3_adaptation(c: &mut Checker, s: &Scenario, a: &C3Adaptation) {
     check_adaptation_rates(
         c,
         [
-            ("inverse_mass_rate", a.inverse_mass_rate),
-            ("velocity_disturbance_rate", a.velocity_disturbance_rate),
-            ("inverse_inertia_rate", a.inverse_inertia_rate),
-            ("gyroscopic_rate", a.gyroscopic_rate),
-            ("angular_disturbance_rate", a.angular_disturbance_rate),
+            ("inverse_mass_rate", a.inverse_mass_rate, RATE),
+            ("velocity_disturbance_rate", a.velocity_disturbance_rate, RATE),
+            (
+                "inverse_inertia_rate",
+                a.inverse_inertia_rate,
+                INVERSE_INERTIA_RATE,
+            ),
+            ("gyroscopic_rate", a.gyroscopic_rate, RATE),
+            ("angular_disturbance_rate", a.angular_disturbance_rate, RATE),
         ],
     );
     check_projection_bounds(c, s, Bound::Upper, a.max_mass_kg, &a.max_inertia_kg_m2);
@@ -28,23 +47,25 @@ pub(super) fn check_c3_adaptation(c: &mut Checker, s: &Scenario, a: &C3Adaptatio
         ),
     }
     let truth = s.truth.clone().unwrap_or_default();
-    for (name, bound, signals, noise) in [
+    for (name, bound, range, signals, noise) in [
         (
             "max_velocity_disturbance_m_s2",
             a.max_velocity_disturbance_m_s2,
+            BOUND_VELOCITY_DISTURBANCE_M_S2,
             &truth.velocity_disturbance,
             truth.noise.as_ref().map(|n| n.velocity),
         ),
         (
             "max_angular_disturbance_rad_s2",
             a.max_angular_disturbance_rad_s2,
+            BOUND_ANGULAR_DISTURBANCE_RAD_S2,
             &truth.angular_disturbance,
             truth.noise.as_ref().map(|n| n.angular),
         ),
     ] {
         let Some(bound) = bound else { continue };
         let key = format!("controller.adaptation.{name}");
-        if !c.positive(&key, bound) {
+        if !c.range(&key, bound, range) {
             continue;
         }
         let peak = (0..3)
@@ -69,23 +90,20 @@ pub(super) fn check_ch3_adaptation(c: &mut Checker, s: &Scenario, a: &Ch3Adaptat
     check_adaptation_rates(
         c,
         [
-            ("mass_rate", a.mass_rate),
-            ("velocity_disturbance_rate", a.velocity_disturbance_rate),
-            ("inertia_rate", a.inertia_rate),
-            ("gyroscopic_rate", a.gyroscopic_rate),
-            ("angular_disturbance_rate", a.angular_disturbance_rate),
+            ("mass_rate", a.mass_rate, RATE),
+            ("velocity_disturbance_rate", a.velocity_disturbance_rate, RATE),
+            ("inertia_rate", a.inertia_rate, INERTIA_RATE),
+            ("gyroscopic_rate", a.gyroscopic_rate, RATE),
+            ("angular_disturbance_rate", a.angular_disturbance_rate, RATE),
         ],
     );
     check_projection_bounds(c, s, Bound::Lower, a.min_mass_kg, &a.min_inertia_kg_m2);
 }
 
-/// Adaptation rates: finite and ≥ 0 (0 freezes the estimate).
-fn check_adaptation_rates<const N: usize>(c: &mut Checker, rates: [(&str, f64); N]) {
-    for (name, rate) in rates {
-        let key = format!("controller.adaptation.{name}");
-        if c.finite(&key, rate) && rate < 0.0 {
-            c.fail(key, format!("must be >= 0, got {rate}"));
-        }
+/// Adaptation rates, each in its range (0 freezes the estimate).
+fn check_adaptation_rates<const N: usize>(c: &mut Checker, rates: [(&str, f64, Range); N]) {
+    for (name, rate, range) in rates {
+        c.range(&format!("controller.adaptation.{name}"), rate, range);
     }
 }
 
@@ -98,7 +116,7 @@ enum Bound {
     Lower,
 }
 
-/// The projection bounds of an adaptive law: positive, on the right side of the nominal
+/// The projection bounds of an adaptive law: in range, on the right side of the nominal
 /// values (the initial estimates) and of the true ones at every instant (`[truth]`), for
 /// the projection (2.19) never to cut off the truth.
 fn check_projection_bounds(
@@ -119,18 +137,27 @@ fn check_projection_bounds(
         Some(t) => (scale_range(&t.mass), scale_range(&t.inertia)),
         None => ((1.0, 1.0), (1.0, 1.0)),
     };
-    let mass_entry = (format!("{prefix}_mass_kg"), mass, q.mass_kg, mass_range);
+    let mass_entry = (
+        format!("{prefix}_mass_kg"),
+        mass,
+        BOUND_MASS_KG,
+        q.mass_kg,
+        mass_range,
+    );
     let inertia_entries = (0..3).map(|k| {
         (
             format!("{prefix}_inertia_kg_m2.{k}"),
             inertia[k],
+            BOUND_INERTIA_KG_M2,
             q.inertia_kg_m2[k],
             inertia_range,
         )
     });
-    for (name, value, nominal, (low, high)) in std::iter::once(mass_entry).chain(inertia_entries) {
+    for (name, value, range, nominal, (low, high)) in
+        std::iter::once(mass_entry).chain(inertia_entries)
+    {
         let key = format!("controller.adaptation.{name}");
-        if !c.positive(&key, value) {
+        if !c.range(&key, value, range) {
             continue;
         }
         let (extreme, ok) = match bound {

@@ -1,17 +1,38 @@
-//! `[avoidance]`, `[sensing]`: positive radii in order inside the sensing radius, and the
+//! `[avoidance]`, `[sensing]`: radii in range and in order inside the sensing radius, and the
 //! two-sided β exactly where a leader–follower law runs, with its zones apart.
 
-use super::Checker;
+use super::{Checker, Range};
 use crate::scenario::{AvoidanceSpec, Scenario, TwoSided};
+
+/// `avoidance.safety_radius_m`, `inner_radius_m`, `outer_radius_m`.
+const AVOIDANCE_RADIUS_M: Range = Range::new(0.01, 100.0, "m");
+/// `sensing.radius_m`.
+const SENSING_RADIUS_M: Range = Range::new(0.01, 1e3, "m");
+/// `avoidance.two_sided.delta_m2`; the radii bound it further.
+const DELTA_M2: Range = Range::new(1e-4, 1e5, "m²");
+/// `avoidance.two_sided.avoidance_gain`.
+const AVOIDANCE_GAIN: Range = Range::new(1e-3, 1e3, "");
 
 pub(super) fn check_avoidance(c: &mut Checker, s: &Scenario) {
     let a = &s.avoidance;
     let sensing = s.sensing.radius_m;
     let all = [
-        c.positive("avoidance.safety_radius_m", a.safety_radius_m),
-        c.positive("avoidance.inner_radius_m", a.inner_radius_m),
-        c.positive("avoidance.outer_radius_m", a.outer_radius_m),
-        c.positive("sensing.radius_m", sensing),
+        c.range(
+            "avoidance.safety_radius_m",
+            a.safety_radius_m,
+            AVOIDANCE_RADIUS_M,
+        ),
+        c.range(
+            "avoidance.inner_radius_m",
+            a.inner_radius_m,
+            AVOIDANCE_RADIUS_M,
+        ),
+        c.range(
+            "avoidance.outer_radius_m",
+            a.outer_radius_m,
+            AVOIDANCE_RADIUS_M,
+        ),
+        c.range("sensing.radius_m", sensing, SENSING_RADIUS_M),
     ];
     if all.iter().all(|ok| *ok) {
         check_radii(c, a, sensing);
@@ -67,8 +88,12 @@ fn check_radii(c: &mut Checker, a: &AvoidanceSpec, sensing: f64) {
 
 /// The zones of (4.169) in order: the push zone ends before the pull zone begins.
 fn check_two_sided(c: &mut Checker, s: &Scenario, g: &TwoSided) {
-    c.positive("avoidance.two_sided.avoidance_gain", g.avoidance_gain);
-    if c.positive("avoidance.two_sided.delta_m2", g.delta_m2) {
+    c.range(
+        "avoidance.two_sided.avoidance_gain",
+        g.avoidance_gain,
+        AVOIDANCE_GAIN,
+    );
+    if c.range("avoidance.two_sided.delta_m2", g.delta_m2, DELTA_M2) {
         let safety = 0.5 * s.avoidance.safety_radius_m.powi(2);
         let sensing = 0.5 * s.sensing.radius_m.powi(2);
         if safety + g.delta_m2 > sensing - g.delta_m2 {

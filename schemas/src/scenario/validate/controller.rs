@@ -1,11 +1,17 @@
-//! `[controller]`: each law on the vehicles it drives, with positive gains, its observers
+//! `[controller]`: each law on the vehicles it drives, with gains in range, its observers
 //! or adaptation, and the attitude loop a quadrotor law needs.
 
-use super::Checker;
 use super::adaptation::{check_c3_adaptation, check_ch3_adaptation};
 use super::attitude_loop::check_attitude_loop;
 use super::leader_follower::check_leader_follower;
+use super::{Checker, Range};
 use crate::scenario::{AttitudeLoop, C5Gains, ControllerSpec, Scenario, VehicleModel};
+
+/// Every gain k1, k2 (and k3, k4 of the attitude loop), 1/s.
+pub(super) const GAIN_1_S: Range = Range::new(1e-3, 100.0, "1/s");
+/// Controller 2's observer bandwidths and gain, rad/s or 1/s; the control period bounds
+/// them further.
+const OBSERVER_RATE: Range = Range::new(0.01, 1e3, "rad/s");
 
 pub(super) fn check_controller(c: &mut Checker, s: &Scenario) {
     match &s.controller {
@@ -21,7 +27,7 @@ pub(super) fn check_controller(c: &mut Checker, s: &Scenario) {
                     o.angular_disturbance_gain_1_s,
                 ),
             ] {
-                c.discrete_rate(&format!("controller.observer.{key}"), rate, s);
+                c.discrete_rate(&format!("controller.observer.{key}"), rate, OBSERVER_RATE, s);
             }
         }
         ControllerSpec::C3(g) | ControllerSpec::C4(g) => {
@@ -58,8 +64,8 @@ fn check_c5(c: &mut Checker, s: &Scenario, g: &C5Gains) {
             "is required for c5 on quadrotors: k3, k4, limits and attitude_filter of the attitude loop under the force law",
         ),
     }
-    c.positive("controller.k1", g.k1);
-    c.positive("controller.k2", g.k2);
+    c.range("controller.k1", g.k1, GAIN_1_S);
+    c.range("controller.k2", g.k2, GAIN_1_S);
 }
 
 /// The chapter 3 trackers steer one vehicle and have no avoidance term.
@@ -88,8 +94,8 @@ fn check_quadrotor_law(c: &mut Checker, s: &Scenario, k1: f64, k2: f64, attitude
             ),
         );
     }
-    c.positive("controller.k1", k1);
-    c.positive("controller.k2", k2);
+    c.range("controller.k1", k1, GAIN_1_S);
+    c.range("controller.k2", k2, GAIN_1_S);
     check_attitude_loop(c, s, attitude);
 }
 

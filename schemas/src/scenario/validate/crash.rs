@@ -1,25 +1,35 @@
-//! `[crash]`: a landing speed within its documented range, and bounds that hold every
-//! start.
+//! `[crash]`: a landing speed and bounds in range, and bounds (the default ones
+//! without the table) that hold every start.
 
-use super::Checker;
+use super::{Checker, Range};
 use crate::scenario::{CrashRule, Scenario};
 
-pub(super) fn check_crash(c: &mut Checker, s: &Scenario, rule: &CrashRule) {
-    let speeds = CrashRule::LANDING_SPEEDS_M_S;
-    let speed = rule.landing_speed_m_s;
-    if c.finite("crash.landing_speed_m_s", speed) && !speeds.contains(&speed) {
-        c.fail(
-            "crash.landing_speed_m_s",
-            format!(
-                "must be between {} and {} m/s, got {speed}",
-                speeds.start(),
-                speeds.end()
-            ),
-        );
-    }
-    if !c.positive("crash.bounds_m", rule.bounds_m) {
-        return;
-    }
+/// `crash.landing_speed_m_s`.
+const LANDING_SPEED_M_S: Range = Range::new(
+    *CrashRule::LANDING_SPEEDS_M_S.start(),
+    *CrashRule::LANDING_SPEEDS_M_S.end(),
+    "m/s",
+);
+/// `crash.bounds_m`.
+const BOUNDS_M: Range = Range::new(1.0, 1e4, "m");
+
+/// The scenario's `[crash]` table if it has one, and every start inside the bounds, the
+/// default ones too.
+pub(super) fn check_crash(c: &mut Checker, s: &Scenario) {
+    let (key, rule) = match &s.crash {
+        Some(rule) => {
+            c.range(
+                "crash.landing_speed_m_s",
+                rule.landing_speed_m_s,
+                LANDING_SPEED_M_S,
+            );
+            if !c.range("crash.bounds_m", rule.bounds_m, BOUNDS_M) {
+                return;
+            }
+            ("crash.bounds_m", *rule)
+        }
+        None => ("fleet.start", CrashRule::default()),
+    };
     // The fleet's own check reports a layout too short for the fleet.
     let b = rule.bounds_m;
     let outside = (0..s.fleet.count)
@@ -27,8 +37,8 @@ pub(super) fn check_crash(c: &mut Checker, s: &Scenario, rule: &CrashRule) {
         .find(|(_, p)| p[0].abs() > b || p[1].abs() > b || -p[2] > b);
     if let Some((i, p)) = outside {
         c.fail(
-            "crash.bounds_m",
-            format!("vehicle {i} starts outside the bounds, at {p:?}"),
+            key,
+            format!("vehicle {i} starts outside the crash bounds of {b} m, at {p:?}"),
         );
     }
 }
@@ -68,6 +78,6 @@ mod tests {
         assert_eq!(p[0].key, "crash.bounds_m");
         assert!(p[0].message.contains("vehicle 3 starts outside"), "{p:?}");
         let text = format!("{C1_GOAL}\n[crash]\nbounds_m = -1.0\n");
-        assert!(problems(&text)[0].message.contains("> 0"));
+        assert!(problems(&text)[0].message.contains("[1, 10000] m"));
     }
 }

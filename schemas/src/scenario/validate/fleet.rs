@@ -2,11 +2,28 @@
 //! can lift the vehicle, and starts that fill the layout outside each other's safety
 //! radius.
 
-use super::{Checker, GRAVITY};
+use super::{Checker, GRAVITY, POSITION_M, Range};
 use crate::scenario::{Scenario, StartLayout, VehicleModel};
 
 /// Largest fleet the runtime is sized for.
 pub const MAX_VEHICLES: usize = 256;
+
+/// `fleet.model.mass_kg`: from a 10 g micro quadrotor to a 100 kg heavy lifter.
+const MASS_KG: Range = Range::new(0.01, 100.0, "kg");
+/// `fleet.model.inertia_kg_m2`, each principal moment.
+const INERTIA_KG_M2: Range = Range::new(1e-6, 100.0, "kg m²");
+/// `fleet.model.arm_length_m`.
+const ARM_LENGTH_M: Range = Range::new(0.01, 5.0, "m");
+/// `fleet.model.thrust_coefficient` (Kt, N s²).
+const THRUST_COEFFICIENT: Range = Range::new(1e-10, 1e-2, "N s²");
+/// `fleet.model.drag_coefficient` (Kd, N m s²).
+const DRAG_COEFFICIENT: Range = Range::new(1e-12, 1e-3, "N m s²");
+/// `fleet.model.rotor.min_speed_rad_s` and `max_speed_rad_s`.
+const ROTOR_SPEED_RAD_S: Range = Range::new(0.0, 1e5, "rad/s");
+/// `fleet.model.rotor.time_constant_s`.
+const ROTOR_TIME_CONSTANT_S: Range = Range::new(0.0, 1.0, "s");
+/// `fleet.start.spacing_m`.
+const START_SPACING_M: Range = Range::new(0.01, 100.0, "m");
 
 pub(super) fn check_fleet(c: &mut Checker, s: &Scenario) {
     let f = &s.fleet;
@@ -18,44 +35,49 @@ pub(super) fn check_fleet(c: &mut Checker, s: &Scenario) {
     }
     match &f.model {
         VehicleModel::Quadrotor(q) => {
-            c.positive("fleet.model.mass_kg", q.mass_kg);
-            for (i, inertia) in q.inertia_kg_m2.iter().enumerate() {
-                c.positive(&format!("fleet.model.inertia_kg_m2.{i}"), *inertia);
-            }
-            c.positive("fleet.model.arm_length_m", q.arm_length_m);
-            c.positive("fleet.model.thrust_coefficient", q.thrust_coefficient);
-            c.positive("fleet.model.drag_coefficient", q.drag_coefficient);
+            let mass_ok = c.range("fleet.model.mass_kg", q.mass_kg, MASS_KG);
+            c.components("fleet.model.inertia_kg_m2", &q.inertia_kg_m2, INERTIA_KG_M2);
+            c.range("fleet.model.arm_length_m", q.arm_length_m, ARM_LENGTH_M);
+            let kt_ok = c.range(
+                "fleet.model.thrust_coefficient",
+                q.thrust_coefficient,
+                THRUST_COEFFICIENT,
+            );
+            c.range(
+                "fleet.model.drag_coefficient",
+                q.drag_coefficient,
+                DRAG_COEFFICIENT,
+            );
             if let Some(r) = &q.rotor {
-                let min_ok = c.finite("fleet.model.rotor.min_speed_rad_s", r.min_speed_rad_s);
-                let max_ok = c.positive("fleet.model.rotor.max_speed_rad_s", r.max_speed_rad_s);
-                if min_ok
-                    && max_ok
-                    && !(0.0 <= r.min_speed_rad_s && r.min_speed_rad_s < r.max_speed_rad_s)
-                {
+                let min_key = "fleet.model.rotor.min_speed_rad_s";
+                let max_key = "fleet.model.rotor.max_speed_rad_s";
+                let min_ok = c.range(min_key, r.min_speed_rad_s, ROTOR_SPEED_RAD_S);
+                let max_ok = c.range(max_key, r.max_speed_rad_s, ROTOR_SPEED_RAD_S);
+                if min_ok && max_ok && r.min_speed_rad_s >= r.max_speed_rad_s {
                     c.fail(
-                        "fleet.model.rotor.min_speed_rad_s",
+                        min_key,
                         format!(
-                            "must satisfy 0 <= min < max_speed_rad_s ({}), got {}",
+                            "must be below max_speed_rad_s ({}), got {}",
                             r.max_speed_rad_s, r.min_speed_rad_s
                         ),
                     );
                 }
-                if c.finite("fleet.model.rotor.time_constant_s", r.time_constant_s)
-                    && r.time_constant_s < 0.0
-                {
-                    c.fail("fleet.model.rotor.time_constant_s", "must be >= 0");
-                }
+                c.range(
+                    "fleet.model.rotor.time_constant_s",
+                    r.time_constant_s,
+                    ROTOR_TIME_CONSTANT_S,
+                );
                 let max_thrust = 4.0 * q.thrust_coefficient * r.max_speed_rad_s.powi(2);
-                if max_ok && max_thrust <= q.mass_kg * GRAVITY {
+                if max_ok && mass_ok && kt_ok && max_thrust <= q.mass_kg * GRAVITY {
                     c.fail(
-                        "fleet.model.rotor.max_speed_rad_s",
+                        max_key,
                         format!("gives at most {max_thrust:.3} N of thrust, less than the weight {:.3} N: the vehicle cannot hover", q.mass_kg * GRAVITY),
                     );
                 }
             }
         }
         VehicleModel::PointMass(p) => {
-            c.positive("fleet.model.mass_kg", p.mass_kg);
+            c.range("fleet.model.mass_kg", p.mass_kg, MASS_KG);
         }
     }
     match &f.start {
@@ -65,17 +87,26 @@ pub(super) fn check_fleet(c: &mut Checker, s: &Scenario) {
             spacing_m,
             origin_m,
         } => {
-            if *rows == 0 || *columns == 0 {
-                c.fail("fleet.start", "grid needs at least one row and one column");
+            for (name, n) in [("rows", rows), ("columns", columns)] {
+                if !(1..=MAX_VEHICLES).contains(n) {
+                    c.fail(
+                        format!("fleet.start.{name}"),
+                        format!("must be between 1 and {MAX_VEHICLES}, got {n}"),
+                    );
+                }
             }
-            c.positive("fleet.start.spacing_m", *spacing_m);
-            c.vector("fleet.start.origin_m", origin_m);
+            c.range("fleet.start.spacing_m", *spacing_m, START_SPACING_M);
+            c.components("fleet.start.origin_m", origin_m, POSITION_M);
         }
         StartLayout::Positions { positions_m } => {
             for (i, p) in positions_m.iter().enumerate() {
-                c.vector(&format!("fleet.start.positions_m.{i}"), p);
+                c.components(&format!("fleet.start.positions_m.{i}"), p, POSITION_M);
             }
         }
+    }
+    // A layout refused above is not placed.
+    if c.problems.iter().any(|p| p.key.starts_with("fleet.start")) {
+        return;
     }
     if f.start.capacity() < f.count {
         c.fail(
@@ -116,7 +147,7 @@ mod tests {
         assert_eq!(p[0].key, "fleet.model.mass_kg");
         let line = text.lines().position(|l| l.starts_with("mass_kg")).unwrap() + 1;
         assert_eq!(p[0].location, Some((line, 11)));
-        assert!(p[0].message.contains("> 0"));
+        assert!(p[0].message.contains("[0.01, 100] kg"), "{p:?}");
     }
 
     #[test]

@@ -1,8 +1,17 @@
-//! `[[obstacles]]`: cylinders of positive size, grids whose cylinders do not touch, and no
+//! `[[obstacles]]`: cylinders of a size and at a place in range, grids whose cylinders do not touch, and no
 //! vehicle starting inside an obstacle's safety distance.
 
-use super::Checker;
+use super::{Checker, POSITION_M, Range};
 use crate::scenario::{ObstacleSpec, Scenario};
+
+/// `radius_m`, `max_radius_m` of a cylinder or grid.
+const RADIUS_M: Range = Range::new(0.01, 1e3, "m");
+/// `height_m`, `max_height_m`.
+const HEIGHT_M: Range = Range::new(0.01, 1e3, "m");
+/// `spacing_m` of a grid.
+const SPACING_M: Range = Range::new(0.01, 1e3, "m");
+/// Most rows, and most columns, of a grid.
+const MAX_GRID_SIDE: usize = 100;
 
 pub(super) fn check_obstacles(c: &mut Checker, s: &Scenario) {
     let before = c.problems.len();
@@ -10,10 +19,9 @@ pub(super) fn check_obstacles(c: &mut Checker, s: &Scenario) {
         let key = format!("obstacles.{i}");
         match o {
             ObstacleSpec::Cylinder(cyl) => {
-                c.finite(&format!("{key}.centre_m.0"), cyl.centre_m[0]);
-                c.finite(&format!("{key}.centre_m.1"), cyl.centre_m[1]);
-                c.positive(&format!("{key}.radius_m"), cyl.radius_m);
-                c.positive(&format!("{key}.height_m"), cyl.height_m);
+                c.components(&format!("{key}.centre_m"), &cyl.centre_m, POSITION_M);
+                c.range(&format!("{key}.radius_m"), cyl.radius_m, RADIUS_M);
+                c.range(&format!("{key}.height_m"), cyl.height_m, HEIGHT_M);
             }
             ObstacleSpec::Grid {
                 rows,
@@ -24,18 +32,19 @@ pub(super) fn check_obstacles(c: &mut Checker, s: &Scenario) {
                 max_height_m,
                 ..
             } => {
-                if *rows == 0 || *columns == 0 {
-                    c.fail(&key, "grid needs at least one row and one column");
+                for (name, n) in [("rows", rows), ("columns", columns)] {
+                    if !(1..=MAX_GRID_SIDE).contains(n) {
+                        c.fail(
+                            format!("{key}.{name}"),
+                            format!("must be between 1 and {MAX_GRID_SIDE}, got {n}"),
+                        );
+                    }
                 }
-                c.positive(&format!("{key}.spacing_m"), *spacing_m);
-                c.finite(&format!("{key}.origin_m.0"), origin_m[0]);
-                c.finite(&format!("{key}.origin_m.1"), origin_m[1]);
-                c.positive(&format!("{key}.max_radius_m"), *max_radius_m);
-                c.positive(&format!("{key}.max_height_m"), *max_height_m);
-                if spacing_m.is_finite()
-                    && max_radius_m.is_finite()
-                    && 2.0 * max_radius_m >= *spacing_m
-                {
+                let spacing_ok = c.range(&format!("{key}.spacing_m"), *spacing_m, SPACING_M);
+                c.components(&format!("{key}.origin_m"), origin_m, POSITION_M);
+                let radius_ok = c.range(&format!("{key}.max_radius_m"), *max_radius_m, RADIUS_M);
+                c.range(&format!("{key}.max_height_m"), *max_height_m, HEIGHT_M);
+                if spacing_ok && radius_ok && 2.0 * max_radius_m >= *spacing_m {
                     c.fail(
                         format!("{key}.max_radius_m"),
                         format!("lets neighbouring cylinders touch: 2 × {max_radius_m} m >= spacing_m {spacing_m} m"),

@@ -1,27 +1,28 @@
 //! `[timing]`: positive durations, a physics step the integrator is trusted with, and a
 //! control period that is a whole number of physics steps.
 
-use super::Checker;
+use super::{Checker, Range};
 use crate::scenario::Scenario;
 
 /// Largest physics step the integrator is trusted with.
 pub const MAX_PHYSICS_STEP_S: f64 = 1e-3;
 
+/// `timing.duration_s`: up to a day, and at least one control period.
+const DURATION_S: Range = Range::new(1e-3, 86_400.0, "s");
+/// `timing.physics_step_s`.
+const PHYSICS_STEP_S: Range = Range::new(1e-6, MAX_PHYSICS_STEP_S, "s");
+/// `timing.control_period_s`: 10 kHz to 1 Hz.
+const CONTROL_PERIOD_S: Range = Range::new(1e-4, 1.0, "s");
+
 pub(super) fn check_timing(c: &mut Checker, s: &Scenario) {
     let t = &s.timing;
-    c.positive("timing.duration_s", t.duration_s);
-    if c.positive("timing.physics_step_s", t.physics_step_s)
-        && t.physics_step_s > MAX_PHYSICS_STEP_S
-    {
-        c.fail(
-            "timing.physics_step_s",
-            format!(
-                "must be at most {MAX_PHYSICS_STEP_S} s, got {}",
-                t.physics_step_s
-            ),
-        );
-    }
-    if c.positive("timing.control_period_s", t.control_period_s) && t.physics_step_s > 0.0 {
+    let step_ok = c.range("timing.physics_step_s", t.physics_step_s, PHYSICS_STEP_S);
+    let period_ok = c.range(
+        "timing.control_period_s",
+        t.control_period_s,
+        CONTROL_PERIOD_S,
+    );
+    if step_ok && period_ok {
         let ratio = t.control_period_s / t.physics_step_s;
         if ratio < 0.5 || (ratio - ratio.round()).abs() > 1e-6 {
             c.fail(
@@ -32,6 +33,18 @@ pub(super) fn check_timing(c: &mut Checker, s: &Scenario) {
                 ),
             );
         }
+    }
+    if c.range("timing.duration_s", t.duration_s, DURATION_S)
+        && period_ok
+        && t.duration_s < t.control_period_s
+    {
+        c.fail(
+            "timing.duration_s",
+            format!(
+                "must be at least one control period ({} s), got {} s",
+                t.control_period_s, t.duration_s
+            ),
+        );
     }
 }
 
@@ -45,5 +58,14 @@ mod tests {
         assert_eq!(problems(&text)[0].key, "timing.control_period_s");
         let text = C1_GOAL.replace("physics_step_s = 0.001", "physics_step_s = 0.002");
         assert_eq!(problems(&text)[0].key, "timing.physics_step_s");
+    }
+
+    #[test]
+    fn a_run_shorter_than_one_control_period_is_rejected() {
+        let text = C1_GOAL.replace("duration_s = 30.0", "duration_s = 0.001");
+        let p = problems(&text);
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert_eq!(p[0].key, "timing.duration_s");
+        assert!(p[0].message.contains("one control period"), "{p:?}");
     }
 }

@@ -1,46 +1,73 @@
-//! `[truth]`: finite disturbances and noise, and a mass and inertia that stay positive.
+//! `[truth]`: disturbances and noise in range, and a mass and inertia that stay positive.
 
-use super::Checker;
+use super::{Checker, PHASE_RAD, Range, SignalRanges};
 use crate::scenario::{Truth, Variation};
 
-/// Finite signals and noise, and a mass and inertia that stay positive for every t.
+/// Frequency of any sine of the truth, rad/s.
+const FREQUENCY_RAD_S: Range = Range::new(0.0, 1e3, "rad/s");
+/// `truth.velocity_disturbance`: up to 10 g.
+const VELOCITY_DISTURBANCE: SignalRanges = SignalRanges {
+    offset: Range::symmetric(100.0, "m/s²"),
+    rate: Range::symmetric(10.0, "m/s³"),
+    amplitude: Range::symmetric(100.0, "m/s²"),
+    frequency: FREQUENCY_RAD_S,
+};
+/// `truth.angular_disturbance`.
+const ANGULAR_DISTURBANCE: SignalRanges = SignalRanges {
+    offset: Range::symmetric(1e3, "rad/s²"),
+    rate: Range::symmetric(100.0, "rad/s³"),
+    amplitude: Range::symmetric(1e3, "rad/s²"),
+    frequency: FREQUENCY_RAD_S,
+};
+/// `truth.noise.velocity`, each amplitude.
+const VELOCITY_NOISE_M_S2: Range = Range::new(0.0, 100.0, "m/s²");
+/// `truth.noise.angular`, each amplitude.
+const ANGULAR_NOISE_RAD_S2: Range = Range::new(0.0, 1e3, "rad/s²");
+/// `truth.noise.period_s`.
+const NOISE_PERIOD_S: Range = Range::new(1e-6, 3600.0, "s");
+/// `relative_amplitude` of a variation: the parameter stays positive.
+const RELATIVE_AMPLITUDE: Range = Range::new(-0.99, 0.99, "");
+/// `step_at_s` of a variation.
+const STEP_AT_S: Range = Range::new(0.0, 86_400.0, "s");
+/// `step_factor` of a variation.
+const STEP_FACTOR: Range = Range::new(0.01, 100.0, "");
+
+/// Disturbances and noise in range, and a mass and inertia that stay positive for
+/// every t.
 pub(super) fn check_truth(c: &mut Checker, t: &Truth) {
     for (axis, signal) in t.velocity_disturbance.iter().enumerate() {
-        c.signal(&format!("truth.velocity_disturbance.{axis}"), signal);
+        let key = format!("truth.velocity_disturbance.{axis}");
+        c.signal(&key, signal, &VELOCITY_DISTURBANCE);
     }
     for (axis, signal) in t.angular_disturbance.iter().enumerate() {
-        c.signal(&format!("truth.angular_disturbance.{axis}"), signal);
+        let key = format!("truth.angular_disturbance.{axis}");
+        c.signal(&key, signal, &ANGULAR_DISTURBANCE);
     }
     if let Some(noise) = &t.noise {
-        for (name, amplitudes) in [("velocity", &noise.velocity), ("angular", &noise.angular)] {
-            let key = format!("truth.noise.{name}");
-            if c.vector(&key, amplitudes) && amplitudes.iter().any(|a| *a < 0.0) {
-                c.fail(key, format!("amplitudes must be >= 0, got {amplitudes:?}"));
-            }
-        }
-        c.positive("truth.noise.period_s", noise.period_s);
+        c.components("truth.noise.velocity", &noise.velocity, VELOCITY_NOISE_M_S2);
+        c.components("truth.noise.angular", &noise.angular, ANGULAR_NOISE_RAD_S2);
+        c.range("truth.noise.period_s", noise.period_s, NOISE_PERIOD_S);
     }
     check_variation(c, "truth.mass", &t.mass);
     check_variation(c, "truth.inertia", &t.inertia);
 }
 
 fn check_variation(c: &mut Checker, key: &str, v: &Variation) {
-    let amplitude_key = format!("{key}.relative_amplitude");
-    if c.finite(&amplitude_key, v.relative_amplitude) && v.relative_amplitude.abs() >= 1.0 {
-        c.fail(
-            amplitude_key,
-            format!(
-                "must lie in (-1, 1) so the parameter stays positive, got {}",
-                v.relative_amplitude
-            ),
-        );
-    }
-    c.finite(&format!("{key}.frequency_rad_s"), v.frequency_rad_s);
-    c.finite(&format!("{key}.phase_rad"), v.phase_rad);
+    c.range(
+        &format!("{key}.relative_amplitude"),
+        v.relative_amplitude,
+        RELATIVE_AMPLITUDE,
+    );
+    c.range(
+        &format!("{key}.frequency_rad_s"),
+        v.frequency_rad_s,
+        FREQUENCY_RAD_S,
+    );
+    c.range(&format!("{key}.phase_rad"), v.phase_rad, PHASE_RAD);
     if let Some(at) = v.step_at_s {
-        c.finite(&format!("{key}.step_at_s"), at);
+        c.range(&format!("{key}.step_at_s"), at, STEP_AT_S);
     }
-    c.positive(&format!("{key}.step_factor"), v.step_factor);
+    c.range(&format!("{key}.step_factor"), v.step_factor, STEP_FACTOR);
 }
 
 #[cfg(test)]
@@ -57,7 +84,7 @@ mod tests {
             keys,
             ["truth.mass.relative_amplitude", "truth.inertia.step_factor"]
         );
-        assert!(p[0].message.contains("positive"), "{}", p[0].message);
+        assert!(p[0].message.contains("[-0.99, 0.99]"), "{}", p[0].message);
     }
 
     #[test]
@@ -66,7 +93,7 @@ mod tests {
             "noise = { velocity = [0.1, -0.1, 0.0], period_s = 0.0 }",
         ));
         let keys: Vec<&str> = p.iter().map(|p| p.key.as_str()).collect();
-        assert_eq!(keys, ["truth.noise.velocity", "truth.noise.period_s"]);
+        assert_eq!(keys, ["truth.noise.velocity.1", "truth.noise.period_s"]);
         let p = problems(&with_truth(
             "angular_disturbance = [{ offset = nan }, {}, {}]",
         ));
