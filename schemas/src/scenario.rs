@@ -58,7 +58,7 @@ pub struct Scenario {
     #[serde(default)]
     pub description: String,
     /// Root of every random generator of the run (world truth, link model); with the same
-    /// seed a lockstep run repeats bit for bit.
+    /// seed a lockstep run repeats bit for bit. Any u64.
     #[serde(default)]
     pub seed: u64,
     pub timing: Timing,

@@ -6,7 +6,9 @@ use serde::{Deserialize, Serialize};
 
 /// Adaptation rates and projection bounds of Controller 3, which estimates θ1 = 1/m and
 /// θ1 = diag(J)⁻¹ (Lemma 2.3), starting from the nominal `fleet.model` values. The
-/// thesis gives no rates. A rate of 0 freezes that estimate at its start.
+/// thesis gives no rates. A rate of 0 freezes that estimate at its start. Every rate is in
+/// [0, 1000] but `inverse_inertia_rate`, in [0, 1e8]; mass bounds are in [0.001, 10 000]
+/// kg, inertia bounds in [1e-7, 10 000] kg m².
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct C3Adaptation {
@@ -38,6 +40,7 @@ pub struct C3Adaptation {
     pub min_inertia_kg_m2: Option<[f64; 3]>,
     /// Bound on every axis of d̂_v (m/s²) and of d̂_ω (rad/s²): the estimates are projected
     /// onto [−bound, bound], which must hold the truth's disturbances. Unbounded without.
+    /// In [0.001, 1000] m/s² and [0.001, 10 000] rad/s².
     #[serde(default)]
     pub max_velocity_disturbance_m_s2: Option<f64>,
     #[serde(default)]
@@ -47,7 +50,9 @@ pub struct C3Adaptation {
 /// Adaptation rates and projection bounds of the §3.2 tracker, which estimates the mass
 /// J1 = m and the principal moments J2 = diag(J) themselves (F = Ĵ1(…), τ = Ĵ2(…) as
 /// (3.38), (3.44) write), starting from the nominal `fleet.model` values. The thesis
-/// gives no rates. A rate of 0 freezes that estimate at its start.
+/// gives no rates. A rate of 0 freezes that estimate at its start. Every rate is in
+/// [0, 1000] but `inertia_rate`, in [0, 1]; `min_mass_kg` is in [0.001, 10 000] kg,
+/// `min_inertia_kg_m2` each in [1e-7, 10 000] kg m².
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Ch3Adaptation {

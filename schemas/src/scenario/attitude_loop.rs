@@ -13,11 +13,12 @@ use serde::{Deserialize, Serialize};
 pub struct AttitudeLoop {
     /// k3 > 0 of the virtual control α_ω = −k3 Gᵀq_e + R(Q_e)ᵀω_d (4.29), (4.71),
     /// (4.105), (4.152), (3.44), or α_ω = W(η)(−k3 η_e + α̇_η) (3.24): the rate, 1/s, at
-    /// which the attitude error closes. Thesis 5 (1 in §3.1.3 and §4.5.3).
+    /// which the attitude error closes. Thesis 5 (1 in §3.1.3 and §4.5.3). In
+    /// [0.001, 100].
     pub k3: f64,
     /// k4 > 0 of the torque τ = J(−k4 ω_e + α̇_ω − Gᵀq_e) + ω × Jω (4.32), (4.74),
     /// (4.108), (4.155), (3.44), (3.29): the rate, 1/s, at which the body-rate error
-    /// closes. Thesis 2 (1 in §3.1.3 and §4.5.3).
+    /// closes. Thesis 2 (1 in §3.1.3 and §4.5.3). In [0.001, 100].
     pub k4: f64,
     /// `[controller.attitude.limits]`: the set F is kept in; the thesis has none.
     pub limits: ThrustLimits,
@@ -31,13 +32,16 @@ pub struct AttitudeLoop {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ThrustLimits {
-    /// f_min, the least upward component F3, m/s²: in (0, g), so thrust stays positive
+    /// f_min, the least upward component F3, m/s²: in [0.01, 9.8] (below g), so thrust
+    /// stays positive
     /// and the vehicle can still descend; 0.3 g = 2.943 in the shipped files.
     pub min_vertical_m_s2: f64,
-    /// θ_max, the largest tilt of the thrust axis from vertical, rad: in (0, π/2);
+    /// θ_max, the largest tilt of the thrust axis from vertical, rad: in [0.01, 1.5]
+    /// (below π/2);
     /// 0.698 (40°) in the shipped files, 1.0 for the §3.1 figure-eight.
     pub max_tilt_rad: f64,
-    /// f_max, the largest ‖F‖ = T/m, m/s²: above g or the vehicle cannot hover; 2 g in
+    /// f_max, the largest ‖F‖ = T/m, m/s²: in [0.01, 200] and above g or the vehicle
+    /// cannot hover; 2 g in
     /// the shipped files (3 g for the figure-eight).
     pub max_m_s2: f64,
 }
@@ -49,10 +53,11 @@ pub struct ThrustLimits {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CommandFilterSpec {
-    /// ω_n > 0, rad/s, with ω_n × control period ≤ 0.5 for the discrete filter to follow
+    /// ω_n, rad/s: in [0.1, 1000], with ω_n × control period ≤ 0.5 for the discrete
+    /// filter to follow
     /// the continuous one; 40–100 in the shipped files. Its lag, about 2ζ/ω_n, is a
     /// tracking error the attitude loop does not remove.
     pub natural_frequency_rad_s: f64,
-    /// ζ > 0; 1 (critically damped, no overshoot) in the shipped files.
+    /// ζ: in [0.1, 10]; 1 (critically damped, no overshoot) in the shipped files.
     pub damping: f64,
 }

@@ -12,12 +12,13 @@ use serde::{Deserialize, Serialize};
 #[serde(deny_unknown_fields)]
 pub struct AvoidanceSpec {
     /// Distance two vehicles must never come closer than (α^S of (4.7)), m: > 0 and below
-    /// `outer_radius_m`; 0.3–0.4 in the shipped files.
+    /// `outer_radius_m`, in [0.01, 100]; 0.3–0.4 in the shipped files.
     pub safety_radius_m: f64,
-    /// Below this distance β = 1/α exactly (a of (4.4)), m: > 0 and below
+    /// Below this distance β = 1/α exactly (a of (4.4)), m: in [0.01, 100] and below
     /// `outer_radius_m`.
     pub inner_radius_m: f64,
-    /// Beyond this distance β = 0 (b of (4.4)), m: at most `sensing.radius_m`.
+    /// Beyond this distance β = 0 (b of (4.4)), m: in [0.01, 100] and at most
+    /// `sensing.radius_m`.
     pub outer_radius_m: f64,
     /// The two-sided β of the leader–follower controllers (c4, c5): required with them,
     /// refused otherwise.
@@ -33,9 +34,11 @@ pub struct AvoidanceSpec {
 pub struct TwoSided {
     /// δ > 0 of (4.169): width of the push zone (α^S, α^S + δ) and of the pull zone
     /// (α^R − δ, α^R), in α = ½‖p‖² units (m²), since (4.169) adds it to α. The zones
-    /// must not overlap: ½ safety² + δ ≤ ½ sensing² − δ. Thesis 0.5 (1 in §4.5.3).
+    /// must not overlap: ½ safety² + δ ≤ ½ sensing² − δ. In [1e-4, 1e5]. Thesis 0.5 (1 in
+    /// §4.5.3).
     pub delta_m2: f64,
-    /// k_β > 0 of (4.169), the weight of β in Ω; the thesis gives no value (1 here).
+    /// k_β of (4.169), the weight of β in Ω: in [0.001, 1000]; the thesis gives no value
+    /// (1 here).
     pub avoidance_gain: f64,
     /// Whether the pull acts between a follower and its leader (the only pairs that
     /// pull; module `neighbourhood` of the agent crate says why); `false` keeps only the
@@ -56,6 +59,6 @@ impl TwoSided {
 #[serde(deny_unknown_fields)]
 pub struct SensingSpec {
     /// Neighbours farther than this are invisible (α^R of (4.8)), m: > 0 and at least
-    /// `avoidance.outer_radius_m`; 5–10 in the shipped files.
+    /// `avoidance.outer_radius_m`, in [0.01, 1000]; 5–10 in the shipped files.
     pub radius_m: f64,
 }

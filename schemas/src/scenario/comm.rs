@@ -75,7 +75,7 @@ pub struct Comm {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub neighbour_state: Option<Link>,
     /// With a state channel: a neighbour whose newest state is older than this is no
-    /// longer perceived, s (> 0). Default [`Comm::DEFAULT_NEIGHBOUR_TIMEOUT_S`]. Make it
+    /// longer perceived, s: in [1e-4, 60]. Default [`Comm::DEFAULT_NEIGHBOUR_TIMEOUT_S`]. Make it
     /// longer than the link's latency, jitter and update interval together, or neighbours
     /// flicker out of sight.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -119,7 +119,7 @@ impl Comm {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Link {
-    /// Fixed delay, s (≥ 0).
+    /// Fixed delay, s: in [0, 10].
     #[serde(default)]
     pub latency_s: f64,
     /// Random delay added to the latency; none if absent.
@@ -131,7 +131,7 @@ pub struct Link {
     /// Bursty loss: a Gilbert–Elliott two-state chain stepped once per message.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub burst: Option<Burst>,
-    /// Most messages per second the link carries (> 0); a message sent sooner than
+    /// Most messages per second the link carries, Hz: in [0.01, 1e6]; a message sent sooner than
     /// 1/rate after the last one carried is not sent. Absent: every message.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rate_hz: Option<f64>,
@@ -149,12 +149,14 @@ pub struct Link {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Jitter {
-    /// Uniform in [0, width_s].
+    /// Uniform in [0, width_s]; width_s in [0, 10] s.
     Uniform { width_s: f64 },
-    /// Log-normal: median_s · exp(σ N(0, 1)); a heavy right tail for σ ≳ 1.
+    /// Log-normal: median_s · exp(σ N(0, 1)); a heavy right tail for σ ≳ 1. median_s in
+    /// [1e-6, 10] s, σ in [0, 10].
     LogNormal { median_s: f64, sigma: f64 },
     /// Pareto with scale x_m = scale_s and shape α = shape (> 1 for a finite mean): the
-    /// heaviest tail, for links that now and then stall.
+    /// heaviest tail, for links that now and then stall. scale_s in [1e-6, 10] s, shape in
+    /// [0.01, 100].
     Pareto { scale_s: f64, shape: f64 },
 }
 
@@ -180,7 +182,7 @@ pub struct Burst {
 pub struct RangeLoss {
     /// Loss probability added at the sensing radius, in [0, 1].
     pub at_edge: f64,
-    /// How fast it rises with distance (> 0). Default 2.
+    /// How fast it rises with distance: in [0.01, 100]. Default 2.
     #[serde(default = "two")]
     pub exponent: f64,
 }
@@ -199,7 +201,7 @@ pub enum ChannelName {
 
 /// Which links, and when: a link matches if it touches one of `vehicles` (sender or
 /// receiver; every link if empty) and, with `group`, lies inside that group, for messages
-/// sent in [from_s, to_s).
+/// sent in [from_s, to_s). Both times in [0, 86 400] s, `to_s` after `from_s`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Selector {
@@ -216,7 +218,8 @@ pub struct Selector {
 }
 
 /// `[[comm.override]]`: the link fields given replace the channel's on the links and in
-/// the window its selector fields (those of [`Selector`]) name.
+/// the window its selector fields (those of [`Selector`]) name, each in the range the
+/// channel's field has ([`Link`]).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Override {
@@ -265,7 +268,8 @@ impl Override {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Failsafe {
-    /// Age of the newest command after which the failsafe acts, s (> 0); absent: never.
+    /// Age of the newest command after which the failsafe acts, s: in [1e-4, 60]; absent:
+    /// never.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub after_s: Option<f64>,
     #[serde(default)]
@@ -363,15 +367,14 @@ pub(super) fn check(comm: &Comm, s: &Scenario) -> Vec<Problem> {
     if let Some(l) = &comm.neighbour_state {
         link("comm.neighbour_state", l, &mut fail);
     }
-    if let Some(t) = comm.neighbour_timeout_s {
-        if check_range("comm.neighbour_timeout_s", t, TIMEOUT_S, &mut fail)
-            && !comm.models_states()
-        {
-            fail(
-                "comm.neighbour_timeout_s".into(),
-                "applies only with comm.own_state or comm.neighbour_state".into(),
-            );
-        }
+    if let Some(t) = comm.neighbour_timeout_s
+        && check_range("comm.neighbour_timeout_s", t, TIMEOUT_S, &mut fail)
+        && !comm.models_states()
+    {
+        fail(
+            "comm.neighbour_timeout_s".into(),
+            "applies only with comm.own_state or comm.neighbour_state".into(),
+        );
     }
     for (i, o) in comm.overrides.iter().enumerate() {
         let key = format!("comm.override[{i}]");
@@ -399,12 +402,7 @@ pub(super) fn check(comm: &Comm, s: &Scenario) -> Vec<Problem> {
 }
 
 /// Refuses `value` outside `range`; returns whether it was inside.
-fn check_range(
-    key: &str,
-    value: f64,
-    range: Range,
-    fail: &mut dyn FnMut(String, String),
-) -> bool {
+fn check_range(key: &str, value: f64, range: Range, fail: &mut dyn FnMut(String, String)) -> bool {
     range.refuse(value).map(|m| fail(key.into(), m)).is_none()
 }
 

@@ -8,7 +8,8 @@ use super::{AttitudeLoop, C3Adaptation, Ch3Adaptation};
 
 /// Which formation controller every agent runs, with its gains. Every quadrotor law
 /// writes its translational gains k1, k2 in `[controller]` and the cascade under its force
-/// law in `[controller.attitude]` ([`AttitudeLoop`]).
+/// law in `[controller.attitude]` ([`AttitudeLoop`]). Every gain k1, k2 is in
+/// [0.001, 100] 1/s.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ControllerSpec {
@@ -67,10 +68,10 @@ impl ControllerSpec {
 #[serde(deny_unknown_fields)]
 pub struct C1Gains {
     /// k1 > 0 of the virtual control α_v = −k1 Ω + ṗ_d (4.18), (3.8): the rate, 1/s, at
-    /// which the position error closes. Thesis 1 (2 in §3.1.3).
+    /// which the position error closes. Thesis 1 (2 in §3.1.3). In [0.001, 100].
     pub k1: f64,
     /// k2 > 0 of F = k2 v_e + g e3 − α̇_v + Ω (4.21), (3.13): the rate, 1/s, at which the
-    /// velocity error closes. Thesis 2 (3 in §3.1.3).
+    /// velocity error closes. Thesis 2 (3 in §3.1.3). In [0.001, 100].
     pub k2: f64,
     /// The cascade under F: (4.22)–(4.32), or the Euler-angle loop (3.16)–(3.29).
     pub attitude: AttitudeLoop,
@@ -80,9 +81,9 @@ pub struct C1Gains {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct C2Gains {
-    /// k1 > 0 of α_v = −k1 Ω + ṗ_d (4.60), 1/s. Thesis 1.
+    /// k1 > 0 of α_v = −k1 Ω + ṗ_d (4.60), 1/s. Thesis 1. In [0.001, 100].
     pub k1: f64,
-    /// k2 > 0 of F = k2 v_e + g e3 − α̇_v + Ω + d̂_v (4.63), 1/s. Thesis 2.
+    /// k2 > 0 of F = k2 v_e + g e3 − α̇_v + Ω + d̂_v (4.63), 1/s. Thesis 2. In [0.001, 100].
     pub k2: f64,
     /// `[controller.observer]`: the observers of v, d_v, v_ij and d_ω.
     pub observer: C2Observers,
@@ -91,8 +92,8 @@ pub struct C2Gains {
     pub attitude: AttitudeLoop,
 }
 
-/// The observers of Controller 2. Each bandwidth times the control period must be at
-/// most 0.5.
+/// The observers of Controller 2. Each bandwidth or gain is in [0.01, 1000], and times
+/// the control period at most 0.5.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct C2Observers {
@@ -113,9 +114,10 @@ pub struct C2Observers {
 #[serde(deny_unknown_fields)]
 pub struct C3Gains {
     /// k1 > 0 of α_v = −k1 Ω + ṗ_d (4.93), (4.128)/(4.137), 1/s. Thesis 1 (3 in §4.5.3).
+    /// In [0.001, 100].
     pub k1: f64,
     /// k2 > 0 of F̂ = k2 v_e + g e3 − α̇_v + Ω + d̂_v (4.96), (4.131)/(4.140), 1/s.
-    /// Thesis 2.
+    /// Thesis 2. In [0.001, 100].
     pub k2: f64,
     /// `[controller.adaptation]`: the update laws of 1/m̂, d̂_v, 1/Ĵ, ĉ, d̂_ω.
     pub adaptation: C3Adaptation,
@@ -127,9 +129,9 @@ pub struct C3Gains {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct C5Gains {
-    /// k1 > 0 of α_v = −k1 Ω + ṗ_d (4.177)/(4.185), 1/s. Thesis 2.
+    /// k1 > 0 of α_v = −k1 Ω + ṗ_d (4.177)/(4.185), 1/s. Thesis 2. In [0.001, 100].
     pub k1: f64,
-    /// k2 > 0 of F = −k2 v_e + α̇_v − Ω (4.180)/(4.188), 1/s. Thesis 5.
+    /// k2 > 0 of F = −k2 v_e + α̇_v − Ω (4.180)/(4.188), 1/s. Thesis 5. In [0.001, 100].
     pub k2: f64,
     /// The cascade that turns the force law into thrust and torque on quadrotors
     /// (required there, refused on point masses): Controller 1's, (4.22)–(4.32), with
@@ -142,9 +144,9 @@ pub struct C5Gains {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Ch3QuaternionGains {
-    /// k1 > 0 of α_v = −k1 p_e + ṗ_d (3.38), 1/s. Thesis 1.
+    /// k1 > 0 of α_v = −k1 p_e + ṗ_d (3.38), 1/s. Thesis 1. In [0.001, 100].
     pub k1: f64,
-    /// k2 > 0 of F = Ĵ1(k2 v_e + p_e − α̇_v + g e3 + d̂_v) (3.38), 1/s. Thesis 2.
+    /// k2 > 0 of F = Ĵ1(k2 v_e + p_e − α̇_v + g e3 + d̂_v) (3.38), 1/s. Thesis 2. In [0.001, 100].
     pub k2: f64,
     /// `[controller.adaptation]`: the update laws of m̂, d̂_v, Ĵ, ĉ, d̂_ω.
     pub adaptation: Ch3Adaptation,

@@ -17,10 +17,11 @@ use serde::{Deserialize, Serialize};
 #[serde(default, deny_unknown_fields)]
 pub struct CrashRule {
     /// Fastest downward speed at which a vehicle may touch the ground, m/s; faster is a
-    /// crash. Default 1 m/s, within [`CrashRule::LANDING_SPEEDS_M_S`].
+    /// crash. In [0.1, 20] ([`CrashRule::LANDING_SPEEDS_M_S`]); default 1 m/s.
     pub landing_speed_m_s: f64,
     /// Half-width of the world, m: a vehicle farther than this from the origin north or
-    /// east, or higher than this, has left it. Default 1 km; every start must be inside.
+    /// east, or higher than this, has left it. In [1, 10 000]; default 1 km. Every start
+    /// must be inside, the default bounds' too.
     pub bounds_m: f64,
 }
 

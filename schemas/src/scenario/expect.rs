@@ -6,12 +6,13 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Expect {
-    /// Largest final distance of any vehicle from its reference.
+    /// Largest final distance of any vehicle from its reference, m: in [1e-6, 1000].
     pub final_position_error_m: f64,
-    /// Largest final heading error.
+    /// Largest final heading error, rad: in [1e-6, π].
     pub final_heading_error_rad: f64,
     /// The most time any follower may spend, in all, farther from its leader than the
-    /// sensing radius (leader–follower scenarios); 0 unless the file documents why.
+    /// sensing radius (leader–follower scenarios), s: in [0, 86 400]; 0 unless the file
+    /// documents why.
     #[serde(default)]
     pub leader_out_of_range_s: f64,
 }

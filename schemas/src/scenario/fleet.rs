@@ -9,6 +9,7 @@ use super::Group;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Fleet {
+    /// How many vehicles: 1 to 256.
     pub count: usize,
     pub model: VehicleModel,
     pub start: StartLayout,
@@ -33,14 +34,15 @@ pub enum VehicleModel {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct QuadrotorParams {
+    /// m, kg: in [0.01, 100].
     pub mass_kg: f64,
-    /// Principal moments [Ix, Iy, Iz].
+    /// Principal moments [Ix, Iy, Iz], kg m²: each in [1e-6, 100].
     pub inertia_kg_m2: [f64; 3],
-    /// Centre to rotor axis, l.
+    /// Centre to rotor axis, l, m: in [0.01, 5].
     pub arm_length_m: f64,
-    /// Kt in T = Kt G² (N s²).
+    /// Kt in T = Kt G², N s²: in [1e-10, 0.01].
     pub thrust_coefficient: f64,
-    /// Kd in the yaw torque of (2.11) (N m s²).
+    /// Kd in the yaw torque of (2.11), N m s²: in [1e-12, 0.001].
     pub drag_coefficient: f64,
     /// Rotor speed limits and motor lag; without it T and τ are applied exactly.
     #[serde(default)]
@@ -51,10 +53,14 @@ pub struct QuadrotorParams {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RotorParams {
+    /// Slowest rotor speed, rad/s: in [0, 1e5] and below `max_speed_rad_s`. Default 0.
     #[serde(default)]
     pub min_speed_rad_s: f64,
+    /// Fastest rotor speed, rad/s: in [0, 1e5], fast enough for four rotors to lift the
+    /// vehicle.
     pub max_speed_rad_s: f64,
-    /// Time constant of each motor's speed response; 0 means instantaneous.
+    /// Time constant of each motor's speed response, s: in [0, 1]; 0 means
+    /// instantaneous.
     #[serde(default)]
     pub time_constant_s: f64,
 }
@@ -63,6 +69,7 @@ pub struct RotorParams {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PointMassParams {
+    /// m, kg: in [0.01, 100].
     pub mass_kg: f64,
 }
 
@@ -73,13 +80,18 @@ pub enum StartLayout {
     /// Row-major grid in the horizontal plane: vehicle i sits at
     /// `origin + [(i mod columns)·spacing, (i div columns)·spacing, 0]`.
     Grid {
+        /// 1 to 256.
         rows: usize,
+        /// 1 to 256.
         columns: usize,
+        /// m: in [0.01, 100].
         spacing_m: f64,
+        /// m (NED): each component in [-10 000, 10 000]. Default the origin.
         #[serde(default)]
         origin_m: [f64; 3],
     },
-    /// One position per vehicle, in vehicle order.
+    /// One position per vehicle, in vehicle order, m (NED): each component in
+    /// [-10 000, 10 000].
     Positions { positions_m: Vec<[f64; 3]> },
 }
 

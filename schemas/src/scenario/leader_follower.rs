@@ -52,9 +52,12 @@ impl FollowerReference {
 #[serde(deny_unknown_fields)]
 pub struct FormationMotion {
     /// θ(t), rad; `rate = 0.1` turns the formation at 0.1 rad/s (north towards east).
+    /// Offset and amplitudes in [-10, 10] rad, rate in [-10, 10] rad/s, frequencies in
+    /// [0, 100] rad/s, phases in [-10, 10] rad.
     #[serde(default)]
     pub rotation_rad: Signal,
-    /// σ(t), dimensionless; must stay > 0 over the run.
+    /// σ(t), dimensionless; must stay > 0 over the run. Offset in [0, 100], rate in
+    /// [-10, 10] 1/s, amplitudes in [-100, 100], frequencies in [0, 100] rad/s.
     #[serde(default = "FormationMotion::unit_scale")]
     pub scale: Signal,
 }

@@ -17,13 +17,19 @@ pub enum ObstacleSpec {
     /// The expansion is part of this crate, so the same file gives the same obstacles on
     /// every machine and release.
     Grid {
+        /// 1 to 100.
         rows: usize,
+        /// 1 to 100.
         columns: usize,
+        /// m: in [0.01, 1000], more than twice `max_radius_m`.
         spacing_m: f64,
-        /// North and east of cylinder (0, 0), m.
+        /// North and east of cylinder (0, 0), m: each in [-10 000, 10 000].
         origin_m: [f64; 2],
+        /// m: in [0.01, 1000].
         max_radius_m: f64,
+        /// m: in [0.01, 1000].
         max_height_m: f64,
+        /// Any.
         seed: u64,
     },
 }
@@ -33,8 +39,11 @@ pub enum ObstacleSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Cylinder {
+    /// m: each in [-10 000, 10 000].
     pub centre_m: [f64; 2],
+    /// m: in [0.01, 1000].
     pub radius_m: f64,
+    /// m: in [0.01, 1000].
     pub height_m: f64,
 }
 

@@ -12,7 +12,8 @@ use super::{FollowerReference, FormationMotion, Signal};
 #[serde(deny_unknown_fields)]
 pub struct Reference {
     pub path: PathSpec,
-    /// ψ_d(t) in radians.
+    /// ψ_d(t) in radians: offset and amplitudes in [-10, 10] rad, rate in [-10, 10] rad/s,
+    /// frequencies in [0, 100] rad/s, phases in [-10, 10] rad.
     #[serde(default)]
     pub heading: Signal,
     /// L_i of every vehicle; with `fleet.groups`, L⁰_g of the leader of group g (one
@@ -30,20 +31,27 @@ pub struct Reference {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum PathSpec {
-    /// A fixed point.
+    /// A fixed point, m (NED): each component in [-10 000, 10 000].
     Goal { point_m: [f64; 3] },
     /// `[cx + r sin(ωt + φ), cy + r cos(ωt + φ), cz − c·t]`: a circle for c = 0, a helix
     /// climbing at c m/s otherwise (climbing is towards negative z).
     Helix {
+        /// m (NED): each component in [-10 000, 10 000].
         centre_m: [f64; 3],
+        /// r, m: in [0, 1000].
         radius_m: f64,
+        /// ω, rad/s: in [-10, 10].
         angular_rate_rad_s: f64,
+        /// φ, rad: in [-10, 10]. Default 0.
         #[serde(default)]
         phase_rad: f64,
+        /// c, m/s: in [-20, 20]. Default 0.
         #[serde(default)]
         climb_rate_m_s: f64,
     },
-    /// Each coordinate its own signal.
+    /// Each coordinate its own signal, m: offset in [-10 000, 10 000] m, rate in
+    /// [-50, 50] m/s, amplitudes in [-1000, 1000] m, frequencies in [0, 100] rad/s, phases
+    /// in [-10, 10] rad.
     Axes { x: Signal, y: Signal, z: Signal },
 }
 
@@ -51,9 +59,10 @@ pub enum PathSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum FormationSpec {
-    /// `L_i = [a sin(2π(i−1)/N), b cos(2π(i−1)/N), 0]` (thesis (4.36), i counted from 1).
+    /// `L_i = [a sin(2π(i−1)/N), b cos(2π(i−1)/N), 0]` (thesis (4.36), i counted from 1);
+    /// a and b in [-1000, 1000] m.
     Ellipse { semi_x_m: f64, semi_y_m: f64 },
-    /// One offset per vehicle.
+    /// One offset per vehicle, m: each component in [-1000, 1000].
     Offsets { offsets_m: Vec<[f64; 3]> },
 }
 

@@ -4,7 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 /// A scalar signal `offset + rate·t + Σ amplitude·sin(frequency·t + phase)`, which covers
-/// every reference of the thesis and has exact derivatives of every order.
+/// every reference of the thesis and has exact derivatives of every order. The ranges of
+/// its numbers depend on what it describes; each use documents them.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Signal {

@@ -6,11 +6,12 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Timing {
-    /// Simulated time to run.
+    /// Simulated time to run, s: in [0.001, 86 400] and at least one control period.
     pub duration_s: f64,
-    /// RK4 step of the world; at most 1 ms.
+    /// RK4 step of the world, s: in [1e-6, 0.001].
     pub physics_step_s: f64,
-    /// Period of every agent's controller; a whole multiple of `physics_step_s`.
+    /// Period of every agent's controller, s: in [1e-4, 1], a whole multiple of
+    /// `physics_step_s`.
     pub control_period_s: f64,
 }
 

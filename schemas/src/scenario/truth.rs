@@ -16,12 +16,16 @@ use super::Signal;
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Truth {
-    /// d_v per earth axis (NED), m/s², added to v̇ as in (4.38).
+    /// d_v per earth axis (NED), m/s², added to v̇ as in (4.38): offset and amplitudes in
+    /// [-100, 100] m/s², rate in [-10, 10] m/s³, frequencies in [0, 1000] rad/s, phases in
+    /// [-10, 10] rad.
     #[serde(default)]
     pub velocity_disturbance: [Signal; 3],
     /// d_ω per body axis, rad/s²: ω̇ = J⁻¹(τ − ω × Jω) + d_ω, as (4.81) writes it
     /// (J ω̇ = … + J d_ω). (4.38) adds d_ω to J ω̇ instead, i.e. as a torque; the
-    /// scenario files say which reading they take.
+    /// scenario files say which reading they take. Offset and amplitudes in [-1000, 1000]
+    /// rad/s², rate in [-100, 100] rad/s³, frequencies in [0, 1000] rad/s, phases in
+    /// [-10, 10] rad.
     #[serde(default)]
     pub angular_disturbance: [Signal; 3],
     /// Adds a phase drawn from U(0, 2π) to every sine term of both disturbances, one draw
@@ -47,13 +51,13 @@ pub struct Truth {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Noise {
-    /// Amplitudes on d_v, m/s².
+    /// Amplitudes on d_v, m/s²: each in [0, 100].
     #[serde(default)]
     pub velocity: [f64; 3],
-    /// Amplitudes on d_ω, rad/s².
+    /// Amplitudes on d_ω, rad/s²: each in [0, 1000].
     #[serde(default)]
     pub angular: [f64; 3],
-    /// How long each draw is held, s.
+    /// How long each draw is held, s: in [1e-6, 3600].
     pub period_s: f64,
 }
 
@@ -67,16 +71,19 @@ pub struct Noise {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Variation {
+    /// In [-0.99, 0.99]. Default 0.
     #[serde(default)]
     pub relative_amplitude: f64,
+    /// rad/s: in [0, 1000]. Default 0.
     #[serde(default)]
     pub frequency_rad_s: f64,
+    /// rad: in [-10, 10]. Default 0.
     #[serde(default)]
     pub phase_rad: f64,
-    /// Time of a step change, s; none if absent.
+    /// Time of a step change, s: in [0, 86 400]; none if absent.
     #[serde(default)]
     pub step_at_s: Option<f64>,
-    /// Factor applied from `step_at_s` on (2 doubles the parameter).
+    /// Factor applied from `step_at_s` on (2 doubles the parameter): in [0.01, 100].
     #[serde(default = "Variation::no_step")]
     pub step_factor: f64,
 }

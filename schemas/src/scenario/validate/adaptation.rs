@@ -25,7 +25,11 @@ pub(super) fn check_c3_adaptation(c: &mut Checker, s: &Scenario, a: &C3Adaptatio
         c,
         [
             ("inverse_mass_rate", a.inverse_mass_rate, RATE),
-            ("velocity_disturbance_rate", a.velocity_disturbance_rate, RATE),
+            (
+                "velocity_disturbance_rate",
+                a.velocity_disturbance_rate,
+                RATE,
+            ),
             (
                 "inverse_inertia_rate",
                 a.inverse_inertia_rate,
@@ -91,7 +95,11 @@ pub(super) fn check_ch3_adaptation(c: &mut Checker, s: &Scenario, a: &Ch3Adaptat
         c,
         [
             ("mass_rate", a.mass_rate, RATE),
-            ("velocity_disturbance_rate", a.velocity_disturbance_rate, RATE),
+            (
+                "velocity_disturbance_rate",
+                a.velocity_disturbance_rate,
+                RATE,
+            ),
             ("inertia_rate", a.inertia_rate, INERTIA_RATE),
             ("gyroscopic_rate", a.gyroscopic_rate, RATE),
             ("angular_disturbance_rate", a.angular_disturbance_rate, RATE),

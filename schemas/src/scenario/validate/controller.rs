@@ -27,7 +27,12 @@ pub(super) fn check_controller(c: &mut Checker, s: &Scenario) {
                     o.angular_disturbance_gain_1_s,
                 ),
             ] {
-                c.discrete_rate(&format!("controller.observer.{key}"), rate, OBSERVER_RATE, s);
+                c.discrete_rate(
+                    &format!("controller.observer.{key}"),
+                    rate,
+                    OBSERVER_RATE,
+                    s,
+                );
             }
         }
         ControllerSpec::C3(g) | ControllerSpec::C4(g) => {

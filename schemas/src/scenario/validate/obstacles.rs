@@ -1,5 +1,5 @@
-//! `[[obstacles]]`: cylinders of a size and at a place in range, grids whose cylinders do not touch, and no
-//! vehicle starting inside an obstacle's safety distance.
+//! `[[obstacles]]`: cylinders of a size and at a place in range, grids whose cylinders do
+//! not touch, and no vehicle starting inside an obstacle's safety distance.
 
 use super::{Checker, POSITION_M, Range};
 use crate::scenario::{ObstacleSpec, Scenario};
