@@ -274,6 +274,12 @@ impl WorldEventKind {
     /// failsafe acted (its action applies until a command arrives again). `value`: the
     /// age of the newest applied command, s.
     pub const FAILSAFE: WorldEventKind = WorldEventKind(5);
+    /// A number of the vehicle turned NaN or infinite for the first time: in a command
+    /// (which the world refused) or in its state after a control period. Sent once per
+    /// vehicle; `tick` is the frame the world was at (for a state, the first frame that
+    /// shows it). `value`: the first such field, its index in
+    /// [`WorldEvent::NOT_FINITE_FIELDS`].
+    pub const NOT_FINITE: WorldEventKind = WorldEventKind(6);
 }
 
 /// Something the world noticed about one agent, for the log.
@@ -301,6 +307,25 @@ impl WorldEvent {
     pub const REJECTED_NOT_FINITE: f64 = 3.0;
     /// [`WorldEventKind::COMMAND_REJECTED`]: it answers a frame the world has not published.
     pub const REJECTED_FUTURE_TICK: f64 = 4.0;
+    /// [`WorldEventKind::NOT_FINITE`]: the fields a `value` names, commands' first.
+    pub const NOT_FINITE_FIELDS: [&'static str; 8] = [
+        "command thrust",
+        "command vector x",
+        "command vector y",
+        "command vector z",
+        "position",
+        "velocity",
+        "attitude",
+        "angular velocity",
+    ];
+
+    /// The field a [`WorldEventKind::NOT_FINITE`] event names.
+    pub fn not_finite_field(&self) -> &'static str {
+        Self::NOT_FINITE_FIELDS
+            .get(self.value as usize)
+            .copied()
+            .unwrap_or("a field unknown to this version")
+    }
 }
 
 /// Why the world counts a vehicle as crashed, in a [`Crash`]. A plain integer, like

@@ -425,7 +425,7 @@ fn write_outputs(summary: &Summary, out: &Path) -> anyhow::Result<()> {
 
 /// 2 for a safety violation (a collision or a crash), 1 when an agent did not complete,
 /// else 0.
-fn exit_code(summary: &Summary) -> i32 {
+pub fn exit_code(summary: &Summary) -> i32 {
     if summary.collisions > 0 || !summary.crashes.is_empty() {
         exit_codes::SAFETY_VIOLATION
     } else if summary.agents.iter().any(|a| a.outcome != "completed") {

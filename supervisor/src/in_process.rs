@@ -15,7 +15,7 @@ use swarm_network::Network;
 use swarm_schemas::Scenario;
 use swarm_schemas::summary::Summary;
 use swarm_schemas::wire::{
-    AgentLinkStats, AppliedCommand, Crash, FrameHeader, VehicleState, WorldEvent,
+    AgentLinkStats, AppliedCommand, Crash, FrameHeader, VehicleState, WorldEvent, WorldEventKind,
 };
 use swarm_world::{Clock, Frame, Scheduler, Transport, Uplink, World};
 
@@ -52,6 +52,7 @@ pub fn run(scenario: &Scenario, progress: &mut dyn Progress) -> Summary {
         world_stats: Some(stats),
         links: &loopback.links,
         crashes: &loopback.crashes,
+        non_finite: &loopback.non_finite,
         outcomes: vec!["completed".to_owned(); scenario.fleet.count],
         wall_time_s: started.elapsed().as_secs_f64(),
     })
@@ -70,6 +71,8 @@ struct Loopback<'a> {
     /// The newest per-vehicle link counts.
     links: Vec<AgentLinkStats>,
     crashes: Vec<Crash>,
+    /// The world's `NOT_FINITE` events.
+    non_finite: Vec<WorldEvent>,
     ticks: u64,
     report_every: u64,
 }
@@ -90,6 +93,7 @@ impl<'a> Loopback<'a> {
             links: Vec::new(),
             // At most one per vehicle.
             crashes: Vec::with_capacity(count),
+            non_finite: Vec::new(),
             ticks,
             report_every: (ticks / 100).max(1),
         }
@@ -144,7 +148,10 @@ impl Transport for Loopback<'_> {
         Ok(())
     }
 
-    fn event(&mut self, _event: &WorldEvent) -> Result<(), Infallible> {
+    fn event(&mut self, event: &WorldEvent) -> Result<(), Infallible> {
+        if event.kind == WorldEventKind::NOT_FINITE {
+            self.non_finite.push(*event);
+        }
         Ok(())
     }
 

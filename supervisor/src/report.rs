@@ -13,7 +13,7 @@ use swarm_schemas::summary::{
 };
 use swarm_schemas::wire::{
     AgentLinkStats, Crash, CrashCause, FrameHeader, LatencyStats, LinkStats, VehicleState,
-    WorldStats,
+    WorldEvent, WorldStats,
 };
 
 use crate::safety::SafetyMonitor;
@@ -37,6 +37,8 @@ pub struct RunRecord<'a> {
     pub links: &'a [AgentLinkStats],
     /// Every vehicle's first crash, as the world reported them.
     pub crashes: &'a [Crash],
+    /// Every vehicle's first non-finite number (`NOT_FINITE` events of the world).
+    pub non_finite: &'a [WorldEvent],
     /// Per vehicle: `completed` or what happened to its agent.
     pub outcomes: Vec<String>,
     pub wall_time_s: f64,
@@ -97,7 +99,7 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
         .zip(record.outcomes)
         .map(|((s, &(position, heading)), outcome)| AgentOutcome {
             id: s.id,
-            outcome: outcome_of(s, outcome, record.crashes),
+            outcome: outcome_of(s, outcome, record.crashes, record.non_finite),
             final_position_error_m: position,
             final_heading_error_rad: heading,
             final_state: FinalState {
@@ -159,12 +161,18 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
 }
 
 /// How vehicle `s` ended: a crash first, then what its agent's `outcome` says unless it
-/// completed. A state that is no longer a number is a failure whatever the agent did.
-fn outcome_of(s: &VehicleState, outcome: String, crashes: &[Crash]) -> String {
-    let outcome = if is_finite(s) {
-        outcome
-    } else {
-        "diverged: its state is not finite".to_owned()
+/// completed. A number that turned NaN or infinite, in a command or the state, is a
+/// failure whatever the agent did.
+fn outcome_of(
+    s: &VehicleState,
+    outcome: String,
+    crashes: &[Crash],
+    non_finite: &[WorldEvent],
+) -> String {
+    let outcome = match non_finite.iter().find(|e| e.agent == s.id) {
+        Some(e) => diverged(e),
+        None if !is_finite(s) => "diverged: its state is not finite".to_owned(),
+        None => outcome,
     };
     match crashes.iter().find(|c| c.id == s.id) {
         None => outcome,
@@ -186,6 +194,22 @@ pub fn crash_outcome(c: &Crash) -> String {
         CrashCause(other) => format!("cause {other}, unknown to this version"),
     };
     format!("crashed at {at:.3} s: {what}")
+}
+
+/// A `NOT_FINITE` event as an outcome, e.g. `diverged: command thrust not finite at tick
+/// 57 (t = 0.114 s), refused by the world`.
+pub fn diverged(e: &WorldEvent) -> String {
+    let field = e.not_finite_field();
+    let refused = if field.starts_with("command") {
+        ", refused by the world"
+    } else {
+        ""
+    };
+    format!(
+        "diverged: {field} not finite at tick {} (t = {:.3} s){refused}",
+        e.tick,
+        e.sim_time_ns as f64 * 1e-9
+    )
 }
 
 fn crash(c: &Crash) -> summary::Crash {

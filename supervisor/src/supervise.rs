@@ -250,6 +250,7 @@ pub fn run(
         world_stats: observed.stats,
         links: &observed.links,
         crashes: &observed.crashes,
+        non_finite: &observed.non_finite,
         outcomes,
         wall_time_s: started.elapsed().as_secs_f64(),
     });

@@ -23,7 +23,8 @@
 //! by then ([`Frame::heard`]).
 //!
 //! On either clock, the crashes an integration finds go out right after it
-//! ([`Transport::crash`]), before the frame that shows them.
+//! ([`Transport::crash`]), before the frame that shows them; so does a vehicle's first
+//! non-finite number, in a refused command or its state (a `NOT_FINITE` event).
 //!
 //! Files: `transport` (the [`Transport`] trait and what crosses it), `delivery` (what the
 //! network layer decides for each message, and the failsafe), `states` (the state
@@ -422,6 +423,7 @@ impl Scheduler {
                 };
                 let id = rejected.id();
                 self.event(transport, WorldEventKind::COMMAND_REJECTED, id, reason)?;
+                self.report_non_finite(transport)?;
                 Ok(false)
             }
         }
@@ -455,7 +457,21 @@ impl Scheduler {
         self.world.step();
         self.world
             .new_crashes()
-            .try_for_each(|crash| transport.crash(crash))
+            .try_for_each(|crash| transport.crash(crash))?;
+        self.report_non_finite(transport)
+    }
+
+    /// Sends a `NOT_FINITE` event for each first non-finite number the world found.
+    fn report_non_finite<T: Transport>(&mut self, transport: &mut T) -> Result<(), T::Error> {
+        self.world.take_non_finite().try_for_each(|n| {
+            transport.event(&WorldEvent {
+                tick: n.tick,
+                sim_time_ns: n.sim_time_ns,
+                kind: WorldEventKind::NOT_FINITE,
+                agent: n.id,
+                value: n.field as f64,
+            })
+        })
     }
 
     fn publish_link_stats<T: Transport>(&mut self, transport: &mut T) -> Result<(), T::Error> {

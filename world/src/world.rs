@@ -1,7 +1,8 @@
 //! The simulated world: every vehicle, the commands they hold, the tick counter, the
 //! simulated clock and each vehicle's first crash (module `crash`). The world process and
 //! the in-process runner drive it through [`World::apply`], [`World::step`] and
-//! [`World::write_frame`].
+//! [`World::write_frame`]. It also notes each vehicle's first non-finite number, in a
+//! refused command or in its state (module `non_finite`).
 //!
 //! Time is kept in integer nanoseconds: the physics step is the scenario's
 //! `physics_step_s` rounded to a whole nanosecond, the control period is `substeps` of
@@ -17,6 +18,7 @@ use swarm_schemas::wire::{
 };
 
 use crate::command::CommandRejected;
+use crate::non_finite::{self, NonFinite, Watch};
 use crate::perturbation::{Perturbations, Unperturbed};
 use crate::truth::TruthModel;
 use crate::vehicle::Vehicle;
@@ -36,6 +38,7 @@ pub struct World {
     crash_rule: CrashRule,
     /// Per vehicle, its first crash.
     crashes: Vec<Option<Crash>>,
+    non_finite: Watch,
 }
 
 impl World {
@@ -66,6 +69,7 @@ impl World {
             .collect();
         World {
             crashes: vec![None; vehicles.len()],
+            non_finite: Watch::new(vehicles.len()),
             crash_rule: scenario.crash_rule(),
             vehicles,
             perturbations,
@@ -81,8 +85,18 @@ impl World {
     /// counts it; a rejected command leaves the world as it was.
     pub fn apply(&mut self, command: &Command) -> Result<(), CommandRejected> {
         let accepted = self.accept(command);
-        if accepted.is_err() {
+        if let Err(rejected) = &accepted {
             self.rejected_commands += 1;
+            if let (CommandRejected::NotFinite { id, .. }, Some(field)) =
+                (rejected, non_finite::in_command(command))
+            {
+                self.non_finite.note(NonFinite {
+                    id: *id,
+                    tick: self.tick,
+                    sim_time_ns: self.sim_time_ns(),
+                    field,
+                });
+            }
         }
         accepted
     }
@@ -130,7 +144,7 @@ impl World {
 
     /// Integrates one control period (`substeps` RK4 steps) with the held commands, then
     /// counts the tick. A vehicle's first crash is recorded at the physics step that
-    /// finds it.
+    /// finds it, its first non-finite state at the end of the period.
     pub fn step(&mut self) {
         let h = self.physics_step_ns as f64 / NS_PER_S;
         let first_step = self.tick * u64::from(self.substeps);
@@ -153,8 +167,24 @@ impl World {
                     });
                 }
             }
+            if !self.non_finite.found(index)
+                && let Some(field) = non_finite::in_state(&vehicle.to_wire(index as u32))
+            {
+                self.non_finite.note(NonFinite {
+                    id: index as u32,
+                    tick: self.tick + 1,
+                    sim_time_ns: (first_step + u64::from(self.substeps)) * self.physics_step_ns,
+                    field,
+                });
+            }
         }
         self.tick += 1;
+    }
+
+    /// The first non-finite numbers found since the last call (each vehicle's first
+    /// only), in the order found.
+    pub fn take_non_finite(&mut self) -> impl Iterator<Item = NonFinite> + '_ {
+        self.non_finite.take()
     }
 
     /// The crashes the last [`World::step`] found, in vehicle order.

@@ -14,7 +14,7 @@ use swarm_schemas::wire::{
 
 use super::RunError;
 use crate::recorder::{EventKind, Level, Recorder};
-use crate::report::crash_outcome;
+use crate::report::{crash_outcome, diverged};
 use crate::safety::SafetyMonitor;
 
 /// The supervisor's ports: what the world delivered, applied and measured, and each
@@ -63,6 +63,8 @@ pub(super) struct Observed {
     pub(super) lost_at: Vec<Option<f64>>,
     /// The world's crash reports, in the order they came.
     pub(super) crashes: Vec<Crash>,
+    /// The world's `NOT_FINITE` events, one per vehicle at most.
+    pub(super) non_finite: Vec<WorldEvent>,
     /// The first truth and applied-commands samples of a tick not yet recorded: they are
     /// recorded in tick order with the frames, so log times never go back.
     pub(super) held_truth: Option<TickSample<VehicleTruth>>,
@@ -85,6 +87,7 @@ impl Observed {
             stats: None,
             lost_at: vec![None; count],
             crashes: Vec::with_capacity(count),
+            non_finite: Vec::new(),
             held_truth: None,
             held_applied: None,
             held_links: None,
@@ -288,6 +291,15 @@ fn world_event(
                 tick: e.tick,
             },
         )?,
+        WorldEventKind::NOT_FINITE => {
+            observed.non_finite.push(*e);
+            recorder.event(
+                time,
+                Level::Error,
+                "world",
+                &format!("vehicle {agent} {}", diverged(e)),
+            )?;
+        }
         WorldEventKind::AGENT_ABSENT_AT_START => recorder.event(
             time,
             Level::Warning,

@@ -11,6 +11,7 @@ mod controller5;
 mod crash;
 mod killed;
 mod network;
+mod non_finite;
 mod processes;
 mod sweep;
 mod transport;

@@ -152,6 +152,15 @@ fn a_diverged_vehicle_is_a_failure_not_a_completion() {
         .filter(|a| a.outcome.contains("diverged"))
         .count();
     assert!(diverged > 0, "{:?}", summary.agents);
+    assert!(
+        summary
+            .agents
+            .iter()
+            .filter(|a| a.outcome.contains("diverged"))
+            .all(|a| a.outcome.contains("not finite at tick")),
+        "the first non-finite tick is named: {:?}",
+        summary.agents
+    );
     assert!(summary.final_position_error_m.max.is_nan());
 }
 
