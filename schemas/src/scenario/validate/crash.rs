@@ -30,7 +30,10 @@ pub(super) fn check_crash(c: &mut Checker, s: &Scenario) {
         }
         None => ("fleet.start", CrashRule::default()),
     };
-    // The fleet's own check reports a layout too short for the fleet.
+    // The fleet's own check reports a layout too short for the fleet, or out of range.
+    if c.problems.iter().any(|p| p.key.starts_with("fleet.start")) {
+        return;
+    }
     let b = rule.bounds_m;
     let outside = (0..s.fleet.count)
         .filter_map(|i| Some((i, s.fleet.start.position(i)?)))
