@@ -35,7 +35,25 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::validate::Range;
 use super::{Problem, Scenario};
+
+/// A latency, or the width of a uniform jitter, s.
+const DELAY_S: Range = Range::new(0.0, 10.0, "s");
+/// A jitter's median or scale, s.
+const JITTER_SCALE_S: Range = Range::new(1e-6, 10.0, "s");
+/// The log-normal jitter's σ.
+const JITTER_SIGMA: Range = Range::new(0.0, 10.0, "");
+/// The Pareto jitter's shape.
+const JITTER_SHAPE: Range = Range::new(0.01, 100.0, "");
+/// A link's `rate_hz`.
+const RATE_HZ: Range = Range::new(0.01, 1e6, "Hz");
+/// `range_loss.exponent`.
+const RANGE_LOSS_EXPONENT: Range = Range::new(0.01, 100.0, "");
+/// `neighbour_timeout_s` and `failsafe.after_s`.
+const TIMEOUT_S: Range = Range::new(1e-4, 60.0, "s");
+/// `from_s`, `to_s` of an override or blackout.
+const WINDOW_S: Range = Range::new(0.0, 86_400.0, "s");
 
 /// `[comm]`: the channels' link models, their per-link departures, blackouts and the
 /// command failsafe.
@@ -57,7 +75,7 @@ pub struct Comm {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub neighbour_state: Option<Link>,
     /// With a state channel: a neighbour whose newest state is older than this is no
-    /// longer perceived, s (> 0). Default [`Comm::DEFAULT_NEIGHBOUR_TIMEOUT_S`]. Make it
+    /// longer perceived, s: in [1e-4, 60]. Default [`Comm::DEFAULT_NEIGHBOUR_TIMEOUT_S`]. Make it
     /// longer than the link's latency, jitter and update interval together, or neighbours
     /// flicker out of sight.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -101,7 +119,7 @@ impl Comm {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Link {
-    /// Fixed delay, s (≥ 0).
+    /// Fixed delay, s: in [0, 10].
     #[serde(default)]
     pub latency_s: f64,
     /// Random delay added to the latency; none if absent.
@@ -113,7 +131,7 @@ pub struct Link {
     /// Bursty loss: a Gilbert–Elliott two-state chain stepped once per message.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub burst: Option<Burst>,
-    /// Most messages per second the link carries (> 0); a message sent sooner than
+    /// Most messages per second the link carries, Hz: in [0.01, 1e6]; a message sent sooner than
     /// 1/rate after the last one carried is not sent. Absent: every message.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rate_hz: Option<f64>,
@@ -131,12 +149,14 @@ pub struct Link {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Jitter {
-    /// Uniform in [0, width_s].
+    /// Uniform in [0, width_s]; width_s in [0, 10] s.
     Uniform { width_s: f64 },
-    /// Log-normal: median_s · exp(σ N(0, 1)); a heavy right tail for σ ≳ 1.
+    /// Log-normal: median_s · exp(σ N(0, 1)); a heavy right tail for σ ≳ 1. median_s in
+    /// [1e-6, 10] s, σ in [0, 10].
     LogNormal { median_s: f64, sigma: f64 },
     /// Pareto with scale x_m = scale_s and shape α = shape (> 1 for a finite mean): the
-    /// heaviest tail, for links that now and then stall.
+    /// heaviest tail, for links that now and then stall. scale_s in [1e-6, 10] s, shape in
+    /// [0.01, 100].
     Pareto { scale_s: f64, shape: f64 },
 }
 
@@ -162,7 +182,7 @@ pub struct Burst {
 pub struct RangeLoss {
     /// Loss probability added at the sensing radius, in [0, 1].
     pub at_edge: f64,
-    /// How fast it rises with distance (> 0). Default 2.
+    /// How fast it rises with distance: in [0.01, 100]. Default 2.
     #[serde(default = "two")]
     pub exponent: f64,
 }
@@ -181,7 +201,7 @@ pub enum ChannelName {
 
 /// Which links, and when: a link matches if it touches one of `vehicles` (sender or
 /// receiver; every link if empty) and, with `group`, lies inside that group, for messages
-/// sent in [from_s, to_s).
+/// sent in [from_s, to_s). Both times in [0, 86 400] s, `to_s` after `from_s`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Selector {
@@ -198,7 +218,8 @@ pub struct Selector {
 }
 
 /// `[[comm.override]]`: the link fields given replace the channel's on the links and in
-/// the window its selector fields (those of [`Selector`]) name.
+/// the window its selector fields (those of [`Selector`]) name, each in the range the
+/// channel's field has ([`Link`]).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Override {
@@ -247,7 +268,8 @@ impl Override {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Failsafe {
-    /// Age of the newest command after which the failsafe acts, s (> 0); absent: never.
+    /// Age of the newest command after which the failsafe acts, s: in [1e-4, 60]; absent:
+    /// never.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub after_s: Option<f64>,
     #[serde(default)]
@@ -345,18 +367,14 @@ pub(super) fn check(comm: &Comm, s: &Scenario) -> Vec<Problem> {
     if let Some(l) = &comm.neighbour_state {
         link("comm.neighbour_state", l, &mut fail);
     }
-    if let Some(t) = comm.neighbour_timeout_s {
-        if !(t.is_finite() && t > 0.0) {
-            fail(
-                "comm.neighbour_timeout_s".into(),
-                format!("must be a positive number of seconds, got {t}"),
-            );
-        } else if !comm.models_states() {
-            fail(
-                "comm.neighbour_timeout_s".into(),
-                "applies only with comm.own_state or comm.neighbour_state".into(),
-            );
-        }
+    if let Some(t) = comm.neighbour_timeout_s
+        && check_range("comm.neighbour_timeout_s", t, TIMEOUT_S, &mut fail)
+        && !comm.models_states()
+    {
+        fail(
+            "comm.neighbour_timeout_s".into(),
+            "applies only with comm.own_state or comm.neighbour_state".into(),
+        );
     }
     for (i, o) in comm.overrides.iter().enumerate() {
         let key = format!("comm.override[{i}]");
@@ -377,21 +395,19 @@ pub(super) fn check(comm: &Comm, s: &Scenario) -> Vec<Problem> {
     for (i, b) in comm.blackouts.iter().enumerate() {
         check_selector(&format!("comm.blackout[{i}]"), b, s, &mut fail);
     }
-    if let Some(after) = comm.failsafe.after_s
-        && !(after.is_finite() && after > 0.0)
-    {
-        fail(
-            "comm.failsafe.after_s".into(),
-            format!("must be a positive number of seconds, got {after}"),
-        );
+    if let Some(after) = comm.failsafe.after_s {
+        check_range("comm.failsafe.after_s", after, TIMEOUT_S, &mut fail);
     }
     problems
 }
 
+/// Refuses `value` outside `range`; returns whether it was inside.
+fn check_range(key: &str, value: f64, range: Range, fail: &mut dyn FnMut(String, String)) -> bool {
+    range.refuse(value).map(|m| fail(key.into(), m)).is_none()
+}
+
 fn check_delay(key: &str, value: f64, fail: &mut dyn FnMut(String, String)) {
-    if !(value.is_finite() && value >= 0.0) {
-        fail(key.into(), format!("must be a delay >= 0 s, got {value}"));
-    }
+    check_range(key, value, DELAY_S, fail);
 }
 
 fn check_probability(key: &str, value: f64, fail: &mut dyn FnMut(String, String)) {
@@ -412,38 +428,16 @@ fn check_link_parts(
     range_loss: Option<RangeLoss>,
     fail: &mut dyn FnMut(String, String),
 ) {
-    let positive = |v: f64| v.is_finite() && v > 0.0;
+    let jitter_key = |name: &str| format!("{key}.jitter.{name}");
     match jitter {
-        Some(Jitter::Uniform { width_s }) => {
-            check_delay(&format!("{key}.jitter.width_s"), width_s, fail)
-        }
+        Some(Jitter::Uniform { width_s }) => check_delay(&jitter_key("width_s"), width_s, fail),
         Some(Jitter::LogNormal { median_s, sigma }) => {
-            if !positive(median_s) {
-                fail(
-                    format!("{key}.jitter.median_s"),
-                    format!("must be > 0 s, got {median_s}"),
-                );
-            }
-            if !(sigma.is_finite() && sigma >= 0.0) {
-                fail(
-                    format!("{key}.jitter.sigma"),
-                    format!("must be >= 0, got {sigma}"),
-                );
-            }
+            check_range(&jitter_key("median_s"), median_s, JITTER_SCALE_S, fail);
+            check_range(&jitter_key("sigma"), sigma, JITTER_SIGMA, fail);
         }
         Some(Jitter::Pareto { scale_s, shape }) => {
-            if !positive(scale_s) {
-                fail(
-                    format!("{key}.jitter.scale_s"),
-                    format!("must be > 0 s, got {scale_s}"),
-                );
-            }
-            if !positive(shape) {
-                fail(
-                    format!("{key}.jitter.shape"),
-                    format!("must be > 0, got {shape}"),
-                );
-            }
+            check_range(&jitter_key("scale_s"), scale_s, JITTER_SCALE_S, fail);
+            check_range(&jitter_key("shape"), shape, JITTER_SHAPE, fail);
         }
         None => {}
     }
@@ -463,22 +457,13 @@ fn check_link_parts(
             );
         }
     }
-    if let Some(rate) = rate_hz
-        && !positive(rate)
-    {
-        fail(
-            format!("{key}.rate_hz"),
-            format!("must be > 0 Hz, got {rate}"),
-        );
+    if let Some(rate) = rate_hz {
+        check_range(&format!("{key}.rate_hz"), rate, RATE_HZ, fail);
     }
     if let Some(r) = range_loss {
         check_probability(&format!("{key}.range_loss.at_edge"), r.at_edge, fail);
-        if !positive(r.exponent) {
-            fail(
-                format!("{key}.range_loss.exponent"),
-                format!("must be > 0, got {}", r.exponent),
-            );
-        }
+        let exponent_key = format!("{key}.range_loss.exponent");
+        check_range(&exponent_key, r.exponent, RANGE_LOSS_EXPONENT, fail);
     }
 }
 
@@ -506,14 +491,10 @@ fn check_selector(key: &str, on: &Selector, s: &Scenario, fail: &mut dyn FnMut(S
             ),
         );
     }
-    if !(on.from_s.is_finite() && on.from_s >= 0.0) {
-        fail(
-            format!("{key}.from_s"),
-            format!("must be a time >= 0 s, got {}", on.from_s),
-        );
-    }
+    check_range(&format!("{key}.from_s"), on.from_s, WINDOW_S, fail);
     if let Some(to) = on.to_s
-        && !(to.is_finite() && to > on.from_s)
+        && check_range(&format!("{key}.to_s"), to, WINDOW_S, fail)
+        && to <= on.from_s
     {
         fail(
             format!("{key}.to_s"),
