@@ -1,0 +1,178 @@
+//! Resources over many runs and across a killed sweep: back-to-back multi-process runs
+//! leave nothing behind, one by one, nor grow the test's own descriptors; a sweep of
+//! multi-process runs SIGKILLed mid-way takes its runs' processes with it, and `swarm
+//! clean` then removes their files.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::process::Stdio;
+use std::time::{Duration, Instant};
+
+use nix::sys::signal::{Signal, kill};
+use nix::unistd::Pid;
+use swarm_schemas::services::RunId;
+use swarm_tests::{
+    eventually, files_left, files_left_by, processes_mentioning, run_id_of, scenario, swarm,
+    temp_dir,
+};
+
+use crate::processes::no_process_left;
+
+/// A copy of c1-goal with 2 vehicles, in `dir`.
+fn two_vehicles(dir: &Path) -> PathBuf {
+    let mut s = scenario("c1-goal");
+    s.fleet.count = 2;
+    let file = dir.join("c1-goal-2.toml");
+    std::fs::write(&file, toml::to_string(&s).unwrap()).unwrap();
+    file
+}
+
+/// How many descriptors this process has open.
+fn open_fds() -> usize {
+    std::fs::read_dir("/proc/self/fd").unwrap().count()
+}
+
+/// Back-to-back runs of this many: about 0.35 s each on two cores.
+const RUNS: usize = 100;
+
+#[test]
+fn back_to_back_runs_leave_no_files_processes_or_descriptors() {
+    let dir = temp_dir();
+    let file = two_vehicles(dir.path());
+    let fds = open_fds();
+    let started = Instant::now();
+    for k in 0..RUNS {
+        let out = dir.path().join(format!("run-{k}"));
+        let output = swarm()
+            .arg("run")
+            .arg(&file)
+            .arg("--out")
+            .arg(&out)
+            .args(["--duration", "0.05"])
+            .stdin(Stdio::null())
+            .output()
+            .unwrap();
+        assert!(
+            output.status.success(),
+            "run {k}: exit {:?}: {}",
+            output.status.code(),
+            String::from_utf8_lossy(&output.stderr)
+        );
+        // Checked at once: the next run removes a dead run's files, which would hide a
+        // run that left its own.
+        assert_eq!(files_left_by(&out), Vec::<PathBuf>::new(), "run {k}");
+        assert_eq!(
+            processes_mentioning(&out.display().to_string()),
+            Vec::<u32>::new(),
+            "run {k}"
+        );
+        std::fs::remove_dir_all(&out).unwrap();
+    }
+    let took = started.elapsed();
+    eprintln!(
+        "{RUNS} runs in {:.1} s ({:.0} ms each)",
+        took.as_secs_f64(),
+        took.as_secs_f64() * 1000.0 / RUNS as f64
+    );
+    assert_eq!(open_fds(), fds, "descriptors of the test before and after");
+}
+
+/// The runs of the sweep writing to `out` whose root directory is in the temp dir, from
+/// the owner file each holds, which names the run's recording.
+fn runs_with_root_dirs_under(out: &Path) -> BTreeSet<RunId> {
+    let Ok(entries) = std::fs::read_dir(std::env::temp_dir()) else {
+        return BTreeSet::new();
+    };
+    let out = out.display().to_string();
+    entries
+        .filter_map(|e| {
+            let owner = std::fs::read_to_string(e.ok()?.path().join("owner.toml")).ok()?;
+            let owner: toml::Table = owner.parse().ok()?;
+            owner
+                .get("recording")?
+                .as_str()?
+                .starts_with(&out)
+                .then_some(())?;
+            RunId::new(owner.get("run")?.as_str()?).ok()
+        })
+        .collect()
+}
+
+#[test]
+fn a_sweep_of_processes_killed_mid_way_leaves_no_process_and_clean_removes_its_files() {
+    let dir = temp_dir();
+    let file = two_vehicles(dir.path());
+    let out = dir.path().join("sweep");
+    let sweep = || {
+        let mut command = swarm();
+        command
+            .arg("sweep")
+            .arg(&file)
+            .args(["--processes", "--latency", "0,2ms", "--seeds", "1-3"])
+            .args(["--duration", "0.5", "--out"])
+            .arg(&out)
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::null());
+        command
+    };
+    let mut child = sweep().spawn().unwrap();
+
+    // Every run seen while the sweep goes, until one is running after the first run's
+    // directory appeared.
+    let mut seen = BTreeSet::new();
+    let runs = out.join("runs");
+    assert!(
+        eventually(Duration::from_secs(30), || {
+            let id = run_id_of(&out);
+            seen.extend(id.clone());
+            id.is_some() && std::fs::read_dir(&runs).is_ok_and(|mut d| d.next().is_some())
+        }),
+        "the sweep's first run starts"
+    );
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the sweep still runs when killed"
+    );
+    kill(Pid::from_raw(child.id() as i32), Signal::SIGKILL).unwrap();
+    let killed_at = Instant::now();
+    child.wait().unwrap();
+    no_process_left(&out);
+    let gone_after = killed_at.elapsed();
+
+    // The runs that finished removed their own files; the killed one's stay until a clean.
+    let mut runs_of_sweep = seen;
+    runs_of_sweep.extend(runs_with_root_dirs_under(&out));
+    assert!(!runs_of_sweep.is_empty());
+    let cleaned = swarm().arg("clean").output().unwrap();
+    assert!(cleaned.status.success());
+    for run in &runs_of_sweep {
+        assert_eq!(
+            files_left(run),
+            Vec::<PathBuf>::new(),
+            "run {run:?}: {}",
+            String::from_utf8_lossy(&cleaned.stdout)
+        );
+    }
+    eprintln!(
+        "children gone {:.3} s after the kill; {} runs of the sweep seen",
+        gone_after.as_secs_f64(),
+        runs_of_sweep.len()
+    );
+
+    // The same sweep again, into the same directory, completes.
+    let again = sweep().status().unwrap();
+    assert!(again.success(), "{again:?}");
+    let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 7, "{csv}");
+    no_process_left(&out);
+    for run in std::fs::read_dir(&runs).unwrap() {
+        let run = run.unwrap().path();
+        assert_eq!(
+            files_left_by(&run),
+            Vec::<PathBuf>::new(),
+            "{}",
+            run.display()
+        );
+    }
+}
