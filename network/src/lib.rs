@@ -146,7 +146,6 @@ struct StateLinks {
     own: Vec<Link>,
     /// Vehicle `from`'s state to agent `to` at `from * count + to` (the diagonal unused).
     neighbour: Vec<Link>,
-    neighbour_timeout_s: f64,
 }
 
 impl Network {
@@ -223,7 +222,6 @@ impl Network {
                 count,
                 own,
                 neighbour,
-                neighbour_timeout_s: comm.neighbour_timeout_s(),
             }
         });
         Network {
@@ -262,10 +260,10 @@ impl Network {
         self.modelled
     }
 
-    /// With the state channels modelled: how long an agent keeps using a neighbour's
-    /// newest state, s. `None`: agents read the frame.
-    pub fn neighbour_timeout_s(&self) -> Option<f64> {
-        self.states.as_ref().map(|s| s.neighbour_timeout_s)
+    /// Whether the state channels are modelled, so agents perceive what they deliver
+    /// rather than the frame.
+    pub fn models_states(&self) -> bool {
+        self.states.is_some()
     }
 
     /// The fate of vehicle `vehicle`'s state, measured at `sent_ns`, on its way to its

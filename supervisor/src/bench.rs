@@ -26,7 +26,11 @@ pub fn scaled(base: &Scenario, vehicles: usize, ticks: u64) -> Scenario {
         origin_m: [0.0; 3],
     };
     let spacing = 1.2 * s.avoidance.outer_radius_m;
-    let radius = (spacing / (2.0 * (std::f64::consts::PI / vehicles as f64).sin())).max(5.0);
+    // A lone vehicle has no neighbour on the circle (and sin π is ~1e-16).
+    let radius = match vehicles {
+        0 | 1 => 5.0,
+        n => (spacing / (2.0 * (std::f64::consts::PI / n as f64).sin())).max(5.0),
+    };
     s.reference.formation = FormationSpec::Ellipse {
         semi_x_m: radius,
         semi_y_m: radius,
@@ -46,6 +50,8 @@ pub fn run(base: &Scenario, sizes: &[usize], ticks: u64, out: &Path) -> anyhow::
     )?;
     for &n in sizes {
         let scenario = scaled(base, n, ticks);
+        // The processes validate what they load: refuse a bad resize here, with its reason.
+        Scenario::parse(&toml::to_string(&scenario)?, &scenario.name)?;
         let local = in_process::run(&scenario, &mut ());
         let options = supervise::Options {
             clock: Clock::Lockstep,
@@ -75,4 +81,24 @@ pub fn run(base: &Scenario, sizes: &[usize], ticks: u64, out: &Path) -> anyhow::
         )?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every fleet size the bench offers is a valid scenario (a lone vehicle's circle
+    /// radius used to come out at 1e16 m).
+    #[test]
+    fn scaled_fleets_are_valid_scenarios() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/c1-goal.toml");
+        let base = Scenario::load(Path::new(path)).unwrap();
+        for n in [1, 2, 12, 100, 256] {
+            let s = scaled(&base, n, 100);
+            let text = toml::to_string(&s).unwrap();
+            if let Err(e) = Scenario::parse(&text, &s.name) {
+                panic!("{n} vehicles: {e}");
+            }
+        }
+    }
 }

@@ -114,7 +114,7 @@ impl Scheduler {
     /// `network`; every buffer is allocated here, none per tick.
     pub fn new(world: World, network: Network, ticks: u64, clock: Clock) -> Scheduler {
         let count = world.vehicle_count();
-        let states = states::StateChannels::new(network.neighbour_timeout_s().is_some(), count);
+        let states = states::StateChannels::new(network.models_states(), count);
         let period_s = world.control_period_ns() as f64 * 1e-9;
         let link_stats_every = network
             .is_modelled()

@@ -249,9 +249,10 @@ impl HeatMap {
     }
 }
 
-/// The swept channels in words: `command and beacon`, `own_state and neighbour_state`.
+/// The swept channels in words: `command and beacon`, `own state and neighbour state`
+/// (spaces, not the TOML names' underscores, which the bundled font sets apart).
 fn channels(links: &[LinkChannel]) -> String {
-    let names: Vec<&str> = links.iter().map(|c| c.name()).collect();
+    let names: Vec<String> = links.iter().map(|c| c.name().replace('_', " ")).collect();
     match names.as_slice() {
         [init @ .., last] if !init.is_empty() => format!("{} and {last}", init.join(", ")),
         _ => names.concat(),
