@@ -11,6 +11,7 @@ use swarm_schemas::scenario::{FormationSpec, StartLayout};
 use swarm_world::Clock;
 
 use crate::in_process;
+use crate::recorder::RecordOptions;
 use crate::supervise;
 
 /// `base` resized to `vehicles` on a square-ish grid, with the formation circle widened
@@ -58,6 +59,7 @@ pub fn run(base: &Scenario, sizes: &[usize], ticks: u64, out: &Path) -> anyhow::
             deadline: Duration::from_secs(10),
             manual_agents: Vec::new(),
             rt_priority: None,
+            record: RecordOptions::default(),
         };
         let dir = out.join(&scenario.name);
         std::fs::create_dir_all(&dir)?;

@@ -1,12 +1,19 @@
 //! The MCAP recording of a run, `DIR/run.mcap`: every frame, command, telemetry sample,
-//! safety measurement and event, as JSON with JSON Schemas, so that Foxglove and any MCAP
-//! reader open it without swarm's code; and [`inspect()`], which reads one back.
+//! safety measurement and event, as protobuf with each channel's descriptor in the file
+//! (schema encoding `protobuf`: a serialized `FileDescriptorSet`), so that Foxglove and
+//! any MCAP reader with protobuf support decode it without swarm's code; and
+//! [`inspect()`], which reads one back. [`proto`] has swarm's message types for Rust
+//! readers.
 //!
 //! # Channels
+//! Every channel's schema and message encoding is `protobuf`: `swarm.*` schemas hold
+//! swarm's `swarm/recording.proto` (the [`proto`] types), `foxglove.*` ones Foxglove's own
+//! descriptors (the SDK's types), which its 3D and Log panels read.
+//!
 //! | topic        | schema                     | written                                   |
 //! |--------------|----------------------------|-------------------------------------------|
 //! | `/frame`     | `swarm.Frame`              | every frame: tick, sim time, every state  |
-//! | `/tf`        | `foxglove.FrameTransforms` | every frame: `world_enu`→`world`→`vehicle_<id>` |
+//! | `/tf`        | `foxglove.FrameTransforms` | at the `/tf` rate (50 Hz by default) and the final frame: `world_enu`→`world`→`vehicle_<id>` |
 //! | `/safety`    | `swarm.Safety`             | every frame: closest pair, new collisions |
 //! | `/command`   | `swarm.Command`            | every command                             |
 //! | `/telemetry` | `swarm.Telemetry`          | every telemetry sample                    |
@@ -15,9 +22,15 @@
 //! | `/scene`     | `foxglove.SceneUpdate`     | once at the start (vehicles); obstacles   |
 //! | `/truth`     | `swarm.Truth`              | every frame, with a `[truth]` table       |
 //! | `/beacon`    | `swarm.Beacon`             | every leader beacon (leader–follower)     |
+//! | `/comm`      | `swarm.Comm`               | every 0.1 s of simulated time, with `[comm]` |
 //!
-//! The metadata record `swarm.run` holds the run id, clock, version, seed, fleet size,
-//! start time, the frame conventions and the scenario as TOML and as JSON.
+//! [`RecordOptions`] choose the channels (`swarm run --record`; a channel not recorded is
+//! not declared) and the `/tf` rate. The metadata record `swarm.run` holds the run id,
+//! clock, version, seed, fleet size, start time, the frame conventions and the scenario as
+//! TOML and as JSON.
+//!
+//! Recordings of earlier versions are JSON with JSON Schemas (message encoding `json`);
+//! [`inspect()`] reads both, by each channel's message encoding.
 //!
 //! # Frames
 //! Every number in `/frame` is as simulated: earth frame NED (z down), body FRD,
@@ -45,22 +58,24 @@
 //! rebuilds a complete file from its intact chunks; [`is_finished`] tells such a file
 //! from a complete one at a glance.
 //!
-//! Each record method encodes into one reused buffer; after the first frame nothing is
-//! allocated per message by the recorder itself.
+//! Each record method overwrites one kept message of its kind and encodes it into one
+//! reused buffer; after the first frame nothing is allocated per message by the recorder
+//! itself (events aside).
 //!
 //! # Files
-//! `topic` lists the channels ([`Topic`]); `messages` and `foxglove` define what each
-//! carries and its schema; `metadata` writes the `swarm.run` record ([`RunMetadata`]);
-//! `event` has the [`Level`] and [`EventKind`] of an event; `writer` the [`Recorder`]
-//! itself; `error` its [`RecordError`]; `inspect` reads a file back; `recover` rebuilds
-//! one whose writer was killed.
+//! `topic` lists the channels ([`Topic`], [`TopicSet`]); `proto` and `foxglove` define
+//! what each carries, `descriptor` the schema of swarm's; `metadata` writes the
+//! `swarm.run` record ([`RunMetadata`]); `event` has the [`Level`] and [`EventKind`] of an
+//! event; `writer` the [`Recorder`] itself; `error` its [`RecordError`]; `inspect` reads a
+//! file back; `recover` rebuilds one whose writer was killed.
 
+mod descriptor;
 mod error;
 mod event;
 mod foxglove;
 mod inspect;
-mod messages;
 mod metadata;
+pub mod proto;
 mod recover;
 mod topic;
 mod writer;
@@ -74,8 +89,8 @@ pub use recover::{
     DamagedEnd, RecoverError, Recovered, Recovery, backup_path, is_finished, recover,
 };
 pub use swarm_schemas::wire::VehicleTruth;
-pub use topic::Topic;
-pub use writer::{FLUSH_PERIOD, RecordCounts, Recorder};
+pub use topic::{Topic, TopicSet};
+pub use writer::{FLUSH_PERIOD, RecordCounts, RecordOptions, Recorder};
 
 #[cfg(test)]
 mod tests;

@@ -30,7 +30,8 @@ use crate::clean;
 use crate::launch::{Children, ProcessKind, SpawnError, describe};
 use crate::progress::Progress;
 use crate::recorder::{
-    EventKind, Level, RecordError, Recorder, RunMetadata, VerticalCylinder, is_finished,
+    EventKind, Level, RecordError, RecordOptions, Recorder, RunMetadata, VerticalCylinder,
+    is_finished,
 };
 use crate::report::{self, RunRecord};
 use intake::{Observed, Ports, drain};
@@ -103,6 +104,8 @@ pub struct Options {
     /// Run the world and the agents under SCHED_FIFO at this priority (checked by the
     /// caller with [`crate::rt_priority::check`]).
     pub rt_priority: Option<u8>,
+    /// What `run.mcap` records; with no topic there is no `run.mcap`.
+    pub record: RecordOptions,
 }
 
 /// How long the children get to exit after `shutdown` before they are signalled.
@@ -159,6 +162,7 @@ pub fn run(
         &recording,
         scenario,
         &RunMetadata::new(run.as_str(), clock, scenario),
+        &options.record,
     )?;
     let cylinders: Vec<VerticalCylinder> = scenario
         .cylinders()

@@ -24,13 +24,13 @@ pub enum RecordError {
         #[source]
         source: std::io::Error,
     },
-    /// A message could not be encoded as JSON.
+    /// A message could not be encoded as protobuf.
     #[error("cannot encode a {topic} message for recording {file}")]
     Encode {
         file: String,
         topic: &'static str,
         #[source]
-        source: serde_json::Error,
+        source: prost::EncodeError,
     },
     /// The scenario could not be written as TOML into the metadata.
     #[error("cannot write the scenario as TOML into recording {file}")]

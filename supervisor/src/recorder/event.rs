@@ -1,11 +1,12 @@
 //! What an event on `/events` and `/log` carries besides its text: its [`Level`] and, for
 //! scripts, its structured form [`EventKind`].
 
-use serde::Serialize;
+use foxglove::schemas::log;
 
-/// Severity of an event; on `/log` as Foxglove's INFO (2), WARNING (3) and ERROR (4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
-#[serde(rename_all = "lowercase")]
+use super::proto;
+
+/// Severity of an event; on `/log` as Foxglove's INFO, WARNING and ERROR.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Level {
     Info,
     Warning,
@@ -13,18 +14,25 @@ pub enum Level {
 }
 
 impl Level {
-    pub(super) fn foxglove(self) -> u8 {
+    pub(super) fn foxglove(self) -> log::Level {
         match self {
-            Level::Info => 2,
-            Level::Warning => 3,
-            Level::Error => 4,
+            Level::Info => log::Level::Info,
+            Level::Warning => log::Level::Warning,
+            Level::Error => log::Level::Error,
+        }
+    }
+
+    pub(super) fn proto(self) -> proto::Level {
+        match self {
+            Level::Info => proto::Level::Info,
+            Level::Warning => proto::Level::Warning,
+            Level::Error => proto::Level::Error,
         }
     }
 }
 
-/// The structured form of an event, for scripts: `kind` on `/events`, tagged by `type`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "type", rename_all = "snake_case")]
+/// The structured form of an event, for scripts: the oneof `kind` on `/events`.
+#[derive(Debug, Clone, PartialEq)]
 pub enum EventKind {
     /// Two vehicles came inside the safety radius.
     Collision { pair: [u32; 2], distance_m: f64 },
@@ -47,4 +55,44 @@ pub enum EventKind {
         speed_m_s: f64,
         position_m: [f64; 3],
     },
+}
+
+impl From<&EventKind> for proto::event::Kind {
+    fn from(kind: &EventKind) -> Self {
+        use proto::event::Kind;
+        match *kind {
+            EventKind::Collision { pair, distance_m } => Kind::Collision(proto::Collision {
+                pair: pair.to_vec(),
+                distance_m,
+            }),
+            EventKind::DeadlineMiss { agent, tick } => {
+                Kind::DeadlineMiss(proto::DeadlineMiss { agent, tick })
+            }
+            EventKind::AgentExit {
+                agent,
+                code,
+                signal,
+            } => Kind::AgentExit(proto::AgentExit {
+                agent,
+                code,
+                signal,
+            }),
+            EventKind::CommandRejected { agent, tick } => {
+                Kind::CommandRejected(proto::CommandRejected { agent, tick })
+            }
+            EventKind::Crash {
+                agent,
+                cause,
+                tick,
+                speed_m_s,
+                position_m,
+            } => Kind::Crash(proto::Crash {
+                agent,
+                cause: proto::CrashCause::from_name(cause) as i32,
+                tick,
+                speed_m_s,
+                position_m: position_m.to_vec(),
+            }),
+        }
+    }
 }

@@ -4,7 +4,10 @@
 //!
 //! The stream goes through the file once with bounded memory (one chunk at a time), checks
 //! every chunk's and the data section's CRC and the end magic, links every message to its
-//! channel and schema as the mcap crate's own readers do, and parses every message as JSON.
+//! channel and schema as the mcap crate's own readers do, and decodes every message by its
+//! channel's message encoding: `protobuf` as the message its schema names (swarm's and
+//! Foxglove's types; a schema this version does not know, as well-formed protobuf), `json`
+//! (recordings of earlier versions) as JSON.
 
 use std::borrow::Cow;
 use std::collections::{BTreeMap, HashMap};
@@ -12,6 +15,7 @@ use std::fs::File;
 use std::io::{Read, Seek};
 use std::path::Path;
 
+use foxglove::schemas::{FrameTransforms, Log, SceneUpdate};
 use mcap::McapError;
 use mcap::read::ChannelAccumulator;
 use mcap::records::{Record, op};
@@ -19,9 +23,10 @@ use mcap::sans_io::{
     LinearReadEvent, LinearReader, LinearReaderOptions, SummaryReadEvent, SummaryReader,
     SummaryReaderOptions,
 };
+use prost::Message;
 use serde::Deserialize;
 
-use super::{RUN_METADATA, RecordError, Topic};
+use super::{RUN_METADATA, RecordError, Topic, proto};
 
 /// What a recording holds, as streamed from its data section, plus what its summary says.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -50,12 +55,13 @@ pub struct TopicInspection {
     pub messages: u64,
     /// Name of the channel's schema, e.g. `swarm.Frame`.
     pub schema: String,
-    /// Encoding of the schema, `jsonschema` for every swarm channel.
+    /// Encoding of the schema: `protobuf` (`jsonschema` in earlier versions).
     pub schema_encoding: String,
-    /// Encoding of the messages, `json` for every swarm channel.
+    /// Encoding of the messages: `protobuf` (`json` in earlier versions).
     pub message_encoding: String,
-    /// Messages that are not valid JSON (for `/frame`: not an object with a `tick`).
-    pub invalid_json: u64,
+    /// Messages that do not decode by the channel's encoding and schema (for `/frame`:
+    /// also one without a tick), and every message of an encoding not known here.
+    pub undecodable: u64,
 }
 
 /// The ticks of the `/frame` messages in file order.
@@ -121,9 +127,9 @@ impl Inspection {
                 == (summary.message_start_time_ns, summary.message_end_time_ns)
     }
 
-    /// Invalid JSON messages on all topics.
-    pub fn invalid_json(&self) -> u64 {
-        self.topics.values().map(|t| t.invalid_json).sum()
+    /// Undecodable messages on all topics.
+    pub fn undecodable(&self) -> u64 {
+        self.topics.values().map(|t| t.undecodable).sum()
     }
 }
 
@@ -150,6 +156,51 @@ struct Tick {
     tick: u64,
 }
 
+/// Decodes one message of a channel: `Ok(Some(tick))` for a frame, `Err` if it does not
+/// decode.
+type Check = fn(&[u8]) -> Result<Option<u64>, ()>;
+
+fn decodes<M: Message + Default>(data: &[u8]) -> Result<Option<u64>, ()> {
+    M::decode(data).map(|_| None).map_err(drop)
+}
+
+/// How the messages of channel `topic` with schema `schema` and message encoding
+/// `encoding` are decoded.
+fn check_for(topic: &str, schema: &str, encoding: &str) -> Check {
+    let frame = topic == Topic::Frame.name();
+    match encoding {
+        "protobuf" => match schema {
+            "swarm.Frame" if frame => {
+                |d| proto::Frame::decode(d).map(|f| Some(f.tick)).map_err(drop)
+            }
+            "swarm.Frame" => decodes::<proto::Frame>,
+            "swarm.Command" => decodes::<proto::Command>,
+            "swarm.Telemetry" => decodes::<proto::Telemetry>,
+            "swarm.Safety" => decodes::<proto::Safety>,
+            "swarm.Event" => decodes::<proto::Event>,
+            "swarm.Truth" => decodes::<proto::Truth>,
+            "swarm.Beacon" => decodes::<proto::Beacon>,
+            "swarm.Comm" => decodes::<proto::Comm>,
+            "foxglove.FrameTransforms" => decodes::<FrameTransforms>,
+            "foxglove.Log" => decodes::<Log>,
+            "foxglove.SceneUpdate" => decodes::<SceneUpdate>,
+            // Not known here: at least every field must be well formed.
+            _ => decodes::<()>,
+        },
+        "json" if frame => |d| {
+            serde_json::from_slice::<Tick>(d)
+                .map(|t| Some(t.tick))
+                .map_err(drop)
+        },
+        "json" => |d| {
+            serde_json::from_slice::<serde::de::IgnoredAny>(d)
+                .map(|_| None)
+                .map_err(drop)
+        },
+        _ => |_| Err(()),
+    }
+}
+
 /// One pass over every record of the file.
 fn stream(source: &mut File) -> Result<Inspection, McapError> {
     let mut reader = LinearReader::new_with_options(
@@ -159,8 +210,8 @@ fn stream(source: &mut File) -> Result<Inspection, McapError> {
             .with_validate_summary_section_crc(true),
     );
     let mut channels = ChannelAccumulator::default();
-    // Per channel id: its topic, whether it is `/frame`, and what was seen on it.
-    let mut topics: HashMap<u16, (String, bool, TopicInspection)> = HashMap::new();
+    // Per channel id: its topic, how its messages decode, and what was seen on it.
+    let mut topics: HashMap<u16, (String, Check, TopicInspection)> = HashMap::new();
     let mut out = Inspection {
         log_time_non_decreasing: true,
         publish_time_is_log_time: true,
@@ -214,16 +265,16 @@ fn stream(source: &mut File) -> Result<Inspection, McapError> {
                     message_encoding: channel.message_encoding.clone(),
                     ..TopicInspection::default()
                 };
-                let is_frame = channel.topic == Topic::Frame.name();
+                let check = check_for(&channel.topic, &seen.schema, &seen.message_encoding);
                 topics
                     .entry(id)
-                    .or_insert_with(|| (channel.topic.clone(), is_frame, seen));
+                    .or_insert_with(|| (channel.topic.clone(), check, seen));
             }
             Record::Metadata(m) => {
                 out.metadata.insert(m.name, m.metadata);
             }
             Record::Message { header, data } => {
-                let (_, is_frame, topic) =
+                let (_, check, topic) =
                     topics
                         .get_mut(&header.channel_id)
                         .ok_or(McapError::UnknownChannel(
@@ -231,13 +282,10 @@ fn stream(source: &mut File) -> Result<Inspection, McapError> {
                             header.channel_id,
                         ))?;
                 topic.messages += 1;
-                if *is_frame {
-                    match serde_json::from_slice::<Tick>(&data) {
-                        Ok(Tick { tick }) => out.frames.push(tick),
-                        Err(_) => topic.invalid_json += 1,
-                    }
-                } else if serde_json::from_slice::<serde::de::IgnoredAny>(&data).is_err() {
-                    topic.invalid_json += 1;
+                match check(&data) {
+                    Ok(Some(tick)) => out.frames.push(tick),
+                    Ok(None) => {}
+                    Err(()) => topic.undecodable += 1,
                 }
                 let t = header.log_time;
                 out.messages += 1;
@@ -255,11 +303,11 @@ fn stream(source: &mut File) -> Result<Inspection, McapError> {
     for (name, _, seen) in topics.into_values() {
         let entry = out.topics.entry(name).or_insert_with(|| TopicInspection {
             messages: 0,
-            invalid_json: 0,
+            undecodable: 0,
             ..seen.clone()
         });
         entry.messages += seen.messages;
-        entry.invalid_json += seen.invalid_json;
+        entry.undecodable += seen.undecodable;
     }
     Ok(out)
 }

@@ -1,9 +1,15 @@
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::path::{Path, PathBuf};
 
-use serde_json::Value;
+use ::foxglove::schemas::{FrameTransforms, Log, SceneUpdate};
+use prost::Message as _;
+use prost::encoding::{WireType, decode_key, decode_varint};
+use prost_types::field_descriptor_proto::{Label, Type};
+use prost_types::{DescriptorProto, FileDescriptorSet};
 use swarm_schemas::Scenario;
-use swarm_schemas::wire::{AgentLinkStats, Beacon, Command, FrameHeader, Telemetry, VehicleState};
+use swarm_schemas::wire::{
+    AgentLinkStats, Beacon, Command, CommandKind, FrameHeader, LeaderLink, Telemetry, VehicleState,
+};
 
 use super::*;
 
@@ -18,6 +24,14 @@ fn metadata(scenario: &Scenario) -> RunMetadata {
 }
 
 const PERIOD_NS: u64 = 2_000_000;
+
+/// Every channel, `/tf` at every frame.
+fn every_frame() -> RecordOptions {
+    RecordOptions {
+        tf_rate_hz: 1e9 / PERIOD_NS as f64,
+        ..RecordOptions::default()
+    }
+}
 
 /// The states of tick `k`: every vehicle of `scenario` near its start, yawed a little.
 fn states(scenario: &Scenario, k: u64) -> Vec<VehicleState> {
@@ -53,7 +67,7 @@ struct Written {
 fn record_run(dir: &Path, frames: u64) -> Written {
     let scenario = scenario();
     let path = dir.join("run.mcap");
-    let mut rec = Recorder::create(&path, &scenario, &metadata(&scenario)).unwrap();
+    let mut rec = Recorder::create(&path, &scenario, &metadata(&scenario), &every_frame()).unwrap();
     rec.event(0, Level::Info, "supervisor", "run started")
         .unwrap();
     rec.obstacles(
@@ -175,16 +189,24 @@ fn record_run(dir: &Path, frames: u64) -> Written {
     }
 }
 
-/// Every message of the file: topic, log time, JSON.
-fn messages(path: &Path) -> Vec<(String, u64, Value)> {
+/// Every message of the file: topic, log time, bytes.
+fn messages(path: &Path) -> Vec<(String, u64, Vec<u8>)> {
     let bytes = std::fs::read(path).unwrap();
     mcap::MessageStream::new(&bytes)
         .unwrap()
         .map(|m| {
             let m = m.unwrap();
-            let json = serde_json::from_slice(&m.data).unwrap();
-            (m.channel.topic.clone(), m.log_time, json)
+            (m.channel.topic.clone(), m.log_time, m.data.into_owned())
         })
+        .collect()
+}
+
+/// Every message on `topic`, decoded as `M`, with its log time.
+fn decoded<M: prost::Message + Default>(path: &Path, topic: Topic) -> Vec<(u64, M)> {
+    messages(path)
+        .into_iter()
+        .filter(|(t, _, _)| t == topic.name())
+        .map(|(_, time, data)| (time, M::decode(&data[..]).unwrap()))
         .collect()
 }
 
@@ -207,11 +229,11 @@ fn recording_counts_match_what_was_written_and_the_summary() {
         assert_eq!(found.count(topic), n, "{}", topic.name());
         let seen = &found.topics[topic.name()];
         assert_eq!(seen.schema, topic.schema_name());
-        assert_eq!(seen.schema_encoding, "jsonschema");
-        assert_eq!(seen.message_encoding, "json");
+        assert_eq!(seen.schema_encoding, "protobuf");
+        assert_eq!(seen.message_encoding, "protobuf");
     }
     assert_eq!(found.messages, w.counts.total());
-    assert_eq!(found.invalid_json(), 0);
+    assert_eq!(found.undecodable(), 0);
     assert!(found.summary_agrees(), "{found:#?}");
     let summary = found.summary.as_ref().unwrap();
     assert_eq!(summary.messages, w.counts.total());
@@ -237,15 +259,16 @@ fn every_frame_tick_appears_once_and_log_time_never_decreases() {
     assert_eq!(found.log_time_range_ns, Some((0, 5 * PERIOD_NS)));
 
     // The late event was written at the last time, and keeps its own in its timestamp.
-    let all = messages(&w.path);
-    let late = all
+    let logs = decoded::<Log>(&w.path, Topic::Log);
+    let (time, late) = logs
         .iter()
-        .find(|(topic, _, json)| topic == "/log" && json["message"] == "late report")
+        .find(|(_, log)| log.message == "late report")
         .unwrap();
-    assert_eq!(late.1, 5 * PERIOD_NS);
-    assert_eq!(late.2["timestamp"]["nsec"], PERIOD_NS);
-    assert_eq!(late.2["level"], 4);
-    assert_eq!(late.2["name"], "agent-3");
+    assert_eq!(*time, 5 * PERIOD_NS);
+    assert_eq!(late.timestamp.unwrap().nsec() as u64, PERIOD_NS);
+    assert_eq!(late.level, ::foxglove::schemas::log::Level::Error as i32);
+    assert_eq!(late.name, "agent-3");
+    assert!(late.file.ends_with("tests.rs") && late.line > 0, "{late:?}");
 }
 
 #[test]
@@ -271,175 +294,212 @@ fn metadata_holds_the_run_and_the_scenario() {
 }
 
 #[test]
-fn frame_message_carries_every_state_under_the_schema_field_names() {
+fn frame_message_carries_every_state_bit_for_bit() {
     let dir = tempfile::tempdir().unwrap();
     let w = record_run(dir.path(), 3);
-    let all = messages(&w.path);
-    let (_, log_time, frame) = all
-        .iter()
-        .find(|(t, _, j)| t == "/frame" && j["tick"] == 2)
-        .unwrap();
+    let frames = decoded::<proto::Frame>(&w.path, Topic::Frame);
+    let (log_time, frame) = frames.iter().find(|(_, f)| f.tick == 2).unwrap();
     assert_eq!(*log_time, 2 * PERIOD_NS);
-    assert_eq!(frame["sim_time_ns"], 2 * PERIOD_NS);
+    assert_eq!(frame.sim_time_ns, 2 * PERIOD_NS);
+    assert_eq!(frame.states().unwrap(), states(&scenario(), 2));
+}
 
-    let schema = Topic::Frame.schema();
-    let keys = |v: &Value| {
-        v.as_object()
-            .unwrap()
-            .keys()
-            .cloned()
-            .collect::<BTreeSet<_>>()
+#[test]
+fn commands_telemetry_truth_and_beacons_decode_to_what_was_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let w = record_run(dir.path(), 3);
+    let commands = decoded::<proto::Command>(&w.path, Topic::Command);
+    let c = Command::try_from(&commands[1].1).unwrap();
+    assert_eq!(c, Command::force(1, 0, [0.1, 0.0, -3.4]));
+    assert_eq!(commands[1].1.kind, proto::CommandKind::Force as i32);
+    let telemetry = decoded::<proto::Telemetry>(&w.path, Topic::Telemetry);
+    let t = Telemetry::try_from(&telemetry[13].1).unwrap();
+    assert_eq!((t.id, t.tick, t.neighbours), (1, 1, 3));
+    assert_eq!(t.position_error, [0.1, -0.2, 0.3]);
+    let truth = decoded::<proto::Truth>(&w.path, Topic::Truth);
+    let v = VehicleTruth::try_from(&truth[2].1.vehicles[5]).unwrap();
+    assert_eq!(
+        (v.id, v.mass_kg, v.velocity_disturbance),
+        (5, 0.35, [0.5, 1.0, 1.5])
+    );
+    let beacons = decoded::<proto::Beacon>(&w.path, Topic::Beacon);
+    let b = Beacon::try_from(&beacons[1].1).unwrap();
+    assert_eq!(
+        (b.tick, b.sim_time_ns, b.heading),
+        (1, PERIOD_NS, [0.1, 0.0, 0.0])
+    );
+    let comm = decoded::<proto::Comm>(&w.path, Topic::Comm);
+    let link = AgentLinkStats::from(&comm[2].1.links[4]);
+    assert_eq!((link.vehicle, link.sent, link.delivered), (4, 3, 2));
+    assert_eq!((link.age_mean_ns, link.age_max_ns), (2_000_000, 4_000_000));
+    let events = decoded::<proto::Event>(&w.path, Topic::Events);
+    let crash = events.iter().find_map(|(_, e)| match &e.kind {
+        Some(proto::event::Kind::Crash(c)) => Some(c.clone()),
+        _ => None,
+    });
+    let crash = crash.expect("the crash event");
+    assert_eq!(crash.cause, proto::CrashCause::GroundImpact as i32);
+    assert_eq!((crash.agent, crash.position_m), (4, vec![1.0, 2.0, 0.0]));
+}
+
+#[test]
+fn wire_types_round_trip_through_the_proto_types() {
+    let state = VehicleState {
+        position: [1.0, -2.5, -10.0],
+        velocity: [0.1, 0.2, 0.3],
+        attitude: [0.5, 0.5, -0.5, 0.5],
+        angular_velocity: [1e-300, -0.0, f64::MAX],
+        id: 7,
+        _reserved: 0,
     };
-    assert_eq!(keys(frame), keys(&schema["properties"]));
-    let vehicle_schema = &schema["properties"]["vehicles"]["items"]["properties"];
-    let expected = states(&scenario(), 2);
-    let vehicles = frame["vehicles"].as_array().unwrap();
-    assert_eq!(vehicles.len(), expected.len());
-    for (v, s) in vehicles.iter().zip(&expected) {
-        assert_eq!(keys(v), keys(vehicle_schema));
-        let decoded: [f64; 4] = serde_json::from_value(v["attitude"].clone()).unwrap();
-        // Bit for bit: serde_json writes the shortest text that parses back to the same f64.
-        assert_eq!(decoded, s.attitude);
-        assert_eq!(v["id"], s.id);
-    }
+    let decode = |m: &proto::VehicleState| proto::VehicleState::decode(&m.encode_to_vec()[..]);
+    let back = decode(&proto::VehicleState::from(&state)).unwrap();
+    assert_eq!(VehicleState::try_from(&back).unwrap(), state);
+    let t = Telemetry {
+        tick: 9,
+        velocity_estimate: [1.0, 2.0, 3.0],
+        inverse_inertia_estimate: [4.0, 5.0, 6.0],
+        leader_link: LeaderLink::HELD,
+        id: 3,
+        ..Telemetry::default()
+    };
+    let m = proto::Telemetry::decode(&proto::Telemetry::from(&t).encode_to_vec()[..]).unwrap();
+    assert_eq!(Telemetry::try_from(&m).unwrap(), t);
+    // A kind this version does not know survives as its number.
+    let c = Command {
+        kind: CommandKind(7),
+        ..Command::force(2, 4, [1.0, 2.0, 3.0])
+    };
+    let m = proto::Command::decode(&proto::Command::from(&c).encode_to_vec()[..]).unwrap();
+    assert_eq!(Command::try_from(&m).unwrap(), c);
+    let b = Beacon {
+        tick: 5,
+        sim_time_ns: 10_000_000,
+        acceleration: [0.0, 0.0, -9.81],
+        leader: 1,
+        recipient: 4,
+        ..Beacon::default()
+    };
+    assert_eq!(Beacon::try_from(&proto::Beacon::from(&b)).unwrap(), b);
+    // A vector of the wrong length is refused, naming the field.
+    let short = proto::VehicleState {
+        attitude: vec![1.0, 0.0, 0.0],
+        ..back
+    };
+    let err = VehicleState::try_from(&short).unwrap_err();
+    assert_eq!((err.field, err.len, err.expected), ("attitude", 3, 4));
 }
 
 #[test]
 fn tf_starts_with_the_enu_root_and_gives_each_vehicle_its_pose() {
     let dir = tempfile::tempdir().unwrap();
     let w = record_run(dir.path(), 2);
-    let all = messages(&w.path);
-    let (_, _, tf) = all.iter().find(|(t, _, _)| t == "/tf").unwrap();
-    let transforms = tf["transforms"].as_array().unwrap();
+    let (_, tf) = &decoded::<FrameTransforms>(&w.path, Topic::Tf)[0];
+    let transforms = &tf.transforms;
     assert_eq!(transforms.len() as u64, 1 + w.vehicles);
-    assert_eq!(transforms[0]["parent_frame_id"], ENU_FRAME);
-    assert_eq!(transforms[0]["child_frame_id"], WORLD_FRAME);
+    assert_eq!(transforms[0].parent_frame_id, ENU_FRAME);
+    assert_eq!(transforms[0].child_frame_id, WORLD_FRAME);
     let expected = states(&scenario(), 0);
     for (t, s) in transforms[1..].iter().zip(&expected) {
-        assert_eq!(t["parent_frame_id"], WORLD_FRAME);
-        assert_eq!(t["child_frame_id"], format!("vehicle_{}", s.id));
-        assert_eq!(t["translation"]["y"], s.position[1]);
+        assert_eq!(t.parent_frame_id, WORLD_FRAME);
+        assert_eq!(t.child_frame_id, format!("vehicle_{}", s.id));
+        assert_eq!(t.translation.unwrap().y, s.position[1]);
         // Ours is [w, x, y, z]; Foxglove's {x, y, z, w}.
-        assert_eq!(t["rotation"]["w"], s.attitude[0]);
-        assert_eq!(t["rotation"]["z"], s.attitude[3]);
+        let rotation = t.rotation.unwrap();
+        assert_eq!((rotation.w, rotation.z), (s.attitude[0], s.attitude[3]));
     }
-    let (_, _, scene) = all.iter().find(|(t, _, _)| t == "/scene").unwrap();
-    let entities = scene["entities"].as_array().unwrap();
-    assert_eq!(entities.len() as u64, w.vehicles);
-    assert_eq!(entities[4]["frame_id"], "vehicle_4");
-    assert_eq!(entities[4]["lifetime"]["sec"], 0);
-    assert_eq!(entities[4]["lifetime"]["nsec"], 0);
+    let (_, scene) = &decoded::<SceneUpdate>(&w.path, Topic::Scene)[0];
+    assert_eq!(scene.entities.len() as u64, w.vehicles);
+    let e = &scene.entities[4];
+    assert_eq!(e.frame_id, "vehicle_4");
+    let lifetime = e.lifetime.unwrap();
+    assert_eq!((lifetime.sec(), lifetime.nsec()), (0, 0));
 }
 
-/// Checks `value` against the parts of JSON Schema the recorder's schemas use: type,
-/// properties, required, additionalProperties, items, minItems, maxItems, const, enum,
-/// oneOf, minimum and maximum.
-fn validate(value: &Value, schema: &Value, at: &str) -> Result<(), String> {
-    let fail = |what: String| Err(format!("{at}: {what}"));
-    if let Some(types) = schema.get("type") {
-        let types: Vec<&str> = match types {
-            Value::String(t) => vec![t.as_str()],
-            Value::Array(ts) => ts.iter().filter_map(Value::as_str).collect(),
-            _ => return fail("bad type".into()),
-        };
-        let ok = types.iter().any(|t| match *t {
-            "object" => value.is_object(),
-            "array" => value.is_array(),
-            "string" => value.is_string(),
-            "number" => value.is_number(),
-            "integer" => value.is_u64() || value.is_i64(),
-            "boolean" => value.is_boolean(),
-            "null" => value.is_null(),
-            _ => false,
-        });
-        if !ok {
-            return fail(format!("{value} is not {types:?}"));
+/// Every message type of `set`, by full name (`.swarm.Frame`), nested ones included.
+fn message_types(set: &FileDescriptorSet) -> HashMap<String, &DescriptorProto> {
+    fn add<'a>(
+        prefix: &str,
+        d: &'a DescriptorProto,
+        out: &mut HashMap<String, &'a DescriptorProto>,
+    ) {
+        let name = format!("{prefix}.{}", d.name());
+        for nested in &d.nested_type {
+            add(&name, nested, out);
+        }
+        out.insert(name, d);
+    }
+    let mut out = HashMap::new();
+    for file in &set.file {
+        for d in &file.message_type {
+            add(&format!(".{}", file.package()), d, &mut out);
         }
     }
-    if let Some(c) = schema.get("const")
-        && c != value
-    {
-        return fail(format!("{value} is not {c}"));
-    }
-    if let Some(Value::Array(options)) = schema.get("enum")
-        && !options.contains(value)
-    {
-        return fail(format!("{value} is not one of {options:?}"));
-    }
-    if let Some(Value::Array(branches)) = schema.get("oneOf") {
-        let matching = branches
+    out
+}
+
+/// Walks `data` as a message of type `ty` (full name) of `types`: every field on the wire
+/// must be declared, with a wire type its declared type has (repeated scalars packed), and
+/// nested messages are walked too. Returns the numbers of the fields seen, per type.
+fn walk(
+    types: &HashMap<String, &DescriptorProto>,
+    ty: &str,
+    mut data: &[u8],
+    seen: &mut BTreeMap<String, BTreeSet<i32>>,
+) -> Result<(), String> {
+    let d = types
+        .get(ty)
+        .ok_or(format!("{ty} is not in the descriptor"))?;
+    while !data.is_empty() {
+        let (number, wire) = decode_key(&mut data).map_err(|e| format!("{ty}: {e}"))?;
+        let field = d
+            .field
             .iter()
-            .filter(|b| validate(value, b, at).is_ok())
-            .count();
-        if matching != 1 {
-            return fail(format!("{value} matches {matching} branches of oneOf"));
+            .find(|f| f.number() == number as i32)
+            .ok_or(format!("{ty}: field {number} is not in the descriptor"))?;
+        let packed = field.label() == Label::Repeated;
+        let expected = match field.r#type() {
+            Type::String | Type::Bytes | Type::Message => WireType::LengthDelimited,
+            _ if packed => WireType::LengthDelimited,
+            Type::Double | Type::Fixed64 | Type::Sfixed64 => WireType::SixtyFourBit,
+            Type::Float | Type::Fixed32 | Type::Sfixed32 => WireType::ThirtyTwoBit,
+            _ => WireType::Varint,
+        };
+        if wire != expected {
+            return Err(format!(
+                "{ty}.{}: wire type {wire:?}, the descriptor says {expected:?}",
+                field.name()
+            ));
         }
-    }
-    if let Some(n) = value.as_f64() {
-        if schema
-            .get("minimum")
-            .and_then(Value::as_f64)
-            .is_some_and(|m| n < m)
-        {
-            return fail(format!("{n} below minimum"));
-        }
-        if schema
-            .get("maximum")
-            .and_then(Value::as_f64)
-            .is_some_and(|m| n > m)
-        {
-            return fail(format!("{n} above maximum"));
-        }
-    }
-    if let Value::Object(fields) = value {
-        let properties = schema.get("properties").and_then(Value::as_object);
-        for name in schema
-            .get("required")
-            .and_then(Value::as_array)
-            .into_iter()
-            .flatten()
-        {
-            if !fields.contains_key(name.as_str().unwrap()) {
-                return fail(format!("missing {name}"));
+        let skip = match wire {
+            WireType::Varint => {
+                decode_varint(&mut data).map_err(|e| e.to_string())?;
+                0
             }
+            WireType::SixtyFourBit => 8,
+            WireType::ThirtyTwoBit => 4,
+            _ => decode_varint(&mut data).map_err(|e| e.to_string())? as usize,
+        };
+        let (value, rest) = data
+            .split_at_checked(skip)
+            .ok_or(format!("{ty}: cut short"))?;
+        if field.r#type() == Type::Message {
+            walk(types, field.type_name(), value, seen)?;
+        } else if packed && field.r#type() == Type::Double && value.len() % 8 != 0 {
+            return Err(format!(
+                "{ty}.{}: not a whole number of doubles",
+                field.name()
+            ));
         }
-        for (name, field) in fields {
-            match properties.and_then(|p| p.get(name)) {
-                Some(s) => validate(field, s, &format!("{at}.{name}"))?,
-                None if schema.get("additionalProperties") == Some(&Value::Bool(false)) => {
-                    return fail(format!("unexpected field {name}"));
-                }
-                None => {}
-            }
-        }
-    }
-    if let Value::Array(items) = value {
-        let len = items.len() as u64;
-        if schema
-            .get("minItems")
-            .and_then(Value::as_u64)
-            .is_some_and(|m| len < m)
-        {
-            return fail(format!("{len} items, too few"));
-        }
-        if schema
-            .get("maxItems")
-            .and_then(Value::as_u64)
-            .is_some_and(|m| len > m)
-        {
-            return fail(format!("{len} items, too many"));
-        }
-        if let Some(s) = schema.get("items") {
-            for (i, item) in items.iter().enumerate() {
-                validate(item, s, &format!("{at}[{i}]"))?;
-            }
-        }
+        data = rest;
+        seen.entry(ty.to_owned()).or_default().insert(number as i32);
     }
     Ok(())
 }
 
+/// The descriptor a recording carries matches the encoding of every message in it.
 #[test]
-fn every_message_validates_against_the_schema_stored_in_the_file() {
+fn every_message_matches_the_descriptor_stored_in_the_file() {
     let dir = tempfile::tempdir().unwrap();
     let w = record_run(dir.path(), 3);
     let bytes = std::fs::read(&w.path).unwrap();
@@ -447,31 +507,291 @@ fn every_message_validates_against_the_schema_stored_in_the_file() {
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
         let schema = m.channel.schema.as_ref().unwrap();
-        assert_eq!(schema.encoding, "jsonschema");
-        let schema: Value = serde_json::from_slice(&schema.data).unwrap();
-        let value: Value = serde_json::from_slice(&m.data).unwrap();
-        validate(&value, &schema, &m.channel.topic).unwrap();
+        assert_eq!(
+            (
+                schema.encoding.as_str(),
+                m.channel.message_encoding.as_str()
+            ),
+            ("protobuf", "protobuf")
+        );
+        let set = FileDescriptorSet::decode(&schema.data[..]).unwrap();
+        let types = message_types(&set);
+        let ty = format!(".{}", schema.name);
+        walk(&types, &ty, &m.data, &mut BTreeMap::new())
+            .unwrap_or_else(|e| panic!("{}: {e}", m.channel.topic));
         topics.insert(m.channel.topic.clone());
     }
     let all: BTreeSet<String> = Topic::ALL.iter().map(|t| t.name().to_owned()).collect();
     assert_eq!(topics, all);
 }
 
+/// Every field of swarm's descriptor is one the proto types write: a message with every
+/// field set shows every declared number on the wire (the check above shows no other).
 #[test]
-fn the_validator_rejects_what_the_schemas_forbid() {
-    let frame = Topic::Frame.schema();
-    let good = serde_json::json!({ "tick": 1, "sim_time_ns": 2, "vehicles": [] });
-    validate(&good, &frame, "/frame").unwrap();
-    let extra = serde_json::json!({ "tick": 1, "sim_time_ns": 2, "vehicles": [], "x": 0 });
-    assert!(validate(&extra, &frame, "/frame").is_err());
-    let missing = serde_json::json!({ "tick": 1, "vehicles": [] });
-    assert!(validate(&missing, &frame, "/frame").is_err());
-    let log = Topic::Log.schema();
-    let bad_level = serde_json::json!({
-        "timestamp": { "sec": 0, "nsec": 0 }, "level": 9, "message": "", "name": "",
-        "file": "", "line": 0,
-    });
-    assert!(validate(&bad_level, &log, "/log").is_err());
+fn every_field_of_the_descriptor_is_written_by_the_proto_types() {
+    let set = FileDescriptorSet::decode(&Topic::Frame.schema()[..]).unwrap();
+    let types = message_types(&set);
+    let v = |n: usize| vec![1.5; n];
+    let full_state = proto::VehicleState {
+        id: 1,
+        position: v(3),
+        velocity: v(3),
+        attitude: v(4),
+        angular_velocity: v(3),
+    };
+    let truth = proto::VehicleTruth {
+        id: 1,
+        velocity_disturbance: v(3),
+        angular_disturbance: v(3),
+        mass_kg: 1.0,
+        inertia_kg_m2: v(3),
+    };
+    let link = proto::LinkCounts {
+        vehicle: 1,
+        channel: 1,
+        sent: 1,
+        delivered: 1,
+        lost: 1,
+        rate_limited: 1,
+        blackout: 1,
+        age_mean_ms: 1.0,
+        age_max_ms: 1.0,
+    };
+    let t = Telemetry {
+        tick: 1,
+        position_error: [1.0; 3],
+        velocity_error: [1.0; 3],
+        heading_error: 1.0,
+        attitude_error: 1.0,
+        demanded_force: [1.0; 3],
+        force: [1.0; 3],
+        avoidance: [1.0; 3],
+        velocity_estimate: [1.0; 3],
+        velocity_disturbance_estimate: [1.0; 3],
+        angular_disturbance_estimate: [1.0; 3],
+        inverse_mass_estimate: 1.0,
+        inverse_inertia_estimate: [1.0; 3],
+        neighbours: 1,
+        id: 1,
+        leader_link: LeaderLink::HELD,
+    };
+    let b = Beacon {
+        tick: 1,
+        sim_time_ns: 1,
+        position: [1.0; 3],
+        velocity: [1.0; 3],
+        acceleration: [1.0; 3],
+        heading: [1.0; 3],
+        leader: 1,
+        recipient: 1,
+    };
+    let kinds = [
+        EventKind::Collision {
+            pair: [1, 2],
+            distance_m: 0.1,
+        },
+        EventKind::DeadlineMiss { agent: 1, tick: 1 },
+        EventKind::AgentExit {
+            agent: 1,
+            code: Some(0),
+            signal: Some(9),
+        },
+        EventKind::CommandRejected { agent: 1, tick: 1 },
+        EventKind::Crash {
+            agent: 1,
+            cause: "tipped",
+            tick: 1,
+            speed_m_s: 1.0,
+            position_m: [1.0; 3],
+        },
+    ];
+    let mut samples: Vec<(&str, Vec<u8>)> = vec![
+        (
+            ".swarm.Frame",
+            proto::Frame {
+                tick: 1,
+                sim_time_ns: 1,
+                vehicles: vec![full_state],
+            }
+            .encode_to_vec(),
+        ),
+        (
+            ".swarm.Command",
+            proto::Command::from(&Command {
+                kind: CommandKind::FORCE,
+                ..Command::thrust_torque(1, 1, 1.0, [1.0; 3])
+            })
+            .encode_to_vec(),
+        ),
+        (
+            ".swarm.Telemetry",
+            proto::Telemetry::from(&t).encode_to_vec(),
+        ),
+        (".swarm.Beacon", proto::Beacon::from(&b).encode_to_vec()),
+        (
+            ".swarm.Truth",
+            proto::Truth {
+                tick: 1,
+                vehicles: vec![truth],
+            }
+            .encode_to_vec(),
+        ),
+        (
+            ".swarm.Comm",
+            proto::Comm {
+                tick: 1,
+                links: vec![link],
+            }
+            .encode_to_vec(),
+        ),
+        (
+            ".swarm.Safety",
+            proto::Safety {
+                tick: 1,
+                min_distance_m: Some(0.0),
+                pair: vec![1, 2],
+                new_collisions: 1,
+            }
+            .encode_to_vec(),
+        ),
+    ];
+    for kind in &kinds {
+        let mut event = proto::Event::default();
+        event.set(proto::Level::Warning, "world", "text", Some(kind.into()));
+        samples.push((".swarm.Event", event.encode_to_vec()));
+    }
+    let mut seen = BTreeMap::new();
+    for (ty, data) in &samples {
+        walk(&types, ty, data, &mut seen).unwrap_or_else(|e| panic!("{e}"));
+    }
+    for (name, d) in &types {
+        let declared: BTreeSet<i32> = d.field.iter().map(|f| f.number()).collect();
+        assert_eq!(seen.get(name), Some(&declared), "{name}");
+    }
+}
+
+/// Negative control: the walk refuses a message under a descriptor it does not match
+/// (a Command's varint field 3 is Telemetry's packed `position_error`), and a field the
+/// descriptor lacks (DeadlineMiss has only fields 1 and 2).
+#[test]
+fn the_descriptor_check_refuses_a_mismatch() {
+    let set = FileDescriptorSet::decode(&Topic::Frame.schema()[..]).unwrap();
+    let types = message_types(&set);
+    let command = proto::Command::from(&Command::force(1, 2, [1.0; 3])).encode_to_vec();
+    let err = walk(&types, ".swarm.Telemetry", &command, &mut BTreeMap::new()).unwrap_err();
+    assert!(err.contains("position_error"), "{err}");
+    let telemetry = proto::Telemetry::from(&Telemetry {
+        neighbours: 2,
+        ..Telemetry::default()
+    })
+    .encode_to_vec();
+    let err = walk(
+        &types,
+        ".swarm.DeadlineMiss",
+        &telemetry,
+        &mut BTreeMap::new(),
+    )
+    .unwrap_err();
+    assert!(err.contains("not in the descriptor"), "{err}");
+}
+
+#[test]
+fn only_the_chosen_topics_are_recorded_and_none_writes_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = scenario();
+    let path = dir.path().join("run.mcap");
+    let options = RecordOptions {
+        topics: TopicSet::parse("/frame,tf,events").unwrap(),
+        tf_rate_hz: 100.0,
+    };
+    let mut rec = Recorder::create(&path, &scenario, &metadata(&scenario), &options).unwrap();
+    for k in 0..12 {
+        let header = FrameHeader {
+            tick: k,
+            sim_time_ns: k * PERIOD_NS,
+            flags: if k == 11 { FrameHeader::FINAL } else { 0 },
+        };
+        let states = states(&scenario, k);
+        rec.frame(&header, &states).unwrap();
+        rec.safety(&header, None, 0).unwrap();
+        rec.command(header.sim_time_ns, &Command::force(0, k, [0.0; 3]))
+            .unwrap();
+    }
+    rec.event(0, Level::Info, "supervisor", "done").unwrap();
+    let counts = rec.finish().unwrap();
+    // 100 Hz at a 2 ms period: ticks 0, 5 and 10, and the final frame.
+    assert_eq!(counts.get(Topic::Tf), 4);
+    let found = inspect(&path).unwrap();
+    let topics: BTreeSet<&str> = found.topics.keys().map(String::as_str).collect();
+    assert_eq!(topics, BTreeSet::from(["/events", "/frame", "/tf"]));
+    assert_eq!(found.count(Topic::Frame), 12);
+    assert!(found.summary_agrees());
+    let tf_ticks: Vec<u64> = decoded::<FrameTransforms>(&path, Topic::Tf)
+        .iter()
+        .map(|(t, _)| t / PERIOD_NS)
+        .collect();
+    assert_eq!(tf_ticks, [0, 5, 10, 11]);
+
+    let none = dir.path().join("none.mcap");
+    let options = RecordOptions {
+        topics: TopicSet::NONE,
+        ..RecordOptions::default()
+    };
+    let mut rec = Recorder::create(&none, &scenario, &metadata(&scenario), &options).unwrap();
+    rec.frame(&FrameHeader::default(), &states(&scenario, 0))
+        .unwrap();
+    rec.flush().unwrap();
+    assert_eq!(rec.finish().unwrap().total(), 0);
+    assert!(!none.exists());
+}
+
+#[test]
+fn topic_lists_parse_with_or_without_the_slash_and_unknown_ones_are_named() {
+    let set = TopicSet::parse("frame,/tf").unwrap();
+    assert!(set.contains(Topic::Frame) && set.contains(Topic::Tf));
+    assert!(!set.contains(Topic::Command));
+    assert_eq!(TopicSet::parse("all").unwrap(), TopicSet::ALL);
+    assert!(TopicSet::parse("none").unwrap().is_empty());
+    let err = TopicSet::parse("/frame,/frames").unwrap_err();
+    assert!(
+        err.contains("`/frames`") && err.contains("/telemetry"),
+        "{err}"
+    );
+}
+
+/// Recordings of earlier versions are JSON: they still open, and what is not JSON in
+/// them is counted.
+#[test]
+fn a_json_recording_of_an_earlier_version_is_read_by_its_encoding() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("old.mcap");
+    let mut writer = mcap::Writer::new(std::io::BufWriter::new(
+        std::fs::File::create(&path).unwrap(),
+    ))
+    .unwrap();
+    let schema = writer
+        .add_schema("swarm.Frame", "jsonschema", br#"{"type":"object"}"#)
+        .unwrap();
+    let frame = writer
+        .add_channel(schema, "/frame", "json", &BTreeMap::new())
+        .unwrap();
+    let messages: [&[u8]; 3] = [br#"{"tick":0}"#, br#"{"tick":1,"vehicles":[]}"#, b"{tick"];
+    for (k, data) in messages.into_iter().enumerate() {
+        let header = mcap::records::MessageHeader {
+            channel_id: frame,
+            sequence: k as u32,
+            log_time: k as u64,
+            publish_time: k as u64,
+        };
+        writer.write_to_known_channel(&header, data).unwrap();
+    }
+    writer.finish().unwrap();
+    drop(writer);
+    let found = inspect(&path).unwrap();
+    assert_eq!(found.count(Topic::Frame), 3);
+    assert_eq!(found.undecodable(), 1);
+    assert_eq!((found.frames.count, found.frames.last), (2, Some(1)));
+    assert_eq!(found.topics["/frame"].message_encoding, "json");
 }
 
 #[test]
@@ -480,7 +800,8 @@ fn a_recorder_dropped_without_finish_still_leaves_a_complete_file() {
     let path = dir.path().join("run.mcap");
     let scenario = scenario();
     let result = std::panic::catch_unwind(|| {
-        let mut rec = Recorder::create(&path, &scenario, &metadata(&scenario)).unwrap();
+        let mut rec =
+            Recorder::create(&path, &scenario, &metadata(&scenario), &every_frame()).unwrap();
         for k in 0..4 {
             let header = FrameHeader {
                 tick: k,
@@ -503,7 +824,7 @@ fn flushed_messages_survive_a_process_killed_before_finish() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.mcap");
     let scenario = scenario();
-    let mut rec = Recorder::create(&path, &scenario, &metadata(&scenario)).unwrap();
+    let mut rec = Recorder::create(&path, &scenario, &metadata(&scenario), &every_frame()).unwrap();
     for k in 0..3 {
         let header = FrameHeader {
             tick: k,
@@ -540,11 +861,11 @@ fn a_missing_file_is_named_in_the_error() {
 }
 
 #[test]
-fn safety_without_a_pair_is_null() {
+fn safety_without_a_pair_has_no_distance() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.mcap");
     let scenario = scenario();
-    let mut rec = Recorder::create(&path, &scenario, &metadata(&scenario)).unwrap();
+    let mut rec = Recorder::create(&path, &scenario, &metadata(&scenario), &every_frame()).unwrap();
     let header = FrameHeader::default();
     rec.safety(&header, None, 0).unwrap();
     let pair = crate::proximity::ClosestPair {
@@ -553,22 +874,24 @@ fn safety_without_a_pair_is_null() {
     };
     rec.safety(&header, Some(pair), 1).unwrap();
     rec.finish().unwrap();
-    let safety: Vec<Value> = messages(&path)
-        .into_iter()
-        .filter(|(t, _, _)| t == "/safety")
-        .map(|(_, _, j)| j)
-        .collect();
-    assert!(safety[0]["min_distance_m"].is_null() && safety[0]["pair"].is_null());
-    assert_eq!(safety[1]["min_distance_m"], 0.25);
-    assert_eq!(safety[1]["pair"], serde_json::json!([1, 4]));
-    assert_eq!(safety[1]["new_collisions"], 1);
+    let safety = decoded::<proto::Safety>(&path, Topic::Safety);
+    assert_eq!(
+        (safety[0].1.min_distance_m, &safety[0].1.pair[..]),
+        (None, &[][..])
+    );
+    let with_pair = &safety[1].1;
+    assert_eq!(with_pair.min_distance_m, Some(0.25));
+    assert_eq!(
+        (&with_pair.pair[..], with_pair.new_collisions),
+        (&[1, 4][..], 1)
+    );
 }
 
 /// Records `ticks` frames of c1-goal into `path`, flushing after every `flush_every`, and
 /// returns the file's bytes on disk before `finish` (what a SIGKILL then leaves) and after.
 fn killed_and_finished(path: &Path, ticks: u64, flush_every: u64) -> (Vec<u8>, Vec<u8>) {
     let scenario = scenario();
-    let mut rec = Recorder::create(path, &scenario, &metadata(&scenario)).unwrap();
+    let mut rec = Recorder::create(path, &scenario, &metadata(&scenario), &every_frame()).unwrap();
     for k in 0..ticks {
         let header = FrameHeader {
             tick: k,

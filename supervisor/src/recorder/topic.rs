@@ -1,7 +1,11 @@
-//! The channels of a recording, [`Topic`]: each one's MCAP topic, schema name and JSON
-//! Schema, in the order the file declares them.
+//! The channels of a recording, [`Topic`]: each one's MCAP topic, schema name and
+//! protobuf descriptor, in the order the file declares them; and [`TopicSet`], which of
+//! them a run records.
 
-use super::{foxglove, messages};
+use foxglove::Encode;
+use foxglove::schemas::{FrameTransforms, Log, SceneUpdate};
+
+use super::descriptor;
 
 /// A channel of the recording.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -69,24 +73,88 @@ impl Topic {
         }
     }
 
-    /// Its JSON Schema.
-    pub fn schema(self) -> serde_json::Value {
+    /// The encoding of its schema and of its messages: every channel is `protobuf`.
+    pub const ENCODING: &'static str = "protobuf";
+
+    /// Its schema data: a serialized `FileDescriptorSet` that defines
+    /// [`Topic::schema_name`] — Foxglove's own for `foxglove.*`, swarm's
+    /// `swarm/recording.proto` for `swarm.*`.
+    pub fn schema(self) -> Vec<u8> {
+        let foxglove = |schema: Option<foxglove::Schema>| {
+            schema
+                .expect("foxglove's messages have a schema")
+                .data
+                .into_owned()
+        };
         match self {
-            Topic::Frame => messages::frame_schema(),
-            Topic::Tf => foxglove::frame_transforms_schema(),
-            Topic::Safety => messages::safety_schema(),
-            Topic::Command => messages::command_schema(),
-            Topic::Telemetry => messages::telemetry_schema(),
-            Topic::Events => messages::event_schema(),
-            Topic::Log => foxglove::log_schema(),
-            Topic::Scene => foxglove::scene_update_schema(),
-            Topic::Truth => messages::truth_schema(),
-            Topic::Beacon => messages::beacon_schema(),
-            Topic::Comm => messages::comm_schema(),
+            Topic::Tf => foxglove(FrameTransforms::get_schema()),
+            Topic::Log => foxglove(Log::get_schema()),
+            Topic::Scene => foxglove(SceneUpdate::get_schema()),
+            _ => descriptor::file_descriptor_set(),
         }
+    }
+
+    /// The topic named `name`, with or without its leading `/`.
+    pub fn from_name(name: &str) -> Option<Topic> {
+        let name = name.strip_prefix('/').unwrap_or(name);
+        Topic::ALL.into_iter().find(|t| &t.name()[1..] == name)
     }
 
     pub(super) fn index(self) -> usize {
         self as usize
+    }
+}
+
+/// Which channels a run records (`swarm run --record`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TopicSet {
+    recorded: [bool; Topic::ALL.len()],
+}
+
+impl TopicSet {
+    /// Every channel.
+    pub const ALL: TopicSet = TopicSet {
+        recorded: [true; Topic::ALL.len()],
+    };
+    /// None: no file at all.
+    pub const NONE: TopicSet = TopicSet {
+        recorded: [false; Topic::ALL.len()],
+    };
+
+    /// Whether `topic` is recorded.
+    pub fn contains(&self, topic: Topic) -> bool {
+        self.recorded[topic.index()]
+    }
+
+    /// Whether no channel is recorded.
+    pub fn is_empty(&self) -> bool {
+        *self == TopicSet::NONE
+    }
+
+    /// Parses `all`, `none` or a comma-separated list of topics (`/frame,tf`).
+    pub fn parse(text: &str) -> Result<TopicSet, String> {
+        match text.trim() {
+            "all" => return Ok(TopicSet::ALL),
+            "none" => return Ok(TopicSet::NONE),
+            _ => {}
+        }
+        let mut set = TopicSet::NONE;
+        for name in text.split(',').map(str::trim) {
+            let Some(topic) = Topic::from_name(name) else {
+                let known: Vec<&str> = Topic::ALL.iter().map(|t| t.name()).collect();
+                return Err(format!(
+                    "unknown topic `{name}`: the topics are {} (or `all`, `none`)",
+                    known.join(", ")
+                ));
+            };
+            set.recorded[topic.index()] = true;
+        }
+        Ok(set)
+    }
+}
+
+impl Default for TopicSet {
+    fn default() -> Self {
+        TopicSet::ALL
     }
 }

@@ -9,14 +9,13 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use mcap::records::MessageHeader;
-use serde::Serialize;
 use swarm_schemas::Scenario;
-use swarm_schemas::wire::{Beacon, Command, FrameHeader, Telemetry, VehicleState};
+use swarm_schemas::wire::{AgentLinkStats, Beacon, Command, FrameHeader, Telemetry, VehicleState};
 
 use super::metadata::run_metadata;
 use super::{
-    EventKind, Level, RecordError, RunMetadata, Topic, VehicleTruth, VerticalCylinder, foxglove,
-    messages,
+    EventKind, Level, RecordError, RunMetadata, Topic, TopicSet, VehicleTruth, VerticalCylinder,
+    foxglove, proto,
 };
 use crate::proximity::ClosestPair;
 
@@ -50,43 +49,120 @@ type McapWriter = mcap::Writer<BufWriter<File>>;
 pub const FLUSH_PERIOD: Duration = Duration::from_millis(500);
 
 /// Uncompressed bytes after which a chunk is closed and written: a lockstep run records
-/// tens of megabytes a second, so this bound, not [`FLUSH_PERIOD`], ends most chunks there.
+/// megabytes a second, so this bound, not [`FLUSH_PERIOD`], ends most chunks there.
 const CHUNK_SIZE: u64 = 1 << 20;
+
+/// zstd level 1 rather than the default 3: measured on a 12-vehicle run, it compresses
+/// in half the time and the file is 2 % larger (protobuf doubles leave little for a
+/// stronger level to find).
+const ZSTD_LEVEL: u32 = 1;
+
+/// What a run records (`swarm run --record`, `--tf-rate`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RecordOptions {
+    /// The channels written; none writes no file at all.
+    pub topics: TopicSet,
+    /// `/tf` messages per simulated second, at most one per frame: the 3D view needs far
+    /// fewer than the control rate, and `/frame` keeps every frame. The first and the
+    /// final frame are always written.
+    pub tf_rate_hz: f64,
+}
+
+impl RecordOptions {
+    /// The `/tf` rate unless told otherwise.
+    pub const DEFAULT_TF_RATE_HZ: f64 = 50.0;
+}
+
+impl Default for RecordOptions {
+    fn default() -> Self {
+        RecordOptions {
+            topics: TopicSet::ALL,
+            tf_rate_hz: RecordOptions::DEFAULT_TF_RATE_HZ,
+        }
+    }
+}
+
+/// The file and what has been written to it; `writer` is `None` once finished, or from
+/// the start when nothing is recorded.
+struct Sink {
+    writer: Option<McapWriter>,
+    file: String,
+    /// Per topic, its channel id if it is recorded.
+    channels: [Option<u16>; Topic::ALL.len()],
+    counts: RecordCounts,
+    /// Last log time written; no message goes before it.
+    last_time_ns: u64,
+    buf: Vec<u8>,
+}
+
+/// One message of each kind, overwritten for each message written, so that after the
+/// first frame their vectors and strings have the capacity they need.
+#[derive(Default)]
+struct Reused {
+    frame: proto::Frame,
+    tf: foxglove::Transforms,
+    safety: proto::Safety,
+    command: proto::Command,
+    telemetry: proto::Telemetry,
+    beacon: proto::Beacon,
+    truth: proto::Truth,
+    comm: proto::Comm,
+    event: proto::Event,
+    log: ::foxglove::schemas::Log,
+}
 
 /// Writes one run's `run.mcap`. See the [`recorder`](super) doc for channels, time and
 /// ending.
 pub struct Recorder {
-    /// `None` once finished.
-    writer: Option<McapWriter>,
-    file: String,
-    channels: [u16; Topic::ALL.len()],
-    counts: RecordCounts,
-    /// Last log time written; no message goes before it.
-    last_time_ns: u64,
+    sink: Sink,
+    reused: Reused,
+    /// Simulated time between two `/tf` messages, ns (at least 1).
+    tf_period_ns: u64,
+    /// The time from which the next frame gets a `/tf` message.
+    next_tf_ns: u64,
     /// When the file last got everything recorded until then.
     flushed_at: Instant,
-    buf: Vec<u8>,
 }
 
 impl std::fmt::Debug for Recorder {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Recorder")
-            .field("file", &self.file)
-            .field("counts", &self.counts)
-            .field("last_time_ns", &self.last_time_ns)
+            .field("file", &self.sink.file)
+            .field("counts", &self.sink.counts)
+            .field("last_time_ns", &self.sink.last_time_ns)
             .finish_non_exhaustive()
     }
 }
 
 impl Recorder {
-    /// Creates (or truncates) `path`, writes the schemas, channels, the `swarm.run`
-    /// metadata and the vehicles' `/scene` entities (at time 0), and flushes them.
+    /// Creates (or truncates) `path`, writes the schemas and channels of the recorded
+    /// topics, the `swarm.run` metadata and the vehicles' `/scene` entities (at time 0),
+    /// and flushes them. With no topic to record, no file is created and every record
+    /// method does nothing.
     pub fn create(
         path: &Path,
         scenario: &Scenario,
         metadata: &RunMetadata,
+        options: &RecordOptions,
     ) -> Result<Recorder, RecordError> {
         let file = path.display().to_string();
+        let mut recorder = Recorder {
+            sink: Sink {
+                writer: None,
+                file: file.clone(),
+                channels: [None; Topic::ALL.len()],
+                counts: RecordCounts::default(),
+                last_time_ns: 0,
+                buf: Vec::with_capacity(4096),
+            },
+            reused: Reused::default(),
+            tf_period_ns: ((1e9 / options.tf_rate_hz).round() as u64).max(1),
+            next_tf_ns: 0,
+            flushed_at: Instant::now(),
+        };
+        if options.topics.is_empty() {
+            return Ok(recorder);
+        }
         let out = File::create(path).map_err(|source| RecordError::Create {
             file: file.clone(),
             source,
@@ -97,23 +173,26 @@ impl Recorder {
         };
         // Compress on the calling thread: the machines have two cores and the world and
         // agents need them more than the recorder needs a zstd thread pool.
-        let options = mcap::WriteOptions::new()
+        let options_mcap = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
+            .compression_level(ZSTD_LEVEL)
             .compression_threads(0)
             .chunk_size(Some(CHUNK_SIZE));
-        let mut writer = options
+        let mut writer = options_mcap
             .create(BufWriter::with_capacity(1 << 16, out))
             .map_err(write_err(&file))?;
 
-        let mut channels = [0; Topic::ALL.len()];
-        for topic in Topic::ALL {
-            let schema = serde_json::to_vec(&topic.schema()).expect("a JSON value encodes");
+        for topic in Topic::ALL
+            .into_iter()
+            .filter(|&t| options.topics.contains(t))
+        {
             let schema_id = writer
-                .add_schema(topic.schema_name(), "jsonschema", &schema)
+                .add_schema(topic.schema_name(), Topic::ENCODING, &topic.schema())
                 .map_err(write_err(&file))?;
-            channels[topic.index()] = writer
-                .add_channel(schema_id, topic.name(), "json", &BTreeMap::new())
+            let channel = writer
+                .add_channel(schema_id, topic.name(), Topic::ENCODING, &BTreeMap::new())
                 .map_err(write_err(&file))?;
+            recorder.sink.channels[topic.index()] = Some(channel);
         }
 
         let record = run_metadata(scenario, metadata).map_err(|source| RecordError::Scenario {
@@ -121,67 +200,66 @@ impl Recorder {
             source,
         })?;
         writer.write_metadata(&record).map_err(write_err(&file))?;
+        recorder.sink.writer = Some(writer);
 
-        let mut recorder = Recorder {
-            writer: Some(writer),
-            file,
-            channels,
-            counts: RecordCounts::default(),
-            last_time_ns: 0,
-            flushed_at: Instant::now(),
-            buf: Vec::with_capacity(4096),
-        };
-        let ids = 0..u32::try_from(metadata.vehicles).unwrap_or(u32::MAX);
-        let scene = foxglove::vehicles_scene(foxglove::Time::from_ns(0), ids);
-        recorder.write(Topic::Scene, 0, &scene)?;
+        if recorder.sink.records(Topic::Scene) {
+            let ids = 0..u32::try_from(metadata.vehicles).unwrap_or(u32::MAX);
+            let scene = foxglove::vehicles_scene(foxglove::time(0), ids);
+            recorder.sink.write(Topic::Scene, 0, &scene)?;
+        }
         recorder.flush()?;
         Ok(recorder)
     }
 
-    /// Records a frame: `/frame` with every state and `/tf` with every vehicle's pose.
+    /// Records a frame: `/frame` with every state, and `/tf` with every vehicle's pose
+    /// at the `/tf` rate.
     pub fn frame(
         &mut self,
         header: &FrameHeader,
         states: &[VehicleState],
     ) -> Result<(), RecordError> {
-        let message = messages::FrameMessage {
-            tick: header.tick,
-            sim_time_ns: header.sim_time_ns,
-            vehicles: states,
-        };
-        self.write(Topic::Frame, header.sim_time_ns, &message)?;
-        let tf = foxglove::FrameTransforms {
-            timestamp: foxglove::Time::from_ns(header.sim_time_ns),
-            states,
-        };
-        self.write(Topic::Tf, header.sim_time_ns, &tf)
+        let time = header.sim_time_ns;
+        if self.sink.records(Topic::Frame) {
+            self.reused.frame.set(header, states);
+            self.sink.write(Topic::Frame, time, &self.reused.frame)?;
+        }
+        if self.sink.records(Topic::Tf) && (time >= self.next_tf_ns || header.is_final()) {
+            let tf = self.reused.tf.set(time, states);
+            self.sink.write(Topic::Tf, time, tf)?;
+            // On a grid of the period, so that a lost frame does not shift the rest.
+            self.next_tf_ns = (time / self.tf_period_ns + 1).saturating_mul(self.tf_period_ns);
+        }
+        Ok(())
     }
 
     /// Records an agent's command on `/command`.
     pub fn command(&mut self, sim_time_ns: u64, c: &Command) -> Result<(), RecordError> {
-        self.write(
-            Topic::Command,
-            sim_time_ns,
-            &messages::CommandMessage::from(c),
-        )
+        if !self.sink.records(Topic::Command) {
+            return Ok(());
+        }
+        self.reused.command.set(c);
+        self.sink
+            .write(Topic::Command, sim_time_ns, &self.reused.command)
     }
 
     /// Records a group leader's beacon on `/beacon`, as delivered at `sim_time_ns`.
     pub fn beacon(&mut self, sim_time_ns: u64, b: &Beacon) -> Result<(), RecordError> {
-        self.write(
-            Topic::Beacon,
-            sim_time_ns,
-            &messages::BeaconMessage::from(b),
-        )
+        if !self.sink.records(Topic::Beacon) {
+            return Ok(());
+        }
+        self.reused.beacon.set(b);
+        self.sink
+            .write(Topic::Beacon, sim_time_ns, &self.reused.beacon)
     }
 
     /// Records an agent's telemetry on `/telemetry`.
     pub fn telemetry(&mut self, sim_time_ns: u64, t: &Telemetry) -> Result<(), RecordError> {
-        self.write(
-            Topic::Telemetry,
-            sim_time_ns,
-            &messages::TelemetryMessage::from(t),
-        )
+        if !self.sink.records(Topic::Telemetry) {
+            return Ok(());
+        }
+        self.reused.telemetry.set(t);
+        self.sink
+            .write(Topic::Telemetry, sim_time_ns, &self.reused.telemetry)
     }
 
     /// Records the safety measurement of a frame on `/safety`: its closest pair (`None`
@@ -192,13 +270,16 @@ impl Recorder {
         closest: Option<ClosestPair>,
         new_collisions: u64,
     ) -> Result<(), RecordError> {
-        let message = messages::SafetyMessage {
-            tick: header.tick,
-            min_distance_m: closest.map(|c| c.distance),
-            pair: closest.map(|c| c.pair),
-            new_collisions,
-        };
-        self.write(Topic::Safety, header.sim_time_ns, &message)
+        if !self.sink.records(Topic::Safety) {
+            return Ok(());
+        }
+        let m = &mut self.reused.safety;
+        m.tick = header.tick;
+        m.min_distance_m = closest.map(|c| c.distance);
+        m.pair.clear();
+        m.pair.extend(closest.iter().flat_map(|c| c.pair));
+        m.new_collisions = new_collisions;
+        self.sink.write(Topic::Safety, header.sim_time_ns, m)
     }
 
     /// Records an event on `/events` and `/log`. `source` says who reports it
@@ -241,9 +322,12 @@ impl Recorder {
         sim_time_ns: u64,
         obstacles: impl IntoIterator<Item = &'a VerticalCylinder>,
     ) -> Result<(), RecordError> {
-        let timestamp = foxglove::Time::from_ns(sim_time_ns);
+        if !self.sink.records(Topic::Scene) {
+            return Ok(());
+        }
+        let timestamp = foxglove::time(sim_time_ns);
         let scene = foxglove::obstacles_scene(timestamp, obstacles.into_iter());
-        self.write(Topic::Scene, sim_time_ns, &scene)
+        self.sink.write(Topic::Scene, sim_time_ns, &scene)
     }
 
     /// Records on `/truth` what the world's truth model says at a frame: the disturbances,
@@ -253,34 +337,37 @@ impl Recorder {
         header: &FrameHeader,
         vehicles: &[VehicleTruth],
     ) -> Result<(), RecordError> {
-        let message = messages::TruthMessage {
-            tick: header.tick,
-            vehicles,
-        };
-        self.write(Topic::Truth, header.sim_time_ns, &message)
+        if !self.sink.records(Topic::Truth) {
+            return Ok(());
+        }
+        self.reused.truth.set(header, vehicles);
+        self.sink
+            .write(Topic::Truth, header.sim_time_ns, &self.reused.truth)
     }
 
     /// Records what the links did for each vehicle so far on `/comm`.
     pub fn comm(
         &mut self,
         header: &FrameHeader,
-        links: &[swarm_schemas::wire::AgentLinkStats],
+        links: &[AgentLinkStats],
     ) -> Result<(), RecordError> {
-        let message = messages::CommMessage {
-            tick: header.tick,
-            links: links.iter().map(messages::LinkCounts::from).collect(),
-        };
-        self.write(Topic::Comm, header.sim_time_ns, &message)
+        if !self.sink.records(Topic::Comm) {
+            return Ok(());
+        }
+        self.reused.comm.set(header, links);
+        self.sink
+            .write(Topic::Comm, header.sim_time_ns, &self.reused.comm)
     }
 
     /// Ends the current chunk and flushes it to the file, so that everything recorded so
     /// far survives even a process that is killed outright.
     pub fn flush(&mut self) -> Result<(), RecordError> {
-        let writer = self.writer.as_mut().expect("not finished");
-        writer.flush().map_err(|source| RecordError::Write {
-            file: self.file.clone(),
-            source,
-        })?;
+        if let Some(writer) = self.sink.writer.as_mut() {
+            writer.flush().map_err(|source| RecordError::Write {
+                file: self.sink.file.clone(),
+                source,
+            })?;
+        }
         self.flushed_at = Instant::now();
         Ok(())
     }
@@ -296,25 +383,26 @@ impl Recorder {
 
     /// Messages written so far, per channel.
     pub fn counts(&self) -> RecordCounts {
-        self.counts
+        self.sink.counts
     }
 
     /// Writes the summary section and footer, flushes the file and returns the messages
     /// written per channel.
     pub fn finish(mut self) -> Result<RecordCounts, RecordError> {
-        let mut writer = self.writer.take().expect("not finished");
-        writer.finish().map_err(|source| RecordError::Write {
-            file: self.file.clone(),
-            source,
-        })?;
-        writer
-            .into_inner()
-            .flush()
-            .map_err(|source| RecordError::Flush {
-                file: self.file.clone(),
+        if let Some(mut writer) = self.sink.writer.take() {
+            writer.finish().map_err(|source| RecordError::Write {
+                file: self.sink.file.clone(),
                 source,
             })?;
-        Ok(self.counts)
+            writer
+                .into_inner()
+                .flush()
+                .map_err(|source| RecordError::Flush {
+                    file: self.sink.file.clone(),
+                    source,
+                })?;
+        }
+        Ok(self.sink.counts)
     }
 
     fn write_event(
@@ -326,48 +414,65 @@ impl Recorder {
         kind: Option<&EventKind>,
         caller: &Location<'_>,
     ) -> Result<(), RecordError> {
-        let event = messages::EventMessage {
-            level,
-            source,
-            message,
-            kind,
-        };
-        self.write(Topic::Events, sim_time_ns, &event)?;
-        let log = foxglove::Log {
-            timestamp: foxglove::Time::from_ns(sim_time_ns),
-            level: level.foxglove(),
-            message,
-            name: source,
-            file: caller.file(),
-            line: caller.line(),
-        };
-        self.write(Topic::Log, sim_time_ns, &log)
+        if self.sink.records(Topic::Events) {
+            let event = &mut self.reused.event;
+            event.set(level.proto(), source, message, kind.map(Into::into));
+            self.sink.write(Topic::Events, sim_time_ns, event)?;
+        }
+        if self.sink.records(Topic::Log) {
+            let log = &mut self.reused.log;
+            log.timestamp = Some(foxglove::time(sim_time_ns));
+            log.level = level.foxglove() as i32;
+            for (to, from) in [
+                (&mut log.message, message),
+                (&mut log.name, source),
+                (&mut log.file, caller.file()),
+            ] {
+                to.clear();
+                to.push_str(from);
+            }
+            log.line = caller.line();
+            self.sink.write(Topic::Log, sim_time_ns, log)?;
+        }
+        Ok(())
+    }
+}
+
+impl Sink {
+    /// Whether `topic` is recorded.
+    fn records(&self, topic: Topic) -> bool {
+        self.channels[topic.index()].is_some()
     }
 
     /// Encodes `message` into the reused buffer and writes it on `topic` at `time_ns`,
-    /// clamped to the last time written.
+    /// clamped to the last time written; nothing if `topic` is not recorded.
     fn write(
         &mut self,
         topic: Topic,
         time_ns: u64,
-        message: &impl Serialize,
+        message: &impl prost::Message,
     ) -> Result<(), RecordError> {
+        let (Some(channel_id), Some(writer)) = (self.channels[topic.index()], &mut self.writer)
+        else {
+            return Ok(());
+        };
         self.buf.clear();
-        serde_json::to_writer(&mut self.buf, message).map_err(|source| RecordError::Encode {
-            file: self.file.clone(),
-            topic: topic.name(),
-            source,
-        })?;
+        message
+            .encode(&mut self.buf)
+            .map_err(|source| RecordError::Encode {
+                file: self.file.clone(),
+                topic: topic.name(),
+                source,
+            })?;
         self.last_time_ns = self.last_time_ns.max(time_ns);
         let count = &mut self.counts.counts[topic.index()];
         let header = MessageHeader {
-            channel_id: self.channels[topic.index()],
+            channel_id,
             // MCAP sequence numbers are 32 bits and may wrap.
             sequence: *count as u32,
             log_time: self.last_time_ns,
             publish_time: self.last_time_ns,
         };
-        let writer = self.writer.as_mut().expect("not finished");
         writer
             .write_to_known_channel(&header, &self.buf)
             .map_err(|source| RecordError::Write {
@@ -384,7 +489,7 @@ impl Drop for Recorder {
     /// errors: the file then still has its summary and footer. The `BufWriter` flushes as
     /// the writer drops.
     fn drop(&mut self) {
-        if let Some(mut writer) = self.writer.take() {
+        if let Some(mut writer) = self.sink.writer.take() {
             let _ = writer.finish();
         }
     }

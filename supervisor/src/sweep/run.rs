@@ -16,6 +16,7 @@ use swarm_world::node::DEFAULT_DEADLINE;
 use super::grid::Point;
 use super::{SweepError, create_dir, write_file};
 use crate::progress::Progress;
+use crate::recorder::RecordOptions;
 use crate::{in_process, supervise};
 
 /// One point to run: the scenario with its overrides, already validated.
@@ -74,6 +75,7 @@ pub fn processes(jobs: &[Job], out: &Path) -> Result<Vec<Summary>, SweepError> {
         deadline: DEFAULT_DEADLINE,
         manual_agents: Vec::new(),
         rt_priority: None,
+        record: RecordOptions::default(),
     };
     let mut summaries = Vec::with_capacity(jobs.len());
     for (k, job) in jobs.iter().enumerate() {

@@ -96,7 +96,7 @@ fn a_killed_supervisor_leaves_a_recording_that_recover_rebuilds_and_files_that_c
     let report = stdout(&swarm().arg("recover").arg(&recording).output().unwrap());
     assert!(report.contains("rebuilt from"), "{report}");
     let mcap = recorder::inspect(&recording).unwrap();
-    assert!(mcap.summary_agrees() && mcap.invalid_json() == 0);
+    assert!(mcap.summary_agrees() && mcap.undecodable() == 0);
     assert!(mcap.frames.consecutive && mcap.frames.first == Some(0));
     let (world, kept) = (world_last_tick(&out), mcap.frames.last.unwrap());
     let ticks_per_s = world as f64 / killed.ran.as_secs_f64();

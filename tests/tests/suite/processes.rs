@@ -114,8 +114,13 @@ fn c1_goal_across_processes_equals_in_process_and_its_log_is_complete() {
         mcap.frames.consecutive && mcap.frames.first == Some(0) && mcap.frames.last == Some(15_000)
     );
     assert_eq!(mcap.count(Topic::Frame), summary.frames_recorded);
-    assert_eq!(mcap.count(Topic::Tf), summary.frames_recorded);
+    // /tf at its default 50 Hz: every 10th tick of 2 ms, the final one among them.
+    assert_eq!(
+        mcap.count(Topic::Tf),
+        (summary.frames_recorded - 1) / 10 + 1
+    );
     assert_eq!(mcap.count(Topic::Safety), summary.frames_recorded);
+    assert_eq!(mcap.undecodable(), 0);
     assert_eq!(mcap.count(Topic::Command), 12 * 15_000);
     assert_eq!(mcap.count(Topic::Telemetry), 12 * 15_000);
     assert!(
@@ -145,13 +150,13 @@ fn a_killed_agent_is_reported_its_vehicle_crashes_and_the_others_fly_on() {
     })
     .then(|| agent_pid(dir.path(), 3).unwrap())
     .expect("agent 3 starts");
-    // Let the swarm climb (the log grows by about 2.7 MB per simulated second; 1 s in,
+    // Let the swarm climb (the log grows by about 2 MB per simulated second; 1 s in,
     // the vehicles are over a metre up and rising), then kill the agent without warning.
     assert!(eventually(Duration::from_secs(30), || dir
         .path()
         .join("run.mcap")
         .metadata()
-        .is_ok_and(|m| m.len() > 3_000_000)));
+        .is_ok_and(|m| m.len() > 2_000_000)));
     kill(Pid::from_raw(pid as i32), Signal::SIGKILL).unwrap();
     let summary = run.finish(Duration::from_secs(120), &[2]);
     let outcome = &summary.agents[3].outcome;
