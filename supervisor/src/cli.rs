@@ -23,7 +23,7 @@ use crate::exit_codes;
 use crate::in_process;
 use crate::overrides::{LinkChannel, Overrides, positive};
 use crate::progress::Bar;
-use crate::recorder::{self, Recovery};
+use crate::recorder::{self, RecordOptions, Recovery, TopicSet};
 use crate::supervise;
 use crate::sweep::{self, grid, record::Runner};
 
@@ -162,6 +162,21 @@ pub struct RunArgs {
     #[arg(long, value_name = "PRIORITY", conflicts_with = "in_process",
           value_parser = clap::value_parser!(u8).range(1..=99))]
     pub rt_priority: Option<u8>,
+    /// What run.mcap records: `all`, `none` (no run.mcap at all) or a comma-separated
+    /// list of topics, with or without the slash: /frame, /tf, /safety, /command,
+    /// /telemetry, /events, /log, /scene, /truth, /beacon, /comm.
+    ///
+    /// Every topic is protobuf with its descriptor in the file. /frame, /command and
+    /// /telemetry are most of the file; `--record frame,tf,scene,events,log` keeps the
+    /// trajectories and the 3D view.
+    #[arg(long, value_name = "TOPICS", default_value = "all", conflicts_with = "in_process",
+          value_parser = TopicSet::parse)]
+    pub record: TopicSet,
+    /// /tf messages (the 3D view's vehicle poses) per simulated second. /frame keeps every
+    /// frame whatever the rate; a rate at or above the control rate puts every frame on /tf.
+    #[arg(long, value_name = "HZ", value_parser = positive, conflicts_with = "in_process",
+          default_value_t = RecordOptions::DEFAULT_TF_RATE_HZ)]
+    pub tf_rate: f64,
 }
 
 #[derive(Debug, clap::Args)]
@@ -392,6 +407,10 @@ fn run(args: &RunArgs) -> anyhow::Result<i32> {
             deadline: Duration::from_secs_f64(args.deadline),
             manual_agents: args.manual_agent.clone(),
             rt_priority: args.rt_priority,
+            record: RecordOptions {
+                topics: args.record,
+                tf_rate_hz: args.tf_rate,
+            },
         };
         match supervise::run(&scenario, &out, &options, &mut bar) {
             Ok(summary) => summary,
@@ -753,6 +772,9 @@ mod tests {
             "swarm run s.toml --clock realtime --speed 2",
             "swarm run s.toml --in-process",
             "swarm run s.toml --manual-agent 3 --manual-agent 4 --deadline 5",
+            "swarm run s.toml --record none",
+            "swarm run s.toml --record /frame,tf,scene --tf-rate 10",
+            "swarm run s.toml --record all --tf-rate 0.5",
             "swarm check a.toml b.toml",
             "swarm world --run r1 --scenario s.toml --clock realtime --speed 0.5",
             "swarm agent --run r1 --id 3 --scenario s.toml",
@@ -774,6 +796,10 @@ mod tests {
             "swarm run s.toml --clock sometimes",
             "swarm run s.toml --in-process --manual-agent 2",
             "swarm run s.toml --in-process --speed 2",
+            "swarm run s.toml --record /frame,/nothing",
+            "swarm run s.toml --record frame,",
+            "swarm run s.toml --tf-rate 0",
+            "swarm run s.toml --in-process --record none",
             "swarm check",
             "swarm agent --run r1 --scenario s.toml",
             "swarm agent --run r1 --id -1 --scenario s.toml",

@@ -78,3 +78,44 @@ fn check_accepts_every_shipped_scenario() {
     let output = command.output().unwrap();
     assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
 }
+
+#[test]
+fn record_none_writes_no_recording_and_an_unknown_topic_is_named_with_the_topics() {
+    let out = temp_dir();
+    let output = swarm()
+        .args(["run", "--duration", "0.1", "--record", "none", "--out"])
+        .arg(out.path())
+        .arg(scenario_path("c1-goal"))
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    assert!(out.path().join("summary.json").exists());
+    assert!(!out.path().join("run.mcap").exists());
+
+    let output = swarm()
+        .args(["run", "--record", "frame,/telemetri", "--out"])
+        .arg(out.path())
+        .arg(scenario_path("c1-goal"))
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(1));
+    let message = stderr(&output);
+    assert!(
+        message.contains("unknown topic `/telemetri`") && message.contains("/telemetry"),
+        "{message}"
+    );
+}
+
+#[test]
+fn run_help_explains_the_recording_options() {
+    let output = swarm().args(["run", "--help"]).output().unwrap();
+    let help = String::from_utf8_lossy(&output.stdout);
+    for needle in [
+        "--record <TOPICS>",
+        "none",
+        "--tf-rate <HZ>",
+        "[default: 50]",
+    ] {
+        assert!(help.contains(needle), "{needle} missing from:\n{help}");
+    }
+}
