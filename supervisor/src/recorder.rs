@@ -61,6 +61,7 @@ mod foxglove;
 mod inspect;
 mod messages;
 mod metadata;
+mod read;
 mod recover;
 mod topic;
 mod writer;
@@ -70,6 +71,10 @@ pub use event::{EventKind, Level};
 pub use foxglove::{ENU_FRAME, VerticalCylinder, WORLD_FRAME};
 pub use inspect::{FrameTicks, Inspection, SummaryCounts, TopicInspection, inspect};
 pub use metadata::{RUN_METADATA, RunMetadata};
+pub use read::{
+    ReadError, RecordedComm, RecordedEvent, RecordedFrame, RecordedLinkCounts, RecordedRun,
+    RecordedSafety, RecordedTruth, Recording, Timed,
+};
 pub use recover::{
     DamagedEnd, RecoverError, Recovered, Recovery, backup_path, is_finished, recover,
 };

@@ -722,3 +722,64 @@ fn a_damaged_chunk_is_skipped_and_the_chunks_after_it_are_kept() {
         found.frames
     );
 }
+
+#[test]
+fn a_recording_reads_back_as_it_was_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let frames = 20;
+    let written = record_run(dir.path(), frames);
+    let recording = Recording::open(&written.path).unwrap();
+    let scenario = scenario();
+
+    assert_eq!(recording.run.run_id, "test-run");
+    assert_eq!(recording.run.clock, "lockstep");
+    assert_eq!(recording.run.seed, scenario.seed);
+    assert_eq!(recording.run.scenario.name, scenario.name);
+    assert_eq!(recording.vehicles(), scenario.fleet.count);
+
+    assert_eq!(recording.frames.len() as u64, frames);
+    for (k, frame) in recording.frames.iter().enumerate() {
+        assert_eq!(frame.tick, k as u64);
+        assert_eq!(frame.sim_time_ns, k as u64 * PERIOD_NS);
+        // Bit for bit: the yaw quaternions are not short decimals.
+        assert_eq!(frame.states, states(&scenario, k as u64));
+    }
+    let per_tick = (frames - 1) as usize * scenario.fleet.count;
+    assert_eq!(recording.commands.len(), per_tick);
+    let c = &recording.commands[1];
+    assert_eq!(c.time_ns, 1000);
+    assert_eq!(c.message, Command::force(1, 0, [0.1, 0.0, -3.4]));
+    assert_eq!(recording.telemetry.len(), per_tick);
+    let t = &recording.telemetry[scenario.fleet.count + 2].message;
+    assert_eq!((t.tick, t.id, t.neighbours), (1, 2, 3));
+    assert_eq!(t.position_error, [0.1, -0.2, 0.3]);
+    assert_eq!(recording.beacons.len(), frames as usize - 1);
+    // Log times never decrease, so a beacon logged after telemetry takes its time.
+    let beacon = &recording.beacons[3];
+    assert_eq!(beacon.message.tick, 3);
+    assert_eq!(beacon.message.sim_time_ns, beacon.time_ns);
+    assert!(beacon.time_ns >= 3 * PERIOD_NS);
+    assert_eq!(recording.truth.len() as u64, frames);
+    assert_eq!(recording.truth[0].vehicles[0].mass_kg, 0.35);
+    assert_eq!(recording.safety.len() as u64, frames);
+    assert!(recording.safety[0].min_distance_m.is_some());
+    assert_eq!(recording.comm.len() as u64, frames);
+    assert_eq!(recording.comm[4].message.links[0].sent, 5);
+    assert_eq!(recording.comm[4].message.links[0].channel, "command");
+    assert_eq!(recording.events.len(), 7);
+    assert!(recording.events.iter().any(|e| e.message.kind.is_some()));
+}
+
+#[test]
+fn an_unfinished_recording_is_refused_with_the_way_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let written = record_run(dir.path(), 5);
+    let bytes = std::fs::read(&written.path).unwrap();
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let err = Recording::open(&cut).unwrap_err().to_string();
+    assert!(err.contains("swarm recover"), "{err}");
+    let not_mcap = dir.path().join("scenario.mcap");
+    std::fs::write(&not_mcap, C1_GOAL).unwrap();
+    assert!(Recording::open(&not_mcap).is_err());
+}

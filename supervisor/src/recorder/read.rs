@@ -1,0 +1,490 @@
+//! Reading a recording back as swarm's own types: [`Recording::open`] loads a `run.mcap`
+//! into the run's scenario and every frame, command, telemetry sample, beacon, truth
+//! sample, safety measurement, link count and event, for `swarm report`, `swarm verify`
+//! and `swarm replay`. [`inspect`](super::inspect()) is the file-level check; this is the
+//! content.
+//!
+//! Each channel is decoded by its message encoding, so a file keeps opening when the
+//! encoding of a topic changes. Numbers come back exactly as recorded (serde_json writes
+//! the shortest decimal that parses back to the same `f64`).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::Deserialize;
+use swarm_schemas::Scenario;
+use swarm_schemas::wire::{
+    Beacon, Command, CommandKind, LeaderLink, Telemetry, VehicleState, VehicleTruth,
+};
+
+use super::{RUN_METADATA, is_finished};
+
+/// Why a recording could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    #[error("cannot read {file}: {source}")]
+    Io {
+        file: String,
+        source: std::io::Error,
+    },
+    #[error(
+        "{file} is unfinished (its writer was killed): run `swarm recover {file}` first, \
+         which rebuilds it from its intact chunks"
+    )]
+    Unfinished { file: String },
+    #[error("{file} is not a readable MCAP file: {source}")]
+    Mcap {
+        file: String,
+        source: mcap::McapError,
+    },
+    #[error("{file} has no `{RUN_METADATA}` metadata record: it was not recorded by swarm")]
+    NoRunMetadata { file: String },
+    #[error("{file}: the `{RUN_METADATA}` record lacks `{key}`")]
+    MissingKey { file: String, key: &'static str },
+    #[error("{file}: the recorded scenario does not parse: {message}")]
+    Scenario { file: String, message: String },
+    #[error("{file}: message {index} on {topic} ({encoding}) does not decode: {message}")]
+    Decode {
+        file: String,
+        topic: String,
+        encoding: String,
+        index: u64,
+        message: String,
+    },
+}
+
+/// What the `swarm.run` metadata record says about the run.
+#[derive(Debug, Clone)]
+pub struct RecordedRun {
+    pub run_id: String,
+    /// `in-process`, `lockstep` or `realtime`.
+    pub clock: String,
+    /// Version of swarm that recorded it.
+    pub swarm_version: String,
+    pub seed: u64,
+    /// The scenario exactly as the processes ran it (overrides merged).
+    pub scenario: Scenario,
+}
+
+/// One `/frame`: every vehicle's state at one tick.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordedFrame {
+    pub tick: u64,
+    pub sim_time_ns: u64,
+    /// In vehicle order.
+    pub states: Vec<VehicleState>,
+}
+
+/// A message with the simulated time it was logged at (for `/command`: when the world
+/// applied it; for `/beacon`: when it was delivered).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Timed<T> {
+    pub time_ns: u64,
+    pub message: T,
+}
+
+/// One `/truth` sample: the world truth of every vehicle at one tick.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordedTruth {
+    pub tick: u64,
+    pub vehicles: Vec<VehicleTruth>,
+}
+
+/// One `/safety` measurement.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+pub struct RecordedSafety {
+    pub tick: u64,
+    /// `None` with fewer than two vehicles.
+    pub min_distance_m: Option<f64>,
+    pub pair: Option<[u32; 2]>,
+    pub new_collisions: u64,
+}
+
+/// One vehicle's counts on one channel of the network layer, as `/comm` holds them.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct RecordedLinkCounts {
+    pub vehicle: u32,
+    /// `command`, `beacon`, `own_state` or `neighbour_state`.
+    pub channel: String,
+    pub sent: u64,
+    pub delivered: u64,
+    pub lost: u64,
+    pub rate_limited: u64,
+    pub blackout: u64,
+    pub age_mean_ms: f64,
+    pub age_max_ms: f64,
+}
+
+/// One `/comm` message: every vehicle's counts so far.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct RecordedComm {
+    pub tick: u64,
+    pub links: Vec<RecordedLinkCounts>,
+}
+
+/// One `/events` entry.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct RecordedEvent {
+    /// `debug`, `info`, `warning`, `error`.
+    pub level: String,
+    pub source: String,
+    pub message: String,
+    /// The event's structured form, when it has one (e.g. `{"crash": {...}}`).
+    pub kind: Option<serde_json::Value>,
+}
+
+/// A recording, loaded.
+#[derive(Debug, Clone)]
+pub struct Recording {
+    pub run: RecordedRun,
+    /// Every other metadata record, by name.
+    pub metadata: BTreeMap<String, BTreeMap<String, String>>,
+    pub frames: Vec<RecordedFrame>,
+    /// As the world applied them, at the time it did.
+    pub commands: Vec<Timed<Command>>,
+    pub telemetry: Vec<Timed<Telemetry>>,
+    /// As delivered, one per follower; each beacon's `sim_time_ns` is its delivery time.
+    pub beacons: Vec<Timed<Beacon>>,
+    pub truth: Vec<RecordedTruth>,
+    pub safety: Vec<RecordedSafety>,
+    pub comm: Vec<Timed<RecordedComm>>,
+    pub events: Vec<Timed<RecordedEvent>>,
+}
+
+impl Recording {
+    /// Loads `path` whole. A file whose writer was killed is refused with the advice to
+    /// recover it first.
+    pub fn open(path: &Path) -> Result<Recording, ReadError> {
+        let file = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|source| ReadError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        if !is_finished(path).map_err(|source| ReadError::Io {
+            file: file.clone(),
+            source,
+        })? {
+            return Err(ReadError::Unfinished { file });
+        }
+        let mcap_err = |source| ReadError::Mcap {
+            file: file.clone(),
+            source,
+        };
+        let mut metadata = read_metadata(&bytes).map_err(mcap_err)?;
+        let run = recorded_run(&file, metadata.remove(RUN_METADATA))?;
+        let mut recording = Recording {
+            run,
+            metadata,
+            frames: Vec::new(),
+            commands: Vec::new(),
+            telemetry: Vec::new(),
+            beacons: Vec::new(),
+            truth: Vec::new(),
+            safety: Vec::new(),
+            comm: Vec::new(),
+            events: Vec::new(),
+        };
+        let mut index: BTreeMap<String, u64> = BTreeMap::new();
+        for message in mcap::MessageStream::new(&bytes).map_err(mcap_err)? {
+            let message = message.map_err(mcap_err)?;
+            let topic = message.channel.topic.as_str();
+            let encoding = message.channel.message_encoding.as_str();
+            let n = index.entry(topic.to_owned()).or_default();
+            *n += 1;
+            recording
+                .push(topic, encoding, message.log_time, &message.data)
+                .map_err(|message| ReadError::Decode {
+                    file: file.clone(),
+                    topic: topic.to_owned(),
+                    encoding: encoding.to_owned(),
+                    index: *n - 1,
+                    message,
+                })?;
+        }
+        Ok(recording)
+    }
+
+    /// The vehicles in the recorded scenario.
+    pub fn vehicles(&self) -> usize {
+        self.run.scenario.fleet.count
+    }
+
+    /// Decodes one message of `topic` and keeps it; topics the reader has no use for
+    /// (`/tf`, `/log`, `/scene`: views of what the others hold) are skipped.
+    fn push(
+        &mut self,
+        topic: &str,
+        encoding: &str,
+        time_ns: u64,
+        data: &[u8],
+    ) -> Result<(), String> {
+        fn timed<T>(time_ns: u64, message: T) -> Timed<T> {
+            Timed { time_ns, message }
+        }
+        match topic {
+            "/frame" => self
+                .frames
+                .push(decode::<json::Frame>(encoding, data)?.into()),
+            "/command" => self.commands.push(timed(
+                time_ns,
+                decode::<json::Command>(encoding, data)?.try_into()?,
+            )),
+            "/telemetry" => self.telemetry.push(timed(
+                time_ns,
+                decode::<json::Telemetry>(encoding, data)?.try_into()?,
+            )),
+            "/beacon" => {
+                let mut beacon: Beacon = decode::<json::Beacon>(encoding, data)?.into();
+                beacon.sim_time_ns = time_ns;
+                self.beacons.push(timed(time_ns, beacon));
+            }
+            "/truth" => self
+                .truth
+                .push(decode::<json::Truth>(encoding, data)?.into()),
+            "/safety" => self.safety.push(decode(encoding, data)?),
+            "/comm" => self.comm.push(timed(time_ns, decode(encoding, data)?)),
+            "/events" => self.events.push(timed(time_ns, decode(encoding, data)?)),
+            _ => {}
+        }
+        Ok(())
+    }
+}
+
+/// Decodes one message by its channel's encoding.
+fn decode<T: for<'de> Deserialize<'de>>(encoding: &str, data: &[u8]) -> Result<T, String> {
+    match encoding {
+        "json" => serde_json::from_slice(data).map_err(|e| e.to_string()),
+        other => Err(format!("unknown message encoding `{other}`")),
+    }
+}
+
+/// Every metadata record of the file, through its summary section's metadata index.
+fn read_metadata(
+    bytes: &[u8],
+) -> Result<BTreeMap<String, BTreeMap<String, String>>, mcap::McapError> {
+    let mut records = BTreeMap::new();
+    if let Some(summary) = mcap::Summary::read(bytes)? {
+        for index in &summary.metadata_indexes {
+            let record = mcap::read::metadata(bytes, index)?;
+            records.insert(record.name, record.metadata);
+        }
+    }
+    Ok(records)
+}
+
+fn recorded_run(
+    file: &str,
+    record: Option<BTreeMap<String, String>>,
+) -> Result<RecordedRun, ReadError> {
+    let mut record = record.ok_or_else(|| ReadError::NoRunMetadata {
+        file: file.to_owned(),
+    })?;
+    let mut take = |key: &'static str| {
+        record.remove(key).ok_or_else(|| ReadError::MissingKey {
+            file: file.to_owned(),
+            key,
+        })
+    };
+    let toml = take("scenario_toml")?;
+    let scenario = Scenario::parse(&toml, &format!("{file} (recorded scenario)")).map_err(|e| {
+        ReadError::Scenario {
+            file: file.to_owned(),
+            message: e.to_string(),
+        }
+    })?;
+    let seed = take("seed")?;
+    Ok(RecordedRun {
+        run_id: take("run_id")?,
+        clock: take("clock")?,
+        swarm_version: take("swarm_version")?,
+        seed: seed.parse().map_err(|_| ReadError::Scenario {
+            file: file.to_owned(),
+            message: format!("seed `{seed}` is not a number"),
+        })?,
+        scenario,
+    })
+}
+
+/// The JSON form of each `swarm.*` message, as `messages` writes it.
+mod json {
+    use serde::Deserialize;
+    use swarm_schemas::wire;
+
+    use super::{CommandKind, LeaderLink, RecordedFrame, RecordedTruth};
+
+    #[derive(Deserialize)]
+    pub(super) struct Frame {
+        tick: u64,
+        sim_time_ns: u64,
+        vehicles: Vec<Vehicle>,
+    }
+
+    #[derive(Deserialize)]
+    struct Vehicle {
+        id: u32,
+        position: [f64; 3],
+        velocity: [f64; 3],
+        attitude: [f64; 4],
+        angular_velocity: [f64; 3],
+    }
+
+    impl From<Frame> for RecordedFrame {
+        fn from(f: Frame) -> RecordedFrame {
+            RecordedFrame {
+                tick: f.tick,
+                sim_time_ns: f.sim_time_ns,
+                states: f
+                    .vehicles
+                    .into_iter()
+                    .map(|v| wire::VehicleState {
+                        position: v.position,
+                        velocity: v.velocity,
+                        attitude: v.attitude,
+                        angular_velocity: v.angular_velocity,
+                        id: v.id,
+                        _reserved: 0,
+                    })
+                    .collect(),
+            }
+        }
+    }
+
+    #[derive(Deserialize)]
+    pub(super) struct Command {
+        id: u32,
+        tick: u64,
+        kind: String,
+        thrust: f64,
+        vector: [f64; 3],
+    }
+
+    impl TryFrom<Command> for wire::Command {
+        type Error = String;
+        fn try_from(c: Command) -> Result<wire::Command, String> {
+            let kind = match c.kind.as_str() {
+                "thrust_torque" => CommandKind::THRUST_TORQUE,
+                "force" => CommandKind::FORCE,
+                other => return Err(format!("unknown command kind `{other}`")),
+            };
+            Ok(wire::Command {
+                tick: c.tick,
+                thrust: c.thrust,
+                vector: c.vector,
+                id: c.id,
+                kind,
+            })
+        }
+    }
+
+    #[derive(Deserialize)]
+    pub(super) struct Telemetry {
+        id: u32,
+        tick: u64,
+        position_error: [f64; 3],
+        velocity_error: [f64; 3],
+        heading_error: f64,
+        attitude_error: f64,
+        demanded_force: [f64; 3],
+        force: [f64; 3],
+        avoidance: [f64; 3],
+        velocity_estimate: [f64; 3],
+        velocity_disturbance_estimate: [f64; 3],
+        angular_disturbance_estimate: [f64; 3],
+        inverse_mass_estimate: f64,
+        inverse_inertia_estimate: [f64; 3],
+        neighbours: u32,
+        leader_link: String,
+    }
+
+    impl TryFrom<Telemetry> for wire::Telemetry {
+        type Error = String;
+        fn try_from(t: Telemetry) -> Result<wire::Telemetry, String> {
+            let leader_link = match t.leader_link.as_str() {
+                "none" => LeaderLink::NONE,
+                "in_range" => LeaderLink::IN_RANGE,
+                "held" => LeaderLink::HELD,
+                "never_seen" => LeaderLink::NEVER_SEEN,
+                other => return Err(format!("unknown leader link `{other}`")),
+            };
+            Ok(wire::Telemetry {
+                tick: t.tick,
+                position_error: t.position_error,
+                velocity_error: t.velocity_error,
+                heading_error: t.heading_error,
+                attitude_error: t.attitude_error,
+                demanded_force: t.demanded_force,
+                force: t.force,
+                avoidance: t.avoidance,
+                velocity_estimate: t.velocity_estimate,
+                velocity_disturbance_estimate: t.velocity_disturbance_estimate,
+                angular_disturbance_estimate: t.angular_disturbance_estimate,
+                inverse_mass_estimate: t.inverse_mass_estimate,
+                inverse_inertia_estimate: t.inverse_inertia_estimate,
+                neighbours: t.neighbours,
+                id: t.id,
+                leader_link,
+            })
+        }
+    }
+
+    #[derive(Deserialize)]
+    pub(super) struct Beacon {
+        leader: u32,
+        recipient: u32,
+        tick: u64,
+        position: [f64; 3],
+        velocity: [f64; 3],
+        acceleration: [f64; 3],
+        heading: [f64; 3],
+    }
+
+    impl From<Beacon> for wire::Beacon {
+        fn from(b: Beacon) -> wire::Beacon {
+            wire::Beacon {
+                tick: b.tick,
+                sim_time_ns: 0,
+                position: b.position,
+                velocity: b.velocity,
+                acceleration: b.acceleration,
+                heading: b.heading,
+                leader: b.leader,
+                recipient: b.recipient,
+            }
+        }
+    }
+
+    #[derive(Deserialize)]
+    pub(super) struct Truth {
+        tick: u64,
+        vehicles: Vec<VehicleTruth>,
+    }
+
+    #[derive(Deserialize)]
+    struct VehicleTruth {
+        id: u32,
+        velocity_disturbance: [f64; 3],
+        angular_disturbance: [f64; 3],
+        mass_kg: f64,
+        inertia_kg_m2: [f64; 3],
+    }
+
+    impl From<Truth> for RecordedTruth {
+        fn from(t: Truth) -> RecordedTruth {
+            RecordedTruth {
+                tick: t.tick,
+                vehicles: t
+                    .vehicles
+                    .into_iter()
+                    .map(|v| wire::VehicleTruth {
+                        velocity_disturbance: v.velocity_disturbance,
+                        angular_disturbance: v.angular_disturbance,
+                        mass_kg: v.mass_kg,
+                        inertia_kg_m2: v.inertia_kg_m2,
+                        id: v.id,
+                        _reserved: 0,
+                    })
+                    .collect(),
+            }
+        }
+    }
+}
