@@ -11,6 +11,7 @@ pub mod overrides;
 pub mod progress;
 pub mod proximity;
 pub mod recorder;
+pub mod replay;
 pub mod report;
 pub mod rt_priority;
 pub mod safety;
