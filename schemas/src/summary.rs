@@ -183,6 +183,23 @@ pub struct AgentOutcome {
     pub final_heading_error_rad: f64,
     /// Final state: position, velocity, attitude, angular velocity.
     pub final_state: FinalState,
+    /// Each time its agent died and `--restart-agents` started it again, in order; absent
+    /// when it never did. `outcome` is then the last process's.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub restarts: Vec<Restart>,
+}
+
+/// An agent process that died and was started again.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Restart {
+    /// How the dead process ended, e.g. `killed by SIGKILL`.
+    pub exit: String,
+    /// Simulated time of the newest frame when the supervisor saw it end, s.
+    pub at_s: f64,
+    /// Simulated time its vehicle went without a command: from the last one the world
+    /// applied from the dead process to the first from the new one, s. `None`: the new
+    /// process never commanded it.
+    pub downtime_s: Option<f64>,
 }
 
 /// A vehicle's last state, written exactly so runs can be compared bit for bit.

@@ -58,6 +58,7 @@ pub fn run(base: &Scenario, sizes: &[usize], ticks: u64, out: &Path) -> anyhow::
             deadline: Duration::from_secs(10),
             manual_agents: Vec::new(),
             rt_priority: None,
+            restart_agents: 0,
         };
         let dir = out.join(&scenario.name);
         std::fs::create_dir_all(&dir)?;

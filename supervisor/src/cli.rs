@@ -162,6 +162,15 @@ pub struct RunArgs {
     #[arg(long, value_name = "PRIORITY", conflicts_with = "in_process",
           value_parser = clap::value_parser!(u8).range(1..=99))]
     pub rt_priority: Option<u8>,
+    /// Start an agent whose process dies before the end again, at most N times per agent
+    /// (3 when N is left out). The new process rejoins its vehicle at the next frame it
+    /// reads; each restart, how the dead process ended and how long the vehicle went
+    /// without a command are in summary.json (`agents[].restarts`), on /events and in
+    /// the terminal. A restarted agent that then completes counts as completed. Without
+    /// the option a dead agent stays dead: its motors are cut and the run exits 1.
+    #[arg(long, value_name = "N", num_args = 0..=1, default_missing_value = "3",
+          conflicts_with = "in_process")]
+    pub restart_agents: Option<u32>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -392,6 +401,7 @@ fn run(args: &RunArgs) -> anyhow::Result<i32> {
             deadline: Duration::from_secs_f64(args.deadline),
             manual_agents: args.manual_agent.clone(),
             rt_priority: args.rt_priority,
+            restart_agents: args.restart_agents.unwrap_or(0),
         };
         match supervise::run(&scenario, &out, &options, &mut bar) {
             Ok(summary) => summary,
@@ -734,6 +744,19 @@ fn print_summary(s: &Summary, dir: &Path) -> std::io::Result<()> {
     for a in s.agents.iter().filter(|a| a.outcome != "completed") {
         writeln!(out, "  agent {}: {}", a.id, a.outcome)?;
     }
+    for a in &s.agents {
+        for r in &a.restarts {
+            let down = match r.downtime_s {
+                Some(d) => format!("its vehicle went {d:.3} s without a command"),
+                None => "it never commanded its vehicle again".to_owned(),
+            };
+            writeln!(
+                out,
+                "  agent {}: {} at t = {:.3} s and was restarted; {down}",
+                a.id, r.exit, r.at_s
+            )?;
+        }
+    }
     writeln!(out, "  outputs: {}", dir.display())
 }
 
@@ -753,6 +776,8 @@ mod tests {
             "swarm run s.toml --clock realtime --speed 2",
             "swarm run s.toml --in-process",
             "swarm run s.toml --manual-agent 3 --manual-agent 4 --deadline 5",
+            "swarm run s.toml --restart-agents",
+            "swarm run s.toml --restart-agents 5 --duration 3",
             "swarm check a.toml b.toml",
             "swarm world --run r1 --scenario s.toml --clock realtime --speed 0.5",
             "swarm agent --run r1 --id 3 --scenario s.toml",
@@ -773,6 +798,8 @@ mod tests {
             "swarm run s.toml --duration nan",
             "swarm run s.toml --clock sometimes",
             "swarm run s.toml --in-process --manual-agent 2",
+            "swarm run s.toml --in-process --restart-agents",
+            "swarm run s.toml --restart-agents -1",
             "swarm run s.toml --in-process --speed 2",
             "swarm check",
             "swarm agent --run r1 --scenario s.toml",

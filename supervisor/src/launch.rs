@@ -120,11 +120,11 @@ impl Children {
         ended
     }
 
-    /// How the `kind` process ended, if it has.
+    /// How the newest `kind` process ended, if it has (an agent may have been restarted).
     pub fn status(&self, kind: ProcessKind) -> Option<ExitStatus> {
         self.running
             .iter()
-            .find(|r| r.kind == kind)
+            .rfind(|r| r.kind == kind)
             .and_then(|r| r.status)
     }
 

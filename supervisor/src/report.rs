@@ -102,6 +102,7 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
             outcome: outcome_of(s, outcome, record.crashes, record.non_finite),
             final_position_error_m: position,
             final_heading_error_rad: heading,
+            restarts: Vec::new(),
             final_state: FinalState {
                 position: s.position,
                 velocity: s.velocity,

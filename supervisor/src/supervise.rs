@@ -14,6 +14,7 @@
 
 mod intake;
 mod outcome;
+mod restart;
 mod spawn;
 
 use std::path::{Path, PathBuf};
@@ -35,6 +36,7 @@ use crate::recorder::{
 use crate::report::{self, RunRecord};
 use intake::{Observed, Ports, drain};
 use outcome::{comm_stats, outcomes};
+use restart::Restarter;
 
 /// Why a multi-process run failed. What was recorded until then is in the output
 /// directory either way.
@@ -103,6 +105,8 @@ pub struct Options {
     /// Run the world and the agents under SCHED_FIFO at this priority (checked by the
     /// caller with [`crate::rt_priority::check`]).
     pub rt_priority: Option<u8>,
+    /// Start an agent whose process died again, at most this many times (0: never).
+    pub restart_agents: u32,
 }
 
 /// How long the children get to exit after `shutdown` before they are signalled.
@@ -182,10 +186,14 @@ pub fn run(
     let mut children = Children::new();
     let spawned = spawn::spawn(&mut children, &run, &scenario_file, &logs, count, options);
     let mut observed = Observed::new(scenario);
+    let mut restarter = Restarter::new(&run, &scenario_file, &logs, options);
     let ending = match spawned {
         Ok(()) => supervise(
             &ports,
-            &mut children,
+            &mut Watched {
+                children: &mut children,
+                restarter: &mut restarter,
+            },
             &mut recorder,
             &mut observed,
             scenario,
@@ -254,6 +262,13 @@ pub fn run(
         outcomes,
         wall_time_s: started.elapsed().as_secs_f64(),
     });
+    for (agent, restarts) in summary
+        .agents
+        .iter_mut()
+        .zip(restarter.finish(&observed, count))
+    {
+        agent.restarts = restarts;
+    }
     match failure {
         None => Ok(summary),
         Some(why) => {
@@ -289,10 +304,16 @@ fn keep_unfinished(recording: &Path) {
     }
 }
 
+/// The processes the loop watches, and what starts a dead agent again.
+struct Watched<'a, 'b> {
+    children: &'a mut Children,
+    restarter: &'a mut Restarter<'b>,
+}
+
 /// The loop: until the final frame, Ctrl-C, or the world's end.
 fn supervise(
     ports: &Ports,
-    children: &mut Children,
+    watched: &mut Watched<'_, '_>,
     recorder: &mut Recorder,
     observed: &mut Observed,
     scenario: &Scenario,
@@ -327,7 +348,7 @@ fn supervise(
             )?;
             return Ok(Ending::Interrupted);
         }
-        for (role, status) in children.reap() {
+        for (role, status) in watched.children.reap() {
             let time = observed.last_header.sim_time_ns;
             let message = format!("{role} {} before the end of the run", describe(&status));
             match role {
@@ -337,17 +358,26 @@ fn supervise(
                         describe(&status)
                     )));
                 }
-                ProcessKind::Agent(agent) => recorder.event_with_kind(
-                    time,
-                    Level::Error,
-                    "supervisor",
-                    &message,
-                    &EventKind::AgentExit {
+                ProcessKind::Agent(agent) => {
+                    recorder.event_with_kind(
+                        time,
+                        Level::Error,
+                        "supervisor",
+                        &message,
+                        &EventKind::AgentExit {
+                            agent,
+                            code: status.code(),
+                            signal: std::os::unix::process::ExitStatusExt::signal(&status),
+                        },
+                    )?;
+                    watched.restarter.restart(
+                        watched.children,
+                        recorder,
+                        observed,
                         agent,
-                        code: status.code(),
-                        signal: std::os::unix::process::ExitStatusExt::signal(&status),
-                    },
-                )?,
+                        &status,
+                    )?;
+                }
             }
         }
         let limit = if observed.frames == 0 {

@@ -41,7 +41,9 @@ pub struct ReplayOptions {
 pub enum ReplayError {
     #[error("--from {from} s is after --to {to} s")]
     EmptyRange { from: f64, to: f64 },
-    #[error("the recording has no frame between {from} s and {to} s (it spans {first} to {last} s)")]
+    #[error(
+        "the recording has no frame between {from} s and {to} s (it spans {first} to {last} s)"
+    )]
     NoFrames {
         from: f64,
         to: f64,
@@ -153,7 +155,15 @@ pub fn replay(
     };
     loop {
         out.passes += 1;
-        if !publish_pass(recording, range.clone(), options.speed, &publisher, &services, &frame_ready, &mut out)? {
+        if !publish_pass(
+            recording,
+            range.clone(),
+            options.speed,
+            &publisher,
+            &services,
+            &frame_ready,
+            &mut out,
+        )? {
             out.interrupted = true;
             break;
         }
@@ -208,9 +218,7 @@ fn publish_pass(
     let t0 = frames[0].sim_time_ns;
     let started = Instant::now();
     // Beacons and truth are matched to frames by time and tick, both in file order.
-    let mut beacon = recording
-        .beacons
-        .partition_point(|b| b.time_ns < t0);
+    let mut beacon = recording.beacons.partition_point(|b| b.time_ns < t0);
     let mut truth = recording.truth.partition_point(|t| t.tick < frames[0].tick);
     let mut delivered: Vec<Beacon> = Vec::new();
     for frame in frames {
@@ -231,12 +239,19 @@ fn publish_pass(
             })
         };
         delivered.clear();
-        while let Some(b) = recording.beacons.get(beacon).filter(|b| b.time_ns <= frame.sim_time_ns) {
+        while let Some(b) = recording
+            .beacons
+            .get(beacon)
+            .filter(|b| b.time_ns <= frame.sim_time_ns)
+        {
             delivered.push(b.message);
             beacon += 1;
         }
         for chunk in delivered.chunks(services.delivered_beacons_per_sample()) {
-            send("delivered-beacons", services::send_slice(publishers.beacons, &header, chunk))?;
+            send(
+                "delivered-beacons",
+                services::send_slice(publishers.beacons, &header, chunk),
+            )?;
         }
         while let Some(t) = recording.truth.get(truth).filter(|t| t.tick <= frame.tick) {
             if t.tick == frame.tick {
@@ -248,7 +263,10 @@ fn publish_pass(
             }
             truth += 1;
         }
-        send("frame", services::send_slice(publishers.frames, &header, &frame.states))?;
+        send(
+            "frame",
+            services::send_slice(publishers.frames, &header, &frame.states),
+        )?;
         frame_ready.notify().map_err(|e| ReplayError::Send {
             tick: frame.tick,
             service: "frame-ready",
@@ -288,8 +306,8 @@ mod tests {
 
     /// A recording of `frames` ticks of a two-vehicle scenario, vehicle 1 moving north.
     fn recording(dir: &Path, frames: u64) -> Recording {
-        let text = include_str!("../../../scenarios/c1-goal.toml")
-            .replace("count = 12", "count = 2");
+        let text =
+            include_str!("../../../scenarios/c1-goal.toml").replace("count = 12", "count = 2");
         let scenario = Scenario::parse(&text, "two.toml").unwrap();
         let path = dir.join("run.mcap");
         let metadata = RunMetadata::new("recorded", "lockstep", &scenario);
@@ -346,7 +364,9 @@ mod tests {
         let received = std::thread::scope(|scope| {
             let replay = scope.spawn(|| {
                 replay(&rec, &run, &options, &mut |a| {
-                    ready.send((a.vehicles, a.frames, a.scenario_file.exists())).unwrap();
+                    ready
+                        .send((a.vehicles, a.frames, a.scenario_file.exists()))
+                        .unwrap();
                 })
             });
             assert_eq!(announced.recv().unwrap(), (2, 50, true));

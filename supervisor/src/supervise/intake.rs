@@ -72,6 +72,14 @@ pub(super) struct Observed {
     pub(super) held_links: Option<TickSample<AgentLinkStats>>,
     /// The newest per-vehicle link counts (runs with `[comm]`).
     pub(super) links: Vec<AgentLinkStats>,
+    /// Per vehicle: when the world last applied one of its commands, ns.
+    pub(super) last_command_ns: Vec<Option<u64>>,
+    /// Per vehicle whose agent was restarted and has not commanded it since: the index of
+    /// the restart and the time of its last command before the death.
+    pub(super) rejoining: Vec<Option<(usize, u64)>>,
+    /// Restarts whose new process commanded its vehicle: the index of the restart and
+    /// the simulated time the vehicle went without a command, ns.
+    pub(super) rejoined: Vec<(usize, u64)>,
 }
 
 impl Observed {
@@ -92,6 +100,9 @@ impl Observed {
             held_applied: None,
             held_links: None,
             links: Vec::new(),
+            last_command_ns: vec![None; count],
+            rejoining: vec![None; count],
+            rejoined: Vec::new(),
         }
     }
 }
@@ -218,7 +229,23 @@ fn record_applied(
         tick,
     )? {
         for applied in sample.payload() {
-            recorder.command(applied.applied_time_ns, &applied.command)?;
+            let time = applied.applied_time_ns;
+            recorder.command(time, &applied.command)?;
+            let id = applied.command.id as usize;
+            if let Some(last) = observed.last_command_ns.get_mut(id) {
+                *last = Some(time);
+            }
+            if let Some(Some((restart, since))) = observed.rejoining.get(id).copied()
+                && time > since
+            {
+                observed.rejoining[id] = None;
+                observed.rejoined.push((restart, time - since));
+                let message = format!(
+                    "agent-{id} rejoined: its vehicle went {:.3} s without a command",
+                    (time - since) as f64 * 1e-9
+                );
+                recorder.event(time, Level::Info, "supervisor", &message)?;
+            }
         }
     }
     Ok(())

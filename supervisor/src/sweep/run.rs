@@ -74,6 +74,7 @@ pub fn processes(jobs: &[Job], out: &Path) -> Result<Vec<Summary>, SweepError> {
         deadline: DEFAULT_DEADLINE,
         manual_agents: Vec::new(),
         rt_priority: None,
+        restart_agents: 0,
     };
     let mut summaries = Vec::with_capacity(jobs.len());
     for (k, job) in jobs.iter().enumerate() {

@@ -129,6 +129,95 @@ fn c1_goal_across_processes_equals_in_process_and_its_log_is_complete() {
     no_process_left(dir.path());
 }
 
+/// Kills agent 3 and waits for `--restart-agents` to start it again; returns the new pid.
+fn kill_and_await_restart(out: &Path, pid: u32) -> u32 {
+    kill(Pid::from_raw(pid as i32), Signal::SIGKILL).unwrap();
+    eventually(Duration::from_secs(30), || {
+        agent_pid(out, 3).is_some_and(|p| p != pid)
+    })
+    .then(|| agent_pid(out, 3).unwrap())
+    .expect("agent 3 is started again")
+}
+
+/// `--restart-agents`: a killed agent is started again and its vehicle flies on to the
+/// formation; the restart, the way the process died and the vehicle's downtime are in
+/// the summary. A second death past the limit of one stays dead.
+#[test]
+fn a_killed_agent_is_restarted_up_to_the_limit_and_its_vehicle_flies_on() {
+    let dir = temp_dir();
+    let run = Run::start(
+        "c1-goal",
+        dir.path(),
+        &[
+            "--duration",
+            "20",
+            "--deadline",
+            "0.5",
+            "--restart-agents",
+            "1",
+        ],
+    );
+    let pid = eventually(Duration::from_secs(30), || {
+        agent_pid(dir.path(), 3).is_some()
+    })
+    .then(|| agent_pid(dir.path(), 3).unwrap())
+    .expect("agent 3 starts");
+    std::thread::sleep(Duration::from_millis(500));
+    kill_and_await_restart(dir.path(), pid);
+    let summary = run.finish(Duration::from_secs(120), &[0]);
+    let agent = &summary.agents[3];
+    assert_eq!(agent.outcome, "completed");
+    assert_eq!(agent.restarts.len(), 1, "{:?}", agent.restarts);
+    let restart = &agent.restarts[0];
+    assert_eq!(restart.exit, "killed by SIGKILL");
+    // A few ticks without a command: the deadline's tick and the new process's start.
+    let down = restart
+        .downtime_s
+        .expect("the new process commanded its vehicle");
+    assert!(down > 0.0 && down < 1.0, "{restart:?}");
+    assert!(agent.final_position_error_m < 0.05, "{agent:?}");
+    assert!(summary.crashes.is_empty() && summary.collisions == 0);
+    assert!(
+        summary
+            .agents
+            .iter()
+            .all(|a| a.id == 3 || a.restarts.is_empty())
+    );
+    no_process_left(dir.path());
+
+    let dir = temp_dir();
+    let run = Run::start(
+        "c1-goal",
+        dir.path(),
+        &[
+            "--duration",
+            "20",
+            "--deadline",
+            "0.5",
+            "--restart-agents",
+            "1",
+        ],
+    );
+    let pid = eventually(Duration::from_secs(30), || {
+        agent_pid(dir.path(), 3).is_some()
+    })
+    .then(|| agent_pid(dir.path(), 3).unwrap())
+    .expect("agent 3 starts");
+    std::thread::sleep(Duration::from_millis(500));
+    let second = kill_and_await_restart(dir.path(), pid);
+    std::thread::sleep(Duration::from_millis(300));
+    kill(Pid::from_raw(second as i32), Signal::SIGKILL).unwrap();
+    let summary = run.finish(Duration::from_secs(120), &[1, 2]);
+    let agent = &summary.agents[3];
+    assert_eq!(agent.restarts.len(), 1, "{:?}", agent.restarts);
+    assert!(
+        agent.outcome.ends_with("killed by SIGKILL"),
+        "{}",
+        agent.outcome
+    );
+    no_process_left(dir.path());
+}
+
 /// A dead agent's vehicle has its motors cut at the deadline and falls: killed in the
 /// climb, it hits the ground hard, a crash by the world's rule, so the run is a safety
 /// violation (2) rather than only an error (1).

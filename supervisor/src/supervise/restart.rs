@@ -1,0 +1,97 @@
+//! `swarm run --restart-agents N`: an agent process that dies before the end of the run is
+//! started again, up to N times per agent. The new process subscribes to the frames and
+//! answers the next one it reads, so its vehicle goes without a command for a few ticks
+//! (in lockstep the world waits its deadline for the dead process first, which cuts the
+//! motors for a tick, as for any lost agent); each restart, the dead process's exit and
+//! that downtime end up in the summary.
+
+use std::path::Path;
+use std::process::ExitStatus;
+
+use swarm_schemas::services::RunId;
+use swarm_schemas::summary::Restart;
+
+use super::intake::Observed;
+use super::spawn::respawn_agent;
+use super::{Options, RunError};
+use crate::launch::{Children, describe};
+use crate::recorder::{Level, Recorder};
+
+/// Starts dead agents again and keeps what became of each restart.
+pub(super) struct Restarter<'a> {
+    run: &'a RunId,
+    scenario_file: &'a Path,
+    logs: &'a Path,
+    options: &'a Options,
+    /// Every restart so far, with its vehicle, in order.
+    restarts: Vec<(u32, Restart)>,
+}
+
+impl<'a> Restarter<'a> {
+    pub(super) fn new(
+        run: &'a RunId,
+        scenario_file: &'a Path,
+        logs: &'a Path,
+        options: &'a Options,
+    ) -> Self {
+        Restarter {
+            run,
+            scenario_file,
+            logs,
+            options,
+            restarts: Vec::new(),
+        }
+    }
+
+    /// Starts agent `id`, whose process ended with `status`, again if it has restarts
+    /// left; returns whether it did.
+    pub(super) fn restart(
+        &mut self,
+        children: &mut Children,
+        recorder: &mut Recorder,
+        observed: &mut Observed,
+        id: u32,
+        status: &ExitStatus,
+    ) -> Result<bool, RunError> {
+        let limit = self.options.restart_agents;
+        let done = self.restarts.iter().filter(|(v, _)| *v == id).count();
+        if done >= limit as usize {
+            return Ok(false);
+        }
+        respawn_agent(
+            children,
+            self.run,
+            id,
+            self.scenario_file,
+            self.logs,
+            self.options,
+        )?;
+        let time = observed.last_header.sim_time_ns;
+        let vehicle = id as usize;
+        let since = observed.last_command_ns[vehicle].unwrap_or(time);
+        observed.rejoining[vehicle] = Some((self.restarts.len(), since));
+        self.restarts.push((
+            id,
+            Restart {
+                exit: describe(status),
+                at_s: time as f64 * 1e-9,
+                downtime_s: None,
+            },
+        ));
+        let message = format!("agent-{id} restarted ({} of {limit})", done + 1);
+        recorder.event(time, Level::Warning, "supervisor", &message)?;
+        Ok(true)
+    }
+
+    /// Each vehicle's restarts, in order, with the downtime of those that rejoined.
+    pub(super) fn finish(mut self, observed: &Observed, vehicles: usize) -> Vec<Vec<Restart>> {
+        for &(index, downtime_ns) in &observed.rejoined {
+            self.restarts[index].1.downtime_s = Some(downtime_ns as f64 * 1e-9);
+        }
+        let mut per_vehicle = vec![Vec::new(); vehicles];
+        for (id, restart) in self.restarts {
+            per_vehicle[id as usize].push(restart);
+        }
+        per_vehicle
+    }
+}
