@@ -60,6 +60,7 @@ pub fn run(base: &Scenario, sizes: &[usize], ticks: u64, out: &Path) -> anyhow::
             manual_agents: Vec::new(),
             rt_priority: None,
             record: RecordOptions::default(),
+            restart_agents: 0,
         };
         let dir = out.join(&scenario.name);
         std::fs::create_dir_all(&dir)?;

@@ -76,6 +76,7 @@ mod foxglove;
 mod inspect;
 mod metadata;
 pub mod proto;
+mod read;
 mod recover;
 mod topic;
 mod writer;
@@ -85,6 +86,10 @@ pub use event::{EventKind, Level};
 pub use foxglove::{ENU_FRAME, VerticalCylinder, WORLD_FRAME};
 pub use inspect::{FrameTicks, Inspection, SummaryCounts, TopicInspection, inspect};
 pub use metadata::{RUN_METADATA, RunMetadata};
+pub use read::{
+    ReadError, RecordedComm, RecordedEvent, RecordedFrame, RecordedLinkCounts, RecordedRun,
+    RecordedSafety, RecordedTruth, Recording, Timed,
+};
 pub use recover::{
     DamagedEnd, RecoverError, Recovered, Recovery, backup_path, is_finished, recover,
 };

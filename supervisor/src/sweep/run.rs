@@ -76,6 +76,7 @@ pub fn processes(jobs: &[Job], out: &Path) -> Result<Vec<Summary>, SweepError> {
         manual_agents: Vec::new(),
         rt_priority: None,
         record: RecordOptions::default(),
+        restart_agents: 0,
     };
     let mut summaries = Vec::with_capacity(jobs.len());
     for (k, job) in jobs.iter().enumerate() {
