@@ -66,8 +66,9 @@
 //! `topic` lists the channels ([`Topic`], [`TopicSet`]); `proto` and `foxglove` define
 //! what each carries, `descriptor` the schema of swarm's; `metadata` writes the
 //! `swarm.run` record ([`RunMetadata`]); `event` has the [`Level`] and [`EventKind`] of an
-//! event; `writer` the [`Recorder`] itself; `error` its [`RecordError`]; `inspect` reads a
-//! file back; `recover` rebuilds one whose writer was killed.
+//! event; `writer` the [`Recorder`] itself; `error` its [`RecordError`]; `inspect` checks
+//! a file; `read` loads its content as swarm's types ([`Recording`]); `recover` rebuilds
+//! one whose writer was killed.
 
 mod descriptor;
 mod error;
