@@ -224,8 +224,9 @@ fn a_killed_agent_is_restarted_up_to_the_limit_and_its_vehicle_flies_on() {
 }
 
 /// A dead agent's vehicle has its motors cut at the deadline and falls: killed in the
-/// climb, it hits the ground hard, a crash by the world's rule, so the run is a safety
-/// violation (2) rather than only an error (1).
+/// climb, it hits the ground hard or, tilted as it climbs, tips past 90° first; a crash
+/// by the world's rule either way, so the run is a safety violation (2) rather than only
+/// an error (1).
 #[test]
 fn a_killed_agent_is_reported_its_vehicle_crashes_and_the_others_fly_on() {
     let dir = temp_dir();
@@ -239,8 +240,10 @@ fn a_killed_agent_is_reported_its_vehicle_crashes_and_the_others_fly_on() {
     })
     .then(|| agent_pid(dir.path(), 3).unwrap())
     .expect("agent 3 starts");
-    // Let the swarm climb (the log grows by about 2 MB per simulated second; 1 s in,
-    // the vehicles are over a metre up and rising), then kill the agent without warning.
+    // Let the swarm climb (the log grows by about 2 MB per simulated second, in steps of
+    // a chunk, about 0.3 s of flight), then kill the agent without warning. Which crash
+    // follows depends on the tick it dies at: of 16 kills at 0.6 to 3 MB, 14 vehicles
+    // hit the ground and 2 tipped past 90° on the way down.
     assert!(eventually(Duration::from_secs(30), || dir
         .path()
         .join("run.mcap")
@@ -249,18 +252,22 @@ fn a_killed_agent_is_reported_its_vehicle_crashes_and_the_others_fly_on() {
     kill(Pid::from_raw(pid as i32), Signal::SIGKILL).unwrap();
     let summary = run.finish(Duration::from_secs(120), &[2]);
     let outcome = &summary.agents[3].outcome;
-    assert!(
-        outcome.starts_with("crashed at ") && outcome.contains(": hit the ground at "),
-        "{outcome}"
-    );
+    assert!(outcome.starts_with("crashed at "), "{outcome}");
     assert!(outcome.ends_with("; killed by SIGKILL"), "{outcome}");
     assert_eq!(summary.crashes.len(), 1, "{:?}", summary.crashes);
     let crash = &summary.crashes[0];
-    assert_eq!((crash.vehicle, crash.cause.as_str()), (3, "ground_impact"));
-    assert!(
-        crash.speed_m_s > 1.0 && crash.position_m[2] == 0.0,
-        "{crash:?}"
-    );
+    assert_eq!(crash.vehicle, 3);
+    match crash.cause.as_str() {
+        "ground_impact" => {
+            assert!(outcome.contains(": hit the ground at "), "{outcome}");
+            assert!(
+                crash.speed_m_s > 1.0 && crash.position_m[2] == 0.0,
+                "{crash:?}"
+            );
+        }
+        "tipped" => assert!(outcome.contains(": tipped past 90°"), "{outcome}"),
+        other => panic!("vehicle 3 crashed by {other}: {crash:?}"),
+    }
     assert!(
         summary
             .agents
