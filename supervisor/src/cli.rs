@@ -93,6 +93,21 @@ pub enum Command {
     /// running it twice changes nothing. Exit code 0: FILE was rebuilt or is complete;
     /// 1: error.
     Recover(RecoverArgs),
+    /// List the live runs, or the iceoryx2 services of one live run (name, pattern,
+    /// payload type and QoS, attached nodes), and point the iceoryx2 tools at it.
+    ///
+    /// Each run has an iceoryx2 configuration of its own, so `iox2 service list` started
+    /// anywhere shows nothing of it. For RUN this writes the run's configuration as
+    /// config/iceoryx2.toml in the run's directory, where iceoryx2 looks first, and prints
+    /// the `cd DIR && iox2 service list` that shows the run (`iox2 node list`,
+    /// `iox2 service details NAME` likewise). The run id is printed by `swarm run`'s
+    /// progress line's run, by `--manual-agent`, and here without RUN. Reads only; exit
+    /// code 0, or 1 for an unknown run.
+    Services {
+        /// The run id; without it, every live run of this user.
+        #[arg(value_name = "RUN")]
+        run: Option<String>,
+    },
     /// Remove what killed runs left on this machine: iceoryx2 files in /dev/shm and
     /// directories in the temp dir.
     ///
@@ -325,6 +340,10 @@ pub fn execute(cli: Cli) -> anyhow::Result<i32> {
         }
         Command::Sweep(args) => sweep(args),
         Command::Recover(args) => recover(&args),
+        Command::Services { run } => {
+            crate::live_services::show(run.as_deref(), &mut std::io::stdout())?;
+            Ok(exit_codes::OK)
+        }
         Command::Clean { dry_run } => {
             let cleaned = clean::clean(dry_run, Report::Everything, &mut std::io::stdout())?;
             Ok(if cleaned.failed == 0 {

@@ -7,6 +7,7 @@ pub mod cli;
 pub mod exit_codes;
 pub mod in_process;
 pub mod launch;
+pub mod live_services;
 pub mod overrides;
 pub mod progress;
 pub mod proximity;

@@ -85,15 +85,22 @@ pub fn tracking_error(
 pub fn summarise(record: RunRecord<'_>) -> Summary {
     let scenario = record.scenario;
     let time_s = record.last_header.sim_time_ns as f64 * 1e-9;
-    let errors: Vec<(f64, f64)> = record
-        .last_frame
+    // A run that ended before its first frame (interrupted or failed in start-up) still
+    // accounts for every vehicle: each is where it started.
+    let starts: Vec<VehicleState>;
+    let last_frame = if record.last_frame.is_empty() {
+        starts = swarm_world::World::new(scenario).frame().collect();
+        &starts
+    } else {
+        record.last_frame
+    };
+    let errors: Vec<(f64, f64)> = last_frame
         .iter()
-        .map(|s| tracking_error(scenario, time_s, record.last_frame, s))
+        .map(|s| tracking_error(scenario, time_s, last_frame, s))
         .collect();
     let closest = record.safety.closest();
     let states = scenario.comm.as_ref().is_some_and(|c| c.models_states());
-    let agents = record
-        .last_frame
+    let agents = last_frame
         .iter()
         .zip(&errors)
         .zip(record.outcomes)
@@ -277,5 +284,41 @@ fn channel(l: &LinkStats) -> ChannelStats {
         rate_limited: l.rate_limited,
         blackout: l.blackout,
         age_ns: percentiles(&l.age),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A run stopped before its first frame still accounts for every vehicle, at its
+    /// start, and does not pass for a completed one.
+    #[test]
+    fn a_run_without_a_frame_lists_every_vehicle_where_it_started() {
+        let text = include_str!("../../scenarios/c1-goal.toml");
+        let scenario = Scenario::parse(text, "c1-goal.toml").unwrap();
+        let summary = summarise(RunRecord {
+            scenario: &scenario,
+            clock: "lockstep",
+            last_header: FrameHeader::default(),
+            last_frame: &[],
+            safety: &SafetyMonitor::for_scenario(&scenario),
+            frames_recorded: 0,
+            frames_lost: 0,
+            commands_rejected: 0,
+            comm: None,
+            world_stats: None,
+            links: &[],
+            crashes: &[],
+            non_finite: &[],
+            outcomes: vec!["interrupted".to_owned(); scenario.fleet.count],
+            wall_time_s: 0.1,
+        });
+        assert_eq!(summary.agents.len(), scenario.fleet.count);
+        for (agent, start) in summary.agents.iter().zip(scenario.start_positions()) {
+            assert_eq!(agent.outcome, "interrupted");
+            assert_eq!(agent.final_state.position, start);
+        }
+        assert_eq!(crate::cli::exit_code(&summary), crate::exit_codes::ERROR);
     }
 }

@@ -81,6 +81,7 @@ mod catalogue;
 mod cleanup;
 mod error;
 mod leftovers;
+mod listing;
 mod node;
 mod owner;
 mod ports;
@@ -94,6 +95,7 @@ pub use catalogue::{
 pub use cleanup::{CleanupError, RunCleanup, remove_run_resources, shared_memory_files};
 pub use error::{Cause, ServiceError};
 pub use leftovers::{LeftoverRun, Leftovers, OWNERLESS_GRACE, RunState, find_leftovers};
+pub use listing::{ListedService, ListingError, list_services, write_iox2_config};
 pub use node::{Ipc, config, create_node};
 pub use owner::{RunOwner, claim_run};
 pub use ports::{

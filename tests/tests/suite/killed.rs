@@ -25,9 +25,9 @@ struct Killed {
 
 /// Starts `run`, lets it record for `record` once its processes are up, then SIGKILLs the
 /// supervisor and waits for the children to go.
-fn kill_mid_run(run: Run, out: &Path, record: Duration) -> Killed {
+fn kill_mid_run(mut run: Run, out: &Path, record: Duration) -> Killed {
     let started = Instant::now();
-    let Run { mut child, .. } = run;
+    let child = &mut run.child;
     assert!(
         eventually(Duration::from_secs(30), || run_id_of(out).is_some()),
         "the run starts"

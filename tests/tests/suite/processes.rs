@@ -10,7 +10,7 @@ use nix::unistd::Pid;
 use swarm_schemas::summary::Summary;
 use swarm_supervisor::recorder::{self, Topic};
 use swarm_tests::{
-    agent_pid, eventually, files_left_by, processes_mentioning, read_summary, scenario,
+    agent_pid, eventually, files_left_by, processes_mentioning, read_summary, run_id_of, scenario,
     scenario_path, swarm, temp_dir,
 };
 
@@ -54,14 +54,33 @@ impl Run {
             }
             std::thread::sleep(Duration::from_millis(20));
         }
-        let output = self.child.wait_with_output().unwrap();
-        let code = output.status.code();
+        let status = self.child.wait().unwrap();
+        let mut stderr = String::new();
+        if let Some(mut pipe) = self.child.stderr.take() {
+            let _ = std::io::Read::read_to_string(&mut pipe, &mut stderr);
+        }
+        let code = status.code();
         assert!(
             code.is_some_and(|code| codes.contains(&code)),
-            "exit {code:?}, expected one of {codes:?}: {}",
-            String::from_utf8_lossy(&output.stderr)
+            "exit {code:?}, expected one of {codes:?}: {stderr}"
         );
         read_summary(&self.out)
+    }
+}
+
+/// A test that fails before `finish` still stops its run, as Ctrl-C would, so that no
+/// supervisor outlives it.
+impl Drop for Run {
+    fn drop(&mut self) {
+        if self.child.try_wait().is_ok_and(|s| s.is_none()) {
+            let _ = kill(Pid::from_raw(self.child.id() as i32), Signal::SIGINT);
+            let given_up = Instant::now() + Duration::from_secs(10);
+            while self.child.try_wait().is_ok_and(|s| s.is_none()) && Instant::now() < given_up {
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
     }
 }
 
@@ -406,11 +425,12 @@ fn rt_priority_puts_world_and_agents_under_sched_fifo() {
         "--rt-priority",
         "5",
     ];
-    let run = Run::start_file(&file, &out, &args);
+    let mut run = Run::start_file(&file, &out, &args);
     if swarm_supervisor::rt_priority::check(5).is_err() {
-        let output = run.child.wait_with_output().unwrap();
-        let stderr = String::from_utf8_lossy(&output.stderr);
-        assert_eq!(output.status.code(), Some(1), "{stderr}");
+        let status = run.child.wait().unwrap();
+        let mut stderr = String::new();
+        std::io::Read::read_to_string(&mut run.child.stderr.take().unwrap(), &mut stderr).unwrap();
+        assert_eq!(status.code(), Some(1), "{stderr}");
         assert!(stderr.contains("CAP_SYS_NICE"), "{stderr}");
         return;
     }
@@ -577,5 +597,70 @@ fn a_killed_world_still_leaves_a_summary_that_names_the_failure() {
     assert!(summary.agents.iter().all(|a| a.outcome != "completed"));
     let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
     assert!(mcap.frames.consecutive);
+    no_process_left(dir.path());
+}
+
+/// `swarm services` lists a live run, its services with their payload types and the
+/// nodes on them, and writes the configuration that points `iox2` at the run.
+#[test]
+fn services_lists_a_live_runs_services_and_points_iox2_at_it() {
+    let dir = temp_dir();
+    let run = Run::start("c1-goal", dir.path(), &["--duration", "600"]);
+    let id = eventually(Duration::from_secs(30), || {
+        run_id_of(dir.path()).is_some() && agent_pid(dir.path(), 11).is_some()
+    })
+    .then(|| run_id_of(dir.path()).unwrap())
+    .expect("the run starts");
+    let services = |args: &[&str]| swarm().arg("services").args(args).output().unwrap();
+
+    let live = services(&[]);
+    assert!(live.status.success());
+    assert!(
+        String::from_utf8_lossy(&live.stdout)
+            .lines()
+            .any(|l| l == id.as_str())
+    );
+
+    // Every node is up once the world has frame 0 out; until then some may be missing.
+    let mut text = String::new();
+    eventually(Duration::from_secs(30), || {
+        let listed = services(&[id.as_str()]);
+        assert!(listed.status.success());
+        text = String::from_utf8_lossy(&listed.stdout).into_owned();
+        text.contains("nodes (14)")
+    });
+    assert!(text.contains(&format!("run {id}: 14 services")), "{text}");
+    assert!(
+        text.contains(&format!(
+            "swarm/{id}/frame [publish-subscribe] swarm.v1.VehicleState (112 B) + swarm.v1.FrameHeader header"
+        )),
+        "{text}"
+    );
+    assert!(
+        text.contains("nodes (14): agent-0, agent-1, agent-2"),
+        "{text}"
+    );
+    assert!(text.contains("supervisor, world"), "{text}");
+    let config = id.root_dir().join("config/iceoryx2.toml");
+    let written = std::fs::read_to_string(&config).unwrap();
+    assert!(written.contains(&id.files().file_prefix()), "{written}");
+    assert!(text.contains(&format!(
+        "cd {} && iox2 service list",
+        id.root_dir().display()
+    )));
+
+    let unknown = services(&["no-such-run"]);
+    assert_eq!(unknown.status.code(), Some(1));
+    let why = String::from_utf8_lossy(&unknown.stderr);
+    assert!(
+        why.contains("no live run no-such-run") && why.contains(id.as_str()),
+        "{why}"
+    );
+
+    // Interrupted in flight (the recording has frames) or not, a stopped run exits 1.
+    kill(Pid::from_raw(run.child.id() as i32), Signal::SIGINT).unwrap();
+    let summary = run.finish(Duration::from_secs(60), &[1]);
+    assert_eq!(summary.agents.len(), 12, "{summary:?}");
+    assert!(summary.agents.iter().all(|a| a.outcome == "interrupted"));
     no_process_left(dir.path());
 }

@@ -1,0 +1,85 @@
+//! `swarm services [RUN]`: what a live run has on iceoryx2, and how to point the iceoryx2
+//! tools at it.
+//!
+//! Every run has an iceoryx2 configuration of its own (a root directory and a file prefix,
+//! so runs never meet), which the iceoryx2 tools do not know: `iox2 service list` run
+//! anywhere shows nothing of a run. This lists a run's services
+//! ([`services::list_services`]: it creates and sends nothing, so it looks at a run without
+//! disturbing it) and writes the run's configuration where `iox2` finds it
+//! ([`services::write_iox2_config`]).
+
+use std::io::Write;
+
+use swarm_schemas::services::{self, Leftovers, RunId, RunState};
+
+/// Why a run's services could not be shown.
+#[derive(Debug, thiserror::Error)]
+pub enum ServicesError {
+    #[error("no live run {run} on this machine{}", live_runs(.live))]
+    NoSuchRun { run: String, live: Vec<String> },
+}
+
+fn live_runs(live: &[String]) -> String {
+    if live.is_empty() {
+        " (none is running)".to_owned()
+    } else {
+        format!(" (live runs: {})", live.join(", "))
+    }
+}
+
+/// The runs of this user whose supervisor is alive, by run id.
+pub fn live() -> Vec<String> {
+    let Leftovers { runs, .. } = services::find_leftovers();
+    runs.iter()
+        .filter(|r| r.state == RunState::Live)
+        .map(|r| r.name())
+        .collect()
+}
+
+/// `swarm services [RUN]`: without a run, the live runs; with one, its services and the
+/// way to point `iox2` at it.
+pub fn show(run: Option<&str>, out: &mut dyn Write) -> anyhow::Result<()> {
+    let live = live();
+    let Some(run) = run else {
+        if live.is_empty() {
+            writeln!(out, "no run is live on this machine")?;
+        }
+        for run in &live {
+            writeln!(out, "{run}")?;
+        }
+        return Ok(());
+    };
+    if !live.iter().any(|r| r == run) {
+        return Err(ServicesError::NoSuchRun {
+            run: run.to_owned(),
+            live,
+        }
+        .into());
+    }
+    let id = RunId::new(run).map_err(|e| anyhow::anyhow!("run id {run}: {e}"))?;
+    let listed = services::list_services(&id)?;
+    writeln!(out, "run {run}: {} services", listed.len())?;
+    for s in &listed {
+        writeln!(out, "  {} [{}] {}", s.name, s.pattern, s.qos)?;
+    }
+    let mut nodes: Vec<&str> = listed
+        .iter()
+        .flat_map(|s| s.nodes.iter().map(String::as_str))
+        .collect();
+    // agent-2 before agent-10.
+    nodes.sort_by_key(|n| {
+        let prefix = n.trim_end_matches(|c: char| c.is_ascii_digit());
+        (prefix, n[prefix.len()..].parse::<u64>().ok())
+    });
+    nodes.dedup();
+    writeln!(out, "  nodes ({}): {}", nodes.len(), nodes.join(", "))?;
+    let root = services::write_iox2_config(&id)?;
+    writeln!(
+        out,
+        "\nThe run's iceoryx2 configuration is in {}/config/iceoryx2.toml; the iceoryx2 \
+         tools read it from the directory they start in, e.g.\n  cd {} && iox2 service list",
+        root.display(),
+        root.display()
+    )?;
+    Ok(())
+}
