@@ -8,6 +8,7 @@ pub mod exit_codes;
 pub mod in_process;
 pub mod launch;
 pub mod overrides;
+pub mod plotting;
 pub mod progress;
 pub mod proximity;
 pub mod recorder;

@@ -24,9 +24,9 @@ use std::time::Instant;
 use swarm_schemas::scenario::ScenarioError;
 
 use crate::overrides::{LinkChannel, Overrides};
+use crate::plotting::PlotError;
 use crate::supervise;
 use grid::{Grid, Point, Shard};
-use plot::PlotError;
 use record::{Plan, Record, Runner};
 use results::Row;
 

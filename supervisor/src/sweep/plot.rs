@@ -1,11 +1,10 @@
 //! The heat maps of a sweep, as PNG: the worst closest approach and the mean final
 //! position error over latency × loss, each over the seeds and jitters of its cell, with
-//! a colour scale and the limit they are judged by. plotters draws into a buffer that
-//! `png` encodes; text is set in the bundled DejaVu Sans, so no system font is needed.
+//! a colour scale and the limit they are judged by (drawn and written with
+//! [`crate::plotting`]).
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};
-use std::sync::Once;
 
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
 use plotters::prelude::*;
@@ -16,6 +15,7 @@ use super::grid::{Axis, Grid, Point, in_ms};
 use super::record::Plan;
 use super::results::Row;
 use crate::overrides::LinkChannel;
+use crate::plotting::{FONT, PlotError, draw_png, message};
 
 /// Files the heat maps are written to, in a sweep's directory.
 pub const MIN_DISTANCE_PNG: &str = "min_distance.png";
@@ -24,22 +24,6 @@ pub const FINAL_ERROR_PNG: &str = "final_error.png";
 const WIDTH: u32 = 1000;
 const HEIGHT: u32 = 640;
 const SCALE_WIDTH: u32 = 190;
-const FONT: &str = "sans-serif";
-
-/// A heat map could not be written.
-#[derive(Debug, thiserror::Error)]
-pub enum PlotError {
-    /// plotters failed to draw.
-    #[error("cannot draw {}: {message}", path.display())]
-    Draw { path: PathBuf, message: String },
-    /// The image could not be encoded or written.
-    #[error("cannot write {}", path.display())]
-    Write {
-        path: PathBuf,
-        #[source]
-        source: png::EncodingError,
-    },
-}
 
 /// Draws both heat maps of `runs` (a complete grid) into `dir`; the paths written.
 pub fn heat_maps(
@@ -75,13 +59,8 @@ pub fn heat_maps(
     let mut written = Vec::new();
     for (map, name) in [(distance, MIN_DISTANCE_PNG), (error, FINAL_ERROR_PNG)] {
         let path = dir.join(name);
-        let pixels = map.draw(grid, &stats).map_err(|message| PlotError::Draw {
-            path: path.clone(),
-            message,
-        })?;
-        write_png(&path, &pixels).map_err(|source| PlotError::Write {
-            path: path.clone(),
-            source,
+        draw_png(&path, (WIDTH, HEIGHT), |pixels| {
+            map.draw(pixels, grid, &stats)
         })?;
         written.push(path);
     }
@@ -101,10 +80,13 @@ struct HeatMap {
 }
 
 impl HeatMap {
-    /// The RGB pixels of the map of `stats[latency][loss]`.
-    fn draw(&self, grid: &Grid, stats: &[Vec<Option<Stats>>]) -> Result<Vec<u8>, String> {
-        register_font();
-        let mut pixels = vec![0; (WIDTH * HEIGHT * 3) as usize];
+    /// Draws the map of `stats[latency][loss]` into the RGB `pixels`.
+    fn draw(
+        &self,
+        pixels: &mut [u8],
+        grid: &Grid,
+        stats: &[Vec<Option<Stats>>],
+    ) -> Result<(), String> {
         // Per cell: its value, `None` where there is none or it is not finite (a run
         // diverged).
         let cells: Vec<(usize, usize, Stats, Option<f64>, bool)> = stats
@@ -123,7 +105,7 @@ impl HeatMap {
         let finite = cells.iter().filter_map(|c| c.3);
         let (low, high) = range(finite.chain([self.limit]));
         {
-            let root = BitMapBackend::with_buffer(&mut pixels, (WIDTH, HEIGHT)).into_drawing_area();
+            let root = BitMapBackend::with_buffer(pixels, (WIDTH, HEIGHT)).into_drawing_area();
             root.fill(&WHITE).map_err(message)?;
             let (area, scale_area) = root.split_horizontally(WIDTH - SCALE_WIDTH);
             let (nx, ny) = (grid.loss.level_count(), grid.latency_s.level_count());
@@ -189,7 +171,7 @@ impl HeatMap {
             self.draw_scale(&scale_area, low, high)?;
             root.present().map_err(message)?;
         }
-        Ok(pixels)
+        Ok(())
     }
 
     /// The colour scale from `low` to `high`, labelled on its right, with the limit
@@ -311,27 +293,4 @@ fn colour(value: f64, low: f64, high: f64) -> RGBColor {
 
 fn luminance(c: RGBColor) -> f64 {
     0.299 * f64::from(c.0) + 0.587 * f64::from(c.1) + 0.114 * f64::from(c.2)
-}
-
-/// Makes the bundled DejaVu Sans the `sans-serif` of every heat map.
-fn register_font() {
-    static FONT_REGISTERED: Once = Once::new();
-    FONT_REGISTERED.call_once(|| {
-        plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular())
-            .unwrap_or_else(|_| panic!("the bundled DejaVu Sans is a valid font"));
-    });
-}
-
-/// Writes RGB `pixels` of the heat maps' size as a PNG file.
-fn write_png(path: &Path, pixels: &[u8]) -> Result<(), png::EncodingError> {
-    let file = std::io::BufWriter::new(std::fs::File::create(path)?);
-    let mut encoder = png::Encoder::new(file, WIDTH, HEIGHT);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    encoder.write_header()?.write_image_data(pixels)
-}
-
-/// A plotters error as the message of [`PlotError::Draw`].
-fn message(error: impl std::fmt::Display) -> String {
-    error.to_string()
 }
