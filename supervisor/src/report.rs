@@ -4,7 +4,7 @@
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use swarm_agent::control::attitude::heading_error;
-use swarm_agent::reference::ReferenceTrajectory;
+use swarm_agent::reference::{ReferencePoint, ReferenceTrajectory};
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::Role;
 use swarm_schemas::summary::{
@@ -44,18 +44,17 @@ pub struct RunRecord<'a> {
     pub wall_time_s: f64,
 }
 
-/// Position and heading error of `state` against its reference at `time_s`. In a
-/// leader–follower scenario (thesis §4.6) a leader's reference is p_d + L_L of its group
-/// and a follower's is its leader's true position in `frame` plus L_F, with the heading
-/// ψ_d (module `reference_follower` of the agent crate).
-pub fn tracking_error(
+/// The reference of vehicle `index` at `time_s`. In a leader–follower scenario (thesis
+/// §4.6) a leader's reference is p_d + L_L of its group and a follower's is its leader's
+/// true position in `frame` plus L_F, with the heading ψ_d (module `reference_follower` of
+/// the agent crate).
+pub fn reference_at(
     scenario: &Scenario,
     time_s: f64,
     frame: &[VehicleState],
-    state: &VehicleState,
-) -> (f64, f64) {
-    let index = state.id as usize;
-    let reference = match scenario.role(index) {
+    index: usize,
+) -> ReferencePoint {
+    match scenario.role(index) {
         None => ReferenceTrajectory::for_vehicle(&scenario.reference, index, scenario.fleet.count)
             .at(time_s),
         Some((g, Role::Leader)) => {
@@ -72,7 +71,18 @@ pub fn tracking_error(
             r.position = leader + Vector3::from(l);
             r
         }
-    };
+    }
+}
+
+/// Position and heading error of `state` against its reference at `time_s`
+/// ([`reference_at`]).
+pub fn tracking_error(
+    scenario: &Scenario,
+    time_s: f64,
+    frame: &[VehicleState],
+    state: &VehicleState,
+) -> (f64, f64) {
+    let reference = reference_at(scenario, time_s, frame, state.id as usize);
     let [w, x, y, z] = state.attitude;
     let attitude = UnitQuaternion::new_normalize(Quaternion::new(w, x, y, z));
     (
