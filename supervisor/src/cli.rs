@@ -20,6 +20,7 @@ use swarm_world::node::{DEFAULT_DEADLINE, WorldOptions, run_world};
 use crate::bench;
 use crate::clean::{self, Report};
 use crate::exit_codes;
+use crate::figures;
 use crate::in_process;
 use crate::overrides::{LinkChannel, Overrides, positive};
 use crate::progress::Bar;
@@ -32,6 +33,9 @@ use crate::sweep::{self, grid, record::Runner};
 /// A scenario file (TOML, see scenarios/) describes the vehicles, the reference, the
 /// controller and its gains, the safety and sensing radii and the timing. Units are SI,
 /// the earth frame is NED (z down: an altitude of 10 m is z = -10).
+///
+/// `swarm run scenarios/c1-goal.toml` flies one and writes out/c1-goal/; `swarm report
+/// out/c1-goal` then draws its figures into out/c1-goal/report/ (open index.html).
 #[derive(Debug, Parser)]
 #[command(name = "swarm", version)]
 pub struct Cli {
@@ -78,6 +82,22 @@ pub enum Command {
     /// 1: error.
     #[command(after_help = SHARDS_HELP)]
     Sweep(SweepArgs),
+    /// Draw the figures of a recorded run, and a page that shows them with its summary.
+    ///
+    /// Reads RUN.mcap, or DIR/run.mcap, and writes into report/ beside it (or --out DIR)
+    /// PNG figures: trajectories_top.png (north/east) and trajectories_3d.png (altitude
+    /// up), with starts and goals (or the reference paths, where they move);
+    /// position_error.png and heading_error.png per vehicle over time; min_distance.png,
+    /// the closest pair against the safety radius; for controllers that estimate them,
+    /// velocity_estimate.png, velocity_disturbance.png, angular_disturbance.png (against
+    /// the truth) and adaptive_parameters.png (1/m, 1/J); with a `[comm]` table,
+    /// comm_ages.png (age and share dropped per vehicle and channel). index.html shows
+    /// them all with the outcome from summary.json beside the recording, when there is
+    /// one.
+    ///
+    /// An unfinished recording (its run was killed) is refused: `swarm recover` it first.
+    /// Exit code 0: the report is written; 1: error.
+    Report(ReportArgs),
     /// Make the recording of a killed run readable: rebuild a complete MCAP file from the
     /// intact chunks of FILE.
     ///
@@ -264,6 +284,16 @@ pub enum SweepCommand {
 }
 
 #[derive(Debug, clap::Args)]
+pub struct ReportArgs {
+    /// The recording, e.g. out/c1-goal/run.mcap, or the run's directory, e.g. out/c1-goal.
+    #[arg(value_name = "RUN.mcap|DIR")]
+    pub input: PathBuf,
+    /// Write the report here instead of report/ beside the recording.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+#[derive(Debug, clap::Args)]
 pub struct RecoverArgs {
     /// The recording, e.g. out/c1-goal/run.mcap.
     #[arg(value_name = "FILE")]
@@ -315,6 +345,7 @@ pub fn execute(cli: Cli) -> anyhow::Result<i32> {
             Ok(exit_codes::OK)
         }
         Command::Sweep(args) => sweep(args),
+        Command::Report(args) => report(&args),
         Command::Recover(args) => recover(&args),
         Command::Clean { dry_run } => {
             let cleaned = clean::clean(dry_run, Report::Everything, &mut std::io::stdout())?;
@@ -478,6 +509,33 @@ fn sweep(args: SweepArgs) -> anyhow::Result<i32> {
         return Err(e.into());
     }
     Ok(exit_codes::OK)
+}
+
+fn report(args: &ReportArgs) -> anyhow::Result<i32> {
+    let started = std::time::Instant::now();
+    let report = figures::write(&args.input, args.out.as_deref())?;
+    for warning in &report.warnings {
+        eprintln!("warning: {warning}");
+    }
+    let print = || -> std::io::Result<()> {
+        let mut out = std::io::stdout().lock();
+        writeln!(
+            out,
+            "{}: {} figures and index.html in {:.2} s",
+            report.dir.display(),
+            report.figures.len(),
+            started.elapsed().as_secs_f64()
+        )?;
+        for f in &report.figures {
+            writeln!(out, "  {}  {}", f.file, f.title)?;
+        }
+        writeln!(out, "open {}", report.index.display())
+    };
+    // A reader that went away (`swarm report … | head`) is no error: the report is written.
+    match print() {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(exit_codes::OK),
+    }
 }
 
 fn recover(args: &RecoverArgs) -> anyhow::Result<i32> {
@@ -763,6 +821,8 @@ mod tests {
             "swarm sweep merge a b --out c",
             "swarm recover out/run.mcap",
             "swarm recover out/run.mcap --out fixed.mcap",
+            "swarm report out/c1-goal",
+            "swarm report out/c1-goal/run.mcap --out figures",
             "swarm clean",
             "swarm clean --dry-run",
         ];
@@ -789,6 +849,9 @@ mod tests {
             "swarm sweep merge",
             "swarm sweep merge a --latency 5ms",
             "swarm recover",
+            "swarm report",
+            "swarm report a b",
+            "swarm report out --out",
             "swarm clean out/run.mcap",
         ];
         for line in valid {

@@ -5,6 +5,7 @@ pub mod bench;
 pub mod clean;
 pub mod cli;
 pub mod exit_codes;
+pub mod figures;
 pub mod in_process;
 pub mod launch;
 pub mod overrides;
