@@ -183,10 +183,15 @@ fn read_summary(path: &Path, recording: &Recording, warnings: &mut Vec<String>) 
 /// Draws every figure the run has data for into `dir`, in the page's order.
 fn draw_all(run: &Run, summary: Option<&Summary>, dir: &Path) -> Result<Vec<Figure>, ReportError> {
     let mut figures = Vec::new();
-    let paths = trajectories::Paths::new(run);
+    let paths = trajectories::Paths::new(run, summary);
     let goal = paths.goal_meaning();
+    let crashes = if summary.is_some_and(|s| !s.crashes.is_empty()) {
+        " Red triangles: where vehicles crashed."
+    } else {
+        ""
+    };
     let marks = format!(
-        "Circles mark the starts, crosses each vehicle's {goal}{}.",
+        "Circles mark the starts, crosses each vehicle's {goal}{}.{crashes}",
         if paths.goal_meaning() == "goal" {
             " (the formation's point plus the vehicle's offset)"
         } else {

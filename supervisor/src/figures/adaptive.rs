@@ -85,7 +85,7 @@ pub fn figure(run: &Run) -> Option<TimeFigure> {
         Entry::line("estimate (solid)", NEUTRAL, Stroke::Solid),
         Entry::line("truth (dashed)", NEUTRAL, Stroke::Dashed),
     ];
-    entries.extend(legend::vehicles(count));
+    entries.extend(legend::vehicles(&run.recording.run.scenario));
     Some(TimeFigure {
         title: format!(
             "{}: adaptive estimates of 1/m and 1/J against the truth",

@@ -55,7 +55,7 @@ pub fn figure(run: &Run) -> Option<TimeFigure> {
             run.recording.run.scenario.name
         ),
         panels,
-        legend: legend::vehicles(count),
+        legend: legend::vehicles(&run.recording.run.scenario),
         time_s: run.time_range_s(),
     })
 }

@@ -115,7 +115,7 @@ impl Estimate {
             Entry::line("estimate (solid)", NEUTRAL, Stroke::Solid),
             Entry::line("truth (dashed)", NEUTRAL, Stroke::Dashed),
         ];
-        entries.extend(legend::vehicles(count));
+        entries.extend(legend::vehicles(&run.recording.run.scenario));
         TimeFigure {
             title: format!(
                 "{}: {} against the truth",

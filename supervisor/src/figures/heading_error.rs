@@ -18,7 +18,7 @@ pub fn figure(run: &Run) -> TimeFigure {
             "heading error ψ − ψd (rad)",
             vehicle_lines(lines),
         )],
-        legend: legend::vehicles(run.vehicles()),
+        legend: legend::vehicles(&run.recording.run.scenario),
         time_s: run.time_range_s(),
     }
 }

@@ -23,6 +23,7 @@ h1 { margin-bottom: 0.2em; }
 table { border-collapse: collapse; margin: 0.8em 0; }
 th, td { text-align: left; padding: 0.25em 0.8em; border-bottom: 1px solid #ddd;
          vertical-align: top; }
+th { white-space: nowrap; }
 td.number { text-align: right; font-variant-numeric: tabular-nums; }
 figure { margin: 2em 0; }
 figure img { max-width: 100%; height: auto; border: 1px solid #ddd; }

@@ -3,6 +3,8 @@
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use swarm_schemas::Scenario;
+use swarm_schemas::scenario::Role;
 
 use crate::plotting::{FONT, message};
 
@@ -25,6 +27,8 @@ pub enum Marker {
     Goal,
     /// A filled circle: a notable point (the closest approach).
     Dot,
+    /// A filled triangle: where a vehicle crashed.
+    Crash,
 }
 
 /// What one row of the legend shows.
@@ -60,15 +64,17 @@ impl Entry {
     }
 }
 
-/// One entry per vehicle, `vehicle 0` to `vehicle N-1`, in their colours.
-pub fn vehicles(count: usize) -> Vec<Entry> {
+/// One entry per vehicle of `scenario`, `vehicle 0` to `vehicle N-1` in their colours,
+/// a group's leader named as such.
+pub fn vehicles(scenario: &Scenario) -> Vec<Entry> {
+    let count = scenario.fleet.count;
     (0..count)
         .map(|i| {
-            Entry::line(
-                format!("vehicle {i}"),
-                super::palette::vehicle(i, count),
-                Stroke::Solid,
-            )
+            let label = match scenario.role(i) {
+                Some((_, Role::Leader)) => format!("vehicle {i}, leader"),
+                _ => format!("vehicle {i}"),
+            };
+            Entry::line(label, super::palette::vehicle(i, count), Stroke::Solid)
         })
         .collect()
 }
@@ -127,6 +133,7 @@ pub fn draw_marker(
         Marker::Start => area.draw(&Circle::new(at, 6, colour.stroke_width(2))),
         Marker::Goal => area.draw(&Cross::new(at, 6, colour.stroke_width(3))),
         Marker::Dot => area.draw(&Circle::new(at, 5, colour.filled())),
+        Marker::Crash => area.draw(&TriangleMarker::new(at, 8, colour.filled())),
     }
     .map_err(message)
 }

@@ -19,7 +19,7 @@ pub fn figure(run: &Run) -> TimeFigure {
         panels: vec![
             Panel::new("position error ‖p − pd‖ (m)", vehicle_lines(lines)).starting_at_zero(),
         ],
-        legend: legend::vehicles(run.vehicles()),
+        legend: legend::vehicles(&run.recording.run.scenario),
         time_s: run.time_range_s(),
     }
 }

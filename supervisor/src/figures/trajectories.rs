@@ -3,13 +3,15 @@
 //! z up; here z is NED, so altitude h = −z). Each path starts at a circle; a cross marks
 //! the vehicle's reference at the end of the run — its goal p_0d + L_i for a fixed goal —
 //! and where the reference moves (a helix, a rotating formation, a follower's leader) the
-//! reference path is drawn dashed. Obstacles are drawn as grey discs from above.
+//! reference path is drawn dashed. Obstacles are drawn as grey discs from above, crashes
+//! (from the summary) as red triangles.
 
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
+use swarm_schemas::summary::Summary;
 
 use super::legend::{self, Entry, Marker, Stroke};
-use super::palette::vehicle;
+use super::palette::{ALARM, vehicle};
 use super::series::Run;
 use super::time_chart::segments;
 use crate::plotting::{FONT, message};
@@ -37,12 +39,16 @@ pub struct Paths {
     moving: bool,
     /// (centre north, centre east, radius), m.
     obstacles: Vec<(f64, f64, f64)>,
+    /// Where vehicles crashed (NED, m).
+    crashes: Vec<[f64; 3]>,
     count: usize,
     scenario: String,
+    /// The vehicles' rows of the legend.
+    vehicles: Vec<Entry>,
 }
 
 impl Paths {
-    pub fn new(run: &Run) -> Paths {
+    pub fn new(run: &Run, summary: Option<&Summary>) -> Paths {
         let recording = run.recording;
         let scenario = &recording.run.scenario;
         let count = run.vehicles();
@@ -86,8 +92,12 @@ impl Paths {
                 .iter()
                 .map(|c| (c.centre_m[0], c.centre_m[1], c.radius_m))
                 .collect(),
+            crashes: summary.map_or_else(Vec::new, |s| {
+                s.crashes.iter().map(|c| c.position_m).collect()
+            }),
             count,
             scenario: scenario.name.clone(),
+            vehicles: legend::vehicles(scenario),
         }
     }
 
@@ -109,7 +119,10 @@ impl Paths {
         if self.moving {
             entries.push(Entry::line("reference path", black, Stroke::Dashed));
         }
-        entries.extend(legend::vehicles(self.count));
+        if !self.crashes.is_empty() {
+            entries.push(Entry::mark("crash", ALARM, Marker::Crash));
+        }
+        entries.extend(self.vehicles.iter().cloned());
         entries
     }
 
@@ -212,6 +225,13 @@ impl Paths {
                 chart.draw_series([element]).map_err(message)?;
             }
         }
+        chart
+            .draw_series(
+                self.crashes
+                    .iter()
+                    .map(|c| TriangleMarker::new(top(c), 8, ALARM.filled())),
+            )
+            .map_err(message)?;
         legend::draw(&legend_area.margin(30, 0, 0, 0), &self.legend())?;
         root.present().map_err(message)
     }
@@ -308,6 +328,13 @@ impl Paths {
                     .map_err(message)?;
             }
         }
+        chart
+            .draw_series(
+                self.crashes
+                    .iter()
+                    .map(|c| TriangleMarker::new(shown(c), 8, ALARM.filled())),
+            )
+            .map_err(message)?;
         legend::draw(&legend_area.margin(30, 0, 0, 0), &self.legend())?;
         root.present().map_err(message)
     }
