@@ -515,7 +515,7 @@ fn report(args: &ReportArgs) -> anyhow::Result<i32> {
     let started = std::time::Instant::now();
     let report = figures::write(&args.input, args.out.as_deref())?;
     for warning in &report.warnings {
-        eprintln!("warning: {warning}");
+        eprintln!("warning: {warning}: the page shows no summary");
     }
     let print = || -> std::io::Result<()> {
         let mut out = std::io::stdout().lock();

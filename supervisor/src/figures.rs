@@ -138,6 +138,7 @@ pub fn write(input: &Path, out: Option<&Path>) -> Result<Report, ReportError> {
     let page = index_html::page(
         &recording.run,
         summary.as_ref(),
+        warnings.first().map(String::as_str),
         &file.display().to_string(),
         &summary_file.display().to_string(),
         &figures,
@@ -163,7 +164,7 @@ fn read_summary(path: &Path, recording: &Recording, warnings: &mut Vec<String>) 
         Ok(s) if s.scenario == recording.run.scenario.name => Some(s),
         Ok(s) => {
             warnings.push(format!(
-                "{} is the summary of {}, not of the recorded {}: left out",
+                "{} is the summary of {}, not of the recorded {}",
                 path.display(),
                 s.scenario,
                 recording.run.scenario.name
@@ -172,7 +173,7 @@ fn read_summary(path: &Path, recording: &Recording, warnings: &mut Vec<String>) 
         }
         Err(e) => {
             warnings.push(format!(
-                "{} does not parse as a run summary ({e}): left out",
+                "{} does not parse as a run summary ({e})",
                 path.display()
             ));
             None

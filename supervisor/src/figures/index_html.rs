@@ -31,11 +31,13 @@ figcaption { color: #444; margin-top: 0.4em; }
 nav a { margin-right: 1em; }
 ";
 
-/// The page for the run `run`, with its `summary` if one was found beside the recording
-/// (`recording` and `summary_file` name the files, as the user gave them).
+/// The page for the run `run`, with its `summary` if one was found beside the recording,
+/// else why not (`unused`, e.g. that it does not parse); `recording` and `summary_file`
+/// name the files as the user gave them.
 pub fn page(
     run: &RecordedRun,
     summary: Option<&Summary>,
+    unused: Option<&str>,
     recording: &str,
     summary_file: &str,
     figures: &[Figure],
@@ -62,12 +64,17 @@ pub fn page(
     match summary {
         Some(summary) => summary_section(&mut html, run, summary, summary_file),
         None => {
+            let why = match unused {
+                Some(why) => escape(why),
+                None => format!(
+                    "No <code>{}</code> beside the recording",
+                    escape(summary_file)
+                ),
+            };
             let _ = writeln!(
                 html,
-                "<p class=\"outcome unknown\">No <code>{}</code> beside the recording: the \
-                 outcome is not known. The figures below are drawn from the recording \
-                 alone.</p>",
-                escape(summary_file)
+                "<p class=\"outcome unknown\">{why}: the outcome is not known. The figures \
+                 below are drawn from the recording alone.</p>"
             );
         }
     }
