@@ -62,23 +62,31 @@ fn decode(path: &Path) -> Image {
     }
 }
 
-/// Whether `image` holds a drawing: lines in colour over a good part of it. Axes, grid,
-/// labels and a legend alone are grey or small; the vehicles' lines are coloured and
-/// long. Counted: pixels whose channels differ by more than 60 (saturated), and distinct
-/// colours.
+/// Width of the legend strip at the right of every figure, px.
+const LEGEND_WIDTH: u32 = 190;
+/// The red of the safety radius and of collisions, drawn even where no data is.
+const ALARM: [u8; 3] = [220, 0, 0];
+/// Coloured pixels a figure's plots hold at least: the shortest drawing, the top view
+/// of a 1 s run, has about 1 900; axes, grid and text are grey or black, and the start
+/// and goal marks of three vehicles alone make about 400.
+const MIN_COLOURED: usize = 1000;
+
+/// Whether `image` holds a drawing: more than a few colours, and lines in colour in its
+/// plots (left of the legend, the safety radius's red not counted). A pixel is in colour
+/// when its channels differ by more than 60.
 fn drawn(image: &Image) -> Result<(), String> {
-    let saturated = image
-        .rgb
-        .iter()
-        .filter(|p| p.iter().max().unwrap() - p.iter().min().unwrap() > 60)
-        .count();
     let colours: std::collections::HashSet<[u8; 3]> = image.rgb.iter().copied().collect();
-    let share = saturated as f64 / image.rgb.len() as f64;
-    if colours.len() < 8 || share < 0.002 {
+    let plots = image.width.saturating_sub(LEGEND_WIDTH) as usize;
+    let coloured = image
+        .rgb
+        .chunks(image.width as usize)
+        .flat_map(|row| &row[..plots])
+        .filter(|p| **p != ALARM && p.iter().max().unwrap() - p.iter().min().unwrap() > 60)
+        .count();
+    if colours.len() < 8 || coloured < MIN_COLOURED {
         return Err(format!(
-            "{} distinct colours, {:.3} % of the pixels in colour",
-            colours.len(),
-            share * 100.0
+            "{} distinct colours, {coloured} pixels in colour in the plots",
+            colours.len()
         ));
     }
     Ok(())
@@ -220,28 +228,36 @@ fn report_refuses_missing_and_unfinished_recordings_clearly() {
     assert!(!dir.path().join("report").join("index.html").exists());
 }
 
-/// The check that a figure holds a drawing can fail: a white image, and one of grey
-/// axes and text only, are judged blank.
+/// The check that a figure holds a drawing can fail: a white image, one of grey axes and
+/// text, one with a coloured legend but nothing in its plots, and one whose plots hold
+/// only the safety radius are judged blank; lines in colour are not.
 #[test]
 fn blank_figures_are_judged_blank() {
-    let (width, height) = (400, 300);
-    let white = Image {
+    let (width, height) = (800, 400);
+    let image = |paint: &dyn Fn(u32, u32) -> [u8; 3]| Image {
         width,
         height,
-        rgb: vec![[255; 3]; (width * height) as usize],
+        rgb: (0..width * height)
+            .map(|i| paint(i % width, i / width))
+            .collect(),
     };
-    assert!(drawn(&white).is_err());
-    let greys = Image {
-        rgb: (0..width * height).map(|i| [(i % 200) as u8; 3]).collect(),
-        ..white
+    let grey = |x: u32, y: u32| [((x * 7 + y * 3) % 200) as u8; 3];
+    assert!(drawn(&image(&|_, _| [255; 3])).is_err());
+    assert!(drawn(&image(&grey)).is_err());
+    let legend_only = |x: u32, y: u32| {
+        if x >= width - LEGEND_WIDTH && y.is_multiple_of(3) {
+            [31, 119, 180]
+        } else {
+            grey(x, y)
+        }
     };
-    assert!(drawn(&greys).is_err());
-    let mut lines = greys;
-    for pixel in lines.rgb.iter_mut().step_by(50) {
-        *pixel = [31, 119, 180];
-    }
-    for pixel in lines.rgb.iter_mut().skip(7).step_by(97) {
-        *pixel = [255, 127, 14];
-    }
-    assert!(drawn(&lines).is_ok());
+    assert!(drawn(&image(&legend_only)).is_err());
+    let safety_line = |x: u32, y: u32| if y / 2 == 100 { ALARM } else { grey(x, y) };
+    assert!(drawn(&image(&safety_line)).is_err());
+    let lines = |x: u32, y: u32| match (x + 2 * y) % 150 {
+        0 | 1 => [31, 119, 180],
+        2 => [255, 127, 14],
+        _ => grey(x, y),
+    };
+    assert!(drawn(&image(&lines)).is_ok());
 }
