@@ -529,6 +529,13 @@ fn report(args: &ReportArgs) -> anyhow::Result<i32> {
         for f in &report.figures {
             writeln!(out, "  {}  {}", f.file, f.title)?;
         }
+        match &report.summary {
+            Some(summary) => writeln!(out, "  with the summary in {}", summary.display())?,
+            None if report.warnings.is_empty() => {
+                writeln!(out, "  without a summary: none beside the recording")?
+            }
+            None => writeln!(out, "  without a summary")?,
+        }
         writeln!(out, "open {}", report.index.display())
     };
     // A reader that went away (`swarm report … | head`) is no error: the report is written.
