@@ -14,6 +14,7 @@ mod network;
 mod non_finite;
 mod processes;
 mod python_reader;
+mod report;
 mod soak;
 mod sweep;
 mod transport;
