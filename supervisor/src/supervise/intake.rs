@@ -65,11 +65,13 @@ pub(super) struct Observed {
     pub(super) crashes: Vec<Crash>,
     /// The world's `NOT_FINITE` events, one per vehicle at most.
     pub(super) non_finite: Vec<WorldEvent>,
-    /// The first truth and applied-commands samples of a tick not yet recorded: they are
-    /// recorded in tick order with the frames, so log times never go back.
+    /// The first truth, applied-commands, link-count and delivered-beacon samples of a
+    /// tick not yet recorded: they are recorded in tick order with the frames, each at its
+    /// own frame's time, so log times never go back.
     pub(super) held_truth: Option<TickSample<VehicleTruth>>,
     pub(super) held_applied: Option<TickSample<AppliedCommand>>,
     pub(super) held_links: Option<TickSample<AgentLinkStats>>,
+    pub(super) held_beacons: Option<TickSample<Beacon>>,
     /// The newest per-vehicle link counts (runs with `[comm]`).
     pub(super) links: Vec<AgentLinkStats>,
     /// Per vehicle: when the world last applied one of its commands, ns.
@@ -99,6 +101,7 @@ impl Observed {
             held_truth: None,
             held_applied: None,
             held_links: None,
+            held_beacons: None,
             links: Vec::new(),
             last_command_ns: vec![None; count],
             rejoining: vec![None; count],
@@ -147,25 +150,18 @@ pub(super) fn drain(
         observed.last_frame.extend_from_slice(states);
         observed.frames += 1;
         frames += 1;
+        record_beacons(ports, recorder, observed, header.tick)?;
         record_applied(ports, recorder, observed, header.tick)?;
         record_links(ports, recorder, observed, header.tick)?;
     }
     let last = observed.last_header.tick;
     record_truth(ports, recorder, observed, last)?;
+    record_beacons(ports, recorder, observed, last)?;
     record_applied(ports, recorder, observed, last)?;
     record_links(ports, recorder, observed, last)?;
     let time = observed.last_header.sim_time_ns;
     while let Some(t) = ports.telemetry.receive().map_err(received("telemetry"))? {
         recorder.telemetry(time, t.payload())?;
-    }
-    while let Some(b) = ports
-        .beacons
-        .receive()
-        .map_err(received("delivered-beacons"))?
-    {
-        for beacon in b.payload() {
-            recorder.beacon(b.user_header().sim_time_ns, beacon)?;
-        }
     }
     while let Some(e) = ports.events.receive().map_err(received("world-events"))? {
         world_event(recorder, observed, e.payload())?;
@@ -210,6 +206,28 @@ fn record_truth(
 ) -> Result<(), RunError> {
     while let Some(sample) = next_through("truth", &ports.truth, &mut observed.held_truth, tick)? {
         recorder.truth(sample.user_header(), sample.payload())?;
+    }
+    Ok(())
+}
+
+/// Records the beacons the world delivered with every frame up to `tick`, at that frame's
+/// time: drained after the frames instead, they would be logged at the newest frame's time
+/// (log times never go back), and a replay would hand them to a follower frames too late.
+fn record_beacons(
+    ports: &Ports,
+    recorder: &mut Recorder,
+    observed: &mut Observed,
+    tick: u64,
+) -> Result<(), RunError> {
+    while let Some(sample) = next_through(
+        "delivered-beacons",
+        &ports.beacons,
+        &mut observed.held_beacons,
+        tick,
+    )? {
+        for beacon in sample.payload() {
+            recorder.beacon(sample.user_header().sim_time_ns, beacon)?;
+        }
     }
     Ok(())
 }
