@@ -24,8 +24,10 @@ use crate::in_process;
 use crate::overrides::{LinkChannel, Overrides, positive};
 use crate::progress::Bar;
 use crate::recorder::{self, Recovery};
+use crate::replay;
 use crate::supervise;
 use crate::sweep::{self, grid, record::Runner};
+use crate::verify;
 
 /// Formation control of underactuated quadrotors, one process per vehicle.
 ///
@@ -93,6 +95,47 @@ pub enum Command {
     /// running it twice changes nothing. Exit code 0: FILE was rebuilt or is complete;
     /// 1: error.
     Recover(RecoverArgs),
+    /// Re-run a recording's scenario in this process and compare every frame with the
+    /// recorded one, bit for bit.
+    ///
+    /// The scenario, its overrides and its seed come from the recording; the re-run goes
+    /// through the same scheduler, physics, sensing and controllers as the world and agent
+    /// processes, so a lockstep run must come out identical. Prints the frames compared,
+    /// the vehicles and the ticks; on a difference, the first one (tick, vehicle, field,
+    /// recorded and re-run values) and the largest difference of each quantity over the
+    /// run. Frames the recorder lost are counted, not compared.
+    ///
+    /// Two kinds of recording cannot be repeated exactly: a run on the realtime clock
+    /// (commands took effect as they arrived on the wall clock), of which only the start
+    /// is compared exactly, and a lockstep run whose agents missed their deadline (NOT
+    /// LOCKSTEP, seen on /events), compared exactly up to the first miss. After that the
+    /// re-run's deviation from the recording is shown over time, as information.
+    ///
+    /// Exit code 0: every frame identical; 1: a frame differs (or an error, e.g. an
+    /// unfinished file: `swarm recover` it first); 3: the run cannot be repeated exactly
+    /// and what can be compared is identical.
+    Verify(VerifyArgs),
+    /// Play a recording back into this build. With --agent ID: one vehicle's agent in
+    /// the loop of the recorded run, for regression tests of a controller.
+    ///
+    /// --agent ID feeds vehicle ID's recorded perception to this build's agent, open loop:
+    /// each recorded frame through the agent's own sensing layer, exactly as the agent
+    /// process reads it, and for a follower the beacons the world delivered to it with
+    /// that frame (/beacon). Each command the controller computes is compared, bit for
+    /// bit, with the one the world applied for the same tick (/command); ticks whose
+    /// command was lost or delayed past the end by a command link have none and are
+    /// skipped. Prints the ticks compared, zero difference or the first divergence (tick,
+    /// field, both values), and the largest absolute difference per field (thrust, vector
+    /// x, y, z).
+    ///
+    /// A run with state channels ([comm.own_state], [comm.neighbour_state]) cannot be
+    /// replayed exactly: its agents perceived delayed states that are not recorded, and
+    /// the replay perceives the frames instead; it says so and still compares. So do
+    /// realtime runs and agents that missed their deadline.
+    ///
+    /// Exit code 0: every compared command identical; 1: a command differs, or an error.
+    #[command(after_help = REPLAY_HELP)]
+    Replay(ReplayArgs),
     /// Remove what killed runs left on this machine: iceoryx2 files in /dev/shm and
     /// directories in the temp dir.
     ///
@@ -283,6 +326,39 @@ pub struct RecoverArgs {
 }
 
 #[derive(Debug, clap::Args)]
+pub struct VerifyArgs {
+    /// The recording, or the run's output directory holding run.mcap.
+    #[arg(value_name = "RUN.mcap|DIR")]
+    pub recording: PathBuf,
+}
+
+const REPLAY_HELP: &str = r#"Checking a gain change against a recorded flight:
+  swarm run scenarios/c1-goal.toml
+  sed 's/^k1 = 1.0/k1 = 1.2/' scenarios/c1-goal.toml > c1-goal-k1.toml
+  swarm replay out/c1-goal --agent 3 --scenario c1-goal-k1.toml
+
+  --scenario FILE takes vehicle ID's controller from FILE: gains, limits, filters,
+  reference, formation, sensing and avoidance radii may all differ from the recording's.
+  The frames and beacons fed are the recording's, so FILE must have the recording's
+  fleet.count, timing.control_period_s, fleet.model kind (quadrotor or point_mass) and
+  fleet.groups (the same leaders and followers); otherwise replay refuses it."#;
+
+#[derive(Debug, clap::Args)]
+pub struct ReplayArgs {
+    /// The recording, or the run's output directory holding run.mcap.
+    #[arg(value_name = "RUN.mcap|DIR")]
+    pub recording: PathBuf,
+    /// Agent-in-the-loop mode: replay vehicle ID's agent on its recorded perception and
+    /// compare its commands with the recorded ones.
+    #[arg(long, value_name = "ID")]
+    pub agent: u32,
+    /// Take the agent's controller from this scenario file instead of the recording
+    /// (see below for what must match).
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+}
+
+#[derive(Debug, clap::Args)]
 pub struct WorldArgs {
     /// The run id `swarm run` chose.
     #[arg(long, value_name = "ID")]
@@ -325,6 +401,17 @@ pub fn execute(cli: Cli) -> anyhow::Result<i32> {
         }
         Command::Sweep(args) => sweep(args),
         Command::Recover(args) => recover(&args),
+        Command::Verify(args) => {
+            let verification = verify::verify(&args.recording)?;
+            report(|out| verify::write_report(&verification, out))?;
+            Ok(verification.exit_code())
+        }
+        Command::Replay(args) => {
+            let replay =
+                replay::agent::replay(&args.recording, args.agent, args.scenario.as_deref())?;
+            report(|out| replay::agent::write_report(&replay, out))?;
+            Ok(replay.exit_code())
+        }
         Command::Clean { dry_run } => {
             let cleaned = clean::clean(dry_run, Report::Everything, &mut std::io::stdout())?;
             Ok(if cleaned.failed == 0 {
@@ -335,6 +422,17 @@ pub fn execute(cli: Cli) -> anyhow::Result<i32> {
         }
         Command::World(args) => world(&args),
         Command::Agent(args) => agent(&args),
+    }
+}
+
+/// Writes a report to stdout; a reader that went away (`swarm verify … | head`) is no
+/// error, the verdict is in the exit code.
+fn report(
+    write: impl FnOnce(&mut std::io::StdoutLock<'static>) -> std::io::Result<()>,
+) -> anyhow::Result<()> {
+    match write(&mut std::io::stdout().lock()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(()),
     }
 }
 
@@ -790,6 +888,10 @@ mod tests {
             "swarm recover out/run.mcap --out fixed.mcap",
             "swarm clean",
             "swarm clean --dry-run",
+            "swarm verify out/c1-goal",
+            "swarm verify out/c1-goal/run.mcap",
+            "swarm replay out/c1-goal --agent 3",
+            "swarm replay out/c1-goal/run.mcap --agent 0 --scenario s.toml",
         ];
         let invalid = [
             "swarm",
@@ -817,6 +919,13 @@ mod tests {
             "swarm sweep merge a --latency 5ms",
             "swarm recover",
             "swarm clean out/run.mcap",
+            "swarm verify",
+            "swarm verify a b",
+            "swarm replay",
+            "swarm replay out/c1-goal",
+            "swarm replay out/c1-goal --agent -1",
+            "swarm replay out/c1-goal --scenario s.toml",
+            "swarm replay out/c1-goal --agent 1 --scenario",
         ];
         for line in valid {
             assert!(parses(line), "should parse: {line}");

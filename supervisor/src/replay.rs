@@ -1,3 +1,8 @@
-//! `swarm replay`: a recording fed back to live readers ([`publish`]).
+//! `swarm replay`: a recording played back. [`publish`] feeds it to live readers on a
+//! run's services; `--agent ID` (module [`agent`]) puts one vehicle's agent of this build
+//! in the loop of the recorded run and compares its commands with the recorded ones, and
+//! [`compare`] holds that comparison.
 
+pub mod agent;
+pub mod compare;
 pub mod publish;

@@ -1,0 +1,193 @@
+//! The comparison of a replayed agent's commands with the recorded ones, tick by tick and
+//! bit for bit: plain data in, counts, the first divergence and the largest difference
+//! per field out.
+
+use swarm_schemas::wire::{Command, CommandKind};
+
+/// A number of a command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CommandField {
+    Thrust,
+    /// Component 0, 1 or 2 of the torque (thrust and torque) or force (point masses).
+    Vector(usize),
+}
+
+impl CommandField {
+    /// Every number, in the order compared.
+    pub const ALL: [CommandField; 4] = [
+        CommandField::Thrust,
+        CommandField::Vector(0),
+        CommandField::Vector(1),
+        CommandField::Vector(2),
+    ];
+
+    fn of(self, command: &Command) -> f64 {
+        match self {
+            CommandField::Thrust => command.thrust,
+            CommandField::Vector(k) => command.vector[k],
+        }
+    }
+}
+
+impl std::fmt::Display for CommandField {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CommandField::Thrust => f.write_str("thrust"),
+            CommandField::Vector(k) => write!(f, "vector.{}", ["x", "y", "z"][*k]),
+        }
+    }
+}
+
+/// What differs in a command.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CommandMismatch {
+    Kind {
+        recorded: CommandKind,
+        replayed: CommandKind,
+    },
+    Value {
+        field: CommandField,
+        recorded: f64,
+        replayed: f64,
+    },
+}
+
+/// The first tick whose command differs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CommandDivergence {
+    pub tick: u64,
+    pub mismatch: CommandMismatch,
+}
+
+/// What the comparison found.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CommandComparison {
+    /// Ticks with both a replayed and a recorded command.
+    pub compared: u64,
+    /// Replayed ticks without a recorded command: lost or still in flight on a command
+    /// link, refused by the world, or not answered in time.
+    pub unrecorded: u64,
+    /// Ticks of the first and the last compared command.
+    pub ticks: Option<(u64, u64)>,
+    pub first: Option<CommandDivergence>,
+    /// Largest absolute difference per field, in [`CommandField::ALL`]'s order.
+    pub largest: [f64; 4],
+}
+
+impl CommandComparison {
+    /// Compares the command replayed for `tick` with the recorded one, if there is one.
+    pub fn observe(&mut self, tick: u64, replayed: &Command, recorded: Option<&Command>) {
+        let Some(recorded) = recorded else {
+            self.unrecorded += 1;
+            return;
+        };
+        self.compared += 1;
+        self.ticks = Some((self.ticks.map_or(tick, |(first, _)| first), tick));
+        let mut mismatch = (recorded.kind != replayed.kind).then_some(CommandMismatch::Kind {
+            recorded: recorded.kind,
+            replayed: replayed.kind,
+        });
+        for (k, field) in CommandField::ALL.into_iter().enumerate() {
+            let (a, b) = (field.of(recorded), field.of(replayed));
+            self.largest[k] = self.largest[k].max((a - b).abs());
+            if a.to_bits() != b.to_bits() {
+                mismatch.get_or_insert(CommandMismatch::Value {
+                    field,
+                    recorded: a,
+                    replayed: b,
+                });
+            }
+        }
+        if self.first.is_none() {
+            self.first = mismatch.map(|mismatch| CommandDivergence { tick, mismatch });
+        }
+    }
+
+    pub fn identical(&self) -> bool {
+        self.first.is_none()
+    }
+}
+
+/// A command kind's name, as `/command` writes it.
+pub fn kind_name(kind: CommandKind) -> &'static str {
+    match kind {
+        CommandKind::THRUST_TORQUE => "thrust_torque",
+        CommandKind::FORCE => "force",
+        _ => "unknown",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn command(tick: u64, thrust: f64, vector: [f64; 3]) -> Command {
+        Command {
+            tick,
+            thrust,
+            vector,
+            id: 2,
+            kind: CommandKind::THRUST_TORQUE,
+        }
+    }
+
+    #[test]
+    fn identical_commands_and_absent_ticks() {
+        let mut c = CommandComparison::default();
+        for tick in 0..5 {
+            let replayed = command(tick, 3.4, [0.1, -0.2, 0.0]);
+            let recorded = (tick != 2).then_some(replayed);
+            c.observe(tick, &replayed, recorded.as_ref());
+        }
+        assert!(c.identical());
+        assert_eq!((c.compared, c.unrecorded, c.ticks), (4, 1, Some((0, 4))));
+        assert_eq!(c.largest, [0.0; 4]);
+    }
+
+    #[test]
+    fn the_first_differing_tick_and_field_and_the_largest_per_field() {
+        let mut c = CommandComparison::default();
+        let recorded = [
+            command(0, 3.0, [0.0; 3]),
+            command(1, 3.0, [0.0, 0.5, 0.0]),
+            command(2, 2.0, [0.0, 0.0, -1.0]),
+        ];
+        let replayed = [
+            command(0, 3.0, [0.0; 3]),
+            command(1, 3.0, [0.0, 0.25, 0.0]),
+            command(2, 3.0, [0.0, 0.0, 1.0]),
+        ];
+        for (r, p) in recorded.iter().zip(&replayed) {
+            c.observe(r.tick, p, Some(r));
+        }
+        let first = c.first.unwrap();
+        assert_eq!(first.tick, 1);
+        assert_eq!(
+            first.mismatch,
+            CommandMismatch::Value {
+                field: CommandField::Vector(1),
+                recorded: 0.5,
+                replayed: 0.25
+            }
+        );
+        assert_eq!(c.largest, [1.0, 0.0, 0.25, 2.0]);
+        assert_eq!(CommandField::Vector(1).to_string(), "vector.y");
+    }
+
+    #[test]
+    fn a_different_kind_comes_first() {
+        let mut c = CommandComparison::default();
+        let recorded = command(0, 1.0, [0.0; 3]);
+        let replayed = Command {
+            kind: CommandKind::FORCE,
+            thrust: 0.0,
+            ..recorded
+        };
+        c.observe(0, &replayed, Some(&recorded));
+        assert!(matches!(
+            c.first.unwrap().mismatch,
+            CommandMismatch::Kind { .. }
+        ));
+        assert_eq!(c.largest[0], 1.0);
+    }
+}
