@@ -115,23 +115,25 @@ pub enum Command {
     /// unfinished file: `swarm recover` it first); 3: the run cannot be repeated exactly
     /// and what can be compared is identical.
     Verify(VerifyArgs),
-    /// Play a recording back into this build. With --agent ID: one vehicle's agent in
-    /// the loop of the recorded run, for regression tests of a controller.
+    /// Play a recording back into this build; with --agent ID, one vehicle's agent in the
+    /// loop of the recorded run, open loop: a regression test of a controller.
     ///
-    /// --agent ID feeds vehicle ID's recorded perception to this build's agent, open loop:
-    /// each recorded frame through the agent's own sensing layer, exactly as the agent
-    /// process reads it, and for a follower the beacons the world delivered to it with
-    /// that frame (/beacon). Each command the controller computes is compared, bit for
-    /// bit, with the one the world applied for the same tick (/command); ticks whose
-    /// command was lost or delayed past the end by a command link have none and are
-    /// skipped. Prints the ticks compared, zero difference or the first divergence (tick,
-    /// field, both values), and the largest absolute difference per field (thrust, vector
-    /// x, y, z).
+    /// --agent ID feeds vehicle ID's recorded perception to this build's agent: each
+    /// recorded frame through the agent's own sensing layer, exactly as the agent process
+    /// reads it, and for a follower the beacons the world delivered to it with that frame
+    /// (/beacon). Each command the controller computes is compared, bit for bit, with the
+    /// one the world applied for the same tick (/command, by the tick the command answers,
+    /// however late a command link delivered it); ticks whose command was lost on its link
+    /// or refused have none and are skipped. Prints the ticks compared, zero difference or
+    /// the first divergence (tick, field, both values), and the largest absolute
+    /// difference per field (thrust, vector x, y, z).
     ///
     /// A run with state channels ([comm.own_state], [comm.neighbour_state]) cannot be
     /// replayed exactly: its agents perceived delayed states that are not recorded, and
-    /// the replay perceives the frames instead; it says so and still compares. So do
-    /// realtime runs and agents that missed their deadline.
+    /// the replay perceives the frames instead; it says so and still compares. It says so
+    /// too for a realtime run (the replay steps only the frames the agent answered, those
+    /// with a recorded command), an agent that missed its deadline, and frames the
+    /// recorder lost.
     ///
     /// Exit code 0: every compared command identical; 1: a command differs, or an error.
     #[command(after_help = REPLAY_HELP)]
