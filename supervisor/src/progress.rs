@@ -5,8 +5,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use swarm_schemas::wire::{FrameHeader, Telemetry, VehicleState};
 
 /// What a runner reports as it goes: ticks done out of the total and, for observers that
-/// want them (tests comparing estimates with the truth), every frame and every agent's
-/// telemetry. The in-process runner calls all three; the defaults ignore the data.
+/// want them (tests comparing estimates with the truth, `swarm verify` comparing a re-run
+/// with a recording), every frame and every agent's telemetry. The in-process runner
+/// calls all three; the defaults ignore the data.
 pub trait Progress {
     fn advance(&mut self, done: u64, total: u64);
 

@@ -140,6 +140,15 @@ pub(crate) fn difference(x: f64) -> String {
     }
 }
 
+/// `n` of `noun`, e.g. `1 frame`, `3 frames`, `2 deadline misses`.
+pub(crate) fn count(n: u64, noun: &str) -> String {
+    match (n, noun.ends_with('s')) {
+        (1, _) => format!("1 {noun}"),
+        (_, true) => format!("{n} {noun}es"),
+        (_, false) => format!("{n} {noun}s"),
+    }
+}
+
 /// Rows of the deviation table of a run that cannot be repeated exactly.
 const DEVIATION_ROWS: usize = 10;
 
@@ -163,30 +172,32 @@ pub fn write_report(v: &Verification, out: &mut impl Write) -> std::io::Result<(
     };
     writeln!(
         out,
-        "  {} frames of {} vehicles compared ({span}) of the re-run's {}",
-        c.compared, v.vehicles, v.rerun_frames
+        "  {} of {} compared ({span}) of the re-run's {}",
+        count(c.compared, "frame"),
+        count(v.vehicles as u64, "vehicle"),
+        v.rerun_frames
     )?;
     if c.missing > 0 {
         writeln!(
             out,
-            "  {} frames missing from the recording (lost by the recorder): not compared",
-            c.missing
+            "  {} missing from the recording (lost by the recorder): not compared",
+            count(c.missing, "frame")
         )?;
     }
     if c.after_end > 0 {
         writeln!(
             out,
-            "  the recording ends {} frames before the re-run (the run ended early, or the \
+            "  the recording ends {} before the re-run (the run ended early, or the \
              file was recovered): those are not compared",
-            c.after_end
+            count(c.after_end, "frame")
         )?;
     }
     if c.unmatched > 0 {
         writeln!(
             out,
-            "  {} recorded frames have no counterpart in the re-run (a repeated tick, or \
-             ticks past its end)",
-            c.unmatched
+            "  {} without a counterpart in the re-run (a repeated tick, or ticks past \
+             its end)",
+            count(c.unmatched, "recorded frame")
         )?;
     }
     let exact_through = v.limits.exact_through();
@@ -197,7 +208,7 @@ pub fn write_report(v: &Verification, out: &mut impl Write) -> std::io::Result<(
         None if c.unmatched == 0 => {
             let what = match exact_through {
                 None => "every frame".to_owned(),
-                Some(last) => format!("the {} frames up to tick {last}", c.compared_exact),
+                Some(last) => format!("the {} up to tick {last}", count(c.compared_exact, "frame")),
             };
             writeln!(out, "  IDENTICAL: {what} bit for bit")?;
         }
@@ -235,11 +246,11 @@ fn write_limits(v: &Verification, last: u64, out: &mut impl Write) -> std::io::R
         };
         writeln!(
             out,
-            "  NOT LOCKSTEP: {} deadline misses on /events (agents {agents}), the first by \
+            "  NOT LOCKSTEP: {} on /events (agents {agents}), the first by \
              agent {} at tick {}: the world went on with its motors cut when the machine's \
              timing said so, so frames up to tick {last} are compared exactly, the rest is \
              measured",
-            limits.deadline_misses.len(),
+            count(limits.deadline_misses.len() as u64, "deadline miss"),
             miss.agent,
             miss.tick
         )?;
@@ -313,4 +324,18 @@ fn write_deviation(deviation: &[Deviation], out: &mut impl Write) -> std::io::Re
         )?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counts_and_differences_read_as_words() {
+        assert_eq!(count(1, "frame"), "1 frame");
+        assert_eq!(count(0, "frame"), "0 frames");
+        assert_eq!(count(2, "deadline miss"), "2 deadline misses");
+        assert_eq!(difference(0.0), "0");
+        assert_eq!(difference(-2.3853), "-2.385e0");
+    }
 }

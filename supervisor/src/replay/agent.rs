@@ -30,7 +30,7 @@ use super::compare::{CommandComparison, CommandField, CommandMismatch, kind_name
 use crate::exit_codes;
 use crate::recorder::{ReadError, Recording};
 use crate::reproducibility::{self, Reproducibility};
-use crate::verify::difference;
+use crate::verify::{count, difference};
 
 /// Why an agent could not be replayed.
 #[derive(Debug, thiserror::Error)]
@@ -393,32 +393,37 @@ pub fn write_report(r: &AgentReplay, out: &mut impl Write) -> std::io::Result<()
         Some((first, last)) => format!(" (ticks {first} to {last})"),
         None => String::new(),
     };
+    let beacons = match r.beacons {
+        0 => String::new(),
+        n => format!(", {} taken in", count(n, "beacon")),
+    };
     writeln!(
         out,
-        "  {} frames stepped, {} beacons taken in; {} commands compared{span}",
-        r.replayed, r.beacons, c.compared
+        "  {} stepped{beacons}; {} compared{span}",
+        count(r.replayed, "frame"),
+        count(c.compared, "command")
     )?;
     if r.skipped > 0 {
         writeln!(
             out,
-            "  {} frames not stepped: no recorded command answers them (the agent skipped \
-             them on the realtime clock)",
-            r.skipped
+            "  {} without a recorded command, skipped by the agent on the realtime \
+             clock: not stepped",
+            count(r.skipped, "frame")
         )?;
     }
     if c.unrecorded > 0 {
         writeln!(
             out,
-            "  {} replayed ticks have no recorded command (lost or in flight on the command \
-             link, or refused): not compared",
-            c.unrecorded
+            "  {} without a recorded command (lost or in flight on the command link, or \
+             refused): not compared",
+            count(c.unrecorded, "replayed tick")
         )?;
     }
     if r.not_replayed > 0 {
         writeln!(
             out,
-            "  {} recorded commands answer frames the recording lacks: not compared",
-            r.not_replayed
+            "  {} answering frames the recording lacks: not compared",
+            count(r.not_replayed, "recorded command")
         )?;
     }
     for inexact in &r.inexact {
@@ -433,14 +438,16 @@ pub fn write_report(r: &AgentReplay, out: &mut impl Write) -> std::io::Result<()
                  frames it answered as far as the recording shows (those with a recorded \
                  command), which leaves out any whose command was lost or refused"
                 .to_owned(),
-            Inexact::DeadlineMisses { count, tick } => format!(
-                "agent {} missed its deadline {count} times, the first at tick {tick}: it may \
-                 have skipped frames the replay steps",
-                r.id
+            Inexact::DeadlineMisses { count: n, tick } => format!(
+                "agent {} missed its deadline ({}), the first at tick {tick}: it may have \
+                 skipped frames the replay steps",
+                r.id,
+                count(*n as u64, "time")
             ),
-            Inexact::FramesMissing { count, tick } => format!(
-                "{count} frames are missing from the recording, the first at tick {tick}: the \
-                 replayed controller misses those steps"
+            Inexact::FramesMissing { count: n, tick } => format!(
+                "{} missing from the recording, the first at tick {tick}: the replayed \
+                 controller misses those steps",
+                count(*n, "frame")
             ),
         };
         writeln!(out, "  NOT EXACT: {why}")?;

@@ -135,7 +135,7 @@ fn c1_goal_verifies_and_an_altered_frame_is_located_by_tick() {
     let (code, text) = verify(&late);
     assert_eq!(code, Some(3), "{text}");
     assert!(
-        text.contains("NOT LOCKSTEP: 1 deadline misses on /events (agents 2)")
+        text.contains("NOT LOCKSTEP: 1 deadline miss on /events (agents 2)")
             && text.contains("IDENTICAL: the 101 frames up to tick 100 bit for bit")
             && text.contains("deviation of the re-run's positions"),
         "{text}"
@@ -155,7 +155,7 @@ fn a_realtime_recording_is_compared_at_its_start_only() {
     assert_eq!(code, Some(3), "{text}");
     assert!(
         text.contains("NOT REPRODUCIBLE: on the realtime clock")
-            && text.contains("IDENTICAL: the 1 frames up to tick 0 bit for bit"),
+            && text.contains("IDENTICAL: the 1 frame up to tick 0 bit for bit"),
         "{text}"
     );
 }
