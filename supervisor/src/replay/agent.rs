@@ -414,8 +414,8 @@ pub fn write_report(r: &AgentReplay, out: &mut impl Write) -> std::io::Result<()
     if c.unrecorded > 0 {
         writeln!(
             out,
-            "  {} without a recorded command (lost or in flight on the command link, or \
-             refused): not compared",
+            "  {} without a recorded command (lost or still in flight on the command link, \
+             refused, or late): not compared",
             count(c.unrecorded, "replayed tick")
         )?;
     }

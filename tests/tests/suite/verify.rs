@@ -160,6 +160,25 @@ fn a_realtime_recording_is_compared_at_its_start_only() {
     );
 }
 
+/// A deadline far below any round trip makes every agent miss it: the run is no longer
+/// lockstep, which `swarm verify` finds on `/events`.
+#[test]
+fn a_run_with_deadline_misses_is_compared_up_to_the_first() {
+    let dir = temp_dir();
+    let run = record(
+        "c1-goal",
+        dir.path(),
+        &["--deadline", "0.00001"],
+        &[0, 1, 2],
+    );
+    let (code, text) = verify(&run);
+    assert_eq!(code, Some(3), "{text}");
+    assert!(
+        text.contains("NOT LOCKSTEP: ") && text.contains("IDENTICAL: the "),
+        "{text}"
+    );
+}
+
 /// A fresh lockstep recording of `name` verifies, and agent `id` replays identically.
 fn verifies_and_replays(name: &str, extra: &[&str], codes: &[i32], id: u32) -> Recording {
     let dir = temp_dir();
