@@ -91,7 +91,8 @@ pub enum Inexact {
     /// frames it answered with a command that was then lost or refused.
     Realtime,
     /// This agent missed its deadline `count` times, the first at `tick`: it may have
-    /// skipped frames the replay steps.
+    /// skipped frames the replay steps, or died and been restarted (`--restart-agents`)
+    /// with a fresh controller; an agent that dies always misses its deadline first.
     DeadlineMisses { count: usize, tick: u64 },
     /// The recorder lost `count` of the frames the agent answered, the first at `tick`;
     /// the replayed controller's filters miss those steps.
@@ -440,7 +441,8 @@ pub fn write_report(r: &AgentReplay, out: &mut impl Write) -> std::io::Result<()
                 .to_owned(),
             Inexact::DeadlineMisses { count: n, tick } => format!(
                 "agent {} missed its deadline ({}), the first at tick {tick}: it may have \
-                 skipped frames the replay steps",
+                 skipped frames the replay steps, or died and been restarted with its \
+                 controller started afresh",
                 r.id,
                 count(*n as u64, "time")
             ),
