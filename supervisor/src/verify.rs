@@ -62,7 +62,7 @@ pub struct Verification {
     pub recorded_by: String,
     pub verified_by: &'static str,
     pub limits: Reproducibility,
-    /// Ticks the re-run has (the scenario's ticks and the final frame).
+    /// Frames the re-run has: one per tick and the final one.
     pub rerun_frames: u64,
     pub comparison: Comparison,
     /// Wall time of the re-run, s.
