@@ -22,11 +22,13 @@ use crate::clean::{self, Report};
 use crate::exit_codes;
 use crate::figures;
 use crate::in_process;
-use crate::overrides::{LinkChannel, Overrides, positive};
+use crate::overrides::{LinkChannel, Overrides, non_negative, positive};
 use crate::progress::Bar;
 use crate::recorder::{self, Recovery};
+use crate::replay;
 use crate::supervise;
 use crate::sweep::{self, grid, record::Runner};
+use crate::verify;
 
 /// Formation control of underactuated quadrotors, one process per vehicle.
 ///
@@ -128,6 +130,59 @@ pub enum Command {
         #[arg(value_name = "RUN")]
         run: Option<String>,
     },
+    /// Re-run a recording's scenario in this process and compare every frame with the
+    /// recorded one, bit for bit.
+    ///
+    /// The scenario, its overrides and its seed come from the recording; the re-run goes
+    /// through the same scheduler, physics, sensing and controllers as the world and agent
+    /// processes, so a lockstep run must come out identical. Prints the frames compared,
+    /// the vehicles and the ticks; on a difference, the first one (tick, vehicle, field,
+    /// recorded and re-run values) and the largest difference of each quantity over the
+    /// run. Frames the recorder lost are counted, not compared.
+    ///
+    /// Two kinds of recording cannot be repeated exactly: a run on the realtime clock
+    /// (commands took effect as they arrived on the wall clock), of which only the start
+    /// is compared exactly, and a lockstep run whose agents missed their deadline (NOT
+    /// LOCKSTEP, seen on /events), compared exactly up to the first miss. After that the
+    /// re-run's deviation from the recording is shown over time, as information.
+    ///
+    /// Exit code 0: every frame identical; 1: a frame differs (or an error, e.g. an
+    /// unfinished file: `swarm recover` it first); 3: the run cannot be repeated exactly
+    /// and what can be compared is identical.
+    Verify(VerifyArgs),
+    /// Play a recording back: live, on the services of a new run, for any reader of a live
+    /// run; or, with --agent ID, into one vehicle's agent of this build, open loop: a
+    /// regression test of a controller.
+    ///
+    /// Without --agent the replay takes the world's place in a new run, whose id it
+    /// prints: it publishes each recorded frame (with the beacons delivered in that tick
+    /// and the world's truth) at the recorded rate × --speed, on the services a live run
+    /// uses, and notifies `shutdown` at the end. An agent started by hand (`swarm agent
+    /// --run ID --id N --scenario FILE`, printed), `swarm services ID`, `iox2` or a script
+    /// can read it. A reader that falls behind loses frames rather than slowing the
+    /// replay; --wait holds the first frame back until a reader is there. Exit code 0, or
+    /// 1 when Ctrl-C stopped it (0 with --loop, which only Ctrl-C ends).
+    ///
+    /// --agent ID feeds vehicle ID's recorded perception to this build's agent: each
+    /// recorded frame through the agent's own sensing layer, exactly as the agent process
+    /// reads it, and for a follower the beacons the world delivered to it with that frame
+    /// (/beacon). Each command the controller computes is compared, bit for bit, with the
+    /// one the world applied for the same tick (/command, by the tick the command answers,
+    /// however late a command link delivered it); ticks whose command was lost on its link
+    /// or refused have none and are skipped. Prints the ticks compared, zero difference or
+    /// the first divergence (tick, field, both values), and the largest absolute
+    /// difference per field (thrust, vector x, y, z).
+    ///
+    /// A run with state channels ([comm.own_state], [comm.neighbour_state]) cannot be
+    /// replayed exactly: its agents perceived delayed states that are not recorded, and
+    /// the replay perceives the frames instead; it says so and still compares. It says so
+    /// too for a realtime run (the replay steps only the frames the agent answered, those
+    /// with a recorded command), an agent that missed its deadline, and frames the
+    /// recorder lost.
+    ///
+    /// Exit code 0: every compared command identical; 1: a command differs, or an error.
+    #[command(after_help = REPLAY_HELP)]
+    Replay(ReplayArgs),
     /// Remove what killed runs left on this machine: iceoryx2 files in /dev/shm and
     /// directories in the temp dir.
     ///
@@ -328,6 +383,56 @@ pub struct RecoverArgs {
 }
 
 #[derive(Debug, clap::Args)]
+pub struct VerifyArgs {
+    /// The recording, or the run's output directory holding run.mcap.
+    #[arg(value_name = "RUN.mcap|DIR")]
+    pub recording: PathBuf,
+}
+
+const REPLAY_HELP: &str = r#"Checking a gain change against a recorded flight:
+  swarm run scenarios/c1-goal.toml
+  sed 's/^k1 = 1.0/k1 = 1.2/' scenarios/c1-goal.toml > c1-goal-k1.toml
+  swarm replay out/c1-goal --agent 3 --scenario c1-goal-k1.toml
+
+  --scenario FILE takes vehicle ID's controller from FILE: gains, limits, filters,
+  reference, formation, sensing and avoidance radii may all differ from the recording's.
+  The frames and beacons fed are the recording's, so FILE must have the recording's
+  fleet.count, timing.control_period_s, fleet.model kind (quadrotor or point_mass) and
+  fleet.groups (the same leaders and followers); otherwise replay refuses it."#;
+
+#[derive(Debug, clap::Args)]
+pub struct ReplayArgs {
+    /// The recording, or the run's output directory holding run.mcap.
+    #[arg(value_name = "RUN.mcap|DIR")]
+    pub recording: PathBuf,
+    /// Agent-in-the-loop mode: replay vehicle ID's agent on its recorded perception and
+    /// compare its commands with the recorded ones.
+    #[arg(long, value_name = "ID")]
+    pub agent: Option<u32>,
+    /// Take the agent's controller from this scenario file instead of the recording
+    /// (see below for what must match).
+    #[arg(long, value_name = "FILE", requires = "agent")]
+    pub scenario: Option<PathBuf>,
+    /// Live mode: simulated seconds per wall-clock second.
+    #[arg(long, value_name = "X", value_parser = positive, default_value_t = 1.0,
+          conflicts_with = "agent")]
+    pub speed: f64,
+    /// Live mode: start at this simulated time, s.
+    #[arg(long, value_name = "S", value_parser = non_negative, conflicts_with = "agent")]
+    pub from: Option<f64>,
+    /// Live mode: end at this simulated time, s.
+    #[arg(long, value_name = "S", value_parser = non_negative, conflicts_with = "agent")]
+    pub to: Option<f64>,
+    /// Live mode: start again after the last frame, until Ctrl-C.
+    #[arg(long = "loop", conflicts_with = "agent")]
+    pub repeat: bool,
+    /// Live mode: hold frame one back until a first reader subscribes to the frames (or
+    /// Ctrl-C), so a consumer started after the replay sees the whole run.
+    #[arg(long, conflicts_with = "agent")]
+    pub wait: bool,
+}
+
+#[derive(Debug, clap::Args)]
 pub struct WorldArgs {
     /// The run id `swarm run` chose.
     #[arg(long, value_name = "ID")]
@@ -375,6 +480,20 @@ pub fn execute(cli: Cli) -> anyhow::Result<i32> {
             crate::live_services::show(run.as_deref(), &mut std::io::stdout())?;
             Ok(exit_codes::OK)
         }
+        Command::Verify(args) => {
+            let verification = verify::verify(&args.recording)?;
+            print_to_stdout(|out| verify::write_report(&verification, out))?;
+            Ok(verification.exit_code())
+        }
+        Command::Replay(args) => match args.agent {
+            Some(agent) => {
+                let replay =
+                    replay::agent::replay(&args.recording, agent, args.scenario.as_deref())?;
+                print_to_stdout(|out| replay::agent::write_report(&replay, out))?;
+                Ok(replay.exit_code())
+            }
+            None => replay_live(&args),
+        },
         Command::Clean { dry_run } => {
             let cleaned = clean::clean(dry_run, Report::Everything, &mut std::io::stdout())?;
             Ok(if cleaned.failed == 0 {
@@ -385,6 +504,76 @@ pub fn execute(cli: Cli) -> anyhow::Result<i32> {
         }
         Command::World(args) => world(&args),
         Command::Agent(args) => agent(&args),
+    }
+}
+
+/// `swarm replay RUN.mcap` without `--agent`: the recording published again on the
+/// services of a new run, for live readers.
+fn replay_live(args: &ReplayArgs) -> anyhow::Result<i32> {
+    let path = crate::reproducibility::locate(&args.recording);
+    let recording = crate::recorder::Recording::open(&path)?;
+    clean::before_run();
+    let run = RunId::generate();
+    swarm_schemas::services::claim_run(&run, &path)?;
+    let options = replay::publish::ReplayOptions {
+        speed: args.speed,
+        from_s: args.from,
+        to_s: args.to,
+        repeat: args.repeat,
+        // Until Ctrl-C: the wait checks for it.
+        wait_for_reader: args.wait.then_some(std::time::Duration::from_secs(86_400)),
+    };
+    let result = replay::publish::replay(&recording, &run, &options, &mut |a| {
+        eprintln!(
+            "replaying {} as run {}: {} frames of {} vehicles at {}× the recorded rate{}",
+            path.display(),
+            a.run,
+            a.frames,
+            a.vehicles,
+            args.speed,
+            if args.wait {
+                ", once a reader subscribes"
+            } else {
+                ""
+            }
+        );
+        eprintln!("  its services: swarm services {}", a.run);
+        eprintln!(
+            "  an agent in the loop: swarm agent --run {} --id N --scenario {}",
+            a.run,
+            a.scenario_file.display()
+        );
+    });
+    if let Err(e) = swarm_schemas::services::remove_run_resources(&run) {
+        eprintln!("warning: run {run} left shared-memory resources behind: {e}");
+    }
+    let replayed = result?;
+    println!(
+        "replayed {} frames in {} pass(es){}",
+        replayed.frames,
+        replayed.passes,
+        if replayed.interrupted {
+            ", stopped by a signal"
+        } else {
+            ""
+        }
+    );
+    // With --loop, Ctrl-C is the way a replay ends.
+    Ok(if replayed.interrupted && !args.repeat {
+        exit_codes::ERROR
+    } else {
+        exit_codes::OK
+    })
+}
+
+/// Writes a report to stdout; a reader that went away (`swarm verify … | head`) is no
+/// error, the verdict is in the exit code.
+fn print_to_stdout(
+    write: impl FnOnce(&mut std::io::StdoutLock<'static>) -> std::io::Result<()>,
+) -> anyhow::Result<()> {
+    match write(&mut std::io::stdout().lock()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(()),
     }
 }
 
@@ -876,6 +1065,10 @@ mod tests {
             "swarm report out/c1-goal/run.mcap --out figures",
             "swarm clean",
             "swarm clean --dry-run",
+            "swarm verify out/c1-goal",
+            "swarm verify out/c1-goal/run.mcap",
+            "swarm replay out/c1-goal --agent 3",
+            "swarm replay out/c1-goal/run.mcap --agent 0 --scenario s.toml",
         ];
         let invalid = [
             "swarm",
@@ -906,6 +1099,13 @@ mod tests {
             "swarm report a b",
             "swarm report out --out",
             "swarm clean out/run.mcap",
+            "swarm verify",
+            "swarm verify a b",
+            "swarm replay",
+            "swarm replay out/c1-goal",
+            "swarm replay out/c1-goal --agent -1",
+            "swarm replay out/c1-goal --scenario s.toml",
+            "swarm replay out/c1-goal --agent 1 --scenario",
         ];
         for line in valid {
             assert!(parses(line), "should parse: {line}");

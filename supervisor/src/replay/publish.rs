@@ -363,11 +363,13 @@ mod tests {
         let (ready, announced) = mpsc::channel();
         let received = std::thread::scope(|scope| {
             let replay = scope.spawn(|| {
-                replay(&rec, &run, &options, &mut |a| {
+                let started = Instant::now();
+                let out = replay(&rec, &run, &options, &mut |a| {
                     ready
                         .send((a.vehicles, a.frames, a.scenario_file.exists()))
                         .unwrap();
-                })
+                });
+                (out, started.elapsed())
             });
             assert_eq!(announced.recv().unwrap(), (2, 50, true));
             let node = services::create_node(&run, "reader").unwrap();
@@ -375,11 +377,9 @@ mod tests {
             let frames = services.frame_subscriber(FrameReader::Supervisor).unwrap();
             let shutdown = services.shutdown_listener("reader").unwrap();
             let mut received = Vec::new();
-            let mut first_at = None;
             let deadline = Instant::now() + Duration::from_secs(20);
             while Instant::now() < deadline {
                 while let Some(sample) = frames.receive().unwrap() {
-                    first_at.get_or_insert_with(Instant::now);
                     received.push((sample.user_header().tick, sample.payload().to_vec()));
                 }
                 if shutdown.try_wait(|_| {}).unwrap() > 0 {
@@ -390,11 +390,12 @@ mod tests {
                 }
                 std::thread::sleep(Duration::from_millis(1));
             }
-            let span = first_at.unwrap().elapsed();
-            let out = replay.join().unwrap().unwrap();
+            let (out, took) = replay.join().unwrap();
+            let out = out.unwrap();
             assert_eq!(out.frames, 50);
             assert!(!out.interrupted);
-            assert!(span >= Duration::from_millis(190), "{span:?}");
+            // Paced, never early: the last frame is due 196 ms after the first.
+            assert!(took >= Duration::from_millis(196), "{took:?}");
             received
         });
         let _ = services::remove_run_resources(&run);
