@@ -19,6 +19,7 @@ mod leader_follower;
 mod locate;
 mod obstacle;
 mod reference;
+mod safety_filter;
 mod signal;
 mod timing;
 mod truth;
@@ -44,6 +45,7 @@ pub use fleet::{Fleet, PointMassParams, QuadrotorParams, RotorParams, StartLayou
 pub use leader_follower::{FollowerReference, FormationMotion, Group, Role};
 pub use obstacle::{Cylinder, ObstacleSpec};
 pub use reference::{FormationSpec, PathSpec, Reference};
+pub use safety_filter::SafetyFilterSpec;
 pub use signal::{Signal, Sine};
 pub use timing::Timing;
 pub use truth::{Noise, Truth, Variation};
@@ -85,6 +87,10 @@ pub struct Scenario {
     /// [`CrashRule`] defaults.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub crash: Option<CrashRule>,
+    /// The actuator-aware safety filter on every vehicle's commanded acceleration
+    /// (module `safety_filter`); absent: the thesis's law.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub safety_filter: Option<SafetyFilterSpec>,
 }
 
 impl Scenario {

@@ -60,6 +60,18 @@ impl ControllerSpec {
     pub fn leader_follower(&self) -> bool {
         matches!(self, ControllerSpec::C4(_) | ControllerSpec::C5(_))
     }
+
+    /// The cascade under the force law, for the laws that fly quadrotors (c5 only with
+    /// `[controller.attitude]`).
+    pub fn attitude(&self) -> Option<&AttitudeLoop> {
+        match self {
+            ControllerSpec::C1(g) | ControllerSpec::Ch3Euler(g) => Some(&g.attitude),
+            ControllerSpec::C2(g) => Some(&g.attitude),
+            ControllerSpec::C3(g) | ControllerSpec::C4(g) => Some(&g.attitude),
+            ControllerSpec::C5(g) => g.attitude.as_ref(),
+            ControllerSpec::Ch3Quaternion(g) => Some(&g.attitude),
+        }
+    }
 }
 
 /// Gains of Controller 1 (thesis §4.2), and of the §3.1 tracker, whose translational law

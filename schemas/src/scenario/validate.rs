@@ -15,6 +15,7 @@ mod leader_follower;
 mod obstacles;
 mod range;
 mod reference;
+mod safety_filter;
 mod timing;
 mod truth;
 
@@ -51,6 +52,9 @@ pub(super) fn check(s: &Scenario) -> Vec<Problem> {
     obstacles::check_obstacles(&mut c, s);
     controller::check_controller(&mut c, s);
     avoidance::check_avoidance(&mut c, s);
+    if let Some(filter) = &s.safety_filter {
+        safety_filter::check_safety_filter(&mut c, s, filter);
+    }
     if let Some(truth) = &s.truth {
         truth::check_truth(&mut c, truth);
     }
