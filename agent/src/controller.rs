@@ -11,6 +11,7 @@ use crate::control::formation_c2::FormationC2;
 use crate::control::formation_c3::FormationC3;
 use crate::control::formation_c5::FormationC5;
 use crate::control::neighbourhood::Avoidance;
+use crate::control::safety_filter::SafetyFilter;
 use crate::control::tracker_euler::euler_tracker;
 use crate::control::tracker_quaternion::QuaternionTracker;
 use crate::heard::Heard;
@@ -56,14 +57,15 @@ impl Agent {
         let trajectory =
             || ReferenceTrajectory::for_vehicle(&scenario.reference, index, scenario.fleet.count);
         let avoidance = || Avoidance::for_vehicle(scenario, id);
+        let safety = || SafetyFilter::for_scenario(scenario);
         let period = scenario.timing.control_period_s;
         let controller: Box<dyn Controller + Send> =
             match (&scenario.controller, &scenario.fleet.model) {
                 (ControllerSpec::C1(g), VehicleModel::Quadrotor(params)) => Box::new(
                     FormationC1::new(scenario, id, g.k1, g.k2, &g.attitude, params),
                 ),
-                (ControllerSpec::C2(gains), VehicleModel::Quadrotor(params)) => {
-                    Box::new(FormationC2::new(
+                (ControllerSpec::C2(gains), VehicleModel::Quadrotor(params)) => Box::new(
+                    FormationC2::new(
                         id,
                         scenario.fleet.count,
                         *gains,
@@ -71,19 +73,16 @@ impl Agent {
                         trajectory(),
                         avoidance(),
                         period,
-                    ))
-                }
+                    )
+                    .with_safety_filter(safety()),
+                ),
                 (
                     ControllerSpec::C3(gains) | ControllerSpec::C4(gains),
                     VehicleModel::Quadrotor(params),
-                ) => Box::new(FormationC3::new(
-                    id,
-                    gains,
-                    params,
-                    reference(),
-                    avoidance(),
-                    period,
-                )),
+                ) => Box::new(
+                    FormationC3::new(id, gains, params, reference(), avoidance(), period)
+                        .with_safety_filter(safety()),
+                ),
                 (ControllerSpec::C5(gains), VehicleModel::PointMass(params)) => {
                     Box::new(FormationC5::new(scenario, id, *gains, params.mass_kg))
                 }

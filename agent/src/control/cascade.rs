@@ -1,5 +1,6 @@
 //! The quadrotor cascade every quadrotor law runs below its translational step: the
-//! demanded specific force F through the thrust limits (module `thrust_limits`), T and Q_d
+//! demanded specific force F through the thrust limits (module `thrust_limits`) and, with
+//! `[safety_filter]`, the safety filter (module `safety_filter`), T and Q_d
 //! extracted and command-filtered (module `attitude_reference`), the law's own rotational
 //! step for the torque, and the step's telemetry and command.
 //!
@@ -17,10 +18,11 @@ use swarm_schemas::wire::{Command, Telemetry};
 use super::attitude::heading_error;
 use super::attitude_reference::{AttitudeShaper, Shaped};
 use super::command_filter::CommandFilter;
+use super::safety_filter::{Bound, SafetyFilter};
 use super::thrust_limits::limit;
 use super::translational_error::TranslationalError;
 use crate::reference::ReferencePoint;
-use crate::sensing::{OwnState, Perception};
+use crate::sensing::{Neighbour, OwnState, Perception};
 
 /// A quadrotor law's rotational step: the body torque that tracks the attitude reference
 /// the cascade extracted.
@@ -57,6 +59,12 @@ pub struct Demand<'a> {
     pub base: Vector3<f64>,
     /// The mass in T = m‖F‖, kg: the known one, or the law's estimate.
     pub mass: f64,
+    /// The acceleration without thrust as the law models it, m/s²: g e3, plus d̂_v where
+    /// the law estimates it; the safety filter's a = unforced − F.
+    pub unforced: Vector3<f64>,
+    /// The neighbours the law used, with the relative velocities it used (measured, or
+    /// estimated by Controller 2): what the safety filter keeps apart from.
+    pub neighbours: &'a [Neighbour],
 }
 
 /// What one pass through the cascade produced.
@@ -75,11 +83,13 @@ pub struct Cascaded<O> {
     pub attitude: O,
 }
 
-/// The cascade of one vehicle: its thrust limits and its attitude command filters.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The cascade of one vehicle: its thrust limits, its safety filter if the scenario has
+/// one, and its attitude command filters.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Cascade {
     id: u32,
     limits: ThrustLimits,
+    safety: Option<SafetyFilter>,
     shaper: AttitudeShaper,
 }
 
@@ -92,8 +102,14 @@ impl Cascade {
         Cascade {
             id,
             limits: spec.limits,
+            safety: None,
             shaper: AttitudeShaper::new(filter, period),
         }
+    }
+
+    /// This cascade with `safety` between the thrust limits and the extraction.
+    pub fn with_safety_filter(self, safety: Option<SafetyFilter>) -> Self {
+        Cascade { safety, ..self }
     }
 
     /// One step from `demand` to the command, with `law` as the rotational step. Thesis
@@ -107,9 +123,25 @@ impl Cascade {
             force: demanded,
             base,
             mass,
+            unforced,
+            neighbours,
         } = *demand;
         let own = &perception.own;
         let force = limit(&self.limits, &base, &(demanded - base));
+        // The filter works on the acceleration a = unforced − F the limited force asks
+        // for, inside the same limits, before the extraction turns F into T and Q_d.
+        let force = match &mut self.safety {
+            None => force,
+            Some(safety) => {
+                let bound = Bound::Thrust {
+                    limits: self.limits,
+                    unforced,
+                };
+                safety
+                    .filter(&(unforced - force), &bound, neighbours)
+                    .map_or(force, |a| unforced - a)
+            }
+        };
         let shaped = self.shaper.shape(&force, reference, mass);
         let rotation = law.step(own, &shaped);
         Cascaded {

@@ -10,7 +10,8 @@
 //! V2 of (4.19) then has V̇2 = −Σ(k1‖Ω‖² + k2‖v_e‖²) while F is admissible.
 //! F is bounded to positive, tilted-at-most-θ_max, capped thrust with the avoidance part
 //! kept (module `thrust_limits`), extracted to T and Q_d (4.22)–(4.23), and the
-//! extracted angles are command-filtered to give ω_d (4.24) and its rate. Rotational
+//! extracted angles are command-filtered to give ω_d (4.24) and its rate (with
+//! `[safety_filter]`, F passes the safety filter first: module `safety_filter`). Rotational
 //! step: the attitude loop of module `attitude`, (4.25)–(4.32).
 //!
 //! Controller 5 on quadrotors is this controller on a leader–follower reference with the
@@ -31,6 +32,7 @@ use swarm_schemas::{GRAVITY_M_S2, Scenario};
 use super::attitude::{AttitudeGains, KnownInertiaLoop};
 use super::cascade::{AttitudeLaw, Cascade, Demand};
 use super::neighbourhood::Avoidance;
+use super::safety_filter::SafetyFilter;
 use super::translational_error::TranslationalError;
 use crate::controller::{Controller, Step};
 use crate::role::FormationReference;
@@ -71,7 +73,8 @@ impl FormationC1 {
             mass: params.mass_kg,
             reference: FormationReference::for_vehicle(scenario, id),
             avoidance: Some(Avoidance::for_vehicle(scenario, id)),
-            cascade: Cascade::new(id, attitude, scenario.timing.control_period_s),
+            cascade: Cascade::new(id, attitude, scenario.timing.control_period_s)
+                .with_safety_filter(SafetyFilter::for_scenario(scenario)),
             attitude: KnownInertiaLoop {
                 gains: AttitudeGains::of(attitude),
                 inertia: Vector3::from(params.inertia_kg_m2),
@@ -118,6 +121,8 @@ impl<L: AttitudeLaw> Controller for FormationC1<L> {
                 force: e.specific_force(k2),
                 base: gravity + e.avoidance_force(k1, k2),
                 mass: self.mass,
+                unforced: gravity,
+                neighbours: &perception.neighbours,
             },
         );
         // v̇ = g e3 − (T/m) R_Qᵀ(Q) e3 with the measured attitude: what the command does

@@ -65,6 +65,7 @@ use swarm_schemas::wire::Telemetry;
 use super::attitude::{AttitudeGains, KnownInertiaLoop};
 use super::cascade::{Cascade, Demand};
 use super::neighbourhood::Avoidance;
+use super::safety_filter::SafetyFilter;
 use super::translational_error::TranslationalError;
 use crate::controller::{Controller, Step};
 use crate::estimation::disturbance_observer::DisturbanceObserver;
@@ -113,6 +114,15 @@ pub struct FormationC2 {
 }
 
 impl FormationC2 {
+    /// This controller with `safety` (module `safety_filter`) on its force after the
+    /// thrust limits.
+    pub fn with_safety_filter(self, safety: Option<SafetyFilter>) -> Self {
+        FormationC2 {
+            cascade: self.cascade.with_safety_filter(safety),
+            ..self
+        }
+    }
+
     /// Controller 2 for vehicle `id` of a fleet of `fleet` vehicles with known model
     /// `params` (C2 assumes m and J known), stepping every `period` seconds.
     pub fn new(
@@ -252,6 +262,8 @@ impl Controller for FormationC2 {
                 force: e.specific_force(k2) + velocity_disturbance,
                 base: gravity + velocity_disturbance + e.avoidance_force(k1, k2),
                 mass: self.mass,
+                unforced: gravity + velocity_disturbance,
+                neighbours: &self.estimated,
             },
         );
 

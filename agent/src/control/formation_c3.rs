@@ -88,6 +88,7 @@ use super::attitude::{AttitudeGains, AttitudeTracking};
 use super::cascade::{Cascade, Demand};
 use super::neighbourhood::Avoidance;
 use super::projection::ProjectedEstimate;
+use super::safety_filter::SafetyFilter;
 use super::translational_error::TranslationalError;
 use crate::controller::{Controller, Step};
 use crate::role::FormationReference;
@@ -248,6 +249,15 @@ fn unit_regressor() -> SMatrix<f64, 3, 1> {
 }
 
 impl FormationC3 {
+    /// This controller with `safety` (module `safety_filter`) on its force after the
+    /// thrust limits.
+    pub fn with_safety_filter(self, safety: Option<SafetyFilter>) -> Self {
+        FormationC3 {
+            cascade: self.cascade.with_safety_filter(safety),
+            ..self
+        }
+    }
+
     /// Controller 3 for vehicle `id`, stepping every `period` seconds; `params` gives only
     /// the nominal model the estimates start from.
     pub fn new(
@@ -353,6 +363,8 @@ impl Controller for FormationC3 {
                 force: demanded,
                 base: gravity + d_v + e.avoidance_force(k1, k2),
                 mass: self.translation.input_scale(),
+                unforced: gravity + d_v,
+                neighbours: &perception.neighbours,
             },
         );
         let (force, attitude) = (out.force, out.attitude);

@@ -29,6 +29,11 @@
 //! it, and neither attracts across the whole pull zone. The pairwise β is
 //! `TwoSidedAvoidance`, which fixes that (its doc has the derivation).
 //!
+//! With `[safety_filter]` the point mass's F is bounded, ‖F‖ ≤ `max_acceleration_m_s2`,
+//! with the avoidance part −((1 + k1k2)A + k1Ȧ) kept whole and the tracking part scaled
+//! (module `thrust_limits`; −Ω, α̇_v and −k2 v_e carry A, −k1Ȧ and k1k2 A), and then
+//! passes the safety filter (module `safety_filter`). Obstacles are not in the filter.
+//!
 //! On quadrotors the same law is the outer loop of Controller 1's extraction and attitude
 //! control (module `formation_c1` shows that its F is this one's thrust vector).
 
@@ -38,6 +43,8 @@ use swarm_schemas::scenario::C5Gains;
 use swarm_schemas::wire::{Command, Telemetry};
 
 use super::neighbourhood::Avoidance;
+use super::safety_filter::{Bound, SafetyFilter};
+use super::thrust_limits::limit_norm;
 use super::translational_error::TranslationalError;
 use crate::controller::{Controller, Step};
 use crate::role::FormationReference;
@@ -51,6 +58,8 @@ pub struct FormationC5 {
     mass: f64,
     reference: FormationReference,
     avoidance: Avoidance,
+    /// With `[safety_filter]`: the filter and the bound on ‖F‖, m/s².
+    safety: Option<(SafetyFilter, f64)>,
 }
 
 impl FormationC5 {
@@ -62,6 +71,13 @@ impl FormationC5 {
             mass,
             reference: FormationReference::for_vehicle(scenario, id),
             avoidance: Avoidance::for_vehicle(scenario, id),
+            safety: SafetyFilter::for_scenario(scenario).map(|filter| {
+                let max = scenario
+                    .safety_filter
+                    .and_then(|f| f.max_acceleration_m_s2)
+                    .expect("validation: a point-mass filter has max_acceleration_m_s2");
+                (filter, max)
+            }),
         }
     }
 }
@@ -79,12 +95,22 @@ impl Controller for FormationC5 {
             Some(&self.avoidance),
         );
         // (4.180), (4.188)
-        let force: Vector3<f64> = -k2 * e.velocity + e.virtual_velocity_rate - e.omega;
+        let demanded: Vector3<f64> = -k2 * e.velocity + e.virtual_velocity_rate - e.omega;
+        let force = match &mut self.safety {
+            None => demanded,
+            Some((filter, max)) => {
+                let base = -e.avoidance_force(k1, k2);
+                let limited = limit_norm(*max, &base, &(demanded - base));
+                filter
+                    .filter(&limited, &Bound::Ball(*max), &perception.neighbours)
+                    .unwrap_or(limited)
+            }
+        };
         let telemetry = Telemetry {
             tick: perception.tick,
             position_error: e.position.into(),
             velocity_error: e.velocity.into(),
-            demanded_force: force.into(),
+            demanded_force: demanded.into(),
             force: force.into(),
             avoidance: e.avoidance.into(),
             velocity_estimate: perception

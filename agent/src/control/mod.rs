@@ -14,6 +14,7 @@ pub mod formation_c3;
 pub mod formation_c5;
 pub mod neighbourhood;
 pub mod projection;
+pub mod safety_filter;
 pub mod smooth_step;
 pub mod thrust_limits;
 pub mod tracker_euler;

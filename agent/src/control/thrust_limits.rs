@@ -60,6 +60,30 @@ pub fn limit(limits: &ThrustLimits, base: &Vector3<f64>, tracking: &Vector3<f64>
     base + tracking * inside
 }
 
+/// The force for `base` = F_avoid (kept) and `tracking` = F_track (scaled down as
+/// needed) inside the ball ‖F‖ ≤ `max`: the same priority for a point mass's bounded
+/// acceleration (`[safety_filter].max_acceleration_m_s2`), with s in closed form as the
+/// positive root of ‖base + s·tracking‖ = max.
+pub fn limit_norm(max: f64, base: &Vector3<f64>, tracking: &Vector3<f64>) -> Vector3<f64> {
+    let full = base + tracking;
+    if full.norm() <= max {
+        return full;
+    }
+    let reach = base.norm();
+    if reach >= max {
+        return base * (max / reach);
+    }
+    // ‖b + s t‖² = max²: t·t s² + 2 b·t s + (b·b − max²) = 0, whose constant is negative,
+    // so exactly one root is positive; it is below 1 since ‖b + t‖ > max.
+    let (a, half_b, c) = (
+        tracking.norm_squared(),
+        base.dot(tracking),
+        reach * reach - max * max,
+    );
+    let s = (-half_b + (half_b * half_b - a * c).sqrt()) / a;
+    base + tracking * s.clamp(0.0, 1.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -102,6 +126,23 @@ mod tests {
                 let s = (f - base).dot(&tracking) / tracking.norm_squared().max(1e-300);
                 prop_assert!((-1e-9..=1.0 + 1e-9).contains(&s));
                 prop_assert!((f - base - tracking * s).norm() < 1e-9 * (1.0 + tracking.norm()));
+            }
+        }
+
+        #[test]
+        fn norm_limited_force_keeps_the_avoidance_part_and_scales_tracking_only(
+            ax in -5.0..5.0f64, ay in -5.0..5.0f64, az in -5.0..5.0f64,
+            tx in -50.0..50.0f64, ty in -50.0..50.0f64, tz in -50.0..50.0f64,
+        ) {
+            let (max, base, tracking) = (6.0, Vector3::new(ax, ay, az), Vector3::new(tx, ty, tz));
+            let f = limit_norm(max, &base, &tracking);
+            prop_assert!(f.norm() <= max * (1.0 + 1e-12), "{f}");
+            if base.norm() < max {
+                let s = (f - base).dot(&tracking) / tracking.norm_squared().max(1e-300);
+                prop_assert!((-1e-9..=1.0 + 1e-9).contains(&s));
+                prop_assert!((f - base - tracking * s).norm() < 1e-9 * (1.0 + tracking.norm()));
+                // The largest such s: the force is inside, or on the sphere.
+                prop_assert!((base + tracking).norm() <= max || (f.norm() - max).abs() < 1e-9);
             }
         }
     }
