@@ -139,7 +139,8 @@ pub fn in_process_run(s: &Scenario) -> swarm_schemas::summary::Summary {
 }
 
 /// Runs `s` in-process (reporting to `progress`) and checks what the thesis claims for it
-/// against the tolerances its file states: no pair closer than the safety radius, no
+/// against the tolerances its file states: no pair closer than the safety radius (some
+/// pair closer, for a comparison with `expect.safety_violation`), no
 /// vehicle crashed, every vehicle's final position and heading error within `[expect]`,
 /// no command rejected.
 pub fn assert_meets_claims(
@@ -150,11 +151,17 @@ pub fn assert_meets_claims(
     let summary = swarm_supervisor::in_process::run(s, progress);
     assert_eq!(summary.ticks, s.timing.ticks());
     if let Some(distance) = summary.min_inter_agent_distance_m {
+        let safe = distance >= s.avoidance.safety_radius_m && summary.collisions == 0;
         assert!(
-            distance >= s.avoidance.safety_radius_m && summary.collisions == 0,
-            "{name}: vehicles {:?} came {distance:.3} m apart at t = {:?} s",
+            safe != s.expect.safety_violation,
+            "{name}: vehicles {:?} came {distance:.3} m apart at t = {:?} s{}",
             summary.min_distance_pair,
-            summary.min_distance_time_s
+            summary.min_distance_time_s,
+            if safe {
+                " (expect.safety_violation: the comparison should come inside the safety radius)"
+            } else {
+                ""
+            }
         );
     }
     assert!(summary.crashes.is_empty(), "{name}: {:?}", summary.crashes);

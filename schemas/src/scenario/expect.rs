@@ -15,4 +15,9 @@ pub struct Expect {
     /// documents why.
     #[serde(default)]
     pub leader_out_of_range_s: f64,
+    /// A comparison scenario that shows where the thesis's law fails: some pair must come
+    /// inside the safety radius (the suite checks that it does; the same file with
+    /// `[safety_filter]` keeps every pair apart). Default false.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub safety_violation: bool,
 }

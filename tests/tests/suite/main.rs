@@ -13,6 +13,7 @@ mod killed;
 mod network;
 mod non_finite;
 mod processes;
+mod safety_filter;
 mod soak;
 mod sweep;
 mod transport;
