@@ -180,9 +180,10 @@ impl Scenario {
 
     /// Start position of every vehicle, in vehicle order.
     pub fn start_positions(&self) -> Vec<[f64; 3]> {
-        (0..self.fleet.count)
-            .map(|i| self.fleet.start.position(i).expect("validated layout"))
-            .collect()
+        self.fleet
+            .start
+            .positions(self.fleet.count, self.seed)
+            .expect("validated layout")
     }
 }
 

@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::Group;
+use super::obstacle::SplitMix64;
 
 /// The vehicles: how many, what they are, where they start.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -93,34 +94,106 @@ pub enum StartLayout {
     /// One position per vehicle, in vehicle order, m (NED): each component in
     /// [-10 000, 10 000].
     Positions { positions_m: Vec<[f64; 3]> },
+    /// Drawn at random, uniformly in a horizontal rectangle, each start at least
+    /// `min_spacing_m` from every earlier one (random sequential placement), from the
+    /// scenario's seed: the same seed gives the same starts.
+    Random {
+        /// The rectangle's extent north and east of `origin_m`, m: each in [0, 10 000].
+        area_m: [f64; 2],
+        /// The rectangle's corner (NED), m: each component in [-10 000, 10 000]. Default
+        /// the origin.
+        #[serde(default)]
+        origin_m: [f64; 3],
+        /// The least distance between two starts, m: in [0.01, 100], above the safety
+        /// radius, and small enough for the fleet to fit the area.
+        min_spacing_m: f64,
+    },
 }
 
+/// Random starts are drawn with this key mixed into the scenario's seed, so they never
+/// share a stream with another use of the seed.
+const RANDOM_START_DOMAIN: u64 = 0x5354_4152_5453_0001;
+
+/// Draws per vehicle before random placement gives up: far more than a layout that fits
+/// comfortably needs, few enough that one that does not fit is refused at once.
+const RANDOM_START_DRAWS: usize = 1000;
+
 impl StartLayout {
-    /// Start position of vehicle `index`; `None` past the layout's end.
-    pub fn position(&self, index: usize) -> Option<[f64; 3]> {
+    /// The start of each of `count` vehicles, in vehicle order, with `seed` the
+    /// scenario's (random layouts); `None` if the layout places fewer (a grid or list too
+    /// short, random starts that do not fit).
+    pub fn positions(&self, count: usize, seed: u64) -> Option<Vec<[f64; 3]>> {
         match self {
             StartLayout::Grid {
                 rows,
                 columns,
                 spacing_m,
                 origin_m,
-            } => (index < rows.saturating_mul(*columns)).then(|| {
-                let (row, col) = (index / columns, index % columns);
-                [
-                    origin_m[0] + col as f64 * spacing_m,
-                    origin_m[1] + row as f64 * spacing_m,
-                    origin_m[2],
-                ]
+            } => (count <= rows.saturating_mul(*columns)).then(|| {
+                (0..count)
+                    .map(|index| {
+                        let (row, col) = (index / columns, index % columns);
+                        [
+                            origin_m[0] + col as f64 * spacing_m,
+                            origin_m[1] + row as f64 * spacing_m,
+                            origin_m[2],
+                        ]
+                    })
+                    .collect()
             }),
-            StartLayout::Positions { positions_m } => positions_m.get(index).copied(),
+            StartLayout::Positions { positions_m } => positions_m.get(..count).map(<[_]>::to_vec),
+            StartLayout::Random {
+                area_m,
+                origin_m,
+                min_spacing_m,
+            } => {
+                let placed = random_starts(area_m, origin_m, *min_spacing_m, count, seed);
+                (placed.len() == count).then_some(placed)
+            }
         }
     }
+}
 
-    /// How many vehicles the layout places.
-    pub(super) fn capacity(&self) -> usize {
+impl StartLayout {
+    /// How many vehicles a grid or a list places; `None` for random starts, which place
+    /// as many as fit.
+    pub(super) fn capacity(&self) -> Option<usize> {
         match self {
-            StartLayout::Grid { rows, columns, .. } => rows.saturating_mul(*columns),
-            StartLayout::Positions { positions_m } => positions_m.len(),
+            StartLayout::Grid { rows, columns, .. } => Some(rows.saturating_mul(*columns)),
+            StartLayout::Positions { positions_m } => Some(positions_m.len()),
+            StartLayout::Random { .. } => None,
         }
     }
+}
+
+/// Up to `count` starts drawn uniformly in the rectangle `area_m` from `origin_m`, each
+/// at least `spacing` from the earlier ones, [`RANDOM_START_DRAWS`] draws per start; fewer
+/// when one finds no room.
+pub(super) fn random_starts(
+    area_m: &[f64; 2],
+    origin_m: &[f64; 3],
+    spacing: f64,
+    count: usize,
+    seed: u64,
+) -> Vec<[f64; 3]> {
+    let mut rng = SplitMix64(seed ^ RANDOM_START_DOMAIN);
+    let mut placed: Vec<[f64; 3]> = Vec::with_capacity(count);
+    for _ in 0..count {
+        let found = (0..RANDOM_START_DRAWS).find_map(|_| {
+            let p = [
+                origin_m[0] + area_m[0] * rng.unit(),
+                origin_m[1] + area_m[1] * rng.unit(),
+                origin_m[2],
+            ];
+            placed
+                .iter()
+                .all(|q| (p[0] - q[0]).hypot(p[1] - q[1]) >= spacing)
+                .then_some(p)
+        });
+        match found {
+            Some(p) => placed.push(p),
+            None => break,
+        }
+    }
+    placed
 }

@@ -97,8 +97,9 @@ impl ObstacleSpec {
     }
 }
 
-/// SplitMix64 (Steele, Lea, Flood 2014): tiny, fixed forever, good enough for a layout.
-struct SplitMix64(u64);
+/// SplitMix64 (Steele, Lea, Flood 2014): tiny, fixed forever, good enough for a layout
+/// (obstacle grids, random starts).
+pub(super) struct SplitMix64(pub(super) u64);
 
 impl SplitMix64 {
     fn next(&mut self) -> u64 {
@@ -110,7 +111,7 @@ impl SplitMix64 {
     }
 
     /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
+    pub(super) fn unit(&mut self) -> f64 {
         (self.next() >> 11) as f64 / (1u64 << 53) as f64
     }
 }

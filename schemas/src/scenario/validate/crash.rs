@@ -35,8 +35,11 @@ pub(super) fn check_crash(c: &mut Checker, s: &Scenario) {
         return;
     }
     let b = rule.bounds_m;
-    let outside = (0..s.fleet.count)
-        .filter_map(|i| Some((i, s.fleet.start.position(i)?)))
+    let starts = s.fleet.start.positions(s.fleet.count, s.seed);
+    let outside = starts
+        .iter()
+        .flatten()
+        .enumerate()
         .find(|(_, p)| p[0].abs() > b || p[1].abs() > b || -p[2] > b);
     if let Some((i, p)) = outside {
         c.fail(

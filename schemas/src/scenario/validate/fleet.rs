@@ -3,6 +3,7 @@
 //! radius.
 
 use super::{Checker, GRAVITY, POSITION_M, Range};
+use crate::scenario::fleet::random_starts;
 use crate::scenario::{Scenario, StartLayout, VehicleModel};
 
 /// Largest fleet the runtime is sized for.
@@ -22,8 +23,10 @@ const DRAG_COEFFICIENT: Range = Range::new(1e-12, 1e-3, "N m s²");
 const ROTOR_SPEED_RAD_S: Range = Range::new(0.0, 1e5, "rad/s");
 /// `fleet.model.rotor.time_constant_s`.
 const ROTOR_TIME_CONSTANT_S: Range = Range::new(0.0, 1.0, "s");
-/// `fleet.start.spacing_m`.
+/// `fleet.start.spacing_m`, `fleet.start.min_spacing_m`.
 const START_SPACING_M: Range = Range::new(0.01, 100.0, "m");
+/// `fleet.start.area_m`, each side of a random layout's rectangle.
+const START_AREA_M: Range = Range::new(0.0, 1e4, "m");
 
 pub(super) fn check_fleet(c: &mut Checker, s: &Scenario) {
     let f = &s.fleet;
@@ -103,23 +106,47 @@ pub(super) fn check_fleet(c: &mut Checker, s: &Scenario) {
                 c.components(&format!("fleet.start.positions_m.{i}"), p, POSITION_M);
             }
         }
+        StartLayout::Random {
+            area_m,
+            origin_m,
+            min_spacing_m,
+        } => {
+            c.components("fleet.start.area_m", area_m, START_AREA_M);
+            c.components("fleet.start.origin_m", origin_m, POSITION_M);
+            if c.range("fleet.start.min_spacing_m", *min_spacing_m, START_SPACING_M) {
+                check_random_fit(c, f.count, area_m, *min_spacing_m);
+            }
+        }
     }
     // A layout refused above is not placed.
     if c.problems.iter().any(|p| p.key.starts_with("fleet.start")) {
         return;
     }
-    if f.start.capacity() < f.count {
-        c.fail(
-            "fleet.start",
-            format!(
+    let Some(starts) = f.start.positions(f.count, s.seed) else {
+        let message = match &f.start {
+            StartLayout::Random {
+                area_m,
+                origin_m,
+                min_spacing_m,
+            } => {
+                let placed = random_starts(area_m, origin_m, *min_spacing_m, f.count, s.seed);
+                format!(
+                    "random placement found room for {} of {} vehicles {min_spacing_m} m apart in {} m × {} m (hint: enlarge area_m or lower min_spacing_m; random placement rarely fills half the densest packing)",
+                    placed.len(),
+                    f.count,
+                    area_m[0],
+                    area_m[1]
+                )
+            }
+            layout => format!(
                 "places {} vehicles but fleet.count is {}",
-                f.start.capacity(),
+                layout.capacity().unwrap_or_default(),
                 f.count
             ),
-        );
+        };
+        c.fail("fleet.start", message);
         return;
-    }
-    let starts: Vec<[f64; 3]> = (0..f.count).filter_map(|i| f.start.position(i)).collect();
+    };
     let safety = s.avoidance.safety_radius_m;
     'outer: for (i, a) in starts.iter().enumerate() {
         for (j, b) in starts.iter().enumerate().skip(i + 1) {
@@ -132,6 +159,24 @@ pub(super) fn check_fleet(c: &mut Checker, s: &Scenario) {
                 break 'outer;
             }
         }
+    }
+}
+
+/// The area bound every packing obeys: discs of diameter `spacing` around the starts are
+/// disjoint and lie in the rectangle grown by half the spacing, so the hexagonal packing's
+/// density bounds their number; past it no draw can succeed.
+fn check_random_fit(c: &mut Checker, count: usize, area_m: &[f64; 2], spacing: f64) {
+    let room = (area_m[0] + spacing) * (area_m[1] + spacing);
+    // One vehicle per (√3/2)·spacing² in the densest packing.
+    let densest = (room / (0.75f64.sqrt() * spacing * spacing)).floor();
+    if (count as f64) > densest.max(1.0) {
+        c.fail(
+            "fleet.start.min_spacing_m",
+            format!(
+                "cannot fit {count} vehicles {spacing} m apart in {} m × {} m: even the densest packing holds {densest} (hint: enlarge area_m or lower min_spacing_m)",
+                area_m[0], area_m[1]
+            ),
+        );
     }
 }
 
@@ -154,6 +199,65 @@ mod tests {
     fn empty_fleet_is_rejected() {
         let text = C1_GOAL.replace("count = 12", "count = 0");
         assert_eq!(problems(&text)[0].key, "fleet.count");
+    }
+
+    fn random_start(area: &str, spacing: &str) -> String {
+        C1_GOAL.replace(
+            "kind = \"grid\"\nrows = 3\ncolumns = 4\nspacing_m = 1.5",
+            &format!("kind = \"random\"\narea_m = {area}\nmin_spacing_m = {spacing}"),
+        )
+    }
+
+    #[test]
+    fn random_starts_are_seeded_spaced_and_inside_their_area() {
+        let text = random_start("[10.0, 6.0]", "1.5");
+        let s = crate::scenario::Scenario::parse(&text, "random.toml").unwrap();
+        let starts = s.start_positions();
+        assert_eq!(
+            starts,
+            s.start_positions(),
+            "the same seed, the same starts"
+        );
+        for (i, a) in starts.iter().enumerate() {
+            assert!(
+                (0.0..=10.0).contains(&a[0]) && (0.0..=6.0).contains(&a[1]),
+                "{a:?}"
+            );
+            for b in &starts[i + 1..] {
+                assert!((a[0] - b[0]).hypot(a[1] - b[1]) >= 1.5);
+            }
+        }
+        let other =
+            crate::scenario::Scenario::parse(&text.replace("seed = 1", "seed = 2"), "random.toml")
+                .unwrap();
+        assert_ne!(
+            starts,
+            other.start_positions(),
+            "another seed, other starts"
+        );
+    }
+
+    #[test]
+    fn random_starts_that_cannot_fit_are_refused_with_a_hint() {
+        // Twelve 1.5 m apart in 2 m × 2 m: the densest packing holds 6.
+        let p = problems(&random_start("[2.0, 2.0]", "1.5"));
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert_eq!(p[0].key, "fleet.start.min_spacing_m");
+        assert!(
+            p[0].message.contains("densest packing holds 6"),
+            "{}",
+            p[0].message
+        );
+        // 4 m × 4 m passes the packing bound (15) but random placement finds no room.
+        let p = problems(&random_start("[4.0, 4.0]", "1.5"));
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert_eq!(p[0].key, "fleet.start");
+        assert!(
+            p[0].message.contains("random placement found room for"),
+            "{}",
+            p[0].message
+        );
+        assert!(p[0].location.is_some());
     }
 
     #[test]

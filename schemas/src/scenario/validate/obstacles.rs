@@ -53,16 +53,18 @@ pub(super) fn check_obstacles(c: &mut Checker, s: &Scenario) {
             }
         }
     }
-    if c.problems.len() > before || s.fleet.start.capacity() < s.fleet.count {
+    if c.problems.len() > before {
         return;
     }
+    let Some(starts) = s.fleet.start.positions(s.fleet.count, s.seed) else {
+        return;
+    };
     // A vehicle must start outside every obstacle's safety distance, as it must from
     // every other vehicle: inside, the push of (4.169) grows without bound as the
     // surface nears (a start 0.11 m from a cylinder threw the vehicle off by 10⁶ m).
     let cylinders = s.cylinders();
     let safety = s.avoidance.safety_radius_m;
-    for i in 0..s.fleet.count {
-        let p = s.fleet.start.position(i).expect("capacity checked");
+    for (i, &p) in starts.iter().enumerate() {
         if let Some((k, d)) = cylinders
             .iter()
             .map(|cyl| cyl.surface_distance(p))
