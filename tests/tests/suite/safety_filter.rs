@@ -164,3 +164,23 @@ fn the_barrier_needs_its_margin_for_the_inner_loop_lag() {
         closest(&summary)
     );
 }
+
+/// Random starts (`[fleet.start] kind = "random"`): c1-crossing-16-safe's sixteen vehicles
+/// drawn anywhere in a 16 m square at least 2.3 m apart, seeds 1–4, each flown to its
+/// goal on the circle: the filter keeps every pair apart and every vehicle converges.
+#[test]
+fn random_starts_stay_apart_with_the_filter() {
+    use swarm_schemas::scenario::StartLayout;
+    let mut s = scenario("c1-crossing-16-safe");
+    s.fleet.start = StartLayout::Random {
+        area_m: [16.0, 16.0],
+        origin_m: [-8.0, -8.0, -5.0],
+        min_spacing_m: 2.3,
+    };
+    for seed in 1..=4 {
+        s.seed = seed;
+        let s = Scenario::parse(&toml::to_string(&s).unwrap(), "random.toml").expect("valid");
+        let summary = swarm_tests::assert_meets_claims(&s, &mut ());
+        eprintln!("seed {seed}: closest {:.3} m", closest(&summary));
+    }
+}
