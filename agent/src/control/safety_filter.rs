@@ -50,11 +50,12 @@
 //! desired acceleration a = g e3 + d̂_v − F) before the thrust and attitude extraction,
 //! and the attitude has to turn before the filtered force acts; the adaptive laws'
 //! estimated mass and disturbance also make the applied acceleration differ from a. The
-//! shipped files absorb that with a_b at half of the bound (each vehicle brakes with a
-//! quarter of what it has in every direction, the rest left for the inner loop to catch
-//! up with) and a distance margin in D (`margin_m`); the closed-loop tests measure that
-//! the margin suffices. When h < 0 after all (lag, a perception delay), b is capped at
-//! a_b: the pair brakes as hard as the barrier's model allows, and h recovers.
+//! shipped files absorb that with a_b at half of its bound (each vehicle brakes with half
+//! of what it has in every direction, 3.15 of 6.31 m/s² with the shipped limits, the rest
+//! left for the inner loop to catch up with) and a distance margin in D (`margin_m`); the
+//! closed-loop tests measure that this suffices on the crossings, and that the full bound
+//! without a margin does not. When h < 0 after all (lag, a perception delay), b is capped
+//! at a_b: the pair brakes as hard as the barrier's model allows, with no guarantee left.
 //!
 //! # The projection
 //! Each vehicle returns the admissible acceleration nearest to the one its law asks for
@@ -65,7 +66,9 @@
 //! violated half-space whose projection is admissible is solved in closed form (then it
 //! is the projection onto the intersection too, which lies inside the half-space);
 //! otherwise Dykstra's alternating projection, whose iterates converge to the exact
-//! projection onto an intersection of closed convex sets, each projected in closed form.
+//! projection onto an intersection of closed convex sets, each projected in closed form
+//! (to a tolerance far below any physical acceleration, within a cycle cap that only an
+//! infeasible or degenerate case reaches; the result is then moved into the bound).
 //! Buffers are sized for the fleet once; nothing is allocated per tick.
 
 use nalgebra::Vector3;
