@@ -15,6 +15,7 @@ mod non_finite;
 mod processes;
 mod replay;
 mod report;
+mod safety_filter;
 mod soak;
 mod sweep;
 mod transport;
