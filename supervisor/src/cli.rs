@@ -1069,6 +1069,8 @@ mod tests {
             "swarm verify out/c1-goal/run.mcap",
             "swarm replay out/c1-goal --agent 3",
             "swarm replay out/c1-goal/run.mcap --agent 0 --scenario s.toml",
+            "swarm replay out/c1-goal",
+            "swarm replay out/c1-goal --speed 2 --from 1 --to 3 --loop --wait",
         ];
         let invalid = [
             "swarm",
@@ -1102,7 +1104,9 @@ mod tests {
             "swarm verify",
             "swarm verify a b",
             "swarm replay",
-            "swarm replay out/c1-goal",
+            "swarm replay out/c1-goal --agent 1 --speed 2",
+            "swarm replay out/c1-goal --from -1",
+            "swarm replay out/c1-goal --speed 0",
             "swarm replay out/c1-goal --agent -1",
             "swarm replay out/c1-goal --scenario s.toml",
             "swarm replay out/c1-goal --agent 1 --scenario",
