@@ -160,6 +160,15 @@ pub fn positive(text: &str) -> Result<f64, String> {
     }
 }
 
+/// A finite number ≥ 0 (a simulated time, s), for `value_parser`.
+pub fn non_negative(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s.is_finite() && s >= 0.0 => Ok(s),
+        Ok(s) => Err(format!("must be a number ≥ 0, got {s}")),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
 /// A duration in seconds from `5ms`, `250us`, `1.5s`, `2ns` or a bare number of seconds.
 pub fn duration_s(text: &str) -> Result<f64, String> {
     let text = text.trim();
