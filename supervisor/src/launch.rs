@@ -138,6 +138,14 @@ impl Children {
     /// `grace` again and SIGKILLs what is left. Returns the children that had to be
     /// signalled.
     pub fn stop(&mut self, grace: Duration) -> Vec<ProcessKind> {
+        self.stop_asking(grace, || {})
+    }
+
+    /// [`Children::stop`], calling `ask` about every 50 ms while it waits for the children
+    /// to end by themselves: a child that was still starting when it was first asked to
+    /// stop may only be listening now.
+    pub fn stop_asking(&mut self, grace: Duration, mut ask: impl FnMut()) -> Vec<ProcessKind> {
+        const ASK_EVERY: Duration = Duration::from_millis(50);
         let mut signalled = Vec::new();
         for signal in [None, Some(Signal::SIGTERM), Some(Signal::SIGKILL)] {
             if let Some(signal) = signal {
@@ -149,7 +157,12 @@ impl Children {
                 }
             }
             let deadline = Instant::now() + grace;
+            let mut asked = Instant::now();
             while !self.all_ended() && Instant::now() < deadline {
+                if signal.is_none() && asked.elapsed() >= ASK_EVERY {
+                    ask();
+                    asked = Instant::now();
+                }
                 std::thread::sleep(Duration::from_millis(5));
             }
             if self.all_ended() {

@@ -208,10 +208,15 @@ pub fn run(
     };
 
     // Whatever happened, tell everyone to go, then make sure they went.
-    if let Ok(notifier) = services.shutdown_notifier() {
-        let _ = notifier.notify();
-    }
-    let signalled = children.stop(EXIT_GRACE);
+    // Asked again while they go: an agent still starting may not have listened yet.
+    let notifier = services.shutdown_notifier().ok();
+    let ask = || {
+        if let Some(n) = &notifier {
+            let _ = n.notify();
+        }
+    };
+    ask();
+    let signalled = children.stop_asking(EXIT_GRACE, ask);
     let time = observed.last_header.sim_time_ns;
     // What the children sent before they went; a port torn down with its process is not
     // an error of the run, so the summary is still written.

@@ -673,6 +673,7 @@ fn services_lists_a_live_runs_services_and_points_iox2_at_it() {
     kill(Pid::from_raw(run.child.id() as i32), Signal::SIGINT).unwrap();
     let summary = run.finish(Duration::from_secs(60), &[1]);
     assert_eq!(summary.agents.len(), 12, "{summary:?}");
+    // Even agents still starting when it came: the supervisor asks again while they go.
     assert!(
         summary.agents.iter().all(|a| a.outcome == "interrupted"),
         "{:?}",
