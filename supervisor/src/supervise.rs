@@ -208,15 +208,18 @@ pub fn run(
     };
 
     // Whatever happened, tell everyone to go, then make sure they went.
-    // Asked again while they go: an agent still starting may not have listened yet.
-    let notifier = services.shutdown_notifier().ok();
-    let ask = || {
-        if let Some(n) = &notifier {
-            let _ = n.notify();
-        }
+    // Asked again while they go: an agent still starting may not have listened yet. The
+    // notifier goes with this block, before the run's resources are removed.
+    let signalled = {
+        let notifier = services.shutdown_notifier().ok();
+        let ask = || {
+            if let Some(n) = &notifier {
+                let _ = n.notify();
+            }
+        };
+        ask();
+        children.stop_asking(EXIT_GRACE, ask)
     };
-    ask();
-    let signalled = children.stop_asking(EXIT_GRACE, ask);
     let time = observed.last_header.sim_time_ns;
     // What the children sent before they went; a port torn down with its process is not
     // an error of the run, so the summary is still written.

@@ -100,8 +100,12 @@ fn a_recording_replays_live_to_a_reader_of_the_printed_run() {
         .spawn()
         .unwrap();
     let mut stderr = BufReader::new(replay.stderr.take().unwrap());
+    // Past what the start's clean-up of dead runs says.
     let mut line = String::new();
-    stderr.read_line(&mut line).unwrap();
+    while !line.starts_with("replaying") {
+        line.clear();
+        assert!(stderr.read_line(&mut line).unwrap() > 0, "no announcement");
+    }
     let id = line
         .split_whitespace()
         .skip_while(|w| *w != "run")
