@@ -24,7 +24,7 @@ use super::{RUN_METADATA, is_finished, proto};
 /// Why a recording could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum ReadError {
-    #[error("cannot read {file}: {source}")]
+    #[error("cannot read {file}")]
     Io {
         file: String,
         source: std::io::Error,
@@ -34,7 +34,9 @@ pub enum ReadError {
          which rebuilds it from its intact chunks"
     )]
     Unfinished { file: String },
-    #[error("{file} is not a readable MCAP file: {source}")]
+    #[error("{file} is not an MCAP file (it does not begin with the MCAP magic)")]
+    NotMcap { file: String },
+    #[error("{file} is not a readable MCAP file")]
     Mcap {
         file: String,
         source: mcap::McapError,
@@ -164,6 +166,9 @@ impl Recording {
             file: file.clone(),
             source,
         })?;
+        if !bytes.starts_with(mcap::MAGIC) {
+            return Err(ReadError::NotMcap { file });
+        }
         if !is_finished(path).map_err(|source| ReadError::Io {
             file: file.clone(),
             source,

@@ -1104,7 +1104,8 @@ fn an_unfinished_recording_is_refused_with_the_way_out() {
     assert!(err.contains("swarm recover"), "{err}");
     let not_mcap = dir.path().join("scenario.mcap");
     std::fs::write(&not_mcap, C1_GOAL).unwrap();
-    assert!(Recording::open(&not_mcap).is_err());
+    let err = Recording::open(&not_mcap).unwrap_err().to_string();
+    assert!(err.contains("is not an MCAP file"), "{err}");
 }
 
 /// A recording of an earlier version (JSON messages, JSON Schemas) still opens as a
