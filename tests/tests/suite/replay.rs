@@ -92,13 +92,16 @@ fn a_recording_replays_live_to_a_reader_of_the_printed_run() {
     let dir = temp_dir();
     let out = record("c1-goal", &dir.path().join("run"), &[], &[0]);
     let recording = Recording::open(&out.join("run.mcap")).unwrap();
-    let mut replay = swarm()
-        .args(["replay".as_ref(), out.as_os_str()])
-        .args(["--wait", "--speed", "0.5"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut replay = KillOnDrop(
+        swarm()
+            .args(["replay".as_ref(), out.as_os_str()])
+            .args(["--wait", "--speed", "0.5"])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap(),
+    );
+    let replay = &mut replay.0;
     let mut stderr = BufReader::new(replay.stderr.take().unwrap());
     // Past what the start's clean-up of dead runs says.
     let mut line = String::new();
@@ -148,4 +151,17 @@ fn a_recording_replays_live_to_a_reader_of_the_printed_run() {
     drop(node);
     let _ = services::remove_run_resources(&run);
     assert!(swarm_tests::files_left(&run).is_empty());
+}
+
+/// A child that a failing test does not leave behind (a replay with `--wait` would wait
+/// for a reader for a day).
+struct KillOnDrop(std::process::Child);
+
+impl Drop for KillOnDrop {
+    fn drop(&mut self) {
+        if self.0.try_wait().is_ok_and(|s| s.is_none()) {
+            let _ = self.0.kill();
+            let _ = self.0.wait();
+        }
+    }
 }
