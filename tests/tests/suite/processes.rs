@@ -153,6 +153,25 @@ fn c1_goal_across_processes_equals_in_process_and_its_log_is_complete() {
     no_process_left(dir.path());
 }
 
+/// c1-goal with `--restart-agents 1`, half a second after agent 3 has started; returns
+/// the run and agent 3's pid.
+fn start_with_one_restart(out: &Path) -> (Run, u32) {
+    let extra = [
+        "--duration",
+        "20",
+        "--deadline",
+        "0.5",
+        "--restart-agents",
+        "1",
+    ];
+    let run = Run::start("c1-goal", out, &extra);
+    let pid = eventually(Duration::from_secs(30), || agent_pid(out, 3).is_some())
+        .then(|| agent_pid(out, 3).unwrap())
+        .expect("agent 3 starts");
+    std::thread::sleep(Duration::from_millis(500));
+    (run, pid)
+}
+
 /// Kills agent 3 and waits for `--restart-agents` to start it again; returns the new pid.
 fn kill_and_await_restart(out: &Path, pid: u32) -> u32 {
     kill(Pid::from_raw(pid as i32), Signal::SIGKILL).unwrap();
@@ -169,24 +188,7 @@ fn kill_and_await_restart(out: &Path, pid: u32) -> u32 {
 #[test]
 fn a_killed_agent_is_restarted_up_to_the_limit_and_its_vehicle_flies_on() {
     let dir = temp_dir();
-    let run = Run::start(
-        "c1-goal",
-        dir.path(),
-        &[
-            "--duration",
-            "20",
-            "--deadline",
-            "0.5",
-            "--restart-agents",
-            "1",
-        ],
-    );
-    let pid = eventually(Duration::from_secs(30), || {
-        agent_pid(dir.path(), 3).is_some()
-    })
-    .then(|| agent_pid(dir.path(), 3).unwrap())
-    .expect("agent 3 starts");
-    std::thread::sleep(Duration::from_millis(500));
+    let (run, pid) = start_with_one_restart(dir.path());
     kill_and_await_restart(dir.path(), pid);
     let summary = run.finish(Duration::from_secs(120), &[0]);
     let agent = &summary.agents[3];
@@ -210,24 +212,7 @@ fn a_killed_agent_is_restarted_up_to_the_limit_and_its_vehicle_flies_on() {
     no_process_left(dir.path());
 
     let dir = temp_dir();
-    let run = Run::start(
-        "c1-goal",
-        dir.path(),
-        &[
-            "--duration",
-            "20",
-            "--deadline",
-            "0.5",
-            "--restart-agents",
-            "1",
-        ],
-    );
-    let pid = eventually(Duration::from_secs(30), || {
-        agent_pid(dir.path(), 3).is_some()
-    })
-    .then(|| agent_pid(dir.path(), 3).unwrap())
-    .expect("agent 3 starts");
-    std::thread::sleep(Duration::from_millis(500));
+    let (run, pid) = start_with_one_restart(dir.path());
     let second = kill_and_await_restart(dir.path(), pid);
     std::thread::sleep(Duration::from_millis(300));
     kill(Pid::from_raw(second as i32), Signal::SIGKILL).unwrap();
