@@ -48,7 +48,65 @@ pub struct Summary {
     /// What the modelled links did (scenarios with `[comm]`); absent otherwise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub network: Option<NetworkStats>,
+    /// The fleet's order, sensing graph and safety margin over the run; absent for a run
+    /// that ended before its first frame.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub metrics: Option<SwarmMetrics>,
     pub agents: Vec<AgentOutcome>,
+}
+
+/// The swarm metrics of a run: what swarm papers report beside the tracking errors.
+/// Sampled at `rate_hz` of simulated time (the `/metrics` topic), except the safety
+/// margin, which is taken from every frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SwarmMetrics {
+    pub rate_hz: f64,
+    pub samples: u64,
+    pub order: OrderStats,
+    pub sensing_graph: GraphStats,
+    /// Mean over the samples of the fleet's mean nearest-neighbour distance, m; `None`
+    /// for a single vehicle.
+    pub nearest_neighbour_mean_m: Option<f64>,
+    /// The closest pair's distance less the safety radius, over every frame; `None` for a
+    /// single vehicle.
+    pub safety_margin_m: Option<MarginStats>,
+}
+
+/// Velocity alignment, ‖Σ vᵢ‖ / Σ ‖vᵢ‖: 1 when every vehicle flies the same way, near 0
+/// when their velocities cancel. Taken only while the fleet moves (mean speed at least
+/// 0.05 m/s), since a hovering fleet's velocities are noise.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct OrderStats {
+    /// Mean over the samples in which the fleet moved; `None` if it never did.
+    pub mean: Option<f64>,
+    /// The last such sample's.
+    pub last: Option<f64>,
+    /// Share of the samples in which the fleet moved.
+    pub moving_fraction: f64,
+}
+
+/// The sensing graph: an edge between two vehicles within the sensing radius of each
+/// other.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GraphStats {
+    /// Connected components: the most at any sample, and at the last.
+    pub components_max: u32,
+    pub components_final: u32,
+    /// Share of the samples in which the graph was connected (one component).
+    pub connected_fraction: f64,
+    /// λ₂ of the graph Laplacian (0 when disconnected, larger the better knit): the least
+    /// over the samples and the last. `None` for a single vehicle or a fleet larger than
+    /// the eigenvalue computation is done for (100 vehicles).
+    pub algebraic_connectivity_min: Option<f64>,
+    pub algebraic_connectivity_final: Option<f64>,
+}
+
+/// A distribution's least value, 5th percentile and median, m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MarginStats {
+    pub min: f64,
+    pub p5: f64,
+    pub p50: f64,
 }
 
 /// How and where a vehicle crashed.

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use swarm_schemas::Scenario;
-use swarm_schemas::summary::{Summary, VehicleChannel};
+use swarm_schemas::summary::{Summary, SwarmMetrics, VehicleChannel};
 
 use std::time::Duration;
 
@@ -102,7 +102,8 @@ pub enum Command {
     /// PNG figures: trajectories_top.png (north/east) and trajectories_3d.png (altitude
     /// up), with starts and goals (or the reference paths, where they move);
     /// position_error.png and heading_error.png per vehicle over time; min_distance.png,
-    /// the closest pair against the safety radius; for controllers that estimate them,
+    /// the closest pair against the safety radius; swarm_metrics.png, the fleet's order,
+    /// sensing-graph connectivity and nearest-neighbour distance; for controllers that estimate them,
     /// velocity_estimate.png, velocity_disturbance.png, angular_disturbance.png (against
     /// the truth) and adaptive_parameters.png (1/m, 1/J); with a `[comm]` table,
     /// comm_ages.png (age and share dropped per vehicle and channel). index.html shows
@@ -1104,6 +1105,44 @@ fn bench_udp_agent(args: &BenchUdpAgentArgs) -> anyhow::Result<i32> {
     Ok(exit_codes::OK)
 }
 
+/// The swarm metrics in one line of the terminal summary.
+fn metrics_line(m: &SwarmMetrics) -> String {
+    let order = match m.order.mean {
+        Some(o) => format!(
+            "order {o:.2} while moving ({:.0} % of the run)",
+            100.0 * m.order.moving_fraction
+        ),
+        None => "never moving".to_owned(),
+    };
+    let g = &m.sensing_graph;
+    let lambda = g
+        .algebraic_connectivity_min
+        .map(|l| format!(" (λ₂ ≥ {l:.2})"))
+        .unwrap_or_default();
+    let margin = m
+        .safety_margin_m
+        .map(|s| {
+            format!(
+                ", closest pair beyond the safety radius by {:.2} m (p5 {:.2} m)",
+                s.min, s.p5
+            )
+        })
+        .unwrap_or_default();
+    let nearest = m
+        .nearest_neighbour_mean_m
+        .map(|d| format!(", nearest neighbour {d:.2} m on average"))
+        .unwrap_or_default();
+    let parts = if g.components_max > 1 {
+        format!(", in up to {} parts", g.components_max)
+    } else {
+        String::new()
+    };
+    format!(
+        "swarm: {order}; sensing graph connected {:.0} % of the run{lambda}{parts}{nearest}{margin}",
+        100.0 * g.connected_fraction,
+    )
+}
+
 fn print_summary(s: &Summary, dir: &Path) -> std::io::Result<()> {
     let mut out = std::io::stdout().lock();
     writeln!(
@@ -1150,6 +1189,11 @@ fn print_summary(s: &Summary, dir: &Path) -> std::io::Result<()> {
     }
     if let Some(d) = s.min_obstacle_distance_m {
         writeln!(out, "  closest approach to an obstacle's surface {d:.3} m")?;
+    }
+    if let Some(m) = &s.metrics
+        && s.vehicles > 1
+    {
+        writeln!(out, "  {}", metrics_line(m))?;
     }
     if let Some(r) = &s.leader_range {
         let away = match r.out_of_range_follower {

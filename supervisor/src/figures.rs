@@ -12,8 +12,9 @@
 //! `series` indexes the recording's time series; `decimate` thins a line; `palette`,
 //! `legend` and `time_chart` are the parts every figure shares; one file per figure:
 //! `trajectories` (top and 3D views), `position_error`, `heading_error`,
-//! `min_distance`, `estimates` (observers and disturbance estimates against the truth),
-//! `adaptive` (1/m, 1/J), `comm_ages` (links per vehicle); `index_html` the page.
+//! `min_distance`, `swarm_metrics` (order, connectivity), `estimates` (observers and
+//! disturbance estimates against the truth), `adaptive` (1/m, 1/J), `comm_ages` (links
+//! per vehicle); `index_html` the page.
 
 mod adaptive;
 mod comm_ages;
@@ -26,6 +27,7 @@ mod min_distance;
 mod palette;
 mod position_error;
 mod series;
+mod swarm_metrics;
 mod time_chart;
 mod trajectories;
 
@@ -236,6 +238,19 @@ fn draw_all(run: &Run, summary: Option<&Summary>, dir: &Path) -> Result<Vec<Figu
             "Minimum inter-agent distance",
             "The distance of the closest pair of vehicles at every tick, from /safety; \
              dashed red: the safety radius, which no pair may come inside."
+                .to_owned(),
+            figure,
+        )?);
+    }
+    if let Some(figure) = swarm_metrics::figure(run) {
+        figures.push(chart(
+            dir,
+            swarm_metrics::FILE,
+            "Swarm metrics",
+            "From /metrics, at 50 Hz: the order ‖Σv‖ / Σ‖v‖ (1: every vehicle flies the same \
+             way; not taken while the fleet hovers), the algebraic connectivity λ₂ of the \
+             sensing graph (0: split; up to 100 vehicles), its connected components and the \
+             mean distance to the nearest neighbour."
                 .to_owned(),
             figure,
         )?);

@@ -24,6 +24,7 @@ use swarm_world::{Clock, Frame, Scheduler, Transport, Uplink, World};
 use crate::progress::Progress;
 use crate::report::{self, RunRecord};
 use crate::safety::SafetyMonitor;
+use crate::swarm_metrics::MetricsMonitor;
 
 /// Every agent has answered before the scheduler looks, so no deadline is reached; this
 /// one only has to be representable as an instant from now.
@@ -68,6 +69,7 @@ pub fn run_measured(scenario: &Scenario, progress: &mut dyn Progress) -> Measure
         last_header: world.header(),
         last_frame: &loopback.last_frame,
         safety: &loopback.safety,
+        metrics: loopback.metrics.summary(),
         frames_recorded: ticks + 1,
         frames_lost: 0,
         commands_rejected: world.rejected_commands(),
@@ -100,6 +102,7 @@ struct Loopback<'a> {
     candidates: Vec<u32>,
     queue: VecDeque<Uplink>,
     safety: SafetyMonitor,
+    metrics: MetricsMonitor,
     progress: &'a mut dyn Progress,
     last_frame: Vec<VehicleState>,
     /// The newest per-vehicle link counts.
@@ -127,6 +130,7 @@ impl<'a> Loopback<'a> {
             candidates: Vec::with_capacity(count),
             queue: VecDeque::with_capacity(2 * count),
             safety: SafetyMonitor::for_scenario(scenario),
+            metrics: MetricsMonitor::for_scenario(scenario),
             progress,
             last_frame: Vec::with_capacity(count),
             links: Vec::new(),
@@ -154,8 +158,11 @@ impl Transport for Loopback<'_> {
                 agent.receive_state(delivery);
             }
         }
-        self.safety
+        let (closest, _) = self
+            .safety
             .observe(header.sim_time_ns as f64 / 1e9, frame.states);
+        self.metrics
+            .observe(header.tick, frame.states, closest.map(|c| c.distance));
         self.progress.frame(header, frame.states);
         if header.is_final() {
             self.last_frame.clear();

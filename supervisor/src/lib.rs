@@ -21,5 +21,6 @@ pub mod reproducibility;
 pub mod rt_priority;
 pub mod safety;
 pub mod supervise;
+pub mod swarm_metrics;
 pub mod sweep;
 pub mod verify;

@@ -89,8 +89,8 @@ pub use foxglove::{ENU_FRAME, VerticalCylinder, WORLD_FRAME};
 pub use inspect::{FrameTicks, Inspection, SummaryCounts, TopicInspection, inspect};
 pub use metadata::{RUN_METADATA, RunMetadata};
 pub use read::{
-    ReadError, RecordedComm, RecordedEvent, RecordedFrame, RecordedLinkCounts, RecordedRun,
-    RecordedSafety, RecordedTruth, Recording, Timed,
+    ReadError, RecordedComm, RecordedEvent, RecordedFrame, RecordedLinkCounts, RecordedMetrics,
+    RecordedRun, RecordedSafety, RecordedTruth, Recording, Timed,
 };
 pub use recover::{
     DamagedEnd, RecoverError, Recovered, Recovery, backup_path, is_finished, recover,

@@ -9,7 +9,7 @@ use swarm_schemas::Scenario;
 use swarm_schemas::scenario::Role;
 use swarm_schemas::summary::{
     self, AgentOutcome, ChannelStats, CommStats, ErrorStats, FinalState, MaxStat, NetworkStats,
-    Percentiles, Summary, VehicleChannel,
+    Percentiles, Summary, SwarmMetrics, VehicleChannel,
 };
 use swarm_schemas::wire::{
     AgentLinkStats, Crash, CrashCause, FrameHeader, LatencyStats, LinkStats, VehicleState,
@@ -27,6 +27,8 @@ pub struct RunRecord<'a> {
     pub last_header: FrameHeader,
     pub last_frame: &'a [VehicleState],
     pub safety: &'a SafetyMonitor,
+    /// The swarm metrics; `None` before the first frame.
+    pub metrics: Option<SwarmMetrics>,
     pub frames_recorded: u64,
     pub frames_lost: u64,
     pub commands_rejected: u64,
@@ -174,6 +176,7 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
                     .map(vehicle_channel)
                     .collect(),
             }),
+        metrics: record.metrics,
         agents,
     }
 }
@@ -313,6 +316,7 @@ mod tests {
             last_header: FrameHeader::default(),
             last_frame: &[],
             safety: &SafetyMonitor::for_scenario(&scenario),
+            metrics: None,
             frames_recorded: 0,
             frames_lost: 0,
             commands_rejected: 0,

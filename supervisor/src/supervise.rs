@@ -274,6 +274,7 @@ pub fn run(
         last_header: observed.last_header,
         last_frame: &observed.last_frame,
         safety: &observed.safety,
+        metrics: observed.metrics.summary(),
         frames_recorded: observed.frames,
         frames_lost: observed.frames_lost,
         commands_rejected: observed.stats.map_or(0, |s| s.commands_rejected),

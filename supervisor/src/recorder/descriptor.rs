@@ -270,6 +270,20 @@ pub(super) fn file() -> FileDescriptorProto {
             &[],
         ),
         message(
+            "Metrics",
+            &[
+                ("tick", 1, Uint64, One),
+                ("order", 2, Double, Optional),
+                ("mean_speed_m_s", 3, Double, One),
+                ("components", 4, Uint32, One),
+                ("edges", 5, Uint32, One),
+                ("algebraic_connectivity", 6, Double, Optional),
+                ("nearest_neighbour_mean_m", 7, Double, Optional),
+            ],
+            vec![],
+            &[],
+        ),
+        message(
             "Event",
             &[
                 ("level", 1, Enum(".swarm.Event.Level"), One),

@@ -585,6 +585,46 @@ pub struct Safety {
     pub new_collisions: u64,
 }
 
+/// `/metrics` (`swarm.Metrics`): the swarm metrics of one sampled frame (module
+/// `swarm_metrics`).
+#[derive(Clone, PartialEq, prost::Message)]
+pub struct Metrics {
+    /// Tick of the frame.
+    #[prost(uint64, tag = "1")]
+    pub tick: u64,
+    /// Velocity alignment ‖Σ vᵢ‖ / Σ ‖vᵢ‖ in [0, 1]; absent while the fleet hovers.
+    #[prost(double, optional, tag = "2")]
+    pub order: Option<f64>,
+    /// Mean speed of the vehicles, m/s.
+    #[prost(double, tag = "3")]
+    pub mean_speed_m_s: f64,
+    /// Connected components of the sensing graph, and its edges.
+    #[prost(uint32, tag = "4")]
+    pub components: u32,
+    #[prost(uint32, tag = "5")]
+    pub edges: u32,
+    /// λ₂ of the sensing graph's Laplacian; absent for one vehicle or over 100.
+    #[prost(double, optional, tag = "6")]
+    pub algebraic_connectivity: Option<f64>,
+    /// Mean over the vehicles of the distance to the nearest other, m.
+    #[prost(double, optional, tag = "7")]
+    pub nearest_neighbour_mean_m: Option<f64>,
+}
+
+impl Metrics {
+    pub fn set(&mut self, s: &crate::swarm_metrics::MetricsSample) {
+        *self = Metrics {
+            tick: s.tick,
+            order: s.order,
+            mean_speed_m_s: s.mean_speed_m_s,
+            components: s.components,
+            edges: s.edges,
+            algebraic_connectivity: s.algebraic_connectivity,
+            nearest_neighbour_mean_m: s.nearest_neighbour_mean_m,
+        };
+    }
+}
+
 /// `Event.level`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, prost::Enumeration)]
 #[repr(i32)]

@@ -104,6 +104,16 @@ pub struct RecordedSafety {
     pub new_collisions: u64,
 }
 
+/// One `/metrics` sample (module `swarm_metrics`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RecordedMetrics {
+    pub tick: u64,
+    pub order: Option<f64>,
+    pub components: u32,
+    pub algebraic_connectivity: Option<f64>,
+    pub nearest_neighbour_mean_m: Option<f64>,
+}
+
 /// One vehicle's counts on one channel of the network layer, as `/comm` holds them.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct RecordedLinkCounts {
@@ -153,6 +163,8 @@ pub struct Recording {
     pub beacons: Vec<Timed<Beacon>>,
     pub truth: Vec<RecordedTruth>,
     pub safety: Vec<RecordedSafety>,
+    /// Empty for recordings made before the topic was.
+    pub metrics: Vec<RecordedMetrics>,
     pub comm: Vec<Timed<RecordedComm>>,
     pub events: Vec<Timed<RecordedEvent>>,
 }
@@ -190,6 +202,7 @@ impl Recording {
             beacons: Vec::new(),
             truth: Vec::new(),
             safety: Vec::new(),
+            metrics: Vec::new(),
             comm: Vec::new(),
             events: Vec::new(),
         };
@@ -286,6 +299,16 @@ impl Recording {
                     min_distance_m: m.min_distance_m,
                     pair,
                     new_collisions: m.new_collisions,
+                });
+            }
+            "/metrics" => {
+                let m = decode::<proto::Metrics>(data)?;
+                self.metrics.push(RecordedMetrics {
+                    tick: m.tick,
+                    order: m.order,
+                    components: m.components,
+                    algebraic_connectivity: m.algebraic_connectivity,
+                    nearest_neighbour_mean_m: m.nearest_neighbour_mean_m,
                 });
             }
             "/comm" => {

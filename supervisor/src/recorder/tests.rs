@@ -80,6 +80,7 @@ fn record_run(dir: &Path, frames: u64) -> Written {
     )
     .unwrap();
     let mut sweep = crate::proximity::Sweep::default();
+    let mut metrics = crate::swarm_metrics::MetricsMonitor::for_scenario(&scenario);
     for k in 0..frames {
         let header = FrameHeader {
             tick: k,
@@ -95,6 +96,9 @@ fn record_run(dir: &Path, frames: u64) -> Written {
         let positions: Vec<[f64; 3]> = states.iter().map(|s| s.position).collect();
         let closest = sweep.scan(&positions, 0.3);
         rec.safety(&header, closest, 0).unwrap();
+        if let Some(sample) = metrics.observe(k, &states, closest.map(|c| c.distance)) {
+            rec.metrics(header.sim_time_ns, &sample).unwrap();
+        }
         let truth: Vec<VehicleTruth> = states
             .iter()
             .map(|s| VehicleTruth {
@@ -651,6 +655,19 @@ fn every_field_of_the_descriptor_is_written_by_the_proto_types() {
                 min_distance_m: Some(0.0),
                 pair: vec![1, 2],
                 new_collisions: 1,
+            }
+            .encode_to_vec(),
+        ),
+        (
+            ".swarm.Metrics",
+            proto::Metrics {
+                tick: 1,
+                order: Some(1.0),
+                mean_speed_m_s: 1.0,
+                components: 1,
+                edges: 1,
+                algebraic_connectivity: Some(0.0),
+                nearest_neighbour_mean_m: Some(1.0),
             }
             .encode_to_vec(),
         ),

@@ -13,6 +13,7 @@ pub enum Topic {
     Frame,
     Tf,
     Safety,
+    Metrics,
     Command,
     Telemetry,
     Events,
@@ -25,10 +26,11 @@ pub enum Topic {
 
 impl Topic {
     /// Every channel, in the order the file declares them.
-    pub const ALL: [Topic; 11] = [
+    pub const ALL: [Topic; 12] = [
         Topic::Frame,
         Topic::Tf,
         Topic::Safety,
+        Topic::Metrics,
         Topic::Command,
         Topic::Telemetry,
         Topic::Events,
@@ -45,6 +47,7 @@ impl Topic {
             Topic::Frame => "/frame",
             Topic::Tf => "/tf",
             Topic::Safety => "/safety",
+            Topic::Metrics => "/metrics",
             Topic::Command => "/command",
             Topic::Telemetry => "/telemetry",
             Topic::Events => "/events",
@@ -62,6 +65,7 @@ impl Topic {
             Topic::Frame => "swarm.Frame",
             Topic::Tf => "foxglove.FrameTransforms",
             Topic::Safety => "swarm.Safety",
+            Topic::Metrics => "swarm.Metrics",
             Topic::Command => "swarm.Command",
             Topic::Telemetry => "swarm.Telemetry",
             Topic::Events => "swarm.Event",

@@ -19,6 +19,7 @@ use super::{
 };
 use crate::live::{ChannelIndex, LiveServer};
 use crate::proximity::ClosestPair;
+use crate::swarm_metrics::MetricsSample;
 
 /// Messages written per channel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -117,6 +118,7 @@ struct Reused {
     frame: proto::Frame,
     tf: foxglove::Transforms,
     safety: proto::Safety,
+    metrics: proto::Metrics,
     command: proto::Command,
     telemetry: proto::Telemetry,
     beacon: proto::Beacon,
@@ -307,6 +309,16 @@ impl Recorder {
         m.pair.extend(closest.iter().flat_map(|c| c.pair));
         m.new_collisions = new_collisions;
         self.sink.write(Topic::Safety, header.sim_time_ns, m)
+    }
+
+    /// Records a sample of the swarm metrics on `/metrics`.
+    pub fn metrics(&mut self, sim_time_ns: u64, sample: &MetricsSample) -> Result<(), RecordError> {
+        if !self.sink.wants(Topic::Metrics) {
+            return Ok(());
+        }
+        self.reused.metrics.set(sample);
+        self.sink
+            .write(Topic::Metrics, sim_time_ns, &self.reused.metrics)
     }
 
     /// Records an event on `/events` and `/log`. `source` says who reports it

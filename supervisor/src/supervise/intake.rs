@@ -16,6 +16,7 @@ use super::RunError;
 use crate::recorder::{EventKind, Level, Recorder};
 use crate::report::{crash_outcome, diverged};
 use crate::safety::SafetyMonitor;
+use crate::swarm_metrics::MetricsMonitor;
 
 /// The supervisor's ports: what the world delivered, applied and measured, and each
 /// agent's telemetry.
@@ -53,6 +54,7 @@ impl Ports {
 /// What the loop accumulates.
 pub(super) struct Observed {
     pub(super) safety: SafetyMonitor,
+    pub(super) metrics: MetricsMonitor,
     pub(super) last_header: FrameHeader,
     pub(super) last_frame: Vec<VehicleState>,
     pub(super) frames: u64,
@@ -91,6 +93,7 @@ impl Observed {
         let count = scenario.fleet.count;
         Observed {
             safety: SafetyMonitor::for_scenario(scenario),
+            metrics: MetricsMonitor::for_scenario(scenario),
             last_header: FrameHeader::default(),
             last_frame: Vec::with_capacity(count),
             frames: 0,
@@ -132,6 +135,13 @@ pub(super) fn drain(
         record_truth(ports, recorder, observed, header.tick)?;
         recorder.frame(&header, states)?;
         recorder.safety(&header, closest, entered)?;
+        if let Some(sample) =
+            observed
+                .metrics
+                .observe(header.tick, states, closest.map(|c| c.distance))
+        {
+            recorder.metrics(header.sim_time_ns, &sample)?;
+        }
         if entered > 0 {
             let c = closest.expect("a collision needs two vehicles");
             recorder.event_with_kind(

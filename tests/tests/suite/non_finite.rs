@@ -138,6 +138,7 @@ fn non_finite_commands_and_states_are_named_and_fail_the_run() {
         last_header: transport.last_header,
         last_frame: &transport.last_frame,
         safety: &SafetyMonitor::for_scenario(&s),
+        metrics: None,
         frames_recorded: ticks + 1,
         frames_lost: 0,
         commands_rejected: scheduler.world().rejected_commands(),

@@ -8,12 +8,13 @@ use std::process::Output;
 use swarm_tests::{read_summary, scenario_path, swarm, temp_dir};
 
 /// The figures of every run with two or more vehicles.
-const ALWAYS: [&str; 5] = [
+const ALWAYS: [&str; 6] = [
     "trajectories_top.png",
     "trajectories_3d.png",
     "position_error.png",
     "heading_error.png",
     "min_distance.png",
+    "swarm_metrics.png",
 ];
 
 fn stderr(output: &Output) -> String {

@@ -1,0 +1,367 @@
+//! The swarm metrics of a run, as swarm papers report them beside the tracking errors:
+//! the fleet's order (velocity alignment), the connectivity of its sensing graph (an edge
+//! between two vehicles within the sensing radius of each other: connected components
+//! and the algebraic connectivity λ₂ of the graph Laplacian) and the statistics of the
+//! safety margin (the closest pair's distance less the safety radius).
+//!
+//! Sampled at [`RATE_HZ`] of simulated time (the `/metrics` topic): a sample costs an
+//! all-pairs pass and, up to [`EIGEN_MAX_VEHICLES`], an eigenvalue decomposition, which
+//! every frame of a 500 Hz run would not repay. The margin comes from the safety
+//! monitor's closest pair of every frame.
+
+use nalgebra::DMatrix;
+use swarm_schemas::Scenario;
+use swarm_schemas::summary::{GraphStats, MarginStats, OrderStats, SwarmMetrics};
+use swarm_schemas::wire::VehicleState;
+
+/// Samples per simulated second, at most (one per frame if frames are rarer).
+pub const RATE_HZ: f64 = 50.0;
+
+/// The largest fleet whose λ₂ is computed: the decomposition is O(N³).
+pub const EIGEN_MAX_VEHICLES: usize = 100;
+
+/// Below this mean speed the fleet counts as hovering and its order is not taken, m/s.
+pub const MOVING_M_S: f64 = 0.05;
+
+/// The metrics of one sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MetricsSample {
+    pub tick: u64,
+    /// ‖Σ vᵢ‖ / Σ ‖vᵢ‖; `None` while the fleet hovers (mean speed below [`MOVING_M_S`]).
+    pub order: Option<f64>,
+    pub mean_speed_m_s: f64,
+    /// Connected components of the sensing graph, and its edges.
+    pub components: u32,
+    pub edges: u32,
+    /// λ₂ of the sensing graph's Laplacian; `None` for one vehicle or more than
+    /// [`EIGEN_MAX_VEHICLES`].
+    pub algebraic_connectivity: Option<f64>,
+    /// Mean over the vehicles of the distance to the nearest other; `None` for one.
+    pub nearest_neighbour_mean_m: Option<f64>,
+}
+
+/// Watches a run's frames and keeps its swarm metrics.
+#[derive(Debug)]
+pub struct MetricsMonitor {
+    sensing_m: f64,
+    safety_m: f64,
+    /// A sample every this many ticks.
+    every: u64,
+    rate_hz: f64,
+    /// Union–find parents of the sensing graph's vertices.
+    parent: Vec<u32>,
+    nearest: Vec<f64>,
+    laplacian: DMatrix<f64>,
+    /// The closest pair's distance at every frame so far.
+    closest: Vec<f64>,
+    samples: u64,
+    moving: u64,
+    order_sum: f64,
+    connected: u64,
+    components_max: u32,
+    nearest_sum: f64,
+    lambda_min: Option<f64>,
+    last: Option<MetricsSample>,
+}
+
+impl MetricsMonitor {
+    /// A monitor for `scenario`'s fleet, sensing and safety radii and control period.
+    pub fn for_scenario(scenario: &Scenario) -> Self {
+        let period = scenario.timing.control_period_s;
+        let every = ((1.0 / (RATE_HZ * period)).round() as u64).max(1);
+        let n = scenario.fleet.count;
+        let eigen = if (2..=EIGEN_MAX_VEHICLES).contains(&n) {
+            n
+        } else {
+            0
+        };
+        MetricsMonitor {
+            sensing_m: scenario.sensing.radius_m,
+            safety_m: scenario.avoidance.safety_radius_m,
+            every,
+            rate_hz: 1.0 / (every as f64 * period),
+            parent: Vec::with_capacity(n),
+            nearest: Vec::with_capacity(n),
+            laplacian: DMatrix::zeros(eigen, eigen),
+            closest: Vec::with_capacity(scenario.timing.ticks() as usize + 1),
+            samples: 0,
+            moving: 0,
+            order_sum: 0.0,
+            connected: 0,
+            components_max: 0,
+            nearest_sum: 0.0,
+            lambda_min: None,
+            last: None,
+        }
+    }
+
+    /// Records the frame of `tick` and its closest pair's distance (`None` for one
+    /// vehicle); returns the sample taken at this frame, if one is due.
+    pub fn observe(
+        &mut self,
+        tick: u64,
+        frame: &[VehicleState],
+        closest_m: Option<f64>,
+    ) -> Option<MetricsSample> {
+        if let Some(d) = closest_m {
+            self.closest.push(d);
+        }
+        if !tick.is_multiple_of(self.every) || frame.is_empty() {
+            return None;
+        }
+        let sample = self.sample(tick, frame);
+        self.samples += 1;
+        if let Some(order) = sample.order {
+            self.moving += 1;
+            self.order_sum += order;
+        }
+        if sample.components == 1 {
+            self.connected += 1;
+        }
+        self.components_max = self.components_max.max(sample.components);
+        self.nearest_sum += sample.nearest_neighbour_mean_m.unwrap_or(0.0);
+        if let Some(l) = sample.algebraic_connectivity {
+            self.lambda_min = Some(self.lambda_min.map_or(l, |m| m.min(l)));
+        }
+        self.last = Some(sample);
+        Some(sample)
+    }
+
+    fn sample(&mut self, tick: u64, frame: &[VehicleState]) -> MetricsSample {
+        let n = frame.len();
+        let (mut sum, mut speeds) = ([0.0; 3], 0.0);
+        for s in frame {
+            let v = s.velocity;
+            sum = [sum[0] + v[0], sum[1] + v[1], sum[2] + v[2]];
+            speeds += norm(v);
+        }
+        let mean_speed = speeds / n as f64;
+        let order = (mean_speed >= MOVING_M_S).then(|| norm(sum) / speeds);
+
+        self.parent.clear();
+        self.parent.extend(0..n as u32);
+        self.nearest.clear();
+        self.nearest.resize(n, f64::INFINITY);
+        let eigen = self.laplacian.nrows() == n;
+        if eigen {
+            self.laplacian.fill(0.0);
+        }
+        let r2 = self.sensing_m * self.sensing_m;
+        let mut edges = 0;
+        for i in 0..n {
+            for j in i + 1..n {
+                let d2 = distance_squared(frame[i].position, frame[j].position);
+                let d = d2.sqrt();
+                self.nearest[i] = self.nearest[i].min(d);
+                self.nearest[j] = self.nearest[j].min(d);
+                if d2 <= r2 {
+                    edges += 1;
+                    union(&mut self.parent, i as u32, j as u32);
+                    if eigen {
+                        self.laplacian[(i, j)] = -1.0;
+                        self.laplacian[(j, i)] = -1.0;
+                        self.laplacian[(i, i)] += 1.0;
+                        self.laplacian[(j, j)] += 1.0;
+                    }
+                }
+            }
+        }
+        let components = (0..n as u32)
+            .filter(|&i| find(&mut self.parent, i) == i)
+            .count() as u32;
+        MetricsSample {
+            tick,
+            order,
+            mean_speed_m_s: mean_speed,
+            components,
+            edges,
+            algebraic_connectivity: eigen.then(|| fiedler_value(&self.laplacian)),
+            nearest_neighbour_mean_m: (n > 1).then(|| self.nearest.iter().sum::<f64>() / n as f64),
+        }
+    }
+
+    /// The run's metrics; `None` before the first sample.
+    pub fn summary(&self) -> Option<SwarmMetrics> {
+        let last = self.last?;
+        let samples = self.samples as f64;
+        Some(SwarmMetrics {
+            rate_hz: self.rate_hz,
+            samples: self.samples,
+            order: OrderStats {
+                mean: (self.moving > 0).then(|| self.order_sum / self.moving as f64),
+                last: last.order,
+                moving_fraction: self.moving as f64 / samples,
+            },
+            sensing_graph: GraphStats {
+                components_max: self.components_max,
+                components_final: last.components,
+                connected_fraction: self.connected as f64 / samples,
+                algebraic_connectivity_min: self.lambda_min,
+                algebraic_connectivity_final: last.algebraic_connectivity,
+            },
+            nearest_neighbour_mean_m: last
+                .nearest_neighbour_mean_m
+                .map(|_| self.nearest_sum / samples),
+            safety_margin_m: margins(&self.closest, self.safety_m),
+        })
+    }
+}
+
+/// The second-smallest eigenvalue of a graph Laplacian (its smallest is 0, for the
+/// all-ones vector): positive exactly when the graph is connected.
+fn fiedler_value(laplacian: &DMatrix<f64>) -> f64 {
+    let mut eigenvalues = laplacian.symmetric_eigenvalues();
+    let values = eigenvalues.as_mut_slice();
+    values.sort_unstable_by(f64::total_cmp);
+    // Rounding leaves a disconnected graph's second zero a tiny ±ε.
+    values[1].max(0.0)
+}
+
+/// Least value, 5th percentile and median of `closest` less `safety_m`.
+fn margins(closest: &[f64], safety_m: f64) -> Option<MarginStats> {
+    if closest.is_empty() {
+        return None;
+    }
+    let mut sorted = closest.to_vec();
+    sorted.sort_unstable_by(f64::total_cmp);
+    let at = |q: f64| sorted[((sorted.len() - 1) as f64 * q).round() as usize] - safety_m;
+    Some(MarginStats {
+        min: at(0.0),
+        p5: at(0.05),
+        p50: at(0.5),
+    })
+}
+
+fn find(parent: &mut [u32], mut i: u32) -> u32 {
+    while parent[i as usize] != i {
+        let up = parent[parent[i as usize] as usize];
+        parent[i as usize] = up;
+        i = up;
+    }
+    i
+}
+
+fn union(parent: &mut [u32], a: u32, b: u32) {
+    let (ra, rb) = (find(parent, a), find(parent, b));
+    if ra != rb {
+        parent[ra.max(rb) as usize] = ra.min(rb);
+    }
+}
+
+fn norm(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+fn distance_squared(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scenario(count: usize, sensing_m: f64) -> Scenario {
+        let text = include_str!("../../scenarios/c1-goal.toml")
+            .replace("count = 12", &format!("count = {count}"))
+            .replace("\nradius_m = 5.0", &format!("\nradius_m = {sensing_m}"))
+            .replace("outer_radius_m = 2.236", "outer_radius_m = 0.8");
+        Scenario::parse(&text, "c1-goal.toml").unwrap()
+    }
+
+    fn at(id: u32, position: [f64; 3], velocity: [f64; 3]) -> VehicleState {
+        VehicleState {
+            id,
+            position,
+            velocity,
+            attitude: [1.0, 0.0, 0.0, 0.0],
+            ..VehicleState::default()
+        }
+    }
+
+    /// A path of three vehicles 1 m apart with a sensing radius of 1.5 m: connected, and
+    /// its Laplacian's λ₂ is that of the path graph P₃, 1; the nearest neighbour is 1 m for
+    /// each; moving all one way, the order is 1.
+    #[test]
+    fn a_path_of_three_is_connected_with_the_path_graphs_lambda_two() {
+        let mut m = MetricsMonitor::for_scenario(&scenario(3, 1.5));
+        let v = [1.0, 0.0, 0.0];
+        let frame = [
+            at(0, [0.0, 0.0, -5.0], v),
+            at(1, [1.0, 0.0, -5.0], v),
+            at(2, [2.0, 0.0, -5.0], v),
+        ];
+        let s = m.observe(0, &frame, Some(1.0)).expect("tick 0 is sampled");
+        assert_eq!((s.components, s.edges), (1, 2));
+        assert!((s.algebraic_connectivity.unwrap() - 1.0).abs() < 1e-12);
+        assert_eq!(s.nearest_neighbour_mean_m, Some(1.0));
+        assert!((s.order.unwrap() - 1.0).abs() < 1e-15);
+    }
+
+    /// Two pairs farther apart than the sensing radius: two components, λ₂ = 0; opposite
+    /// velocities cancel, order 0; a hovering fleet has no order.
+    #[test]
+    fn split_fleets_have_two_components_and_opposite_velocities_no_order() {
+        let mut m = MetricsMonitor::for_scenario(&scenario(4, 1.5));
+        let frame = [
+            at(0, [0.0, 0.0, -5.0], [1.0, 0.0, 0.0]),
+            at(1, [1.0, 0.0, -5.0], [-1.0, 0.0, 0.0]),
+            at(2, [10.0, 0.0, -5.0], [0.0, 1.0, 0.0]),
+            at(3, [11.0, 0.0, -5.0], [0.0, -1.0, 0.0]),
+        ];
+        let s = m.observe(0, &frame, Some(1.0)).unwrap();
+        assert_eq!(s.components, 2);
+        assert_eq!(s.algebraic_connectivity, Some(0.0));
+        assert!(s.order.unwrap() < 1e-15);
+        let hover: Vec<VehicleState> = frame
+            .iter()
+            .map(|s| at(s.id, s.position, [1e-3, 0.0, 0.0]))
+            .collect();
+        let every = m.every;
+        let s = m.observe(every, &hover, Some(1.0)).unwrap();
+        assert_eq!(s.order, None);
+        let summary = m.summary().unwrap();
+        assert_eq!(summary.samples, 2);
+        assert_eq!(summary.order.moving_fraction, 0.5);
+        assert_eq!(summary.sensing_graph.connected_fraction, 0.0);
+        assert_eq!(summary.sensing_graph.components_max, 2);
+    }
+
+    /// λ₂ of the complete graph K_n is n; of a ring C_n, 2 − 2 cos(2π/n).
+    #[test]
+    fn lambda_two_of_complete_and_ring_graphs() {
+        let n = 8;
+        let ring: Vec<VehicleState> = (0..n)
+            .map(|i| {
+                let a = std::f64::consts::TAU * i as f64 / n as f64;
+                at(i as u32, [a.cos(), a.sin(), -5.0], [0.0; 3])
+            })
+            .collect();
+        // Neighbours on the unit circle are 2 sin(π/8) = 0.765 m apart, the next 1.414 m.
+        let mut m = MetricsMonitor::for_scenario(&scenario(n, 1.0));
+        let s = m.observe(0, &ring, None).unwrap();
+        let expected = 2.0 - 2.0 * (std::f64::consts::TAU / n as f64).cos();
+        assert!((s.algebraic_connectivity.unwrap() - expected).abs() < 1e-12);
+        let mut m = MetricsMonitor::for_scenario(&scenario(n, 3.0));
+        let s = m.observe(0, &ring, None).unwrap();
+        assert!((s.algebraic_connectivity.unwrap() - n as f64).abs() < 1e-12);
+        assert_eq!(s.edges as usize, n * (n - 1) / 2);
+    }
+
+    /// Samples every `every` ticks, and the margin over every frame.
+    #[test]
+    fn samples_at_its_rate_and_takes_the_margin_from_every_frame() {
+        let mut m = MetricsMonitor::for_scenario(&scenario(2, 30.0));
+        // 500 Hz control: every 10th frame.
+        assert_eq!(m.every, 10);
+        assert_eq!(m.rate_hz, 50.0);
+        let frame = [at(0, [0.0; 3], [0.0; 3]), at(1, [2.0, 0.0, 0.0], [0.0; 3])];
+        let taken: Vec<u64> = (0..100u64)
+            .filter(|&t| m.observe(t, &frame, Some(0.3 + t as f64 * 0.01)).is_some())
+            .collect();
+        assert_eq!(taken, (0..100).step_by(10).collect::<Vec<_>>());
+        let margin = m.summary().unwrap().safety_margin_m.unwrap();
+        assert!(margin.min.abs() < 1e-12, "{margin:?}");
+        assert!((margin.p5 - 0.05).abs() < 1e-9 && (margin.p50 - 0.5).abs() < 0.0051);
+    }
+}
