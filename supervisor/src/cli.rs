@@ -381,6 +381,14 @@ pub struct RunArgs {
     #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = live::DEFAULT_ADDR,
           value_parser = LiveAddr::parse, conflicts_with = "in_process")]
     pub live: Option<LiveAddr>,
+    /// Print nothing but errors: no progress bar, no summary (the exit code and
+    /// DIR/summary.json say how the run went). For scripts.
+    #[arg(long, short, conflicts_with = "json")]
+    pub quiet: bool,
+    /// Print the summary as JSON on stdout (what DIR/summary.json holds) instead of the
+    /// text, and no progress bar. For scripts: `swarm run FILE --json | jq .collisions`.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -828,7 +836,18 @@ fn run(args: &RunArgs) -> anyhow::Result<i32> {
         None => None,
     };
 
-    let mut bar = Bar::new(scenario.timing.ticks(), scenario.timing.control_period_s);
+    let mut bar = if args.quiet || args.json {
+        Bar::hidden()
+    } else {
+        Bar::new(scenario.timing.ticks(), scenario.timing.control_period_s)
+    };
+    let print = if args.quiet {
+        Print::Nothing
+    } else if args.json {
+        Print::Json
+    } else {
+        Print::Text
+    };
     let summary = if args.in_process {
         in_process::run(&scenario, &mut bar)
     } else {
@@ -860,26 +879,38 @@ fn run(args: &RunArgs) -> anyhow::Result<i32> {
             // The run failed, but what it observed until then is written all the same.
             Err(supervise::RunError::Ended { why, out, summary }) => {
                 bar.finish();
-                write_outputs(&summary, &out)?;
+                write_outputs(&summary, &out, print)?;
                 anyhow::bail!("{why} (what was recorded is in {})", out.display());
             }
             Err(e) => return Err(e.into()),
         }
     };
     bar.finish();
-    write_outputs(&summary, &out)?;
+    write_outputs(&summary, &out, print)?;
     Ok(exit_code(&summary))
 }
 
+/// What `swarm run` prints of its summary.
+#[derive(Debug, Clone, Copy)]
+enum Print {
+    Text,
+    Json,
+    Nothing,
+}
+
 /// Writes `out/summary.json` and prints the summary.
-fn write_outputs(summary: &Summary, out: &Path) -> anyhow::Result<()> {
+fn write_outputs(summary: &Summary, out: &Path, print: Print) -> anyhow::Result<()> {
     let path = out.join("summary.json");
-    let json = serde_json::to_string_pretty(summary)?;
-    std::fs::write(&path, json + "\n")
-        .with_context(|| format!("cannot write {}", path.display()))?;
+    let json = serde_json::to_string_pretty(summary)? + "\n";
+    std::fs::write(&path, &json).with_context(|| format!("cannot write {}", path.display()))?;
+    let printed = match print {
+        Print::Text => print_summary(summary, out),
+        Print::Json => std::io::stdout().lock().write_all(json.as_bytes()),
+        Print::Nothing => Ok(()),
+    };
     // A reader that went away (`swarm run … | head`) is no error of the run: the outputs
     // are already written.
-    match print_summary(summary, out) {
+    match printed {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
         _ => Ok(()),
     }

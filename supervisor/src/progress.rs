@@ -42,6 +42,14 @@ impl Bar {
         Bar { bar, period_s }
     }
 
+    /// A bar that draws nothing (`swarm run --quiet`, `--json`).
+    pub fn hidden() -> Self {
+        Bar {
+            bar: ProgressBar::hidden(),
+            period_s: 1.0,
+        }
+    }
+
     /// Removes the bar from the terminal.
     pub fn finish(&self) {
         self.bar.finish_and_clear();
