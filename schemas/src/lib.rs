@@ -7,6 +7,7 @@ pub mod scenario;
 pub mod services;
 pub mod summary;
 pub mod wire;
+pub mod wire_layout;
 
 pub use scenario::{Scenario, ScenarioError};
 

@@ -141,7 +141,16 @@ pub enum Command {
         /// The run id; without it, every live run of this user.
         #[arg(value_name = "RUN")]
         run: Option<String>,
+        /// Write RUN's iceoryx2 configuration and print only its path, for a program that
+        /// joins the run (the Python package's `swarm.live` and `swarm.agent`).
+        #[arg(long, requires = "run")]
+        config_path: bool,
     },
+    /// Print the memory layout of every shared-memory message type as JSON: its iceoryx2
+    /// type name, size and alignment, and each field's name, offset, size, element type
+    /// and count, as this build lays them out. A reader in another language checks its
+    /// structures against it (the Python package's tests do).
+    WireLayout,
     /// Print the shell completion script for SHELL, e.g. `swarm completions bash >
     /// ~/.local/share/bash-completion/completions/swarm` (bash), or `swarm completions
     /// zsh > ~/.zfunc/_swarm` (zsh, with ~/.zfunc in fpath).
@@ -597,6 +606,11 @@ pub struct WorldArgs {
     /// How to wait for messages: event, spin[:DURATION] or yield (see `swarm run --help`).
     #[arg(long, value_name = "STRATEGY", default_value = "event", value_parser = WaitStrategy::parse)]
     pub wait: WaitStrategy,
+    /// Vehicle ID's agent is started by hand and may not count its answers in the lockstep
+    /// tally (a program in another language that only notifies), so the world does not
+    /// await its count (repeatable; `swarm run --manual-agent` passes it).
+    #[arg(long, value_name = "ID")]
+    pub manual_agent: Vec<u32>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -652,8 +666,20 @@ pub fn execute(cli: Cli) -> anyhow::Result<i32> {
             clap_complete::generate(shell, &mut command, "swarm", &mut std::io::stdout());
             Ok(exit_codes::OK)
         }
-        Command::Services { run } => {
-            crate::live_services::show(run.as_deref(), &mut std::io::stdout())?;
+        Command::Services { run, config_path } => {
+            let mut out = std::io::stdout();
+            match (run, config_path) {
+                (Some(run), true) => crate::live_services::config_path(&run, &mut out)?,
+                (run, _) => crate::live_services::show(run.as_deref(), &mut out)?,
+            }
+            Ok(exit_codes::OK)
+        }
+        Command::WireLayout => {
+            let layouts = swarm_schemas::wire_layout::layouts();
+            print_to_stdout(|out| {
+                serde_json::to_writer_pretty(&mut *out, &layouts).map_err(std::io::Error::from)?;
+                writeln!(out)
+            })?;
             Ok(exit_codes::OK)
         }
         Command::Verify(args) => {
@@ -1059,6 +1085,7 @@ fn world(args: &WorldArgs) -> anyhow::Result<i32> {
         clock,
         deadline: Duration::from_secs_f64(args.deadline),
         wait: args.wait,
+        manual_agents: args.manual_agent.len(),
         ..WorldOptions::default()
     };
     run_world(&scenario, &run, &options).with_context(|| format!("world of run {run}"))?;

@@ -36,6 +36,28 @@ pub fn live() -> Vec<String> {
         .collect()
 }
 
+/// `swarm services RUN --config-path`: writes the live run's iceoryx2 configuration and
+/// prints the file's path alone.
+pub fn config_path(run: &str, out: &mut dyn Write) -> anyhow::Result<()> {
+    let id = live_run(run)?;
+    let root = services::write_iox2_config(&id)?;
+    writeln!(out, "{}", root.join("config/iceoryx2.toml").display())?;
+    Ok(())
+}
+
+/// The id of `run`, which must be live.
+fn live_run(run: &str) -> anyhow::Result<RunId> {
+    let live = live();
+    if !live.iter().any(|r| r == run) {
+        return Err(ServicesError::NoSuchRun {
+            run: run.to_owned(),
+            live,
+        }
+        .into());
+    }
+    RunId::new(run).map_err(|e| anyhow::anyhow!("run id {run}: {e}"))
+}
+
 /// `swarm services [RUN]`: without a run, the live runs; with one, its services and the
 /// way to point `iox2` at it.
 pub fn show(run: Option<&str>, out: &mut dyn Write) -> anyhow::Result<()> {
@@ -49,14 +71,7 @@ pub fn show(run: Option<&str>, out: &mut dyn Write) -> anyhow::Result<()> {
         }
         return Ok(());
     };
-    if !live.iter().any(|r| r == run) {
-        return Err(ServicesError::NoSuchRun {
-            run: run.to_owned(),
-            live,
-        }
-        .into());
-    }
-    let id = RunId::new(run).map_err(|e| anyhow::anyhow!("run id {run}: {e}"))?;
+    let id = live_run(run)?;
     let listed = services::list_services(&id)?;
     writeln!(out, "run {run}: {} services", listed.len())?;
     for s in &listed {

@@ -47,6 +47,10 @@ pub struct WorldOptions {
     pub stall_timeout: Duration,
     /// How the world waits for the agents' messages. Default [`WaitStrategy::Event`].
     pub wait: WaitStrategy,
+    /// Lockstep: agents started by hand (`swarm run --manual-agent`), whose answers the
+    /// world does not await on the answer tally (module `answers` of the services): such
+    /// an agent may be a program that only notifies `command-ready`. Default 0.
+    pub manual_agents: usize,
 }
 
 impl Default for WorldOptions {
@@ -58,6 +62,7 @@ impl Default for WorldOptions {
             shutdown_timeout: Duration::from_secs(10),
             stall_timeout: services::qos::STALL_TIMEOUT,
             wait: WaitStrategy::Event,
+            manual_agents: 0,
         }
     }
 }
@@ -416,7 +421,7 @@ impl Transport for IpcTransport<'_> {
 
     fn await_answers(&mut self, tick: u64, agents: usize) {
         if let Some(answers) = &self.answers {
-            answers.open_round(tick, agents);
+            answers.open_round(tick, agents.saturating_sub(self.options.manual_agents));
         }
     }
 

@@ -6,7 +6,11 @@
 //! most of them, drains one command and sleeps again: about one wake-up per agent per
 //! tick on top of the agents' own. With it the world wakes once per tick. An agent that
 //! cannot tell (no tally, another tick, the realtime clock) notifies, as without it: the
-//! tally only ever saves a notification that the world would not have acted on.
+//! tally only ever saves a notification that the world would not have acted on. The world
+//! awaits no count from a manual agent (`swarm run --manual-agent`), which may be a
+//! program in another language that only notifies: the last counted answer and every
+//! later one notify, so whether such an agent counts or not, it costs at most one early
+//! wake-up of the world.
 //!
 //! The word holds the tick (its low 32 bits) in the high half and the answers so far in
 //! the low half; the world writes the number it waits for beside it before it publishes
@@ -181,6 +185,24 @@ mod tests {
             "a late answer is not counted, and notifies"
         );
         assert!(!agent.answer(8), "the late one did not count in round 8");
+    }
+
+    #[test]
+    fn a_round_awaiting_fewer_than_answer_still_wakes_the_world_on_the_last() {
+        // The world awaits no count from a manual agent, which may only notify: here 2
+        // of 3 agents count; whether the third counts too or not, the last counted
+        // answer notifies.
+        let run = RunId::generate();
+        let world = AnswerTally::create(&run).unwrap();
+        let agent = AnswerTally::open(&run).unwrap();
+        world.open_round(4, 2);
+        assert!(!agent.answer(4));
+        assert!(agent.answer(4), "the second of two counted");
+        assert!(agent.answer(4), "a manual agent that counts after them");
+        world.open_round(5, 2);
+        assert!(!agent.answer(5), "a manual agent that counts first");
+        assert!(agent.answer(5), "one wake-up early: the world waits on");
+        assert!(agent.answer(5), "the last");
     }
 
     #[test]

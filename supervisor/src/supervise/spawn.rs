@@ -31,6 +31,9 @@ pub(super) fn spawn(
     if let Clock::Realtime { speed } = options.clock {
         world.args(["--clock", "realtime", "--speed", &speed.to_string()]);
     }
+    for id in &options.manual_agents {
+        world.args(["--manual-agent", &id.to_string()]);
+    }
     wait_arg(&mut world, options);
     world
         .stdin(Stdio::null())

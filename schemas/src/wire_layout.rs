@@ -1,0 +1,206 @@
+//! The memory layout of every wire type, for readers in other languages: each type's
+//! iceoryx2 type name, size and alignment, and each field's name, offset, size and
+//! element type, as the compiler laid them out. `swarm wire-layout` prints it as JSON;
+//! the Python package checks its ctypes structures against it, so the two cannot drift.
+
+use std::mem::{MaybeUninit, align_of, offset_of, size_of};
+
+use iceoryx2::prelude::ZeroCopySend;
+use serde::Serialize;
+
+use crate::wire::{
+    AgentLinkStats, AppliedCommand, Beacon, Command, CommandKind, Crash, CrashCause, FrameHeader,
+    LatencyStats, LeaderLink, LinkStats, StateDelivery, Telemetry, VehicleState, VehicleTruth,
+    WorldEvent, WorldEventKind, WorldStats,
+};
+
+/// One wire type as it lies in shared memory.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct TypeLayout {
+    /// The iceoryx2 type name a service records, e.g. `swarm.v1.VehicleState`.
+    pub type_name: &'static str,
+    /// The Rust name, e.g. `VehicleState`.
+    pub name: &'static str,
+    pub size: usize,
+    pub alignment: usize,
+    /// In declaration order (`repr(C)` keeps it).
+    pub fields: Vec<FieldLayout>,
+}
+
+/// One field of a [`TypeLayout`].
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct FieldLayout {
+    /// As in Rust; `0` for the integer of a newtype such as `CommandKind`.
+    pub name: &'static str,
+    pub offset: usize,
+    pub size: usize,
+    /// `f64`, `u64`, `u32`, or the type name of a nested wire type.
+    pub element: &'static str,
+    /// Elements: 1, or an array's length.
+    pub count: usize,
+}
+
+/// What a field holds, for [`FieldLayout::element`] and [`FieldLayout::count`].
+trait Element {
+    fn name() -> &'static str;
+    const COUNT: usize = 1;
+}
+
+macro_rules! scalars {
+    ($($ty:ident),*) => {
+        $(impl Element for $ty {
+            fn name() -> &'static str {
+                stringify!($ty)
+            }
+        })*
+    };
+}
+
+scalars!(f64, u64, u32);
+
+impl<T: Element, const N: usize> Element for [T; N] {
+    fn name() -> &'static str {
+        T::name()
+    }
+    const COUNT: usize = N * T::COUNT;
+}
+
+fn field<F: Element>(name: &'static str, offset: usize, _: *const F) -> FieldLayout {
+    FieldLayout {
+        name,
+        offset,
+        size: size_of::<F>(),
+        element: F::name(),
+        count: F::COUNT,
+    }
+}
+
+/// Lists the wire types with their fields; a field left out does not compile (the
+/// destructuring names every field), and a wire type left out fails a test below.
+macro_rules! layouts {
+    ($($ty:ident { $($field:tt),* $(,)? })*) => {
+        $(
+            impl Element for $ty {
+                fn name() -> &'static str {
+                    // SAFETY: the name is only reported, never used to reinterpret memory.
+                    unsafe { <$ty as ZeroCopySend>::type_name() }
+                }
+            }
+        )*
+
+        /// Every wire type, in the order of module `wire`.
+        pub fn layouts() -> Vec<TypeLayout> {
+            vec![$(
+                {
+                    #[allow(dead_code)]
+                    fn every_field_listed(value: $ty) {
+                        let $ty { $($field: _),* } = value;
+                    }
+                    let uninit = MaybeUninit::<$ty>::uninit();
+                    let base = uninit.as_ptr();
+                    TypeLayout {
+                        type_name: <$ty as Element>::name(),
+                        name: stringify!($ty),
+                        size: size_of::<$ty>(),
+                        alignment: align_of::<$ty>(),
+                        fields: vec![$(
+                            // SAFETY: only the field's address is taken; nothing is read.
+                            field(stringify!($field), offset_of!($ty, $field), unsafe {
+                                &raw const (*base).$field
+                            })
+                        ),*],
+                    }
+                }
+            ),*]
+        }
+    };
+}
+
+layouts! {
+    FrameHeader { tick, sim_time_ns, flags }
+    VehicleState { position, velocity, attitude, angular_velocity, id, _reserved }
+    StateDelivery { sent_ns, state }
+    CommandKind { 0 }
+    Command { tick, thrust, vector, id, kind }
+    AppliedCommand { applied_tick, applied_time_ns, command }
+    VehicleTruth {
+        velocity_disturbance, angular_disturbance, mass_kg, inertia_kg_m2, id, _reserved,
+    }
+    Telemetry {
+        tick, position_error, velocity_error, heading_error, attitude_error, demanded_force,
+        force, avoidance, velocity_estimate, velocity_disturbance_estimate,
+        angular_disturbance_estimate, inverse_mass_estimate, inverse_inertia_estimate,
+        neighbours, id, leader_link,
+    }
+    LeaderLink { 0 }
+    Beacon { tick, sim_time_ns, position, velocity, acceleration, heading, leader, recipient }
+    WorldEventKind { 0 }
+    WorldEvent { tick, sim_time_ns, kind, agent, value }
+    CrashCause { 0 }
+    Crash { tick, sim_time_ns, position, speed_m_s, id, cause }
+    LatencyStats { count, p50_ns, p99_ns, max_ns }
+    LinkStats { sent, delivered, lost, rate_limited, blackout, age }
+    AgentLinkStats {
+        vehicle, channel, sent, delivered, lost, rate_limited, blackout, age_mean_ns,
+        age_max_ns,
+    }
+    WorldStats {
+        ticks, sim_time_ns, wall_time_ns, clock, _reserved, speed, commands_applied,
+        commands_rejected, commands_late, commands_missing, deadline_misses, overruns,
+        lockstep_latency, command_age, command_link, beacon_link, own_state_link,
+        neighbour_state_link, failsafes,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_wire_type_is_listed_under_its_pinned_name() {
+        let pinned = include_str!("wire.rs")
+            .matches("#[type_name(\"swarm.v1.")
+            .count();
+        let layouts = layouts();
+        assert_eq!(layouts.len(), pinned);
+        for layout in &layouts {
+            assert_eq!(layout.type_name, format!("swarm.v1.{}", layout.name));
+        }
+    }
+
+    #[test]
+    fn fields_are_in_order_do_not_overlap_and_fit_the_type() {
+        for layout in layouts() {
+            let mut end = 0;
+            for f in &layout.fields {
+                assert!(f.offset >= end, "{}.{} overlaps", layout.name, f.name);
+                assert_eq!(f.offset % layout.alignment.min(f.size), 0);
+                end = f.offset + f.size;
+            }
+            assert!(end <= layout.size, "{}", layout.name);
+            assert_eq!(layout.size % layout.alignment, 0);
+        }
+    }
+
+    #[test]
+    fn a_frame_entry_is_as_the_wire_module_documents() {
+        let layouts = layouts();
+        let state = layouts.iter().find(|l| l.name == "VehicleState").unwrap();
+        assert_eq!((state.size, state.alignment), (112, 8));
+        let attitude = &state.fields[2];
+        assert_eq!(
+            (
+                attitude.name,
+                attitude.offset,
+                attitude.element,
+                attitude.count
+            ),
+            ("attitude", 48, "f64", 4)
+        );
+        let delivery = layouts.iter().find(|l| l.name == "StateDelivery").unwrap();
+        assert_eq!(delivery.fields[1].element, "swarm.v1.VehicleState");
+        let command = layouts.iter().find(|l| l.name == "Command").unwrap();
+        assert_eq!(command.fields[4].element, "swarm.v1.CommandKind");
+        assert_eq!(command.fields[4].size, 4);
+    }
+}
