@@ -107,7 +107,8 @@ def main() -> int:
     print(
         f"vehicle {args.vehicle}: {flight.commands} commands, {agent['outcome']}, final "
         f"position error {agent['final_position_error_m']:.3e} m; run exit code "
-        f"{result.exit_code}, lockstep broken: {result.summary['comm'].get('lockstep_broken', False)}"
+        f"{result.exit_code}, lockstep broken: "
+        f"{result.summary['comm'].get('lockstep_broken', False)}"
     )
     return result.exit_code
 

@@ -12,4 +12,15 @@ from .live import Frame, Live, live
 from .read import positions, read, topic_counts
 from .run import Result, Started, run, start
 
-__all__ = ["Frame", "Live", "Result", "Started", "live", "positions", "read", "run", "start", "topic_counts"]
+__all__ = [
+    "Frame",
+    "Live",
+    "Result",
+    "Started",
+    "live",
+    "positions",
+    "read",
+    "run",
+    "start",
+    "topic_counts",
+]

@@ -220,7 +220,9 @@ def fly(
         last_tick = tick
         actuation = controller(perceive(tick, time_ns, states, vehicle, spec.radius_m))
         if actuation.kind != kind:
-            raise ValueError(f"vehicle {vehicle} is a {spec.model}: it takes the other command kind")
+            raise ValueError(
+                f"vehicle {vehicle} is a {spec.model}: it takes the other command kind"
+            )
         command = Command(tick, actuation.thrust, actuation.vector, vehicle, kind)
         commands.send_copy(command)
         sent += 1

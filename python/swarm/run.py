@@ -169,6 +169,13 @@ def start(
             if len(new) == 1:
                 found["run"] = new.pop()
                 break
+            if len(new) > 1:
+                process.kill()
+                process.wait()
+                raise RuntimeError(
+                    f"runs {', '.join(sorted(new))} started at once: cannot tell which is "
+                    "this one (name a manual agent, whose run id swarm run prints)"
+                )
             time.sleep(0.05)
     if "run" not in found:
         process.kill()

@@ -31,8 +31,11 @@ def test_a_python_vehicle_flies_in_lockstep_and_a_live_reader_sees_every_frame(
         hover = python_example(
             "hover.py", str(started.scenario), "--run", started.run_id, "--vehicle", str(VEHICLE)
         )
-        seen = [(f.tick, f.final, f.positions.copy(), f.states) for f in frames]
-        out, err = hover.communicate(timeout=60)
+        try:
+            seen = [(f.tick, f.final, f.positions.copy(), f.states) for f in frames]
+            out, err = hover.communicate(timeout=60)
+        finally:
+            hover.kill()
         assert hover.returncode == 0, err
         result = started.wait(60)
     summary = result.summary
@@ -66,7 +69,8 @@ def test_a_run_with_the_python_vehicle_repeats_bit_for_bit(swarm_bin: str, tmp_p
     for name in ("first", "second"):
         out = tmp_path / name
         hover = python_example(
-            "hover.py", str(SCENARIO), "--vehicle", str(VEHICLE), "--duration", "2", "--out", str(out)
+            "hover.py", str(SCENARIO), "--vehicle", str(VEHICLE), "--duration", "2",
+            "--out", str(out),
         )
         printed, err = hover.communicate(timeout=60)
         assert hover.returncode == 0, err
