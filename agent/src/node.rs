@@ -193,6 +193,7 @@ pub fn run_agents(
             shutdown: true,
         });
     }
+    tracing::info!("{name} of run {run}: connected, waiting for frames");
     let vehicles = scenario.fleet.count;
     let mut process = AgentProcess {
         run,

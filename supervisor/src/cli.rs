@@ -777,7 +777,7 @@ fn replay_live(args: &ReplayArgs) -> anyhow::Result<i32> {
         },
     );
     if let Err(e) = swarm_schemas::services::remove_run_resources(&run) {
-        eprintln!("warning: run {run} left shared-memory resources behind: {e}");
+        tracing::warn!("run {run} left shared-memory resources behind: {e}");
     }
     let replayed = result?;
     println!(

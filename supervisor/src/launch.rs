@@ -125,6 +125,7 @@ impl Children {
         let child = command
             .spawn()
             .map_err(|source| SpawnError { kind, source })?;
+        tracing::debug!("started the {kind} process, pid {}", child.id());
         self.running.push(Running {
             kind,
             child,
@@ -146,6 +147,7 @@ impl Children {
         let mut ended = Vec::new();
         for r in self.running.iter_mut().filter(|r| r.status.is_none()) {
             if let Ok(Some(status)) = r.child.try_wait() {
+                tracing::debug!("the {} process ended: {status}", r.kind);
                 r.status = Some(status);
                 ended.push((r.kind, status));
             }

@@ -10,6 +10,7 @@ pub mod in_process;
 pub mod launch;
 pub mod live;
 pub mod live_services;
+pub mod logging;
 pub mod overrides;
 pub mod plotting;
 pub mod progress;

@@ -5,6 +5,7 @@ use swarm_supervisor::cli::{Cli, execute};
 use swarm_supervisor::exit_codes;
 
 fn main() {
+    swarm_supervisor::logging::init();
     // A command line clap refuses is an error like any other (exit code 1), not the 2 of
     // a safety violation; help and version go to stdout with 0.
     let cli = Cli::try_parse().unwrap_or_else(|refused| {

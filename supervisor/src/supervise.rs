@@ -266,7 +266,7 @@ pub fn run(
     drop(services);
     drop(node);
     if let Err(e) = services::remove_run_resources(&run) {
-        eprintln!("warning: run {run} left shared-memory resources behind: {e}");
+        tracing::warn!("run {run} left shared-memory resources behind: {e}");
     }
     let mut summary = report::summarise(RunRecord {
         scenario,
@@ -314,14 +314,14 @@ fn keep_unfinished(recording: &Path) {
     }
     let kept = recording.with_file_name("run.unfinished.mcap");
     match std::fs::rename(recording, &kept) {
-        Ok(()) => eprintln!(
-            "warning: {} of an earlier run was never finished; it is kept as {1} \
+        Ok(()) => tracing::warn!(
+            "{} of an earlier run was never finished; it is kept as {1} \
              (`swarm recover {1}` makes it readable)",
             recording.display(),
             kept.display()
         ),
-        Err(e) => eprintln!(
-            "warning: {} of an earlier run was never finished and is overwritten: it could \
+        Err(e) => tracing::warn!(
+            "{} of an earlier run was never finished and is overwritten: it could \
              not be renamed ({e})",
             recording.display()
         ),

@@ -144,7 +144,7 @@ pub fn run_world(
     if options.clock == Clock::Lockstep {
         ipc.answers = services::AnswerTally::create(run)
             .inspect_err(|e| {
-                eprintln!("world: no answer tally ({e}): every agent's command wakes the world")
+                tracing::warn!("no answer tally ({e}): every agent's command wakes the world")
             })
             .ok();
     }
@@ -160,6 +160,11 @@ pub fn run_world(
     }
     services.fix_lossless_readers();
     ipc.attach()?;
+    tracing::info!(
+        "run {run}: stepping {} vehicles for {ticks} ticks, {:?} clock",
+        scenario.fleet.count,
+        options.clock
+    );
     scheduler.run(&mut ipc, options.deadline)?;
     let stats = scheduler.publish_final(&mut ipc, |ipc, stats| {
         ipc.stats
@@ -167,6 +172,7 @@ pub fn run_world(
             .map(|_| ())
             .map_err(|e| ipc.send_failure(&ipc.services.world_stats, e))
     })?;
+    tracing::info!("run {run}: final frame published; waiting for shutdown");
     ipc.wait_for_shutdown()?;
     Ok(stats)
 }
