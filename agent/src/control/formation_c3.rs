@@ -79,8 +79,8 @@
 
 use nalgebra::{SMatrix, Vector1, Vector2, Vector3};
 use swarm_schemas::GRAVITY_M_S2;
-use swarm_schemas::scenario::{AttitudeLoop, C3Gains, QuadrotorParams};
-use swarm_schemas::wire::Telemetry;
+use swarm_schemas::scenario::{AttitudeLoop, C3Gains, QuadrotorParams, Takeoff};
+use swarm_schemas::wire::{LeaderLink, Telemetry};
 
 use super::adaptive_attitude::AdaptiveAttitude;
 use super::adaptive_backstepping::{AdaptationRates, AdaptiveBackstepping, Parametrization};
@@ -89,6 +89,7 @@ use super::cascade::{Cascade, Demand};
 use super::neighbourhood::Avoidance;
 use super::projection::ProjectedEstimate;
 use super::safety_filter::SafetyFilter;
+use super::takeoff::TakeoffReference;
 use super::translational_error::TranslationalError;
 use crate::controller::{Controller, Step};
 use crate::role::FormationReference;
@@ -119,6 +120,8 @@ pub struct AdaptiveSetup {
     pub angular_disturbance_bound: f64,
     /// γ1ω; Γ2ω = [γ_c, γ2ω].
     pub attitude_rates: AdaptationRates<2>,
+    /// The take-off phase (module `takeoff`), if the scenario asks for one.
+    pub takeoff: Option<Takeoff>,
 }
 
 impl AdaptiveSetup {
@@ -153,6 +156,7 @@ impl AdaptiveSetup {
                 gain: a.inverse_inertia_rate,
                 weights: Vector2::new(a.gyroscopic_rate, a.angular_disturbance_rate),
             },
+            takeoff: gains.takeoff,
         }
     }
 }
@@ -231,6 +235,8 @@ pub struct FormationC3 {
     reference: FormationReference,
     /// `None` for a single-vehicle tracker: neighbours are ignored.
     avoidance: Option<Avoidance>,
+    /// `None` without `[controller.takeoff]`: the reference is the law's own throughout.
+    takeoff: Option<TakeoffReference>,
     translation: AdaptiveBackstepping<3, 1>,
     attitude: AdaptiveAttitude,
     /// ξ, the part of v_e the thrust limits cause (module doc).
@@ -294,6 +300,7 @@ impl FormationC3 {
             setup,
             reference,
             avoidance,
+            takeoff: setup.takeoff.map(TakeoffReference::new),
             translation: AdaptiveBackstepping::new(
                 setup.parametrization,
                 mass_gain,
@@ -345,6 +352,12 @@ impl Controller for FormationC3 {
         let AdaptiveSetup { k1, k2, .. } = self.setup;
         let own = &perception.own;
         let r = self.reference.at(perception);
+        // A follower's reference is its formation's once it has heard its leader.
+        let formed = self.reference.link() != LeaderLink::NEVER_SEEN;
+        let r = match &mut self.takeoff {
+            Some(t) => t.shape(perception.time_s, &own.position, formed, r),
+            None => r,
+        };
         let e =
             TranslationalError::new(k1, own, &r, &perception.neighbours, self.avoidance.as_ref());
         let unit = unit_regressor();

@@ -18,6 +18,7 @@ pub mod projection;
 pub mod safety_filter;
 pub mod se3;
 pub mod smooth_step;
+pub mod takeoff;
 pub mod thrust_limits;
 pub mod tracker_euler;
 pub mod tracker_quaternion;

@@ -93,6 +93,7 @@ fn setup(gains: &Ch3QuaternionGains, params: &QuadrotorParams) -> AdaptiveSetup 
             gain: a.inertia_rate,
             weights: Vector2::new(a.gyroscopic_rate, a.angular_disturbance_rate),
         },
+        takeoff: None,
     }
 }
 

@@ -152,6 +152,38 @@ pub struct C3Gains {
     pub adaptation: C3Adaptation,
     /// The cascade under F̂, (4.98)–(4.109), with the adaptive torque law.
     pub attitude: AttitudeLoop,
+    /// `[controller.takeoff]`: a take-off phase from the ground (not in the thesis).
+    /// Absent, the law is the thesis's from the first tick.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub takeoff: Option<Takeoff>,
+}
+
+/// A take-off phase for fleets that start on the ground far from their references (not in
+/// the thesis; the agent's module `control::takeoff` has the derivation). Each vehicle
+/// tracks its reference plus the offset e₀ = p − p_d it had at its first step, and that
+/// offset fades out smoothly (the smooth step of Lemma 2.1): its vertical part over
+/// [0, `climb_s`], its horizontal part over [`horizontal_from_s`, `horizontal_from_s` +
+/// `horizontal_s`], in time since that step (for a follower, since it first heard its
+/// leader). So a vehicle climbs first, above its start, then moves over to its place;
+/// after the later of the two ends the law tracks the thesis's reference exactly.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Takeoff {
+    /// How long the climb takes, s: in [0.01, 600]. The reference's vertical speed peaks
+    /// at about 2 × height / `climb_s` halfway.
+    pub climb_s: f64,
+    /// When the horizontal offset starts to fade, s: in [0, 600]; before it the vehicle
+    /// holds its start's horizontal position relative to its reference.
+    pub horizontal_from_s: f64,
+    /// How long the horizontal offset takes to fade, s: in [0.01, 600].
+    pub horizontal_s: f64,
+}
+
+impl Takeoff {
+    /// When the take-off is over, s after its start: the law is the thesis's from then on.
+    pub fn end_s(&self) -> f64 {
+        self.climb_s.max(self.horizontal_from_s + self.horizontal_s)
+    }
 }
 
 /// Gains of Controller 5 (thesis §4.6).

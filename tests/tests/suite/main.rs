@@ -21,6 +21,7 @@ mod safety_filter;
 mod se3;
 mod soak;
 mod sweep;
+mod takeoff;
 mod transport;
 mod udp;
 mod verify;

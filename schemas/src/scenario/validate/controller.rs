@@ -5,13 +5,19 @@ use super::adaptation::{check_c3_adaptation, check_ch3_adaptation};
 use super::attitude_loop::{check_attitude_loop, check_thrust_limits};
 use super::leader_follower::check_leader_follower;
 use super::{Checker, Range};
-use crate::scenario::{AttitudeLoop, C5Gains, ControllerSpec, Scenario, Se3Gains, VehicleModel};
+use crate::scenario::{
+    AttitudeLoop, C5Gains, ControllerSpec, Scenario, Se3Gains, Takeoff, VehicleModel,
+};
 
 /// Every gain k1, k2 (and k3, k4 of the attitude loop), 1/s.
 pub(super) const GAIN_1_S: Range = Range::new(1e-3, 100.0, "1/s");
 /// Controller 2's observer bandwidths and gain, rad/s or 1/s; the control period bounds
 /// them further.
 const OBSERVER_RATE: Range = Range::new(0.01, 1e3, "rad/s");
+/// How long a take-off's climb or horizontal blend lasts.
+const TAKEOFF_S: Range = Range::new(0.01, 600.0, "s");
+/// When a take-off's horizontal blend starts.
+const TAKEOFF_START_S: Range = Range::new(0.0, 600.0, "s");
 /// se3's k_x, N/m.
 const SE3_K_X: Range = Range::new(1e-3, 1e3, "N/m");
 /// se3's k_v, N s/m.
@@ -46,6 +52,9 @@ pub(super) fn check_controller(c: &mut Checker, s: &Scenario) {
         ControllerSpec::C3(g) | ControllerSpec::C4(g) => {
             check_quadrotor_law(c, s, g.k1, g.k2, &g.attitude);
             check_c3_adaptation(c, s, &g.adaptation);
+            if let Some(t) = &g.takeoff {
+                check_takeoff(c, t);
+            }
         }
         ControllerSpec::C5(g) => check_c5(c, s, g),
         ControllerSpec::Ch3Euler(g) => {
@@ -62,6 +71,17 @@ pub(super) fn check_controller(c: &mut Checker, s: &Scenario) {
     if s.controller.leader_follower() {
         check_leader_follower(c, s);
     }
+}
+
+/// The take-off phase's times, s.
+fn check_takeoff(c: &mut Checker, t: &Takeoff) {
+    c.range("controller.takeoff.climb_s", t.climb_s, TAKEOFF_S);
+    c.range(
+        "controller.takeoff.horizontal_from_s",
+        t.horizontal_from_s,
+        TAKEOFF_START_S,
+    );
+    c.range("controller.takeoff.horizontal_s", t.horizontal_s, TAKEOFF_S);
 }
 
 /// Controller 5: point masses, or quadrotors with an attitude loop.
