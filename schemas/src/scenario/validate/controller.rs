@@ -184,6 +184,43 @@ mod tests {
     }
 
     #[test]
+    fn takeoff_times_are_in_range_and_located() {
+        use crate::scenario::ControllerSpec;
+        let table =
+            "\n[controller.takeoff]\nclimb_s = 3.0\nhorizontal_from_s = 2.0\nhorizontal_s = 6.0\n";
+        let text = format!("{C3_SINE}{table}");
+        let s = Scenario::parse(&text, "t.toml").expect("a take-off in range");
+        let ControllerSpec::C3(g) = s.controller else {
+            panic!("c3-sine runs c3");
+        };
+        assert_eq!(g.takeoff.map(|t| t.end_s()), Some(8.0));
+        for (from, to, key) in [
+            (
+                "climb_s = 3.0",
+                "climb_s = 0.0",
+                "controller.takeoff.climb_s",
+            ),
+            (
+                "horizontal_from_s = 2.0",
+                "horizontal_from_s = -1.0",
+                "controller.takeoff.horizontal_from_s",
+            ),
+            (
+                "horizontal_s = 6.0",
+                "horizontal_s = nan",
+                "controller.takeoff.horizontal_s",
+            ),
+        ] {
+            let bad = text.replace(from, to);
+            let p = problems(&bad);
+            assert_eq!(p.len(), 1, "{to}: {p:?}");
+            assert_eq!(p[0].key, key);
+            let line = bad.lines().position(|l| l == to).unwrap() + 1;
+            assert_eq!(p[0].location.map(|(l, _)| l), Some(line), "{to}");
+        }
+    }
+
+    #[test]
     fn c2_observer_bandwidths_must_suit_the_control_period() {
         let text = C2_SINE.replace(
             "velocity_bandwidth_rad_s = 20.0",
