@@ -29,6 +29,11 @@
 //! it, and neither attracts across the whole pull zone. The pairwise β is
 //! `TwoSidedAvoidance`, which fixes that (its doc has the derivation).
 //!
+//! With `avoidance.two_sided.obstacle_circulation` > 0, Ω also holds a term tangential to
+//! each obstacle, which removes the equilibria where a reference behind a cylinder holds
+//! the vehicle off in front of it; it does no work on the obstacle's potential and
+//! vanishes outside its push zone (module `circulation` derives what it does to V̇2).
+//!
 //! With `[safety_filter]` the point mass's F is bounded, ‖F‖ ≤ `max_acceleration_m_s2`,
 //! with the avoidance part −((1 + k1k2)A + k1Ȧ) kept whole and the tracking part scaled
 //! (module `thrust_limits`; −Ω, α̇_v and −k2 v_e carry A, −k1Ȧ and k1k2 A), and then

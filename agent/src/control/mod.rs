@@ -7,6 +7,7 @@ pub mod attitude;
 pub mod attitude_reference;
 pub mod avoidance;
 pub mod cascade;
+pub mod circulation;
 pub mod command_filter;
 pub mod extraction;
 pub mod formation_c1;

@@ -25,12 +25,18 @@
 //! β stays one shared term of V1; every other pair, and every obstacle, gets the push
 //! alone. (4.168) puts obstacles in the same β, whose pull would draw a vehicle towards
 //! an obstacle at the edge of its range.
+//!
+//! With `obstacle_circulation` κ > 0, each obstacle's push comes with a tangential term
+//! C_o that leads the vehicle round the obstacle (module `circulation`, with its
+//! derivation); A then also holds Σ_o C_o, and Ȧ its exact rate.
 
 use nalgebra::{Matrix3, Vector3};
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::{Cylinder, Role, TwoSided};
 
 use super::avoidance::{PairwiseAvoidance, Potential, TwoSidedAvoidance};
+use super::circulation::{Bearings, circulation};
+use crate::reference::ReferencePoint;
 use crate::sensing::Neighbour;
 
 /// The avoidance a formation law applies.
@@ -69,12 +75,14 @@ impl Avoidance {
     }
 
     /// The field at own position `p`, velocity `v`, with `neighbours` (relative
-    /// velocities required). Thesis (4.17), (4.92), (4.127), (4.136), (4.176), (4.184): A
-    /// of Ω, with its exact rate.
+    /// velocities required) and the vehicle's `reference` (which only the circulation
+    /// round obstacles looks at). Thesis (4.17), (4.92), (4.127), (4.136), (4.176),
+    /// (4.184): A of Ω, with its exact rate.
     pub fn field(
         &self,
         p: &Vector3<f64>,
         v: &Vector3<f64>,
+        reference: &ReferencePoint,
         neighbours: &[Neighbour],
     ) -> AvoidanceField {
         let mut field = AvoidanceField {
@@ -110,8 +118,29 @@ impl Avoidance {
                     continue;
                 };
                 let beta = lf.pairs.push(0.5 * p_io.norm_squared());
-                field.add(&beta, &p_io, p_io.dot(v), &(jacobian * v));
+                let (alpha_rate, p_io_rate) = (p_io.dot(v), jacobian * v);
+                field.add(&beta, &p_io, alpha_rate, &p_io_rate);
                 field.potential += beta.value;
+                // κ = 0 is the thesis's law, computed exactly as without the option.
+                if lf.circulation > 0.0 && beta.d1 != 0.0 {
+                    let bearings = Bearings {
+                        position: p,
+                        velocity: v,
+                        reference: &reference.position,
+                        reference_velocity: &reference.velocity,
+                    };
+                    let round = circulation(
+                        lf.circulation,
+                        c,
+                        &beta,
+                        &p_io,
+                        alpha_rate,
+                        &p_io_rate,
+                        &bearings,
+                    );
+                    field.push += round.term;
+                    field.rate += round.rate;
+                }
             }
         }
         field
@@ -137,6 +166,9 @@ pub struct LeaderFollowerAvoidance {
     pub pull_partners: Vec<u32>,
     /// The known obstacle map; each acts only while its surface is in the push zone.
     pub obstacles: Vec<Cylinder>,
+    /// κ of the circulation round obstacles (`TwoSided::obstacle_circulation`, module
+    /// `circulation`); 0: none, the thesis's law.
+    pub circulation: f64,
 }
 
 impl LeaderFollowerAvoidance {
@@ -158,6 +190,7 @@ impl LeaderFollowerAvoidance {
             pull: two_sided.pull,
             pull_partners,
             obstacles: scenario.cylinders(),
+            circulation: two_sided.obstacle_circulation,
         }
     }
 
@@ -250,7 +283,20 @@ mod tests {
             pull,
             pull_partners: vec![1],
             obstacles: vec![POST],
+            circulation: 0.0,
         })
+    }
+
+    /// A reference at rest at the origin.
+    fn still() -> ReferencePoint {
+        ReferencePoint {
+            position: Vector3::zeros(),
+            velocity: Vector3::zeros(),
+            acceleration: Vector3::zeros(),
+            heading: 0.0,
+            heading_rate: 0.0,
+            heading_acceleration: 0.0,
+        }
     }
 
     fn neighbour(id: u32, x: f64) -> Neighbour {
@@ -267,16 +313,16 @@ mod tests {
         let far = Vector3::new(50.0, 50.0, -1.0); // no obstacle in range
         let v = Vector3::zeros();
         let edge = [neighbour(1, 9.98)];
-        let pulled = leader_follower(true).field(&far, &v, &edge);
+        let pulled = leader_follower(true).field(&far, &v, &still(), &edge);
         // The vehicle moves along −Ω = −A: a pull towards j (along −p_ij) has β′ > 0.
         assert!(pulled.push.x > 0.0, "pulled: {}", pulled.push);
         let other = [neighbour(2, 9.98)];
         assert_eq!(
-            leader_follower(true).field(&far, &v, &other).push,
+            leader_follower(true).field(&far, &v, &still(), &other).push,
             Vector3::zeros()
         );
         assert_eq!(
-            leader_follower(false).field(&far, &v, &edge).push,
+            leader_follower(false).field(&far, &v, &still(), &edge).push,
             Vector3::zeros()
         );
     }
@@ -295,7 +341,7 @@ mod tests {
                 relative_velocity: Some(v - v_2),
                 age_s: 0.0,
             };
-            a.field(&p, &v, &[n])
+            a.field(&p, &v, &still(), &[n])
         };
         let now = at(0.0);
         assert!(now.push.norm() > 0.1);

@@ -199,7 +199,7 @@ impl Controller for GeometricSe3 {
         let e_v = velocity - r.velocity;
         let field = self
             .avoidance
-            .field(&own.position, &velocity, &perception.neighbours);
+            .field(&own.position, &velocity, &r, &perception.neighbours);
         let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
         // −a_avoid: Controller 1's A, Ȧ through this law's own error gains.
         let avoidance = (g.k_x * field.push + g.k_v * field.rate) / m;

@@ -55,7 +55,7 @@ impl TranslationalError {
         avoidance: Option<&Avoidance>,
     ) -> Self {
         let velocity = own.velocity.expect(MEASURED_VELOCITY);
-        let field = avoidance.map(|a| a.field(&own.position, &velocity, neighbours));
+        let field = avoidance.map(|a| a.field(&own.position, &velocity, reference, neighbours));
         let (push, push_rate, potential) = field
             .map_or((Vector3::zeros(), Vector3::zeros(), 0.0), |f| {
                 (f.push, f.rate, f.potential)

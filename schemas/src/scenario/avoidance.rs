@@ -45,6 +45,15 @@ pub struct TwoSided {
     /// push (a comparison run, not the thesis's law). Obstacles never pull. Default true.
     #[serde(default = "TwoSided::pull_default")]
     pub pull: bool,
+    /// κ ≥ 0: weight of the circulation round obstacles, a term of Ω that turns each
+    /// obstacle's push by 90° about the vertical towards the side its reference lies on,
+    /// so that a vehicle whose reference is behind a cylinder goes round it instead of
+    /// being held off in front of it (agent crate, module `circulation`, which derives why
+    /// the thesis's Lyapunov argument survives it). Its push is unchanged; the tangential
+    /// part is at most κ times the push, and zero outside the obstacle's push zone. Not in
+    /// the thesis: 0 (the default) is the thesis's law. In [0, 10].
+    #[serde(default)]
+    pub obstacle_circulation: f64,
 }
 
 impl TwoSided {

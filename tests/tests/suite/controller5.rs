@@ -210,6 +210,79 @@ fn a_post_on_the_path_is_avoided_and_the_goal_still_reached() {
     assert_eq!(summary.collisions, 0);
 }
 
+/// A leader whose goal stands 14 m away straight behind a 1 m cylinder that reaches
+/// through its flight level, its follower 4 m to the side and clear of the cylinder:
+/// `circulation` sets `obstacle_circulation`. The thesis's push holds the leader off in
+/// front of the cylinder, where the pull of its goal and the push are in line.
+fn behind_a_cylinder(circulation: f64) -> Scenario {
+    let mut s = stretched(true);
+    s.name = "c5-behind".to_owned();
+    s.fleet.start = StartLayout::Positions {
+        positions_m: vec![[0.0, 0.0, -4.0], [0.0, 4.0, -4.0]],
+    };
+    s.reference.path = PathSpec::Goal {
+        point_m: [14.0, 0.0, -4.0],
+    };
+    let followers = s.reference.followers.as_mut().unwrap();
+    followers.formation = FormationSpec::Offsets {
+        offsets_m: vec![[0.0, 4.0, 0.0]],
+    };
+    followers.motion = Default::default();
+    s.obstacles = vec![ObstacleSpec::Cylinder(Cylinder {
+        centre_m: [7.0, 0.0],
+        radius_m: 1.0,
+        height_m: 8.0,
+    })];
+    s.avoidance
+        .two_sided
+        .as_mut()
+        .expect("c5 runs the two-sided β")
+        .obstacle_circulation = circulation;
+    s.timing.duration_s = 30.0;
+    s
+}
+
+#[test]
+fn without_circulation_a_goal_behind_a_cylinder_is_not_reached() {
+    let s = behind_a_cylinder(0.0);
+    let summary = in_process::run(&s, &mut ());
+    let leader = &summary.agents[0];
+    eprintln!(
+        "without circulation: the leader ends {:.3} m off at {:?}",
+        leader.final_position_error_m, leader.final_state.position
+    );
+    // Held in front of the cylinder: its surface at x = 6 m, the push zone 1.04 m deep.
+    assert!(
+        leader.final_position_error_m > 5.0 && leader.final_state.position[0] < 6.0,
+        "the leader ends {:.3} m off",
+        leader.final_position_error_m
+    );
+}
+
+#[test]
+fn with_circulation_a_goal_behind_a_cylinder_is_reached_without_touching_it() {
+    let s = behind_a_cylinder(1.0);
+    let mut range = LeaderRange::new(&s);
+    let summary = assert_meets_claims(&s, &mut range);
+    let clearance = summary.min_obstacle_distance_m.expect("one cylinder");
+    eprintln!(
+        "with circulation: errors {:.4} m, {:.4} m, clearance {clearance:.3} m, widest {:.3} m",
+        summary.agents[0].final_position_error_m,
+        summary.agents[1].final_position_error_m,
+        range.widest_m
+    );
+    assert!(
+        summary.final_position_error_m.max <= 0.05,
+        "ends {:.4} m off",
+        summary.final_position_error_m.max
+    );
+    assert!(
+        clearance > s.avoidance.safety_radius_m,
+        "came {clearance:.3} m from the cylinder"
+    );
+    assert!(range.widest_m < s.sensing.radius_m);
+}
+
 /// How long a vehicle's avoidance term must have been idle before its error is held to
 /// the file's tolerance. With A = 0, (4.177)–(4.188) leave ṗ_e = −k1 p_e + v_e,
 /// v̇_e = −p_e − k2 v_e, whose slower pole at k1 = 2, k2 = 5 is −2.38 /s: 2 s is almost

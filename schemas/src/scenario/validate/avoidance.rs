@@ -12,6 +12,8 @@ const SENSING_RADIUS_M: Range = Range::new(0.01, 1e3, "m");
 const DELTA_M2: Range = Range::new(1e-4, 1e5, "m²");
 /// `avoidance.two_sided.avoidance_gain`.
 const AVOIDANCE_GAIN: Range = Range::new(1e-3, 1e3, "");
+/// `avoidance.two_sided.obstacle_circulation`.
+const OBSTACLE_CIRCULATION: Range = Range::new(0.0, 10.0, "");
 
 pub(super) fn check_avoidance(c: &mut Checker, s: &Scenario) {
     let a = &s.avoidance;
@@ -93,6 +95,11 @@ fn check_two_sided(c: &mut Checker, s: &Scenario, g: &TwoSided) {
         g.avoidance_gain,
         AVOIDANCE_GAIN,
     );
+    c.range(
+        "avoidance.two_sided.obstacle_circulation",
+        g.obstacle_circulation,
+        OBSTACLE_CIRCULATION,
+    );
     if c.range("avoidance.two_sided.delta_m2", g.delta_m2, DELTA_M2) {
         let safety = 0.5 * s.avoidance.safety_radius_m.powi(2);
         let sensing = 0.5 * s.sensing.radius_m.powi(2);
@@ -127,6 +134,28 @@ mod tests {
         assert_eq!(p.len(), 1, "{p:?}");
         assert_eq!(p[0].key, "avoidance.two_sided.delta_m2");
         assert!(p[0].message.contains("overlap"), "{p:?}");
+    }
+
+    #[test]
+    fn obstacle_circulation_out_of_range_is_located() {
+        let text = C5_GOAL.replace(
+            "avoidance_gain = 1.0",
+            "avoidance_gain = 1.0\nobstacle_circulation = -0.5",
+        );
+        let p = problems(&text);
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert_eq!(p[0].key, "avoidance.two_sided.obstacle_circulation");
+        let line = text
+            .lines()
+            .position(|l| l == "obstacle_circulation = -0.5")
+            .unwrap()
+            + 1;
+        assert_eq!(p[0].location.map(|(l, _)| l), Some(line));
+        let fine = C5_GOAL.replace(
+            "avoidance_gain = 1.0",
+            "avoidance_gain = 1.0\nobstacle_circulation = 10.0",
+        );
+        assert!(crate::Scenario::parse(&fine, "c5-goal.toml").is_ok());
     }
 
     #[test]

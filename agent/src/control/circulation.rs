@@ -1,0 +1,254 @@
+//! Circulation round obstacles (`avoidance.two_sided.obstacle_circulation` = κ): a term
+//! C_o of Ω, beside the push β′_o p_io of (4.176)/(4.184), that turns the push by 90°
+//! about the vertical, towards the side of the obstacle the vehicle's reference lies on.
+//! Not in the thesis; κ = 0 is its law, and then this module is not called.
+//!
+//! Why. With the push alone, V1 of (4.173) has critical points where the reference lies
+//! behind a cylinder: p_e = −β′_o p_io, the pull of the reference and the push in line. In
+//! front of a single cylinder that point is a saddle the vehicle leaves only as fast as
+//! its sideways offset grows; among several it can be a minimum (a vehicle wedged between
+//! three cylinders while its reference turns away). C_o is non-zero there, so it is no
+//! longer an equilibrium of the loop.
+//!
+//! The term. With u = (p − c)_h and w = (p_d − c)_h the horizontal bearings of the
+//! vehicle and of its reference from the cylinder's axis c, θ ∈ (−π, π] the angle from u
+//! to w (positive from north towards east), and e_z × x = (−x_e, x_n, 0):
+//!   C_o = κ f(θ) β′_o (e_z × p_io),   f(θ) = sgn θ · sin²(θ/2) = sgn θ (1 − cos θ)/2.
+//! Since β′_o < 0, −k1 C_o in α_v moves the vehicle round the axis in the sense of θ: the
+//! side its reference lies on. f is the sense with a weight: 1 with the reference straight
+//! behind the cylinder (|θ| = π), vanishing as θ² where the reference is at the vehicle's
+//! own bearing (θ = 0, a reference inside the push zone, whose equilibrium p_e = −β′ p_io
+//! it leaves in place instead of circling it with a sign that flips across θ = 0).
+//!
+//! No chatter. f is continuous, with f′ = |sin θ|/2, except at |θ| = π, where the sense
+//! flips. That line repels: moving in the sense of θ turns u towards w, so |θ| decreases
+//! from π and the sense it chose holds until the vehicle reaches its reference's bearing
+//! (θ → 0, f → 0). The sense can flip only if the reference itself crosses the far side,
+//! and then once, with a step in α_v of at most κ k1 ‖β′ p_io‖ (Ċ below omits it).
+//!
+//! What it does to the Lyapunov argument. C_o ⟂ p_io (e_z × x ⟂ x), and p_io is the
+//! direction of ∇_p β_o = β′_o p_io: C_o does no work on its obstacle's potential. The
+//! rate at which the vehicle climbs that barrier, β̇_o = β′_o p_ioᵀ v with
+//! v = v_e − k1(p_e + A + C) + ṗ_d, has no C_o in it: the circulation moves the vehicle
+//! along the level sets of its distance to the obstacle, and the barrier keeps it off the
+//! surface as without it. With C in Ω̃ = p_e + A + C throughout (α_v = −k1 Ω̃ + ṗ_d,
+//! F = −k2 v_e + α̇_v − Ω̃), V2 of (4.178) (module `formation_c5`) has
+//!   V̇2 = −Σ(k1‖Ω‖² + k2‖v_e‖²) + Σ Aᵀṗ_d − Σ (k1 Ω + v_e)ᵀ C,
+//! and in (k1 Ω + v_e)ᵀ C_o the obstacle's own push drops out: what is left is the work
+//! C_o does on the tracking error p_e (trading it for a way round: the point of the term),
+//! on the other pushes whose zones overlap o's, and on v_e. It is bounded by
+//! ‖C_o‖ ≤ κ ‖β′_o p_io‖, at most κ times the push, and it vanishes, with Ċ_o, wherever
+//! the vehicle is outside o's push zone (α_io ≥ α^S + δ, where β′_o = β″_o = 0). Outside
+//! every obstacle's zone the loop is the thesis's, and so is its convergence: the term
+//! adds no equilibrium and leaves no error there.
+//!
+//! Its rate is exact, like the rest of Ȧ: with ẋ = e_z × (J_o v) and
+//! θ̇ = (w × ẇ)/‖w‖² − (u × u̇)/‖u‖² (u̇ = v_h, ẇ = ṗ_d,h, × the vertical component),
+//!   Ċ_o = κ [f′ θ̇ β′ x + f (β″ α̇_io x + β′ ẋ)],  x = e_z × p_io.
+
+use nalgebra::Vector3;
+use swarm_schemas::scenario::Cylinder;
+
+use super::avoidance::Potential;
+
+/// C_o and Ċ_o of one vehicle and one obstacle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Circulation {
+    pub term: Vector3<f64>,
+    pub rate: Vector3<f64>,
+}
+
+/// Where the vehicle and its reference are, for the bearings u, w and their rates.
+#[derive(Debug, Clone, Copy)]
+pub struct Bearings<'a> {
+    pub position: &'a Vector3<f64>,
+    pub velocity: &'a Vector3<f64>,
+    pub reference: &'a Vector3<f64>,
+    pub reference_velocity: &'a Vector3<f64>,
+}
+
+/// The circulation of weight `gain` (κ) round cylinder `c`, whose push is `beta` (β′,
+/// β″ in α) along `p_io` with rates `alpha_rate` (α̇_io) and `p_io_rate` (J_o v).
+pub fn circulation(
+    gain: f64,
+    c: &Cylinder,
+    beta: &Potential,
+    p_io: &Vector3<f64>,
+    alpha_rate: f64,
+    p_io_rate: &Vector3<f64>,
+    at: &Bearings<'_>,
+) -> Circulation {
+    let (f, f_rate) = sense(c, at);
+    let x = turn(p_io);
+    let x_rate = turn(p_io_rate);
+    Circulation {
+        term: gain * f * beta.d1 * x,
+        rate: gain * (f_rate * beta.d1 * x + f * (beta.d2 * alpha_rate * x + beta.d1 * x_rate)),
+    }
+}
+
+/// e_z × x: x turned by 90° about the vertical (north towards east), its vertical part
+/// dropped.
+fn turn(x: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(-x.y, x.x, 0.0)
+}
+
+/// f(θ) and ḟ = f′(θ) θ̇ (module doc); 0 when either bearing is undefined (the vehicle or
+/// its reference on the axis, where the push is vertical or the reference inside the
+/// cylinder).
+fn sense(c: &Cylinder, at: &Bearings<'_>) -> (f64, f64) {
+    let u = (at.position.x - c.centre_m[0], at.position.y - c.centre_m[1]);
+    let w = (
+        at.reference.x - c.centre_m[0],
+        at.reference.y - c.centre_m[1],
+    );
+    let (uu, ww) = (u.0 * u.0 + u.1 * u.1, w.0 * w.0 + w.1 * w.1);
+    if uu == 0.0 || ww == 0.0 {
+        return (0.0, 0.0);
+    }
+    let norms = (uu * ww).sqrt();
+    let cross = u.0 * w.1 - u.1 * w.0;
+    let cos = (u.0 * w.0 + u.1 * w.1) / norms;
+    // θ = 0 exactly has f = 0 either way; θ = π (cross = 0, cos = −1) takes the positive
+    // sense.
+    let sign = if cross < 0.0 { -1.0 } else { 1.0 };
+    let f = sign * 0.5 * (1.0 - cos);
+    let f_prime = 0.5 * cross.abs() / norms;
+    let (v, r) = (at.velocity, at.reference_velocity);
+    let theta_rate = (w.0 * r.y - w.1 * r.x) / ww - (u.0 * v.y - u.1 * v.x) / uu;
+    (f, f_prime * theta_rate)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::avoidance::TwoSidedAvoidance;
+    use crate::control::neighbourhood::obstacle_offset;
+
+    const POST: Cylinder = Cylinder {
+        centre_m: [1.0, -2.0],
+        radius_m: 0.8,
+        height_m: 3.0,
+    };
+
+    fn push() -> TwoSidedAvoidance {
+        TwoSidedAvoidance::new(0.3, 10.0, 0.5, 1.0)
+    }
+
+    /// The circulation at `p` moving at `v`, reference at `r` moving at `rv`.
+    fn at(p: Vector3<f64>, v: Vector3<f64>, r: Vector3<f64>, rv: Vector3<f64>) -> Circulation {
+        let (p_io, jacobian) = obstacle_offset(&POST, &p).expect("outside the post");
+        let beta = push().push(0.5 * p_io.norm_squared());
+        let bearings = Bearings {
+            position: &p,
+            velocity: &v,
+            reference: &r,
+            reference_velocity: &rv,
+        };
+        circulation(
+            1.5,
+            &POST,
+            &beta,
+            &p_io,
+            p_io.dot(&v),
+            &(jacobian * v),
+            &bearings,
+        )
+    }
+
+    /// A sweep of points round the post, beside its wall, above its top and beyond its
+    /// rim, from 0.05 m off the surface to beyond the push zone, with references at
+    /// every bearing.
+    fn points() -> impl Iterator<Item = (Vector3<f64>, Vector3<f64>)> {
+        (0..24).flat_map(|k| {
+            let phi = k as f64 * std::f64::consts::TAU / 24.0 + 0.1;
+            (0..12).flat_map(move |i| {
+                let d = 0.05 + 0.1 * i as f64;
+                let e = Vector3::new(phi.cos(), phi.sin(), 0.0);
+                let c = Vector3::new(POST.centre_m[0], POST.centre_m[1], 0.0);
+                let side = c + (POST.radius_m + d) * e - Vector3::new(0.0, 0.0, 1.5);
+                let top = c + 0.3 * e - Vector3::new(0.0, 0.0, POST.height_m + d);
+                let rim = c + (POST.radius_m + 0.7 * d) * e
+                    - Vector3::new(0.0, 0.0, POST.height_m + 0.7 * d);
+                let reference = c + 4.0 * Vector3::new((phi + 2.5).cos(), (phi + 2.5).sin(), 0.0)
+                    - Vector3::new(0.0, 0.0, 1.5);
+                [side, top, rim].map(move |p| (p, reference))
+            })
+        })
+    }
+
+    #[test]
+    fn the_circulation_is_orthogonal_to_the_push_and_at_most_kappa_times_it() {
+        let v = Vector3::zeros();
+        for (p, r) in points() {
+            let (p_io, _) = obstacle_offset(&POST, &p).unwrap();
+            let beta = push().push(0.5 * p_io.norm_squared());
+            let c = at(p, v, r, v).term;
+            let push = beta.d1 * p_io;
+            assert!(
+                c.dot(&push).abs() <= 1e-12 * (1.0 + c.norm() * push.norm()),
+                "at {p}: C {c} · push {push}"
+            );
+            assert!(c.norm() <= 1.5 * push.norm() * (1.0 + 1e-12), "at {p}");
+            assert_eq!(c.z, 0.0, "horizontal");
+        }
+    }
+
+    #[test]
+    fn the_circulation_vanishes_outside_the_push_zone() {
+        // The zone ends where α = α^S + δ: √(0.09 + 1) = 1.044 m from the surface.
+        let edge = (2.0 * (0.5 * 0.3_f64.powi(2) + 0.5)).sqrt();
+        let r = Vector3::new(6.0, -2.0, -1.5);
+        let v = Vector3::new(0.3, -0.2, 0.1);
+        for d in [edge, edge + 1e-9, 1.5, 5.0] {
+            for phi in [0.0, 1.0, 2.0, 3.0, 4.0, 5.0] {
+                let e = Vector3::new(f64::cos(phi), f64::sin(phi), 0.0);
+                let p = Vector3::new(1.0, -2.0, -1.5) + (POST.radius_m + d) * e;
+                let c = at(p, v, r, -v);
+                assert_eq!(c.term, Vector3::zeros(), "d = {d}, φ = {phi}");
+                assert_eq!(c.rate, Vector3::zeros(), "d = {d}, φ = {phi}");
+            }
+        }
+        // Just inside, it acts.
+        let p = Vector3::new(1.0 - POST.radius_m - 0.9, -2.0, -1.5);
+        assert!(at(p, v, r, -v).term.norm() > 0.0);
+    }
+
+    #[test]
+    fn it_turns_the_vehicle_towards_the_side_its_reference_lies_on() {
+        // The vehicle south of the post, the reference north of it and a little east or
+        // west: −C (the sense of α_v) points east or west accordingly.
+        let p = Vector3::new(1.0 - POST.radius_m - 0.5, -2.0, -1.5);
+        let v = Vector3::zeros();
+        for (east, sign) in [(0.3, 1.0), (-0.3, -1.0)] {
+            let r = Vector3::new(5.0, -2.0 + east, -1.5);
+            let c = at(p, v, r, v).term;
+            assert!(-c.y * sign > 0.0, "reference east {east}: C {c}");
+            assert!(c.x.abs() < 1e-12);
+        }
+        // Straight behind, it still acts, in the positive sense (north towards east: from
+        // the south, west).
+        let c = at(p, v, Vector3::new(5.0, -2.0, -1.5), v).term;
+        assert!(-c.y < 0.0, "{c}");
+        // At the vehicle's own bearing it does not.
+        let c = at(p, v, Vector3::new(-1.0, -2.0, -1.5), v).term;
+        assert_eq!(c.norm(), 0.0, "{c}");
+    }
+
+    #[test]
+    fn its_rate_is_the_derivative_of_the_term() {
+        let v = Vector3::new(0.2, 0.35, -0.1);
+        let rv = Vector3::new(-0.3, 0.1, 0.0);
+        for (p0, r0) in points().step_by(7) {
+            let state = |t: f64| at(p0 + t * v, v, r0 + t * rv, rv);
+            let now = state(0.0);
+            let h = 1e-6;
+            let numeric = (state(h).term - state(-h).term) / (2.0 * h);
+            assert!(
+                (numeric - now.rate).norm() <= 1e-5 * now.rate.norm().max(1.0),
+                "at {p0}: Ċ {} vs {numeric}",
+                now.rate
+            );
+        }
+    }
+}
