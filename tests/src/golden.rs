@@ -9,9 +9,11 @@ use swarm_schemas::summary::Summary;
 
 use crate::{assert_meets_claims, scenario};
 
-/// Scenarios whose `[expect]` holds only for the vehicles that settle: a named test states
-/// and checks their weaker claim (c5-obstacles-goal: a cylinder's potential field holds
-/// some vehicles off their goal; `controller5::c5_obstacles_goal_forms_up_among_...`).
+/// Scenarios whose `[expect]` cannot hold for every vehicle: a named test states and
+/// checks their claim (c5-obstacles-goal: at every moment of the formation's turn some
+/// references lie inside a cylinder's push zone, where no vehicle can be;
+/// `controller5::c5_obstacles_goal_forms_up_among_...` holds every vehicle to the
+/// tolerance plus its reference's depth in the zone).
 const CLAIMS_ELSEWHERE: &[&str] = &["c5-obstacles-goal"];
 
 /// The recorded summary of shipped scenario `name`.

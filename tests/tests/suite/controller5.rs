@@ -6,9 +6,11 @@ use swarm_schemas::Scenario;
 use swarm_schemas::scenario::{
     ControllerSpec, Cylinder, FormationSpec, ObstacleSpec, PathSpec, Signal, StartLayout,
 };
+use swarm_schemas::summary::Summary;
 use swarm_schemas::wire::{FrameHeader, LeaderLink, Telemetry, VehicleState};
 use swarm_supervisor::in_process;
 use swarm_supervisor::progress::Progress;
+use swarm_supervisor::report::reference_at;
 use swarm_tests::{assert_meets_claims, scenario};
 
 /// Largest follower–leader distance over every frame of a run.
@@ -283,50 +285,44 @@ fn with_circulation_a_goal_behind_a_cylinder_is_reached_without_touching_it() {
     assert!(range.widest_m < s.sensing.radius_m);
 }
 
-/// How long a vehicle's avoidance term must have been idle before its error is held to
-/// the file's tolerance. With A = 0, (4.177)–(4.188) leave ṗ_e = −k1 p_e + v_e,
-/// v̇_e = −p_e − k2 v_e, whose slower pole at k1 = 2, k2 = 5 is −2.38 /s: 2 s is almost
-/// five of its time constants, enough for a metre of error to shrink to a centimetre. A
-/// vehicle whose A vanished a moment before the end is still on its way back.
-const SETTLE_S: f64 = 2.0;
-
-/// The follower–leader range of [`LeaderRange`] and, per vehicle, the last time its
-/// avoidance term A (`Telemetry::avoidance`, neighbours and obstacles) was non-zero.
-struct AvoidanceWatch<'a> {
-    range: LeaderRange<'a>,
-    last_active_s: Vec<Option<f64>>,
-}
-
-impl Progress for AvoidanceWatch<'_> {
-    fn advance(&mut self, _: u64, _: u64) {}
-
-    fn frame(&mut self, header: &FrameHeader, frame: &[VehicleState]) {
-        self.range.frame(header, frame);
-    }
-
-    fn telemetry(&mut self, time_s: f64, t: &Telemetry) {
-        if t.avoidance != [0.0; 3] {
-            self.last_active_s[t.id as usize] = Some(time_s);
-        }
-    }
+/// How deep the reference of vehicle `index` lies inside the push zone of the scenario's
+/// nearest obstacle at the end of a run (0 if clear of every zone), m: the push of
+/// (4.168) holds the vehicle at least that far out, whatever the law, so that is the
+/// least error it can end with. The zone ends √(2(½ safety² + δ)) from the surface; the
+/// reference is the summary's (a follower's built on its leader's final position).
+fn reference_depth_in_push_zone(s: &Scenario, summary: &Summary, index: usize) -> f64 {
+    let two_sided = s.avoidance.two_sided.expect("c5 runs the two-sided β");
+    let edge = (2.0 * (0.5 * s.avoidance.safety_radius_m.powi(2) + two_sided.delta_m2)).sqrt();
+    let frame: Vec<VehicleState> = summary
+        .agents
+        .iter()
+        .map(|a| VehicleState {
+            id: a.id,
+            position: a.final_state.position,
+            ..VehicleState::default()
+        })
+        .collect();
+    let r = reference_at(s, summary.sim_time_s, &frame, index).position;
+    s.cylinders()
+        .iter()
+        .map(|c| edge - c.surface_distance(r.into()))
+        .fold(0.0, f64::max)
 }
 
 /// Runs a c5 scenario with obstacles against what the thesis claims for §4.6.3 cases 6
 /// and 7: no pair closer than the safety radius, no vehicle as close to an obstacle as
 /// the safety radius (the thesis: "greater than the safe radius"), every follower inside
 /// its leader's sensing range, and the tracking errors converged "except where the
-/// vehicles are close to other vehicles or obstacles": every vehicle whose A has been
-/// idle for the last [`SETTLE_S`] ends within the file's tolerance. At least `settled`
-/// vehicles must be so (lest the claim hold for none), and none may end more than
-/// `unsettled_within_m` off its reference (a vehicle passing an obstacle, not one trapped
-/// behind it).
-fn assert_c5_obstacle_claims(name: &str, settled: usize, unsettled_within_m: f64) {
-    let s = scenario(name);
-    let mut watch = AvoidanceWatch {
-        range: LeaderRange::new(&s),
-        last_active_s: vec![None; s.fleet.count],
-    };
-    let summary = in_process::run(&s, &mut watch);
+/// vehicles are close to [...] obstacles": every vehicle ends within the file's tolerance
+/// of its reference, plus how deep that reference lies inside an obstacle's push zone
+/// ([`reference_depth_in_push_zone`]; a vehicle there is held off by the push, not
+/// trapped). No vehicle is exempt for being near an obstacle: one held off in front of a
+/// cylinder whose far side its reference has reached fails. At most `held` references
+/// may lie inside a zone.
+fn assert_c5_obstacle_claims(s: &Scenario, held: usize) {
+    let name = &s.name;
+    let mut range = LeaderRange::new(s);
+    let summary = in_process::run(s, &mut range);
     assert_eq!(summary.ticks, s.timing.ticks());
     assert_eq!(summary.commands_rejected, 0);
     let distance = summary.min_inter_agent_distance_m.expect("16 vehicles");
@@ -344,64 +340,60 @@ fn assert_c5_obstacle_claims(name: &str, settled: usize, unsettled_within_m: f64
         clearance > s.avoidance.safety_radius_m,
         "{name}: a vehicle came {clearance:.3} m from an obstacle's surface"
     );
-    let widest = watch.range.widest_m;
+    let widest = range.widest_m;
     assert!(
         widest < s.sensing.radius_m,
         "{name}: a follower came {widest:.3} m from its leader, beyond the sensing radius"
     );
-    let quiet_from_s = summary.sim_time_s - SETTLE_S;
-    let mut settled_worst = 0.0_f64;
-    let mut quiet = 0;
+    let tolerance = s.expect.final_position_error_m;
+    let mut inside = 0;
+    let mut clear_worst = 0.0_f64;
     for agent in &summary.agents {
+        let depth = reference_depth_in_push_zone(s, &summary, agent.id as usize);
         let error = agent.final_position_error_m;
-        if watch.last_active_s[agent.id as usize].is_none_or(|t| t < quiet_from_s) {
-            quiet += 1;
-            settled_worst = settled_worst.max(error);
-            assert!(
-                error <= s.expect.final_position_error_m,
-                "{name}: vehicle {}, its avoidance idle since {:?} s, ends {error:.4} m off",
-                agent.id,
-                watch.last_active_s[agent.id as usize]
-            );
-            assert!(
-                agent.final_heading_error_rad <= s.expect.final_heading_error_rad,
-                "{name}: vehicle {} ends {:.4} rad off its heading",
-                agent.id,
-                agent.final_heading_error_rad
-            );
+        if depth > 0.0 {
+            inside += 1;
         } else {
-            assert!(
-                error <= unsettled_within_m,
-                "{name}: vehicle {}, still avoiding at the end, ends {error:.4} m off",
-                agent.id
-            );
+            clear_worst = clear_worst.max(error);
         }
+        assert!(
+            error <= tolerance + depth,
+            "{name}: vehicle {} ends {error:.4} m off its reference, which lies {depth:.3} m \
+             inside a push zone",
+            agent.id
+        );
+        assert!(
+            agent.final_heading_error_rad <= s.expect.final_heading_error_rad,
+            "{name}: vehicle {} ends {:.4} rad off its heading",
+            agent.id,
+            agent.final_heading_error_rad
+        );
     }
     assert!(
-        quiet >= settled,
-        "{name}: {quiet} vehicles settled, expected at least {settled}"
+        inside <= held,
+        "{name}: {inside} references end inside a push zone, expected at most {held}"
     );
     eprintln!(
         "{name}: min distance {distance:.3} m, min obstacle clearance {clearance:.3} m, widest \
-         follower–leader {widest:.3} m, {quiet} settled (final error max {settled_worst:.4} m), \
-         final error max {:.4} m",
+         follower–leader {widest:.3} m, {inside} references inside a push zone, the others' \
+         final error max {clear_worst:.4} m, final error max {:.4} m",
         summary.final_position_error_m.max
     );
 }
 
 /// §4.6.3 case 6: the turning formation of case 4 forms up at p_d1 inside the 6 × 6
-/// grid, which keeps pushing the vehicles whose circles cross its taller cylinders.
+/// grid, whose taller cylinders stand in the circles its references turn on: at any
+/// moment some reference lies inside a push zone (the file has the figures).
 #[test]
 fn c5_obstacles_goal_forms_up_among_the_cylinders_without_touching_them() {
-    assert_c5_obstacle_claims("c5-obstacles-goal", 8, 1.0);
+    assert_c5_obstacle_claims(&scenario("c5-obstacles-goal"), 5);
 }
 
 /// §4.6.3 case 7: the turning formation leaves the same grid along the circle p_d2,
 /// crosses it again a lap later and ends clear of it, every vehicle converged.
 #[test]
 fn c5_obstacles_circle_crosses_the_cylinders_and_converges() {
-    let s = scenario("c5-obstacles-circle");
-    assert_c5_obstacle_claims(&s.name, s.fleet.count, s.expect.final_position_error_m);
+    assert_c5_obstacle_claims(&scenario("c5-obstacles-circle"), 0);
 }
 
 /// Counts, per tick, the followers whose telemetry says they steered by a fresh beacon.
