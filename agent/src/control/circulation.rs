@@ -23,8 +23,8 @@
 //! No chatter. f is continuous, with f′ = |sin θ|/2, except at |θ| = π, where the sense
 //! flips. That line repels: moving in the sense of θ turns u towards w, so |θ| decreases
 //! from π and the sense it chose holds until the vehicle reaches its reference's bearing
-//! (θ → 0, f → 0). The sense can flip only if the reference itself crosses the far side,
-//! and then once, with a step in α_v of at most κ k1 ‖β′ p_io‖ (Ċ below omits it).
+//! (θ → 0, f → 0). The sense flips only when the reference itself crosses the far side,
+//! with a step in C_o of at most 2κ‖β′ p_io‖ (which Ċ below omits).
 //!
 //! What it does to the Lyapunov argument. C_o ⟂ p_io (e_z × x ⟂ x), and p_io is the
 //! direction of ∇_p β_o = β′_o p_io: C_o does no work on its obstacle's potential. The
@@ -34,7 +34,7 @@
 //! surface as without it. With C in Ω̃ = p_e + A + C throughout (α_v = −k1 Ω̃ + ṗ_d,
 //! F = −k2 v_e + α̇_v − Ω̃), V2 of (4.178) (module `formation_c5`) has
 //!   V̇2 = −Σ(k1‖Ω‖² + k2‖v_e‖²) + Σ Aᵀṗ_d − Σ (k1 Ω + v_e)ᵀ C,
-//! and in (k1 Ω + v_e)ᵀ C_o the obstacle's own push drops out: what is left is the work
+//! and in k1 Ωᵀ C_o the obstacle's own push drops out: what is left is the work
 //! C_o does on the tracking error p_e (trading it for a way round: the point of the term),
 //! on the other pushes whose zones overlap o's, and on v_e. It is bounded by
 //! ‖C_o‖ ≤ κ ‖β′_o p_io‖, at most κ times the push, and it vanishes, with Ċ_o, wherever
