@@ -55,8 +55,14 @@ impl Agent {
         let index = id as usize;
         let reference = || FormationReference::for_vehicle(scenario, id);
         // A single vehicle's trajectory (chapter 3).
-        let trajectory =
-            || ReferenceTrajectory::for_vehicle(&scenario.reference, index, scenario.fleet.count);
+        let trajectory = || {
+            ReferenceTrajectory::for_vehicle(
+                &scenario.reference,
+                index,
+                scenario.fleet.count,
+                scenario.seed,
+            )
+        };
         let avoidance = || Avoidance::for_vehicle(scenario, id);
         let safety = || SafetyFilter::for_scenario(scenario);
         let period = scenario.timing.control_period_s;

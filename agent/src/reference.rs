@@ -41,12 +41,13 @@ fn signal_at(s: &Signal, t: f64) -> [f64; 3] {
 
 impl ReferenceTrajectory {
     /// The reference of vehicle `index` in a fleet of `count`; for leader–follower
-    /// groups, of the leader of group `index` among `count` groups.
-    pub fn for_vehicle(reference: &Reference, index: usize, count: usize) -> Self {
+    /// groups, of the leader of group `index` among `count` groups; `seed` the
+    /// scenario's (random formations).
+    pub fn for_vehicle(reference: &Reference, index: usize, count: usize, seed: u64) -> Self {
         ReferenceTrajectory {
             path: reference.path.clone(),
             heading: reference.heading.clone(),
-            offset: reference.formation.offset(index, count),
+            offset: reference.formation.offset(index, count, seed),
             motion: reference.motion.clone(),
         }
     }
@@ -134,7 +135,7 @@ mod tests {
             motion: Default::default(),
             followers: None,
         };
-        let r = ReferenceTrajectory::for_vehicle(&spec, 3, 12);
+        let r = ReferenceTrajectory::for_vehicle(&spec, 3, 12, 0);
         check_derivatives(&r);
         // Thesis (4.37) at t = 0 for i = 4 (index 3): L = [5 sin(π/2), 5 cos(π/2), 0].
         let p = r.at(0.0).position;
@@ -177,7 +178,7 @@ mod tests {
             motion: Default::default(),
             followers: None,
         };
-        check_derivatives(&ReferenceTrajectory::for_vehicle(&spec, 0, 1));
+        check_derivatives(&ReferenceTrajectory::for_vehicle(&spec, 0, 1, 0));
     }
 
     #[test]
@@ -208,7 +209,7 @@ mod tests {
             },
             followers: None,
         };
-        let r = ReferenceTrajectory::for_vehicle(&spec, 1, 4);
+        let r = ReferenceTrajectory::for_vehicle(&spec, 1, 4, 0);
         check_derivatives(&r);
         // At t = 0 the offset is the fixed one: L = [5 sin(π/2), 5 cos(π/2), 0].
         let p = r.at(0.0).position - Vector3::new(0.0, 10.0, -5.0);

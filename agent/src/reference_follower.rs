@@ -70,12 +70,13 @@ impl FollowerTrajectory {
         let group = &scenario.fleet.groups[g];
         let followers = scenario.reference.followers.as_ref()?;
         Some(FollowerTrajectory {
-            offset: followers.offset(group, k),
+            offset: followers.offset(g, group, k, scenario.seed),
             motion: followers.motion.clone(),
             planned: ReferenceTrajectory::for_vehicle(
                 &scenario.reference,
                 g,
                 scenario.fleet.groups.len(),
+                scenario.seed,
             ),
             leader_position: Vector3::zeros(),
             leader_velocity: Vector3::zeros(),
@@ -266,7 +267,7 @@ final_heading_error_rad = 0.05
         // Vehicle 4 follows the leader of group 1 (of 2): it falls back on that plan.
         assert_eq!(
             FollowerTrajectory::for_vehicle(&s, 4).unwrap().planned,
-            ReferenceTrajectory::for_vehicle(&s.reference, 1, 2)
+            ReferenceTrajectory::for_vehicle(&s.reference, 1, 2, s.seed)
         );
         assert_eq!(FollowerTrajectory::for_vehicle(&s, 2).unwrap().offset, {
             let angle = std::f64::consts::PI;

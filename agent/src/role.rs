@@ -37,10 +37,16 @@ impl FormationReference {
                 &scenario.reference,
                 index,
                 scenario.fleet.count,
+                scenario.seed,
             )),
-            Some((g, Role::Leader)) => FormationReference::Leader(
-                ReferenceTrajectory::for_vehicle(&scenario.reference, g, groups.len()),
-            ),
+            Some((g, Role::Leader)) => {
+                FormationReference::Leader(ReferenceTrajectory::for_vehicle(
+                    &scenario.reference,
+                    g,
+                    groups.len(),
+                    scenario.seed,
+                ))
+            }
             Some((_, Role::Follower(_))) => FormationReference::Follower(Box::new(
                 FollowerTrajectory::for_vehicle(scenario, index)
                     .expect("validation: followers have a formation"),

@@ -55,19 +55,28 @@ pub fn reference_at(
     index: usize,
 ) -> ReferencePoint {
     match scenario.role(index) {
-        None => ReferenceTrajectory::for_vehicle(&scenario.reference, index, scenario.fleet.count)
-            .at(time_s),
-        Some((g, Role::Leader)) => {
-            ReferenceTrajectory::for_vehicle(&scenario.reference, g, scenario.fleet.groups.len())
-                .at(time_s)
-        }
+        None => ReferenceTrajectory::for_vehicle(
+            &scenario.reference,
+            index,
+            scenario.fleet.count,
+            scenario.seed,
+        )
+        .at(time_s),
+        Some((g, Role::Leader)) => ReferenceTrajectory::for_vehicle(
+            &scenario.reference,
+            g,
+            scenario.fleet.groups.len(),
+            scenario.seed,
+        )
+        .at(time_s),
         Some((g, Role::Follower(k))) => {
             let group = &scenario.fleet.groups[g];
             let followers = scenario.reference.followers.as_ref().expect("validated");
-            let base = followers.offset(group, k);
+            let base = followers.offset(g, group, k, scenario.seed);
             let [l, ..] = followers.motion.offset_at(base, time_s);
             let leader = Vector3::from(frame[group.leader].position);
-            let mut r = ReferenceTrajectory::for_vehicle(&scenario.reference, 0, 1).at(time_s);
+            let mut r = ReferenceTrajectory::for_vehicle(&scenario.reference, 0, 1, scenario.seed)
+                .at(time_s);
             r.position = leader + Vector3::from(l);
             r
         }

@@ -354,7 +354,7 @@ mod tests {
         reference_spec.formation = FormationSpec::Offsets {
             offsets_m: vec![[0.0; 3]],
         };
-        let reference = ReferenceTrajectory::for_vehicle(&reference_spec, 0, 1);
+        let reference = ReferenceTrajectory::for_vehicle(&reference_spec, 0, 1, 0);
         let avoidance = Avoidance::Pairwise(
             crate::control::avoidance::PairwiseAvoidance::from_radii(0.632, 2.236),
         );

@@ -236,7 +236,7 @@ mod tests {
             (truth.velocity_disturbance[1].value(t) - (1.0 + 0.2 * 2.0f64.cos())).abs() < 1e-15
         );
         assert!((truth.angular_disturbance[2].value(t) - (1.5 + 0.2 * 2.5f64.sin())).abs() < 1e-15);
-        let [x, y, _] = s.reference.formation.offset(0, 9);
+        let [x, y, _] = s.reference.formation.offset(0, 9, s.seed);
         assert_eq!((x, y), (0.0, 5.0));
     }
 

@@ -176,7 +176,21 @@ pub(super) fn random_starts(
     count: usize,
     seed: u64,
 ) -> Vec<[f64; 3]> {
-    let mut rng = SplitMix64(seed ^ RANDOM_START_DOMAIN);
+    scatter(area_m, origin_m, spacing, count, seed ^ RANDOM_START_DOMAIN)
+}
+
+/// Random sequential placement from the stream `stream`: up to `count` points drawn
+/// uniformly in the rectangle `area_m` from `origin_m` (at its altitude), each at least
+/// `spacing` from the earlier ones horizontally, [`RANDOM_START_DRAWS`] draws per point;
+/// fewer when one finds no room.
+pub(super) fn scatter(
+    area_m: &[f64; 2],
+    origin_m: &[f64; 3],
+    spacing: f64,
+    count: usize,
+    stream: u64,
+) -> Vec<[f64; 3]> {
+    let mut rng = SplitMix64(stream);
     let mut placed: Vec<[f64; 3]> = Vec::with_capacity(count);
     for _ in 0..count {
         let found = (0..RANDOM_START_DRAWS).find_map(|_| {

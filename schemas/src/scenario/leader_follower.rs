@@ -2,9 +2,9 @@
 //! and its followers, and formations whose offsets rotate and scale in time.
 //!
 //! Leader of group g tracks p_Ldg(t) = p_d(t) + L_Lg(t) with
-//! L_Lg(t) = σ(t)·R_z(θ(t))·L⁰_g, L⁰_g = `reference.formation.offset(g, groups)`;
+//! L_Lg(t) = σ(t)·R_z(θ(t))·L⁰_g, L⁰_g = `reference.formation.offset(g, groups, seed)`;
 //! follower k of group g tracks p_Fgk(t) = p_Lg(t) + L_Fgk(t) with
-//! L_Fgk(t) = σ_F(t)·R_z(θ_F(t))·L⁰_Fk, L⁰_Fk = `formation.offset(k, followers in g)` (k
+//! L_Fgk(t) = σ_F(t)·R_z(θ_F(t))·L⁰_Fk, L⁰_Fk = `formation.offset(k, followers in g, …)` (k
 //! counted from 0 in the group's `followers` list), with the group's own `formation` if it
 //! has one (thesis (4.162) gives each group its shape) and `reference.followers.formation`
 //! otherwise. The thesis's
@@ -13,6 +13,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::obstacle::SplitMix64;
 use super::{FormationSpec, Signal};
 
 /// One group of `fleet.groups`: vehicle indices, counted from 0.
@@ -36,14 +37,22 @@ pub struct FollowerReference {
 }
 
 impl FollowerReference {
-    /// L⁰_F of follower `k` of `group` (module doc).
-    pub fn offset(&self, group: &Group, k: usize) -> [f64; 3] {
-        group
-            .formation
-            .as_ref()
-            .unwrap_or(&self.formation)
-            .offset(k, group.followers.len())
+    /// L⁰_F of follower `k` of `group`, group number `g` (module doc), `seed` the
+    /// scenario's.
+    pub fn offset(&self, g: usize, group: &Group, k: usize, seed: u64) -> [f64; 3] {
+        group.formation.as_ref().unwrap_or(&self.formation).offset(
+            k,
+            group.followers.len(),
+            followers_seed(seed, g),
+        )
     }
+}
+
+/// The seed of group `g`'s random follower formation: the scenario's `seed` mixed with
+/// the group's number, so that groups sharing a random formation each get their own
+/// shape and none shares the leaders' draw.
+pub(super) fn followers_seed(seed: u64, g: usize) -> u64 {
+    seed ^ SplitMix64(g as u64).next()
 }
 
 /// How a formation's offsets move: rotated by θ(t) about the vertical (NED z) axis

@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::fleet::scatter;
 use super::{FollowerReference, FormationMotion, Signal};
 
 /// The virtual structure: a path for its base point p_0d, a heading ψ_d and the offsets
@@ -64,17 +65,57 @@ pub enum FormationSpec {
     Ellipse { semi_x_m: f64, semi_y_m: f64 },
     /// One offset per vehicle, m: each component in [-1000, 1000].
     Offsets { offsets_m: Vec<[f64; 3]> },
+    /// Offsets drawn at random, uniformly in a horizontal rectangle centred on the base
+    /// point, each at least `min_spacing_m` from every earlier one (random sequential
+    /// placement, as random starts), in vehicle order, from the scenario's seed with a key
+    /// of their own: the same seed gives the same formation, and the starts and the
+    /// formation are independent draws.
+    Random {
+        /// The rectangle's extent north and east, m: each in [0, 2000] (offsets within
+        /// ±1000 m).
+        area_m: [f64; 2],
+        /// The least horizontal distance between two offsets, m: in [0.01, 100], above
+        /// the safety radius, and small enough for the formation to fit the area.
+        min_spacing_m: f64,
+    },
 }
 
+/// Random formations are drawn with this key mixed into their seed, so they never share
+/// a stream with the random starts or another use of the seed.
+const RANDOM_FORMATION_DOMAIN: u64 = 0x464F_524D_4154_0001;
+
 impl FormationSpec {
-    /// Offset of vehicle `index` (counted from 0) in a fleet of `count`.
-    pub fn offset(&self, index: usize, count: usize) -> [f64; 3] {
+    /// Offset of vehicle `index` (counted from 0) in a fleet of `count`, `seed` the
+    /// draw's (random formations; [`Scenario::seed`](super::Scenario) for
+    /// `reference.formation`). A random formation must be one that validation placed.
+    pub fn offset(&self, index: usize, count: usize, seed: u64) -> [f64; 3] {
         match self {
             FormationSpec::Ellipse { semi_x_m, semi_y_m } => {
                 let angle = index as f64 * std::f64::consts::TAU / count as f64;
                 [semi_x_m * angle.sin(), semi_y_m * angle.cos(), 0.0]
             }
             FormationSpec::Offsets { offsets_m } => offsets_m[index],
+            FormationSpec::Random { .. } => self
+                .random_offsets(index + 1, seed)
+                .get(index)
+                .copied()
+                .expect("validation: the random formation fits"),
+        }
+    }
+
+    /// Up to `count` offsets of a random formation, fewer where the placement found no
+    /// room; empty for the other kinds. The first k of `count` are the k drawn alone.
+    pub fn random_offsets(&self, count: usize, seed: u64) -> Vec<[f64; 3]> {
+        match self {
+            FormationSpec::Random {
+                area_m,
+                min_spacing_m,
+            } => {
+                let corner = [-0.5 * area_m[0], -0.5 * area_m[1], 0.0];
+                let stream = seed ^ RANDOM_FORMATION_DOMAIN;
+                scatter(area_m, &corner, *min_spacing_m, count, stream)
+            }
+            FormationSpec::Ellipse { .. } | FormationSpec::Offsets { .. } => Vec::new(),
         }
     }
 }

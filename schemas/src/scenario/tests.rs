@@ -32,7 +32,7 @@ fn c1_goal_reads_the_thesis_values() {
     assert_eq!(s.timing.substeps(), 2);
     assert_eq!(s.timing.ticks(), 15_000);
     assert_eq!(s.start_positions()[5], [1.5, 1.5, 0.0]);
-    let [x, y, _] = s.reference.formation.offset(3, 12);
+    let [x, y, _] = s.reference.formation.offset(3, 12, s.seed);
     assert!((x - 5.0).abs() < 1e-12 && y.abs() < 1e-12);
 }
 

@@ -26,7 +26,8 @@ fn se3_converges_from_a_metre_off_and_a_thirty_degree_tilt() {
         unreachable!("se3-goal flies quadrotors with se3")
     };
     let mut controller = GeometricSe3::new(&s, 0, gains, params);
-    let reference = ReferenceTrajectory::for_vehicle(&s.reference, 0, s.fleet.count).at(0.0);
+    let reference =
+        ReferenceTrajectory::for_vehicle(&s.reference, 0, s.fleet.count, s.seed).at(0.0);
     let body = RigidBody {
         mass: params.mass_kg,
         inertia: Vector3::from(params.inertia_kg_m2),

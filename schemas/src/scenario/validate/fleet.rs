@@ -114,7 +114,13 @@ pub(super) fn check_fleet(c: &mut Checker, s: &Scenario) {
             c.components("fleet.start.area_m", area_m, START_AREA_M);
             c.components("fleet.start.origin_m", origin_m, POSITION_M);
             if c.range("fleet.start.min_spacing_m", *min_spacing_m, START_SPACING_M) {
-                check_random_fit(c, f.count, area_m, *min_spacing_m);
+                check_random_fit(
+                    c,
+                    "fleet.start.min_spacing_m",
+                    f.count,
+                    area_m,
+                    *min_spacing_m,
+                );
             }
         }
     }
@@ -162,16 +168,23 @@ pub(super) fn check_fleet(c: &mut Checker, s: &Scenario) {
     }
 }
 
-/// The area bound every packing obeys: discs of diameter `spacing` around the starts are
-/// disjoint and lie in the rectangle grown by half the spacing, so the hexagonal packing's
-/// density bounds their number; past it no draw can succeed.
-fn check_random_fit(c: &mut Checker, count: usize, area_m: &[f64; 2], spacing: f64) {
+/// The area bound every packing obeys: discs of diameter `spacing` around the points
+/// (starts, or a random formation's offsets) are disjoint and lie in the rectangle grown
+/// by half the spacing, so the hexagonal packing's density bounds their number; past it
+/// no draw can succeed. Refused under `key`, the spacing's.
+pub(super) fn check_random_fit(
+    c: &mut Checker,
+    key: &str,
+    count: usize,
+    area_m: &[f64; 2],
+    spacing: f64,
+) {
     let room = (area_m[0] + spacing) * (area_m[1] + spacing);
     // One vehicle per (√3/2)·spacing² in the densest packing.
     let densest = (room / (0.75f64.sqrt() * spacing * spacing)).floor();
     if (count as f64) > densest.max(1.0) {
         c.fail(
-            "fleet.start.min_spacing_m",
+            key,
             format!(
                 "cannot fit {count} vehicles {spacing} m apart in {} m × {} m: even the densest packing holds {densest} (hint: enlarge area_m or lower min_spacing_m)",
                 area_m[0], area_m[1]

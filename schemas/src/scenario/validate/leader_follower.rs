@@ -3,7 +3,8 @@
 //! control period the leaders' beacons can keep up with.
 
 use super::Checker;
-use super::reference::{check_formation, check_motion};
+use super::reference::{check_formation, check_motion, check_random_placement};
+use crate::scenario::leader_follower::followers_seed;
 use crate::scenario::{FormationSpec, Scenario};
 
 pub(super) fn check_groups(c: &mut Checker, s: &Scenario) {
@@ -77,14 +78,21 @@ pub(super) fn check_groups(c: &mut Checker, s: &Scenario) {
         );
         return;
     };
-    check_formation(c, "reference.followers.formation", &f.formation, None);
+    let safety = s.avoidance.safety_radius_m;
+    check_formation(
+        c,
+        "reference.followers.formation",
+        &f.formation,
+        None,
+        safety,
+    );
     // A shared formation that fits no group is reported once, at the first misfit.
     let mut shared_misfit = false;
     for (g, group) in groups.iter().enumerate() {
         let (key, formation) = match &group.formation {
             Some(own) => {
                 let key = format!("fleet.groups.{g}.formation");
-                check_formation(c, &key, own, None);
+                check_formation(c, &key, own, None, safety);
                 (key, own)
             }
             None if shared_misfit => continue,
@@ -103,6 +111,9 @@ pub(super) fn check_groups(c: &mut Checker, s: &Scenario) {
                 ),
             );
         }
+        // Each group draws its own; a shared formation that fails is reported once.
+        let (count, seed) = (group.followers.len(), followers_seed(s.seed, g));
+        check_random_placement(c, &key, formation, count, seed);
     }
     check_motion(
         c,

@@ -1,6 +1,7 @@
 //! `[reference]`: paths and signals in range, one offset per vehicle (or per group), and
 //! formation motions whose scale stays positive.
 
+use super::fleet::check_random_fit;
 use super::{Checker, OFFSET_M, PHASE_RAD, POSITION_M, Range, SignalRanges};
 use crate::scenario::{FormationMotion, FormationSpec, PathSpec, Scenario};
 
@@ -26,6 +27,11 @@ const ANGLE: SignalRanges = SignalRanges {
     amplitude: PHASE_RAD,
     frequency: FREQUENCY_RAD_S,
 };
+/// `*.formation.area_m` of a random formation: each side of its rectangle, centred on the
+/// base point, so that every offset is within `OFFSET_M`.
+const FORMATION_AREA_M: Range = Range::new(0.0, 2e3, "m");
+/// `*.formation.min_spacing_m` of a random formation.
+const FORMATION_SPACING_M: Range = Range::new(0.01, 100.0, "m");
 /// `*.motion.scale`: a factor.
 const SCALE: SignalRanges = SignalRanges {
     offset: Range::new(0.0, 100.0, ""),
@@ -73,21 +79,26 @@ pub(super) fn check_reference(c: &mut Checker, s: &Scenario) {
     } else {
         (s.fleet.groups.len(), "fleet.groups has")
     };
+    let safety = s.avoidance.safety_radius_m;
     check_formation(
         c,
         "reference.formation",
         &r.formation,
         Some((count, counted)),
+        safety,
     );
+    check_random_placement(c, "reference.formation", &r.formation, count, s.seed);
     check_motion(c, "reference.motion", &r.motion, s.timing.duration_s);
 }
 
-/// `expected`: how many offsets are needed, and what counts them (for the message).
+/// `expected`: how many offsets are needed, and what counts them (for the message);
+/// `safety_m` the safety radius, which a random formation's spacing must exceed.
 pub(super) fn check_formation(
     c: &mut Checker,
     key: &str,
     f: &FormationSpec,
     expected: Option<(usize, &str)>,
+    safety_m: f64,
 ) {
     match f {
         FormationSpec::Ellipse { semi_x_m, semi_y_m } => {
@@ -106,6 +117,57 @@ pub(super) fn check_formation(
                 c.components(&format!("{key}.offsets_m.{i}"), o, OFFSET_M);
             }
         }
+        FormationSpec::Random {
+            area_m,
+            min_spacing_m,
+        } => {
+            c.components(&format!("{key}.area_m"), area_m, FORMATION_AREA_M);
+            let key = format!("{key}.min_spacing_m");
+            if c.range(&key, *min_spacing_m, FORMATION_SPACING_M) && *min_spacing_m <= safety_m {
+                c.fail(
+                    key,
+                    format!(
+                        "{min_spacing_m} m is not above the safety radius {safety_m} m: vehicles would be asked to end inside it"
+                    ),
+                );
+            }
+        }
+    }
+}
+
+/// A random formation at `key`, its ranges already checked, places `count` offsets drawn
+/// from `seed`; the other kinds place theirs by construction.
+pub(super) fn check_random_placement(
+    c: &mut Checker,
+    key: &str,
+    f: &FormationSpec,
+    count: usize,
+    seed: u64,
+) {
+    let FormationSpec::Random {
+        area_m,
+        min_spacing_m,
+    } = f
+    else {
+        return;
+    };
+    if c.problems.iter().any(|p| p.key.starts_with(key)) {
+        return;
+    }
+    let spacing_key = format!("{key}.min_spacing_m");
+    check_random_fit(c, &spacing_key, count, area_m, *min_spacing_m);
+    if c.problems.iter().any(|p| p.key == spacing_key) {
+        return;
+    }
+    let placed = f.random_offsets(count, seed).len();
+    if placed < count {
+        c.fail(
+            key,
+            format!(
+                "random placement found room for {placed} of {count} offsets {min_spacing_m} m apart in {} m × {} m (hint: enlarge area_m or lower min_spacing_m; random placement rarely fills half the densest packing)",
+                area_m[0], area_m[1]
+            ),
+        );
     }
 }
 
@@ -125,5 +187,123 @@ pub(super) fn check_motion(c: &mut Checker, key: &str, m: &FormationMotion, dura
             format!("{key}.scale"),
             format!("may reach {lowest:.3} during the run; the scale must stay > 0"),
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::scenario::Scenario;
+    use crate::scenario::fixtures::*;
+
+    const ELLIPSE: &str = "formation = { kind = \"ellipse\", semi_x_m = 5.0, semi_y_m = 5.0 }";
+
+    fn random_formation(area: &str, spacing: &str) -> String {
+        let random = format!(
+            "formation = {{ kind = \"random\", area_m = {area}, min_spacing_m = {spacing} }}"
+        );
+        C1_GOAL.replace(ELLIPSE, &random)
+    }
+
+    #[test]
+    fn a_random_formation_is_seeded_spaced_centred_and_not_the_starts_draw() {
+        let text = random_formation("[12.0, 8.0]", "2.5");
+        let s = Scenario::parse(&text, "random.toml").unwrap();
+        let offsets = |s: &Scenario| -> Vec<[f64; 3]> {
+            (0..12)
+                .map(|i| s.reference.formation.offset(i, 12, s.seed))
+                .collect()
+        };
+        let drawn = offsets(&s);
+        assert_eq!(drawn, offsets(&s), "the same seed, the same formation");
+        for (i, a) in drawn.iter().enumerate() {
+            assert!(
+                a[0].abs() <= 6.0 && a[1].abs() <= 4.0 && a[2] == 0.0,
+                "centred on the base point: {a:?}"
+            );
+            for b in &drawn[i + 1..] {
+                assert!((a[0] - b[0]).hypot(a[1] - b[1]) >= 2.5);
+            }
+        }
+        let other = Scenario::parse(&text.replace("seed = 1", "seed = 2"), "random.toml").unwrap();
+        assert_ne!(drawn, offsets(&other), "another seed, another formation");
+        // Random starts over the same rectangle draw from another stream.
+        let starts = crate::scenario::fleet::random_starts(
+            &[12.0, 8.0],
+            &[-6.0, -4.0, 0.0],
+            2.5,
+            12,
+            s.seed,
+        );
+        assert_ne!(starts, drawn);
+    }
+
+    #[test]
+    fn a_random_formation_out_of_range_or_too_tight_is_located() {
+        let text = random_formation("[12.0, 2500.0]", "0.2");
+        let p = problems(&text);
+        let keys: Vec<&str> = p.iter().map(|p| p.key.as_str()).collect();
+        assert_eq!(
+            keys,
+            [
+                "reference.formation.area_m.1",
+                "reference.formation.min_spacing_m"
+            ],
+            "{p:?}"
+        );
+        assert!(p[0].message.contains("[0, 2000] m"), "{}", p[0].message);
+        assert!(
+            p[1].message.contains("safety radius 0.3 m"),
+            "{}",
+            p[1].message
+        );
+        let line = text.lines().position(|l| l.contains("\"random\"")).unwrap() + 1;
+        assert!(
+            p.iter().all(|p| p.location.map(|(l, _)| l) == Some(line)),
+            "{p:?}"
+        );
+    }
+
+    #[test]
+    fn a_random_formation_that_cannot_fit_is_refused_with_a_hint() {
+        // Twelve 1.5 m apart in 2 m × 2 m: the densest packing holds 6.
+        let p = problems(&random_formation("[2.0, 2.0]", "1.5"));
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert_eq!(p[0].key, "reference.formation.min_spacing_m");
+        assert!(
+            p[0].message.contains("densest packing holds 6"),
+            "{}",
+            p[0].message
+        );
+        // 4 m × 4 m passes the packing bound but random placement finds no room.
+        let p = problems(&random_formation("[4.0, 4.0]", "1.5"));
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert_eq!(p[0].key, "reference.formation");
+        assert!(p[0].message.contains("found room for"), "{}", p[0].message);
+    }
+
+    #[test]
+    fn groups_draw_their_random_follower_formations_apart() {
+        let text = grouped().replace(
+            "[reference.followers.formation]\nkind = \"ellipse\"\nsemi_x_m = 3.0\nsemi_y_m = 3.0",
+            "[reference.followers.formation]\nkind = \"random\"\narea_m = [6.0, 6.0]\nmin_spacing_m = 1.5",
+        );
+        // c1-goal refuses groups (only c4 and c5 fly them); nothing else is wrong.
+        assert_eq!(group_problems(&text), []);
+        let s = unvalidated(&text);
+        let followers = s.reference.followers.as_ref().unwrap();
+        let shape = |g: usize| -> Vec<[f64; 3]> {
+            let group = &s.fleet.groups[g];
+            (0..group.followers.len())
+                .map(|k| followers.offset(g, group, k, s.seed))
+                .collect()
+        };
+        assert_ne!(shape(0), shape(1), "each group its own draw");
+        assert_ne!(shape(1), shape(2));
+        let leaders: Vec<[f64; 3]> = s.reference.formation.random_offsets(3, s.seed);
+        assert!(leaders.is_empty(), "the leaders' ellipse is not random");
+        // Too many followers for the area: refused once, at the shared formation.
+        let p = group_problems(&text.replace("area_m = [6.0, 6.0]", "area_m = [0.5, 0.5]"));
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert_eq!(p[0].key, "reference.followers.formation.min_spacing_m");
     }
 }
