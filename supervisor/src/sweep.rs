@@ -244,7 +244,8 @@ pub fn run(request: &Request) -> Result<Outcome, SweepError> {
     let record = Record {
         scenario_file: request.scenario.clone(),
         command_line: request.command_line.clone(),
-        cells: aggregate::cells(&plan.grid, &runs),
+        cells: aggregate::cells(&plan.grid, &runs, limit),
+        totals: aggregate::totals(&runs, limit),
         plan,
         shard: request.shard,
         merged_from: Vec::new(),
@@ -321,7 +322,8 @@ pub fn merge(
     let record = Record {
         scenario_file: first.scenario_file.clone(),
         command_line,
-        cells: aggregate::cells(&plan.grid, &runs),
+        cells: aggregate::cells(&plan.grid, &runs, plan.final_position_error_limit_m),
+        totals: aggregate::totals(&runs, plan.final_position_error_limit_m),
         shard: Shard::ALL,
         merged_from: parts.iter().map(|(r, _)| r.command_line.clone()).collect(),
         plan,

@@ -32,7 +32,7 @@ pub fn heat_maps(
     runs: &[(Point, Row)],
 ) -> Result<Vec<PathBuf>, PlotError> {
     let grid = &plan.grid;
-    let stats = aggregate::by_latency_and_loss(grid, runs);
+    let stats = aggregate::by_latency_and_loss(grid, runs, plan.final_position_error_limit_m);
     let over = aggregate::over(grid);
     let distance = HeatMap {
         title: format!(

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use super::aggregate::Cell;
+use super::aggregate::{Cell, Totals};
 use super::grid::{Grid, Shard};
 
 /// How each point ran.
@@ -52,4 +52,8 @@ pub struct Record {
     /// `results.csv`, so not read back (a NaN error is written as `null`).
     #[serde(skip_deserializing)]
     pub cells: Vec<Cell>,
+    /// All the runs here together: the shares collision-free, crash-free, converged and
+    /// ok, with their 95 % intervals. Derived from `results.csv`, not read back.
+    #[serde(skip_deserializing)]
+    pub totals: Option<Totals>,
 }

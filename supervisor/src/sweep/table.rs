@@ -1,10 +1,11 @@
 //! The table a sweep prints on stdout: one line per latency × loss, over the seeds and
-//! jitters of each, what the heat maps show, and where the outputs are.
+//! jitters of each, what the heat maps show; then the shares of all the runs
+//! collision-free, crash-free, converged and ok; and where the outputs are.
 
 use std::io::{self, Write};
 
 use super::Outcome;
-use super::aggregate;
+use super::aggregate::{self, Share, Totals};
 use super::grid::{Axis, milliseconds};
 
 /// Most lines of the table; a larger grid's are in `sweep.json`.
@@ -53,7 +54,8 @@ pub fn write(out: &mut impl Write, outcome: &Outcome) -> io::Result<()> {
     let label = |axis: &Axis, i: usize, format: fn(f64) -> String| {
         axis.value(i).map_or("scenario's".to_owned(), format)
     };
-    let stats = aggregate::by_latency_and_loss(grid, &outcome.runs);
+    let stats =
+        aggregate::by_latency_and_loss(grid, &outcome.runs, plan.final_position_error_limit_m);
     let lines: Vec<String> = stats
         .iter()
         .enumerate()
@@ -87,6 +89,10 @@ pub fn write(out: &mut impl Write, outcome: &Outcome) -> io::Result<()> {
         )?;
     }
     writeln!(out)?;
+    if let Some(t) = &record.totals {
+        write_totals(out, t, plan.safety_radius_m)?;
+        writeln!(out)?;
+    }
     let names: Vec<String> = outcome
         .files
         .iter()
@@ -98,4 +104,42 @@ pub fn write(out: &mut impl Write, outcome: &Outcome) -> io::Result<()> {
         outcome.dir.display(),
         names.join(", ")
     )
+}
+
+/// The shares of all the runs, each with its count and 95 % interval, and the worst
+/// closest approach.
+fn write_totals(out: &mut impl Write, t: &Totals, safety_radius_m: f64) -> io::Result<()> {
+    writeln!(out, "all {} runs (share, 95 % Wilson interval):", t.runs)?;
+    let percent = |v: f64| format!("{:.1} %", 100.0 * v);
+    for (what, share) in [
+        ("collision-free", &t.collision_free),
+        ("crash-free", &t.crash_free),
+        ("converged", &t.converged),
+        ("ok", &t.ok),
+    ] {
+        let Share {
+            count,
+            runs,
+            share,
+            lower_95,
+            upper_95,
+        } = *share;
+        writeln!(
+            out,
+            "{what:>16} {:>11} {:>8} ({}–{})",
+            format!("{count}/{runs}"),
+            percent(share),
+            percent(lower_95),
+            percent(upper_95)
+        )?;
+    }
+    if let Some(d) = t.worst_min_distance_m {
+        let mark = if d < safety_radius_m {
+            " (inside the safety radius)"
+        } else {
+            ""
+        };
+        writeln!(out, "{:>16} {d:.3} m{mark}", "closest, worst")?;
+    }
+    Ok(())
 }
