@@ -176,22 +176,32 @@ pub(super) fn random_starts(
     count: usize,
     seed: u64,
 ) -> Vec<[f64; 3]> {
-    scatter(area_m, origin_m, spacing, count, seed ^ RANDOM_START_DOMAIN)
+    scatter(
+        area_m,
+        origin_m,
+        spacing,
+        count,
+        &[],
+        seed ^ RANDOM_START_DOMAIN,
+    )
 }
 
 /// Random sequential placement from the stream `stream`: up to `count` points drawn
 /// uniformly in the rectangle `area_m` from `origin_m` (at its altitude), each at least
-/// `spacing` from the earlier ones horizontally, [`RANDOM_START_DRAWS`] draws per point;
-/// fewer when one finds no room.
+/// `spacing` horizontally from the earlier ones and from the `reserved` points (which
+/// are not returned), [`RANDOM_START_DRAWS`] draws per point; fewer when one finds no
+/// room.
 pub(super) fn scatter(
     area_m: &[f64; 2],
     origin_m: &[f64; 3],
     spacing: f64,
     count: usize,
+    reserved: &[[f64; 3]],
     stream: u64,
 ) -> Vec<[f64; 3]> {
     let mut rng = SplitMix64(stream);
-    let mut placed: Vec<[f64; 3]> = Vec::with_capacity(count);
+    let mut placed: Vec<[f64; 3]> = Vec::with_capacity(reserved.len() + count);
+    placed.extend_from_slice(reserved);
     for _ in 0..count {
         let found = (0..RANDOM_START_DRAWS).find_map(|_| {
             let p = [
@@ -209,5 +219,5 @@ pub(super) fn scatter(
             None => break,
         }
     }
-    placed
+    placed.split_off(reserved.len())
 }

@@ -77,6 +77,10 @@ pub enum FormationSpec {
         /// The least horizontal distance between two offsets, m: in [0.01, 100], above
         /// the safety radius, and small enough for the formation to fit the area.
         min_spacing_m: f64,
+        /// Every offset also at least `min_spacing_m` from the base point itself: for
+        /// followers, whose leader is there. Default false.
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        clear_of_base: bool,
     },
 }
 
@@ -110,10 +114,12 @@ impl FormationSpec {
             FormationSpec::Random {
                 area_m,
                 min_spacing_m,
+                clear_of_base,
             } => {
                 let corner = [-0.5 * area_m[0], -0.5 * area_m[1], 0.0];
+                let base: &[[f64; 3]] = if *clear_of_base { &[[0.0; 3]] } else { &[] };
                 let stream = seed ^ RANDOM_FORMATION_DOMAIN;
-                scatter(area_m, &corner, *min_spacing_m, count, stream)
+                scatter(area_m, &corner, *min_spacing_m, count, base, stream)
             }
             FormationSpec::Ellipse { .. } | FormationSpec::Offsets { .. } => Vec::new(),
         }

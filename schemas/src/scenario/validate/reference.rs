@@ -120,6 +120,7 @@ pub(super) fn check_formation(
         FormationSpec::Random {
             area_m,
             min_spacing_m,
+            ..
         } => {
             c.components(&format!("{key}.area_m"), area_m, FORMATION_AREA_M);
             let key = format!("{key}.min_spacing_m");
@@ -147,6 +148,7 @@ pub(super) fn check_random_placement(
     let FormationSpec::Random {
         area_m,
         min_spacing_m,
+        clear_of_base,
     } = f
     else {
         return;
@@ -155,7 +157,9 @@ pub(super) fn check_random_placement(
         return;
     }
     let spacing_key = format!("{key}.min_spacing_m");
-    check_random_fit(c, &spacing_key, count, area_m, *min_spacing_m);
+    // The base point, kept clear, takes a place of its own.
+    let points = count + usize::from(*clear_of_base);
+    check_random_fit(c, &spacing_key, points, area_m, *min_spacing_m);
     if c.problems.iter().any(|p| p.key == spacing_key) {
         return;
     }
@@ -285,7 +289,7 @@ mod tests {
     fn groups_draw_their_random_follower_formations_apart() {
         let text = grouped().replace(
             "[reference.followers.formation]\nkind = \"ellipse\"\nsemi_x_m = 3.0\nsemi_y_m = 3.0",
-            "[reference.followers.formation]\nkind = \"random\"\narea_m = [6.0, 6.0]\nmin_spacing_m = 1.5",
+            "[reference.followers.formation]\nkind = \"random\"\narea_m = [6.0, 6.0]\nmin_spacing_m = 1.5\nclear_of_base = true",
         );
         // c1-goal refuses groups (only c4 and c5 fly them); nothing else is wrong.
         assert_eq!(group_problems(&text), []);
@@ -299,6 +303,12 @@ mod tests {
         };
         assert_ne!(shape(0), shape(1), "each group its own draw");
         assert_ne!(shape(1), shape(2));
+        // Kept clear of the leader at the base point: every follower 1.5 m from it.
+        let near = (0..3)
+            .flat_map(shape)
+            .map(|o| o[0].hypot(o[1]))
+            .fold(f64::INFINITY, f64::min);
+        assert!(near >= 1.5, "{near}");
         let leaders: Vec<[f64; 3]> = s.reference.formation.random_offsets(3, s.seed);
         assert!(leaders.is_empty(), "the leaders' ellipse is not random");
         // Too many followers for the area: refused once, at the shared formation.
