@@ -86,11 +86,15 @@ pub enum Command {
     /// `--loss` and `--seed` overrides, validated as `swarm run` validates them. Writes
     /// DIR/results.csv (one row per run in grid order: latency_s, jitter_s, loss, seed,
     /// min_distance_m, collisions, crashed, final_error_max_m, final_error_mean_m, ok),
-    /// DIR/sweep.json (the grid, the command line, aggregates per cell over the seeds) and
-    /// DIR/min_distance.png, DIR/final_error.png (latency × loss). A run is ok if no two
-    /// vehicles came closer than the safety radius, every agent completed (`crashed`
-    /// counts those that did not, a crashed or diverged vehicle included) and the worst
-    /// final position error is within the scenario's `expect.final_position_error_m`.
+    /// DIR/sweep.json (the grid, the command line, aggregates per cell over the seeds,
+    /// and `totals`) and DIR/min_distance.png, DIR/final_error.png (latency × loss). A run
+    /// is ok if no two vehicles came closer than the safety radius, every agent completed
+    /// (`crashed` counts those that did not, a crashed or diverged vehicle included) and
+    /// the worst final position error is within the scenario's
+    /// `expect.final_position_error_m`. The sweep ends with the share of all its runs
+    /// collision-free, crash-free, converged (that error within expect) and ok, each with
+    /// its count and 95 % Wilson interval (`totals` in sweep.json): a Monte-Carlo over
+    /// `--seeds` of a scenario with random starts or a random formation.
     ///
     /// Exit code 0: every run finished, whatever its outcome (the CSV says which are ok);
     /// 1: error.

@@ -213,3 +213,67 @@ fn bad_lists_and_shards_are_refused_with_a_clear_message() {
         assert!(!out.path().join("results.csv").exists(), "{args:?} ran");
     }
 }
+
+/// The shares of a Monte-Carlo sweep, in sweep.json and on the terminal, count the rows
+/// of its results.csv: mc-c1-16 over seeds 6–9, seed 8 bringing a pair inside the safety
+/// radius, flown 8 s (not all settle by then).
+#[test]
+fn a_sweeps_shares_count_its_csv_rows() {
+    let out = temp_dir();
+    let output = swarm()
+        .arg("sweep")
+        .arg(scenario_path("mc-c1-16"))
+        .args(["--seeds", "6-9", "--duration", "8", "--out"])
+        .arg(out.path())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&succeeded(&output).stdout).into_owned();
+    let text = csv(out.path());
+    let rows: Vec<Vec<&str>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 4);
+    let (collisions, crashed, final_error_max, ok) = (5, 6, 7, 9);
+    let count = |f: &dyn Fn(&Vec<&str>) -> bool| rows.iter().filter(|r| f(r)).count();
+    let expected = [
+        ("collision_free", count(&|r| r[collisions] == "0")),
+        ("crash_free", count(&|r| r[crashed] == "0")),
+        (
+            "converged",
+            count(&|r| r[final_error_max].parse::<f64>().unwrap() <= 0.05),
+        ),
+        ("ok", count(&|r| r[ok] == "true")),
+    ];
+    assert_eq!(expected[0].1, 3, "seed 8 collides: {text}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("sweep.json")).unwrap())
+            .unwrap();
+    let totals = &json["totals"];
+    assert_eq!(totals["runs"], 4);
+    for (name, n) in expected {
+        let share = &totals[name];
+        assert_eq!(share["count"], n, "{name}: {totals}");
+        assert_eq!(share["share"].as_f64().unwrap(), n as f64 / 4.0, "{name}");
+        let (lower, upper) = (
+            share["lower_95"].as_f64().unwrap(),
+            share["upper_95"].as_f64().unwrap(),
+        );
+        assert!(
+            lower <= n as f64 / 4.0 && n as f64 / 4.0 <= upper,
+            "{name}: {share}"
+        );
+        let label = name.replace('_', "-");
+        let line = stdout
+            .lines()
+            .find(|l| l.trim_start().starts_with(&format!("{label} ")))
+            .unwrap_or_else(|| panic!("no {label} line in {stdout}"));
+        assert!(line.contains(&format!(" {n}/4 ")), "{line}");
+    }
+    let closest = rows
+        .iter()
+        .map(|r| r[4].parse::<f64>().unwrap())
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(totals["worst_min_distance_m"].as_f64(), Some(closest));
+}
