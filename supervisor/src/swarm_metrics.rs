@@ -9,10 +9,13 @@
 //! every frame of a 500 Hz run would not repay. The margin comes from the safety
 //! monitor's closest pair of every frame.
 
-use nalgebra::DMatrix;
+mod eigen;
+
 use swarm_schemas::Scenario;
 use swarm_schemas::summary::{GraphStats, MarginStats, OrderStats, SwarmMetrics};
 use swarm_schemas::wire::VehicleState;
+
+use eigen::SymmetricEigenvalues;
 
 /// Samples per simulated second, at most (one per frame if frames are rarer).
 pub const RATE_HZ: f64 = 50.0;
@@ -51,7 +54,9 @@ pub struct MetricsMonitor {
     /// Union–find parents of the sensing graph's vertices.
     parent: Vec<u32>,
     nearest: Vec<f64>,
-    laplacian: DMatrix<f64>,
+    /// The sensing graph's Laplacian and the work space of its eigenvalues (empty for
+    /// one vehicle or more than [`EIGEN_MAX_VEHICLES`]).
+    laplacian: SymmetricEigenvalues,
     /// The closest pair's distance at every frame so far.
     closest: Vec<f64>,
     samples: u64,
@@ -82,7 +87,7 @@ impl MetricsMonitor {
             rate_hz: 1.0 / (every as f64 * period),
             parent: Vec::with_capacity(n),
             nearest: Vec::with_capacity(n),
-            laplacian: DMatrix::zeros(eigen, eigen),
+            laplacian: SymmetricEigenvalues::new(eigen),
             closest: Vec::with_capacity(scenario.timing.ticks() as usize + 1),
             samples: 0,
             moving: 0,
@@ -142,9 +147,9 @@ impl MetricsMonitor {
         self.parent.extend(0..n as u32);
         self.nearest.clear();
         self.nearest.resize(n, f64::INFINITY);
-        let eigen = self.laplacian.nrows() == n;
+        let eigen = self.laplacian.size() == n;
         if eigen {
-            self.laplacian.fill(0.0);
+            self.laplacian.matrix.fill(0.0);
         }
         let r2 = self.sensing_m * self.sensing_m;
         let mut edges = 0;
@@ -158,10 +163,11 @@ impl MetricsMonitor {
                     edges += 1;
                     union(&mut self.parent, i as u32, j as u32);
                     if eigen {
-                        self.laplacian[(i, j)] = -1.0;
-                        self.laplacian[(j, i)] = -1.0;
-                        self.laplacian[(i, i)] += 1.0;
-                        self.laplacian[(j, j)] += 1.0;
+                        let l = &mut self.laplacian.matrix;
+                        l[i * n + j] = -1.0;
+                        l[j * n + i] = -1.0;
+                        l[i * n + i] += 1.0;
+                        l[j * n + j] += 1.0;
                     }
                 }
             }
@@ -175,7 +181,12 @@ impl MetricsMonitor {
             mean_speed_m_s: mean_speed,
             components,
             edges,
-            algebraic_connectivity: eigen.then(|| fiedler_value(&self.laplacian)),
+            // A split graph's λ₂ is 0 exactly; rounding would leave ±ε.
+            algebraic_connectivity: match (eigen, components) {
+                (false, _) => None,
+                (true, 1) => fiedler_value(&mut self.laplacian),
+                (true, _) => Some(0.0),
+            },
             nearest_neighbour_mean_m: (n > 1).then(|| self.nearest.iter().sum::<f64>() / n as f64),
         }
     }
@@ -207,14 +218,10 @@ impl MetricsMonitor {
     }
 }
 
-/// The second-smallest eigenvalue of a graph Laplacian (its smallest is 0, for the
-/// all-ones vector): positive exactly when the graph is connected.
-fn fiedler_value(laplacian: &DMatrix<f64>) -> f64 {
-    let mut eigenvalues = laplacian.symmetric_eigenvalues();
-    let values = eigenvalues.as_mut_slice();
-    values.sort_unstable_by(f64::total_cmp);
-    // Rounding leaves a disconnected graph's second zero a tiny ±ε.
-    values[1].max(0.0)
+/// The second-smallest eigenvalue of a connected graph's Laplacian (its smallest is 0,
+/// for the all-ones vector).
+fn fiedler_value(laplacian: &mut SymmetricEigenvalues) -> Option<f64> {
+    laplacian.solve().map(|values| values[1])
 }
 
 /// Least value, 5th percentile and median of `closest` less `safety_m`.
