@@ -1206,3 +1206,91 @@ fn a_json_recording_of_an_earlier_version_reads_back() {
     let new = Recording::open(&protobuf).unwrap();
     assert_eq!(new.events[0].message, *event);
 }
+
+/// The protobuf type of `field` as the topics table writes it: `[]` repeated, `?`
+/// optional, a message by its name without the package's dot.
+fn field_type(field: &prost_types::FieldDescriptorProto) -> String {
+    let ty = match field.r#type() {
+        Type::Message | Type::Enum => field.type_name().trim_start_matches('.').to_owned(),
+        other => other
+            .as_str_name()
+            .trim_start_matches("TYPE_")
+            .to_lowercase(),
+    };
+    if field.label() == Label::Repeated {
+        format!("[]{ty}")
+    } else if field.proto3_optional() {
+        format!("{ty}?")
+    } else {
+        ty
+    }
+}
+
+/// `docs/topics.md`, made from the topics and the descriptor the files carry.
+fn topics_table() -> String {
+    let set = FileDescriptorSet::decode(&Topic::Frame.schema()[..]).unwrap();
+    let types = message_types(&set);
+    let fields = |name: &str| -> String {
+        types[name]
+            .field
+            .iter()
+            .map(|f| format!("`{}` {}", f.name(), field_type(f)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let mut out = String::from(
+        "# The topics of `run.mcap`\n\n\
+         Every topic is protobuf with its schema in the file. Units are SI (m, m/s, rad, \
+         rad/s, N, N m, kg) unless the name says otherwise (`_ns`, `_ms`); positions are \
+         NED, quaternions scalar first; an enum's values are in the file's schema. A type `[]T` is repeated, `T?` optional (absent, not zero, when unset).\n\n\
+         This file is made by the test `recorder::tests::the_topics_table_is_current` \
+         from the descriptor the recordings carry (`SWARM_BLESS=1 cargo nextest run \
+         --release -p swarm-supervisor topics_table` rewrites it).\n\n\
+         | topic | message | fields |\n|---|---|---|\n",
+    );
+    let mut nested = BTreeSet::new();
+    for topic in Topic::ALL {
+        let schema = topic.schema_name();
+        let key = format!(".{schema}");
+        let listed = if types.contains_key(&key) {
+            for f in &types[&key].field {
+                if f.r#type() == Type::Message {
+                    nested.insert(f.type_name().to_owned());
+                }
+            }
+            fields(&key)
+        } else {
+            "Foxglove's own schema".to_owned()
+        };
+        out += &format!("| `{}` | `{schema}` | {listed} |\n", topic.name());
+    }
+    out += "\nThe messages inside them:\n\n| message | fields |\n|---|---|\n";
+    while let Some(name) = nested.pop_first() {
+        for f in &types[&name].field {
+            if f.r#type() == Type::Message {
+                nested.insert(f.type_name().to_owned());
+            }
+        }
+        out += &format!(
+            "| `{}` | {} |\n",
+            name.trim_start_matches('.'),
+            fields(&name)
+        );
+    }
+    out
+}
+
+/// `docs/topics.md` lists every topic and field the recorder writes.
+#[test]
+fn the_topics_table_is_current() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/topics.md");
+    let table = topics_table();
+    if std::env::var_os("SWARM_BLESS").is_some() {
+        std::fs::write(&path, &table).unwrap();
+    }
+    let written = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        written == table,
+        "docs/topics.md is out of date: rewrite it with SWARM_BLESS=1 (test the_topics_table_is_current)"
+    );
+}
