@@ -36,7 +36,7 @@ def _binary() -> Path | None:
 @pytest.fixture(scope="session")
 def swarm_bin() -> Iterator[str]:
     """The swarm binary, with ``TMPDIR`` pointing every run's iceoryx2 files into a
-    directory of this test session, which ``swarm clean`` empties at the end. A short
+    directory of this pytest run, which ``swarm clean`` empties at the end. A short
     one in the system temp dir: iceoryx2's sockets live there, and a socket path has at
     most 107 bytes."""
     path = _binary()
