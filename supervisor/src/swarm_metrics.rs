@@ -57,6 +57,12 @@ pub struct MetricsMonitor {
     /// The sensing graph's Laplacian and the work space of its eigenvalues (empty for
     /// one vehicle or more than [`EIGEN_MAX_VEHICLES`]).
     laplacian: SymmetricEigenvalues,
+    /// The sensing graph's edges at this sample and at the last λ₂, a bit per pair
+    /// (i < j, bit i·n + j): λ₂ depends on the edges alone, and a formation keeps them
+    /// for long stretches, so it is computed again only when they change.
+    edges_now: Vec<u64>,
+    edges_then: Vec<u64>,
+    lambda_then: Option<f64>,
     /// The closest pair's distance at every frame so far.
     closest: Vec<f64>,
     samples: u64,
@@ -88,6 +94,9 @@ impl MetricsMonitor {
             parent: Vec::with_capacity(n),
             nearest: Vec::with_capacity(n),
             laplacian: SymmetricEigenvalues::new(eigen),
+            edges_now: vec![0; (eigen * eigen).div_ceil(64)],
+            edges_then: vec![0; (eigen * eigen).div_ceil(64)],
+            lambda_then: None,
             closest: Vec::with_capacity(scenario.timing.ticks() as usize + 1),
             samples: 0,
             moving: 0,
@@ -149,7 +158,7 @@ impl MetricsMonitor {
         self.nearest.resize(n, f64::INFINITY);
         let eigen = self.laplacian.size() == n;
         if eigen {
-            self.laplacian.matrix.fill(0.0);
+            self.edges_now.fill(0);
         }
         let r2 = self.sensing_m * self.sensing_m;
         let mut edges = 0;
@@ -163,11 +172,8 @@ impl MetricsMonitor {
                     edges += 1;
                     union(&mut self.parent, i as u32, j as u32);
                     if eigen {
-                        let l = &mut self.laplacian.matrix;
-                        l[i * n + j] = -1.0;
-                        l[j * n + i] = -1.0;
-                        l[i * n + i] += 1.0;
-                        l[j * n + j] += 1.0;
+                        let bit = i * n + j;
+                        self.edges_now[bit / 64] |= 1 << (bit % 64);
                     }
                 }
             }
@@ -184,11 +190,35 @@ impl MetricsMonitor {
             // A split graph's λ₂ is 0 exactly; rounding would leave ±ε.
             algebraic_connectivity: match (eigen, components) {
                 (false, _) => None,
-                (true, 1) => fiedler_value(&mut self.laplacian),
+                (true, 1) => self.algebraic_connectivity(n),
                 (true, _) => Some(0.0),
             },
             nearest_neighbour_mean_m: (n > 1).then(|| self.nearest.iter().sum::<f64>() / n as f64),
         }
+    }
+
+    /// λ₂ of the connected graph `edges_now` of `n` vertices: the last one computed if
+    /// the edges are the same.
+    fn algebraic_connectivity(&mut self, n: usize) -> Option<f64> {
+        if self.lambda_then.is_some() && self.edges_now == self.edges_then {
+            return self.lambda_then;
+        }
+        let l = &mut self.laplacian.matrix;
+        l.fill(0.0);
+        for i in 0..n {
+            for j in i + 1..n {
+                let bit = i * n + j;
+                if self.edges_now[bit / 64] & (1 << (bit % 64)) != 0 {
+                    l[i * n + j] = -1.0;
+                    l[j * n + i] = -1.0;
+                    l[i * n + i] += 1.0;
+                    l[j * n + j] += 1.0;
+                }
+            }
+        }
+        self.edges_then.copy_from_slice(&self.edges_now);
+        self.lambda_then = fiedler_value(&mut self.laplacian);
+        self.lambda_then
     }
 
     /// The run's metrics; `None` before the first sample.
