@@ -107,6 +107,16 @@ fn supervise(run: &RunId, vehicles: usize, stop_at: Option<u64>) -> Record {
             record.stats.push(*sample.payload());
         }
     }
+    // An agent publishes its telemetry right after its command, so the last tick's can
+    // still be on its way when the final frame is out: drain until it has been quiet.
+    let mut quiet_since = Instant::now();
+    while quiet_since.elapsed() < Duration::from_millis(200) {
+        while telemetry.receive().unwrap().is_some() {
+            record.telemetry += 1;
+            quiet_since = Instant::now();
+        }
+        thread::sleep(Duration::from_millis(5));
+    }
     shutdown.notify().unwrap();
     record
 }
