@@ -1,10 +1,11 @@
-//! The wire types of [`crate::wire`] as UDP datagrams, for the loopback baseline of
-//! `swarm bench --transport udp` (world module `udp`, agent module `udp`).
+//! The wire types of [`crate::wire`] as datagrams: for the UDP loopback baseline of
+//! `swarm bench --transport udp` (world module `udp`, agent module `udp`) and for the
+//! Zenoh payloads between a gateway and agents on other computers (crate `swarm-remote`).
 //!
 //! Each `repr(C)` message is written field by field, little-endian, in declaration order:
-//! its `size_of` bytes, without padding (none of them has any), so the bytes are those
-//! of the shared-memory sample and every `f64` comes back with the same bits. Three
-//! datagrams:
+//! its `size_of` bytes, without padding (only [`Telemetry`] has some, 4 trailing bytes,
+//! which are not sent), so the bytes are those of the shared-memory sample and every
+//! `f64` comes back with the same bits. The datagrams:
 //!
 //! * hello, agent to world, once at start: `b'H'`, the vehicle id (`u32`);
 //! * frame, world to one agent: `b'F'`, the [`FrameHeader`], three `u32` counts (states,
@@ -12,13 +13,17 @@
 //!   [`Beacon`]s addressed to that agent and its [`StateDelivery`]s;
 //! * uplink, agent to world, once per frame: `b'U'`, a `u8` 1 and a [`Beacon`] for a
 //!   leader (0 and nothing otherwise), then the [`Command`]: the beacon first, as the
-//!   iceoryx2 agent sends it.
+//!   iceoryx2 agent sends it;
+//! * telemetry, agent to world (Zenoh only): `b'T'`, the [`Telemetry`];
+//! * stop, world to agent (Zenoh only): `b'X'`, the run ended before its final frame.
 //!
 //! A datagram holds at most [`MAX_DATAGRAM`] bytes (IPv4 UDP), so a frame carries at most
 //! [`max_vehicles`] vehicles (584 without beacons or delivered states); a bigger one is
 //! refused with [`DatagramError::TooLarge`] rather than fragmented.
 
-use crate::wire::{Beacon, Command, CommandKind, FrameHeader, StateDelivery, VehicleState};
+use crate::wire::{
+    Beacon, Command, CommandKind, FrameHeader, LeaderLink, StateDelivery, Telemetry, VehicleState,
+};
 
 /// The largest UDP payload over IPv4: 65 535 − 8 (UDP header) − 20 (IP header).
 pub const MAX_DATAGRAM: usize = 65_507;
@@ -26,6 +31,8 @@ pub const MAX_DATAGRAM: usize = 65_507;
 const HELLO: u8 = b'H';
 const FRAME: u8 = b'F';
 const UPLINK: u8 = b'U';
+const TELEMETRY: u8 = b'T';
+const STOP: u8 = b'X';
 /// Tag, header and the three counts.
 const FRAME_PREFIX: usize = 1 + FrameHeader::SIZE + 3 * 4;
 
@@ -82,8 +89,8 @@ impl UdpWait {
 pub enum DatagramError {
     #[error(
         "a frame of {vehicles} vehicles (with {extra} beacons and delivered states) is \
-         {bytes} bytes, more than a UDP datagram's {MAX_DATAGRAM}; the UDP transport \
-         carries at most {max} vehicles per frame"
+         {bytes} bytes, more than a UDP datagram's {MAX_DATAGRAM}; the UDP and Zenoh \
+         transports carry at most {max} vehicles per frame"
     )]
     TooLarge {
         vehicles: usize,
@@ -254,6 +261,47 @@ impl Fixed for Command {
     }
 }
 
+impl Fixed for Telemetry {
+    const SIZE: usize = 260;
+    fn put(&self, out: &mut Vec<u8>) {
+        out.extend_from_slice(&self.tick.to_le_bytes());
+        put_f64s(out, &self.position_error);
+        put_f64s(out, &self.velocity_error);
+        put_f64s(out, &[self.heading_error, self.attitude_error]);
+        put_f64s(out, &self.demanded_force);
+        put_f64s(out, &self.force);
+        put_f64s(out, &self.avoidance);
+        put_f64s(out, &self.velocity_estimate);
+        put_f64s(out, &self.velocity_disturbance_estimate);
+        put_f64s(out, &self.angular_disturbance_estimate);
+        put_f64s(out, &[self.inverse_mass_estimate]);
+        put_f64s(out, &self.inverse_inertia_estimate);
+        out.extend_from_slice(&self.neighbours.to_le_bytes());
+        out.extend_from_slice(&self.id.to_le_bytes());
+        out.extend_from_slice(&self.leader_link.0.to_le_bytes());
+    }
+    fn take(r: &mut Reader<'_>) -> Self {
+        Telemetry {
+            tick: r.u64(),
+            position_error: r.f64s(),
+            velocity_error: r.f64s(),
+            heading_error: r.f64(),
+            attitude_error: r.f64(),
+            demanded_force: r.f64s(),
+            force: r.f64s(),
+            avoidance: r.f64s(),
+            velocity_estimate: r.f64s(),
+            velocity_disturbance_estimate: r.f64s(),
+            angular_disturbance_estimate: r.f64s(),
+            inverse_mass_estimate: r.f64(),
+            inverse_inertia_estimate: r.f64s(),
+            neighbours: r.u32(),
+            id: r.u32(),
+            leader_link: LeaderLink(r.u32()),
+        }
+    }
+}
+
 /// Writes agent `id`'s hello into `out` (cleared first).
 pub fn encode_hello(id: u32, out: &mut Vec<u8>) {
     out.clear();
@@ -366,6 +414,39 @@ pub fn decode_uplink(bytes: &[u8]) -> Result<(Option<Beacon>, Command), Datagram
     }
 }
 
+/// Writes an agent's telemetry into `out` (cleared first).
+pub fn encode_telemetry(telemetry: &Telemetry, out: &mut Vec<u8>) {
+    out.clear();
+    out.push(TELEMETRY);
+    telemetry.put(out);
+}
+
+/// The world's word that the run ended before its final frame.
+pub const STOP_DATAGRAM: [u8; 1] = [STOP];
+
+/// What an agent sends the world, told apart by its first byte.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Upstream {
+    Uplink(Option<Beacon>, Command),
+    Telemetry(Telemetry),
+}
+
+/// An uplink or a telemetry datagram.
+pub fn decode_upstream(bytes: &[u8]) -> Result<Upstream, DatagramError> {
+    match bytes {
+        [TELEMETRY, rest @ ..] if rest.len() == Telemetry::SIZE => {
+            Ok(Upstream::Telemetry(Telemetry::take(&mut Reader::new(rest))))
+        }
+        [TELEMETRY, ..] => Err(DatagramError::Malformed("telemetry of the wrong length")),
+        _ => decode_uplink(bytes).map(|(beacon, command)| Upstream::Uplink(beacon, command)),
+    }
+}
+
+/// What the world sends an agent: a frame, or the word that the run stopped.
+pub fn is_stop(bytes: &[u8]) -> bool {
+    bytes == STOP_DATAGRAM
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -413,6 +494,44 @@ mod tests {
         assert_eq!(StateDelivery::SIZE, size_of::<StateDelivery>());
         assert_eq!(Beacon::SIZE, size_of::<Beacon>());
         assert_eq!(Command::SIZE, size_of::<Command>());
+        // Its trailing padding is not sent.
+        assert_eq!(Telemetry::SIZE + 4, size_of::<Telemetry>());
+    }
+
+    #[test]
+    fn telemetry_round_trips_bit_for_bit() {
+        let t = Telemetry {
+            tick: 12,
+            position_error: [0.1, -0.2, 1e-300],
+            velocity_error: [3.0, f64::NAN, -0.0],
+            heading_error: 0.5,
+            attitude_error: -0.25,
+            demanded_force: [1.0, 2.0, 9.81],
+            force: [1.5, 2.5, 9.5],
+            avoidance: [-1.0, 0.0, 1.0],
+            velocity_estimate: [0.01, 0.02, 0.03],
+            velocity_disturbance_estimate: [4.0, 5.0, 6.0],
+            angular_disturbance_estimate: [7.0, 8.0, 9.0],
+            inverse_mass_estimate: 1.0 / 0.35,
+            inverse_inertia_estimate: [10.0, 11.0, 12.0],
+            neighbours: 5,
+            id: 3,
+            leader_link: LeaderLink::HELD,
+        };
+        let mut bytes = Vec::new();
+        encode_telemetry(&t, &mut bytes);
+        let Ok(Upstream::Telemetry(back)) = decode_upstream(&bytes) else {
+            panic!("not telemetry");
+        };
+        let mut again = Vec::new();
+        encode_telemetry(&back, &mut again);
+        assert_eq!(bytes, again);
+        assert_eq!(back.leader_link, LeaderLink::HELD);
+        assert!(decode_upstream(&bytes[..bytes.len() - 1]).is_err());
+        let command = Command::force(3, 12, [0.0, 0.0, 9.81]);
+        encode_uplink(None, &command, &mut bytes);
+        assert_eq!(decode_upstream(&bytes), Ok(Upstream::Uplink(None, command)));
+        assert!(is_stop(&STOP_DATAGRAM) && !is_stop(&bytes));
     }
 
     #[test]

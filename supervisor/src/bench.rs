@@ -32,6 +32,7 @@ use swarm_schemas::wire::{LatencyStats, VehicleState, WorldStats};
 use swarm_world::udp::UdpWorld;
 use swarm_world::{Clock, Scheduler, World};
 
+use crate::agent_link::AgentLink;
 use crate::in_process;
 use crate::launch::{Children, ProcessKind, describe};
 use crate::plotting::{FONT, draw_png, message};
@@ -56,6 +57,9 @@ pub enum BenchTransport {
     Iceoryx2,
     /// The baseline: the world in this process, the agents over UDP loopback sockets.
     Udp,
+    /// The runtime of `swarm run --transport zenoh`: the agents through the world's
+    /// gateway, over Zenoh on the loopback interface.
+    Zenoh,
 }
 
 /// What to measure.
@@ -110,7 +114,7 @@ impl Strategy {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Row {
     pub vehicles: usize,
-    /// `loopback` (in-process), `iceoryx2` or `udp`.
+    /// `loopback` (in-process), `iceoryx2`, `zenoh` or `udp`.
     pub transport: &'static str,
     /// `in-process` or `processes`.
     pub mode: &'static str,
@@ -269,7 +273,8 @@ pub fn run(
                                 )?;
                                 continue;
                             }
-                            let stats = iceoryx2_run(&scenario, &dir, k, wait)?;
+                            let link = AgentLink::Iceoryx2;
+                            let stats = iceoryx2_run(&scenario, &dir, k, wait, link)?;
                             let mut r =
                                 row(n, "iceoryx2", "processes", strategy, &stats, baseline_rate);
                             r.agents_per_process = k;
@@ -277,6 +282,17 @@ pub fn run(
                             rows.push(r);
                         }
                     }
+                }
+                BenchTransport::Zenoh => {
+                    let link = AgentLink::Zenoh {
+                        endpoint: crate::agent_link::free_endpoint()?,
+                    };
+                    let wait = WaitStrategy::Event;
+                    let stats = iceoryx2_run(&scenario, &dir, 1, wait, link)?;
+                    let strategy = Strategy::Ipc(wait);
+                    let r = row(n, "zenoh", "processes", strategy, &stats, baseline_rate);
+                    print_row(&mut stdout, &r)?;
+                    rows.push(r);
                 }
                 BenchTransport::Udp => {
                     for &wait in &options.udp_waits {
@@ -442,7 +458,12 @@ fn iceoryx2_run(
     dir: &Path,
     agents_per_process: u32,
     wait: WaitStrategy,
+    agent_link: AgentLink,
 ) -> anyhow::Result<WorldStats> {
+    let run_dir = dir.join(match agent_link {
+        AgentLink::Iceoryx2 => "iceoryx2",
+        AgentLink::Zenoh { .. } => "zenoh",
+    });
     let options = supervise::Options {
         clock: Clock::Lockstep,
         deadline: DEADLINE,
@@ -455,8 +476,8 @@ fn iceoryx2_run(
         restart_agents: 0,
         agents_per_process,
         wait,
+        agent_link,
     };
-    let run_dir = dir.join("iceoryx2");
     std::fs::create_dir_all(&run_dir)?;
     let summary = supervise::run(scenario, &run_dir, &options, &mut ())?;
     let comm = summary

@@ -19,6 +19,7 @@ use swarm_schemas::services::{RunId, WaitStrategy};
 use swarm_world::Clock;
 use swarm_world::node::{DEFAULT_DEADLINE, WorldOptions, run_world};
 
+use crate::agent_link::{self, AgentLink};
 use crate::bench;
 use crate::clean::{self, Report};
 use crate::exit_codes;
@@ -252,7 +253,10 @@ pub enum TransportArg {
     Iceoryx2,
     /// UDP loopback sockets, one per agent: a baseline.
     Udp,
-    /// Both.
+    /// Zenoh over the loopback, through the world's gateway (`swarm run --transport
+    /// zenoh`; a swarm built with the `zenoh` feature).
+    Zenoh,
+    /// Every one of them (Zenoh where built in).
     All,
 }
 
@@ -382,6 +386,20 @@ pub struct RunArgs {
     #[arg(long, value_name = "STRATEGY", default_value = "event", conflicts_with = "in_process",
           value_parser = WaitStrategy::parse)]
     pub wait: WaitStrategy,
+    /// How the agents reach the world: `iceoryx2` (shared memory; every process on this
+    /// machine) or `zenoh`: the world's process holds a gateway that the agents join over
+    /// Zenoh (TCP), so an agent may run on another computer (`--manual-agent ID` prints
+    /// its `swarm agent --id ID --connect ENDPOINT`). The run, its recording and its
+    /// results are the same; a lockstep run has the same trajectories bit for bit. Needs
+    /// a swarm built with the `zenoh` cargo feature.
+    #[arg(long, value_enum, default_value_t = AgentTransportArg::Iceoryx2,
+          conflicts_with_all = ["in_process", "agents_per_process"])]
+    pub transport: AgentTransportArg,
+    /// With --transport zenoh: where the gateway listens, e.g. `tcp/0.0.0.0:7447` for
+    /// agents on other computers (`HOST:PORT` and `HOST` are read as TCP, port 7447).
+    /// Default: a free port on the loopback interface.
+    #[arg(long, value_name = "ENDPOINT")]
+    pub listen: Option<String>,
     /// Serve the run live to the Foxglove app while it runs, over the Foxglove WebSocket
     /// protocol on ADDR (HOST:PORT, default 127.0.0.1:8765; port 0 picks a free port):
     /// every topic of run.mcap, whatever --record keeps, /tf at --tf-rate.
@@ -402,6 +420,15 @@ pub struct RunArgs {
     /// text, and no progress bar. For scripts: `swarm run FILE --json | jq .collisions`.
     #[arg(long)]
     pub json: bool,
+}
+
+/// How the agents of `swarm run` reach the world.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum AgentTransportArg {
+    /// Shared memory, every process on this machine.
+    Iceoryx2,
+    /// Zenoh over TCP, through a gateway in the world's process.
+    Zenoh,
 }
 
 #[derive(Debug, clap::Args)]
@@ -624,13 +651,17 @@ pub struct WorldArgs {
     /// await its count (repeatable; `swarm run --manual-agent` passes it).
     #[arg(long, value_name = "ID")]
     pub manual_agent: Vec<u32>,
+    /// Hold a gateway for agents over Zenoh, listening on ENDPOINT (`swarm run
+    /// --transport zenoh` passes it).
+    #[arg(long, value_name = "ENDPOINT")]
+    pub gateway: Option<String>,
 }
 
 #[derive(Debug, clap::Args)]
 pub struct AgentArgs {
     /// The run id `swarm run` chose.
-    #[arg(long, value_name = "ID")]
-    pub run: String,
+    #[arg(long, value_name = "ID", required_unless_present = "connect")]
+    pub run: Option<String>,
     /// The vehicle this agent controls (the first of them, with --count).
     #[arg(long, value_name = "N")]
     pub id: u32,
@@ -639,11 +670,16 @@ pub struct AgentArgs {
     #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
     pub count: u32,
     /// The scenario file of the run.
-    #[arg(long, value_name = "FILE")]
-    pub scenario: PathBuf,
+    #[arg(long, value_name = "FILE", required_unless_present = "connect")]
+    pub scenario: Option<PathBuf>,
     /// How to wait for messages: event, spin[:DURATION] or yield (see `swarm run --help`).
     #[arg(long, value_name = "STRATEGY", default_value = "event", value_parser = WaitStrategy::parse)]
     pub wait: WaitStrategy,
+    /// Join the run over Zenoh through the world's gateway at ENDPOINT (`tcp/HOST:PORT`,
+    /// `HOST:PORT` or `HOST`; `swarm run --transport zenoh` prints it), from this or
+    /// another computer. The gateway sends the scenario: no --run or --scenario.
+    #[arg(long, value_name = "ENDPOINT", conflicts_with_all = ["run", "scenario"])]
+    pub connect: Option<String>,
 }
 
 /// Executes a parsed command line; the result is the process's exit code.
@@ -656,8 +692,16 @@ pub fn execute(cli: Cli) -> anyhow::Result<i32> {
             let transports = match args.transport {
                 TransportArg::Iceoryx2 => vec![bench::BenchTransport::Iceoryx2],
                 TransportArg::Udp => vec![bench::BenchTransport::Udp],
+                TransportArg::Zenoh => {
+                    agent_link::require_zenoh()?;
+                    vec![bench::BenchTransport::Zenoh]
+                }
                 TransportArg::All => {
-                    vec![bench::BenchTransport::Iceoryx2, bench::BenchTransport::Udp]
+                    let mut all = vec![bench::BenchTransport::Iceoryx2, bench::BenchTransport::Udp];
+                    if agent_link::WITH_ZENOH {
+                        all.push(bench::BenchTransport::Zenoh);
+                    }
+                    all
                 }
             };
             let options = bench::BenchOptions {
@@ -890,6 +934,22 @@ fn run(args: &RunArgs) -> anyhow::Result<i32> {
         if let Some(priority) = args.rt_priority {
             crate::rt_priority::check(priority)?;
         }
+        let agent_link = match (args.transport, &args.listen) {
+            (AgentTransportArg::Iceoryx2, None) => AgentLink::Iceoryx2,
+            (AgentTransportArg::Iceoryx2, Some(_)) => {
+                anyhow::bail!(
+                    "--listen is where the Zenoh gateway listens (hint: add --transport zenoh)"
+                )
+            }
+            (AgentTransportArg::Zenoh, listen) => {
+                agent_link::require_zenoh()?;
+                let endpoint = match listen {
+                    Some(listen) => listen.clone(),
+                    None => agent_link::free_endpoint()?,
+                };
+                AgentLink::Zenoh { endpoint }
+            }
+        };
         let options = supervise::Options {
             clock,
             deadline: Duration::from_secs_f64(args.deadline),
@@ -903,6 +963,7 @@ fn run(args: &RunArgs) -> anyhow::Result<i32> {
             restart_agents: args.restart_agents.unwrap_or(0),
             agents_per_process: args.agents_per_process,
             wait: args.wait,
+            agent_link,
         };
         match supervise::run(&scenario, &out, &options, &mut bar) {
             Ok(summary) => summary,
@@ -1124,12 +1185,32 @@ fn world(args: &WorldArgs) -> anyhow::Result<i32> {
         manual_agents: args.manual_agent.len(),
         ..WorldOptions::default()
     };
-    run_world(&scenario, &run, &options).with_context(|| format!("world of run {run}"))?;
+    let gateway = match &args.gateway {
+        Some(listen) => Some(agent_link::Gateway::start(
+            &scenario, &run, listen, args.wait,
+        )?),
+        None => None,
+    };
+    let ran = run_world(&scenario, &run, &options).with_context(|| format!("world of run {run}"));
+    if let Some(gateway) = gateway {
+        gateway.finish()?;
+    }
+    ran?;
     Ok(exit_codes::OK)
 }
 
 fn agent(args: &AgentArgs) -> anyhow::Result<i32> {
-    let (run, scenario) = load_run(&args.run, &args.scenario)?;
+    if let Some(connect) = &args.connect {
+        if args.count > 1 {
+            anyhow::bail!("--connect runs one vehicle's agent: no --count");
+        }
+        agent_link::run_remote_agent(args.id, connect)?;
+        return Ok(exit_codes::OK);
+    }
+    let (Some(run), Some(scenario)) = (&args.run, &args.scenario) else {
+        anyhow::bail!("swarm agent needs --run and --scenario, or --connect");
+    };
+    let (run, scenario) = load_run(run, scenario)?;
     let last = u64::from(args.id) + u64::from(args.count) - 1;
     if last >= scenario.fleet.count as u64 {
         anyhow::bail!(

@@ -1,6 +1,7 @@
 //! The supervisor side of swarm: running a scenario, measuring its safety and writing its
 //! results. The `swarm` binary is a thin layer over [`cli`].
 
+pub mod agent_link;
 pub mod bench;
 pub mod clean;
 pub mod cli;

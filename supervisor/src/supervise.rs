@@ -37,6 +37,8 @@ use crate::recorder::{
 };
 use crate::report::{self, RunRecord};
 use intake::{Observed, Ports, drain};
+
+use crate::agent_link::AgentLink;
 use outcome::{comm_stats, outcomes};
 use restart::Restarter;
 
@@ -118,6 +120,8 @@ pub struct Options {
     pub agents_per_process: u32,
     /// How the world and the agents wait for messages.
     pub wait: WaitStrategy,
+    /// How the agents reach the world.
+    pub agent_link: AgentLink,
 }
 
 /// How long the children get to exit after `shutdown` before they are signalled.

@@ -9,6 +9,7 @@ use swarm_schemas::services::{RunId, WaitStrategy};
 use swarm_world::Clock;
 
 use super::{Options, RunError};
+use crate::agent_link::AgentLink;
 use crate::launch::{Children, ProcessKind};
 
 /// Starts the world and every agent not in `options.manual_agents`, `options.
@@ -34,6 +35,9 @@ pub(super) fn spawn(
     for id in &options.manual_agents {
         world.args(["--manual-agent", &id.to_string()]);
     }
+    if let AgentLink::Zenoh { endpoint } = &options.agent_link {
+        world.args(["--gateway", endpoint]);
+    }
     wait_arg(&mut world, options);
     world
         .stdin(Stdio::null())
@@ -52,7 +56,7 @@ pub(super) fn spawn(
             eprintln!(
                 "start agent {first} yourself: {} {}",
                 exe.display(),
-                agent_args(agent, run, kind, scenario_file)
+                agent_args(agent, run, kind, scenario_file, &options.agent_link)
                     .get_args()
                     .map(|a| a.to_string_lossy())
                     .collect::<Vec<_>>()
@@ -88,7 +92,13 @@ fn spawn_agent(
     append: bool,
 ) -> Result<(), RunError> {
     let exe = std::env::current_exe().map_err(RunError::Executable)?;
-    let mut agent = agent_args(Command::new(&exe), run, kind, scenario_file);
+    let mut agent = agent_args(
+        Command::new(&exe),
+        run,
+        kind,
+        scenario_file,
+        &options.agent_link,
+    );
     wait_arg(&mut agent, options);
     agent
         .stdin(Stdio::null())
@@ -99,8 +109,27 @@ fn spawn_agent(
 }
 
 /// `swarm agent` for the vehicles of `kind`.
-fn agent_args(mut agent: Command, run: &RunId, kind: ProcessKind, scenario_file: &Path) -> Command {
+fn agent_args(
+    mut agent: Command,
+    run: &RunId,
+    kind: ProcessKind,
+    scenario_file: &Path,
+    link: &AgentLink,
+) -> Command {
     let vehicles = kind.vehicles();
+    if let AgentLink::Zenoh { endpoint } = link {
+        // One vehicle per process (the command line refuses grouping); the gateway
+        // sends the scenario.
+        let endpoint = AgentLink::local_endpoint(endpoint);
+        agent.args([
+            "agent",
+            "--id",
+            &vehicles.start.to_string(),
+            "--connect",
+            &endpoint,
+        ]);
+        return agent;
+    }
     agent.args(["agent", "--run", run.as_str()]);
     agent.args(["--id", &vehicles.start.to_string()]);
     if vehicles.len() > 1 {

@@ -79,6 +79,7 @@ pub fn processes(jobs: &[Job], out: &Path) -> Result<Vec<Summary>, SweepError> {
         restart_agents: 0,
         agents_per_process: 1,
         wait: WaitStrategy::Event,
+        agent_link: crate::agent_link::AgentLink::Iceoryx2,
     };
     let mut summaries = Vec::with_capacity(jobs.len());
     for (k, job) in jobs.iter().enumerate() {

@@ -1,0 +1,283 @@
+//! A vehicle's side: one [`Agent`] on a Zenoh client session to the gateway, anywhere
+//! the gateway's endpoint is reachable.
+//!
+//! It joins (a query the gateway answers with the scenario, so the other machine needs
+//! only the `swarm` binary), then, each round: takes the newest frame (the beacons and
+//! delivered states of any skipped one are still handed over), steps the agent, and
+//! sends its uplink (a leader's beacon, then the command) and its telemetry. It ends at
+//! the final frame, or at the gateway's stop, and closes its session so that what it sent
+//! goes out first.
+
+use std::time::{Duration, Instant};
+
+use swarm_agent::Agent;
+use swarm_agent::sensing::{Perception, SensingError};
+use swarm_schemas::datagram::{self, DatagramError};
+use swarm_schemas::services::termination_requested;
+use swarm_schemas::wire::{Beacon, FrameHeader, StateDelivery, VehicleState};
+use swarm_schemas::{Scenario, ScenarioError};
+use zenoh::Wait;
+use zenoh::qos::CongestionControl;
+
+use crate::keys;
+
+/// Settings of a remote agent.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RemoteAgentOptions {
+    /// The gateway: `tcp/HOST:PORT`, `HOST:PORT` or `HOST`.
+    pub connect: String,
+    /// How long to try to reach the gateway and join. Default 60 s.
+    pub startup_timeout: Duration,
+    /// Wall time without a frame after which the world is taken for dead. Default 10 s.
+    pub idle_timeout: Duration,
+}
+
+impl RemoteAgentOptions {
+    pub fn new(connect: &str) -> RemoteAgentOptions {
+        RemoteAgentOptions {
+            connect: connect.to_owned(),
+            startup_timeout: Duration::from_secs(60),
+            idle_timeout: Duration::from_secs(10),
+        }
+    }
+}
+
+/// How a remote agent ended without error.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RemoteExit {
+    /// It saw the final frame.
+    Completed { commands: u64 },
+    /// The gateway said the run stopped first.
+    Stopped { commands: u64 },
+}
+
+/// Why a remote agent failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RemoteAgentError {
+    #[error("agent {id}: cannot reach the gateway at {connect}: {why}")]
+    Unreachable {
+        id: u32,
+        connect: String,
+        why: String,
+    },
+    #[error(
+        "agent {id}: no gateway at {connect} answered the join within {waited:?} (hint: is \
+         `swarm run --transport zenoh` running there, with this vehicle?)"
+    )]
+    NotJoined {
+        id: u32,
+        connect: String,
+        waited: Duration,
+    },
+    #[error("agent {id}: the gateway refused the join: {why}")]
+    Refused { id: u32, why: String },
+    #[error("agent {id}: the scenario the gateway sent is unusable")]
+    Scenario {
+        id: u32,
+        #[source]
+        source: ScenarioError,
+    },
+    #[error("agent {id}: Zenoh {action} failed: {why}")]
+    Zenoh {
+        id: u32,
+        action: &'static str,
+        why: String,
+    },
+    #[error("agent {id}: no frame for {waited:?} (the world died or is stuck)")]
+    WorldSilent { id: u32, waited: Duration },
+    #[error("agent {id}")]
+    Datagram {
+        id: u32,
+        #[source]
+        source: DatagramError,
+    },
+    #[error("agent {id}: frame of tick {tick} is unusable")]
+    Sensing {
+        id: u32,
+        tick: u64,
+        #[source]
+        source: SensingError,
+    },
+    #[error("agent {id}: interrupted by a signal")]
+    Interrupted { id: u32 },
+}
+
+/// Runs vehicle `id` against the gateway at `options.connect` until the run ends.
+pub fn run_remote_agent(
+    id: u32,
+    options: &RemoteAgentOptions,
+) -> Result<RemoteExit, RemoteAgentError> {
+    let zenoh = |action| {
+        move |e: zenoh::Error| RemoteAgentError::Zenoh {
+            id,
+            action,
+            why: e.to_string(),
+        }
+    };
+    let unreachable = |why| RemoteAgentError::Unreachable {
+        id,
+        connect: options.connect.clone(),
+        why,
+    };
+    let config =
+        keys::agent_config(&options.connect, options.startup_timeout).map_err(unreachable)?;
+    let session = zenoh::open(config)
+        .wait()
+        .map_err(|e| unreachable(e.to_string()))?;
+    // Before the join, so the gateway knows where frame 0 goes once it has answered.
+    let frames = session
+        .declare_subscriber(keys::frame_any(id))
+        .wait()
+        .map_err(zenoh("declaring the frame subscriber"))?;
+    let (run, scenario) = join(&session, id, options)?;
+    tracing::info!("agent {id}: joined run {run} at {}", options.connect);
+    let uplink = session
+        .declare_publisher(keys::uplink(&run, id))
+        .congestion_control(CongestionControl::Block)
+        .express(true)
+        .wait()
+        .map_err(zenoh("declaring the uplink publisher"))?;
+    let count = scenario.fleet.count;
+    let mut agent = Agent::new(&scenario, id);
+    let mut perception = Perception::with_capacity(count);
+    let mut states: Vec<VehicleState> = Vec::with_capacity(count);
+    let mut beacons: Vec<Beacon> = Vec::with_capacity(count);
+    let mut heard: Vec<StateDelivery> = Vec::with_capacity(count);
+    let mut out = Vec::with_capacity(datagram::MAX_DATAGRAM);
+    let mut commands = 0;
+    let ended = loop {
+        let mut next = wait_frame(&frames, id, options.idle_timeout)?;
+        // Only the newest frame is answered; what older ones delivered is kept.
+        let mut header: Option<FrameHeader> = None;
+        let mut stopped = false;
+        loop {
+            let bytes = next.payload().to_bytes();
+            if datagram::is_stop(&bytes) {
+                stopped = true;
+                break;
+            }
+            let h = datagram::decode_frame(&bytes, &mut states, &mut beacons, &mut heard)
+                .map_err(|source| RemoteAgentError::Datagram { id, source })?;
+            beacons.iter().for_each(|&b| agent.receive_beacon(b));
+            heard.iter().for_each(|&d| agent.receive_state(d));
+            header = Some(h);
+            match frames.try_recv() {
+                Ok(Some(sample)) => next = sample,
+                _ => break,
+            }
+        }
+        if stopped {
+            break RemoteExit::Stopped { commands };
+        }
+        let header = header.expect("a frame was decoded");
+        if header.is_final() {
+            break RemoteExit::Completed { commands };
+        }
+        let step = agent
+            .step(&header, &states, &mut perception)
+            .map_err(|source| RemoteAgentError::Sensing {
+                id,
+                tick: header.tick,
+                source,
+            })?;
+        datagram::encode_uplink(step.beacon.as_ref(), &step.command, &mut out);
+        uplink
+            .put(out.as_slice())
+            .wait()
+            .map_err(zenoh("sending a command"))?;
+        commands += 1;
+        datagram::encode_telemetry(&step.telemetry, &mut out);
+        uplink
+            .put(out.as_slice())
+            .wait()
+            .map_err(zenoh("sending telemetry"))?;
+    };
+    // Closing flushes what is queued, so the last telemetry reaches the gateway.
+    let _ = session.close().wait();
+    Ok(ended)
+}
+
+/// Queries the join until a gateway answers: the run's id and its scenario.
+fn join(
+    session: &zenoh::Session,
+    id: u32,
+    options: &RemoteAgentOptions,
+) -> Result<(String, Scenario), RemoteAgentError> {
+    const ATTEMPT: Duration = Duration::from_millis(500);
+    let started = Instant::now();
+    while started.elapsed() < options.startup_timeout {
+        if termination_requested() {
+            return Err(RemoteAgentError::Interrupted { id });
+        }
+        let replies = session
+            .get(keys::join_any(id))
+            .timeout(ATTEMPT)
+            .wait()
+            .map_err(|e| RemoteAgentError::Zenoh {
+                id,
+                action: "joining",
+                why: e.to_string(),
+            })?;
+        let attempt = Instant::now();
+        while let Ok(reply) = replies.recv() {
+            match reply.into_result() {
+                Ok(sample) => {
+                    let Some((run, _)) = keys::parse(sample.key_expr().as_str()) else {
+                        continue;
+                    };
+                    let text = String::from_utf8_lossy(&sample.payload().to_bytes()).into_owned();
+                    let scenario = Scenario::parse(&text, &format!("scenario of run {run}"))
+                        .map_err(|source| RemoteAgentError::Scenario { id, source })?;
+                    return Ok((run.to_owned(), scenario));
+                }
+                Err(e) => {
+                    let why = String::from_utf8_lossy(&e.payload().to_bytes()).into_owned();
+                    return Err(RemoteAgentError::Refused { id, why });
+                }
+            }
+        }
+        // No gateway yet: the query came back empty at once, or timed out.
+        if let Some(rest) = ATTEMPT.checked_sub(attempt.elapsed()) {
+            std::thread::sleep(rest.min(Duration::from_millis(100)));
+        }
+    }
+    Err(RemoteAgentError::NotJoined {
+        id,
+        connect: options.connect.clone(),
+        waited: options.startup_timeout,
+    })
+}
+
+/// The next message for this agent, waiting at most `timeout`, in slices so a signal is
+/// noticed.
+fn wait_frame(
+    frames: &zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>,
+    id: u32,
+    timeout: Duration,
+) -> Result<zenoh::sample::Sample, RemoteAgentError> {
+    let until = Instant::now() + timeout;
+    loop {
+        let now = Instant::now();
+        if now >= until {
+            return Err(RemoteAgentError::WorldSilent {
+                id,
+                waited: timeout,
+            });
+        }
+        if termination_requested() {
+            return Err(RemoteAgentError::Interrupted { id });
+        }
+        let slice = (until - now).min(Duration::from_millis(100));
+        match frames.recv_timeout(slice) {
+            Ok(Some(sample)) => return Ok(sample),
+            Ok(None) => {}
+            Err(e) => {
+                return Err(RemoteAgentError::Zenoh {
+                    id,
+                    action: "receiving a frame",
+                    why: e.to_string(),
+                });
+            }
+        }
+    }
+}

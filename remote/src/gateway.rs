@@ -1,0 +1,535 @@
+//! The world's side: a gateway that holds, on the run's iceoryx2 services, the ports of
+//! every vehicle's agent, and moves what crosses them to and from agents over Zenoh.
+//!
+//! Two threads, each with its own iceoryx2 node (ports stay on the thread that made
+//! them):
+//! * *down* answers the agents' joins (with the scenario) and, once agent `N` has
+//!   joined, subscribes to the frames for it. It sleeps on `frame-ready`; each frame
+//!   goes to each joined agent as one datagram with the beacons and delivered states the
+//!   world gave it, as the iceoryx2 agent would read them. A `shutdown` before the final
+//!   frame goes to the agents as a stop.
+//! * *up* holds every vehicle's command, beacon and telemetry publishers from the start,
+//!   and publishes what the agents send, in the order each sent it. A command counts in
+//!   the lockstep answer tally as the agent's own would, and the one that completes a
+//!   tick notifies `command-ready`.
+//!
+//! An agent is present for the world only once it has joined (its frame subscriber
+//! exists from then), so frame 0 waits for every remote agent as it does for local ones.
+//! The gateway ends when [`Gateway::finish`] is called, after the world's run: the world
+//! keeps its ports until the supervisor's `shutdown`, so by then the supervisor has taken
+//! everything the agents sent.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+use swarm_schemas::Scenario;
+use swarm_schemas::datagram::{self, DatagramError, STOP_DATAGRAM, Upstream};
+use swarm_schemas::scenario::Role;
+use swarm_schemas::services::{
+    self, AnswerTally, EventNotifier, FrameReader, FrameSubscriber, RunId, ServiceError, Services,
+    TickService, TickSubscriber, TopicPublisher, WaitStrategy, termination_requested,
+};
+use swarm_schemas::wire::{Beacon, Command, StateDelivery, Telemetry, VehicleState};
+use zenoh::Wait;
+use zenoh::qos::CongestionControl;
+
+use crate::keys;
+
+/// Settings of a gateway.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GatewayOptions {
+    /// Where the agents connect: `tcp/HOST:PORT`, `HOST:PORT` or `HOST`.
+    pub listen: String,
+    /// How long a publisher waits for a reader whose buffer stays full.
+    pub stall_timeout: Duration,
+    /// How the gateway waits for frames.
+    pub wait: WaitStrategy,
+}
+
+/// Why the gateway failed.
+#[derive(Debug, thiserror::Error)]
+pub enum GatewayError {
+    #[error("gateway of run {run}: cannot listen on {listen}: {why}")]
+    Listen {
+        run: RunId,
+        listen: String,
+        why: String,
+    },
+    #[error("gateway of run {run}: Zenoh {action} failed: {why}")]
+    Zenoh {
+        run: RunId,
+        action: &'static str,
+        why: String,
+    },
+    #[error("gateway of run {run}: shared-memory setup failed")]
+    Setup {
+        run: RunId,
+        #[source]
+        source: ServiceError,
+    },
+    #[error("gateway of run {run}: {action} on `{service}` failed")]
+    Transport {
+        run: RunId,
+        service: String,
+        action: &'static str,
+        #[source]
+        source: services::Cause,
+    },
+    #[error("gateway of run {run}: vehicle {id}")]
+    Datagram {
+        run: RunId,
+        id: u32,
+        #[source]
+        source: DatagramError,
+    },
+    #[error("gateway of run {run}: its {thread} thread panicked")]
+    Panicked { run: RunId, thread: &'static str },
+}
+
+/// A running gateway; [`Gateway::finish`] ends it.
+pub struct Gateway {
+    run: RunId,
+    session: zenoh::Session,
+    done: Arc<AtomicBool>,
+    down: JoinHandle<Result<(), GatewayError>>,
+    up: JoinHandle<Result<(), GatewayError>>,
+}
+
+impl Gateway {
+    /// Listens for the agents of every vehicle of `scenario` (validated) and starts
+    /// moving their messages; returns once every vehicle's publishers exist.
+    pub fn start(
+        scenario: &Scenario,
+        run: &RunId,
+        options: &GatewayOptions,
+    ) -> Result<Gateway, GatewayError> {
+        let config = keys::gateway_config(&options.listen).map_err(|why| GatewayError::Listen {
+            run: run.clone(),
+            listen: options.listen.clone(),
+            why,
+        })?;
+        let session = zenoh::open(config)
+            .wait()
+            .map_err(|e| GatewayError::Listen {
+                run: run.clone(),
+                listen: options.listen.clone(),
+                why: e.to_string(),
+            })?;
+        let done = Arc::new(AtomicBool::new(false));
+        let text = toml_text(scenario, run)?;
+        let (ready_tx, ready_rx) = mpsc::channel();
+        let up = {
+            let (scenario, run, session) = (scenario.clone(), run.clone(), session.clone());
+            let (options, done) = (options.clone(), done.clone());
+            std::thread::Builder::new()
+                .name("gateway-up".into())
+                .spawn(move || up(&scenario, &run, &session, &options, &done, ready_tx))
+                .expect("a thread")
+        };
+        // The world must not see an agent join before its publishers exist.
+        if ready_rx.recv().is_err() {
+            return Err(join_failed(run, up, "up"));
+        }
+        let down = {
+            let (scenario, run, session) = (scenario.clone(), run.clone(), session.clone());
+            let (options, done) = (options.clone(), done.clone());
+            std::thread::Builder::new()
+                .name("gateway-down".into())
+                .spawn(move || down(&scenario, &text, &run, &session, &options, &done))
+                .expect("a thread")
+        };
+        tracing::info!(
+            "gateway of run {run}: listening on {}",
+            keys::endpoint(&options.listen)
+        );
+        Ok(Gateway {
+            run: run.clone(),
+            session,
+            done,
+            down,
+            up,
+        })
+    }
+
+    /// Stops both threads, after the up thread has published what was queued; the first
+    /// error either of them met.
+    pub fn finish(self) -> Result<(), GatewayError> {
+        self.done.store(true, Ordering::Relaxed);
+        let down = self.down.join();
+        let up = self.up.join();
+        let _ = self.session.close().wait();
+        let run = &self.run;
+        let joined = |r: std::thread::Result<Result<(), GatewayError>>, thread| {
+            r.unwrap_or_else(|_| {
+                Err(GatewayError::Panicked {
+                    run: run.clone(),
+                    thread,
+                })
+            })
+        };
+        joined(down, "down").and(joined(up, "up"))
+    }
+}
+
+/// The error of a thread that ended before it was ready.
+fn join_failed(
+    run: &RunId,
+    thread: JoinHandle<Result<(), GatewayError>>,
+    name: &'static str,
+) -> GatewayError {
+    match thread.join() {
+        Ok(Err(e)) => e,
+        _ => GatewayError::Panicked {
+            run: run.clone(),
+            thread: name,
+        },
+    }
+}
+
+/// The scenario as the agents load it.
+fn toml_text(scenario: &Scenario, run: &RunId) -> Result<String, GatewayError> {
+    toml::to_string(scenario).map_err(|e| GatewayError::Zenoh {
+        run: run.clone(),
+        action: "writing the scenario",
+        why: e.to_string(),
+    })
+}
+
+fn zenoh_error(run: &RunId, action: &'static str) -> impl FnOnce(zenoh::Error) -> GatewayError {
+    let run = run.clone();
+    move |e| GatewayError::Zenoh {
+        run,
+        action,
+        why: e.to_string(),
+    }
+}
+
+fn transport<E: std::error::Error + Send + Sync + 'static>(
+    run: &RunId,
+    service: &impl services::PortFactory,
+    action: &'static str,
+) -> impl FnOnce(E) -> GatewayError {
+    let (run, service) = (run.clone(), service.name().to_string());
+    move |e| GatewayError::Transport {
+        run,
+        service,
+        action,
+        source: Box::new(e),
+    }
+}
+
+/// What the down thread reads for one joined agent.
+struct Downlink {
+    id: u32,
+    frames: FrameSubscriber,
+    beacons: Option<TickSubscriber<Beacon>>,
+    states: Option<(TickService<StateDelivery>, TickSubscriber<StateDelivery>)>,
+    publisher: zenoh::pubsub::Publisher<'static>,
+}
+
+fn down(
+    scenario: &Scenario,
+    text: &str,
+    run: &RunId,
+    session: &zenoh::Session,
+    options: &GatewayOptions,
+    done: &AtomicBool,
+) -> Result<(), GatewayError> {
+    let setup = |source| GatewayError::Setup {
+        run: run.clone(),
+        source,
+    };
+    let count = scenario.fleet.count;
+    let node = services::create_node(run, "gateway-down").map_err(setup)?;
+    let services = Services::open(&node, run, count).map_err(setup)?;
+    let frame_ready = services
+        .frame_ready_listener(FrameReader::Agent(0))
+        .map_err(setup)?;
+    let shutdown = services.shutdown_listener("gateway").map_err(setup)?;
+    let joins = session
+        .declare_queryable(keys::joins(run))
+        .wait()
+        .map_err(zenoh_error(run, "declaring the join queryable"))?;
+    let mut links: Vec<Downlink> = Vec::with_capacity(count);
+    let (mut states, mut beacons, mut heard) = (
+        Vec::<VehicleState>::with_capacity(count),
+        Vec::<Beacon>::with_capacity(count),
+        Vec::<StateDelivery>::with_capacity(count),
+    );
+    let mut bytes = Vec::with_capacity(datagram::MAX_DATAGRAM);
+    let mut ended = false;
+    while !done.load(Ordering::Relaxed) && !termination_requested() {
+        while let Ok(Some(query)) = joins.try_recv() {
+            let Some((_, id)) = keys::parse(query.key_expr().as_str()) else {
+                continue;
+            };
+            if id as usize >= count {
+                let why = format!("the scenario has vehicles 0 to {}", count - 1);
+                let _ = query.reply_err(why).wait();
+                continue;
+            }
+            query
+                .reply(keys::join(run, id), text)
+                .wait()
+                .map_err(zenoh_error(run, "answering a join"))?;
+            if !links.iter().any(|l| l.id == id) {
+                links.push(open_downlink(scenario, run, &node, &services, session, id)?);
+                tracing::info!("gateway of run {run}: agent {id} joined");
+            }
+        }
+        if links.is_empty() || ended {
+            std::thread::sleep(Duration::from_millis(20));
+            continue;
+        }
+        let slice = services::IDLE_CHECK_INTERVAL.min(Duration::from_millis(100));
+        let first = &links[0].frames;
+        let queued = || first.has_samples().unwrap_or(true);
+        match options.wait.wait(&frame_ready, slice, queued) {
+            Ok(_) | Err(services::ListenerWaitError::InterruptSignal) => {}
+            Err(e) => return Err(transport(run, &services.frame_ready, "waiting")(e)),
+        }
+        for link in &links {
+            let Some(sample) = newest(link, run, &services)? else {
+                continue;
+            };
+            let header = *sample.user_header();
+            states.clear();
+            states.extend_from_slice(sample.payload());
+            drop(sample);
+            take_extras(link, run, &services, &mut beacons, &mut heard)?;
+            datagram::encode_frame(&header, &states, &beacons, &heard, &mut bytes).map_err(
+                |source| GatewayError::Datagram {
+                    run: run.clone(),
+                    id: link.id,
+                    source,
+                },
+            )?;
+            link.publisher
+                .put(bytes.as_slice())
+                .wait()
+                .map_err(zenoh_error(run, "sending a frame"))?;
+            ended |= header.is_final();
+        }
+        match shutdown.try_wait(|_| {}) {
+            Ok(0) => {}
+            Ok(_) => {
+                // Stopped before the final frame: the agents are told, not left to time out.
+                for link in &links {
+                    let _ = link.publisher.put(&STOP_DATAGRAM[..]).wait();
+                }
+                ended = true;
+            }
+            Err(e) => return Err(transport(run, &services.shutdown, "waiting")(e)),
+        }
+    }
+    Ok(())
+}
+
+/// Agent `id`'s subscriptions, as its own process would make them; the frame subscriber
+/// last, since the world takes it for the agent's presence.
+fn open_downlink(
+    scenario: &Scenario,
+    run: &RunId,
+    node: &services::Node<services::Ipc>,
+    services: &Services,
+    session: &zenoh::Session,
+    id: u32,
+) -> Result<Downlink, GatewayError> {
+    let setup = |source| GatewayError::Setup {
+        run: run.clone(),
+        source,
+    };
+    let beacons = match scenario.role(id as usize) {
+        Some((_, Role::Follower(_))) => Some(
+            services
+                .delivered_beacon_subscriber(FrameReader::Agent(id))
+                .map_err(setup)?,
+        ),
+        _ => None,
+    };
+    let states = match scenario.comm.as_ref().is_some_and(|c| c.models_states()) {
+        true => {
+            let service = services::delivered_states_service(node, run, scenario.fleet.count, id)
+                .map_err(setup)?;
+            let subscriber = services::delivered_states_subscriber(&service, id).map_err(setup)?;
+            Some((service, subscriber))
+        }
+        false => None,
+    };
+    let publisher = session
+        .declare_publisher(keys::frame(run, id))
+        .congestion_control(CongestionControl::Block)
+        .express(true)
+        .wait()
+        .map_err(zenoh_error(run, "declaring a frame publisher"))?;
+    let frames = services
+        .frame_subscriber(FrameReader::Agent(id))
+        .map_err(setup)?;
+    Ok(Downlink {
+        id,
+        frames,
+        beacons,
+        states,
+        publisher,
+    })
+}
+
+/// The newest frame queued for `link`; older ones are skipped, as an agent skips them.
+fn newest(
+    link: &Downlink,
+    run: &RunId,
+    services: &Services,
+) -> Result<Option<services::FrameSample>, GatewayError> {
+    let mut newest = None;
+    loop {
+        match link.frames.receive() {
+            Ok(Some(sample)) => newest = Some(sample),
+            Ok(None) => return Ok(newest),
+            Err(e) => return Err(transport(run, &services.frame, "receiving")(e)),
+        }
+    }
+}
+
+/// Every beacon and delivered state queued for `link`, into `beacons` and `heard`.
+fn take_extras(
+    link: &Downlink,
+    run: &RunId,
+    services: &Services,
+    beacons: &mut Vec<Beacon>,
+    heard: &mut Vec<StateDelivery>,
+) -> Result<(), GatewayError> {
+    beacons.clear();
+    heard.clear();
+    if let Some(subscriber) = &link.beacons {
+        loop {
+            match subscriber.receive() {
+                Ok(Some(sample)) => beacons.extend_from_slice(sample.payload()),
+                Ok(None) => break,
+                Err(e) => return Err(transport(run, &services.delivered_beacons, "receiving")(e)),
+            }
+        }
+    }
+    if let Some((service, subscriber)) = &link.states {
+        loop {
+            match subscriber.receive() {
+                Ok(Some(sample)) => heard.extend_from_slice(sample.payload()),
+                Ok(None) => break,
+                Err(e) => return Err(transport(run, service, "receiving")(e)),
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One vehicle's publishers, to the world and the log.
+struct Uplink {
+    commands: TopicPublisher<Command>,
+    telemetry: TopicPublisher<Telemetry>,
+    beacons: Option<TopicPublisher<Beacon>>,
+}
+
+fn up(
+    scenario: &Scenario,
+    run: &RunId,
+    session: &zenoh::Session,
+    options: &GatewayOptions,
+    done: &AtomicBool,
+    ready: mpsc::Sender<()>,
+) -> Result<(), GatewayError> {
+    let setup = |source| GatewayError::Setup {
+        run: run.clone(),
+        source,
+    };
+    let count = scenario.fleet.count;
+    let node = services::create_node(run, "gateway-up").map_err(setup)?;
+    let services = Services::open(&node, run, count).map_err(setup)?;
+    let stall = options.stall_timeout;
+    let mut links = Vec::with_capacity(count);
+    for id in 0..count as u32 {
+        links.push(Uplink {
+            beacons: match scenario.role(id as usize) {
+                Some((_, Role::Leader)) => {
+                    Some(services.beacon_publisher(id, stall).map_err(setup)?)
+                }
+                _ => None,
+            },
+            telemetry: services.telemetry_publisher(id, stall).map_err(setup)?,
+            commands: services.command_publisher(id, stall).map_err(setup)?,
+        });
+    }
+    let command_ready: EventNotifier = services.command_ready_notifier(0).map_err(setup)?;
+    let subscriber = session
+        .declare_subscriber(keys::uplinks(run))
+        .wait()
+        .map_err(zenoh_error(run, "declaring the uplink subscriber"))?;
+    let _ = ready.send(());
+    let mut answers: Option<AnswerTally> = None;
+    let mut tally_looked_for = false;
+    loop {
+        let sample = match subscriber.recv_timeout(Duration::from_millis(50)) {
+            Ok(Some(sample)) => sample,
+            Ok(None) if done.load(Ordering::Relaxed) || termination_requested() => {
+                return Ok(());
+            }
+            Ok(None) => continue,
+            Err(e) => {
+                return Err(GatewayError::Zenoh {
+                    run: run.clone(),
+                    action: "receiving",
+                    why: e.to_string(),
+                });
+            }
+        };
+        let Some((_, id)) = keys::parse(sample.key_expr().as_str()) else {
+            continue;
+        };
+        let Some(link) = links.get(id as usize) else {
+            continue;
+        };
+        let bytes = sample.payload().to_bytes();
+        let upstream =
+            datagram::decode_upstream(&bytes).map_err(|source| GatewayError::Datagram {
+                run: run.clone(),
+                id,
+                source,
+            })?;
+        match upstream {
+            Upstream::Telemetry(t) => {
+                link.telemetry.send_copy(t).map_err(transport(
+                    run,
+                    &services.telemetry,
+                    "sending",
+                ))?;
+            }
+            Upstream::Uplink(beacon, command) => {
+                if let (Some(publisher), Some(beacon)) = (&link.beacons, beacon) {
+                    publisher.send_copy(beacon).map_err(transport(
+                        run,
+                        &services.beacon,
+                        "sending",
+                    ))?;
+                }
+                link.commands.send_copy(command).map_err(transport(
+                    run,
+                    &services.command,
+                    "sending",
+                ))?;
+                // The world makes the tally before frame 0: look once a command came.
+                if !tally_looked_for {
+                    answers = AnswerTally::open(run).ok();
+                    tally_looked_for = true;
+                }
+                if answers.as_ref().is_none_or(|a| a.answer(command.tick)) {
+                    command_ready.notify().map_err(transport(
+                        run,
+                        &services.command_ready,
+                        "notifying",
+                    ))?;
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,135 @@
+//! The Zenoh key expressions of a run and the configuration of its sessions.
+//!
+//! Per vehicle `N` of run `RUN`:
+//! * `swarm/RUN/join/N`: the gateway's queryable; an agent's query is its hello, and the
+//!   reply carries the scenario the world runs, so a remote machine needs no file;
+//! * `swarm/RUN/frame/N`: gateway to agent, one frame datagram per tick (or the stop);
+//! * `swarm/RUN/uplink/N`: agent to gateway, its uplink (beacon, command), then its
+//!   telemetry.
+//!
+//! The gateway is a Zenoh peer that listens; agents are clients that connect to it.
+//! Multicast scouting is off on both sides: a run meets only the endpoints it is given.
+
+use std::net::{Ipv4Addr, TcpListener};
+use std::time::Duration;
+
+use swarm_schemas::services::RunId;
+
+/// Zenoh's usual port, for `--listen` and `--connect` without one.
+pub const DEFAULT_PORT: u16 = 7447;
+
+pub fn join(run: &RunId, id: u32) -> String {
+    format!("swarm/{run}/join/{id}")
+}
+
+/// Vehicle `id`'s join on any run: an agent does not know the run id before it joins.
+pub fn join_any(id: u32) -> String {
+    format!("swarm/*/join/{id}")
+}
+
+pub fn joins(run: &RunId) -> String {
+    format!("swarm/{run}/join/*")
+}
+
+pub fn frame(run: &RunId, id: u32) -> String {
+    format!("swarm/{run}/frame/{id}")
+}
+
+pub fn frame_any(id: u32) -> String {
+    format!("swarm/*/frame/{id}")
+}
+
+pub fn uplink(run: &str, id: u32) -> String {
+    format!("swarm/{run}/uplink/{id}")
+}
+
+pub fn uplinks(run: &RunId) -> String {
+    format!("swarm/{run}/uplink/*")
+}
+
+/// The run and the vehicle of a `swarm/RUN/<kind>/N` key.
+pub fn parse(key: &str) -> Option<(&str, u32)> {
+    let mut parts = key.split('/');
+    match (parts.next(), parts.next(), parts.next(), parts.next()) {
+        (Some("swarm"), Some(run), Some(_), Some(id)) if parts.next().is_none() => {
+            Some((run, id.parse().ok()?))
+        }
+        _ => None,
+    }
+}
+
+/// `tcp/127.0.0.1:PORT` on a port free now, for a run whose agents all share the machine.
+pub fn free_loopback_endpoint() -> std::io::Result<String> {
+    let port = TcpListener::bind((Ipv4Addr::LOCALHOST, 0))?
+        .local_addr()?
+        .port();
+    Ok(format!("tcp/127.0.0.1:{port}"))
+}
+
+/// An endpoint as given on the command line: `HOST:PORT` or `HOST` gets `tcp/` (and the
+/// default port).
+pub fn endpoint(given: &str) -> String {
+    let with_port = |e: &str| match e.rsplit_once(':') {
+        Some((_, port)) if port.parse::<u16>().is_ok() => e.to_owned(),
+        _ => format!("{e}:{DEFAULT_PORT}"),
+    };
+    match given.split_once('/') {
+        Some((_, _)) => given.to_owned(),
+        None => format!("tcp/{}", with_port(given)),
+    }
+}
+
+/// The gateway's session: a peer listening on `listen`.
+pub fn gateway_config(listen: &str) -> Result<zenoh::Config, String> {
+    let mut config = zenoh::Config::default();
+    let endpoints = format!("[{:?}]", endpoint(listen));
+    set(&mut config, "mode", "\"peer\"")?;
+    set(&mut config, "listen/endpoints", &endpoints)?;
+    set(&mut config, "scouting/multicast/enabled", "false")?;
+    Ok(config)
+}
+
+/// An agent's session: a client of the gateway at `connect`, trying for `timeout` before
+/// it gives up.
+pub fn agent_config(connect: &str, timeout: Duration) -> Result<zenoh::Config, String> {
+    let mut config = zenoh::Config::default();
+    let endpoints = format!("[{:?}]", endpoint(connect));
+    set(&mut config, "mode", "\"client\"")?;
+    set(&mut config, "connect/endpoints", &endpoints)?;
+    set(
+        &mut config,
+        "connect/timeout_ms",
+        &timeout.as_millis().to_string(),
+    )?;
+    set(&mut config, "scouting/multicast/enabled", "false")?;
+    Ok(config)
+}
+
+fn set(config: &mut zenoh::Config, key: &str, value: &str) -> Result<(), String> {
+    config
+        .insert_json5(key, value)
+        .map_err(|e| format!("{key} = {value}: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_name_the_run_and_the_vehicle() {
+        let run = RunId::new("r-1").unwrap();
+        assert_eq!(parse(&frame(&run, 7)), Some(("r-1", 7)));
+        assert_eq!(parse(&join(&run, 0)), Some(("r-1", 0)));
+        assert_eq!(parse("swarm/r-1/frame/x"), None);
+        assert_eq!(parse("swarm/r-1/frame/1/2"), None);
+    }
+
+    #[test]
+    fn endpoints_get_a_protocol_and_a_port() {
+        assert_eq!(endpoint("10.0.0.2"), "tcp/10.0.0.2:7447");
+        assert_eq!(endpoint("host:9000"), "tcp/host:9000");
+        assert_eq!(endpoint("tcp/[::1]:7447"), "tcp/[::1]:7447");
+        assert!(gateway_config("127.0.0.1:0").is_ok());
+        assert!(agent_config("127.0.0.1", Duration::from_secs(1)).is_ok());
+    }
+}

@@ -1,0 +1,180 @@
+//! `--transport zenoh`: the agents join the world's gateway over Zenoh (TCP on the
+//! loopback here, as from another computer), and the run is the iceoryx2 run: the same
+//! trajectories bit for bit in lockstep, the same complete log.
+
+use std::io::{BufRead, BufReader};
+use std::process::Stdio;
+use std::time::Duration;
+
+use swarm_supervisor::recorder::{self, Topic};
+use swarm_tests::{scenario_path, swarm, temp_dir};
+
+use crate::processes::{Run, no_process_left};
+
+/// `swarm run NAME EXTRA --transport zenoh` against the same run in-process: every final
+/// state equal, every agent completed, every command and telemetry sample in the log.
+fn assert_zenoh_equals_in_process(name: &str, extra: &[&str], vehicles: u64) {
+    let (dir, local) = (temp_dir(), temp_dir());
+    let over_zenoh = [extra, &["--transport", "zenoh"]].concat();
+    let summary = Run::start(name, dir.path(), &over_zenoh).finish(Duration::from_secs(300), &[0]);
+    let in_process = [extra, &["--in-process"]].concat();
+    let expected =
+        Run::start(name, local.path(), &in_process).finish(Duration::from_secs(120), &[0]);
+    assert_eq!(summary.clock, "lockstep");
+    assert_eq!(summary.agents.len(), expected.agents.len());
+    for (a, b) in summary.agents.iter().zip(&expected.agents) {
+        assert_eq!(a.final_state, b.final_state, "{name}: vehicle {}", a.id);
+        assert_eq!(a.outcome, "completed", "{name}: vehicle {}", a.id);
+    }
+    let comm = summary.comm.as_ref().expect("a multi-process run");
+    assert_eq!((comm.commands_missing, comm.deadline_misses), (0, 0));
+    let ticks = summary.frames_recorded - 1;
+    let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
+    assert_eq!(mcap.count(Topic::Command), vehicles * ticks);
+    assert_eq!(mcap.count(Topic::Telemetry), vehicles * ticks);
+    assert!(mcap.summary_agrees());
+    no_process_left(dir.path());
+}
+
+#[test]
+fn lockstep_over_zenoh_equals_in_process_bit_for_bit() {
+    assert_zenoh_equals_in_process("c1-goal", &["--duration", "2"], 12);
+}
+
+/// Leaders' beacons go up through the gateway and come down to the followers with the
+/// next frame; states perceived through the links come down with the frame too.
+#[test]
+fn beacons_and_delivered_states_cross_the_gateway() {
+    assert_zenoh_equals_in_process("c5-rot-both", &["--duration", "1"], 16);
+    assert_zenoh_equals_in_process(
+        "c1-goal",
+        &["--duration", "1", "--links", "own_state,neighbour_state"],
+        12,
+    );
+}
+
+/// A vehicle whose agent the user starts: the run prints the command, which needs no
+/// scenario or run id (the gateway sends them), and the run completes with it.
+#[test]
+fn an_agent_started_by_hand_joins_with_the_printed_command() {
+    let dir = temp_dir();
+    let mut run = swarm()
+        .arg("run")
+        .arg(scenario_path("c1-goal"))
+        .args([
+            "--duration",
+            "0.5",
+            "--transport",
+            "zenoh",
+            "--manual-agent",
+            "3",
+        ])
+        .arg("--out")
+        .arg(dir.path())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stderr = BufReader::new(run.stderr.take().unwrap());
+    let mut line = String::new();
+    let command = loop {
+        line.clear();
+        assert!(
+            stderr.read_line(&mut line).unwrap() > 0,
+            "no command printed"
+        );
+        if let Some((_, command)) = line.split_once("start agent 3 yourself: ") {
+            break command.trim().to_owned();
+        }
+    };
+    let args: Vec<&str> = command.split_whitespace().skip(1).collect();
+    assert!(
+        args.contains(&"--connect") && !args.contains(&"--scenario"),
+        "{command}"
+    );
+    let agent = swarm().args(&args).output().unwrap();
+    assert!(
+        agent.status.success(),
+        "{command}: {}",
+        String::from_utf8_lossy(&agent.stderr)
+    );
+    assert!(run.wait().unwrap().success());
+    let summary = swarm_tests::read_summary(dir.path());
+    let local = temp_dir();
+    let expected = Run::start(
+        "c1-goal",
+        local.path(),
+        &["--duration", "0.5", "--in-process"],
+    )
+    .finish(Duration::from_secs(120), &[0]);
+    for (a, b) in summary.agents.iter().zip(&expected.agents) {
+        assert_eq!(a.final_state, b.final_state, "vehicle {}", a.id);
+        assert_eq!(a.outcome, "completed", "vehicle {}", a.id);
+    }
+    no_process_left(dir.path());
+}
+
+/// A vehicle the run does not have is refused by the gateway, with the fleet's range.
+#[test]
+fn the_gateway_refuses_a_vehicle_the_scenario_does_not_have() {
+    let dir = temp_dir();
+    let mut run = swarm()
+        .arg("run")
+        .arg(scenario_path("c1-goal"))
+        .args([
+            "--duration",
+            "0.5",
+            "--transport",
+            "zenoh",
+            "--manual-agent",
+            "0",
+        ])
+        .arg("--out")
+        .arg(dir.path())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stderr = BufReader::new(run.stderr.take().unwrap());
+    let mut line = String::new();
+    let endpoint = loop {
+        line.clear();
+        assert!(
+            stderr.read_line(&mut line).unwrap() > 0,
+            "no command printed"
+        );
+        if let Some((_, endpoint)) = line.split_once("--connect ") {
+            break endpoint.trim().to_owned();
+        }
+    };
+    let wrong = swarm()
+        .args(["agent", "--id", "12", "--connect", &endpoint])
+        .output()
+        .unwrap();
+    assert_eq!(wrong.status.code(), Some(1));
+    let said = String::from_utf8_lossy(&wrong.stderr);
+    assert!(
+        said.contains("refused") && said.contains("vehicles 0 to 11"),
+        "{said}"
+    );
+    let right = swarm()
+        .args(["agent", "--id", "0", "--connect", &endpoint])
+        .output()
+        .unwrap();
+    assert!(right.status.success());
+    assert!(run.wait().unwrap().success());
+    no_process_left(dir.path());
+}
+
+#[test]
+fn listen_without_the_zenoh_transport_is_refused_with_a_hint() {
+    let output = swarm()
+        .arg("run")
+        .arg(scenario_path("c1-goal"))
+        .args(["--listen", "127.0.0.1:7447"])
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(1));
+    let said = String::from_utf8_lossy(&output.stderr);
+    assert!(said.contains("--transport zenoh"), "{said}");
+}
