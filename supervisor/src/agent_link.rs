@@ -31,6 +31,28 @@ fn absent() -> anyhow::Error {
     )
 }
 
+/// Zenoh's own runtimes (receive, send, accept, network), each a thread pool of its own by
+/// default, handed over to its one application thread, unless `ZENOH_RUNTIME` says
+/// otherwise: a lockstep tick then wakes fewer threads per process. c1-goal, 12 agents
+/// over the loopback on 2 cores, 2000 ticks, alternated: 739 and 682 ticks/s with the
+/// default pools, 1 112 and 988 with this.
+///
+/// Call it first in `main`, before any thread exists: the environment may only change
+/// then.
+pub fn configure_zenoh_runtime() {
+    const ENV: &str = "ZENOH_RUNTIME";
+    if WITH_ZENOH && std::env::var_os(ENV).is_none() {
+        // SAFETY: called at the start of `main`, while no other thread runs that could
+        // read the environment.
+        unsafe {
+            std::env::set_var(
+                ENV,
+                "(rx: (handover: app), acc: (handover: app), tx: (handover: app), net: (handover: app))",
+            )
+        };
+    }
+}
+
 /// Whether this build has the Zenoh transport.
 pub const WITH_ZENOH: bool = cfg!(feature = "zenoh");
 

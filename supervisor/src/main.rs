@@ -5,6 +5,8 @@ use swarm_supervisor::cli::{Cli, execute};
 use swarm_supervisor::exit_codes;
 
 fn main() {
+    // First, while this is the only thread: the environment may only change then.
+    swarm_supervisor::agent_link::configure_zenoh_runtime();
     swarm_supervisor::logging::init();
     // A command line clap refuses is an error like any other (exit code 1), not the 2 of
     // a safety violation; help and version go to stdout with 0.
