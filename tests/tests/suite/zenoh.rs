@@ -178,3 +178,119 @@ fn listen_without_the_zenoh_transport_is_refused_with_a_hint() {
     let said = String::from_utf8_lossy(&output.stderr);
     assert!(said.contains("--transport zenoh"), "{said}");
 }
+
+/// A network namespace with a veth link to this one, removed when dropped: another
+/// computer, as far as the agent inside can tell. `None` where the test may not make
+/// one (not root, no `ip`).
+struct OtherHost {
+    name: String,
+    /// The address of this side of the link; the namespace's is the next one.
+    here: String,
+}
+
+impl OtherHost {
+    fn make() -> Option<OtherHost> {
+        let pid = std::process::id();
+        let name = format!("swarm-test-{pid}");
+        let (outside, inside) = (
+            format!("swt{}a", pid % 100_000),
+            format!("swt{}b", pid % 100_000),
+        );
+        let (third, fourth) = ((pid >> 6) & 255, (pid & 63) * 4);
+        let here = format!("10.231.{third}.{}", fourth + 1);
+        let there = format!("10.231.{third}.{}", fourth + 2);
+        let ip = |args: &[&str]| {
+            std::process::Command::new("ip")
+                .args(args)
+                .stderr(Stdio::null())
+                .status()
+                .is_ok_and(|s| s.success())
+        };
+        if !ip(&["netns", "add", &name]) {
+            return None;
+        }
+        let host = OtherHost { name, here };
+        let made = ip(&[
+            "link", "add", &outside, "type", "veth", "peer", "name", &inside,
+        ]) && ip(&["link", "set", &inside, "netns", &host.name])
+            && ip(&["addr", "add", &format!("{}/30", host.here), "dev", &outside])
+            && ip(&["link", "set", &outside, "up"])
+            && ip(&[
+                "-n",
+                &host.name,
+                "addr",
+                "add",
+                &format!("{there}/30"),
+                "dev",
+                &inside,
+            ])
+            && ip(&["-n", &host.name, "link", "set", &inside, "up"]);
+        made.then_some(host)
+    }
+}
+
+impl Drop for OtherHost {
+    fn drop(&mut self) {
+        // Deleting the namespace deletes its end of the link, and with it the other.
+        let _ = std::process::Command::new("ip")
+            .args(["netns", "del", &self.name])
+            .status();
+    }
+}
+
+/// Vehicle 3's agent in a network namespace of its own, reaching the world's gateway
+/// over a veth link (the other agents over the host's side of it): the run equals the
+/// in-process one.
+#[test]
+fn an_agent_in_another_network_namespace_flies_its_vehicle() {
+    let Some(host) = OtherHost::make() else {
+        eprintln!("skipped: cannot make a network namespace here (needs root and `ip`)");
+        return;
+    };
+    let dir = temp_dir();
+    let listen = format!("tcp/{}:7447", host.here);
+    let extra = ["--duration", "0.5"];
+    let mut run = swarm()
+        .arg("run")
+        .arg(scenario_path("c1-goal"))
+        .args(extra)
+        .args([
+            "--transport",
+            "zenoh",
+            "--manual-agent",
+            "3",
+            "--listen",
+            &listen,
+        ])
+        .arg("--out")
+        .arg(dir.path())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let exe = swarm().get_program().to_owned();
+    let agent = std::process::Command::new("ip")
+        .args(["netns", "exec", &host.name])
+        .arg(exe)
+        .args(["agent", "--id", "3", "--connect", &listen])
+        .output()
+        .unwrap();
+    assert!(
+        agent.status.success(),
+        "{}",
+        String::from_utf8_lossy(&agent.stderr)
+    );
+    assert!(run.wait().unwrap().success());
+    let summary = swarm_tests::read_summary(dir.path());
+    let local = temp_dir();
+    let expected = Run::start(
+        "c1-goal",
+        local.path(),
+        &[&extra[..], &["--in-process"]].concat(),
+    )
+    .finish(Duration::from_secs(120), &[0]);
+    for (a, b) in summary.agents.iter().zip(&expected.agents) {
+        assert_eq!(a.final_state, b.final_state, "vehicle {}", a.id);
+    }
+    no_process_left(dir.path());
+}
