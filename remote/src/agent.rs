@@ -26,16 +26,20 @@ use crate::keys;
 pub struct RemoteAgentOptions {
     /// The gateway: `tcp/HOST:PORT`, `HOST:PORT` or `HOST`.
     pub connect: String,
-    /// How long to try to reach the gateway and join. Default 60 s.
+    /// The run to join; `None`: the one run whose gateway is at `connect`.
+    pub run: Option<String>,
+    /// How long to try to reach the gateway and join, and then to wait for frame 0.
+    /// Default 60 s.
     pub startup_timeout: Duration,
     /// Wall time without a frame after which the world is taken for dead. Default 10 s.
     pub idle_timeout: Duration,
 }
 
 impl RemoteAgentOptions {
-    pub fn new(connect: &str) -> RemoteAgentOptions {
+    pub fn new(connect: &str, run: Option<&str>) -> RemoteAgentOptions {
         RemoteAgentOptions {
             connect: connect.to_owned(),
+            run: run.map(str::to_owned),
             startup_timeout: Duration::from_secs(60),
             idle_timeout: Duration::from_secs(10),
         }
@@ -126,7 +130,7 @@ pub fn run_remote_agent(
         .map_err(|e| unreachable(e.to_string()))?;
     // Before the join, so the gateway knows where frame 0 goes once it has answered.
     let frames = session
-        .declare_subscriber(keys::frame_any(id))
+        .declare_subscriber(keys::frame_of(options.run.as_deref(), id))
         .wait()
         .map_err(zenoh("declaring the frame subscriber"))?;
     let (run, scenario) = join(&session, id, options)?;
@@ -146,7 +150,12 @@ pub fn run_remote_agent(
     let mut out = Vec::with_capacity(datagram::MAX_DATAGRAM);
     let mut commands = 0;
     let ended = loop {
-        let mut next = wait_frame(&frames, id, options.idle_timeout)?;
+        // Frame 0 may wait for other agents to join, as long as the world waits for them.
+        let timeout = match commands {
+            0 => options.startup_timeout,
+            _ => options.idle_timeout,
+        };
+        let mut next = wait_frame(&frames, id, timeout)?;
         // Only the newest frame is answered; what older ones delivered is kept.
         let mut header: Option<FrameHeader> = None;
         let mut stopped = false;
@@ -210,7 +219,7 @@ fn join(
             return Err(RemoteAgentError::Interrupted { id });
         }
         let replies = session
-            .get(keys::join_any(id))
+            .get(keys::join_of(options.run.as_deref(), id))
             .timeout(ATTEMPT)
             .wait()
             .map_err(|e| RemoteAgentError::Zenoh {

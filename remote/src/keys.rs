@@ -22,9 +22,10 @@ pub fn join(run: &RunId, id: u32) -> String {
     format!("swarm/{run}/join/{id}")
 }
 
-/// Vehicle `id`'s join on any run: an agent does not know the run id before it joins.
-pub fn join_any(id: u32) -> String {
-    format!("swarm/*/join/{id}")
+/// Vehicle `id`'s join on run `run`, or on any run at the endpoint: an agent started by
+/// hand may not know the run id.
+pub fn join_of(run: Option<&str>, id: u32) -> String {
+    format!("swarm/{}/join/{id}", run.unwrap_or("*"))
 }
 
 pub fn joins(run: &RunId) -> String {
@@ -35,8 +36,8 @@ pub fn frame(run: &RunId, id: u32) -> String {
     format!("swarm/{run}/frame/{id}")
 }
 
-pub fn frame_any(id: u32) -> String {
-    format!("swarm/*/frame/{id}")
+pub fn frame_of(run: Option<&str>, id: u32) -> String {
+    format!("swarm/{}/frame/{id}", run.unwrap_or("*"))
 }
 
 pub fn uplink(run: &str, id: u32) -> String {

@@ -112,16 +112,17 @@ impl Gateway {
     }
 }
 
-/// Runs vehicle `id`'s agent against the gateway at `connect` (`swarm agent --connect`).
-pub fn run_remote_agent(id: u32, connect: &str) -> anyhow::Result<()> {
+/// Runs vehicle `id`'s agent of run `run` (or of the one run there) against the gateway at
+/// `connect` (`swarm agent --connect`).
+pub fn run_remote_agent(id: u32, connect: &str, run: Option<&str>) -> anyhow::Result<()> {
     #[cfg(not(feature = "zenoh"))]
     {
-        let _ = (id, connect);
+        let _ = (id, connect, run);
         Err(absent())
     }
     #[cfg(feature = "zenoh")]
     {
-        let options = swarm_remote::RemoteAgentOptions::new(connect);
+        let options = swarm_remote::RemoteAgentOptions::new(connect, run);
         match swarm_remote::run_remote_agent(id, &options)? {
             swarm_remote::RemoteExit::Completed { commands } => {
                 tracing::info!("agent {id}: final frame after {commands} commands");

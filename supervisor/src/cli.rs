@@ -677,8 +677,9 @@ pub struct AgentArgs {
     pub wait: WaitStrategy,
     /// Join the run over Zenoh through the world's gateway at ENDPOINT (`tcp/HOST:PORT`,
     /// `HOST:PORT` or `HOST`; `swarm run --transport zenoh` prints it), from this or
-    /// another computer. The gateway sends the scenario: no --run or --scenario.
-    #[arg(long, value_name = "ENDPOINT", conflicts_with_all = ["run", "scenario"])]
+    /// another computer. The gateway sends the scenario: no --scenario; --run, if
+    /// given, makes sure it is that run.
+    #[arg(long, value_name = "ENDPOINT", conflicts_with = "scenario")]
     pub connect: Option<String>,
 }
 
@@ -1204,7 +1205,7 @@ fn agent(args: &AgentArgs) -> anyhow::Result<i32> {
         if args.count > 1 {
             anyhow::bail!("--connect runs one vehicle's agent: no --count");
         }
-        agent_link::run_remote_agent(args.id, connect)?;
+        agent_link::run_remote_agent(args.id, connect, args.run.as_deref())?;
         return Ok(exit_codes::OK);
     }
     let (Some(run), Some(scenario)) = (&args.run, &args.scenario) else {

@@ -119,15 +119,16 @@ fn agent_args(
     let vehicles = kind.vehicles();
     if let AgentLink::Zenoh { endpoint } = link {
         // One vehicle per process (the command line refuses grouping); the gateway
-        // sends the scenario.
+        // sends the scenario, and the run id keeps the agent off another run's gateway.
         let endpoint = AgentLink::local_endpoint(endpoint);
         agent.args([
             "agent",
+            "--run",
+            run.as_str(),
             "--id",
             &vehicles.start.to_string(),
-            "--connect",
-            &endpoint,
         ]);
+        agent.args(["--connect", &endpoint]);
         return agent;
     }
     agent.args(["agent", "--run", run.as_str()]);
