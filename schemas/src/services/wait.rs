@@ -126,23 +126,35 @@ mod tests {
             let node = create_node(&run, "world").unwrap();
             let services = Services::open(&node, &run, 1).unwrap();
             let listener = services.command_ready_listener().unwrap();
+            // A budget and a timeout far longer than four polls take even on a loaded
+            // machine: a polling strategy returns at the fourth, long before either.
             let strategies = [
                 WaitStrategy::Event,
                 WaitStrategy::Spin {
-                    budget: Duration::from_micros(200),
+                    budget: Duration::from_secs(5),
                 },
                 WaitStrategy::Yield,
             ];
             for strategy in strategies {
-                let timeout = Duration::from_millis(2);
-                assert!(!strategy.wait(&listener, timeout, || false).unwrap());
+                let short = Duration::from_millis(2);
+                assert!(!strategy.wait(&listener, short, || false).unwrap());
                 let mut polls = 0;
+                let timeout = match strategy {
+                    WaitStrategy::Event => short,
+                    _ => Duration::from_secs(10),
+                };
                 let came = strategy.wait(&listener, timeout, || {
                     polls += 1;
                     polls > 3
                 });
                 // Only a polling strategy looks before the timeout.
                 assert_eq!(came.unwrap(), strategy != WaitStrategy::Event, "{strategy}");
+                let looked = if strategy == WaitStrategy::Event {
+                    0
+                } else {
+                    4
+                };
+                assert_eq!(polls, looked, "{strategy}");
             }
         }
         remove_run_resources(&run).unwrap();
