@@ -132,6 +132,52 @@ pub struct AppliedCommand {
     pub command: Command,
 }
 
+/// What became of a command the world took in ([`SentCommand::fate`]): its link carried
+/// or dropped it, or it never reached a link. A plain integer, like [`CommandKind`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ZeroCopySend)]
+#[type_name("swarm.v1.CommandFate")]
+#[repr(C)]
+pub struct CommandFate(pub u32);
+
+impl CommandFate {
+    /// Its link carries it, due at [`SentCommand::due_time_ns`]; the world applies it
+    /// then (unless it refuses it: non-finite, wrong kind).
+    pub const DELIVERED: CommandFate = CommandFate(0);
+    /// Lost on its link at random (`loss`, `burst`, `range_loss`).
+    pub const LOST: CommandFate = CommandFate(1);
+    /// Not carried: sooner than 1/`rate_hz` after the last command its link carried.
+    pub const RATE_LIMITED: CommandFate = CommandFate(2);
+    /// Sent inside a blackout of its link.
+    pub const BLACKOUT: CommandFate = CommandFate(3);
+    /// Lockstep: it answered a tick the world had already left (its agent had missed the
+    /// deadline), so it was discarded before its link.
+    pub const LATE: CommandFate = CommandFate(4);
+    /// It answered a frame not yet published: refused before its link.
+    pub const FUTURE: CommandFate = CommandFate(5);
+    /// Realtime: a newer command of its agent was held already; dropped before its link.
+    pub const SUPERSEDED: CommandFate = CommandFate(6);
+    /// Its id names no vehicle, so it has no link: the world was handed it and refused it.
+    pub const NO_LINK: CommandFate = CommandFate(7);
+}
+
+/// A command as an agent sent it and the world took it in, with what the network layer
+/// did with it: for the log (runs with `[comm]`), so that a delayed, lost or reordered
+/// command can be told from the applied ones ([`AppliedCommand`]).
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[type_name("swarm.v1.SentCommand")]
+#[repr(C)]
+pub struct SentCommand {
+    /// Simulated time the world took it in and handed it to its link: the tick's start in
+    /// lockstep, the wall clock's simulated time in realtime.
+    pub sent_time_ns: SimTimeNs,
+    /// [`CommandFate::DELIVERED`]: when its link delivers it; 0 otherwise.
+    pub due_time_ns: SimTimeNs,
+    /// As the agent sent it: `command.tick` is the frame it was computed for.
+    pub command: Command,
+    pub fate: CommandFate,
+    pub _reserved: u32,
+}
+
 /// The world truth of one vehicle at one instant, which its agent never sees; serialised
 /// as it is logged on `/truth`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, serde::Serialize)]

@@ -9,9 +9,9 @@ use iceoryx2::prelude::ZeroCopySend;
 use serde::Serialize;
 
 use crate::wire::{
-    AgentLinkStats, AppliedCommand, Beacon, Command, CommandKind, Crash, CrashCause, FrameHeader,
-    LatencyStats, LeaderLink, LinkStats, StateDelivery, Telemetry, VehicleState, VehicleTruth,
-    WorldEvent, WorldEventKind, WorldStats,
+    AgentLinkStats, AppliedCommand, Beacon, Command, CommandFate, CommandKind, Crash, CrashCause,
+    FrameHeader, LatencyStats, LeaderLink, LinkStats, SentCommand, StateDelivery, Telemetry,
+    VehicleState, VehicleTruth, WorldEvent, WorldEventKind, WorldStats,
 };
 
 /// One wire type as it lies in shared memory.
@@ -123,6 +123,8 @@ layouts! {
     CommandKind { 0 }
     Command { tick, thrust, vector, id, kind }
     AppliedCommand { applied_tick, applied_time_ns, command }
+    CommandFate { 0 }
+    SentCommand { sent_time_ns, due_time_ns, command, fate, _reserved }
     VehicleTruth {
         velocity_disturbance, angular_disturbance, mass_kg, inertia_kg_m2, id, _reserved,
     }

@@ -345,8 +345,9 @@ pub struct RunArgs {
           value_parser = clap::value_parser!(u8).range(1..=99))]
     pub rt_priority: Option<u8>,
     /// What run.mcap records: `all`, `none` (no run.mcap at all) or a comma-separated
-    /// list of topics, with or without the slash: /frame, /tf, /safety, /command,
-    /// /telemetry, /events, /log, /scene, /truth, /beacon, /comm.
+    /// list of topics, with or without the slash: /frame, /tf, /safety, /metrics,
+    /// /command, /command_sent, /telemetry, /events, /log, /scene, /truth, /beacon, /comm
+    /// (docs/topics.md has every field).
     ///
     /// Every topic is protobuf with its descriptor in the file. /frame, /command and
     /// /telemetry are most of the file; `--record frame,tf,scene,events,log` keeps the
@@ -1551,6 +1552,25 @@ mod tests {
         }
         for line in invalid {
             assert!(!parses(line), "should be refused: {line}");
+        }
+    }
+
+    #[test]
+    fn the_record_help_names_every_topic() {
+        use clap::CommandFactory;
+        let cli = Cli::command();
+        let run = cli.find_subcommand("run").unwrap();
+        let record = run
+            .get_arguments()
+            .find(|a| a.get_id() == "record")
+            .unwrap();
+        let help = record.get_long_help().unwrap().to_string();
+        for topic in crate::recorder::Topic::ALL {
+            assert!(
+                help.contains(topic.name()),
+                "{} not in: {help}",
+                topic.name()
+            );
         }
     }
 }

@@ -16,8 +16,8 @@ use swarm_schemas::Scenario;
 use swarm_schemas::grid::Grid;
 use swarm_schemas::summary::Summary;
 use swarm_schemas::wire::{
-    AgentLinkStats, AppliedCommand, Crash, FrameHeader, VehicleState, WorldEvent, WorldEventKind,
-    WorldStats,
+    AgentLinkStats, AppliedCommand, Crash, FrameHeader, SentCommand, VehicleState, WorldEvent,
+    WorldEventKind, WorldStats,
 };
 use swarm_world::{Clock, Frame, Scheduler, Transport, Uplink, World};
 
@@ -222,6 +222,17 @@ impl Transport for Loopback<'_> {
         _header: &FrameHeader,
         _applied: &[AppliedCommand],
     ) -> Result<(), Infallible> {
+        Ok(())
+    }
+
+    fn publish_sent(
+        &mut self,
+        _header: &FrameHeader,
+        sent: &[SentCommand],
+    ) -> Result<(), Infallible> {
+        for s in sent {
+            self.progress.command_sent(s);
+        }
         Ok(())
     }
 

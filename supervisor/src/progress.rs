@@ -2,7 +2,7 @@
 //! hidden when stderr is not a terminal.
 
 use indicatif::{ProgressBar, ProgressStyle};
-use swarm_schemas::wire::{FrameHeader, Telemetry, VehicleState};
+use swarm_schemas::wire::{FrameHeader, SentCommand, Telemetry, VehicleState};
 
 /// What a runner reports as it goes: ticks done out of the total and, for observers that
 /// want them (tests comparing estimates with the truth, `swarm verify` comparing a re-run
@@ -18,6 +18,10 @@ pub trait Progress {
     /// What vehicle `telemetry.id`'s controller computed for the tick `telemetry.tick`,
     /// at simulated time `time_s`, right after its step.
     fn telemetry(&mut self, _time_s: f64, _telemetry: &Telemetry) {}
+
+    /// A command as an agent sent it and the world took it in, with what became of it
+    /// (runs with `[comm]` only, in the order taken in): what `/command_sent` records.
+    fn command_sent(&mut self, _sent: &SentCommand) {}
 }
 
 impl Progress for () {

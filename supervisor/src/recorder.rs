@@ -1,9 +1,9 @@
-//! The MCAP recording of a run, `DIR/run.mcap`: every frame, command, telemetry sample,
-//! safety measurement and event, as protobuf with each channel's descriptor in the file
-//! (schema encoding `protobuf`: a serialized `FileDescriptorSet`), so that Foxglove and
-//! any MCAP reader with protobuf support decode it without swarm's code; and
-//! [`inspect()`], which reads one back. [`proto`] has swarm's message types for Rust
-//! readers.
+//! The MCAP recording of a run, `DIR/run.mcap`: every frame, command (as applied and, with
+//! `[comm]`, as sent), telemetry sample, safety measurement and event, as protobuf with
+//! each channel's descriptor in the file (schema encoding `protobuf`: a serialized
+//! `FileDescriptorSet`), so that Foxglove and any MCAP reader with protobuf support decode
+//! it without swarm's code; and [`inspect()`], which reads one back. [`proto`] has swarm's
+//! message types for Rust readers.
 //!
 //! # Channels
 //! Every channel's schema and message encoding is `protobuf`: `swarm.*` schemas hold
@@ -15,7 +15,9 @@
 //! | `/frame`     | `swarm.Frame`              | every frame: tick, sim time, every state  |
 //! | `/tf`        | `foxglove.FrameTransforms` | at the `/tf` rate (50 Hz by default) and the final frame: `world_enu`→`world`→`vehicle_<id>` |
 //! | `/safety`    | `swarm.Safety`             | every frame: closest pair, new collisions |
-//! | `/command`   | `swarm.Command`            | every command                             |
+//! | `/metrics`   | `swarm.Metrics`            | the swarm metrics, at 50 Hz of simulated time |
+//! | `/command`   | `swarm.Command`            | every command, as the world applied it    |
+//! | `/command_sent` | `swarm.SentCommand`     | every command as its agent sent it, with what its link did (`[comm]`) |
 //! | `/telemetry` | `swarm.Telemetry`          | every telemetry sample                    |
 //! | `/events`    | `swarm.Event`              | every event                               |
 //! | `/log`       | `foxglove.Log`             | the same events, for Foxglove's Log panel |

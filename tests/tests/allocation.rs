@@ -15,7 +15,8 @@ use swarm_network::Network;
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::comm::{Comm, Link};
 use swarm_schemas::wire::{
-    AgentLinkStats, AppliedCommand, Command, Crash, FrameHeader, VehicleState, WorldEvent,
+    AgentLinkStats, AppliedCommand, Command, Crash, FrameHeader, SentCommand, VehicleState,
+    WorldEvent,
 };
 use swarm_supervisor::in_process;
 use swarm_supervisor::progress::Progress;
@@ -108,6 +109,10 @@ impl Transport for Hover {
         _header: &FrameHeader,
         _applied: &[AppliedCommand],
     ) -> Result<(), Infallible> {
+        Ok(())
+    }
+
+    fn publish_sent(&mut self, _: &FrameHeader, _: &[SentCommand]) -> Result<(), Infallible> {
         Ok(())
     }
 

@@ -17,8 +17,8 @@ use swarm_schemas::services::{
     termination_requested,
 };
 use swarm_schemas::wire::{
-    AgentLinkStats, AppliedCommand, Beacon, Command, Crash, FrameHeader, StateDelivery,
-    VehicleTruth, WorldEvent, WorldStats,
+    AgentLinkStats, AppliedCommand, Beacon, Command, Crash, FrameHeader, SentCommand,
+    StateDelivery, VehicleTruth, WorldEvent, WorldStats,
 };
 
 use swarm_network::Network;
@@ -189,6 +189,7 @@ struct IpcTransport<'a> {
     delivered_beacons: TickPublisher<Beacon>,
     truth: TickPublisher<VehicleTruth>,
     applied: TickPublisher<AppliedCommand>,
+    sent: TickPublisher<SentCommand>,
     link_stats: TickPublisher<AgentLinkStats>,
     commands: TopicSubscriber<Command>,
     beacons: TopicSubscriber<Beacon>,
@@ -227,6 +228,7 @@ impl<'a> IpcTransport<'a> {
             delivered_beacons: services.delivered_beacon_publisher(stall).map_err(setup)?,
             truth: services.truth_publisher(stall).map_err(setup)?,
             applied: services.applied_commands_publisher(stall).map_err(setup)?,
+            sent: services.sent_commands_publisher(stall).map_err(setup)?,
             link_stats: services.link_stats_publisher(stall).map_err(setup)?,
             commands: services.command_subscriber().map_err(setup)?,
             beacons: services.beacon_subscriber().map_err(setup)?,
@@ -299,6 +301,7 @@ impl<'a> IpcTransport<'a> {
         self.connect_port(&self.delivered_beacons, &services.delivered_beacons)?;
         self.connect_port(&self.truth, &services.truth)?;
         self.connect_port(&self.applied, &services.applied_commands)?;
+        self.connect_port(&self.sent, &services.sent_commands)?;
         self.connect_port(&self.link_stats, &services.link_stats)?;
         self.connect_port(&self.commands, &services.command)?;
         self.connect_port(&self.beacons, &services.beacon)?;
@@ -469,6 +472,19 @@ impl Transport for IpcTransport<'_> {
         for chunk in applied.chunks(self.services.applied_commands_per_sample()) {
             if let Err(e) = services::send_slice(&self.applied, header, chunk) {
                 return Err(self.send_failure(&self.services.applied_commands, e));
+            }
+        }
+        Ok(())
+    }
+
+    fn publish_sent(
+        &mut self,
+        header: &FrameHeader,
+        sent: &[SentCommand],
+    ) -> Result<(), WorldError> {
+        for chunk in sent.chunks(self.services.applied_commands_per_sample()) {
+            if let Err(e) = services::send_slice(&self.sent, header, chunk) {
+                return Err(self.send_failure(&self.services.sent_commands, e));
             }
         }
         Ok(())

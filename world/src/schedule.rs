@@ -5,7 +5,8 @@
 //!
 //! Lockstep tick k: publish frame k with the beacons due by then, take commands until
 //! every agent waited for has answered tick k or the deadline passes, hand each to its
-//! link, apply the commands due, publish what was applied, integrate one control period.
+//! link, apply the commands due, publish what was taken in (with `[comm]`: each command
+//! with what became of it) and what was applied, integrate one control period.
 //! A command of an older tick is late and discarded. An agent that misses the deadline
 //! gets a `DEADLINE_MISS` event and is not waited for until it answers a current frame
 //! again (`AGENT_RETURNED`); meanwhile its vehicle's motors are cut ([`World::cut_motors`])
@@ -41,8 +42,8 @@ use std::time::{Duration, Instant};
 
 use swarm_network::{Histogram, Network};
 use swarm_schemas::wire::{
-    AgentLinkStats, AppliedCommand, Beacon, Command, FrameHeader, VehicleState, VehicleTruth,
-    WorldEvent, WorldEventKind, WorldStats,
+    AgentLinkStats, AppliedCommand, Beacon, Command, CommandFate, FrameHeader, SentCommand,
+    VehicleState, VehicleTruth, WorldEvent, WorldEventKind, WorldStats,
 };
 
 use crate::command::CommandRejected;
@@ -99,6 +100,9 @@ pub struct Scheduler {
     /// Commands read while looking for beacons, before the frame they meet.
     held_back: VecDeque<Command>,
     applied: Vec<AppliedCommand>,
+    /// With `[comm]`: the commands taken in during the tick, with what became of each
+    /// (`None` without: every command is then applied as sent).
+    sent: Option<Vec<SentCommand>>,
     /// With `[comm]`: ticks between publications of the per-vehicle link counts, and
     /// their buffer.
     link_stats_every: Option<u64>,
@@ -116,9 +120,9 @@ impl Scheduler {
         let count = world.vehicle_count();
         let states = states::StateChannels::new(network.models_states(), count);
         let period_s = world.control_period_ns() as f64 * 1e-9;
-        let link_stats_every = network
-            .is_modelled()
-            .then(|| ((AgentLinkStats::PERIOD_S / period_s).round() as u64).max(1));
+        let modelled = network.is_modelled();
+        let link_stats_every =
+            modelled.then(|| ((AgentLinkStats::PERIOD_S / period_s).round() as u64).max(1));
         Scheduler {
             clock,
             ticks,
@@ -143,6 +147,7 @@ impl Scheduler {
             failsafes: 0,
             held_back: VecDeque::with_capacity(count),
             applied: Vec::with_capacity(2 * count),
+            sent: modelled.then(|| Vec::with_capacity(2 * count)),
             link_stats_every,
             link_stats: Vec::with_capacity(if link_stats_every.is_some() {
                 4 * count
@@ -255,12 +260,15 @@ impl Scheduler {
     ) -> Result<usize, T::Error> {
         let mut answered = 0;
         while let Some(command) = self.next_command(transport)? {
+            let now = self.world.sim_time_ns();
             if command.tick > tick {
+                self.took_in(&command, now, CommandFate::FUTURE, 0);
                 self.reject_future(transport, &command)?;
             } else if command.tick < tick {
+                self.took_in(&command, now, CommandFate::LATE, 0);
                 self.counts.late += 1;
             } else {
-                self.send_command(transport, &command, self.world.sim_time_ns())?;
+                self.send_command(transport, &command, now)?;
                 let Some(agent) = self.agents.get_mut(command.id as usize) else {
                     continue;
                 };
@@ -343,7 +351,9 @@ impl Scheduler {
     ) -> Result<(), T::Error> {
         let period_ns = self.world.control_period_ns();
         while let Some(command) = self.next_command(transport)? {
+            let sim_now = (self.started.elapsed().as_secs_f64() * speed * 1e9) as u64;
             if command.tick > tick {
+                self.took_in(&command, sim_now, CommandFate::FUTURE, 0);
                 self.reject_future(transport, &command)?;
                 continue;
             }
@@ -354,10 +364,10 @@ impl Scheduler {
                 && agent.answered.is_some_and(|newest| newest > command.tick)
             {
                 // The agent's newer command is held already.
+                self.took_in(&command, sim_now, CommandFate::SUPERSEDED, 0);
                 continue;
             }
-            let sim_now = self.started.elapsed().as_secs_f64() * speed * 1e9;
-            self.send_command(transport, &command, sim_now as u64)?;
+            self.send_command(transport, &command, sim_now)?;
             if let Some(agent) = self.agents.get_mut(command.id as usize) {
                 agent.answered = Some(command.tick);
                 agent.fresh = true;
@@ -445,10 +455,15 @@ impl Scheduler {
         )
     }
 
-    /// Hands the log what the tick applied (and now and then the link counts),
+    /// Hands the log what the tick took in and applied (and now and then the link counts),
     /// integrates it, and reports the crashes it found.
     fn step<T: Transport>(&mut self, transport: &mut T) -> Result<(), T::Error> {
-        transport.publish_applied(&self.world.header(), &self.applied)?;
+        let header = self.world.header();
+        if let Some(sent) = &mut self.sent {
+            transport.publish_sent(&header, sent)?;
+            sent.clear();
+        }
+        transport.publish_applied(&header, &self.applied)?;
         self.applied.clear();
         if let Some(every) = self.link_stats_every
             && (self.world.tick() + 1).is_multiple_of(every)

@@ -5,8 +5,8 @@
 //! from it before frame 0. Every frame goes to every agent as one datagram of its own
 //! (header, every vehicle's state, the beacons and delivered states for that agent; see
 //! [`swarm_schemas::datagram`]); each agent answers with one datagram (its beacon, if a
-//! leader, then its command). Nothing is recorded: events, crashes, applied commands and
-//! link counts go nowhere; the final frame's states are kept, to compare with the
+//! leader, then its command). Nothing is recorded: events, crashes, sent and applied commands
+//! and link counts go nowhere; the final frame's states are kept, to compare with the
 //! in-process run.
 //!
 //! Waiting ([`UdpWait`]): `Blocking` reads with a blocking `recv` (bounded by
@@ -21,7 +21,8 @@ use std::time::{Duration, Instant};
 
 use swarm_schemas::datagram::{self, DatagramError, MAX_DATAGRAM, UdpWait};
 use swarm_schemas::wire::{
-    AgentLinkStats, AppliedCommand, Beacon, Crash, FrameHeader, VehicleState, WorldEvent,
+    AgentLinkStats, AppliedCommand, Beacon, Crash, FrameHeader, SentCommand, VehicleState,
+    WorldEvent,
 };
 
 use crate::schedule::{Frame, Transport, Uplink};
@@ -296,6 +297,14 @@ impl Transport for UdpWorld {
         &mut self,
         _header: &FrameHeader,
         _applied: &[AppliedCommand],
+    ) -> Result<(), UdpError> {
+        Ok(())
+    }
+
+    fn publish_sent(
+        &mut self,
+        _header: &FrameHeader,
+        _sent: &[SentCommand],
     ) -> Result<(), UdpError> {
         Ok(())
     }

@@ -10,12 +10,12 @@ use iceoryx2::service::port_factory::{event, publish_subscribe};
 use super::error::{cause, open_error};
 use super::{Ipc, RunId, ServiceError, qos};
 use crate::wire::{
-    AgentLinkStats, AppliedCommand, Beacon, Command, Crash, FrameHeader, StateDelivery, Telemetry,
-    VehicleState, VehicleTruth, WorldEvent, WorldStats,
+    AgentLinkStats, AppliedCommand, Beacon, Command, Crash, FrameHeader, SentCommand,
+    StateDelivery, Telemetry, VehicleState, VehicleTruth, WorldEvent, WorldStats,
 };
 
 /// A service of per-tick slices with the tick's [`FrameHeader`]: `frame`,
-/// `applied-commands`, `truth`, `delivered-beacons`.
+/// `applied-commands`, `sent-commands`, `truth`, `delivered-beacons`.
 pub type TickService<T> = publish_subscribe::PortFactory<Ipc, [T], FrameHeader>;
 /// The `frame` service.
 pub type FrameService = TickService<VehicleState>;
@@ -40,6 +40,9 @@ pub struct Services {
     pub delivered_beacons: TickService<Beacon>,
     /// What the world applied in each tick, to the log.
     pub applied_commands: TickService<AppliedCommand>,
+    /// What the world took in from the agents in each tick and what the links did with
+    /// it, to the log (scenarios with `[comm]`).
+    pub sent_commands: TickService<SentCommand>,
     /// The world's truth at each frame, to the log (scenarios with `[truth]`).
     pub truth: TickService<VehicleTruth>,
     /// What the links did for each vehicle so far, to the log (scenarios with `[comm]`).
@@ -68,6 +71,7 @@ impl Services {
         let nodes = vehicles + 2 + qos::SPARE;
         let frame = tick_service(node, run, "frame", vehicles + 1 + qos::SPARE, nodes)?;
         let applied_commands = tick_service(node, run, "applied-commands", 1 + qos::SPARE, nodes)?;
+        let sent_commands = tick_service(node, run, "sent-commands", 1 + qos::SPARE, nodes)?;
         let truth = tick_service(node, run, "truth", 1 + qos::SPARE, nodes)?;
         let link_stats = tick_service(node, run, "link-stats", 1 + qos::SPARE, nodes)?;
         let command = topic::<Command>(
@@ -148,6 +152,7 @@ impl Services {
             beacon,
             delivered_beacons,
             applied_commands,
+            sent_commands,
             truth,
             link_stats,
             command_ready: event_service(

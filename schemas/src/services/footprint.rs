@@ -12,8 +12,8 @@ use std::path::Path;
 
 use super::qos;
 use crate::wire::{
-    AgentLinkStats, AppliedCommand, Beacon, Command, FrameHeader, Telemetry, VehicleState,
-    VehicleTruth,
+    AgentLinkStats, AppliedCommand, Beacon, Command, FrameHeader, SentCommand, Telemetry,
+    VehicleState, VehicleTruth,
 };
 
 /// Bytes iceoryx2 adds per sample (its header and alignment), measured generously.
@@ -49,6 +49,7 @@ pub fn shared_memory_needed(vehicles: usize, states: bool) -> u64 {
     let world = segment::<VehicleState>(agents_drop_slots(n), n, header)
         + segment::<Beacon>(agents_drop_slots(n), 2 * n, header)
         + segment::<AppliedCommand>(lossless_tick, 2 * n, header)
+        + segment::<SentCommand>(lossless_tick, 2 * n, header)
         + segment::<VehicleTruth>(lossless_tick, n, header)
         + segment::<AgentLinkStats>(lossless_tick, AgentLinkStats::CHANNELS.len() * n, header);
     // Each agent's command, beacon and telemetry publishers, to the world and the log.
@@ -158,6 +159,7 @@ mod tests {
                 services.frame_publisher(stall).unwrap(),
                 services.delivered_beacon_publisher(stall).unwrap(),
                 services.applied_commands_publisher(stall).unwrap(),
+                services.sent_commands_publisher(stall).unwrap(),
                 services.truth_publisher(stall).unwrap(),
                 services.link_stats_publisher(stall).unwrap(),
             );

@@ -20,6 +20,7 @@
 //! | `delivered-beacons` | `Beacon`                            | world          | followers, supervisor |
 //! | `delivered-states-<id>` | `[StateDelivery]` + `FrameHeader` | world        | agent `id`           |
 //! | `applied-commands` | `[AppliedCommand]` + `FrameHeader`   | world          | supervisor           |
+//! | `sent-commands`  | `[SentCommand]` + `FrameHeader`, with `[comm]` | world  | supervisor           |
 //! | `truth`          | `[VehicleTruth]` + `FrameHeader`       | world          | supervisor           |
 //! | `link-stats`     | `[AgentLinkStats]` + `FrameHeader`     | world          | supervisor           |
 //! | `telemetry`      | `Telemetry`                            | every agent    | supervisor           |
@@ -30,7 +31,7 @@
 //!
 //! The world is the one place that knows what was delivered and applied: agents send it
 //! commands and beacons only, and it publishes the frames, the beacons it delivers, the
-//! commands it applied and its truth.
+//! commands it took in (with what their links did) and those it applied, and its truth.
 //!
 //! Nothing is lost on the way to the supervisor: no service overflows safely and every
 //! publisher blocks while a lossless reader's buffer is full (see [`qos`]). Frames and
@@ -45,7 +46,8 @@
 //!    with the fleet size.
 //! 2. Create its ports: [`Services::world_event_subscriber`],
 //!    [`Services::crash_subscriber`], [`Services::world_stats_subscriber`],
-//!    [`Services::applied_commands_subscriber`], [`Services::truth_subscriber`],
+//!    [`Services::applied_commands_subscriber`], [`Services::sent_commands_subscriber`],
+//!    [`Services::truth_subscriber`],
 //!    [`Services::delivered_beacon_subscriber`], [`Services::telemetry_subscriber`],
 //!    [`Services::frame_ready_listener`] and
 //!    [`Services::shutdown_notifier`]; the frame subscriber

@@ -21,8 +21,8 @@ use super::{
     termination_requested,
 };
 use crate::wire::{
-    AgentLinkStats, AppliedCommand, Beacon, Command, Crash, FrameHeader, StateDelivery, Telemetry,
-    VehicleState, VehicleTruth, WorldEvent, WorldStats,
+    AgentLinkStats, AppliedCommand, Beacon, Command, Crash, FrameHeader, SentCommand,
+    StateDelivery, Telemetry, VehicleState, VehicleTruth, WorldEvent, WorldStats,
 };
 
 /// The world's publisher of per-tick slices.
@@ -156,6 +156,25 @@ impl Services {
         &self,
     ) -> Result<TickSubscriber<AppliedCommand>, ServiceError> {
         tick_subscriber(&self.applied_commands, SUPERVISOR_PORT)
+    }
+
+    /// The world's publisher of the commands it took in during each tick, with what the
+    /// links did with them: slices of at most [`Services::applied_commands_per_sample`]
+    /// (more go in further samples); blocks for a full reader, up to `stall`.
+    pub fn sent_commands_publisher(
+        &self,
+        stall: Duration,
+    ) -> Result<TickPublisher<SentCommand>, ServiceError> {
+        tick_publisher(
+            &self.sent_commands,
+            self.applied_commands_per_sample(),
+            stall,
+        )
+    }
+
+    /// The supervisor's subscriber to the sent commands.
+    pub fn sent_commands_subscriber(&self) -> Result<TickSubscriber<SentCommand>, ServiceError> {
+        tick_subscriber(&self.sent_commands, SUPERVISOR_PORT)
     }
 
     /// The world's publisher of every vehicle's truth at each frame; blocks for a full

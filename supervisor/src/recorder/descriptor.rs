@@ -164,6 +164,33 @@ pub(super) fn file() -> FileDescriptorProto {
             &[],
         ),
         message(
+            "SentCommand",
+            &[
+                ("id", 1, Uint32, One),
+                ("tick", 2, Uint64, One),
+                ("kind", 3, Enum(".swarm.Command.Kind"), One),
+                ("thrust", 4, Double, One),
+                vector("vector", 5),
+                ("fate", 6, Enum(".swarm.SentCommand.Fate"), One),
+                ("sent_time_ns", 7, Uint64, One),
+                ("due_time_ns", 8, Uint64, Optional),
+            ],
+            vec![enumeration(
+                "Fate",
+                &[
+                    ("delivered", 0),
+                    ("lost", 1),
+                    ("rate_limited", 2),
+                    ("blackout", 3),
+                    ("late", 4),
+                    ("future", 5),
+                    ("superseded", 6),
+                    ("no_link", 7),
+                ],
+            )],
+            &[],
+        ),
+        message(
             "Telemetry",
             &[
                 ("id", 1, Uint32, One),

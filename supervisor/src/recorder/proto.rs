@@ -190,6 +190,100 @@ impl TryFrom<&Command> for wire::Command {
     }
 }
 
+/// `SentCommand.fate`: the numbers of [`wire::CommandFate`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, prost::Enumeration)]
+#[repr(i32)]
+pub enum CommandFate {
+    /// Carried by its link; applied at `due_time_ns` (unless the world refused it).
+    Delivered = 0,
+    /// Lost on its link at random.
+    Lost = 1,
+    /// Not carried: above its link's rate.
+    RateLimited = 2,
+    /// Sent inside a blackout of its link.
+    Blackout = 3,
+    /// Lockstep: answered a tick the world had left; discarded before its link.
+    Late = 4,
+    /// Answered a frame not yet published: refused before its link.
+    Future = 5,
+    /// Realtime: a newer command of its agent was held; dropped before its link.
+    Superseded = 6,
+    /// Its id names no vehicle: no link, refused by the world.
+    NoLink = 7,
+}
+
+/// `/command_sent` (`swarm.SentCommand`): one agent's command as it sent it and the world
+/// took it in, before the network layer, with what became of it (runs with `[comm]`).
+/// Fields 1–5 are those of [`Command`]; the log time is `sent_time_ns`.
+#[derive(Clone, PartialEq, prost::Message)]
+pub struct SentCommand {
+    #[prost(uint32, tag = "1")]
+    pub id: u32,
+    /// Tick of the frame the command answers: the one it was computed for.
+    #[prost(uint64, tag = "2")]
+    pub tick: u64,
+    /// A [`CommandKind`].
+    #[prost(enumeration = "CommandKind", tag = "3")]
+    pub kind: i32,
+    /// Total thrust T, N (thrust_torque only).
+    #[prost(double, tag = "4")]
+    pub thrust: f64,
+    /// Body torque, N m (thrust_torque) or earth-frame force, N (force).
+    #[prost(double, repeated, tag = "5")]
+    pub vector: Vec<f64>,
+    /// A [`CommandFate`].
+    #[prost(enumeration = "CommandFate", tag = "6")]
+    pub fate: i32,
+    /// Simulated time the world took it in and handed it to its link, ns.
+    #[prost(uint64, tag = "7")]
+    pub sent_time_ns: u64,
+    /// When its link delivers it, ns; absent unless `fate` is `delivered`.
+    #[prost(uint64, optional, tag = "8")]
+    pub due_time_ns: Option<u64>,
+}
+
+impl SentCommand {
+    /// Overwrites this message with `s`, reusing its vector.
+    pub fn set(&mut self, s: &wire::SentCommand) {
+        let c = &s.command;
+        self.id = c.id;
+        self.tick = c.tick;
+        self.kind = c.kind.0 as i32;
+        self.thrust = c.thrust;
+        set(&mut self.vector, &c.vector);
+        self.fate = s.fate.0 as i32;
+        self.sent_time_ns = s.sent_time_ns;
+        self.due_time_ns = (s.fate == wire::CommandFate::DELIVERED).then_some(s.due_time_ns);
+    }
+}
+
+impl From<&wire::SentCommand> for SentCommand {
+    fn from(s: &wire::SentCommand) -> Self {
+        let mut m = SentCommand::default();
+        m.set(s);
+        m
+    }
+}
+
+impl TryFrom<&SentCommand> for wire::SentCommand {
+    type Error = WrongLength;
+    fn try_from(m: &SentCommand) -> Result<Self, WrongLength> {
+        Ok(wire::SentCommand {
+            sent_time_ns: m.sent_time_ns,
+            due_time_ns: m.due_time_ns.unwrap_or(0),
+            command: wire::Command {
+                tick: m.tick,
+                thrust: m.thrust,
+                vector: array("vector", &m.vector)?,
+                id: m.id,
+                kind: wire::CommandKind(m.kind as u32),
+            },
+            fate: wire::CommandFate(m.fate as u32),
+            _reserved: 0,
+        })
+    }
+}
+
 /// `Telemetry.leader_link`: the numbers of [`wire::LeaderLink`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, prost::Enumeration)]
 #[repr(i32)]

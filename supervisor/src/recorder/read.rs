@@ -1,5 +1,5 @@
 //! Reading a recording back as swarm's own types: [`Recording::open`] loads a `run.mcap`
-//! into the run's scenario and every frame, command, telemetry sample, beacon, truth
+//! into the run's scenario and every frame, command (applied and sent), telemetry sample, beacon, truth
 //! sample, safety measurement, link count and event, for `swarm report`, `swarm verify`
 //! and `swarm replay`. [`inspect`](super::inspect()) is the file-level check; this is the
 //! content.
@@ -16,7 +16,7 @@ use std::path::Path;
 use serde::Deserialize;
 use swarm_schemas::Scenario;
 use swarm_schemas::wire::{
-    Beacon, Command, CommandKind, LeaderLink, Telemetry, VehicleState, VehicleTruth,
+    Beacon, Command, CommandKind, LeaderLink, SentCommand, Telemetry, VehicleState, VehicleTruth,
 };
 
 use super::{RUN_METADATA, is_finished, proto};
@@ -158,6 +158,9 @@ pub struct Recording {
     pub frames: Vec<RecordedFrame>,
     /// As the world applied them, at the time it did.
     pub commands: Vec<Timed<Command>>,
+    /// As the agents sent them, with what became of each, at the time the world took
+    /// them in (runs with `[comm]`; empty for recordings made before the topic was).
+    pub commands_sent: Vec<Timed<SentCommand>>,
     pub telemetry: Vec<Timed<Telemetry>>,
     /// As delivered, one per follower; each beacon's `sim_time_ns` is its delivery time.
     pub beacons: Vec<Timed<Beacon>>,
@@ -198,6 +201,7 @@ impl Recording {
             metadata,
             frames: Vec::new(),
             commands: Vec::new(),
+            commands_sent: Vec::new(),
             telemetry: Vec::new(),
             beacons: Vec::new(),
             truth: Vec::new(),
@@ -267,6 +271,11 @@ impl Recording {
                 let c = decode::<proto::Command>(data)?;
                 let c = Command::try_from(&c).map_err(wrong)?;
                 self.commands.push(timed(time_ns, c));
+            }
+            "/command_sent" => {
+                let s = decode::<proto::SentCommand>(data)?;
+                let s = SentCommand::try_from(&s).map_err(wrong)?;
+                self.commands_sent.push(timed(time_ns, s));
             }
             "/telemetry" => {
                 let t = decode::<proto::Telemetry>(data)?;

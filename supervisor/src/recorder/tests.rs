@@ -8,7 +8,8 @@ use prost_types::field_descriptor_proto::{Label, Type};
 use prost_types::{DescriptorProto, FileDescriptorSet};
 use swarm_schemas::Scenario;
 use swarm_schemas::wire::{
-    AgentLinkStats, Beacon, Command, CommandKind, FrameHeader, LeaderLink, Telemetry, VehicleState,
+    AgentLinkStats, Beacon, Command, CommandFate, CommandKind, FrameHeader, LeaderLink,
+    SentCommand, Telemetry, VehicleState,
 };
 
 use super::*;
@@ -62,8 +63,9 @@ struct Written {
     vehicles: u64,
 }
 
-/// Records `frames` ticks of a 12-vehicle run: frame, safety, a command and telemetry per
-/// vehicle, and events of every kind, one of them given a time earlier than the last.
+/// Records `frames` ticks of a 12-vehicle run: frame, safety, a command (as sent, and
+/// applied unless lost: vehicle 3 loses those of odd ticks) and telemetry per vehicle, and
+/// events of every kind, one of them given a time earlier than the last.
 fn record_run(dir: &Path, frames: u64) -> Written {
     let scenario = scenario();
     let path = dir.join("run.mcap");
@@ -126,13 +128,38 @@ fn record_run(dir: &Path, frames: u64) -> Written {
         if header.is_final() {
             continue;
         }
-        for s in &states {
-            let c = if s.id % 2 == 0 {
-                Command::thrust_torque(s.id, k, 3.4, [0.0, 0.01, -0.02])
+        let command = |id: u32| {
+            if id.is_multiple_of(2) {
+                Command::thrust_torque(id, k, 3.4, [0.0, 0.01, -0.02])
             } else {
-                Command::force(s.id, k, [0.1, 0.0, -3.4])
-            };
-            rec.command(header.sim_time_ns + 1000, &c).unwrap();
+                Command::force(id, k, [0.1, 0.0, -3.4])
+            }
+        };
+        let lost = |id: u32| id == 3 && k % 2 == 1;
+        // As the supervisor does: the tick's sent commands, then the applied ones.
+        for s in &states {
+            rec.command_sent(&SentCommand {
+                sent_time_ns: header.sim_time_ns,
+                due_time_ns: if lost(s.id) {
+                    0
+                } else {
+                    header.sim_time_ns + 1000
+                },
+                command: command(s.id),
+                fate: if lost(s.id) {
+                    CommandFate::LOST
+                } else {
+                    CommandFate::DELIVERED
+                },
+                _reserved: 0,
+            })
+            .unwrap();
+        }
+        for s in &states {
+            if !lost(s.id) {
+                rec.command(header.sim_time_ns + 1000, &command(s.id))
+                    .unwrap();
+            }
             let t = Telemetry {
                 tick: k,
                 position_error: [0.1, -0.2, 0.3],
@@ -222,7 +249,9 @@ fn recording_counts_match_what_was_written_and_the_summary() {
     assert_eq!(w.counts.get(Topic::Frame), frames);
     assert_eq!(w.counts.get(Topic::Tf), frames);
     assert_eq!(w.counts.get(Topic::Safety), frames);
-    assert_eq!(w.counts.get(Topic::Command), (frames - 1) * vehicles);
+    // Vehicle 3 lost the commands of ticks 1 and 3.
+    assert_eq!(w.counts.get(Topic::Command), (frames - 1) * vehicles - 2);
+    assert_eq!(w.counts.get(Topic::CommandSent), (frames - 1) * vehicles);
     assert_eq!(w.counts.get(Topic::Telemetry), (frames - 1) * vehicles);
     assert_eq!(w.counts.get(Topic::Events), 7);
     assert_eq!(w.counts.get(Topic::Log), 7);
@@ -316,6 +345,25 @@ fn commands_telemetry_truth_and_beacons_decode_to_what_was_recorded() {
     let c = Command::try_from(&commands[1].1).unwrap();
     assert_eq!(c, Command::force(1, 0, [0.1, 0.0, -3.4]));
     assert_eq!(commands[1].1.kind, proto::CommandKind::Force as i32);
+    let sent = decoded::<proto::SentCommand>(&w.path, Topic::CommandSent);
+    let (time, lost) = &sent[12 + 3];
+    assert_eq!(*time, PERIOD_NS);
+    assert_eq!(
+        (lost.fate, lost.due_time_ns),
+        (proto::CommandFate::Lost as i32, None)
+    );
+    let lost = SentCommand::try_from(lost).unwrap();
+    assert_eq!(lost.command, Command::force(3, 1, [0.1, 0.0, -3.4]));
+    let delivered = SentCommand::try_from(&sent[1].1).unwrap();
+    assert_eq!(
+        (
+            delivered.fate,
+            delivered.sent_time_ns,
+            delivered.due_time_ns
+        ),
+        (CommandFate::DELIVERED, 0, 1000)
+    );
+    assert_eq!(delivered.command, Command::force(1, 0, [0.1, 0.0, -3.4]));
     let telemetry = decoded::<proto::Telemetry>(&w.path, Topic::Telemetry);
     let t = Telemetry::try_from(&telemetry[13].1).unwrap();
     assert_eq!((t.id, t.tick, t.neighbours), (1, 1, 3));
@@ -376,6 +424,20 @@ fn wire_types_round_trip_through_the_proto_types() {
     };
     let m = proto::Command::decode(&proto::Command::from(&c).encode_to_vec()[..]).unwrap();
     assert_eq!(Command::try_from(&m).unwrap(), c);
+    // So does a fate; `due_time_ns` is kept for a delivered command only.
+    for (fate, due) in [(CommandFate::DELIVERED, 40), (CommandFate(9), 0)] {
+        let s = SentCommand {
+            sent_time_ns: 30,
+            due_time_ns: due,
+            command: c,
+            fate,
+            _reserved: 0,
+        };
+        let m = proto::SentCommand::from(&s);
+        assert_eq!(m.due_time_ns, (due > 0).then_some(due));
+        let m = proto::SentCommand::decode(&m.encode_to_vec()[..]).unwrap();
+        assert_eq!(SentCommand::try_from(&m).unwrap(), s);
+    }
     let b = Beacon {
         tick: 5,
         sim_time_ns: 10_000_000,
@@ -624,6 +686,31 @@ fn every_field_of_the_descriptor_is_written_by_the_proto_types() {
             proto::Command::from(&Command {
                 kind: CommandKind::FORCE,
                 ..Command::thrust_torque(1, 1, 1.0, [1.0; 3])
+            })
+            .encode_to_vec(),
+        ),
+        (
+            ".swarm.SentCommand",
+            proto::SentCommand::from(&SentCommand {
+                sent_time_ns: 1,
+                due_time_ns: 1,
+                command: Command {
+                    kind: CommandKind::FORCE,
+                    ..Command::thrust_torque(1, 1, 1.0, [1.0; 3])
+                },
+                fate: CommandFate::DELIVERED,
+                _reserved: 0,
+            })
+            .encode_to_vec(),
+        ),
+        (
+            ".swarm.SentCommand",
+            proto::SentCommand::from(&SentCommand {
+                sent_time_ns: 1,
+                due_time_ns: 0,
+                command: Command::force(1, 1, [1.0; 3]),
+                fate: CommandFate::RATE_LIMITED,
+                _reserved: 0,
             })
             .encode_to_vec(),
         ),
@@ -1086,7 +1173,22 @@ fn a_recording_reads_back_as_it_was_written() {
         assert_eq!(frame.states, states(&scenario, k as u64));
     }
     let per_tick = (frames - 1) as usize * scenario.fleet.count;
-    assert_eq!(recording.commands.len(), per_tick);
+    // Vehicle 3 lost the commands of odd ticks.
+    assert_eq!(
+        recording.commands.len(),
+        per_tick - (frames as usize - 1) / 2
+    );
+    assert_eq!(recording.commands_sent.len(), per_tick);
+    let lost = &recording.commands_sent[scenario.fleet.count + 3];
+    assert_eq!(lost.time_ns, PERIOD_NS);
+    assert_eq!(
+        (
+            lost.message.fate,
+            lost.message.command.id,
+            lost.message.command.tick
+        ),
+        (CommandFate::LOST, 3, 1)
+    );
     let c = &recording.commands[1];
     assert_eq!(c.time_ns, 1000);
     assert_eq!(c.message, Command::force(1, 0, [0.1, 0.0, -3.4]));

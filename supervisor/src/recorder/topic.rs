@@ -15,6 +15,7 @@ pub enum Topic {
     Safety,
     Metrics,
     Command,
+    CommandSent,
     Telemetry,
     Events,
     Log,
@@ -26,12 +27,13 @@ pub enum Topic {
 
 impl Topic {
     /// Every channel, in the order the file declares them.
-    pub const ALL: [Topic; 12] = [
+    pub const ALL: [Topic; 13] = [
         Topic::Frame,
         Topic::Tf,
         Topic::Safety,
         Topic::Metrics,
         Topic::Command,
+        Topic::CommandSent,
         Topic::Telemetry,
         Topic::Events,
         Topic::Log,
@@ -49,6 +51,7 @@ impl Topic {
             Topic::Safety => "/safety",
             Topic::Metrics => "/metrics",
             Topic::Command => "/command",
+            Topic::CommandSent => "/command_sent",
             Topic::Telemetry => "/telemetry",
             Topic::Events => "/events",
             Topic::Log => "/log",
@@ -67,6 +70,7 @@ impl Topic {
             Topic::Safety => "swarm.Safety",
             Topic::Metrics => "swarm.Metrics",
             Topic::Command => "swarm.Command",
+            Topic::CommandSent => "swarm.SentCommand",
             Topic::Telemetry => "swarm.Telemetry",
             Topic::Events => "swarm.Event",
             Topic::Log => "foxglove.Log",

@@ -10,7 +10,9 @@ use std::time::{Duration, Instant};
 
 use mcap::records::MessageHeader;
 use swarm_schemas::Scenario;
-use swarm_schemas::wire::{AgentLinkStats, Beacon, Command, FrameHeader, Telemetry, VehicleState};
+use swarm_schemas::wire::{
+    AgentLinkStats, Beacon, Command, FrameHeader, SentCommand, Telemetry, VehicleState,
+};
 
 use super::metadata::run_metadata;
 use super::{
@@ -120,6 +122,7 @@ struct Reused {
     safety: proto::Safety,
     metrics: proto::Metrics,
     command: proto::Command,
+    command_sent: proto::SentCommand,
     telemetry: proto::Telemetry,
     beacon: proto::Beacon,
     truth: proto::Truth,
@@ -269,6 +272,20 @@ impl Recorder {
         self.reused.command.set(c);
         self.sink
             .write(Topic::Command, sim_time_ns, &self.reused.command)
+    }
+
+    /// Records on `/command_sent` a command as its agent sent it and the world took it in,
+    /// with what became of it, at the time it was taken in.
+    pub fn command_sent(&mut self, s: &SentCommand) -> Result<(), RecordError> {
+        if !self.sink.wants(Topic::CommandSent) {
+            return Ok(());
+        }
+        self.reused.command_sent.set(s);
+        self.sink.write(
+            Topic::CommandSent,
+            s.sent_time_ns,
+            &self.reused.command_sent,
+        )
     }
 
     /// Records a group leader's beacon on `/beacon`, as delivered at `sim_time_ns`.

@@ -1,6 +1,6 @@
 //! What the supervisor takes in: its ports on the run's services, and the recording of
-//! every frame, applied command, truth sample, beacon, telemetry sample, world event and
-//! crash, with the safety measurement and what the world said of each agent.
+//! every frame, command (sent and applied), truth sample, beacon, telemetry sample, world
+//! event and crash, with the safety measurement and what the world said of each agent.
 
 use swarm_schemas::Scenario;
 use swarm_schemas::services::{
@@ -8,8 +8,8 @@ use swarm_schemas::services::{
     TickSubscriber, TopicSubscriber, ZeroCopySend,
 };
 use swarm_schemas::wire::{
-    AgentLinkStats, AppliedCommand, Beacon, Crash, FrameHeader, Telemetry, VehicleState,
-    VehicleTruth, WorldEvent, WorldEventKind, WorldStats,
+    AgentLinkStats, AppliedCommand, Beacon, Crash, FrameHeader, SentCommand, Telemetry,
+    VehicleState, VehicleTruth, WorldEvent, WorldEventKind, WorldStats,
 };
 
 use super::RunError;
@@ -24,6 +24,7 @@ pub(super) struct Ports {
     frames: FrameSubscriber,
     pub(super) frame_ready: EventListener,
     applied: TickSubscriber<AppliedCommand>,
+    sent: TickSubscriber<SentCommand>,
     truth: TickSubscriber<VehicleTruth>,
     link_stats: TickSubscriber<AgentLinkStats>,
     beacons: TickSubscriber<Beacon>,
@@ -37,6 +38,7 @@ impl Ports {
     pub(super) fn open(services: &Services) -> Result<Ports, services::ServiceError> {
         Ok(Ports {
             applied: services.applied_commands_subscriber()?,
+            sent: services.sent_commands_subscriber()?,
             truth: services.truth_subscriber()?,
             link_stats: services.link_stats_subscriber()?,
             beacons: services.delivered_beacon_subscriber(FrameReader::Supervisor)?,
@@ -69,11 +71,12 @@ pub(super) struct Observed {
     pub(super) crashes: Vec<Crash>,
     /// The world's `NOT_FINITE` events, one per vehicle at most.
     pub(super) non_finite: Vec<WorldEvent>,
-    /// The first truth, applied-commands, link-count and delivered-beacon samples of a
+    /// The first truth, sent- and applied-commands, link-count and delivered-beacon samples of a
     /// tick not yet recorded: they are recorded in tick order with the frames, each at its
     /// own frame's time, so log times never go back.
     pub(super) held_truth: Option<TickSample<VehicleTruth>>,
     pub(super) held_applied: Option<TickSample<AppliedCommand>>,
+    pub(super) held_sent: Option<TickSample<SentCommand>>,
     pub(super) held_links: Option<TickSample<AgentLinkStats>>,
     pub(super) held_beacons: Option<TickSample<Beacon>>,
     /// The newest per-vehicle link counts (runs with `[comm]`).
@@ -106,6 +109,7 @@ impl Observed {
             non_finite: Vec::new(),
             held_truth: None,
             held_applied: None,
+            held_sent: None,
             held_links: None,
             held_beacons: None,
             links: Vec::new(),
@@ -164,12 +168,14 @@ pub(super) fn drain(
         observed.frames += 1;
         frames += 1;
         record_beacons(ports, recorder, observed, header.tick)?;
+        record_sent(ports, recorder, observed, header.tick)?;
         record_applied(ports, recorder, observed, header.tick)?;
         record_links(ports, recorder, observed, header.tick)?;
     }
     let last = observed.last_header.tick;
     record_truth(ports, recorder, observed, last)?;
     record_beacons(ports, recorder, observed, last)?;
+    record_sent(ports, recorder, observed, last)?;
     record_applied(ports, recorder, observed, last)?;
     record_links(ports, recorder, observed, last)?;
     let time = observed.last_header.sim_time_ns;
@@ -240,6 +246,25 @@ fn record_beacons(
     )? {
         for beacon in sample.payload() {
             recorder.beacon(sample.user_header().sim_time_ns, beacon)?;
+        }
+    }
+    Ok(())
+}
+
+/// Records the commands the world took in during every tick up to `tick` (runs with
+/// `[comm]`), at the time each was taken in: before the tick's applied ones, so that log
+/// times never go back.
+fn record_sent(
+    ports: &Ports,
+    recorder: &mut Recorder,
+    observed: &mut Observed,
+    tick: u64,
+) -> Result<(), RunError> {
+    while let Some(sample) =
+        next_through("sent-commands", &ports.sent, &mut observed.held_sent, tick)?
+    {
+        for sent in sample.payload() {
+            recorder.command_sent(sent)?;
         }
     }
     Ok(())

@@ -9,8 +9,8 @@ use std::time::Duration;
 use swarm_network::Network;
 use swarm_schemas::Scenario;
 use swarm_schemas::wire::{
-    AgentLinkStats, AppliedCommand, Command, Crash, FrameHeader, VehicleState, WorldEvent,
-    WorldEventKind,
+    AgentLinkStats, AppliedCommand, Command, Crash, FrameHeader, SentCommand, VehicleState,
+    WorldEvent, WorldEventKind,
 };
 use swarm_supervisor::report::{self, RunRecord};
 use swarm_supervisor::safety::SafetyMonitor;
@@ -67,6 +67,10 @@ impl Transport for Scripted {
     }
 
     fn publish_applied(&mut self, _: &FrameHeader, _: &[AppliedCommand]) -> Result<(), Infallible> {
+        Ok(())
+    }
+
+    fn publish_sent(&mut self, _: &FrameHeader, _: &[SentCommand]) -> Result<(), Infallible> {
         Ok(())
     }
 

@@ -8,7 +8,10 @@ use std::time::{Duration, Instant};
 use nix::sys::signal::{Signal, kill};
 use nix::unistd::Pid;
 use swarm_schemas::summary::Summary;
-use swarm_supervisor::recorder::{self, Topic};
+use swarm_schemas::wire::{Command, CommandFate, SentCommand};
+use swarm_supervisor::in_process;
+use swarm_supervisor::progress::Progress;
+use swarm_supervisor::recorder::{self, Recording, Topic};
 use swarm_tests::{
     agent_pid, eventually, files_left_by, processes_mentioning, read_summary, run_id_of, scenario,
     scenario_path, swarm, temp_dir,
@@ -602,6 +605,104 @@ fn comm_model_across_processes_equals_in_process() {
     no_process_left(dir.path());
 }
 
+/// c3-sine (3 vehicles) with its commands 3 ms late and vehicle 1's link losing 30 %:
+/// `/command_sent` holds every command each agent sent, for the tick it was computed for,
+/// and what its link did with it. Vehicle 1 sent more than the world applied; the counts
+/// per vehicle are the link counts on `/comm`; the applied commands are the delivered
+/// ones due by the last step, and the lost ones were never applied. The in-process runner hands its observer the same sent commands.
+#[test]
+fn commands_as_sent_show_what_a_lossy_link_did_with_each() {
+    let dir = temp_dir();
+    let text = std::fs::read_to_string(scenario_path("c3-sine")).unwrap()
+        + "\n[comm.command]\nlatency_s = 0.003\n\n[[comm.override]]\nchannel = \"command\"\nvehicles = [1]\nloss = 0.3\n";
+    let file = dir.path().join("lossy.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.path().join("out");
+    let summary = Run::start_file(&file, &out, &["--duration", "1"])
+        .finish(Duration::from_secs(120), &[0, 2]);
+    let recording = Recording::open(&out.join("run.mcap")).unwrap();
+    let period_ns = 2_000_000;
+    let last_step_ns = (summary.ticks - 1) * period_ns;
+    let links = &recording
+        .comm
+        .last()
+        .expect("/comm has the final counts")
+        .message;
+    for id in 0..3 {
+        let sent: Vec<&SentCommand> = recording
+            .commands_sent
+            .iter()
+            .map(|s| &s.message)
+            .filter(|s| s.command.id == id)
+            .collect();
+        let applied: Vec<_> = recording
+            .commands
+            .iter()
+            .filter(|c| c.message.id == id)
+            .collect();
+        let link = links
+            .links
+            .iter()
+            .find(|l| l.vehicle == id && l.channel == "command")
+            .unwrap();
+        let fated = |fate| sent.iter().filter(|s| s.fate == fate).count() as u64;
+        assert_eq!(
+            sent.len() as u64,
+            summary.ticks,
+            "vehicle {id} answers every tick"
+        );
+        assert_eq!(sent.len() as u64, link.sent, "vehicle {id}");
+        assert_eq!(fated(CommandFate::LOST), link.lost, "vehicle {id}");
+        assert_eq!(fated(CommandFate::DELIVERED) + link.lost, link.sent);
+        assert_eq!(applied.len() as u64, link.delivered, "vehicle {id}");
+        // Applied: exactly the delivered commands due by the last step, in order, each
+        // logged no earlier than the first tick at or after its due time (a log time
+        // never goes back, so it may be later).
+        let due: Vec<&SentCommand> = sent
+            .iter()
+            .copied()
+            .filter(|s| s.fate == CommandFate::DELIVERED && s.due_time_ns <= last_step_ns)
+            .collect();
+        let taken: Vec<Command> = applied.iter().map(|c| c.message).collect();
+        let delivered: Vec<Command> = due.iter().map(|s| s.command).collect();
+        assert!(taken == delivered, "vehicle {id}: applied ≠ delivered");
+        for (c, s) in applied.iter().zip(&due) {
+            assert!(c.time_ns >= s.due_time_ns.div_ceil(period_ns) * period_ns);
+        }
+        for s in &sent {
+            assert_eq!(s.sent_time_ns, s.command.tick * period_ns);
+            if s.fate == CommandFate::LOST {
+                assert!(!taken.iter().any(|c| c.tick == s.command.tick));
+            }
+        }
+        if id == 1 {
+            assert!(link.lost > 0 && sent.len() > applied.len());
+        } else {
+            assert_eq!(link.lost, 0, "vehicle {id}");
+        }
+    }
+
+    /// Every sent command the in-process runner hands its observer.
+    #[derive(Default)]
+    struct Sent(Vec<SentCommand>);
+    impl Progress for Sent {
+        fn advance(&mut self, _: u64, _: u64) {}
+        fn command_sent(&mut self, sent: &SentCommand) {
+            self.0.push(*sent);
+        }
+    }
+    let mut local = Sent::default();
+    in_process::run(&recording.run.scenario, &mut local);
+    // The order the world took them in within a tick is that of their arrival.
+    let by_tick = |mut v: Vec<SentCommand>| {
+        v.sort_by_key(|s| (s.command.tick, s.command.id));
+        v
+    };
+    let recorded = recording.commands_sent.iter().map(|s| s.message).collect();
+    assert!(by_tick(local.0) == by_tick(recorded));
+    no_process_left(&out);
+}
+
 /// With the state channels on, each agent perceives what its `delivered-states` service
 /// brings, late and lossy; the multi-process lockstep run still equals the in-process
 /// one bit for bit.
@@ -691,7 +792,7 @@ fn services_lists_a_live_runs_services_and_points_iox2_at_it() {
         text = String::from_utf8_lossy(&listed.stdout).into_owned();
         text.contains("nodes (14)")
     });
-    assert!(text.contains(&format!("run {id}: 14 services")), "{text}");
+    assert!(text.contains(&format!("run {id}: 15 services")), "{text}");
     assert!(
         text.contains(&format!(
             "swarm/{id}/frame [publish-subscribe] swarm.v1.VehicleState (112 B) + swarm.v1.FrameHeader header"

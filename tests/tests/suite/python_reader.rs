@@ -43,6 +43,12 @@ with open(sys.argv[1], "rb") as f:
             if m.id not in t["ids"]:
                 t["ids"].append(m.id)
             t["kind"] = m.DESCRIPTOR.fields_by_name["kind"].enum_type.values_by_number[m.kind].name
+        elif channel.topic == "/command_sent":
+            fate = m.DESCRIPTOR.fields_by_name["fate"].enum_type.values_by_number[m.fate].name
+            t.setdefault("fates", {})
+            t["fates"][fate] = t["fates"].get(fate, 0) + 1
+            t["due_after_sent"] = t.get("due_after_sent", True) and (
+                not m.HasField("due_time_ns") or m.due_time_ns >= m.sent_time_ns)
         elif channel.topic == "/telemetry":
             t["last_tick"] = max(t.get("last_tick", 0), m.tick)
             t["vector_lengths"] = [len(m.position_error), len(m.inverse_inertia_estimate)]
@@ -144,6 +150,14 @@ fn the_reference_python_reader_decodes_every_topic_through_the_schemas_in_the_fi
     let commands = &read["/command"];
     assert_eq!(commands["ids"].as_array().unwrap().len() as u64, vehicles);
     assert_eq!(commands["kind"], "thrust_torque");
+    // Every command the agents sent went through its 1 ms link: none lost.
+    let sent = &read["/command_sent"];
+    assert_eq!(sent["count"], vehicles * summary.ticks);
+    assert_eq!(
+        sent["fates"],
+        serde_json::json!({ "delivered": vehicles * summary.ticks })
+    );
+    assert_eq!(sent["due_after_sent"], true);
     let telemetry = &read["/telemetry"];
     assert_eq!(telemetry["count"], vehicles * summary.ticks);
     assert_eq!(telemetry["last_tick"], summary.ticks - 1);

@@ -3,7 +3,7 @@
 
 use swarm_network::Fate;
 use swarm_schemas::scenario::comm::FailsafeAction;
-use swarm_schemas::wire::{Beacon, Command, WorldEventKind};
+use swarm_schemas::wire::{Beacon, Command, CommandFate, SentCommand, WorldEventKind};
 
 use super::{Scheduler, Transport};
 use crate::in_flight::InFlight;
@@ -18,7 +18,16 @@ impl Scheduler {
         command: &Command,
         now: u64,
     ) -> Result<(), T::Error> {
-        match self.network.send_command(command.id, now) {
+        let fate = self.network.send_command(command.id, now);
+        let (logged, due) = match fate {
+            Some(Fate::Delivered(due)) => (CommandFate::DELIVERED, due),
+            Some(Fate::Lost) => (CommandFate::LOST, 0),
+            Some(Fate::RateLimited) => (CommandFate::RATE_LIMITED, 0),
+            Some(Fate::Blackout) => (CommandFate::BLACKOUT, 0),
+            None => (CommandFate::NO_LINK, 0),
+        };
+        self.took_in(command, now, logged, due);
+        match fate {
             Some(Fate::Delivered(due)) => self.commands_in_flight.push(due, now, *command),
             Some(_) => {}
             None => {
@@ -26,6 +35,20 @@ impl Scheduler {
             }
         }
         Ok(())
+    }
+
+    /// Notes, for the log of a run with `[comm]`, that `command` was taken in at `now`
+    /// and what became of it (`due`: when its link delivers it, or 0).
+    pub(super) fn took_in(&mut self, command: &Command, now: u64, fate: CommandFate, due: u64) {
+        if let Some(sent) = &mut self.sent {
+            sent.push(SentCommand {
+                sent_time_ns: now,
+                due_time_ns: due,
+                command: *command,
+                fate,
+                _reserved: 0,
+            });
+        }
     }
 
     /// Applies every command due by `now`, in delivery order. In realtime

@@ -4,8 +4,8 @@
 use std::time::Duration;
 
 use swarm_schemas::wire::{
-    AgentLinkStats, AppliedCommand, Beacon, Command, Crash, FrameHeader, StateDelivery,
-    VehicleState, VehicleTruth, WorldEvent,
+    AgentLinkStats, AppliedCommand, Beacon, Command, Crash, FrameHeader, SentCommand,
+    StateDelivery, VehicleState, VehicleTruth, WorldEvent,
 };
 
 /// How the world keeps time.
@@ -60,6 +60,15 @@ pub trait Transport {
         &mut self,
         header: &FrameHeader,
         applied: &[AppliedCommand],
+    ) -> Result<(), Self::Error>;
+
+    /// The commands taken in during tick `header`, each with what became of it (its
+    /// link's fate, or why it reached none), published before the tick's applied
+    /// commands (runs with `[comm]` only): for the log.
+    fn publish_sent(
+        &mut self,
+        header: &FrameHeader,
+        sent: &[SentCommand],
     ) -> Result<(), Self::Error>;
 
     /// What the links did for each vehicle so far (runs with `[comm]`, every
