@@ -37,7 +37,7 @@ pub use attitude_loop::{AttitudeLoop, CommandFilterSpec, ThrustLimits};
 pub use avoidance::{AvoidanceSpec, SensingSpec, TwoSided};
 pub use controller::{
     C1Gains, C2Gains, C2Observers, C3Gains, C5Gains, Ch3QuaternionGains, ControllerSpec, Se3Gains,
-    Takeoff,
+    Takeoff, TakeoffAttitude,
 };
 pub use crash::CrashRule;
 pub use error::{Problem, ScenarioError};

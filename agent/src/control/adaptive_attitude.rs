@@ -50,6 +50,8 @@ use crate::sensing::OwnState;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdaptiveAttitude {
     gains: AttitudeGains,
+    /// k̇3 while a take-off's gains fade (module `takeoff`); 0 otherwise.
+    k3_rate: f64,
     axes: [AdaptiveBackstepping<1, 2>; 3],
 }
 
@@ -104,7 +106,23 @@ impl AdaptiveAttitude {
             )
             .with_bounds(bounds[1][k], SVector::<f64, 2>::new(1.0, disturbance_bound))
         });
-        AdaptiveAttitude { gains, axes }
+        AdaptiveAttitude {
+            gains,
+            k3_rate: 0.0,
+            axes,
+        }
+    }
+
+    /// The gains of the next steps, k3 changing at `k3_rate` (a take-off's schedule,
+    /// module `takeoff`; [`AttitudeTracking::scheduled`] has what that does to V4).
+    pub fn schedule(&mut self, gains: AttitudeGains, k3_rate: f64) {
+        self.gains = gains;
+        self.k3_rate = k3_rate;
+    }
+
+    /// The gains the loop runs with now.
+    pub fn gains(&self) -> AttitudeGains {
+        self.gains
     }
 
     /// The torque for attitude Q and body rate ω towards `reference`. Thesis (4.108),
@@ -115,7 +133,11 @@ impl AdaptiveAttitude {
         rate: &Vector3<f64>,
         reference: &AttitudeReference,
     ) -> AdaptiveAttitudeOutput {
-        let tracking = AttitudeTracking::new(self.gains.k3, attitude, rate, reference);
+        let tracking = if self.k3_rate == 0.0 {
+            AttitudeTracking::new(self.gains.k3, attitude, rate, reference)
+        } else {
+            AttitudeTracking::scheduled(self.gains.k3, self.k3_rate, attitude, rate, reference)
+        };
         let demand = tracking.demand(self.gains.k4);
         let gyroscopic = gyroscopic_products(rate);
         let torque = Vector3::from_fn(|k, _| {

@@ -119,6 +119,24 @@ impl AttitudeTracking {
         }
     }
 
+    /// The errors for a gain k3 that varies in time at the known rate `k3_rate` (the
+    /// take-off's attitude gains, module `takeoff`): α_ω = −k3(t) Gᵀq_e + R(Q_e)ᵀω_d has
+    /// the extra rate −k̇3 Gᵀq_e, added to α̇_ω; ω_e and Gᵀq_e are those of [`Self::new`]
+    /// with the current k3. V̇3 = −k3(t)‖Gᵀq_e‖² + ω_eᵀGᵀq_e then holds at every instant,
+    /// and with the demand below V̇4 = −k3(t)‖Gᵀq_e‖² − k4(t)‖ω_e‖², whatever the gains'
+    /// course as long as they stay positive.
+    pub fn scheduled(
+        k3: f64,
+        k3_rate: f64,
+        attitude: &UnitQuaternion<f64>,
+        rate: &Vector3<f64>,
+        reference: &AttitudeReference,
+    ) -> Self {
+        let mut tracking = AttitudeTracking::new(k3, attitude, rate, reference);
+        tracking.virtual_rate_dot -= k3_rate * tracking.g_q;
+        tracking
+    }
+
     /// The angular acceleration ω̇ the loop needs for V̇4 = −k3‖Gᵀq_e‖² − k4‖ω_e‖²:
     /// −k4 ω_e + α̇_ω − Gᵀq_e. Thesis (4.32), its bracket.
     pub fn demand(&self, k4: f64) -> Vector3<f64> {
@@ -333,6 +351,46 @@ pub(crate) mod tests {
         }
         let end = reference(20.0);
         assert!(attitude_error(&end.attitude, &attitude).angle() < 1e-3);
+    }
+
+    /// The largest one-step increase of V4 under gains that vary in time, k3 = 5 + 4 sin 3t
+    /// and k4 = 2 + cos 3t, with α̇_ω from [`AttitudeTracking::scheduled`] fed the exact
+    /// k̇3 (`exact`) or left without it; the body gets the angular acceleration the loop
+    /// demands (its torque with the inertia known).
+    fn largest_v4_increase_with_varying_gains(exact: bool) -> f64 {
+        let mut attitude = UnitQuaternion::from_euler_angles(1.2, -0.8, 2.5);
+        let mut rate = Vector3::new(1.0, -2.0, 0.5);
+        let dt = 1e-4;
+        let mut previous = f64::INFINITY;
+        let mut worst = f64::NEG_INFINITY;
+        for step in 0..100_000 {
+            let t = step as f64 * dt;
+            let (k3, k3_rate, k4) = (
+                5.0 + 4.0 * (3.0 * t).sin(),
+                12.0 * (3.0 * t).cos(),
+                2.0 + (3.0 * t).cos(),
+            );
+            let rate_used = if exact { k3_rate } else { 0.0 };
+            let tracking =
+                AttitudeTracking::scheduled(k3, rate_used, &attitude, &rate, &reference(t));
+            let v4 = tracking.lyapunov();
+            worst = worst.max(v4 - previous);
+            previous = v4;
+            let accel = tracking.demand(k4);
+            advance(&mut attitude, &mut rate, &accel, dt);
+        }
+        worst
+    }
+
+    /// Time-varying gains (a take-off's schedule, module `takeoff`): with the exact k̇3 in
+    /// α̇_ω, V̇4 = −k3(t)‖Gᵀq_e‖² − k4(t)‖ω_e‖² and V4 never grows; without that term it
+    /// does.
+    #[test]
+    fn varying_gains_keep_lyapunov_function_decreasing_with_their_rate() {
+        let exact = largest_v4_increase_with_varying_gains(true);
+        assert!(exact < 1e-9, "V4 grew by {exact} in one step");
+        let without = largest_v4_increase_with_varying_gains(false);
+        assert!(without > 1e-7, "V4 grew by only {without} without k̇3");
     }
 
     /// The same body with a constant disturbance ω̇ = … + d_ω that the loop of (4.74)

@@ -358,6 +358,12 @@ impl Controller for FormationC3 {
             Some(t) => t.shape(perception.time_s, &own.position, formed, r),
             None => r,
         };
+        // The take-off's attitude gains, if it has its own (module `takeoff`).
+        if let Some((gains, k3_rate)) = self.takeoff.as_ref().and_then(|t| {
+            t.attitude_gains(perception.time_s, AttitudeGains::of(&self.setup.attitude))
+        }) {
+            self.attitude.schedule(gains, k3_rate);
+        }
         let e =
             TranslationalError::new(k1, own, &r, &perception.neighbours, self.avoidance.as_ref());
         let unit = unit_regressor();

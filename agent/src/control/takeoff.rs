@@ -33,12 +33,45 @@
 //! r = p_d exactly (the reference is returned unchanged) and the law is the thesis's,
 //! started from the finite V the take-off ended with.
 //!
+//! Attitude gains (`[controller.takeoff.attitude]`, optional). The shaped reference
+//! keeps the errors small, but it does not keep the vehicles apart: a follower's shaped
+//! reference moves from its place in the start grid to its place in the formation along
+//! a straight line in its leader's frame, and those lines cross (c4-takeoff-16: 51 of the
+//! 120 pairs come within the 1.47 m push zone, seven within 0.3 m). From about 3 s the
+//! fleet passes through one another's push zones, whose β rises from nothing to a push
+//! of several g within a few centimetres; F̂ swings between the tilt limits every few
+//! tens of milliseconds and the body rates reach 10–20 rad/s. Controller 4's attitude
+//! gains (k3 = k4 = 1, thesis §4.5.3) leave the attitude to the inverse model's feedforward
+//! τ = Ĵ(α̇_ω + …): the feedback corrects an attitude error at about 1 rad/s. In that
+//! phase the estimates 1/Ĵ swing from bound to bound of their projection (the update
+//! θ̂̇1k = γ1ω ω_ek τ_k sees torques of newton-metres), the feedforward is then off by a
+//! factor of two either way, and nothing pulls the attitude back in time. Measured on
+//! c4-takeoff-16, seeds 1–120: 28 runs with a vehicle that tips past 90° or falls (its
+//! 1/m̂ driven to its ceiling by the same attitude errors, so that T = ‖F‖/θ̂1 no
+//! longer holds it up); with the true inertia constant, known and not adapted, the same
+//! violent phase loses no vehicle in seeds 1–20.
+//!
+//! So during the take-off the attitude loop may run with gains k3(t), k4(t) of its own,
+//! stiff enough for the feedback to hold the attitude whatever the inverse model, and
+//! return to the law's over `fade_s` after the reference has: with the smooth step
+//! h(t; T_e, T_e + T_f) of Lemma 2.1 (T_e = `Takeoff::end_s`, T_f = `fade_s`) and
+//! k = [`controller.attitude`]'s gains, k_T the take-off's,
+//!   k(t) = k + (k_T − k)(1 − h),   k̇3(t) = −(k3_T − k3) h′.
+//! The thesis's rotational argument (module `attitude`, `adaptive_attitude`) never uses
+//! that k3, k4 are constant: with α_ω = −k3(t)Gᵀq_e + R(Q_e)ᵀω_d and the exact
+//! α̇_ω, which gains the term −k̇3 Gᵀq_e (`AttitudeTracking::scheduled`),
+//!   V̇4 = −k3(t)‖Gᵀq_e‖² − k4(t)‖ω_e‖²
+//! at every instant, the parameter terms cancel as before, and from T_e + T_f on the
+//! gains are the thesis's exactly.
+//!
 //! Off (no `[controller.takeoff]`), the controller never builds one: the law is the
-//! thesis's bit for bit.
+//! thesis's bit for bit; without `[controller.takeoff.attitude]` the attitude gains are
+//! the law's throughout.
 
 use nalgebra::Vector3;
 use swarm_schemas::scenario::Takeoff;
 
+use super::attitude::AttitudeGains;
 use super::smooth_step::smooth_step;
 use crate::reference::ReferencePoint;
 
@@ -77,6 +110,7 @@ impl TakeoffReference {
             climb_s,
             horizontal_from_s,
             horizontal_s,
+            ..
         } = self.spec;
         if t >= self.spec.end_s() {
             return reference;
@@ -94,6 +128,24 @@ impl TakeoffReference {
             ..reference
         }
     }
+
+    /// The attitude gains at `time_s` for a law whose own are `law`, with k̇3 (module
+    /// doc); `None` without `[controller.takeoff.attitude]`. Before the take-off has
+    /// started (a follower that has not heard its leader) the take-off's gains hold.
+    pub fn attitude_gains(&self, time_s: f64, law: AttitudeGains) -> Option<(AttitudeGains, f64)> {
+        let spec = self.spec.attitude?;
+        let t = self.start.map_or(0.0, |(t0, _)| time_s - t0);
+        let end = self.spec.end_s();
+        if t >= self.spec.over_s() {
+            return Some((law, 0.0));
+        }
+        let h = smooth_step(t, end, end + spec.fade_s);
+        let gains = AttitudeGains {
+            k3: law.k3 + (spec.k3 - law.k3) * h.complement,
+            k4: law.k4 + (spec.k4 - law.k4) * h.complement,
+        };
+        Some((gains, -(spec.k3 - law.k3) * h.d1))
+    }
 }
 
 #[cfg(test)]
@@ -104,6 +156,7 @@ mod tests {
         climb_s: 2.0,
         horizontal_from_s: 1.0,
         horizontal_s: 3.0,
+        attitude: None,
     };
 
     /// A reference moving on a parabola, with exact rates.
@@ -179,6 +232,65 @@ mod tests {
                 "r̈ at {t}"
             );
         }
+    }
+
+    #[test]
+    fn attitude_gains_hold_then_fade_to_the_laws_with_their_exact_rate() {
+        use swarm_schemas::scenario::TakeoffAttitude;
+        let spec = Takeoff {
+            attitude: Some(TakeoffAttitude {
+                k3: 30.0,
+                k4: 15.0,
+                fade_s: 2.0,
+            }),
+            ..SPEC
+        };
+        let law = AttitudeGains { k3: 1.0, k4: 2.0 };
+        let mut takeoff = TakeoffReference::new(spec);
+        let start = Vector3::new(1.0, -1.0, 0.0);
+        // Before the take-off has started: its gains.
+        let (g, rate) = takeoff.attitude_gains(0.0, law).unwrap();
+        assert_eq!((g, rate), (AttitudeGains { k3: 30.0, k4: 15.0 }, 0.0));
+        takeoff.shape(0.5, &start, true, parabola(0.5));
+        // Until the reference is the law's (end_s = 4 s after t₀ = 0.5 s), the take-off's.
+        for t in [0.5, 2.0, 4.5] {
+            assert_eq!(
+                takeoff.attitude_gains(t, law).unwrap(),
+                (AttitudeGains { k3: 30.0, k4: 15.0 }, 0.0),
+                "at {t}"
+            );
+        }
+        // From end_s + fade_s on, the law's exactly.
+        for t in [6.5, 7.0, 100.0] {
+            assert_eq!(
+                takeoff.attitude_gains(t, law).unwrap(),
+                (law, 0.0),
+                "at {t}"
+            );
+        }
+        // In between, monotone and with k̇3 the derivative of k3.
+        let e = 1e-6;
+        let mut previous = 30.0;
+        for i in 1..100 {
+            let t = 4.5 + 0.02 * f64::from(i);
+            let (g, rate) = takeoff.attitude_gains(t, law).unwrap();
+            assert!(
+                g.k3 <= previous && g.k3 >= law.k3 && g.k4 >= law.k4,
+                "at {t}"
+            );
+            previous = g.k3;
+            let (before, after) = (
+                takeoff.attitude_gains(t - e, law).unwrap().0.k3,
+                takeoff.attitude_gains(t + e, law).unwrap().0.k3,
+            );
+            let numeric = (after - before) / (2.0 * e);
+            assert!(
+                (rate - numeric).abs() < 1e-5 * (1.0 + rate.abs()),
+                "k̇3 at {t}"
+            );
+        }
+        // Without the table there is nothing to schedule.
+        assert_eq!(TakeoffReference::new(SPEC).attitude_gains(1.0, law), None);
     }
 
     #[test]

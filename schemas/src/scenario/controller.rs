@@ -177,13 +177,39 @@ pub struct Takeoff {
     pub horizontal_from_s: f64,
     /// How long the horizontal offset takes to fade, s: in [0.01, 600].
     pub horizontal_s: f64,
+    /// `[controller.takeoff.attitude]`: attitude gains for the take-off. Absent, the
+    /// attitude loop runs with `[controller.attitude]`'s k3, k4 throughout.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub attitude: Option<TakeoffAttitude>,
 }
 
 impl Takeoff {
-    /// When the take-off is over, s after its start: the law is the thesis's from then on.
+    /// When the reference is the law's own again, s after the take-off's start (the
+    /// attitude gains may take `attitude.fade_s` longer to return to the law's).
     pub fn end_s(&self) -> f64 {
         self.climb_s.max(self.horizontal_from_s + self.horizontal_s)
     }
+
+    /// When the take-off is over, s after its start: the reference and the attitude gains
+    /// are the law's from then on.
+    pub fn over_s(&self) -> f64 {
+        self.end_s() + self.attitude.map_or(0.0, |a| a.fade_s)
+    }
+}
+
+/// The attitude loop's gains during a take-off (not in the thesis; the agent's module
+/// `control::takeoff` has the derivation): from the take-off's start until its reference
+/// is the law's (`Takeoff::end_s`) the loop runs with these k3, k4; over the next
+/// `fade_s` they return to `[controller.attitude]`'s with the smooth step of Lemma 2.1.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TakeoffAttitude {
+    /// k3 of (4.29) (α_ω = −k3 Gᵀq_e + …) during the take-off, 1/s: in [0.001, 100].
+    pub k3: f64,
+    /// k4 of (4.32) during the take-off, 1/s: in [0.001, 100].
+    pub k4: f64,
+    /// How long the gains take to return to the law's, s: in [0.01, 600].
+    pub fade_s: f64,
 }
 
 /// Gains of Controller 5 (thesis §4.6).

@@ -2,7 +2,9 @@
 //! `control::takeoff`) on c3-takeoff-16, in-process over several seeds (each seed draws
 //! other disturbance phases): with it no vehicle crashes and every one converges; the same
 //! fleet on the thesis's law without it loses vehicles in the take-off, the evidence of
-//! the problem the option solves. The shipped file itself is flown by the generated test.
+//! the problem the option solves. Likewise its attitude gains
+//! (`[controller.takeoff.attitude]`) on c4-takeoff-16, over seeds that lose a vehicle
+//! without them. The shipped files themselves are flown by the generated test.
 
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::ControllerSpec;
@@ -58,5 +60,62 @@ fn c3_takeoff_16_falls_without_the_take_off() {
             .filter(|c| c.cause == "ground_impact" && c.time_s < 3.0)
             .count();
         assert!(falls >= 2, "seed {seed}: {:?}", summary.crashes);
+    }
+}
+
+/// Seeds of c4-takeoff-16 that lose a vehicle with the take-off phase but the thesis's
+/// attitude gains (measured over seeds 1–120: 28 such; these four fall, fall, tip, tip).
+const C4_SEEDS: [u64; 4] = [11, 13, 25, 28];
+
+/// c4-takeoff-16 with `seed`, its take-off's attitude gains on or removed.
+fn c4_fleet(seed: u64, attitude: bool) -> Scenario {
+    let mut s = scenario("c4-takeoff-16");
+    s.seed = seed;
+    let ControllerSpec::C4(g) = &mut s.controller else {
+        panic!("c4-takeoff-16 runs {}", s.controller.name());
+    };
+    let takeoff = g.takeoff.as_mut().expect("the shipped file has a take-off");
+    assert!(takeoff.attitude.is_some(), "and its attitude gains");
+    if !attitude {
+        takeoff.attitude = None;
+    }
+    s
+}
+
+#[test]
+fn c4_takeoff_16_loses_no_vehicle_with_the_take_offs_attitude_gains() {
+    for seed in C4_SEEDS {
+        let s = c4_fleet(seed, true);
+        let summary = in_process_run(&s);
+        assert!(
+            summary.crashes.is_empty(),
+            "seed {seed}: {:?}",
+            summary.crashes
+        );
+        for agent in &summary.agents {
+            assert!(
+                agent.final_position_error_m <= s.expect.final_position_error_m,
+                "seed {seed}: vehicle {} ends {:.3} m off",
+                agent.id,
+                agent.final_position_error_m
+            );
+        }
+    }
+}
+
+#[test]
+fn c4_takeoff_16_loses_vehicles_with_the_thesis_attitude_gains() {
+    for seed in C4_SEEDS {
+        let summary = in_process_run(&c4_fleet(seed, false));
+        // Measured: one vehicle each, tipped past 90° or fallen between 4 and 8 s, in the
+        // crossing after the climb.
+        assert!(
+            summary
+                .crashes
+                .iter()
+                .any(|c| (4.0..8.0).contains(&c.time_s)),
+            "seed {seed}: {:?}",
+            summary.crashes
+        );
     }
 }

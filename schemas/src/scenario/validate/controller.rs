@@ -82,6 +82,11 @@ fn check_takeoff(c: &mut Checker, t: &Takeoff) {
         TAKEOFF_START_S,
     );
     c.range("controller.takeoff.horizontal_s", t.horizontal_s, TAKEOFF_S);
+    if let Some(a) = &t.attitude {
+        c.range("controller.takeoff.attitude.k3", a.k3, GAIN_1_S);
+        c.range("controller.takeoff.attitude.k4", a.k4, GAIN_1_S);
+        c.range("controller.takeoff.attitude.fade_s", a.fade_s, TAKEOFF_S);
+    }
 }
 
 /// Controller 5: point masses, or quadrotors with an attitude loop.
@@ -186,14 +191,15 @@ mod tests {
     #[test]
     fn takeoff_times_are_in_range_and_located() {
         use crate::scenario::ControllerSpec;
-        let table =
-            "\n[controller.takeoff]\nclimb_s = 3.0\nhorizontal_from_s = 2.0\nhorizontal_s = 6.0\n";
+        let table = "\n[controller.takeoff]\nclimb_s = 3.0\nhorizontal_from_s = 2.0\nhorizontal_s = 6.0\n\
+                     \n[controller.takeoff.attitude]\nk3 = 30.0\nk4 = 15.0\nfade_s = 2.0\n";
         let text = format!("{C3_SINE}{table}");
         let s = Scenario::parse(&text, "t.toml").expect("a take-off in range");
         let ControllerSpec::C3(g) = s.controller else {
             panic!("c3-sine runs c3");
         };
         assert_eq!(g.takeoff.map(|t| t.end_s()), Some(8.0));
+        assert_eq!(g.takeoff.map(|t| t.over_s()), Some(10.0));
         for (from, to, key) in [
             (
                 "climb_s = 3.0",
@@ -209,6 +215,13 @@ mod tests {
                 "horizontal_s = 6.0",
                 "horizontal_s = nan",
                 "controller.takeoff.horizontal_s",
+            ),
+            ("k3 = 30.0", "k3 = 0.0", "controller.takeoff.attitude.k3"),
+            ("k4 = 15.0", "k4 = 1000.0", "controller.takeoff.attitude.k4"),
+            (
+                "fade_s = 2.0",
+                "fade_s = 0.0",
+                "controller.takeoff.attitude.fade_s",
             ),
         ] {
             let bad = text.replace(from, to);
