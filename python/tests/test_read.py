@@ -34,7 +34,10 @@ def test_frames_match_the_summary(recorded: swarm.Result) -> None:
     safety = data["/safety"]["min_distance_m"]
     assert safety.min() == summary["min_inter_agent_distance_m"]
     commands = data["/command"]
-    assert len(commands) == summary["comm"]["commands_applied"]
+    # 10 Hz by default (``--sample-rate``): every 50th tick of the 500 Hz run, each agent's.
+    sampled = list(range(0, summary["ticks"], 50))
+    assert sorted(set(commands["tick"])) == sampled
+    assert len(commands) == vehicles * len(sampled) <= summary["comm"]["commands_applied"]
     assert set(commands["kind"]) == {"thrust_torque"}
 
 

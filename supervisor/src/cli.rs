@@ -349,9 +349,10 @@ pub struct RunArgs {
     /// /command, /command_sent, /telemetry, /events, /log, /scene, /truth, /beacon, /comm
     /// (docs/topics.md has every field).
     ///
-    /// Every topic is protobuf with its descriptor in the file. /frame, /command and
-    /// /telemetry are most of the file; `--record frame,tf,scene,events,log` keeps the
-    /// trajectories and the 3D view.
+    /// Every topic is protobuf with its descriptor in the file. /frame has every frame,
+    /// bit for bit, whatever the options; the per-tick topics are sampled unless
+    /// --full-rate (see --sample-rate, --tf-rate). `--record frame,tf,scene,events,log`
+    /// keeps the trajectories and the 3D view.
     #[arg(long, value_name = "TOPICS", default_value = "all", conflicts_with = "in_process",
           value_parser = TopicSet::parse)]
     pub record: TopicSet,
@@ -360,6 +361,19 @@ pub struct RunArgs {
     #[arg(long, value_name = "HZ", value_parser = positive, conflicts_with = "in_process",
           default_value_t = RecordOptions::DEFAULT_TF_RATE_HZ)]
     pub tf_rate: f64,
+    /// /telemetry, /command and /command_sent: ticks recorded per simulated second (every
+    /// round(control rate / HZ)-th tick, from tick 0, with every agent's telemetry and
+    /// command of that tick, sent and applied). At every tick these are most of the file
+    /// (c1-goal: 26 of 43 MB); `swarm verify` and `swarm replay --agent` compute them
+    /// again from /frame. /safety is kept at 50 Hz and at every frame with a new
+    /// collision; a rate at or above the control rate keeps every tick.
+    #[arg(long, value_name = "HZ", value_parser = positive, conflicts_with = "in_process",
+          default_value_t = RecordOptions::DEFAULT_SAMPLE_RATE_HZ)]
+    pub sample_rate: f64,
+    /// Record every message of every topic: /telemetry, /command, /command_sent and
+    /// /safety at every tick, /tf at every frame (c1-goal: 46 MB instead of 16 MB).
+    #[arg(long, conflicts_with_all = ["in_process", "sample_rate", "tf_rate"])]
+    pub full_rate: bool,
     /// Start an agent whose process dies before the end again, at most N times per agent
     /// (3 when N is left out). The new process rejoins its vehicle at the next frame it
     /// reads; each restart, how the dead process ended and how long the vehicle went
@@ -403,7 +417,8 @@ pub struct RunArgs {
     pub listen: Option<String>,
     /// Serve the run live to the Foxglove app while it runs, over the Foxglove WebSocket
     /// protocol on ADDR (HOST:PORT, default 127.0.0.1:8765; port 0 picks a free port):
-    /// every topic of run.mcap, whatever --record keeps, /tf at --tf-rate.
+    /// every topic of run.mcap, whatever --record keeps, at the file's rates (/tf at
+    /// --tf-rate, the sampled topics at --sample-rate, or all at --full-rate).
     ///
     /// The address is printed at the start: open it in Foxglove (Open connection →
     /// Foxglove WebSocket) with the layout docs/foxglove-layout.json. A port in use is an
@@ -957,10 +972,19 @@ fn run(args: &RunArgs) -> anyhow::Result<i32> {
             deadline: Duration::from_secs_f64(args.deadline),
             manual_agents: args.manual_agent.clone(),
             rt_priority: args.rt_priority,
-            record: RecordOptions {
-                topics: args.record,
-                tf_rate_hz: args.tf_rate,
-                live: live.clone(),
+            record: {
+                let record = RecordOptions {
+                    topics: args.record,
+                    tf_rate_hz: args.tf_rate,
+                    sample_rate_hz: Some(args.sample_rate),
+                    live: live.clone(),
+                    ..RecordOptions::default()
+                };
+                if args.full_rate {
+                    record.full_rate()
+                } else {
+                    record
+                }
             },
             restart_agents: args.restart_agents.unwrap_or(0),
             agents_per_process: args.agents_per_process,
@@ -1481,6 +1505,8 @@ mod tests {
             "swarm run s.toml --record none",
             "swarm run s.toml --record /frame,tf,scene --tf-rate 10",
             "swarm run s.toml --record all --tf-rate 0.5",
+            "swarm run s.toml --sample-rate 50 --tf-rate 25",
+            "swarm run s.toml --full-rate --record frame,telemetry",
             "swarm run s.toml --restart-agents",
             "swarm run s.toml --restart-agents 5 --duration 3",
             "swarm check a.toml b.toml",
@@ -1518,6 +1544,10 @@ mod tests {
             "swarm run s.toml --record frame,",
             "swarm run s.toml --tf-rate 0",
             "swarm run s.toml --in-process --record none",
+            "swarm run s.toml --sample-rate 0",
+            "swarm run s.toml --full-rate --sample-rate 50",
+            "swarm run s.toml --full-rate --tf-rate 10",
+            "swarm run s.toml --in-process --full-rate",
             "swarm check",
             "swarm agent --run r1 --scenario s.toml",
             "swarm agent --run r1 --id -1 --scenario s.toml",

@@ -236,8 +236,10 @@ fn draw_all(run: &Run, summary: Option<&Summary>, dir: &Path) -> Result<Vec<Figu
             dir,
             min_distance::FILE,
             "Minimum inter-agent distance",
-            "The distance of the closest pair of vehicles at every tick, from /safety; \
-             dashed red: the safety radius, which no pair may come inside."
+            "The distance of the closest pair of vehicles over time, from /safety (50 Hz \
+             and every new collision by default); dashed red: the safety radius, which no \
+             pair may come inside; the dot: the run's closest approach, as summary.json \
+             gives it (measured at every frame) when it is beside the recording."
                 .to_owned(),
             figure,
         )?);

@@ -13,12 +13,12 @@
 //! | topic        | schema                     | written                                   |
 //! |--------------|----------------------------|-------------------------------------------|
 //! | `/frame`     | `swarm.Frame`              | every frame: tick, sim time, every state  |
-//! | `/tf`        | `foxglove.FrameTransforms` | at the `/tf` rate (50 Hz by default) and the final frame: `world_enu`→`world`→`vehicle_<id>` |
-//! | `/safety`    | `swarm.Safety`             | every frame: closest pair, new collisions |
+//! | `/tf`        | `foxglove.FrameTransforms` | at the `/tf` rate (50 Hz by default) and the final frame: `world_enu`→`world`→`vehicle_<id>`, poses in single precision |
+//! | `/safety`    | `swarm.Safety`             | at the safety rate (50 Hz), every frame with a new collision, the final frame: closest pair, new collisions |
 //! | `/metrics`   | `swarm.Metrics`            | the swarm metrics, at 50 Hz of simulated time |
-//! | `/command`   | `swarm.Command`            | every command, as the world applied it    |
-//! | `/command_sent` | `swarm.SentCommand`     | every command as its agent sent it, with what its link did (`[comm]`) |
-//! | `/telemetry` | `swarm.Telemetry`          | every telemetry sample                    |
+//! | `/command`   | `swarm.Command`            | every command of a sampled tick, as the world applied it |
+//! | `/command_sent` | `swarm.SentCommand`     | every command of a sampled tick as its agent sent it, with what its link did (`[comm]`) |
+//! | `/telemetry` | `swarm.Telemetry`          | every telemetry sample of a sampled tick  |
 //! | `/events`    | `swarm.Event`              | every event                               |
 //! | `/log`       | `foxglove.Log`             | the same events, for Foxglove's Log panel |
 //! | `/scene`     | `foxglove.SceneUpdate`     | once at the start (vehicles); obstacles   |
@@ -26,11 +26,17 @@
 //! | `/beacon`    | `swarm.Beacon`             | every leader beacon (leader–follower)     |
 //! | `/comm`      | `swarm.Comm`               | every 0.1 s of simulated time, with `[comm]` |
 //!
+//! The sampled ticks are those that are multiples of `round(control rate / sample rate)`
+//! (10 Hz by default: every 50th of a 500 Hz run), by the tick a message answers, so a
+//! sampled tick has every agent's telemetry and command, sent and applied; the `swarm.run`
+//! metadata record says which ticks a file keeps (`sample_every_ticks`,
+//! `safety_every_ticks`, `tf_rate_hz`). [`RecordOptions::full_rate`] keeps every message.
+//!
 //! [`RecordOptions`] choose the channels (`swarm run --record`; a channel not recorded is
-//! not declared), the `/tf` rate, and a live view that every message goes to as well
+//! not declared), the rates, and a live view that every message goes to as well
 //! (`--live`, see [`crate::live`]; what it sends never changes the file). The metadata record `swarm.run` holds the run id,
-//! clock, version, seed, fleet size, start time, the frame conventions and the scenario as
-//! TOML and as JSON.
+//! clock, version, seed, fleet size, start time, the frame conventions, the sampling and the
+//! scenario as TOML and as JSON.
 //!
 //! Recordings of earlier versions are JSON with JSON Schemas (message encoding `json`);
 //! [`inspect()`] reads both, by each channel's message encoding.
@@ -40,7 +46,8 @@
 //! quaternions scalar first. For Foxglove's z-up 3D view, `/tf` puts a root frame
 //! [`ENU_FRAME`] (x east, y north, z up) above the NED [`WORLD_FRAME`], so the swarm is
 //! upright in the display frame `world_enu`, which the 3D panel picks by default; each
-//! vehicle's frame `vehicle_<id>` hangs from `world` with its simulated pose.
+//! vehicle's frame `vehicle_<id>` hangs from `world` with its simulated pose, in single
+//! precision (a view needs no more, and it halves `/tf`).
 //!
 //! # Time
 //! `log_time` and `publish_time` are the simulated time in nanoseconds, and never decrease

@@ -50,7 +50,14 @@ pub fn page(
          <title>swarm report: {name}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n\
          <h1>{name}</h1>\n<p class=\"meta\">controller {controller}, {vehicles} vehicles, \
          {clock} clock, seed {seed}, {duration} s scenario; recorded by swarm {version} \
-         (run {id}) in <code>{recording}</code></p>\n",
+         (run {id}) in <code>{recording}</code>{sampled}</p>\n",
+        sampled = match run.sample_every {
+            1 => String::new(),
+            n => format!(
+                ", its telemetry and commands at {} Hz (the ticks that are multiples of {n})",
+                1.0 / (n as f64 * s.timing.control_period_s)
+            ),
+        },
         name = escape(&s.name),
         controller = escape(s.controller.name()),
         vehicles = s.fleet.count,

@@ -1,5 +1,7 @@
-//! `min_distance.png`: the distance of the closest pair of vehicles at every tick (from
-//! `/safety`), against the safety radius, with the run's closest approach marked.
+//! `min_distance.png`: the distance of the closest pair of vehicles over time (from
+//! `/safety`: at 50 Hz and every frame with a new collision by default, at every tick
+//! with `--full-rate`), against the safety radius, with the run's closest approach
+//! marked (the summary's, measured at every frame, when there is one).
 
 use swarm_schemas::summary::Summary;
 

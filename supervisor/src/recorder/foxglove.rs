@@ -8,9 +8,12 @@
 //! converting every pose, each `/tf` message starts with one fixed transform from a root
 //! frame `world_enu` (x east, y north, z up) to `world` (NED, the frame of every number in
 //! `/frame`), a rotation of π about the axis (1, 1, 0)/√2. Below it each vehicle's frame
-//! `vehicle_<id>` (body FRD) hangs from `world` with the position and attitude exactly as
-//! simulated. With `world_enu` as the display frame the swarm is upright; with `world` it
-//! is shown as stored, upside down. `world_enu` is what the 3D panel picks by itself: with
+//! `vehicle_<id>` (body FRD) hangs from `world` with the position and attitude as
+//! simulated, rounded to single precision ([`to_view`]: 24 significant bits, a micrometre
+//! at 10 m): more no view can show, and it halves what `/tf` takes in the file (`/frame`
+//! has the exact numbers). With `world_enu` as the display frame the swarm is upright;
+//! with `world` it is shown as stored, upside down. `world_enu` is what the 3D panel
+//! picks by itself: with
 //! none of the ROS frame names (`base_link`, `odom`, `map`, `earth`) present it follows the
 //! root with the most frames, and `world_enu` is the only root. The fixed transform is
 //! repeated in every message so that a seek never loses it.
@@ -44,6 +47,13 @@ pub(super) fn time(ns: u64) -> Timestamp {
 
 fn vector3([x, y, z]: [f64; 3]) -> Vector3 {
     Vector3 { x, y, z }
+}
+
+/// `x` rounded to the nearest single-precision number (ties to even): the half of its
+/// mantissa a view cannot show is zero, so zstd compresses it to almost nothing. Beyond
+/// the single-precision range (±3.4e38) it is infinite; NaN stays NaN.
+pub(super) fn to_view(x: f64) -> f64 {
+    x as f32 as f64
 }
 
 /// From swarm's scalar-first [η, q1, q2, q3].
@@ -118,8 +128,8 @@ impl Transforms {
             }
             let t = &mut transforms[1 + i];
             t.timestamp = timestamp;
-            t.translation = Some(vector3(s.position));
-            t.rotation = Some(from_scalar_first(s.attitude));
+            t.translation = Some(vector3(s.position.map(to_view)));
+            t.rotation = Some(from_scalar_first(s.attitude.map(to_view)));
         }
         &self.message
     }

@@ -1,5 +1,6 @@
 //! The `swarm.run` metadata record of a recording: who made the run, when, with which
-//! clock and seed, the frame conventions and the scenario as TOML and as JSON.
+//! clock and seed, the frame conventions, which ticks the sampled topics keep, and the
+//! scenario as TOML and as JSON.
 
 use std::time::{SystemTime, UNIX_EPOCH};
 
@@ -38,11 +39,22 @@ impl RunMetadata {
     }
 }
 
+/// Which ticks the sampled topics of a recording keep (the recorder's options).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Sampling {
+    /// `/telemetry`, `/command`, `/command_sent`: the ticks that are multiples of it.
+    pub sample_every: u64,
+    /// `/safety`: the ticks that are multiples of it, besides collisions and the end.
+    pub safety_every: u64,
+    pub tf_rate_hz: f64,
+}
+
 /// The `swarm.run` metadata record. `start_time` is RFC 3339 in UTC with milliseconds, e.g.
 /// `2023-11-14T22:13:20.250Z`; a start before 1970 is written as 1970.
 pub(super) fn run_metadata(
     scenario: &Scenario,
     run: &RunMetadata,
+    sampling: Sampling,
 ) -> Result<Metadata, toml::ser::Error> {
     let since_epoch = run
         .start_time
@@ -85,6 +97,18 @@ pub(super) fn run_metadata(
              given an earlier time than the last one written is written at the last time"
                 .to_owned(),
         ),
+        ("sample_every_ticks", sampling.sample_every.to_string()),
+        ("safety_every_ticks", sampling.safety_every.to_string()),
+        ("tf_rate_hz", sampling.tf_rate_hz.to_string()),
+        (
+            "sampling",
+            "/frame has every frame; /telemetry, /command and /command_sent keep the \
+             messages answering a tick that is a multiple of sample_every_ticks (1: every \
+             tick); /safety the frames whose tick is a multiple of safety_every_ticks, those \
+             with a new collision and the final one; /tf tf_rate_hz messages per simulated \
+             second and the final frame"
+                .to_owned(),
+        ),
     ];
     Ok(Metadata {
         name: RUN_METADATA.to_owned(),
@@ -108,7 +132,12 @@ mod tests {
                 start_time,
                 ..RunMetadata::new("test-run", "lockstep", &scenario)
             };
-            let record = run_metadata(&scenario, &run).unwrap();
+            let sampling = Sampling {
+                sample_every: 1,
+                safety_every: 1,
+                tf_rate_hz: 50.0,
+            };
+            let record = run_metadata(&scenario, &run, sampling).unwrap();
             record.metadata["start_time"].clone()
         };
         let at =

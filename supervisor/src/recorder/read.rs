@@ -68,6 +68,9 @@ pub struct RecordedRun {
     pub seed: u64,
     /// The scenario exactly as the processes ran it (overrides merged).
     pub scenario: Scenario,
+    /// `/telemetry`, `/command` and `/command_sent` hold the ticks that are multiples of
+    /// it: 1 (every tick) in recordings made before the topics were sampled.
+    pub sample_every: u64,
 }
 
 /// One `/frame`: every vehicle's state at one tick.
@@ -468,6 +471,17 @@ fn recorded_run(
     let mut record = record.ok_or_else(|| ReadError::NoRunMetadata {
         file: file.to_owned(),
     })?;
+    let sample_every = match record.remove("sample_every_ticks") {
+        None => 1,
+        Some(n) => n
+            .parse()
+            .ok()
+            .filter(|&n| n > 0)
+            .ok_or_else(|| ReadError::Scenario {
+                file: file.to_owned(),
+                message: format!("sample_every_ticks `{n}` is not a positive number"),
+            })?,
+    };
     let mut take = |key: &'static str| {
         record.remove(key).ok_or_else(|| ReadError::MissingKey {
             file: file.to_owned(),
@@ -491,6 +505,7 @@ fn recorded_run(
             message: format!("seed `{seed}` is not a number"),
         })?,
         scenario,
+        sample_every,
     })
 }
 

@@ -26,12 +26,9 @@ fn metadata(scenario: &Scenario) -> RunMetadata {
 
 const PERIOD_NS: u64 = 2_000_000;
 
-/// Every channel, `/tf` at every frame.
+/// Every channel, every message: `/tf` at every frame, the sampled topics at every tick.
 fn every_frame() -> RecordOptions {
-    RecordOptions {
-        tf_rate_hz: 1e9 / PERIOD_NS as f64,
-        ..RecordOptions::default()
-    }
+    RecordOptions::default().full_rate()
 }
 
 /// The states of tick `k`: every vehicle of `scenario` near its start, yawed a little.
@@ -469,10 +466,16 @@ fn tf_starts_with_the_enu_root_and_gives_each_vehicle_its_pose() {
     for (t, s) in transforms[1..].iter().zip(&expected) {
         assert_eq!(t.parent_frame_id, WORLD_FRAME);
         assert_eq!(t.child_frame_id, format!("vehicle_{}", s.id));
-        assert_eq!(t.translation.unwrap().y, s.position[1]);
+        // In single precision.
+        let translation = t.translation.unwrap();
+        assert_eq!(translation.y, s.position[1] as f32 as f64);
+        assert!((translation.y - s.position[1]).abs() <= 1e-7 * s.position[1].abs());
         // Ours is [w, x, y, z]; Foxglove's {x, y, z, w}.
         let rotation = t.rotation.unwrap();
-        assert_eq!((rotation.w, rotation.z), (s.attitude[0], s.attitude[3]));
+        assert_eq!(
+            (rotation.w, rotation.z),
+            (s.attitude[0] as f32 as f64, s.attitude[3] as f32 as f64)
+        );
     }
     let (_, scene) = &decoded::<SceneUpdate>(&w.path, Topic::Scene)[0];
     assert_eq!(scene.entities.len() as u64, w.vehicles);
@@ -807,7 +810,7 @@ fn only_the_chosen_topics_are_recorded_and_none_writes_no_file() {
     let options = RecordOptions {
         topics: TopicSet::parse("/frame,tf,events").unwrap(),
         tf_rate_hz: 100.0,
-        live: None,
+        ..RecordOptions::default()
     };
     let mut rec = Recorder::create(&path, &scenario, &metadata(&scenario), &options).unwrap();
     for k in 0..12 {
@@ -848,6 +851,110 @@ fn only_the_chosen_topics_are_recorded_and_none_writes_no_file() {
     rec.flush().unwrap();
     assert_eq!(rec.finish().unwrap().total(), 0);
     assert!(!none.exists());
+}
+
+/// Ticks of the messages on `topic`, by the tick inside them.
+fn ticks_on(path: &Path, topic: Topic) -> Vec<u64> {
+    match topic {
+        Topic::Telemetry => decoded::<proto::Telemetry>(path, topic)
+            .iter()
+            .map(|(_, m)| m.tick)
+            .collect(),
+        Topic::Command => decoded::<proto::Command>(path, topic)
+            .iter()
+            .map(|(_, m)| m.tick)
+            .collect(),
+        Topic::CommandSent => decoded::<proto::SentCommand>(path, topic)
+            .iter()
+            .map(|(_, m)| m.tick)
+            .collect(),
+        Topic::Safety => decoded::<proto::Safety>(path, topic)
+            .iter()
+            .map(|(_, m)| m.tick)
+            .collect(),
+        _ => unreachable!(),
+    }
+}
+
+/// By default `/telemetry`, `/command` and `/command_sent` keep every 50th tick of a
+/// 500 Hz run (10 Hz), every agent's message of such a tick, whenever it comes (a command
+/// applied a tick late is kept with its tick); `/safety` keeps 50 Hz, the frame of a new
+/// collision and the final frame; `/frame` keeps every frame. At full rate every message
+/// is kept.
+#[test]
+fn the_sampled_topics_keep_whole_ticks_at_their_rate_and_safety_its_collisions() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = scenario();
+    let record = |name: &str, options: &RecordOptions| {
+        let path = dir.path().join(name);
+        let mut rec = Recorder::create(&path, &scenario, &metadata(&scenario), options).unwrap();
+        for k in 0..=120 {
+            let header = FrameHeader {
+                tick: k,
+                sim_time_ns: k * PERIOD_NS,
+                flags: if k == 120 { FrameHeader::FINAL } else { 0 },
+            };
+            rec.frame(&header, &states(&scenario, k)).unwrap();
+            rec.safety(&header, None, u64::from(k == 33)).unwrap();
+            if header.is_final() {
+                continue;
+            }
+            for id in 0..2 {
+                let c = Command::force(id, k, [0.0; 3]);
+                rec.command_sent(&SentCommand {
+                    sent_time_ns: header.sim_time_ns,
+                    due_time_ns: header.sim_time_ns + PERIOD_NS,
+                    command: c,
+                    fate: CommandFate::DELIVERED,
+                    _reserved: 0,
+                })
+                .unwrap();
+                let t = Telemetry {
+                    tick: k,
+                    id,
+                    ..Telemetry::default()
+                };
+                rec.telemetry(header.sim_time_ns, &t).unwrap();
+            }
+            // Applied a tick later than sent.
+            if let Some(before) = k.checked_sub(1) {
+                for id in 0..2 {
+                    rec.command(header.sim_time_ns, &Command::force(id, before, [0.0; 3]))
+                        .unwrap();
+                }
+            }
+        }
+        rec.finish().unwrap();
+        path
+    };
+    let sampled = record("sampled.mcap", &RecordOptions::default());
+    assert_eq!(Recording::open(&sampled).unwrap().run.sample_every, 50);
+    let kept = [0, 0, 50, 50, 100, 100];
+    for topic in [Topic::Telemetry, Topic::CommandSent, Topic::Command] {
+        assert_eq!(ticks_on(&sampled, topic), kept, "{}", topic.name());
+    }
+    let mut safety: Vec<u64> = (0..=120).step_by(10).collect();
+    safety.insert(4, 33);
+    assert_eq!(ticks_on(&sampled, Topic::Safety), safety);
+    assert_eq!(inspect(&sampled).unwrap().count(Topic::Frame), 121);
+
+    let options = RecordOptions {
+        sample_rate_hz: Some(100.0),
+        safety_rate_hz: Some(1.0),
+        ..RecordOptions::default()
+    };
+    let faster = record("faster.mcap", &options);
+    assert_eq!(ticks_on(&faster, Topic::Telemetry).len(), 2 * 24);
+    assert_eq!(ticks_on(&faster, Topic::Safety), [0, 33, 120]);
+
+    let full = record("full.mcap", &RecordOptions::default().full_rate());
+    assert_eq!(Recording::open(&full).unwrap().run.sample_every, 1);
+    let found = inspect(&full).unwrap();
+    assert_eq!(found.count(Topic::Telemetry), 2 * 120);
+    assert_eq!(found.count(Topic::CommandSent), 2 * 120);
+    assert_eq!(found.count(Topic::Command), 2 * 119);
+    assert_eq!(found.count(Topic::Safety), 121);
+    assert_eq!(found.count(Topic::Tf), 121);
 }
 
 #[test]
@@ -1239,7 +1346,22 @@ fn a_json_recording_of_an_earlier_version_reads_back() {
         std::fs::File::create(&path).unwrap(),
     ))
     .unwrap();
-    let record = super::metadata::run_metadata(&scenario, &metadata(&scenario)).unwrap();
+    let sampling = super::metadata::Sampling {
+        sample_every: 1,
+        safety_every: 1,
+        tf_rate_hz: 50.0,
+    };
+    let mut record =
+        super::metadata::run_metadata(&scenario, &metadata(&scenario), sampling).unwrap();
+    // Recordings of that time kept every tick and did not say so.
+    for key in [
+        "sample_every_ticks",
+        "safety_every_ticks",
+        "tf_rate_hz",
+        "sampling",
+    ] {
+        assert!(record.metadata.remove(key).is_some(), "{key}");
+    }
     writer.write_metadata(&record).unwrap();
     let messages: [(&str, &str); 5] = [
         (
@@ -1285,6 +1407,7 @@ fn a_json_recording_of_an_earlier_version_reads_back() {
 
     let recording = Recording::open(&path).unwrap();
     assert_eq!(recording.run.run_id, "test-run");
+    assert_eq!(recording.run.sample_every, 1, "every tick kept");
     let frame = &recording.frames[0];
     assert_eq!((frame.tick, frame.sim_time_ns), (3, 6_000_000));
     assert_eq!(frame.states[0].position, [0.1, 0.2, -0.30000000000000004]);
@@ -1345,6 +1468,11 @@ fn topics_table() -> String {
          Every topic is protobuf with its schema in the file. Units are SI (m, m/s, rad, \
          rad/s, N, N m, kg) unless the name says otherwise (`_ns`, `_ms`); positions are \
          NED, quaternions scalar first; an enum's values are in the file's schema. A type `[]T` is repeated, `T?` optional (absent, not zero, when unset).\n\n\
+         `/frame` has every frame; by default `/telemetry`, `/command` and `/command_sent` \
+         keep 10 Hz of ticks, `/safety` and `/tf` 50 Hz (`swarm run --full-rate` keeps \
+         every message; the `swarm.run` metadata says which ticks a file keeps, and the \
+         README's \"What the file holds by default\" why). `/tf`, a view for the 3D \
+         panel, holds the poses in single precision; every other number is exact.\n\n\
          This file is made by the test `recorder::tests::the_topics_table_is_current` \
          from the descriptor the recordings carry (`SWARM_BLESS=1 cargo nextest run \
          --release -p swarm-supervisor topics_table` rewrites it).\n\n\

@@ -14,7 +14,7 @@ use swarm_schemas::wire::{
     AgentLinkStats, Beacon, Command, FrameHeader, SentCommand, Telemetry, VehicleState,
 };
 
-use super::metadata::run_metadata;
+use super::metadata::{Sampling, run_metadata};
 use super::{
     EventKind, Level, RecordError, RunMetadata, Topic, TopicSet, VehicleTruth, VerticalCylinder,
     foxglove, proto,
@@ -61,7 +61,8 @@ const CHUNK_SIZE: u64 = 1 << 20;
 /// stronger level to find).
 const ZSTD_LEVEL: u32 = 1;
 
-/// What a run records (`swarm run --record`, `--tf-rate`) and serves live (`--live`).
+/// What a run records (`swarm run --record`, `--tf-rate`, `--sample-rate`, `--full-rate`)
+/// and serves live (`--live`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RecordOptions {
     /// The channels written; none writes no file at all.
@@ -70,6 +71,16 @@ pub struct RecordOptions {
     /// fewer than the control rate, and `/frame` keeps every frame. The first and the
     /// final frame are always written.
     pub tf_rate_hz: f64,
+    /// `/telemetry`, `/command` and `/command_sent`: ticks kept per simulated second, by
+    /// the tick a message answers (every `round(control rate / rate)`-th tick from tick
+    /// 0), so that a kept tick has every agent's telemetry and command, sent and applied;
+    /// `None`: every tick. These are most of a full-rate file and can be computed again
+    /// from `/frame` (`swarm verify`, `swarm replay --agent`).
+    pub sample_rate_hz: Option<f64>,
+    /// `/safety`: measurements kept per simulated second, on the same kind of grid of
+    /// ticks, and every frame in which a pair newly came inside the safety radius, and the
+    /// final frame; `None`: every frame.
+    pub safety_rate_hz: Option<f64>,
     /// Also publish every topic on this live view, whatever `topics` records: each
     /// message that a client subscribed to is encoded once, for the file and the view.
     pub live: Option<LiveServer>,
@@ -78,6 +89,21 @@ pub struct RecordOptions {
 impl RecordOptions {
     /// The `/tf` rate unless told otherwise.
     pub const DEFAULT_TF_RATE_HZ: f64 = 50.0;
+    /// The rate of `/telemetry`, `/command` and `/command_sent` unless told otherwise.
+    pub const DEFAULT_SAMPLE_RATE_HZ: f64 = 10.0;
+    /// The rate of `/safety` unless told otherwise: that of `/metrics`.
+    pub const DEFAULT_SAFETY_RATE_HZ: f64 = crate::swarm_metrics::RATE_HZ;
+
+    /// These options with every message of every topic kept: `/tf` at every frame, the
+    /// sampled topics at every tick (`swarm run --full-rate`).
+    pub fn full_rate(self) -> RecordOptions {
+        RecordOptions {
+            tf_rate_hz: f64::INFINITY,
+            sample_rate_hz: None,
+            safety_rate_hz: None,
+            ..self
+        }
+    }
 }
 
 impl Default for RecordOptions {
@@ -85,9 +111,17 @@ impl Default for RecordOptions {
         RecordOptions {
             topics: TopicSet::ALL,
             tf_rate_hz: RecordOptions::DEFAULT_TF_RATE_HZ,
+            sample_rate_hz: Some(RecordOptions::DEFAULT_SAMPLE_RATE_HZ),
+            safety_rate_hz: Some(RecordOptions::DEFAULT_SAFETY_RATE_HZ),
             live: None,
         }
     }
+}
+
+/// Every how many ticks of `period_s` a topic at `rate_hz` is kept: at least 1 (every
+/// tick), and 1 for `None`.
+fn ticks_between(rate_hz: Option<f64>, period_s: f64) -> u64 {
+    rate_hz.map_or(1, |hz| ((1.0 / (hz * period_s)).round() as u64).max(1))
 }
 
 /// The file and what has been written to it; `writer` is `None` once finished, or from
@@ -138,6 +172,10 @@ pub struct Recorder {
     reused: Reused,
     /// Simulated time between two `/tf` messages, ns (at least 1).
     tf_period_ns: u64,
+    /// Every how many ticks `/telemetry`, `/command` and `/command_sent` are kept.
+    sample_every: u64,
+    /// Every how many ticks `/safety` is kept (besides collisions and the final frame).
+    safety_every: u64,
     /// The time from which the next frame gets a `/tf` message.
     next_tf_ns: u64,
     /// When the file last got everything recorded until then.
@@ -166,6 +204,7 @@ impl Recorder {
         options: &RecordOptions,
     ) -> Result<Recorder, RecordError> {
         let file = path.display().to_string();
+        let period_s = scenario.timing.control_period_s;
         let mut recorder = Recorder {
             sink: Sink {
                 writer: None,
@@ -182,6 +221,8 @@ impl Recorder {
             },
             reused: Reused::default(),
             tf_period_ns: ((1e9 / options.tf_rate_hz).round() as u64).max(1),
+            sample_every: ticks_between(options.sample_rate_hz, period_s),
+            safety_every: ticks_between(options.safety_rate_hz, period_s),
             next_tf_ns: 0,
             flushed_at: Instant::now(),
         };
@@ -221,10 +262,16 @@ impl Recorder {
             recorder.sink.channels[topic.index()] = Some(channel);
         }
 
-        let record = run_metadata(scenario, metadata).map_err(|source| RecordError::Scenario {
-            file: file.clone(),
-            source,
-        })?;
+        let sampling = Sampling {
+            sample_every: recorder.sample_every,
+            safety_every: recorder.safety_every,
+            tf_rate_hz: options.tf_rate_hz,
+        };
+        let record =
+            run_metadata(scenario, metadata, sampling).map_err(|source| RecordError::Scenario {
+                file: file.clone(),
+                source,
+            })?;
         writer.write_metadata(&record).map_err(write_err(&file))?;
         recorder.sink.writer = Some(writer);
 
@@ -264,9 +311,10 @@ impl Recorder {
         Ok(())
     }
 
-    /// Records an agent's command on `/command`.
+    /// Records an agent's command on `/command`, as the world applied it at `sim_time_ns`,
+    /// if its tick is one the sample rate keeps.
     pub fn command(&mut self, sim_time_ns: u64, c: &Command) -> Result<(), RecordError> {
-        if !self.sink.wants(Topic::Command) {
+        if !self.sampled(c.tick) || !self.sink.wants(Topic::Command) {
             return Ok(());
         }
         self.reused.command.set(c);
@@ -275,9 +323,10 @@ impl Recorder {
     }
 
     /// Records on `/command_sent` a command as its agent sent it and the world took it in,
-    /// with what became of it, at the time it was taken in.
+    /// with what became of it, at the time it was taken in, if its tick is one the sample
+    /// rate keeps.
     pub fn command_sent(&mut self, s: &SentCommand) -> Result<(), RecordError> {
-        if !self.sink.wants(Topic::CommandSent) {
+        if !self.sampled(s.command.tick) || !self.sink.wants(Topic::CommandSent) {
             return Ok(());
         }
         self.reused.command_sent.set(s);
@@ -298,9 +347,10 @@ impl Recorder {
             .write(Topic::Beacon, sim_time_ns, &self.reused.beacon)
     }
 
-    /// Records an agent's telemetry on `/telemetry`.
+    /// Records an agent's telemetry on `/telemetry`, if its tick is one the sample rate
+    /// keeps.
     pub fn telemetry(&mut self, sim_time_ns: u64, t: &Telemetry) -> Result<(), RecordError> {
-        if !self.sink.wants(Topic::Telemetry) {
+        if !self.sampled(t.tick) || !self.sink.wants(Topic::Telemetry) {
             return Ok(());
         }
         self.reused.telemetry.set(t);
@@ -309,14 +359,19 @@ impl Recorder {
     }
 
     /// Records the safety measurement of a frame on `/safety`: its closest pair (`None`
-    /// with fewer than two vehicles) and how many pairs newly came inside the safety radius.
+    /// with fewer than two vehicles) and how many pairs newly came inside the safety
+    /// radius; at the safety rate, and whenever a pair newly came inside, and at the final
+    /// frame.
     pub fn safety(
         &mut self,
         header: &FrameHeader,
         closest: Option<ClosestPair>,
         new_collisions: u64,
     ) -> Result<(), RecordError> {
-        if !self.sink.wants(Topic::Safety) {
+        let kept = header.tick.is_multiple_of(self.safety_every)
+            || new_collisions > 0
+            || header.is_final();
+        if !kept || !self.sink.wants(Topic::Safety) {
             return Ok(());
         }
         let m = &mut self.reused.safety;
@@ -413,6 +468,11 @@ impl Recorder {
         self.reused.comm.set(header, links);
         self.sink
             .write(Topic::Comm, header.sim_time_ns, &self.reused.comm)
+    }
+
+    /// Whether a message answering `tick` is kept on the sampled topics.
+    fn sampled(&self, tick: u64) -> bool {
+        tick.is_multiple_of(self.sample_every)
     }
 
     /// Ends the current chunk and flushes it to the file, so that everything recorded so

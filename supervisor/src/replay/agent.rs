@@ -117,6 +117,10 @@ pub struct AgentReplay {
     pub beacons: u64,
     /// Recorded commands of the vehicle for ticks the replay did not step.
     pub not_replayed: u64,
+    /// The recording keeps the commands of every this many ticks (1: every tick).
+    pub sample_every: u64,
+    /// Ticks stepped whose command the recording does not keep: not compared.
+    pub unsampled: u64,
     pub inexact: Vec<Inexact>,
     pub comparison: CommandComparison,
 }
@@ -210,6 +214,8 @@ pub fn replay(
         skipped: replayed.skipped,
         beacons: replayed.beacons,
         not_replayed: replayed.recorded - replayed.comparison.compared,
+        sample_every: recording.run.sample_every,
+        unsampled: replayed.unsampled,
         inexact,
         comparison: replayed.comparison,
     })
@@ -266,6 +272,8 @@ struct Replayed {
     steps: u64,
     /// Frames not stepped: not answered on the realtime clock.
     skipped: u64,
+    /// Frames stepped whose tick the recording's sampled commands leave out.
+    unsampled: u64,
     beacons: u64,
     /// Recorded commands of the vehicle.
     recorded: u64,
@@ -279,7 +287,9 @@ struct Replayed {
 /// one (which no agent answers); frames sorted by tick. With `answered_only` (the
 /// realtime clock, on which an agent reads the newest frame when it wakes and skips the
 /// others), only through the frames it answered, as far as the recording shows: those
-/// with a recorded command. The error: the tick of an unusable frame.
+/// with a recorded command, among the ticks whose commands the recording keeps (the
+/// others are stepped). The commands are compared at those ticks. The error: the tick of
+/// an unusable frame.
 fn run(
     recording: &Recording,
     id: u32,
@@ -306,9 +316,11 @@ fn run(
         .filter(|b| b.message.recipient == id)
         .peekable();
     let final_tick = recording.run.scenario.timing.ticks();
+    let every = recording.run.sample_every;
     let mut out = Replayed {
         steps: 0,
         skipped: 0,
+        unsampled: 0,
         beacons: 0,
         recorded: commands.len() as u64,
         missing: 0,
@@ -330,7 +342,8 @@ fn run(
             out.beacons += 1;
         }
         let recorded = commands.get(&frame.tick);
-        if answered_only && recorded.is_none() {
+        let kept = frame.tick.is_multiple_of(every);
+        if answered_only && kept && recorded.is_none() {
             out.skipped += 1;
             continue;
         }
@@ -343,7 +356,11 @@ fn run(
             .step(&header, &frame.states, &mut perception)
             .map_err(|e| (frame.tick, e))?;
         out.steps += 1;
-        out.comparison.observe(frame.tick, &step.command, recorded);
+        if kept {
+            out.comparison.observe(frame.tick, &step.command, recorded);
+        } else {
+            out.unsampled += 1;
+        }
     }
     Ok(out)
 }
@@ -412,6 +429,15 @@ pub fn write_report(r: &AgentReplay, out: &mut impl Write) -> std::io::Result<()
             count(r.skipped, "frame")
         )?;
     }
+    if r.unsampled > 0 {
+        writeln!(
+            out,
+            "  {} whose commands the recording does not keep (it keeps the ticks that are \
+             multiples of {}; `swarm run --full-rate` keeps every tick): not compared",
+            count(r.unsampled, "replayed tick"),
+            r.sample_every
+        )?;
+    }
     if c.unrecorded > 0 {
         writeln!(
             out,
@@ -437,7 +463,8 @@ pub fn write_report(r: &AgentReplay, out: &mut impl Write) -> std::io::Result<()
             Inexact::Realtime => "the run was on the realtime clock: the agent read the \
                  newest frame whenever it woke, skipping others, so the replay steps only the \
                  frames it answered as far as the recording shows (those with a recorded \
-                 command), which leaves out any whose command was lost or refused"
+                 command, and every frame between the ticks whose commands it keeps), which \
+                 leaves out any whose command was lost or refused"
                 .to_owned(),
             Inexact::DeadlineMisses { count: n, tick } => format!(
                 "agent {} missed its deadline ({}), the first at tick {tick}: it may have \

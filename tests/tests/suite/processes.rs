@@ -97,6 +97,12 @@ pub(crate) fn no_process_left(out: &Path) {
     );
 }
 
+/// Ticks of a 500 Hz run of `ticks` ticks whose `/telemetry` and `/command` the default
+/// recording keeps: every 50th (10 Hz), from tick 0.
+fn sampled_ticks(ticks: u64) -> u64 {
+    ticks.div_ceil(50)
+}
+
 /// The in-process run of shipped scenario `name`, which must exit with one of `codes`.
 fn in_process(name: &str, out: &Path, extra: &[&str], codes: &[i32]) -> Summary {
     Run::start(name, out, &[&["--in-process"], extra].concat())
@@ -141,10 +147,21 @@ fn c1_goal_across_processes_equals_in_process_and_its_log_is_complete() {
         mcap.count(Topic::Tf),
         (summary.frames_recorded - 1) / 10 + 1
     );
-    assert_eq!(mcap.count(Topic::Safety), summary.frames_recorded);
+    // /safety at 50 Hz too (no collision); /command and /telemetry at 10 Hz: every 50th
+    // tick's, from every agent.
+    assert_eq!(
+        mcap.count(Topic::Safety),
+        (summary.frames_recorded - 1) / 10 + 1
+    );
     assert_eq!(mcap.undecodable(), 0);
-    assert_eq!(mcap.count(Topic::Command), 12 * 15_000);
-    assert_eq!(mcap.count(Topic::Telemetry), 12 * 15_000);
+    assert_eq!(mcap.count(Topic::Command), 12 * sampled_ticks(15_000));
+    assert_eq!(mcap.count(Topic::Telemetry), 12 * sampled_ticks(15_000));
+    // The default recording of c1-goal is at most a quarter of the 64.9 MB the JSON
+    // recorder wrote (README, "Recording").
+    let bytes = std::fs::metadata(dir.path().join("run.mcap"))
+        .unwrap()
+        .len();
+    assert!(bytes <= 16_200_000, "run.mcap has {bytes} B");
     assert!(
         mcap.summary_agrees(),
         "the file's statistics disagree with its messages"
@@ -466,7 +483,7 @@ fn world_truth_is_logged_beside_the_estimates() {
     assert_eq!(mcap.count(Topic::Truth), summary.frames_recorded);
     assert_eq!(
         mcap.count(Topic::Telemetry),
-        9 * (summary.frames_recorded - 1)
+        9 * sampled_ticks(summary.frames_recorded - 1)
     );
     assert!(mcap.summary_agrees());
 }
@@ -499,7 +516,7 @@ fn c5_beacons_across_processes_equal_the_in_process_handover() {
     // beacons arrive with the next frame, the last ones with the final frame).
     let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
     let ticks = summary.frames_recorded - 1;
-    assert_eq!(mcap.count(Topic::Telemetry), 16 * ticks);
+    assert_eq!(mcap.count(Topic::Telemetry), 16 * sampled_ticks(ticks));
     assert_eq!(mcap.count(Topic::Beacon), 12 * ticks);
     assert!(mcap.summary_agrees());
     no_process_left(dir.path());
@@ -541,7 +558,7 @@ fn grouped_agents_equal_one_process_per_vehicle() {
     let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
     assert_eq!(
         mcap.count(Topic::Telemetry),
-        16 * (summary.frames_recorded - 1)
+        16 * sampled_ticks(summary.frames_recorded - 1)
     );
     no_process_left(dir.path());
 }
@@ -618,7 +635,7 @@ fn commands_as_sent_show_what_a_lossy_link_did_with_each() {
     let file = dir.path().join("lossy.toml");
     std::fs::write(&file, text).unwrap();
     let out = dir.path().join("out");
-    let summary = Run::start_file(&file, &out, &["--duration", "1"])
+    let summary = Run::start_file(&file, &out, &["--duration", "1", "--full-rate"])
         .finish(Duration::from_secs(120), &[0, 2]);
     let recording = Recording::open(&out.join("run.mcap")).unwrap();
     let period_ns = 2_000_000;

@@ -87,7 +87,7 @@ fn python_reader_installed() -> bool {
 }
 
 /// c4-one-leader (13 quadrotors, one leader, a `[truth]` table) with links on, so that
-/// every topic has messages: 0.2 s, 100 ticks.
+/// every topic has messages: 0.2 s, 100 ticks, every message of each (`--full-rate`).
 #[test]
 fn the_reference_python_reader_decodes_every_topic_through_the_schemas_in_the_file() {
     if !python_reader_installed() {
@@ -98,7 +98,7 @@ fn the_reference_python_reader_decodes_every_topic_through_the_schemas_in_the_fi
         return;
     }
     let dir = temp_dir();
-    let args = ["--duration", "0.2", "--latency", "1ms"];
+    let args = ["--duration", "0.2", "--latency", "1ms", "--full-rate"];
     // What the reader sees is checked here, not the flight: a violation (2) is allowed.
     let summary =
         Run::start("c4-one-leader", dir.path(), &args).finish(Duration::from_secs(120), &[0, 2]);
@@ -145,7 +145,11 @@ fn the_reference_python_reader_decodes_every_topic_through_the_schemas_in_the_fi
     let tf = &read["/tf"];
     assert_eq!(tf["root"], serde_json::json!(["world_enu", "world"]));
     assert_eq!(tf["children"][12], "vehicle_12");
-    let last = summary.agents[0].final_state.position;
+    // In single precision: /tf is a view (/frame has the exact numbers).
+    let last = summary.agents[0]
+        .final_state
+        .position
+        .map(|x| x as f32 as f64);
     assert_eq!(tf["last_translation"], serde_json::json!(last));
     let commands = &read["/command"];
     assert_eq!(commands["ids"].as_array().unwrap().len() as u64, vehicles);

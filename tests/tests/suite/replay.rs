@@ -11,7 +11,8 @@ use crate::verify::{record, swarm_says};
 #[test]
 fn an_unchanged_agent_replays_with_zero_difference_and_a_gain_change_is_located() {
     let dir = temp_dir();
-    let run = record("c1-goal", dir.path(), &[], &[0]);
+    // Every tick's command, to compare them all (the default keeps 10 Hz).
+    let run = record("c1-goal", dir.path(), &["--full-rate"], &[0]);
     let replay = |extra: &[&OsStr]| {
         let args = [&["replay".as_ref(), run.as_os_str()], extra].concat();
         swarm_says(&args)
