@@ -207,6 +207,23 @@ pub struct CommStats {
     /// Realtime: age of each applied command (simulated time since its frame).
     pub latency_kind: String,
     pub latency_ns: Percentiles,
+    /// Realtime: how well the world kept its own clock (absent in lockstep).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub realtime: Option<RealtimeTiming>,
+}
+
+/// How well the realtime world kept its clock: a command can only be as timely as the
+/// frame it answers.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RealtimeTiming {
+    /// Per frame: wall time from its due time to its publication.
+    pub frame_lateness_ns: Percentiles,
+    /// Frames the world published after the next one was due: it fell a period behind.
+    pub overruns: u64,
+    /// Of `commands_missing`, those of a frame published more than half a period late,
+    /// which left the agent less than half its period: the world's delay, not the
+    /// agent's.
+    pub commands_missing_late_frame: u64,
 }
 
 /// A latency distribution.

@@ -510,6 +510,10 @@ pub struct WorldStats {
     /// the end of the tick's wait (deadline misses and ticks of agents not waited for);
     /// in realtime, no new command from the agent during the tick's period.
     pub commands_missing: u64,
+    /// Realtime: of `commands_missing`, those of a frame the world published more than
+    /// half a period after its due time (its own wake-up or work ran late), which left
+    /// the agent less than half the period to answer.
+    pub commands_missing_late_frame: u64,
     /// Lockstep deadline misses ([`WorldEventKind::DEADLINE_MISS`] events).
     pub deadline_misses: u64,
     /// Realtime: frames published late because the world fell behind the wall clock.
@@ -520,6 +524,9 @@ pub struct WorldStats {
     /// Realtime, per applied command: simulated time at application minus simulated time
     /// of the frame it answers, ns.
     pub command_age: LatencyStats,
+    /// Realtime, per frame: wall time from its due time to its publication, ns: how late
+    /// the world itself keeps its clock.
+    pub frame_lateness: LatencyStats,
     /// The channels of the network layer.
     pub command_link: LinkStats,
     pub beacon_link: LinkStats,

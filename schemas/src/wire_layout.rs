@@ -148,8 +148,8 @@ layouts! {
     }
     WorldStats {
         ticks, sim_time_ns, wall_time_ns, clock, _reserved, speed, commands_applied,
-        commands_rejected, commands_late, commands_missing, deadline_misses, overruns,
-        lockstep_latency, command_age, command_link, beacon_link, own_state_link,
+        commands_rejected, commands_late, commands_missing, commands_missing_late_frame,
+        deadline_misses, overruns, lockstep_latency, command_age, frame_lateness, command_link, beacon_link, own_state_link,
         neighbour_state_link, failsafes,
     }
 }

@@ -39,6 +39,8 @@ use crate::plotting::{FONT, draw_png, message};
 use crate::recorder::{RecordOptions, TopicSet};
 use crate::supervise;
 
+pub mod realtime;
+
 /// Files written into the output directory.
 pub const BENCH_JSON: &str = "bench.json";
 pub const BENCH_PNG: &str = "bench.png";

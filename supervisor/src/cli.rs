@@ -78,6 +78,12 @@ pub enum Command {
     /// per run and writes DIR/bench.json (every row, the core count, the commit),
     /// DIR/bench.png (ticks/s against fleet size, log-log) and DIR/bench.md (the table).
     /// Exit code 0; 1: error, or a UDP run that differs from the in-process run.
+    ///
+    /// With --clock realtime it measures instead how well the realtime clock keeps its
+    /// deadlines: per fleet size, a timer probe (a thread sleeping to due times one
+    /// control period apart, the machine's floor) and then `swarm run --clock realtime`
+    /// (recording nothing) with its missing and late commands, command age and how late
+    /// the world published its frames; writes DIR/realtime.json and DIR/realtime.md.
     Bench(BenchArgs),
     /// Run a scenario over a grid of link latencies, jitters, losses and seeds, and write
     /// a CSV row per run, sweep.json and heat maps.
@@ -452,9 +458,23 @@ pub struct BenchArgs {
     /// The scenario whose fleet is resized.
     #[arg(value_name = "SCENARIO", default_value = "scenarios/c1-goal.toml")]
     pub scenario: PathBuf,
-    /// Fleet sizes to measure.
-    #[arg(long, value_name = "N,...", value_delimiter = ',', default_values_t = [1, 12, 50, 100])]
-    pub vehicles: Vec<usize>,
+    /// Fleet sizes to measure [default: 1,12,50,100; with --clock realtime: 2,12].
+    #[arg(long, value_name = "N,...", value_delimiter = ',')]
+    pub vehicles: Option<Vec<usize>>,
+    /// `lockstep`: ticks per second against the in-process runner; `realtime`: missed
+    /// deadlines of the realtime clock beside the machine's timer floor.
+    #[arg(long, value_enum, default_value_t = ClockArg::Lockstep)]
+    pub clock: ClockArg,
+    /// With --clock realtime: simulated seconds per fleet size.
+    #[arg(long, value_name = "SECONDS", value_parser = positive, default_value_t = 10.0,
+          conflicts_with = "ticks")]
+    pub seconds: f64,
+    /// With --clock realtime: simulated seconds per wall-clock second.
+    #[arg(long, value_name = "X", value_parser = positive, default_value_t = 1.0)]
+    pub speed: f64,
+    /// With --clock realtime: `swarm run --rt-priority` (SCHED_FIFO for world and agents).
+    #[arg(long, value_name = "PRIORITY", value_parser = clap::value_parser!(u8).range(1..=99))]
+    pub rt_priority: Option<u8>,
     /// Control ticks per run.
     #[arg(long, value_name = "TICKS", default_value_t = 2000)]
     pub ticks: u64,
@@ -704,6 +724,7 @@ pub fn execute(cli: Cli) -> anyhow::Result<i32> {
     match cli.command {
         Command::Run(args) => run(&args),
         Command::Check { scenarios } => check(&scenarios),
+        Command::Bench(args) if args.clock == ClockArg::Realtime => bench_realtime(&args),
         Command::Bench(args) => {
             let scenario = Scenario::load(&args.scenario)?;
             let transports = match args.transport {
@@ -729,7 +750,11 @@ pub fn execute(cli: Cli) -> anyhow::Result<i32> {
                 skip_oversubscribed_polls: args.udp_wait == UdpWaitArg::All,
                 skip_oversubscribed_spins: args.wait.len() > 1,
             };
-            bench::run(&scenario, &args.vehicles, args.ticks, &args.out, &options)?;
+            let sizes = args
+                .vehicles
+                .clone()
+                .unwrap_or_else(|| vec![1, 12, 50, 100]);
+            bench::run(&scenario, &sizes, args.ticks, &args.out, &options)?;
             Ok(exit_codes::OK)
         }
         Command::Sweep(args) => sweep(args),
@@ -1259,6 +1284,38 @@ fn agent(args: &AgentArgs) -> anyhow::Result<i32> {
     Ok(exit_codes::OK)
 }
 
+/// `swarm bench --clock realtime`.
+fn bench_realtime(args: &BenchArgs) -> anyhow::Result<i32> {
+    let lockstep_only = [
+        (args.transport != TransportArg::Iceoryx2, "--transport"),
+        (args.agents_per_process != [1], "--agents-per-process"),
+    ];
+    if let Some((_, flag)) = lockstep_only.iter().find(|(given, _)| *given) {
+        anyhow::bail!(
+            "{flag} is for the lockstep bench; --clock realtime runs `swarm run`'s processes over iceoryx2"
+        );
+    }
+    let [wait] = args.wait[..] else {
+        anyhow::bail!(
+            "--clock realtime measures one wait strategy at a time, got {}",
+            args.wait.len()
+        );
+    };
+    if let Some(priority) = args.rt_priority {
+        crate::rt_priority::check(priority)?;
+    }
+    let scenario = Scenario::load(&args.scenario)?;
+    let sizes = args.vehicles.clone().unwrap_or_else(|| vec![2, 12]);
+    let options = bench::realtime::RealtimeOptions {
+        seconds: args.seconds,
+        speed: args.speed,
+        rt_priority: args.rt_priority,
+        wait,
+    };
+    bench::realtime::run(&scenario, &sizes, &args.out, &options)?;
+    Ok(exit_codes::OK)
+}
+
 fn bench_udp_agent(args: &BenchUdpAgentArgs) -> anyhow::Result<i32> {
     let scenario = Scenario::load(&args.scenario)?;
     let [wait] = args.wait.waits()[..] else {
@@ -1404,6 +1461,20 @@ fn print_summary(s: &Summary, dir: &Path) -> std::io::Result<()> {
             comm.commands_missing,
             comm.deadline_misses
         )?;
+        if let Some(r) = &comm.realtime {
+            let f = &r.frame_lateness_ns;
+            writeln!(
+                out,
+                "  world's clock: frames out p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs after \
+                 their due time; {} overruns; {} of the missing after a frame more than \
+                 half a period late",
+                f.p50 as f64 * 1e-3,
+                f.p99 as f64 * 1e-3,
+                f.max as f64 * 1e-3,
+                r.overruns,
+                r.commands_missing_late_frame
+            )?;
+        }
         if comm.lockstep_broken {
             writeln!(
                 out,
@@ -1507,6 +1578,8 @@ mod tests {
             "swarm run s.toml --record all --tf-rate 0.5",
             "swarm run s.toml --sample-rate 50 --tf-rate 25",
             "swarm run s.toml --full-rate --record frame,telemetry",
+            "swarm bench --clock realtime",
+            "swarm bench --clock realtime --vehicles 2 --seconds 3 --speed 0.5 --rt-priority 10",
             "swarm run s.toml --restart-agents",
             "swarm run s.toml --restart-agents 5 --duration 3",
             "swarm check a.toml b.toml",
@@ -1548,6 +1621,9 @@ mod tests {
             "swarm run s.toml --full-rate --sample-rate 50",
             "swarm run s.toml --full-rate --tf-rate 10",
             "swarm run s.toml --in-process --full-rate",
+            "swarm bench --clock realtime --seconds 0",
+            "swarm bench --clock realtime --seconds 2 --ticks 100",
+            "swarm bench --rt-priority 0",
             "swarm check",
             "swarm agent --run r1 --scenario s.toml",
             "swarm agent --run r1 --id -1 --scenario s.toml",

@@ -70,6 +70,8 @@ struct Counts {
     rejected_future: u64,
     late: u64,
     missing: u64,
+    /// Realtime: of `missing`, those whose frame went out late (see `late_frame`).
+    missing_late_frame: u64,
     deadline_misses: u64,
     overruns: u64,
 }
@@ -110,6 +112,8 @@ pub struct Scheduler {
     truth: Vec<VehicleTruth>,
     lockstep_latency: Histogram,
     command_age: Histogram,
+    /// Realtime, per frame: wall time from its due time to its publication, ns.
+    frame_lateness: Histogram,
     started: Instant,
 }
 
@@ -157,6 +161,7 @@ impl Scheduler {
             truth: Vec::with_capacity(if world.has_truth() { count } else { 0 }),
             lockstep_latency: Histogram::new(),
             command_age: Histogram::new(),
+            frame_lateness: Histogram::new(),
             started: Instant::now(),
             world,
         }
@@ -318,6 +323,11 @@ impl Scheduler {
                 self.counts.overruns += 1;
             }
             self.publish_frame(transport, 0)?;
+            let lateness = t0.elapsed().saturating_sub(due(tick));
+            self.frame_lateness.record(lateness.as_nanos() as u64);
+            // An agent given less than half its period by the world's own delay is not
+            // to blame if it misses the tick (summary: `commands_missing_late_frame`).
+            let late_frame = lateness.as_secs_f64() > 0.5 * period_s;
             let next = t0 + due(tick + 1);
             loop {
                 self.drain_realtime(transport, tick, speed)?;
@@ -335,6 +345,7 @@ impl Scheduler {
             for agent in &mut self.agents {
                 if !agent.fresh {
                     self.counts.missing += 1;
+                    self.counts.missing_late_frame += u64::from(late_frame);
                 }
                 agent.fresh = false;
             }
@@ -592,10 +603,12 @@ impl Scheduler {
             commands_rejected: self.world.rejected_commands() + self.counts.rejected_future,
             commands_late: self.counts.late,
             commands_missing: self.counts.missing,
+            commands_missing_late_frame: self.counts.missing_late_frame,
             deadline_misses: self.counts.deadline_misses,
             overruns: self.counts.overruns,
             lockstep_latency: self.lockstep_latency.stats(),
             command_age: self.command_age.stats(),
+            frame_lateness: self.frame_lateness.stats(),
             command_link: self.network.command_stats.to_wire(),
             beacon_link: self.network.beacon_stats.to_wire(),
             own_state_link: self.network.own_state_stats.to_wire(),

@@ -1,6 +1,6 @@
 //! How each agent ended and how the commands travelled, for the summary.
 
-use swarm_schemas::summary::CommStats;
+use swarm_schemas::summary::{CommStats, RealtimeTiming};
 use swarm_schemas::wire::WorldStats;
 
 use super::intake::Observed;
@@ -57,5 +57,10 @@ pub(super) fn comm_stats(s: &WorldStats) -> CommStats {
         lockstep_broken: s.clock == WorldStats::LOCKSTEP && s.deadline_misses > 0,
         latency_kind: latency_kind.to_owned(),
         latency_ns: percentiles(latency),
+        realtime: (s.clock == WorldStats::REALTIME).then(|| RealtimeTiming {
+            frame_lateness_ns: percentiles(&s.frame_lateness),
+            overruns: s.overruns,
+            commands_missing_late_frame: s.commands_missing_late_frame,
+        }),
     }
 }

@@ -15,6 +15,7 @@ mod network;
 mod non_finite;
 mod processes;
 mod python_reader;
+mod realtime_clock;
 mod replay;
 mod report;
 mod safety_filter;

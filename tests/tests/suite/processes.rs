@@ -135,6 +135,10 @@ fn c1_goal_across_processes_equals_in_process_and_its_log_is_complete() {
     assert_eq!(comm.latency_ns.count, 15_000);
     assert_eq!(comm.deadline_misses, 0);
     assert!(!comm.lockstep_broken);
+    assert_eq!(
+        comm.realtime, None,
+        "lockstep has no realtime clock to report"
+    );
 
     let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
     assert!(mcap.log_time_non_decreasing);
@@ -407,8 +411,17 @@ fn realtime_two_vehicles_at_speed_1_miss_few_commands() {
         let summary = Run::start_file(&file, &out, &args).finish(Duration::from_secs(60), &[0, 2]);
         let ticks = summary.ticks * summary.agents.len() as u64;
         assert_eq!((summary.clock.as_str(), ticks), ("realtime", 2_000));
-        let missing = summary.comm.as_ref().unwrap().commands_missing;
-        runs.push(format!("{missing} of {ticks}"));
+        let comm = summary.comm.as_ref().unwrap();
+        let missing = comm.commands_missing;
+        // The world measured its own clock: every frame's lateness, and which of the
+        // missing commands followed a late frame.
+        let timing = comm.realtime.expect("a realtime run reports its clock");
+        assert_eq!(timing.frame_lateness_ns.count, summary.ticks);
+        assert!(timing.commands_missing_late_frame <= missing);
+        runs.push(format!(
+            "{missing} of {ticks} ({} after a late frame)",
+            timing.commands_missing_late_frame
+        ));
         if missing * 20 <= ticks {
             return;
         }
