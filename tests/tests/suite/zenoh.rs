@@ -12,10 +12,11 @@ use swarm_tests::{scenario_path, swarm, temp_dir};
 use crate::processes::{Run, no_process_left};
 
 /// `swarm run NAME EXTRA --transport zenoh` against the same run in-process: every final
-/// state equal, every agent completed, every command and telemetry sample in the log.
+/// state equal, every agent completed, every command and telemetry sample in the log
+/// (recorded at full rate, so that every one that crossed the gateway is counted).
 fn assert_zenoh_equals_in_process(name: &str, extra: &[&str], vehicles: u64) {
     let (dir, local) = (temp_dir(), temp_dir());
-    let over_zenoh = [extra, &["--transport", "zenoh"]].concat();
+    let over_zenoh = [extra, &["--transport", "zenoh", "--full-rate"]].concat();
     let summary = Run::start(name, dir.path(), &over_zenoh).finish(Duration::from_secs(300), &[0]);
     let in_process = [extra, &["--in-process"]].concat();
     let expected =
