@@ -459,7 +459,7 @@ pub struct BenchArgs {
     #[arg(value_name = "SCENARIO", default_value = "scenarios/c1-goal.toml")]
     pub scenario: PathBuf,
     /// Fleet sizes to measure [default: 1,12,50,100; with --clock realtime: 2,12].
-    #[arg(long, value_name = "N,...", value_delimiter = ',')]
+    #[arg(long, value_name = "N,...", value_delimiter = ',', value_parser = fleet_size)]
     pub vehicles: Option<Vec<usize>>,
     /// `lockstep`: ticks per second against the in-process runner; `realtime`: missed
     /// deadlines of the realtime clock beside the machine's timer floor.
@@ -1284,6 +1284,16 @@ fn agent(args: &AgentArgs) -> anyhow::Result<i32> {
     Ok(exit_codes::OK)
 }
 
+/// A fleet size for the bench, for `value_parser`: at least one vehicle (the scenario's
+/// validation bounds it from above).
+fn fleet_size(text: &str) -> Result<usize, String> {
+    match text.parse::<usize>() {
+        Ok(0) => Err("a fleet has at least one vehicle".to_owned()),
+        Ok(n) => Ok(n),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
 /// `swarm bench --clock realtime`.
 fn bench_realtime(args: &BenchArgs) -> anyhow::Result<i32> {
     let lockstep_only = [
@@ -1624,6 +1634,8 @@ mod tests {
             "swarm bench --clock realtime --seconds 0",
             "swarm bench --clock realtime --seconds 2 --ticks 100",
             "swarm bench --rt-priority 0",
+            "swarm bench --vehicles 0",
+            "swarm bench --clock realtime --vehicles 2,0",
             "swarm check",
             "swarm agent --run r1 --scenario s.toml",
             "swarm agent --run r1 --id -1 --scenario s.toml",
