@@ -9,13 +9,6 @@ use swarm_schemas::summary::Summary;
 
 use crate::{assert_meets_claims, scenario};
 
-/// Scenarios whose `[expect]` cannot hold for every vehicle: a named test states and
-/// checks their claim (c5-obstacles-goal: at every moment of the formation's turn some
-/// references lie inside a cylinder's push zone, where no vehicle can be;
-/// `controller5::c5_obstacles_goal_forms_up_among_...` holds every vehicle to the
-/// tolerance plus its reference's depth in the zone).
-const CLAIMS_ELSEWHERE: &[&str] = &["c5-obstacles-goal"];
-
 /// The recorded summary of shipped scenario `name`.
 pub fn path(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("golden/{name}.json"))
@@ -31,12 +24,7 @@ pub fn comparable(mut summary: Summary) -> Summary {
 /// compares its summary with the recorded one (or records it, with `SWARM_BLESS=1`).
 pub fn fly_shipped(name: &str) {
     let s = scenario(name);
-    let summary = if CLAIMS_ELSEWHERE.contains(&name) {
-        crate::in_process_run(&s)
-    } else {
-        assert_meets_claims(&s, &mut ())
-    };
-    let summary = comparable(summary);
+    let summary = comparable(assert_meets_claims(&s, &mut ()));
     let text = serde_json::to_string_pretty(&summary).expect("a summary serialises") + "\n";
     let path = path(name);
     if std::env::var_os("SWARM_BLESS").is_some() {

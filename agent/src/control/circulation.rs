@@ -49,8 +49,6 @@
 use nalgebra::Vector3;
 use swarm_schemas::scenario::Cylinder;
 
-use super::avoidance::Potential;
-
 /// C_o and Ċ_o of one vehicle and one obstacle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Circulation {
@@ -67,23 +65,24 @@ pub struct Bearings<'a> {
     pub reference_velocity: &'a Vector3<f64>,
 }
 
-/// The circulation of weight `gain` (κ) round cylinder `c`, whose push is `beta` (β′,
-/// β″ in α) along `p_io` with rates `alpha_rate` (α̇_io) and `p_io_rate` (J_o v).
+/// The circulation of weight `gain` (κ) round cylinder `c`, whose push is β′ p_io with
+/// `(β′, (β′)˙)` = `push` ((β′)˙ = β″ α̇_io for the thesis's β; module `obstacle_yield`
+/// for the yielding one) and `p_io_rate` = J_o v.
 pub fn circulation(
     gain: f64,
     c: &Cylinder,
-    beta: &Potential,
+    push: (f64, f64),
     p_io: &Vector3<f64>,
-    alpha_rate: f64,
     p_io_rate: &Vector3<f64>,
     at: &Bearings<'_>,
 ) -> Circulation {
     let (f, f_rate) = sense(c, at);
+    let (d1, d1_rate) = push;
     let x = turn(p_io);
     let x_rate = turn(p_io_rate);
     Circulation {
-        term: gain * f * beta.d1 * x,
-        rate: gain * (f_rate * beta.d1 * x + f * (beta.d2 * alpha_rate * x + beta.d1 * x_rate)),
+        term: gain * f * d1 * x,
+        rate: gain * (f_rate * d1 * x + f * (d1_rate * x + d1 * x_rate)),
     }
 }
 
@@ -148,9 +147,8 @@ mod tests {
         circulation(
             1.5,
             &POST,
-            &beta,
+            (beta.d1, beta.d2 * p_io.dot(&v)),
             &p_io,
-            p_io.dot(&v),
             &(jacobian * v),
             &bearings,
         )

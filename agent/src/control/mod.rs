@@ -15,6 +15,7 @@ pub mod formation_c2;
 pub mod formation_c3;
 pub mod formation_c5;
 pub mod neighbourhood;
+pub mod obstacle_yield;
 pub mod projection;
 pub mod safety_filter;
 pub mod se3;

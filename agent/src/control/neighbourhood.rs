@@ -29,6 +29,11 @@
 //! With `obstacle_circulation` κ > 0, each obstacle's push comes with a tangential term
 //! C_o that leads the vehicle round the obstacle (module `circulation`, with its
 //! derivation); A then also holds Σ_o C_o, and Ȧ its exact rate.
+//!
+//! With `obstacle_yield_m` R, each obstacle's β_o becomes (1 − y) β_o, which fades out
+//! over the last R metres before the distance of the vehicle's reference from that
+//! obstacle, so a reference inside a push zone is an equilibrium (module
+//! `obstacle_yield`, with its derivation); its rate takes the reference's motion.
 
 use nalgebra::{Matrix3, Vector3};
 use swarm_schemas::Scenario;
@@ -36,6 +41,7 @@ use swarm_schemas::scenario::{Cylinder, Role, TwoSided};
 
 use super::avoidance::{PairwiseAvoidance, Potential, TwoSidedAvoidance};
 use super::circulation::{Bearings, circulation};
+use super::obstacle_yield::{Clearances, ObstaclePush, ObstacleYield};
 use crate::reference::ReferencePoint;
 use crate::sensing::Neighbour;
 
@@ -76,7 +82,7 @@ impl Avoidance {
 
     /// The field at own position `p`, velocity `v`, with `neighbours` (relative
     /// velocities required) and the vehicle's `reference` (which only the circulation
-    /// round obstacles looks at). Thesis (4.17), (4.92), (4.127), (4.136), (4.176),
+    /// round obstacles and the yield to the reference look at). Thesis (4.17), (4.92), (4.127), (4.136), (4.176),
     /// (4.184): A of Ω, with its exact rate.
     pub fn field(
         &self,
@@ -100,9 +106,9 @@ impl Avoidance {
                 Avoidance::LeaderFollower(lf) => lf.pair_potential(n.id, alpha),
             };
             field.add(
-                &beta,
+                beta.d1,
+                beta.d2 * n.relative_position.dot(&v_ij),
                 &n.relative_position,
-                n.relative_position.dot(&v_ij),
                 &v_ij,
             );
             field.potential += 0.5 * beta.value;
@@ -117,12 +123,38 @@ impl Avoidance {
                 let Some((p_io, jacobian)) = obstacle_offset(c, p) else {
                     continue;
                 };
-                let beta = lf.pairs.push(0.5 * p_io.norm_squared());
+                let alpha = 0.5 * p_io.norm_squared();
+                let beta = lf.pairs.push(alpha);
                 let (alpha_rate, p_io_rate) = (p_io.dot(v), jacobian * v);
-                field.add(&beta, &p_io, alpha_rate, &p_io_rate);
-                field.potential += beta.value;
+                // Without the yield, or where it is idle, the thesis's push, computed
+                // exactly as without the option.
+                let yielded = lf
+                    .obstacle_yield
+                    .filter(|_| beta.value != 0.0)
+                    .and_then(|y| {
+                        let (p_ro, _) = obstacle_offset(c, &reference.position)?;
+                        let at = Clearances {
+                            vehicle: alpha,
+                            vehicle_rate: alpha_rate,
+                            reference: 0.5 * p_ro.norm_squared(),
+                            reference_rate: p_ro.dot(&reference.velocity),
+                            error: 0.5 * (p - reference.position).norm_squared(),
+                            error_rate: (p - reference.position).dot(&(v - reference.velocity)),
+                        };
+                        y.push(&beta, &at)
+                    });
+                let push = match yielded {
+                    None => ObstaclePush::thesis(&beta, alpha_rate),
+                    Some(y) => {
+                        let (p_e, p_e_rate) = (p - reference.position, v - reference.velocity);
+                        field.add(y.error_d1, y.error_d1_rate, &p_e, &p_e_rate);
+                        y.push
+                    }
+                };
+                field.add(push.d1, push.d1_rate, &p_io, &p_io_rate);
+                field.potential += push.value;
                 // κ = 0 is the thesis's law, computed exactly as without the option.
-                if lf.circulation > 0.0 && beta.d1 != 0.0 {
+                if lf.circulation > 0.0 && push.d1 != 0.0 {
                     let bearings = Bearings {
                         position: p,
                         velocity: v,
@@ -132,9 +164,8 @@ impl Avoidance {
                     let round = circulation(
                         lf.circulation,
                         c,
-                        &beta,
+                        (push.d1, push.d1_rate),
                         &p_io,
-                        alpha_rate,
                         &p_io_rate,
                         &bearings,
                     );
@@ -148,10 +179,10 @@ impl Avoidance {
 }
 
 impl AvoidanceField {
-    /// One term β′ x, with rate β″ α̇ x + β′ ẋ.
-    fn add(&mut self, beta: &Potential, x: &Vector3<f64>, alpha_rate: f64, x_rate: &Vector3<f64>) {
-        self.push += beta.d1 * x;
-        self.rate += beta.d2 * alpha_rate * x + beta.d1 * x_rate;
+    /// One term β′ x, with rate (β′)˙ x + β′ ẋ ((β′)˙ = β″ α̇ for a β of α alone).
+    fn add(&mut self, d1: f64, d1_rate: f64, x: &Vector3<f64>, x_rate: &Vector3<f64>) {
+        self.push += d1 * x;
+        self.rate += d1_rate * x + d1 * x_rate;
     }
 }
 
@@ -169,6 +200,9 @@ pub struct LeaderFollowerAvoidance {
     /// κ of the circulation round obstacles (`TwoSided::obstacle_circulation`, module
     /// `circulation`); 0: none, the thesis's law.
     pub circulation: f64,
+    /// The obstacles' yield to the reference (`TwoSided::obstacle_yield_m`, module
+    /// `obstacle_yield`); `None`: the thesis's push.
+    pub obstacle_yield: Option<ObstacleYield>,
 }
 
 impl LeaderFollowerAvoidance {
@@ -191,6 +225,11 @@ impl LeaderFollowerAvoidance {
             pull_partners,
             obstacles: scenario.cylinders(),
             circulation: two_sided.obstacle_circulation,
+            obstacle_yield: two_sided.obstacle_yield_m.map(|r| {
+                let safety = scenario.avoidance.safety_radius_m;
+                let edge = (2.0 * (0.5 * safety * safety + two_sided.delta_m2)).sqrt();
+                ObstacleYield::new(r, safety, edge)
+            }),
         }
     }
 
@@ -284,6 +323,7 @@ mod tests {
             pull_partners: vec![1],
             obstacles: vec![POST],
             circulation: 0.0,
+            obstacle_yield: None,
         })
     }
 

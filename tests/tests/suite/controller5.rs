@@ -11,6 +11,7 @@ use swarm_schemas::wire::{FrameHeader, LeaderLink, Telemetry, VehicleState};
 use swarm_supervisor::in_process;
 use swarm_supervisor::progress::Progress;
 use swarm_supervisor::report::reference_at;
+use swarm_tests::golden::comparable;
 use swarm_tests::{assert_meets_claims, scenario};
 
 /// Largest follower–leader distance over every frame of a run.
@@ -286,10 +287,11 @@ fn with_circulation_a_goal_behind_a_cylinder_is_reached_without_touching_it() {
 }
 
 /// How deep the reference of vehicle `index` lies inside the push zone of the scenario's
-/// nearest obstacle at the end of a run (0 if clear of every zone), m: the push of
-/// (4.168) holds the vehicle at least that far out, whatever the law, so that is the
-/// least error it can end with. The zone ends √(2(½ safety² + δ)) from the surface; the
-/// reference is the summary's (a follower's built on its leader's final position).
+/// nearest obstacle at the end of a run (0 if clear of every zone), m: the thesis's push
+/// of (4.168) would hold the vehicle at least that far out; the yield
+/// (`obstacle_yield_m`) makes the reference an equilibrium. The zone ends
+/// √(2(½ safety² + δ)) from the surface; the reference is the summary's (a follower's
+/// built on its leader's final position).
 fn reference_depth_in_push_zone(s: &Scenario, summary: &Summary, index: usize) -> f64 {
     let two_sided = s.avoidance.two_sided.expect("c5 runs the two-sided β");
     let edge = (2.0 * (0.5 * s.avoidance.safety_radius_m.powi(2) + two_sided.delta_m2)).sqrt();
@@ -312,27 +314,15 @@ fn reference_depth_in_push_zone(s: &Scenario, summary: &Summary, index: usize) -
 /// Runs a c5 scenario with obstacles against what the thesis claims for §4.6.3 cases 6
 /// and 7: no pair closer than the safety radius, no vehicle as close to an obstacle as
 /// the safety radius (the thesis: "greater than the safe radius"), every follower inside
-/// its leader's sensing range, and the tracking errors converged "except where the
-/// vehicles are close to [...] obstacles": every vehicle ends within the file's tolerance
-/// of its reference, plus how deep that reference lies inside an obstacle's push zone
-/// ([`reference_depth_in_push_zone`]; a vehicle there is held off by the push, not
-/// trapped). No vehicle is exempt for being near an obstacle: one held off in front of a
-/// cylinder whose far side its reference has reached fails. At most `held` references
-/// may lie inside a zone.
-fn assert_c5_obstacle_claims(s: &Scenario, held: usize) {
+/// its leader's sensing range, and every vehicle within the file's tolerance of its
+/// reference, none exempt for being near an obstacle: with `inside` references ending
+/// inside a cylinder's push zone, each reached.
+fn assert_c5_obstacle_claims(s: &Scenario, inside: usize) {
     let name = &s.name;
     let mut range = LeaderRange::new(s);
-    let summary = in_process::run(s, &mut range);
-    assert_eq!(summary.ticks, s.timing.ticks());
+    let summary = assert_meets_claims(s, &mut range);
     assert_eq!(summary.commands_rejected, 0);
     let distance = summary.min_inter_agent_distance_m.expect("16 vehicles");
-    assert!(
-        distance >= s.avoidance.safety_radius_m && summary.collisions == 0,
-        "{name}: vehicles {:?} came {distance:.3} m apart at t = {:?} s ({} collisions)",
-        summary.min_distance_pair,
-        summary.min_distance_time_s,
-        summary.collisions
-    );
     let clearance = summary
         .min_obstacle_distance_m
         .expect("the scenario has obstacles");
@@ -345,48 +335,30 @@ fn assert_c5_obstacle_claims(s: &Scenario, held: usize) {
         widest < s.sensing.radius_m,
         "{name}: a follower came {widest:.3} m from its leader, beyond the sensing radius"
     );
-    let tolerance = s.expect.final_position_error_m;
-    let mut inside = 0;
-    let mut clear_worst = 0.0_f64;
-    for agent in &summary.agents {
-        let depth = reference_depth_in_push_zone(s, &summary, agent.id as usize);
-        let error = agent.final_position_error_m;
-        if depth > 0.0 {
-            inside += 1;
-        } else {
-            clear_worst = clear_worst.max(error);
-        }
-        assert!(
-            error <= tolerance + depth,
-            "{name}: vehicle {} ends {error:.4} m off its reference, which lies {depth:.3} m \
-             inside a push zone",
-            agent.id
-        );
-        assert!(
-            agent.final_heading_error_rad <= s.expect.final_heading_error_rad,
-            "{name}: vehicle {} ends {:.4} rad off its heading",
-            agent.id,
-            agent.final_heading_error_rad
-        );
-    }
-    assert!(
-        inside <= held,
-        "{name}: {inside} references end inside a push zone, expected at most {held}"
+    let depths: Vec<f64> = (0..summary.agents.len())
+        .map(|i| reference_depth_in_push_zone(s, &summary, i))
+        .filter(|&d| d > 0.0)
+        .collect();
+    assert_eq!(
+        depths.len(),
+        inside,
+        "{name}: references inside a push zone, by depth: {depths:.3?}"
     );
     eprintln!(
         "{name}: min distance {distance:.3} m, min obstacle clearance {clearance:.3} m, widest \
-         follower–leader {widest:.3} m, {inside} references inside a push zone, the others' \
-         final error max {clear_worst:.4} m, final error max {:.4} m",
+         follower–leader {widest:.3} m, references inside a push zone {depths:.3?} m deep, \
+         final error max {:.4} m",
         summary.final_position_error_m.max
     );
 }
 
 /// §4.6.3 case 6: the turning formation of case 4 forms up at p_d1 inside the 6 × 6
-/// grid, whose taller cylinders stand in the circles its references turn on: at any
-/// moment some reference lies inside a push zone (the file has the figures).
+/// grid, whose taller cylinders stand in the circles its references turn on: at the end
+/// six references lie inside a push zone (the file has the figures), and the yield to
+/// the reference lets every vehicle reach its own.
 #[test]
 fn c5_obstacles_goal_forms_up_among_the_cylinders_without_touching_them() {
-    assert_c5_obstacle_claims(&scenario("c5-obstacles-goal"), 5);
+    assert_c5_obstacle_claims(&scenario("c5-obstacles-goal"), 6);
 }
 
 /// §4.6.3 case 7: the turning formation leaves the same grid along the circle p_d2,
@@ -394,6 +366,57 @@ fn c5_obstacles_goal_forms_up_among_the_cylinders_without_touching_them() {
 #[test]
 fn c5_obstacles_circle_crosses_the_cylinders_and_converges() {
     assert_c5_obstacle_claims(&scenario("c5-obstacles-circle"), 0);
+}
+
+/// A leader whose goal stands `gap` m in front of a 1 m cylinder that reaches through its
+/// flight level, inside its push zone (1.04 m), its follower 4 m to the side and clear of
+/// it; `obstacle_yield_m` = `width` if given.
+fn in_front_of_a_cylinder(gap: f64, width: Option<f64>) -> Scenario {
+    let mut s = behind_a_cylinder(0.0);
+    s.name = "c5-in-front".to_owned();
+    s.reference.path = PathSpec::Goal {
+        point_m: [6.0 - gap, 0.0, -4.0],
+    };
+    s.avoidance
+        .two_sided
+        .as_mut()
+        .expect("c5 runs the two-sided β")
+        .obstacle_yield_m = width;
+    s.timing.duration_s = 15.0;
+    s
+}
+
+#[test]
+fn with_the_yield_a_reference_inside_a_push_zone_is_reached() {
+    // 0.6 m from the surface: inside the zone, and beyond safety + 2R = 0.5 m.
+    let held = in_process::run(&in_front_of_a_cylinder(0.6, None), &mut ());
+    let s = in_front_of_a_cylinder(0.6, Some(0.1));
+    let summary = assert_meets_claims(&s, &mut ());
+    let clearance = summary.min_obstacle_distance_m.expect("one cylinder");
+    eprintln!(
+        "0.6 m in front: the leader ends {:.4} m off without the yield, {:.4} m with it, \
+         {clearance:.3} m from the cylinder",
+        held.agents[0].final_position_error_m, summary.agents[0].final_position_error_m
+    );
+    // The thesis's push holds the leader out, by most of the reference's depth in the
+    // zone (0.44 m).
+    assert!(
+        held.agents[0].final_position_error_m > 0.2,
+        "without the yield the leader ends {:.4} m off",
+        held.agents[0].final_position_error_m
+    );
+    assert!(summary.agents[0].final_position_error_m < 1e-3);
+    assert!(clearance > s.avoidance.safety_radius_m);
+}
+
+#[test]
+fn a_reference_too_near_a_surface_keeps_the_thesis_push() {
+    // 0.35 m from the surface: within safety + R = 0.4 m, no yield; the flight is the
+    // thesis's bit for bit.
+    let thesis = in_process::run(&in_front_of_a_cylinder(0.35, None), &mut ());
+    let with = in_process::run(&in_front_of_a_cylinder(0.35, Some(0.1)), &mut ());
+    assert!(thesis.agents[0].final_position_error_m > 0.2);
+    assert_eq!(comparable(with), comparable(thesis));
 }
 
 /// Counts, per tick, the followers whose telemetry says they steered by a fresh beacon.

@@ -109,6 +109,22 @@ fn check_two_sided(c: &mut Checker, s: &Scenario, g: &TwoSided) {
                 format!("makes the push zone ({safety}, {}) and the pull zone ({}, {sensing}) overlap (α = ½ d², m²)", safety + g.delta_m2, sensing - g.delta_m2),
             );
         }
+        if let Some(radius) = g.obstacle_yield_m {
+            let key = "avoidance.two_sided.obstacle_yield_m";
+            let (safety_m, edge_m) = (
+                s.avoidance.safety_radius_m,
+                (2.0 * (safety + g.delta_m2)).sqrt(),
+            );
+            let most = 0.5 * (edge_m - safety_m);
+            if !radius.is_finite() {
+                c.fail(key, format!("must be finite, got {radius}"));
+            } else if radius <= 0.0 || radius > most {
+                c.fail(
+                    key,
+                    format!("({radius} m) must be positive and at most half the push zone's depth, ({edge_m} − {safety_m}) / 2 = {most} m: the push yields wholly only to references at least safety + 2R from a surface, which must lie inside the zone"),
+                );
+            }
+        }
     }
 }
 
@@ -156,6 +172,37 @@ mod tests {
             "avoidance_gain = 1.0\nobstacle_circulation = 10.0",
         );
         assert!(crate::Scenario::parse(&fine, "c5-goal.toml").is_ok());
+    }
+
+    #[test]
+    fn obstacle_yield_beyond_half_the_push_zone_is_located() {
+        // c5-goal's zone: safety 0.3 m, δ = 0.5 m², edge √1.09 = 1.044 m; at most 0.372 m.
+        let with = |r: &str| {
+            C5_GOAL.replace(
+                "avoidance_gain = 1.0",
+                &format!("avoidance_gain = 1.0\nobstacle_yield_m = {r}"),
+            )
+        };
+        for bad in ["0.38", "0.0", "-0.1"] {
+            let text = with(bad);
+            let p = problems(&text);
+            assert_eq!(p.len(), 1, "{bad}: {p:?}");
+            assert_eq!(p[0].key, "avoidance.two_sided.obstacle_yield_m");
+            assert!(p[0].message.contains("half the push zone"), "{p:?}");
+            let line = text
+                .lines()
+                .position(|l| l == format!("obstacle_yield_m = {bad}"))
+                .unwrap()
+                + 1;
+            assert_eq!(p[0].location.map(|(l, _)| l), Some(line));
+        }
+        let fine = crate::Scenario::parse(&with("0.37"), "c5-goal.toml").expect("in range");
+        assert_eq!(
+            fine.avoidance.two_sided.unwrap().obstacle_yield_m,
+            Some(0.37)
+        );
+        let absent = crate::Scenario::parse(C5_GOAL, "c5-goal.toml").unwrap();
+        assert_eq!(absent.avoidance.two_sided.unwrap().obstacle_yield_m, None);
     }
 
     #[test]
