@@ -30,9 +30,9 @@
 //! C_o that leads the vehicle round the obstacle (module `circulation`, with its
 //! derivation); A then also holds Σ_o C_o, and Ȧ its exact rate.
 //!
-//! With `obstacle_yield_m` R, each obstacle's β_o becomes (1 − y) β_o, which fades out
-//! over the last R metres before the distance of the vehicle's reference from that
-//! obstacle, so a reference inside a push zone is an equilibrium (module
+//! With `obstacle_yield_m` R, each obstacle's push β′_o p_io becomes (1 − y) β′_o p_io,
+//! which fades out over the last R metres before the distance of the vehicle's reference
+//! from that obstacle, so a reference inside a push zone is an equilibrium (module
 //! `obstacle_yield`, with its derivation); its rate takes the reference's motion.
 
 use nalgebra::{Matrix3, Vector3};
@@ -128,29 +128,23 @@ impl Avoidance {
                 let (alpha_rate, p_io_rate) = (p_io.dot(v), jacobian * v);
                 // Without the yield, or where it is idle, the thesis's push, computed
                 // exactly as without the option.
-                let yielded = lf
+                let push = lf
                     .obstacle_yield
                     .filter(|_| beta.value != 0.0)
                     .and_then(|y| {
                         let (p_ro, _) = obstacle_offset(c, &reference.position)?;
+                        let p_e = p - reference.position;
                         let at = Clearances {
                             vehicle: alpha,
                             vehicle_rate: alpha_rate,
                             reference: 0.5 * p_ro.norm_squared(),
                             reference_rate: p_ro.dot(&reference.velocity),
-                            error: 0.5 * (p - reference.position).norm_squared(),
-                            error_rate: (p - reference.position).dot(&(v - reference.velocity)),
+                            error: 0.5 * p_e.norm_squared(),
+                            error_rate: p_e.dot(&(v - reference.velocity)),
                         };
                         y.push(&beta, &at)
-                    });
-                let push = match yielded {
-                    None => ObstaclePush::thesis(&beta, alpha_rate),
-                    Some(y) => {
-                        let (p_e, p_e_rate) = (p - reference.position, v - reference.velocity);
-                        field.add(y.error_d1, y.error_d1_rate, &p_e, &p_e_rate);
-                        y.push
-                    }
-                };
+                    })
+                    .unwrap_or_else(|| ObstaclePush::thesis(&beta, alpha_rate));
                 field.add(push.d1, push.d1_rate, &p_io, &p_io_rate);
                 field.potential += push.value;
                 // κ = 0 is the thesis's law, computed exactly as without the option.

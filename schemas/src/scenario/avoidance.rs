@@ -56,17 +56,16 @@ pub struct TwoSided {
     pub obstacle_circulation: f64,
     /// R, m: the width over which each obstacle's push yields to the vehicle's reference,
     /// so that a reference the formation puts inside an obstacle's push zone is an
-    /// equilibrium of the law instead of a point the push holds the vehicle off. The
-    /// obstacle's β_o becomes (1 − y) β_o: the thesis's push where the vehicle is more than
-    /// R nearer the surface than its reference, fading out over the next R, none at or
-    /// beyond the reference's distance; for references within safety + R of the surface
-    /// none of this (the thesis's push), all of it from safety + 2R, so the push is the
-    /// thesis's wherever the vehicle is within the safety radius (agent crate, module
-    /// `obstacle_yield`, which derives what it does to the Lyapunov argument). In
-    /// (0, (e − safety)/2], e = √(2(½ safety² + δ)) the push zone's edge, so that some
-    /// references in the zone get all of it. The fading shell is steep: a vehicle driven
-    /// into it at speed can be thrown out (the module's Limits). Not in the thesis: absent
-    /// (the default), its law, bit for bit.
+    /// equilibrium of the law instead of a point the push holds the vehicle off. For a
+    /// vehicle within the zone's depth of its reference (none of this beyond twice that),
+    /// the push is the thesis's where the vehicle is more than R nearer the surface than
+    /// its reference, fades out over the next R, and is none at or beyond the reference's
+    /// distance; references within safety + R of the surface get the thesis's push, those
+    /// from safety + 2R on the whole yield, so no push is yielded within the safety radius
+    /// (agent crate, module `obstacle_yield`, which derives what it does to the Lyapunov
+    /// argument). In (0, (e − safety)/2], e = √(2(½ safety² + δ)) the push zone's edge, so
+    /// that some references in the zone get all of it. Not in the thesis: absent (the
+    /// default), its law, bit for bit.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub obstacle_yield_m: Option<f64>,
 }
