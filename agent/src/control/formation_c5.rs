@@ -33,6 +33,9 @@
 //! each obstacle, which removes the equilibria where a reference behind a cylinder holds
 //! the vehicle off in front of it; it does no work on the obstacle's potential and
 //! vanishes outside its push zone (module `circulation` derives what it does to V̇2).
+//! With `obstacle_yield_m`, each obstacle's push fades out near the vehicle's reference
+//! when that reference lies inside the push zone, so the reference is an equilibrium
+//! (module `obstacle_yield`, with what it does to V̇2).
 //!
 //! With `[safety_filter]` the point mass's F is bounded, ‖F‖ ≤ `max_acceleration_m_s2`,
 //! with the avoidance part −((1 + k1k2)A + k1Ȧ) kept whole and the tracking part scaled

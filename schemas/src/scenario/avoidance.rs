@@ -63,8 +63,8 @@ pub struct TwoSided {
     /// distance; references within safety + R of the surface get the thesis's push, those
     /// from safety + 2R on the whole yield, so no push is yielded within the safety radius
     /// (agent crate, module `obstacle_yield`, which derives what it does to the Lyapunov
-    /// argument). In (0, (e − safety)/2], e = √(2(½ safety² + δ)) the push zone's edge, so
-    /// that some references in the zone get all of it. Not in the thesis: absent (the
+    /// argument). In [0.001, 100] m and at most (e − safety)/2, e = √(2(½ safety² + δ))
+    /// the push zone's edge, so that some references in the zone get all of it. Not in the thesis: absent (the
     /// default), its law, bit for bit.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub obstacle_yield_m: Option<f64>,

@@ -14,6 +14,8 @@ const DELTA_M2: Range = Range::new(1e-4, 1e5, "m²");
 const AVOIDANCE_GAIN: Range = Range::new(1e-3, 1e3, "");
 /// `avoidance.two_sided.obstacle_circulation`.
 const OBSTACLE_CIRCULATION: Range = Range::new(0.0, 10.0, "");
+/// `avoidance.two_sided.obstacle_yield_m`; the push zone bounds it further.
+const OBSTACLE_YIELD_M: Range = Range::new(1e-3, 100.0, "m");
 
 pub(super) fn check_avoidance(c: &mut Checker, s: &Scenario) {
     let a = &s.avoidance;
@@ -109,19 +111,17 @@ fn check_two_sided(c: &mut Checker, s: &Scenario, g: &TwoSided) {
                 format!("makes the push zone ({safety}, {}) and the pull zone ({}, {sensing}) overlap (α = ½ d², m²)", safety + g.delta_m2, sensing - g.delta_m2),
             );
         }
-        if let Some(radius) = g.obstacle_yield_m {
+        if let Some(width) = g.obstacle_yield_m {
             let key = "avoidance.two_sided.obstacle_yield_m";
             let (safety_m, edge_m) = (
                 s.avoidance.safety_radius_m,
                 (2.0 * (safety + g.delta_m2)).sqrt(),
             );
             let most = 0.5 * (edge_m - safety_m);
-            if !radius.is_finite() {
-                c.fail(key, format!("must be finite, got {radius}"));
-            } else if radius <= 0.0 || radius > most {
+            if c.range(key, width, OBSTACLE_YIELD_M) && width > most {
                 c.fail(
                     key,
-                    format!("({radius} m) must be positive and at most half the push zone's depth, ({edge_m} − {safety_m}) / 2 = {most} m: the push yields wholly only to references at least safety + 2R from a surface, which must lie inside the zone"),
+                    format!("({width} m) must be at most half the push zone's depth, ({edge_m} − {safety_m}) / 2 = {most} m: the push yields wholly only to references at least safety + 2R from a surface, which must lie inside the zone"),
                 );
             }
         }
@@ -183,12 +183,16 @@ mod tests {
                 &format!("avoidance_gain = 1.0\nobstacle_yield_m = {r}"),
             )
         };
-        for bad in ["0.38", "0.0", "-0.1"] {
+        for (bad, says) in [
+            ("0.38", "half the push zone"),
+            ("0.0", " in ["),
+            ("-0.1", " in ["),
+        ] {
             let text = with(bad);
             let p = problems(&text);
             assert_eq!(p.len(), 1, "{bad}: {p:?}");
             assert_eq!(p[0].key, "avoidance.two_sided.obstacle_yield_m");
-            assert!(p[0].message.contains("half the push zone"), "{p:?}");
+            assert!(p[0].message.contains(says), "{p:?}");
             let line = text
                 .lines()
                 .position(|l| l == format!("obstacle_yield_m = {bad}"))
