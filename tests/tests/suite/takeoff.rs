@@ -27,24 +27,29 @@ fn fleet(seed: u64, takeoff: bool) -> Scenario {
     s
 }
 
+/// `s` (seed `seed`) flown in-process: no vehicle crashes and every one ends within the
+/// file's `[expect]`.
+fn assert_no_crash_and_converged(seed: u64, s: &Scenario) {
+    let summary = in_process_run(s);
+    assert!(
+        summary.crashes.is_empty(),
+        "seed {seed}: {:?}",
+        summary.crashes
+    );
+    for agent in &summary.agents {
+        assert!(
+            agent.final_position_error_m <= s.expect.final_position_error_m,
+            "seed {seed}: vehicle {} ends {:.3} m off",
+            agent.id,
+            agent.final_position_error_m
+        );
+    }
+}
+
 #[test]
 fn c3_takeoff_16_takes_off_over_seeds() {
     for seed in SEEDS {
-        let s = fleet(seed, true);
-        let summary = in_process_run(&s);
-        assert!(
-            summary.crashes.is_empty(),
-            "seed {seed}: {:?}",
-            summary.crashes
-        );
-        for agent in &summary.agents {
-            assert!(
-                agent.final_position_error_m <= s.expect.final_position_error_m,
-                "seed {seed}: vehicle {} ends {:.3} m off",
-                agent.id,
-                agent.final_position_error_m
-            );
-        }
+        assert_no_crash_and_converged(seed, &fleet(seed, true));
     }
 }
 
@@ -85,21 +90,7 @@ fn c4_fleet(seed: u64, attitude: bool) -> Scenario {
 #[test]
 fn c4_takeoff_16_loses_no_vehicle_with_the_take_offs_attitude_gains() {
     for seed in C4_SEEDS {
-        let s = c4_fleet(seed, true);
-        let summary = in_process_run(&s);
-        assert!(
-            summary.crashes.is_empty(),
-            "seed {seed}: {:?}",
-            summary.crashes
-        );
-        for agent in &summary.agents {
-            assert!(
-                agent.final_position_error_m <= s.expect.final_position_error_m,
-                "seed {seed}: vehicle {} ends {:.3} m off",
-                agent.id,
-                agent.final_position_error_m
-            );
-        }
+        assert_no_crash_and_converged(seed, &c4_fleet(seed, true));
     }
 }
 
