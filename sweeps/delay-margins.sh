@@ -1,8 +1,8 @@
 #!/bin/sh
-# The delay margins of the shipped controllers (README, "What the shipped controllers
+# The delay margins of the shipped controllers (docs/communication.md, "What the shipped controllers
 # tolerate"): five sweeps over the command and beacon links, five over the perception
 # links (own_state, neighbour_state), then the margins per loss level and the heat maps
-# the README shows, copied to docs/figures/.
+# docs/communication.md shows, copied to docs/figures/.
 #
 #   sh sweeps/delay-margins.sh                 # from the repository's root
 #   SWARM=target/release/swarm JOBS=2 sh sweeps/delay-margins.sh

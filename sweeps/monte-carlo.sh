@@ -1,5 +1,5 @@
 #!/bin/sh
-# The Monte-Carlo table of the README ("Monte-Carlo"): each of the six randomised
+# The Monte-Carlo table of docs/experiments.md ("Monte-Carlo"): each of the six randomised
 # sixteen-vehicle cases (Controllers 1, 3 and 5 with real thrust limits, with and without
 # the safety filter) over seeds 1–200, each seed drawing the starts and the formation,
 # each sweep printing the runs collision-free, crash-free, converged and ok and the worst

@@ -18,11 +18,8 @@
 //!   (the pull of the two-sided β acts only between vehicles that still perceive each
 //!   other). After that it steers by where its leader should be, the leader's planned
 //!   reference p_d + L_L(t) with its derivatives, which every agent knows from the
-//!   mission as it knows L_F and ψ_d. Either alone was measured worse: on
-//!   c4-four-leaders (random-phase seeds 1–10) holding for good stranded a follower for
-//!   the rest of the run in two seeds (4, 9; 3 s out of range with the hold), and going
-//!   to the plan at once sent the followers of both c4 scenarios away from leaders still
-//!   far off their plan in the take-off, out of range for 20–50 s.
+//!   mission as it knows L_F and ψ_d. Either alone does worse (docs/design-notes.md,
+//!   "A follower that lost its leader").
 //! - Never seen: the held position is fixed at the first look so that p_Fd is where the
 //!   follower stood then, with its own heading: it waits there (circling it if the
 //!   offset turns) until the leader's first beacon.

@@ -3,7 +3,8 @@
 //! the same calls per frame as the iceoryx2 agent process (module `node`) and the
 //! in-process runner, so the controller's work per tick is the same.
 //!
-//! The agent says hello to the world's socket, then, each round: waits for a frame
+//! The agent says hello to the world's socket, then runs the one agent loop
+//! ([`crate::agent_loop`]) over its [`AgentPort`]: each round it waits for a frame
 //! datagram ([`UdpWait`]: a blocking `recv` with a timeout, or a non-blocking `recv` in a
 //! loop, spinning or yielding), hands the beacons and delivered states it carries to the agent, steps it, and
 //! answers with one datagram: a leader's beacon, then the command. Nothing else is sent
@@ -17,7 +18,9 @@ use swarm_schemas::Scenario;
 use swarm_schemas::datagram::{self, DatagramError, MAX_DATAGRAM, UdpWait};
 use swarm_schemas::wire::{Beacon, StateDelivery, VehicleState};
 
-use crate::controller::Agent;
+use crate::agent::Agent;
+use crate::agent_loop::{AgentPort, LoopTimeouts, Next, PortFrame, fly};
+use crate::controller::Step;
 use crate::sensing::{Perception, SensingError};
 
 /// Settings of a UDP agent.
@@ -59,7 +62,8 @@ pub enum UdpAgentError {
 }
 
 /// Runs vehicle `id` of `scenario` (validated) against the UDP world at
-/// `options.world` until the final frame; returns the commands sent.
+/// `options.world` until the final frame, through the one agent loop ([`fly`]); returns
+/// the commands sent.
 pub fn run_udp_agent(
     scenario: &Scenario,
     id: u32,
@@ -74,45 +78,95 @@ pub fn run_udp_agent(
     }
     .map_err(io("setting the wait strategy up"))?;
     let count = scenario.fleet.count;
-    let mut agent = Agent::new(scenario, id);
+    let mut port = UdpPort {
+        id,
+        socket,
+        options: *options,
+        out: Vec::with_capacity(MAX_DATAGRAM),
+        received: vec![0; MAX_DATAGRAM],
+        states: Vec::with_capacity(count),
+        beacons: Vec::with_capacity(count),
+        heard: Vec::with_capacity(count),
+    };
+    datagram::encode_hello(id, &mut port.out);
+    port.socket.send(&port.out).map_err(io("saying hello"))?;
+    let mut agents = [Agent::new(scenario, id)];
     let mut perception = Perception::with_capacity(count);
-    let mut out = Vec::with_capacity(MAX_DATAGRAM);
-    let mut received = vec![0; MAX_DATAGRAM];
-    let mut states: Vec<VehicleState> = Vec::with_capacity(count);
-    let mut beacons: Vec<Beacon> = Vec::with_capacity(count);
-    let mut heard: Vec<StateDelivery> = Vec::with_capacity(count);
-    datagram::encode_hello(id, &mut out);
-    socket.send(&out).map_err(io("saying hello"))?;
-    let mut commands = 0;
-    loop {
-        let n = receive(&socket, &mut received, options, id)?;
-        let header = datagram::decode_frame(&received[..n], &mut states, &mut beacons, &mut heard)
-            .map_err(|source| UdpAgentError::Datagram { id, source })?;
-        if header.is_final() {
-            return Ok(commands);
-        }
-        for &beacon in &beacons {
+    // The socket's timeout is set once: frame 0 gets as long as any other.
+    let timeouts = LoopTimeouts {
+        startup: options.idle_timeout,
+        idle: options.idle_timeout,
+    };
+    let exit = fly(&mut port, &mut agents, &mut perception, timeouts)?;
+    Ok(exit.commands())
+}
+
+/// One vehicle's socket and the buffers a frame is decoded into, reused every round.
+struct UdpPort {
+    id: u32,
+    socket: UdpSocket,
+    options: UdpAgentOptions,
+    out: Vec<u8>,
+    received: Vec<u8>,
+    states: Vec<VehicleState>,
+    beacons: Vec<Beacon>,
+    heard: Vec<StateDelivery>,
+}
+
+impl AgentPort for UdpPort {
+    type Error = UdpAgentError;
+
+    fn next_frame(
+        &mut self,
+        _index: usize,
+        _at_least: Option<u64>,
+        _timeout: Duration,
+        agent: &mut Agent,
+    ) -> Result<Next<'_>, UdpAgentError> {
+        let id = self.id;
+        let n = receive(&self.socket, &mut self.received, &self.options, id)?;
+        let header = datagram::decode_frame(
+            &self.received[..n],
+            &mut self.states,
+            &mut self.beacons,
+            &mut self.heard,
+        )
+        .map_err(|source| UdpAgentError::Datagram { id, source })?;
+        for &beacon in &self.beacons {
             agent.receive_beacon(beacon);
         }
-        for &delivery in &heard {
+        for &delivery in &self.heard {
             agent.receive_state(delivery);
         }
-        let step = agent
-            .step(&header, &states, &mut perception)
-            .map_err(|source| UdpAgentError::Sensing {
-                id,
-                tick: header.tick,
-                source,
-            })?;
-        datagram::encode_uplink(step.beacon.as_ref(), &step.command, &mut out);
+        Ok(Next::Frame(PortFrame {
+            header,
+            states: &self.states,
+        }))
+    }
+
+    fn send(&mut self, _index: usize, _tick: u64, step: &Step) -> Result<(), UdpAgentError> {
+        datagram::encode_uplink(step.beacon.as_ref(), &step.command, &mut self.out);
         loop {
-            match socket.send(&out) {
-                Ok(_) => break,
+            match self.socket.send(&self.out) {
+                Ok(_) => return Ok(()),
                 Err(e) if e.kind() == ErrorKind::WouldBlock => std::hint::spin_loop(),
-                Err(e) => return Err(io("sending a command")(e)),
+                Err(source) => {
+                    return Err(UdpAgentError::Io {
+                        id: self.id,
+                        action: "sending a command",
+                        source,
+                    });
+                }
             }
         }
-        commands += 1;
+    }
+
+    fn unusable_frame(&self, _index: usize, tick: u64, source: SensingError) -> UdpAgentError {
+        UdpAgentError::Sensing {
+            id: self.id,
+            tick,
+            source,
+        }
     }
 }
 

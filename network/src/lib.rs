@@ -8,15 +8,16 @@
 //! leader → each follower, one link per pair), and, when the scenario models them,
 //! `own_state` (vehicle i's state → agent i) and `neighbour_state` (vehicle j's state →
 //! agent i, one link per ordered pair). Each link draws from its own seeded stream
-//! (module `link`); what the links did is counted per channel ([`ChannelStats`]).
+//! (module `link`); what the links did is counted per channel ([`ChannelCounts`]).
 
 mod histogram;
 pub mod link;
 
 pub use histogram::Histogram;
-pub use link::{Ends, Fate, Link};
+pub use link::{Ends, Fate, LinkState};
 
 use swarm_schemas::Scenario;
+use swarm_schemas::channel::Channel;
 use swarm_schemas::scenario::comm::{ChannelName, Comm, Failsafe};
 use swarm_schemas::wire::{AgentLinkStats, Beacon, LinkStats};
 
@@ -28,7 +29,7 @@ const COMM_DOMAIN: u64 = 0x636f_6d6d_6c69_6e6b;
 
 /// What the links of one channel did over a run, in all and per vehicle.
 #[derive(Debug, Default)]
-pub struct ChannelStats {
+pub struct ChannelCounts {
     pub sent: u64,
     pub delivered: u64,
     pub lost: u64,
@@ -52,11 +53,11 @@ struct VehicleCounts {
     age_max_ns: u64,
 }
 
-impl ChannelStats {
-    fn for_fleet(count: usize) -> ChannelStats {
-        ChannelStats {
+impl ChannelCounts {
+    fn for_fleet(count: usize) -> ChannelCounts {
+        ChannelCounts {
             per_vehicle: vec![VehicleCounts::default(); count],
-            ..ChannelStats::default()
+            ..ChannelCounts::default()
         }
     }
 
@@ -127,25 +128,25 @@ pub struct Network {
     modelled: bool,
     radius_m: f64,
     /// Per vehicle: its agent's command link.
-    commands: Vec<Link>,
+    commands: Vec<LinkState>,
     /// Per vehicle: if it leads a group, each follower and the link to it.
-    beacons: Vec<Vec<(u32, Link)>>,
+    beacons: Vec<Vec<(u32, LinkState)>>,
     /// The state channels, when modelled.
     states: Option<StateLinks>,
     failsafe: Failsafe,
-    pub command_stats: ChannelStats,
-    pub beacon_stats: ChannelStats,
-    pub own_state_stats: ChannelStats,
-    pub neighbour_state_stats: ChannelStats,
+    pub command_stats: ChannelCounts,
+    pub beacon_stats: ChannelCounts,
+    pub own_state_stats: ChannelCounts,
+    pub neighbour_state_stats: ChannelCounts,
 }
 
 /// The links of the state channels.
 struct StateLinks {
     count: usize,
     /// Per vehicle: its state to its own agent.
-    own: Vec<Link>,
+    own: Vec<LinkState>,
     /// Vehicle `from`'s state to agent `to` at `from * count + to` (the diagonal unused).
-    neighbour: Vec<Link>,
+    neighbour: Vec<LinkState>,
 }
 
 impl Network {
@@ -161,14 +162,14 @@ impl Network {
                 .position(|g| g.leader == v || g.followers.contains(&v))
         };
         let link = |channel: ChannelName, index: u64, ends: Ends, spec| {
-            Link::new(LinkSetup {
+            LinkState::new(LinkSetup {
                 channel,
                 ends,
                 spec,
                 overrides: &comm.overrides,
                 blackouts: &comm.blackouts,
                 group_of: &group_of,
-                rng: Link::stream(scenario.seed, COMM_DOMAIN, index, ends),
+                rng: LinkState::stream(scenario.seed, COMM_DOMAIN, index, ends),
             })
         };
         let commands = (0..count)
@@ -177,7 +178,7 @@ impl Network {
                 link(ChannelName::Command, 0, ends, comm.command.as_ref())
             })
             .collect();
-        let mut beacons: Vec<Vec<(u32, Link)>> = (0..count).map(|_| Vec::new()).collect();
+        let mut beacons: Vec<Vec<(u32, LinkState)>> = (0..count).map(|_| Vec::new()).collect();
         for group in groups {
             beacons[group.leader] = group
                 .followers
@@ -231,10 +232,10 @@ impl Network {
             beacons,
             states,
             failsafe: comm.failsafe,
-            command_stats: ChannelStats::for_fleet(count),
-            beacon_stats: ChannelStats::for_fleet(count),
-            own_state_stats: ChannelStats::for_fleet(count),
-            neighbour_state_stats: ChannelStats::for_fleet(count),
+            command_stats: ChannelCounts::for_fleet(count),
+            beacon_stats: ChannelCounts::for_fleet(count),
+            own_state_stats: ChannelCounts::for_fleet(count),
+            neighbour_state_stats: ChannelCounts::for_fleet(count),
         }
     }
 
@@ -243,10 +244,13 @@ impl Network {
     pub fn vehicle_stats(&self, out: &mut Vec<AgentLinkStats>) {
         out.clear();
         let channels = [
-            (&self.command_stats, AgentLinkStats::COMMAND),
-            (&self.beacon_stats, AgentLinkStats::BEACON),
-            (&self.own_state_stats, AgentLinkStats::OWN_STATE),
-            (&self.neighbour_state_stats, AgentLinkStats::NEIGHBOUR_STATE),
+            (&self.command_stats, Channel::Command.number()),
+            (&self.beacon_stats, Channel::Beacon.number()),
+            (&self.own_state_stats, Channel::OwnState.number()),
+            (
+                &self.neighbour_state_stats,
+                Channel::NeighbourState.number(),
+            ),
         ];
         for vehicle in 0..self.commands.len() {
             for (stats, channel) in channels {

@@ -72,7 +72,7 @@ pub struct Ends {
 
 /// One directed link and its state.
 #[derive(Debug, Clone)]
-pub struct Link {
+pub struct LinkState {
     /// The channel's model; `None`: perfect, every message delivered when sent.
     base: Option<Model>,
     /// The overrides and blackouts that can match this link (their windows decide).
@@ -100,8 +100,8 @@ pub struct LinkSetup<'a> {
     pub rng: ChaCha8Rng,
 }
 
-impl Link {
-    pub fn new(setup: LinkSetup<'_>) -> Link {
+impl LinkState {
+    pub fn new(setup: LinkSetup<'_>) -> LinkState {
         let LinkSetup {
             channel,
             ends,
@@ -114,7 +114,7 @@ impl Link {
         // Every selector part but the window is fixed for a link: test it once, with a
         // time that any window of the selector contains.
         let touches = |on: &Selector| on.selects(channel, ends.from, ends.to, on.from_s, group_of);
-        Link {
+        LinkState {
             base: spec.map(Model::from_spec),
             overrides: overrides
                 .iter()

@@ -4,7 +4,7 @@
 //! windows and the order of delivery.
 
 use swarm_network::link::LinkSetup;
-use swarm_network::{Ends, Fate, Link};
+use swarm_network::{Ends, Fate, LinkState};
 use swarm_schemas::scenario::comm::{
     Blackout, Burst, ChannelName, Jitter, Link as LinkSpec, Override, RangeLoss,
 };
@@ -13,24 +13,29 @@ const PERIOD_NS: u64 = 2_000_000;
 const SEED: u64 = 7;
 const ENDS: Ends = Ends { from: 3, to: None };
 
-fn link_with(spec: LinkSpec, overrides: &[Override], blackouts: &[Blackout], seed: u64) -> Link {
-    Link::new(LinkSetup {
+fn link_with(
+    spec: LinkSpec,
+    overrides: &[Override],
+    blackouts: &[Blackout],
+    seed: u64,
+) -> LinkState {
+    LinkState::new(LinkSetup {
         channel: ChannelName::Command,
         ends: ENDS,
         spec: Some(&spec),
         overrides,
         blackouts,
         group_of: &|_| None,
-        rng: Link::stream(seed, 0, 0, ENDS),
+        rng: LinkState::stream(seed, 0, 0, ENDS),
     })
 }
 
-fn link(spec: LinkSpec) -> Link {
+fn link(spec: LinkSpec) -> LinkState {
     link_with(spec, &[], &[], SEED)
 }
 
 /// The fates of `n` messages sent one control period apart, `distance_m` apart.
-fn fates(link: &mut Link, n: u64, distance_m: Option<f64>) -> Vec<(u64, Fate)> {
+fn fates(link: &mut LinkState, n: u64, distance_m: Option<f64>) -> Vec<(u64, Fate)> {
     (0..n)
         .map(|k| (k * PERIOD_NS, link.send(k * PERIOD_NS, distance_m, 10.0)))
         .collect()

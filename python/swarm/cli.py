@@ -13,12 +13,12 @@ class SwarmNotFound(FileNotFoundError):
 
 def binary(swarm: str | None = None) -> str:
     """The ``swarm`` binary: ``swarm`` if given, else ``$SWARM_BIN``, else the one on the
-    PATH (``cargo install --path supervisor`` puts it there)."""
+    PATH (``cargo install --path cli`` puts it there)."""
     path = swarm or os.environ.get("SWARM_BIN") or shutil.which("swarm")
     if path is None:
         raise SwarmNotFound(
             "no swarm binary: set SWARM_BIN to it (e.g. target/release/swarm after "
-            "`cargo build --release`) or put it on the PATH (`cargo install --path supervisor`)"
+            "`cargo build --release`) or put it on the PATH (`cargo install --path cli`)"
         )
     if not os.access(path, os.X_OK):
         raise SwarmNotFound(f"swarm binary {path} does not exist or is not executable")

@@ -2,7 +2,8 @@
 //! the gateway's endpoint is reachable.
 //!
 //! It joins (a query the gateway answers with the scenario, so the other machine needs
-//! only the `swarm` binary), then, each round: takes the newest frame (the beacons and
+//! only the `swarm` binary), then runs the one agent loop ([`swarm_agent::agent_loop`])
+//! over its [`AgentPort`]; each round: takes the newest frame (the beacons and
 //! delivered states of any skipped one are still handed over), steps the agent, and
 //! sends its uplink (a leader's beacon, then the command) and its telemetry. It ends at
 //! the final frame, or at the gateway's stop, and closes its session so that what it sent
@@ -10,11 +11,11 @@
 
 use std::time::{Duration, Instant};
 
-use swarm_agent::Agent;
 use swarm_agent::sensing::{Perception, SensingError};
+use swarm_agent::{Agent, AgentExit, AgentPort, LoopTimeouts, Next, PortFrame, Step, fly};
+use swarm_ipc::termination_requested;
 use swarm_schemas::datagram::{self, DatagramError};
-use swarm_schemas::services::termination_requested;
-use swarm_schemas::wire::{Beacon, FrameHeader, StateDelivery, VehicleState};
+use swarm_schemas::wire::{Beacon, StateDelivery, VehicleState};
 use swarm_schemas::{Scenario, ScenarioError};
 use zenoh::Wait;
 use zenoh::qos::CongestionControl;
@@ -44,15 +45,6 @@ impl RemoteAgentOptions {
             idle_timeout: Duration::from_secs(10),
         }
     }
-}
-
-/// How a remote agent ended without error.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RemoteExit {
-    /// It saw the final frame.
-    Completed { commands: u64 },
-    /// The gateway said the run stopped first.
-    Stopped { commands: u64 },
 }
 
 /// Why a remote agent failed.
@@ -110,7 +102,7 @@ pub enum RemoteAgentError {
 pub fn run_remote_agent(
     id: u32,
     options: &RemoteAgentOptions,
-) -> Result<RemoteExit, RemoteAgentError> {
+) -> Result<AgentExit, RemoteAgentError> {
     let zenoh = |action| {
         move |e: zenoh::Error| RemoteAgentError::Zenoh {
             id,
@@ -142,68 +134,107 @@ pub fn run_remote_agent(
         .wait()
         .map_err(zenoh("declaring the uplink publisher"))?;
     let count = scenario.fleet.count;
-    let mut agent = Agent::new(&scenario, id);
-    let mut perception = Perception::with_capacity(count);
-    let mut states: Vec<VehicleState> = Vec::with_capacity(count);
-    let mut beacons: Vec<Beacon> = Vec::with_capacity(count);
-    let mut heard: Vec<StateDelivery> = Vec::with_capacity(count);
-    let mut out = Vec::with_capacity(datagram::MAX_DATAGRAM);
-    let mut commands = 0;
-    let ended = loop {
-        // Frame 0 may wait for other agents to join, as long as the world waits for them.
-        let timeout = match commands {
-            0 => options.startup_timeout,
-            _ => options.idle_timeout,
-        };
-        let mut next = wait_frame(&frames, id, timeout)?;
-        // Only the newest frame is answered; what older ones delivered is kept.
-        let mut header: Option<FrameHeader> = None;
-        let mut stopped = false;
-        loop {
-            let bytes = next.payload().to_bytes();
-            if datagram::is_stop(&bytes) {
-                stopped = true;
-                break;
-            }
-            let h = datagram::decode_frame(&bytes, &mut states, &mut beacons, &mut heard)
-                .map_err(|source| RemoteAgentError::Datagram { id, source })?;
-            beacons.iter().for_each(|&b| agent.receive_beacon(b));
-            heard.iter().for_each(|&d| agent.receive_state(d));
-            header = Some(h);
-            match frames.try_recv() {
-                Ok(Some(sample)) => next = sample,
-                _ => break,
-            }
-        }
-        if stopped {
-            break RemoteExit::Stopped { commands };
-        }
-        let header = header.expect("a frame was decoded");
-        if header.is_final() {
-            break RemoteExit::Completed { commands };
-        }
-        let step = agent
-            .step(&header, &states, &mut perception)
-            .map_err(|source| RemoteAgentError::Sensing {
-                id,
-                tick: header.tick,
-                source,
-            })?;
-        datagram::encode_uplink(step.beacon.as_ref(), &step.command, &mut out);
-        uplink
-            .put(out.as_slice())
-            .wait()
-            .map_err(zenoh("sending a command"))?;
-        commands += 1;
-        datagram::encode_telemetry(&step.telemetry, &mut out);
-        uplink
-            .put(out.as_slice())
-            .wait()
-            .map_err(zenoh("sending telemetry"))?;
+    let mut port = ZenohPort {
+        id,
+        frames,
+        uplink,
+        states: Vec::with_capacity(count),
+        beacons: Vec::with_capacity(count),
+        heard: Vec::with_capacity(count),
+        out: Vec::with_capacity(datagram::MAX_DATAGRAM),
     };
+    let mut agents = [Agent::new(&scenario, id)];
+    let mut perception = Perception::with_capacity(count);
+    // Frame 0 may wait for other agents to join, as long as the world waits for them.
+    let timeouts = LoopTimeouts {
+        startup: options.startup_timeout,
+        idle: options.idle_timeout,
+    };
+    let ended = fly(&mut port, &mut agents, &mut perception, timeouts);
+    drop(port);
     // Closing flushes what is queued, so the last telemetry reaches the gateway.
     let _ = session.close().wait();
-    Ok(ended)
+    ended
+}
+
+/// One vehicle's Zenoh ends, and the buffers a frame is decoded into.
+struct ZenohPort<'a> {
+    id: u32,
+    frames: zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>,
+    uplink: zenoh::pubsub::Publisher<'a>,
+    states: Vec<VehicleState>,
+    beacons: Vec<Beacon>,
+    heard: Vec<StateDelivery>,
+    out: Vec<u8>,
+}
+
+impl AgentPort for ZenohPort<'_> {
+    type Error = RemoteAgentError;
+
+    /// The newest frame: only it is answered, but what older ones delivered is kept.
+    fn next_frame(
+        &mut self,
+        _index: usize,
+        _at_least: Option<u64>,
+        timeout: Duration,
+        agent: &mut Agent,
+    ) -> Result<Next<'_>, RemoteAgentError> {
+        let id = self.id;
+        let mut next = wait_frame(&self.frames, id, timeout)?;
+        let header = loop {
+            let bytes = next.payload().to_bytes();
+            if datagram::is_stop(&bytes) {
+                return Ok(Next::Stopped);
+            }
+            let h = datagram::decode_frame(
+                &bytes,
+                &mut self.states,
+                &mut self.beacons,
+                &mut self.heard,
+            )
+            .map_err(|source| RemoteAgentError::Datagram { id, source })?;
+            self.beacons.iter().for_each(|&b| agent.receive_beacon(b));
+            self.heard.iter().for_each(|&d| agent.receive_state(d));
+            match self.frames.try_recv() {
+                Ok(Some(sample)) => next = sample,
+                _ => break h,
+            }
+        };
+        Ok(Next::Frame(PortFrame {
+            header,
+            states: &self.states,
+        }))
+    }
+
+    /// The uplink (a leader's beacon, then the command), then the telemetry.
+    fn send(&mut self, _index: usize, _tick: u64, step: &Step) -> Result<(), RemoteAgentError> {
+        let id = self.id;
+        let zenoh = |action| {
+            move |e: zenoh::Error| RemoteAgentError::Zenoh {
+                id,
+                action,
+                why: e.to_string(),
+            }
+        };
+        datagram::encode_uplink(step.beacon.as_ref(), &step.command, &mut self.out);
+        self.uplink
+            .put(self.out.as_slice())
+            .wait()
+            .map_err(zenoh("sending a command"))?;
+        datagram::encode_telemetry(&step.telemetry, &mut self.out);
+        self.uplink
+            .put(self.out.as_slice())
+            .wait()
+            .map_err(zenoh("sending telemetry"))
+    }
+
+    fn unusable_frame(&self, _index: usize, tick: u64, source: SensingError) -> RemoteAgentError {
+        RemoteAgentError::Sensing {
+            id: self.id,
+            tick,
+            source,
+        }
+    }
 }
 
 /// Queries the join until a gateway answers: the run's id and its scenario.

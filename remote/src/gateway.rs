@@ -25,13 +25,13 @@ use std::sync::mpsc;
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-use swarm_schemas::Scenario;
-use swarm_schemas::datagram::{self, DatagramError, STOP_DATAGRAM, Upstream};
-use swarm_schemas::scenario::Role;
-use swarm_schemas::services::{
+use swarm_ipc::{
     self, AnswerTally, EventNotifier, FrameReader, FrameSubscriber, RunId, ServiceError, Services,
     TickService, TickSubscriber, TopicPublisher, WaitStrategy, termination_requested,
 };
+use swarm_schemas::Scenario;
+use swarm_schemas::datagram::{self, DatagramError, STOP_DATAGRAM, Upstream};
+use swarm_schemas::scenario::Role;
 use swarm_schemas::wire::{Beacon, Command, StateDelivery, Telemetry, VehicleState};
 use zenoh::Wait;
 use zenoh::qos::CongestionControl;
@@ -76,7 +76,7 @@ pub enum GatewayError {
         service: String,
         action: &'static str,
         #[source]
-        source: services::Cause,
+        source: swarm_ipc::Cause,
     },
     #[error("gateway of run {run}: vehicle {id}")]
     Datagram {
@@ -209,7 +209,7 @@ fn zenoh_error(run: &RunId, action: &'static str) -> impl FnOnce(zenoh::Error) -
 
 fn transport<E: std::error::Error + Send + Sync + 'static>(
     run: &RunId,
-    service: &impl services::PortFactory,
+    service: &impl swarm_ipc::PortFactory,
     action: &'static str,
 ) -> impl FnOnce(E) -> GatewayError {
     let (run, service) = (run.clone(), service.name().to_string());
@@ -243,7 +243,7 @@ fn down(
         source,
     };
     let count = scenario.fleet.count;
-    let node = services::create_node(run, "gateway-down").map_err(setup)?;
+    let node = swarm_ipc::create_node(run, "gateway-down").map_err(setup)?;
     let services = Services::open(&node, run, count).map_err(setup)?;
     let frame_ready = services
         .frame_ready_listener(FrameReader::Agent(0))
@@ -284,11 +284,11 @@ fn down(
             std::thread::sleep(Duration::from_millis(20));
             continue;
         }
-        let slice = services::IDLE_CHECK_INTERVAL.min(Duration::from_millis(100));
+        let slice = swarm_ipc::IDLE_CHECK_INTERVAL.min(Duration::from_millis(100));
         let first = &links[0].frames;
         let queued = || first.has_samples().unwrap_or(true);
         match options.wait.wait(&frame_ready, slice, queued) {
-            Ok(_) | Err(services::ListenerWaitError::InterruptSignal) => {}
+            Ok(_) | Err(swarm_ipc::ListenerWaitError::InterruptSignal) => {}
             Err(e) => return Err(transport(run, &services.frame_ready, "waiting")(e)),
         }
         for link in &links {
@@ -333,7 +333,7 @@ fn down(
 fn open_downlink(
     scenario: &Scenario,
     run: &RunId,
-    node: &services::Node<services::Ipc>,
+    node: &swarm_ipc::Node<swarm_ipc::Ipc>,
     services: &Services,
     session: &zenoh::Session,
     id: u32,
@@ -352,9 +352,9 @@ fn open_downlink(
     };
     let states = match scenario.comm.as_ref().is_some_and(|c| c.models_states()) {
         true => {
-            let service = services::delivered_states_service(node, run, scenario.fleet.count, id)
+            let service = swarm_ipc::delivered_states_service(node, run, scenario.fleet.count, id)
                 .map_err(setup)?;
-            let subscriber = services::delivered_states_subscriber(&service, id).map_err(setup)?;
+            let subscriber = swarm_ipc::delivered_states_subscriber(&service, id).map_err(setup)?;
             Some((service, subscriber))
         }
         false => None,
@@ -382,7 +382,7 @@ fn newest(
     link: &Downlink,
     run: &RunId,
     services: &Services,
-) -> Result<Option<services::FrameSample>, GatewayError> {
+) -> Result<Option<swarm_ipc::FrameSample>, GatewayError> {
     let mut newest = None;
     loop {
         match link.frames.receive() {
@@ -444,7 +444,7 @@ fn up(
         source,
     };
     let count = scenario.fleet.count;
-    let node = services::create_node(run, "gateway-up").map_err(setup)?;
+    let node = swarm_ipc::create_node(run, "gateway-up").map_err(setup)?;
     let services = Services::open(&node, run, count).map_err(setup)?;
     let stall = options.stall_timeout;
     let mut links = Vec::with_capacity(count);

@@ -13,7 +13,7 @@
 use std::net::{Ipv4Addr, TcpListener};
 use std::time::Duration;
 
-use swarm_schemas::services::RunId;
+use swarm_ipc::RunId;
 
 /// Zenoh's usual port, for `--listen` and `--connect` without one.
 pub const DEFAULT_PORT: u16 = 7447;

@@ -21,6 +21,6 @@ mod agent;
 mod gateway;
 mod keys;
 
-pub use agent::{RemoteAgentError, RemoteAgentOptions, RemoteExit, run_remote_agent};
+pub use agent::{RemoteAgentError, RemoteAgentOptions, run_remote_agent};
 pub use gateway::{Gateway, GatewayError, GatewayOptions};
 pub use keys::{DEFAULT_PORT, free_loopback_endpoint};

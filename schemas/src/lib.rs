@@ -1,10 +1,10 @@
 //! Types every swarm process agrees on: the scenario file, the messages on the wire and the
 //! run summary. Nothing here knows about physics or control; those crates depend on this one.
 
+pub mod channel;
 pub mod datagram;
 pub mod grid;
 pub mod scenario;
-pub mod services;
 pub mod summary;
 pub mod wire;
 pub mod wire_layout;

@@ -143,17 +143,58 @@ pub struct NetworkStats {
     pub vehicles: Vec<VehicleChannel>,
 }
 
+/// What links did with the messages handed to them: the counts every report of the
+/// network layer shares (the summary's channels and vehicles, the recording's `/comm`),
+/// written in place of the struct that holds them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct LinkCounts {
+    pub sent: u64,
+    /// Took effect: commands applied, beacons and states delivered.
+    pub delivered: u64,
+    pub lost: u64,
+    pub rate_limited: u64,
+    pub blackout: u64,
+}
+
+impl LinkCounts {
+    /// Lost, rate-limited or blacked out: sent but never delivered.
+    pub fn dropped(&self) -> u64 {
+        self.lost + self.rate_limited + self.blackout
+    }
+}
+
+impl From<&crate::wire::LinkStats> for LinkCounts {
+    fn from(l: &crate::wire::LinkStats) -> LinkCounts {
+        LinkCounts {
+            sent: l.sent,
+            delivered: l.delivered,
+            lost: l.lost,
+            rate_limited: l.rate_limited,
+            blackout: l.blackout,
+        }
+    }
+}
+
+impl From<&crate::wire::AgentLinkStats> for LinkCounts {
+    fn from(l: &crate::wire::AgentLinkStats) -> LinkCounts {
+        LinkCounts {
+            sent: l.sent,
+            delivered: l.delivered,
+            lost: l.lost,
+            rate_limited: l.rate_limited,
+            blackout: l.blackout,
+        }
+    }
+}
+
 /// What one channel's links did for one vehicle over the run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct VehicleChannel {
     pub vehicle: u32,
     /// `command`, `beacon`, `own_state` or `neighbour_state`.
     pub channel: String,
-    pub sent: u64,
-    pub delivered: u64,
-    pub lost: u64,
-    pub rate_limited: u64,
-    pub blackout: u64,
+    #[serde(flatten)]
+    pub counts: LinkCounts,
     /// Mean and largest age when the messages took effect, ns.
     pub age_mean_ns: u64,
     pub age_max_ns: u64,
@@ -162,12 +203,8 @@ pub struct VehicleChannel {
 /// One channel: what was handed to it and what became of it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ChannelStats {
-    pub sent: u64,
-    /// Took effect: commands applied, beacons and states delivered.
-    pub delivered: u64,
-    pub lost: u64,
-    pub rate_limited: u64,
-    pub blackout: u64,
+    #[serde(flatten)]
+    pub counts: LinkCounts,
     /// Age when it took effect (simulated time since it was sent), ns. A command takes
     /// effect at the first control tick at or after its arrival.
     pub age_ns: Percentiles,
@@ -253,7 +290,7 @@ pub struct MaxStat {
 pub struct AgentOutcome {
     pub id: u32,
     /// `completed`, or what went wrong.
-    pub outcome: String,
+    pub outcome: Outcome,
     pub final_position_error_m: f64,
     pub final_heading_error_rad: f64,
     /// Final state: position, velocity, attitude, angular velocity.
@@ -262,6 +299,62 @@ pub struct AgentOutcome {
     /// when it never did. `outcome` is then the last process's.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub restarts: Vec<Restart>,
+}
+
+/// How one vehicle's agent ended. In `summary.json` it is the words it always was:
+/// `completed`, or what went wrong (`interrupted`, `killed by SIGKILL`, `crashed at
+/// 1.234 s: hit the ground at 4.10 m/s`, `diverged: …`, `lost: …`, several joined by `; `).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Outcome {
+    /// It flew to the final frame, and its vehicle neither crashed nor diverged.
+    Completed,
+    /// Anything else, in words.
+    Failed(String),
+}
+
+impl Outcome {
+    /// The word of [`Outcome::Completed`].
+    pub const COMPLETED: &'static str = "completed";
+
+    /// Whether the agent completed the run.
+    pub fn is_completed(&self) -> bool {
+        matches!(self, Outcome::Completed)
+    }
+
+    /// The outcome in words, as `summary.json` holds it.
+    pub fn as_str(&self) -> &str {
+        match self {
+            Outcome::Completed => Outcome::COMPLETED,
+            Outcome::Failed(why) => why,
+        }
+    }
+
+    /// The outcome `words` say: `completed` is [`Outcome::Completed`], anything else a
+    /// failure.
+    pub fn from_words(words: &str) -> Outcome {
+        match words {
+            Outcome::COMPLETED => Outcome::Completed,
+            other => Outcome::Failed(other.to_owned()),
+        }
+    }
+}
+
+impl std::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl Serialize for Outcome {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.as_str())
+    }
+}
+
+impl<'de> Deserialize<'de> for Outcome {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        String::deserialize(deserializer).map(|words| Outcome::from_words(&words))
+    }
 }
 
 /// An agent process that died and was started again.

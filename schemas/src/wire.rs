@@ -1,19 +1,18 @@
 //! Messages exchanged over shared memory between the world and the agents.
 //!
 //! Every type is `#[repr(C)]`, holds only fixed-size fields and carries a versioned type
-//! name, so both ends agree on the layout without serialisation. Vectors are `[f64; 3]`,
+//! name (`swarm.v1.<Type>`, given in [`crate::wire_layout`], which also marks each one
+//! zero-copy for iceoryx2 with the `zero-copy` feature), so both ends agree on the layout
+//! without serialisation. Vectors are `[f64; 3]`,
 //! quaternions `[η, q1, q2, q3]` (scalar first); conversion to nalgebra happens at the
 //! edge of the math crates. The in-process runner uses the same types, so the data an
 //! agent sees does not depend on the transport.
-
-use iceoryx2::prelude::ZeroCopySend;
 
 /// Simulated time of a tick, in integer nanoseconds.
 pub type SimTimeNs = u64;
 
 /// User header of a frame: which tick it is and when.
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("swarm.v1.FrameHeader")]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[repr(C)]
 pub struct FrameHeader {
     pub tick: u64,
@@ -33,8 +32,7 @@ impl FrameHeader {
 }
 
 /// The measured state of one vehicle; a frame is a slice of these in vehicle order.
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("swarm.v1.VehicleState")]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[repr(C)]
 pub struct VehicleState {
     /// Earth-frame (NED) position, m.
@@ -51,8 +49,7 @@ pub struct VehicleState {
 
 /// A vehicle's state as a state channel of the network layer delivered it to one agent
 /// (`[comm.own_state]`, `[comm.neighbour_state]`): the agent perceives it with its age.
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("swarm.v1.StateDelivery")]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[repr(C)]
 pub struct StateDelivery {
     /// When the world sent it: the time of the frame it was measured in.
@@ -63,8 +60,7 @@ pub struct StateDelivery {
 
 /// What a command asks the vehicle's actuators for. A plain integer rather than a Rust
 /// enum: a byte pattern from another process must never be an invalid value.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ZeroCopySend)]
-#[type_name("swarm.v1.CommandKind")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(C)]
 pub struct CommandKind(pub u32);
 
@@ -76,8 +72,7 @@ impl CommandKind {
 }
 
 /// One agent's actuator command for one tick.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
-#[type_name("swarm.v1.Command")]
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[repr(C)]
 pub struct Command {
     /// Tick of the frame the command answers.
@@ -120,8 +115,7 @@ impl Command {
 }
 
 /// A command as the world applied it: when it took effect, for the log.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
-#[type_name("swarm.v1.AppliedCommand")]
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[repr(C)]
 pub struct AppliedCommand {
     /// Tick of the control period it first acts on.
@@ -134,8 +128,7 @@ pub struct AppliedCommand {
 
 /// What became of a command the world took in ([`SentCommand::fate`]): its link carried
 /// or dropped it, or it never reached a link. A plain integer, like [`CommandKind`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ZeroCopySend)]
-#[type_name("swarm.v1.CommandFate")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(C)]
 pub struct CommandFate(pub u32);
 
@@ -163,8 +156,7 @@ impl CommandFate {
 /// A command as an agent sent it and the world took it in, with what the network layer
 /// did with it: for the log (runs with `[comm]`), so that a delayed, lost or reordered
 /// command can be told from the applied ones ([`AppliedCommand`]).
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
-#[type_name("swarm.v1.SentCommand")]
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[repr(C)]
 pub struct SentCommand {
     /// Simulated time the world took it in and handed it to its link: the tick's start in
@@ -180,8 +172,7 @@ pub struct SentCommand {
 
 /// The world truth of one vehicle at one instant, which its agent never sees; serialised
 /// as it is logged on `/truth`.
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, serde::Serialize)]
-#[type_name("swarm.v1.VehicleTruth")]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 #[repr(C)]
 pub struct VehicleTruth {
     /// d_v, m/s² (earth frame).
@@ -199,8 +190,7 @@ pub struct VehicleTruth {
 
 /// What an agent's controller computed at one tick, for the log: tracking errors and the
 /// virtual controls. Fields a controller does not have stay zero.
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("swarm.v1.Telemetry")]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[repr(C)]
 pub struct Telemetry {
     /// Tick of the frame the step answered.
@@ -238,8 +228,7 @@ pub struct Telemetry {
 
 /// How a follower knew its leader at one step (thesis §4.5/§4.6 assume it always does).
 /// A plain integer, like [`CommandKind`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
-#[type_name("swarm.v1.LeaderLink")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[repr(C)]
 pub struct LeaderLink(pub u32);
 
@@ -260,8 +249,7 @@ impl LeaderLink {
 /// heading reference, i.e. everything a follower needs for its reference p_L + L_F(t)
 /// and that reference's derivatives (thesis §4.5.1, §4.6.1). Followers accept it only
 /// from inside their sensing radius and at most [`Beacon::MAX_AGE_S`] old.
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("swarm.v1.Beacon")]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[repr(C)]
 pub struct Beacon {
     /// Tick of the frame the leader's step answered.
@@ -294,8 +282,7 @@ impl Beacon {
 
 /// What happened, in a [`WorldEvent`]. A plain integer, like [`CommandKind`], so a byte
 /// pattern from another process is never an invalid value.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ZeroCopySend)]
-#[type_name("swarm.v1.WorldEventKind")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(C)]
 pub struct WorldEventKind(pub u32);
 
@@ -329,8 +316,7 @@ impl WorldEventKind {
 }
 
 /// Something the world noticed about one agent, for the log.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
-#[type_name("swarm.v1.WorldEvent")]
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[repr(C)]
 pub struct WorldEvent {
     /// Tick of the frame the world was at.
@@ -376,8 +362,7 @@ impl WorldEvent {
 
 /// Why the world counts a vehicle as crashed, in a [`Crash`]. A plain integer, like
 /// [`CommandKind`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ZeroCopySend)]
-#[type_name("swarm.v1.CrashCause")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(C)]
 pub struct CrashCause(pub u32);
 
@@ -402,8 +387,7 @@ impl CrashCause {
 
 /// The first crash of one vehicle, as the world found it after a physics step. The
 /// world goes on simulating the vehicle as before; only this first crash is reported.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
-#[type_name("swarm.v1.Crash")]
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[repr(C)]
 pub struct Crash {
     /// The first frame that shows it: the end of the control period it happened in.
@@ -422,8 +406,7 @@ pub struct Crash {
 /// Count and percentiles of one latency, in nanoseconds (wall or simulated, as the field
 /// that holds it says). Percentiles come from a log-linear histogram and are exact below
 /// 64 ns and within 1/32 above; `max_ns` is exact. All zero when `count` is zero.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
-#[type_name("swarm.v1.LatencyStats")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[repr(C)]
 pub struct LatencyStats {
     pub count: u64,
@@ -433,8 +416,7 @@ pub struct LatencyStats {
 }
 
 /// What the links of one channel did over a run (module `swarm_network`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
-#[type_name("swarm.v1.LinkStats")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[repr(C)]
 pub struct LinkStats {
     /// Messages handed to the channel.
@@ -455,12 +437,11 @@ pub struct LinkStats {
 /// beacons and states addressed to it. Published as a slice (every vehicle, every
 /// channel) every [`AgentLinkStats::PERIOD_S`] of simulated time and with the final frame,
 /// in runs with `[comm]`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
-#[type_name("swarm.v1.AgentLinkStats")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[repr(C)]
 pub struct AgentLinkStats {
     pub vehicle: u32,
-    /// [`AgentLinkStats::COMMAND`], `BEACON`, `OWN_STATE` or `NEIGHBOUR_STATE`.
+    /// The [`Channel`](crate::channel::Channel)'s number.
     pub channel: u32,
     pub sent: u64,
     pub delivered: u64,
@@ -473,19 +454,12 @@ pub struct AgentLinkStats {
 }
 
 impl AgentLinkStats {
-    pub const COMMAND: u32 = 0;
-    pub const BEACON: u32 = 1;
-    pub const OWN_STATE: u32 = 2;
-    pub const NEIGHBOUR_STATE: u32 = 3;
-    /// Channels, in the order of their constants.
-    pub const CHANNELS: [&'static str; 4] = ["command", "beacon", "own_state", "neighbour_state"];
     /// How often the counts are published, simulated seconds.
     pub const PERIOD_S: f64 = 0.1;
 }
 
 /// What the world counted over a whole run; published once, just before the final frame.
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("swarm.v1.WorldStats")]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[repr(C)]
 pub struct WorldStats {
     /// Control ticks integrated.

@@ -2,10 +2,15 @@
 //! iceoryx2 type name, size and alignment, and each field's name, offset, size and
 //! element type, as the compiler laid them out. `swarm wire-layout` prints it as JSON;
 //! the Python package checks its ctypes structures against it, so the two cannot drift.
+//!
+//! The list below is the one declaration of the wire types: it gives each its pinned type
+//! name (`swarm.v1.<Type>`, [`WireType::TYPE_NAME`]) and, with the `zero-copy` feature
+//! (which the iceoryx2 runtime turns on), implements iceoryx2's `ZeroCopySend` for it,
+//! checking at compile time that every field is zero-copy too, as iceoryx2's derive does.
+//! Without the feature this crate needs nothing of iceoryx2.
 
 use std::mem::{MaybeUninit, align_of, offset_of, size_of};
 
-use iceoryx2::prelude::ZeroCopySend;
 use serde::Serialize;
 
 use crate::wire::{
@@ -38,6 +43,13 @@ pub struct FieldLayout {
     pub element: &'static str,
     /// Elements: 1, or an array's length.
     pub count: usize,
+}
+
+/// A type that travels in shared memory as it lies in memory: `#[repr(C)]`, fixed-size
+/// fields, no pointers.
+pub trait WireType: Copy + 'static {
+    /// The versioned name both ends of a service check, e.g. `swarm.v1.VehicleState`.
+    const TYPE_NAME: &'static str;
 }
 
 /// What a field holds, for [`FieldLayout::element`] and [`FieldLayout::count`].
@@ -80,10 +92,28 @@ fn field<F: Element>(name: &'static str, offset: usize, _: *const F) -> FieldLay
 macro_rules! layouts {
     ($($ty:ident { $($field:tt),* $(,)? })*) => {
         $(
+            impl WireType for $ty {
+                const TYPE_NAME: &'static str = concat!("swarm.v1.", stringify!($ty));
+            }
+
             impl Element for $ty {
                 fn name() -> &'static str {
-                    // SAFETY: the name is only reported, never used to reinterpret memory.
-                    unsafe { <$ty as ZeroCopySend>::type_name() }
+                    <$ty as WireType>::TYPE_NAME
+                }
+            }
+
+            // SAFETY: every wire type is `#[repr(C)]` (a test counts them against this
+            // list) and `Copy + 'static`; every field is itself `ZeroCopySend`, which
+            // `__is_zero_copy_send` checks at compile time, as iceoryx2's derive does.
+            #[cfg(feature = "zero-copy")]
+            unsafe impl iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend for $ty {
+                unsafe fn type_name() -> &'static str {
+                    <$ty as WireType>::TYPE_NAME
+                }
+
+                fn __is_zero_copy_send(&self) {
+                    use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
+                    $(ZeroCopySend::__is_zero_copy_send(&self.$field);)*
                 }
             }
         )*
@@ -160,9 +190,7 @@ mod tests {
 
     #[test]
     fn every_wire_type_is_listed_under_its_pinned_name() {
-        let pinned = include_str!("wire.rs")
-            .matches("#[type_name(\"swarm.v1.")
-            .count();
+        let pinned = include_str!("wire.rs").matches("\n#[repr(C)]").count();
         let layouts = layouts();
         assert_eq!(layouts.len(), pinned);
         for layout in &layouts {

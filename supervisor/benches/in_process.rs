@@ -7,9 +7,9 @@
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use swarm_measure::proximity::Sweep;
 use swarm_schemas::Scenario;
 use swarm_supervisor::in_process;
-use swarm_supervisor::proximity::Sweep;
 
 const C1_GOAL: &str = include_str!("../../scenarios/c1-goal.toml");
 

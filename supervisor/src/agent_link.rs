@@ -2,8 +2,8 @@
 //! or Zenoh through a gateway in the world's process, so that agents can run on other
 //! computers (crate `swarm-remote`, cargo feature `zenoh`).
 
+use swarm_ipc::{RunId, WaitStrategy};
 use swarm_schemas::Scenario;
-use swarm_schemas::services::{RunId, WaitStrategy};
 
 /// The agents' transport of a run.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
@@ -22,20 +22,32 @@ impl AgentLink {
     }
 }
 
-/// What `--transport zenoh` says in a `swarm` built without the feature.
-#[cfg(not(feature = "zenoh"))]
-fn absent() -> anyhow::Error {
-    anyhow::anyhow!(
-        "this swarm was built without Zenoh (hint: cargo build --release -p swarm-supervisor \
-         --features zenoh, or cargo install --path supervisor --features zenoh)"
-    )
+/// Why the agents' Zenoh link could not be had.
+#[derive(Debug, thiserror::Error)]
+pub enum AgentLinkError {
+    /// `--transport zenoh`, `--connect` in a `swarm` built without the feature.
+    #[error(
+        "this swarm was built without Zenoh (hint: cargo build --release -p swarm \
+         --features zenoh, or cargo install --path cli --features zenoh)"
+    )]
+    NotBuilt,
+    /// No free loopback port for a gateway.
+    #[error("cannot find a free loopback port for the Zenoh gateway")]
+    NoFreePort(#[source] std::io::Error),
+    /// The world's gateway failed to start or to end.
+    #[cfg(feature = "zenoh")]
+    #[error(transparent)]
+    Gateway(#[from] swarm_remote::GatewayError),
+    /// A remote agent failed.
+    #[cfg(feature = "zenoh")]
+    #[error(transparent)]
+    RemoteAgent(#[from] swarm_remote::RemoteAgentError),
 }
 
 /// Zenoh's own runtimes (receive, send, accept, network), each a thread pool of its own by
 /// default, handed over to its one application thread, unless `ZENOH_RUNTIME` says
-/// otherwise: a lockstep tick then wakes fewer threads per process. c1-goal, 12 agents
-/// over the loopback on 2 cores, 2000 ticks, alternated: 739 and 682 ticks/s with the
-/// default pools, 1 112 and 988 with this.
+/// otherwise: a lockstep tick then wakes fewer threads per process (measured in
+/// docs/multi-host.md).
 ///
 /// Call it first in `main`, before any thread exists: the environment may only change
 /// then.
@@ -57,19 +69,19 @@ pub fn configure_zenoh_runtime() {
 pub const WITH_ZENOH: bool = cfg!(feature = "zenoh");
 
 /// Fails with a hint when this build has no Zenoh.
-pub fn require_zenoh() -> anyhow::Result<()> {
+pub fn require_zenoh() -> Result<(), AgentLinkError> {
     #[cfg(not(feature = "zenoh"))]
-    return Err(absent());
+    return Err(AgentLinkError::NotBuilt);
     #[cfg(feature = "zenoh")]
     Ok(())
 }
 
 /// A free `tcp/127.0.0.1:PORT` for a run whose agents all share this machine.
-pub fn free_endpoint() -> anyhow::Result<String> {
+pub fn free_endpoint() -> Result<String, AgentLinkError> {
     #[cfg(not(feature = "zenoh"))]
-    return Err(absent());
+    return Err(AgentLinkError::NotBuilt);
     #[cfg(feature = "zenoh")]
-    Ok(swarm_remote::free_loopback_endpoint()?)
+    swarm_remote::free_loopback_endpoint().map_err(AgentLinkError::NoFreePort)
 }
 
 /// The world's gateway, while its run lasts.
@@ -85,17 +97,17 @@ impl Gateway {
         run: &RunId,
         listen: &str,
         wait: WaitStrategy,
-    ) -> anyhow::Result<Gateway> {
+    ) -> Result<Gateway, AgentLinkError> {
         #[cfg(not(feature = "zenoh"))]
         {
             let _ = (scenario, run, listen, wait);
-            Err(absent())
+            Err(AgentLinkError::NotBuilt)
         }
         #[cfg(feature = "zenoh")]
         {
             let options = swarm_remote::GatewayOptions {
                 listen: listen.to_owned(),
-                stall_timeout: swarm_schemas::services::qos::STALL_TIMEOUT,
+                stall_timeout: swarm_ipc::qos::STALL_TIMEOUT,
                 wait,
             };
             Ok(Gateway {
@@ -105,7 +117,7 @@ impl Gateway {
     }
 
     /// Ends it, once the world's run is over.
-    pub fn finish(self) -> anyhow::Result<()> {
+    pub fn finish(self) -> Result<(), AgentLinkError> {
         #[cfg(feature = "zenoh")]
         self.inner.finish()?;
         Ok(())
@@ -114,20 +126,20 @@ impl Gateway {
 
 /// Runs vehicle `id`'s agent of run `run` (or of the one run there) against the gateway at
 /// `connect` (`swarm agent --connect`).
-pub fn run_remote_agent(id: u32, connect: &str, run: Option<&str>) -> anyhow::Result<()> {
+pub fn run_remote_agent(id: u32, connect: &str, run: Option<&str>) -> Result<(), AgentLinkError> {
     #[cfg(not(feature = "zenoh"))]
     {
         let _ = (id, connect, run);
-        Err(absent())
+        Err(AgentLinkError::NotBuilt)
     }
     #[cfg(feature = "zenoh")]
     {
         let options = swarm_remote::RemoteAgentOptions::new(connect, run);
         match swarm_remote::run_remote_agent(id, &options)? {
-            swarm_remote::RemoteExit::Completed { commands } => {
+            swarm_agent::AgentExit::Completed { commands, .. } => {
                 tracing::info!("agent {id}: final frame after {commands} commands");
             }
-            swarm_remote::RemoteExit::Stopped { commands } => {
+            swarm_agent::AgentExit::Stopped { commands, .. } => {
                 tracing::info!("agent {id}: the run stopped after {commands} commands");
             }
         }

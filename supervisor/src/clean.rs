@@ -1,15 +1,15 @@
 //! Removing what runs that died left on this machine — their iceoryx2 files in `/dev/shm`
 //! and their directories in the temp dir — with `swarm clean`, and at the start of every
 //! multi-process run. Which runs are dead, and why only this tool's files of dead runs are
-//! touched, is [`swarm_schemas::services::find_leftovers`]'s to say.
+//! touched, is [`swarm_ipc::find_leftovers`]'s to say.
 
 use std::io::Write;
 use std::path::Path;
 
-use swarm_schemas::services::{LeftoverRun, OWNERLESS_GRACE, RunState, find_leftovers};
+use swarm_ipc::{LeftoverRun, OWNERLESS_GRACE, RunState, find_leftovers};
 
-use crate::recorder::is_finished;
-use crate::supervise::chain;
+use crate::error_chain::chain;
+use swarm_recorder::is_finished;
 
 /// What a clean did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -22,7 +22,7 @@ pub struct Cleaned {
 
 /// Which lines a clean writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Report {
+pub enum Verbosity {
     /// Every run found, kept ones with the reason.
     Everything,
     /// Only what was removed or failed.
@@ -32,14 +32,14 @@ pub enum Report {
 /// Removes the files of every dead run (with `dry_run`, removes nothing and says what it
 /// would remove), writing a line per run to `out` and, for a dead run whose recording was
 /// never finished, how to recover it.
-pub fn clean(dry_run: bool, report: Report, out: &mut dyn Write) -> std::io::Result<Cleaned> {
+pub fn clean(dry_run: bool, report: Verbosity, out: &mut dyn Write) -> std::io::Result<Cleaned> {
     let leftovers = find_leftovers();
     let mut cleaned = Cleaned::default();
     for run in &leftovers.runs {
         let name = run.name();
         match run.state {
             RunState::Dead => {}
-            RunState::Live if report == Report::Everything => {
+            RunState::Live if report == Verbosity::Everything => {
                 let pid = run.owner.as_ref().map_or(0, |o| o.pid);
                 writeln!(
                     out,
@@ -47,7 +47,7 @@ pub fn clean(dry_run: bool, report: Report, out: &mut dyn Write) -> std::io::Res
                 )?;
                 continue;
             }
-            RunState::Starting if report == Report::Everything => {
+            RunState::Starting if report == Verbosity::Everything => {
                 writeln!(
                     out,
                     "kept run {name}: no owner recorded and changed within the last {} s, so \
@@ -82,7 +82,7 @@ pub fn clean(dry_run: bool, report: Report, out: &mut dyn Write) -> std::io::Res
             recovery_hint(recording, out)?;
         }
     }
-    if report == Report::Everything {
+    if report == Verbosity::Everything {
         if !leftovers.unclaimed.is_empty() {
             writeln!(
                 out,
@@ -102,7 +102,7 @@ pub fn clean(dry_run: bool, report: Report, out: &mut dyn Write) -> std::io::Res
 /// At the start of a run: removes the files of dead runs, saying so on stderr only when
 /// there was something to remove.
 pub fn before_run() {
-    let _ = clean(false, Report::Removals, &mut std::io::stderr().lock());
+    let _ = clean(false, Verbosity::Removals, &mut std::io::stderr().lock());
 }
 
 fn dead_because(run: &LeftoverRun) -> String {

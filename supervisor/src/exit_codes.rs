@@ -1,4 +1,6 @@
-//! The exit codes of `swarm`, in one place.
+//! The exit codes of `swarm`, in one place, and the one a run's summary maps to.
+
+use swarm_schemas::summary::Summary;
 
 /// The run completed, no pair came closer than the safety radius and no vehicle crashed;
 /// for `swarm sweep`, every run finished, whatever its outcome.
@@ -16,3 +18,17 @@ pub const DIFFERENT: i32 = 1;
 /// lockstep run broken by a deadline miss), and what can be compared exactly — the frames
 /// up to the start, or up to the first miss — is identical.
 pub const NOT_REPRODUCIBLE: i32 = 3;
+
+/// 2 for a safety violation (a collision or a crash), 1 when an agent did not complete,
+/// 3 when a lockstep deadline was missed, else 0.
+pub fn for_summary(summary: &Summary) -> i32 {
+    if summary.collisions > 0 || !summary.crashes.is_empty() {
+        SAFETY_VIOLATION
+    } else if summary.agents.iter().any(|a| !a.outcome.is_completed()) {
+        ERROR
+    } else if summary.comm.as_ref().is_some_and(|c| c.lockstep_broken) {
+        NOT_REPRODUCIBLE
+    } else {
+        OK
+    }
+}

@@ -14,17 +14,17 @@ use swarm_agent::sensing::Perception;
 use swarm_network::Network;
 use swarm_schemas::Scenario;
 use swarm_schemas::grid::Grid;
-use swarm_schemas::summary::Summary;
+use swarm_schemas::summary::{Outcome, Summary};
 use swarm_schemas::wire::{
-    AgentLinkStats, AppliedCommand, Crash, FrameHeader, SentCommand, VehicleState, WorldEvent,
-    WorldEventKind, WorldStats,
+    AgentLinkStats, Crash, FrameHeader, SentCommand, VehicleState, WorldEvent, WorldEventKind,
+    WorldStats,
 };
 use swarm_world::{Clock, Frame, Scheduler, Transport, Uplink, World};
 
 use crate::progress::Progress;
-use crate::report::{self, RunRecord};
-use crate::safety::SafetyMonitor;
-use crate::swarm_metrics::MetricsMonitor;
+use crate::run_summary::{self, RunRecord};
+use swarm_measure::safety::SafetyMonitor;
+use swarm_measure::swarm_metrics::MetricsMonitor;
 
 /// Every agent has answered before the scheduler looks, so no deadline is reached; this
 /// one only has to be representable as an instant from now.
@@ -34,7 +34,7 @@ const NO_DEADLINE: Duration = Duration::from_secs(3600);
 /// frame; smaller ones let every agent go through the whole frame, which is as fast or
 /// faster there: a candidate from the grid costs about three times a pair of the plain
 /// loop, and in a fleet of a hundred the 27 cubes around a vehicle hold a third of it or
-/// more (`cargo bench -p swarm-agent --bench neighbours`; README, "Benchmarks"). Both
+/// more (`cargo bench -p swarm-agent --bench neighbours`; docs/performance.md, "Benchmarks"). Both
 /// give the same perceptions bit for bit.
 pub const GRID_FROM_VEHICLES: usize = 200;
 
@@ -63,7 +63,7 @@ pub fn run_measured(scenario: &Scenario, progress: &mut dyn Progress) -> Measure
     let world = scheduler.world();
     loopback.progress.advance(ticks, ticks);
 
-    let summary = report::summarise(RunRecord {
+    let summary = run_summary::summarise(RunRecord {
         scenario,
         clock: "in-process",
         last_header: world.header(),
@@ -78,7 +78,7 @@ pub fn run_measured(scenario: &Scenario, progress: &mut dyn Progress) -> Measure
         links: &loopback.links,
         crashes: &loopback.crashes,
         non_finite: &loopback.non_finite,
-        outcomes: vec!["completed".to_owned(); scenario.fleet.count],
+        outcomes: vec![Outcome::Completed; scenario.fleet.count],
         wall_time_s: started.elapsed().as_secs_f64(),
     });
     Measured {
@@ -201,10 +201,6 @@ impl Transport for Loopback<'_> {
         Ok(self.queue.pop_front())
     }
 
-    fn wait(&mut self, _timeout: Duration) -> Result<(), Infallible> {
-        Ok(())
-    }
-
     fn event(&mut self, event: &WorldEvent) -> Result<(), Infallible> {
         if event.kind == WorldEventKind::NOT_FINITE {
             self.non_finite.push(*event);
@@ -214,14 +210,6 @@ impl Transport for Loopback<'_> {
 
     fn crash(&mut self, crash: &Crash) -> Result<(), Infallible> {
         self.crashes.push(*crash);
-        Ok(())
-    }
-
-    fn publish_applied(
-        &mut self,
-        _header: &FrameHeader,
-        _applied: &[AppliedCommand],
-    ) -> Result<(), Infallible> {
         Ok(())
     }
 
@@ -243,10 +231,6 @@ impl Transport for Loopback<'_> {
     ) -> Result<(), Infallible> {
         self.links.clear();
         self.links.extend_from_slice(stats);
-        Ok(())
-    }
-
-    fn check_stop(&mut self, _tick: u64) -> Result<(), Infallible> {
         Ok(())
     }
 }

@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 
 use nix::sys::signal::{Signal, kill};
 use nix::unistd::Pid;
+use swarm_schemas::summary::Outcome;
 
 /// Which process of the run a child is: the world or the agent of one vehicle (not to be
 /// confused with a vehicle's leader or follower role in the scenario).
@@ -59,7 +60,7 @@ impl std::fmt::Display for ProcessKind {
 /// How a child ended, in words for logs and the summary.
 pub fn describe(status: &ExitStatus) -> String {
     match (status.code(), status.signal()) {
-        (Some(0), _) => "completed".to_owned(),
+        (Some(0), _) => Outcome::COMPLETED.to_owned(),
         (Some(code), _) => format!("exited with code {code}"),
         (None, Some(signal)) => match Signal::try_from(signal) {
             Ok(s) => format!("killed by {s}"),

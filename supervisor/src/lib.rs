@@ -1,28 +1,23 @@
-//! The supervisor side of swarm: running a scenario, measuring its safety and writing its
-//! results. The `swarm` binary is a thin layer over [`cli`].
+//! Running a scenario: launching the world and the agents as processes ([`launch`],
+//! [`supervise`]) or all in one ([`in_process`]), taking in what they publish, recording
+//! it (crate `swarm-recorder`), measuring it (crate `swarm-measure`) and writing its
+//! `summary.json` ([`run_summary`]); and the readers of a finished run that re-run it:
+//! [`verify`] and [`replay`]. The `swarm` binary (crate `swarm`) is a thin command line
+//! over this crate and the products beside it.
 
 pub mod agent_link;
-pub mod bench;
 pub mod clean;
-pub mod cli;
+pub mod error_chain;
 pub mod exit_codes;
-pub mod figures;
 pub mod in_process;
 pub mod launch;
-pub mod live;
-pub mod live_services;
 pub mod logging;
 pub mod overrides;
-pub mod plotting;
 pub mod progress;
-pub mod proximity;
-pub mod recorder;
 pub mod replay;
-pub mod report;
 pub mod reproducibility;
 pub mod rt_priority;
-pub mod safety;
+pub mod run_summary;
+pub mod service_listing;
 pub mod supervise;
-pub mod swarm_metrics;
-pub mod sweep;
 pub mod verify;

@@ -6,6 +6,7 @@
 use std::path::Path;
 
 use swarm_schemas::Scenario;
+use swarm_schemas::channel::Channel;
 use swarm_schemas::scenario::ScenarioError;
 use swarm_schemas::scenario::comm::{Comm, Jitter, Link};
 
@@ -31,54 +32,36 @@ pub struct Overrides {
     /// The channels `--latency`, `--jitter` and `--loss` set [default: command,beacon].
     /// `own_state` and `neighbour_state` make the agents perceive states through their
     /// links instead of the frame (given alone, with perfect links).
-    #[arg(long, value_name = "CHANNEL,...", value_delimiter = ',')]
-    pub links: Vec<LinkChannel>,
+    #[arg(long, value_name = "CHANNEL,...", value_delimiter = ',', value_parser = channel_parser())]
+    pub links: Vec<Channel>,
 }
 
-/// A channel of the network layer, as `--links` names it.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize,
-)]
-#[value(rename_all = "snake_case")]
-#[serde(rename_all = "snake_case")]
-pub enum LinkChannel {
-    Command,
-    Beacon,
-    OwnState,
-    NeighbourState,
+/// The channels the quick link settings apply to by default.
+pub const DEFAULT_CHANNELS: [Channel; 2] = [Channel::Command, Channel::Beacon];
+
+/// `--links`'s parser: a channel by its name, the names listed in `--help`.
+pub fn channel_parser() -> impl clap::builder::TypedValueParser<Value = Channel> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(Channel::ALL.map(Channel::name))
+        .map(|name: String| Channel::from_name(&name).expect("one of the names offered"))
 }
 
-impl LinkChannel {
-    /// The channels the quick settings apply to by default.
-    pub const DEFAULT: [LinkChannel; 2] = [LinkChannel::Command, LinkChannel::Beacon];
-
-    /// Its table's name under `[comm]`.
-    pub fn name(self) -> &'static str {
-        match self {
-            LinkChannel::Command => "command",
-            LinkChannel::Beacon => "beacon",
-            LinkChannel::OwnState => "own_state",
-            LinkChannel::NeighbourState => "neighbour_state",
-        }
+/// `channel`'s link model in `comm`, if the table is there.
+pub fn link_of(comm: &Comm, channel: Channel) -> Option<&Link> {
+    match channel {
+        Channel::Command => comm.command.as_ref(),
+        Channel::Beacon => comm.beacon.as_ref(),
+        Channel::OwnState => comm.own_state.as_ref(),
+        Channel::NeighbourState => comm.neighbour_state.as_ref(),
     }
+}
 
-    /// Its link model in `comm`, if the table is there.
-    pub fn get(self, comm: &Comm) -> Option<&Link> {
-        match self {
-            LinkChannel::Command => comm.command.as_ref(),
-            LinkChannel::Beacon => comm.beacon.as_ref(),
-            LinkChannel::OwnState => comm.own_state.as_ref(),
-            LinkChannel::NeighbourState => comm.neighbour_state.as_ref(),
-        }
-    }
-
-    fn link(self, comm: &mut Comm) -> &mut Option<Link> {
-        match self {
-            LinkChannel::Command => &mut comm.command,
-            LinkChannel::Beacon => &mut comm.beacon,
-            LinkChannel::OwnState => &mut comm.own_state,
-            LinkChannel::NeighbourState => &mut comm.neighbour_state,
-        }
+fn link_mut(comm: &mut Comm, channel: Channel) -> &mut Option<Link> {
+    match channel {
+        Channel::Command => &mut comm.command,
+        Channel::Beacon => &mut comm.beacon,
+        Channel::OwnState => &mut comm.own_state,
+        Channel::NeighbourState => &mut comm.neighbour_state,
     }
 }
 
@@ -91,9 +74,9 @@ impl Overrides {
     }
 
     /// The channels the quick link settings apply to.
-    pub fn channels(&self) -> &[LinkChannel] {
+    pub fn channels(&self) -> &[Channel] {
         if self.links.is_empty() {
-            &LinkChannel::DEFAULT
+            &DEFAULT_CHANNELS
         } else {
             &self.links
         }
@@ -137,7 +120,7 @@ impl Overrides {
         }
         let comm = s.comm.get_or_insert_with(Comm::default);
         for channel in self.channels() {
-            let link = channel.link(comm).get_or_insert_with(Link::default);
+            let link = link_mut(comm, *channel).get_or_insert_with(Link::default);
             if let Some(latency) = self.latency {
                 link.latency_s = latency;
             }
@@ -240,14 +223,14 @@ mod tests {
         );
         let states = Overrides {
             latency: Some(0.02),
-            links: vec![LinkChannel::NeighbourState],
+            links: vec![Channel::NeighbourState],
             ..Overrides::default()
         };
         let comm = states.load(Path::new(path)).unwrap().comm.unwrap();
         assert_eq!(comm.neighbour_state.unwrap().latency_s, 0.02);
         assert!(comm.command.is_none() && comm.beacon.is_none());
         let perfect = Overrides {
-            links: vec![LinkChannel::OwnState],
+            links: vec![Channel::OwnState],
             ..Overrides::default()
         };
         let comm = perfect.load(Path::new(path)).unwrap().comm.unwrap();

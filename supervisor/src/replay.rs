@@ -5,4 +5,5 @@
 
 pub mod agent;
 pub mod compare;
+pub mod live_feed;
 pub mod publish;

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::recorder::Recording;
+use swarm_recorder::Recording;
 
 /// The recording a command line names: `DIR/run.mcap` for a directory, else the file.
 pub fn locate(path: &Path) -> PathBuf {

@@ -20,23 +20,24 @@ mod spawn;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use swarm_schemas::Scenario;
-use swarm_schemas::services::footprint::{self, CapacityError};
-use swarm_schemas::services::{
+use swarm_ipc::footprint::{self, CapacityError};
+use swarm_ipc::{
     self, ListenerWaitError, ReceiveError, RunId, ServiceError, Services, WaitStrategy,
 };
+use swarm_schemas::Scenario;
 use swarm_schemas::summary::Summary;
 use swarm_world::Clock;
 
 use crate::clean;
+use crate::error_chain::chain;
 use crate::launch::{Children, ProcessKind, SpawnError, describe};
 use crate::progress::Progress;
-use crate::recorder::{
+use crate::run_summary::{self, RunRecord};
+use intake::{Observed, Ports, drain};
+use swarm_recorder::{
     EventKind, Level, RecordError, RecordOptions, Recorder, RunMetadata, VerticalCylinder,
     is_finished,
 };
-use crate::report::{self, RunRecord};
-use intake::{Observed, Ports, drain};
 
 use crate::agent_link::AgentLink;
 use outcome::{comm_stats, outcomes};
@@ -87,18 +88,6 @@ pub enum RunError {
         out: PathBuf,
         summary: Box<Summary>,
     },
-}
-
-/// `error` and its causes on one line, for the log.
-pub(crate) fn chain(error: &dyn std::error::Error) -> String {
-    let mut text = error.to_string();
-    let mut source = error.source();
-    while let Some(cause) = source {
-        text.push_str(": ");
-        text.push_str(&cause.to_string());
-        source = cause.source();
-    }
-    text
 }
 
 /// How a multi-process run is to go.
@@ -169,8 +158,8 @@ pub fn run(
     keep_unfinished(&recording);
     clean::before_run();
     let run = RunId::generate();
-    services::claim_run(&run, &recording)?;
-    let node = services::create_node(&run, "supervisor")?;
+    swarm_ipc::claim_run(&run, &recording)?;
+    let node = swarm_ipc::create_node(&run, "supervisor")?;
     let services = Services::open(&node, &run, count)?;
     let ports = Ports::open(&services)?;
     let clock = match options.clock {
@@ -269,10 +258,10 @@ pub fn run(
     drop(ports);
     drop(services);
     drop(node);
-    if let Err(e) = services::remove_run_resources(&run) {
+    if let Err(e) = swarm_ipc::remove_run_resources(&run) {
         tracing::warn!("run {run} left shared-memory resources behind: {e}");
     }
-    let mut summary = report::summarise(RunRecord {
+    let mut summary = run_summary::summarise(RunRecord {
         scenario,
         clock,
         last_header: observed.last_header,
@@ -353,7 +342,7 @@ fn supervise(
     let mut last_frame_at = Instant::now();
     loop {
         // A signal cuts the wait short; the check for it follows the drain.
-        match services::timed_wait(&ports.frame_ready, WATCH_PERIOD) {
+        match swarm_ipc::timed_wait(&ports.frame_ready, WATCH_PERIOD) {
             Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
             Err(e) => return Err(RunError::Wait(e)),
         }
@@ -366,7 +355,7 @@ fn supervise(
         if observed.last_header.is_final() {
             return Ok(Ending::Completed);
         }
-        if services::termination_requested() {
+        if swarm_ipc::termination_requested() {
             let time = observed.last_header.sim_time_ns;
             recorder.event(
                 time,

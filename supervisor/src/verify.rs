@@ -30,9 +30,9 @@ use swarm_schemas::wire::{FrameHeader, VehicleState};
 use crate::exit_codes;
 use crate::in_process;
 use crate::progress::Progress;
-use crate::recorder::{ReadError, Recording};
 use crate::reproducibility::{self, Reproducibility};
 use compare::FrameComparison;
+use swarm_recorder::{ReadError, Recording};
 
 /// Why a recording could not be verified.
 #[derive(Debug, thiserror::Error)]

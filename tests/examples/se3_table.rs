@@ -1,4 +1,4 @@
-//! The README's comparison of Controller 1 with the SE(3) geometric controller: c1-goal,
+//! The comparison of Controller 1 with the SE(3) geometric controller in docs/scenarios.md: c1-goal,
 //! c1-helix, c1-crossing, c1-crossing-16 and c1-crossing-16 from random starts (seeds
 //! 1–4, the worst of the four), each law with and without `[safety_filter]`
 //! (c1-crossing-safe's, added to the files that lack one), flown in-process. Prints a
@@ -13,12 +13,12 @@ use std::thread;
 
 use swarm_agent::Agent;
 use swarm_agent::sensing::Perception;
+use swarm_measure::tracking::tracking_error;
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::{ControllerSpec, Se3Gains, StartLayout};
 use swarm_schemas::wire::{FrameHeader, VehicleState};
 use swarm_supervisor::in_process;
 use swarm_supervisor::progress::Progress;
-use swarm_supervisor::report::tracking_error;
 use swarm_tests::scenario;
 
 /// The name the random-start rows go under.

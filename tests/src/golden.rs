@@ -1,7 +1,7 @@
 //! Recorded summaries of the shipped scenarios: every in-process run of a shipped file must
 //! give the summary in `tests/golden/<name>.json` bit for bit (wall time aside), so a
 //! refactoring that changes any figure fails, and a deliberate change is re-recorded with
-//! `SWARM_BLESS=1 cargo nextest run --workspace --release shipped` and reviewed in the diff.
+//! `SWARM_BLESS=1 cargo test --workspace --release shipped` and reviewed in the diff.
 
 use std::path::PathBuf;
 

@@ -4,8 +4,8 @@
 use std::path::PathBuf;
 use std::process::Command;
 
+use swarm_ipc::RunId;
 use swarm_schemas::Scenario;
-use swarm_schemas::services::RunId;
 
 pub mod golden;
 
@@ -101,15 +101,14 @@ pub fn files_left(run: &RunId) -> Vec<PathBuf> {
     root.exists()
         .then_some(root)
         .into_iter()
-        .chain(swarm_schemas::services::shared_memory_files(run))
+        .chain(swarm_ipc::shared_memory_files(run))
         .collect()
 }
 
 /// What the run whose complete recording is `dir/run.mcap` left on the machine (see
 /// [`files_left`]).
 pub fn files_left_by(dir: &std::path::Path) -> Vec<PathBuf> {
-    let mcap =
-        swarm_supervisor::recorder::inspect(&dir.join("run.mcap")).expect("a complete recording");
+    let mcap = swarm_recorder::inspect(&dir.join("run.mcap")).expect("a complete recording");
     let id = &mcap.run_metadata().expect("the run's metadata")["run_id"];
     files_left(&RunId::new(id).expect("a run id"))
 }
@@ -190,4 +189,12 @@ pub fn assert_meets_claims(
     }
     assert_eq!(summary.commands_rejected, 0);
     summary
+}
+
+/// Whether the run writing to `out` has recorded frames: its `run.mcap` has grown past the
+/// header and metadata the recorder writes at the start (about 9 kB for c1-goal) by a
+/// chunk of frames, which it closes at least every `swarm_recorder::FLUSH_PERIOD` once the
+/// world ticks.
+pub fn recording_frames(out: &std::path::Path) -> bool {
+    std::fs::metadata(out.join("run.mcap")).is_ok_and(|m| m.len() > 64 * 1024)
 }

@@ -14,10 +14,7 @@ use std::time::Duration;
 use swarm_network::Network;
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::comm::{Comm, Link};
-use swarm_schemas::wire::{
-    AgentLinkStats, AppliedCommand, Command, Crash, FrameHeader, SentCommand, VehicleState,
-    WorldEvent,
-};
+use swarm_schemas::wire::{Command, FrameHeader, VehicleState};
 use swarm_supervisor::in_process;
 use swarm_supervisor::progress::Progress;
 use swarm_world::{Clock, Frame, Scheduler, Transport, Uplink, World};
@@ -90,38 +87,6 @@ impl Transport for Hover {
 
     fn receive(&mut self) -> Result<Option<Uplink>, Infallible> {
         Ok(self.queue.pop_front())
-    }
-
-    fn wait(&mut self, _timeout: Duration) -> Result<(), Infallible> {
-        Ok(())
-    }
-
-    fn event(&mut self, _event: &WorldEvent) -> Result<(), Infallible> {
-        Ok(())
-    }
-
-    fn crash(&mut self, _crash: &Crash) -> Result<(), Infallible> {
-        Ok(())
-    }
-
-    fn publish_applied(
-        &mut self,
-        _header: &FrameHeader,
-        _applied: &[AppliedCommand],
-    ) -> Result<(), Infallible> {
-        Ok(())
-    }
-
-    fn publish_sent(&mut self, _: &FrameHeader, _: &[SentCommand]) -> Result<(), Infallible> {
-        Ok(())
-    }
-
-    fn publish_link_stats(
-        &mut self,
-        _header: &FrameHeader,
-        _stats: &[AgentLinkStats],
-    ) -> Result<(), Infallible> {
-        Ok(())
     }
 
     fn check_stop(&mut self, tick: u64) -> Result<(), Infallible> {

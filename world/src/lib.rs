@@ -14,7 +14,6 @@ pub mod dynamics;
 pub mod ground;
 mod in_flight;
 pub mod integrator;
-pub mod node;
 pub mod non_finite;
 pub mod perturbation;
 pub mod schedule;

@@ -20,10 +20,7 @@ use std::net::{Ipv4Addr, SocketAddr, UdpSocket};
 use std::time::{Duration, Instant};
 
 use swarm_schemas::datagram::{self, DatagramError, MAX_DATAGRAM, UdpWait};
-use swarm_schemas::wire::{
-    AgentLinkStats, AppliedCommand, Beacon, Crash, FrameHeader, SentCommand, VehicleState,
-    WorldEvent,
-};
+use swarm_schemas::wire::{Beacon, VehicleState};
 
 use crate::schedule::{Frame, Transport, Uplink};
 
@@ -283,38 +280,6 @@ impl Transport for UdpWorld {
                 Err(e) => Err(self.io("waiting")(e)),
             },
         }
-    }
-
-    fn event(&mut self, _event: &WorldEvent) -> Result<(), UdpError> {
-        Ok(())
-    }
-
-    fn crash(&mut self, _crash: &Crash) -> Result<(), UdpError> {
-        Ok(())
-    }
-
-    fn publish_applied(
-        &mut self,
-        _header: &FrameHeader,
-        _applied: &[AppliedCommand],
-    ) -> Result<(), UdpError> {
-        Ok(())
-    }
-
-    fn publish_sent(
-        &mut self,
-        _header: &FrameHeader,
-        _sent: &[SentCommand],
-    ) -> Result<(), UdpError> {
-        Ok(())
-    }
-
-    fn publish_link_stats(
-        &mut self,
-        _header: &FrameHeader,
-        _stats: &[AgentLinkStats],
-    ) -> Result<(), UdpError> {
-        Ok(())
     }
 
     fn check_stop(&mut self, tick: u64) -> Result<(), UdpError> {

@@ -19,19 +19,9 @@
 use nalgebra::{UnitQuaternion, Vector3};
 use swarm_schemas::scenario::AttitudeLoop;
 
-use super::attitude_reference::Shaped;
-use super::cascade::{AttitudeLaw, RotationalStep};
+use super::attitude_law::{AttitudeLaw, RotationalStep, Shaped};
+pub use super::attitude_law::{AttitudeReference, heading_error, wrap_angle};
 use crate::sensing::OwnState;
-
-/// What the attitude loop tracks: Q_d with the desired frame's body rate and its rate.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AttitudeReference {
-    pub attitude: UnitQuaternion<f64>,
-    /// ω_d, in the desired frame.
-    pub rate: Vector3<f64>,
-    /// ω̇_d, in the desired frame.
-    pub acceleration: Vector3<f64>,
-}
 
 /// Gains of the attitude loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -265,18 +255,6 @@ impl AttitudeLaw for RejectingLoop {
             output: (),
         }
     }
-}
-
-/// `angle` wrapped into (−π, π].
-pub fn wrap_angle(angle: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    let wrapped = (angle + PI).rem_euclid(TAU) - PI;
-    if wrapped == -PI { PI } else { wrapped }
-}
-
-/// ψ − ψ_d, wrapped, for attitude Q with ZYX yaw ψ.
-pub fn heading_error(attitude: &UnitQuaternion<f64>, desired_heading: f64) -> f64 {
-    wrap_angle(attitude.euler_angles().2 - desired_heading)
 }
 
 #[cfg(test)]

@@ -5,21 +5,11 @@
 
 use nalgebra::Vector3;
 
-use super::attitude::AttitudeReference;
+use super::attitude_law::AttitudeReference;
+pub use super::attitude_law::Shaped;
 use super::command_filter::CommandFilter;
 use super::extraction::{EulerMotion, body_rate, extract, quaternion_from_euler};
 use crate::reference::ReferencePoint;
-
-/// The thrust and the attitude reference for one step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Shaped {
-    /// T = m‖F‖.
-    pub thrust: f64,
-    /// Filtered roll and pitch with ψ_d, and their first two derivatives.
-    pub motion: EulerMotion,
-    /// Q_d of those angles, with ω_d and ω̇_d in the desired frame.
-    pub attitude: AttitudeReference,
-}
 
 /// Extraction followed by the roll and pitch command filters of one vehicle.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -13,38 +13,19 @@
 //! ([`ForceBound`]), is also the SE(3) controller's (module `se3`), which takes its
 //! attitude from the bounded F its own way.
 
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::Vector3;
 use swarm_schemas::scenario::{AttitudeLoop, ThrustLimits};
 use swarm_schemas::wire::{Command, Telemetry};
 
-use super::attitude::heading_error;
-use super::attitude_reference::{AttitudeShaper, Shaped};
+use super::attitude_law::heading_error;
+pub use super::attitude_law::{AttitudeLaw, RotationalStep};
+use super::attitude_reference::AttitudeShaper;
 use super::command_filter::CommandFilter;
 use super::safety_filter::{Bound, SafetyFilter};
 use super::thrust_limits::limit;
 use super::translational_error::TranslationalError;
 use crate::reference::ReferencePoint;
-use crate::sensing::{Neighbour, OwnState, Perception};
-
-/// A quadrotor law's rotational step: the body torque that tracks the attitude reference
-/// the cascade extracted.
-pub trait AttitudeLaw {
-    /// What the law computed besides the torque (its errors, for an update law or a test).
-    type Output;
-
-    /// τ for the measured attitude and body rate in `own`, towards `target`.
-    fn step(&self, own: &OwnState, target: &Shaped) -> RotationalStep<Self::Output>;
-}
-
-/// What a rotational step hands back to the cascade.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RotationalStep<O> {
-    /// τ, N m, in the body frame.
-    pub torque: Vector3<f64>,
-    /// Q_e = Q_d⁻¹ ⊙ Q as the shortest rotation, whose angle the telemetry reports.
-    pub error: UnitQuaternion<f64>,
-    pub output: O,
-}
+use crate::sensing::{Neighbour, Perception};
 
 /// What a translational law hands the cascade at one step.
 #[derive(Debug, Clone, Copy)]

@@ -4,6 +4,7 @@
 pub mod adaptive_attitude;
 pub mod adaptive_backstepping;
 pub mod attitude;
+pub mod attitude_law;
 pub mod attitude_reference;
 pub mod avoidance;
 pub mod cascade;

@@ -19,7 +19,7 @@
 //! there; but the thesis's own formations (4.192) end with pairs 15 m apart and a 10 m
 //! sensing range, and its vehicles all start within 6.4 m of each other: a pull between
 //! all pairs traps those pairs at the sensing edge, a local minimum of V1 where
-//! p_e = −β′p_ij ≠ 0 (measured on c5-goal: 0.5 m). The link the laws need is
+//! p_e = −β′p_ij ≠ 0 (docs/design-notes.md, "The pull between pairs"). The link the laws need is
 //! follower–leader (the follower's reference is built from its leader, module
 //! `reference_follower`), so the pull acts on that pair only, from both ends so the pair's
 //! β stays one shared term of V1; every other pair, and every obstacle, gets the push

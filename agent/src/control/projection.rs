@@ -3,8 +3,8 @@
 //!
 //! Why an upper bound too: (2.19) alone keeps V̇ ≤ 0, but only V bounds the estimates, and
 //! V starts large when the errors do (a formation 11 m from its reference with k1 = 3
-//! demands 33 m/s): 1/Ĵ was measured at 7.6 times its true value in such a take-off, the
-//! attitude loop flipped the vehicle and it fell. Projection onto any convex set that
+//! demands 33 m/s), and an estimate far off its truth can flip the vehicle
+//! (docs/design-notes.md, "Two-sided projection"). Projection onto any convex set that
 //! holds the truth keeps the Lyapunov argument (Krstić, Kanellakopoulos, Kokotović 1995,
 //! §E): at the upper face θ̂ ≥ ς_hi ≥ θ, θ̃ ≤ 0, and the update it stops is positive, so the
 //! dropped term θ̃·τ is ≤ 0, as at the lower face.

@@ -47,11 +47,8 @@
 //!   none of which is measured here, so that part is left to the feedback (common
 //!   practice: the widely used RotorS implementation of this controller feeds forward
 //!   the commanded yaw rate alone). A backward difference of R_d over the control
-//!   period was tried first and measured (with k_R = 1.6, k_Ω = 0.32, ω_n = 10 rad/s):
-//!   on se3-helix, while the thrust limits bound the take-off demand, the bounded F
-//!   (and so R_d) swung by tenths of a radian between samples 20 ms apart, the
-//!   difference made body-rate references of tens of rad/s of that, and a vehicle
-//!   tipped past 90° at 0.49 s. Without the heading term the helix's ψ̇_d = 0.5 rad/s
+//!   period turns the bounded F's swings in a take-off into body-rate references of tens
+//!   of rad/s (docs/design-notes.md, "SE(3): no differenced R_d"). Without the heading term the helix's ψ̇_d = 0.5 rad/s
 //!   would leave a steady yaw lag of about (k_Ω/k_R) ψ̇_d = 0.05 rad with the shipped
 //!   gains. Propositions 1–3 are therefore not claimed for this implementation; the
 //!   closed-loop tests measure it.

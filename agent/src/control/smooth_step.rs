@@ -13,7 +13,7 @@ fn bump(tau: f64) -> (f64, f64, f64) {
 /// h with 1 − h (computed directly, so it keeps its precision near x = b) and the first
 /// two derivatives of h in x.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Step {
+pub struct SmoothStep {
     pub value: f64,
     pub complement: f64,
     pub d1: f64,
@@ -24,12 +24,12 @@ pub struct Step {
 ///
 /// h = f(τ)/(f(τ) + f(1 − τ)) with τ = (x − a)/(b − a): 0 for x ≤ a, 1 for x ≥ b, strictly
 /// increasing and C∞ in between. Requires a < b.
-pub fn smooth_step(x: f64, a: f64, b: f64) -> Step {
+pub fn smooth_step(x: f64, a: f64, b: f64) -> SmoothStep {
     debug_assert!(a < b, "smooth step needs a < b");
     let width = b - a;
     let tau = (x - a) / width;
     if tau <= 0.0 {
-        return Step {
+        return SmoothStep {
             value: 0.0,
             complement: 1.0,
             d1: 0.0,
@@ -37,7 +37,7 @@ pub fn smooth_step(x: f64, a: f64, b: f64) -> Step {
         };
     }
     if tau >= 1.0 {
-        return Step {
+        return SmoothStep {
             value: 1.0,
             complement: 0.0,
             d1: 0.0,
@@ -54,7 +54,7 @@ pub fn smooth_step(x: f64, a: f64, b: f64) -> Step {
     let ds = u1 - w1;
     let h_tau = n / (s * s);
     let h_tautau = dn / (s * s) - 2.0 * n * ds / (s * s * s);
-    Step {
+    SmoothStep {
         value: u / s,
         complement: w / s,
         d1: h_tau / width,
@@ -91,7 +91,7 @@ mod tests {
         let e = 1e-6;
         for i in 1..200 {
             let x = a + (b - a) * i as f64 / 200.0;
-            let Step { d1, d2, .. } = smooth_step(x, a, b);
+            let SmoothStep { d1, d2, .. } = smooth_step(x, a, b);
             let fd1 = (smooth_step(x + e, a, b).value - smooth_step(x - e, a, b).value) / (2.0 * e);
             let fd2 = (smooth_step(x + e, a, b).d1 - smooth_step(x - e, a, b).d1) / (2.0 * e);
             assert!(

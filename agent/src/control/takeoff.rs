@@ -5,12 +5,9 @@
 //! formation scaled to sixteen), so (4.93), (4.96) ask at once for an F̂ of several g,
 //! nearly horizontal: the thrust limits keep hover and the avoidance part whole and cut
 //! the tracking part, and the updates (4.97) and (4.109) see velocity errors of 10 m/s
-//! that no parameter explains. Measured on scenarios/c3-takeoff-16.toml without the
-//! option (seed 1, vehicle 7): 1/m̂ fell to its floor within 0.1 s, then ran to twice its
-//! truth by 1 s; the avoidance of the grid's neighbours (1.5 m apart, inside the push
-//! zone, where Σ_j β′_ij ≈ −5 makes the common height unstable) pushed the vehicles that
-//! had climbed least back down until F3 sat at its floor f_min; three to five of sixteen
-//! hit the ground in every seed 1–20.
+//! that no parameter explains, and the avoidance of the grid's neighbours (inside the push
+//! zone, where Σ_j β′_ij makes the common height unstable) pushes the vehicles that have
+//! climbed least back down (docs/design-notes.md, "Take-off of the adaptive laws").
 //!
 //! What. Each vehicle tracks r(t) = p_d(t) + D(t) e₀ instead of p_d(t), with
 //! e₀ = p(t₀) − p_d(t₀) its offset at its first step (a follower's: the first step that

@@ -35,7 +35,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::validate::Range;
+use super::validate::range::Range;
 use super::{Problem, Scenario};
 
 /// A latency, or the width of a uniform jitter, s.

@@ -13,7 +13,7 @@ mod expect;
 mod fleet;
 mod leader_follower;
 mod obstacles;
-mod range;
+pub(super) mod range;
 mod reference;
 mod safety_filter;
 mod timing;

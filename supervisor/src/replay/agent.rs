@@ -28,9 +28,9 @@ use swarm_schemas::wire::{Command, CommandKind, FrameHeader};
 
 use super::compare::{CommandComparison, CommandField, CommandMismatch, kind_name};
 use crate::exit_codes;
-use crate::recorder::{ReadError, Recording};
 use crate::reproducibility::{self, Reproducibility};
 use crate::verify::{count, difference};
+use swarm_recorder::{ReadError, Recording};
 
 /// Why an agent could not be replayed.
 #[derive(Debug, thiserror::Error)]

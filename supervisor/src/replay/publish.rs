@@ -15,10 +15,10 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use swarm_schemas::services::{self, RunId, Services, TickPublisher};
+use swarm_ipc::{self, RunId, Services, TickPublisher};
 use swarm_schemas::wire::{Beacon, FrameHeader, VehicleTruth};
 
-use crate::recorder::{RecordedFrame, Recording};
+use swarm_recorder::{RecordedFrame, Recording};
 
 /// What to replay and how fast.
 #[derive(Debug, Clone)]
@@ -51,7 +51,7 @@ pub enum ReplayError {
         last: f64,
     },
     #[error(transparent)]
-    Setup(#[from] services::ServiceError),
+    Setup(#[from] swarm_ipc::ServiceError),
     #[error("cannot write the scenario for hand-started agents to {path}: {source}")]
     Scenario {
         path: PathBuf,
@@ -133,7 +133,7 @@ pub fn replay(
         source,
     })?;
 
-    let node = services::create_node(run, "replay")?;
+    let node = swarm_ipc::create_node(run, "replay")?;
     let services = Services::open(&node, run, vehicles)?;
     // Frames hold the replay back for no reader: every one is fed as a late reader.
     let stall = Duration::ZERO;
@@ -197,17 +197,17 @@ pub struct Announcement<'a> {
 }
 
 struct Publishers<'a> {
-    frames: &'a services::FramePublisher,
+    frames: &'a swarm_ipc::FramePublisher,
     beacons: &'a TickPublisher<Beacon>,
     truth: &'a TickPublisher<VehicleTruth>,
-    frame_ready: &'a services::EventNotifier,
+    frame_ready: &'a swarm_ipc::EventNotifier,
 }
 
 /// Sleeps in short steps until a frame reader is there, `wait` passes or a signal comes.
 fn wait_for_a_reader(services: &Services, wait: Duration) {
     let until = Instant::now() + wait;
     let mut present = vec![false; services.vehicles];
-    while Instant::now() < until && !services::termination_requested() {
+    while Instant::now() < until && !swarm_ipc::termination_requested() {
         let other = services.connected_frame_readers(&mut present);
         if other || present.iter().any(|&p| p) {
             return;
@@ -247,7 +247,7 @@ fn publish_pass(
             sim_time_ns: frame.sim_time_ns,
             flags: 0,
         };
-        let send = |service: &'static str, result: Result<(), services::SendError>| {
+        let send = |service: &'static str, result: Result<(), swarm_ipc::SendError>| {
             result.map_err(|e| ReplayError::Send {
                 tick: frame.tick,
                 service,
@@ -266,14 +266,14 @@ fn publish_pass(
         for chunk in delivered.chunks(services.delivered_beacons_per_sample()) {
             send(
                 "delivered-beacons",
-                services::send_slice(publishers.beacons, &header, chunk),
+                swarm_ipc::send_slice(publishers.beacons, &header, chunk),
             )?;
         }
         while let Some(t) = recording.truth.get(truth).filter(|t| t.tick <= frame.tick) {
             if t.tick == frame.tick {
                 // `truth` blocks for a full reader: a slow one loses the sample instead.
-                match services::send_slice(publishers.truth, &header, &t.vehicles) {
-                    Err(services::SendError::UnableToDeliver) => {}
+                match swarm_ipc::send_slice(publishers.truth, &header, &t.vehicles) {
+                    Err(swarm_ipc::SendError::UnableToDeliver) => {}
                     other => send("truth", other)?,
                 }
             }
@@ -281,7 +281,7 @@ fn publish_pass(
         }
         send(
             "frame",
-            services::send_slice(publishers.frames, &header, &frame.states),
+            swarm_ipc::send_slice(publishers.frames, &header, &frame.states),
         )?;
         publishers
             .frame_ready
@@ -299,14 +299,14 @@ fn publish_pass(
 /// Sleeps until `due` in slices short enough to notice Ctrl-C; false when a signal came.
 fn sleep_until(due: Instant) -> bool {
     loop {
-        if services::termination_requested() {
+        if swarm_ipc::termination_requested() {
             return false;
         }
         let now = Instant::now();
         if now >= due {
             return true;
         }
-        std::thread::sleep((due - now).min(services::IDLE_CHECK_INTERVAL));
+        std::thread::sleep((due - now).min(swarm_ipc::IDLE_CHECK_INTERVAL));
     }
 }
 
@@ -314,12 +314,12 @@ fn sleep_until(due: Instant) -> bool {
 mod tests {
     use std::sync::mpsc;
 
+    use swarm_ipc::FrameReader;
     use swarm_schemas::Scenario;
-    use swarm_schemas::services::FrameReader;
     use swarm_schemas::wire::VehicleState;
 
     use super::*;
-    use crate::recorder::{RecordOptions, Recorder, RunMetadata};
+    use swarm_recorder::{RecordOptions, Recorder, RunMetadata};
 
     const PERIOD_NS: u64 = 2_000_000;
 
@@ -371,7 +371,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let rec = recording(dir.path(), 50);
         let run = RunId::generate();
-        services::claim_run(&run, &dir.path().join("replay")).unwrap();
+        swarm_ipc::claim_run(&run, &dir.path().join("replay")).unwrap();
         // 50 frames of 2 ms at speed 0.5: 196 ms from the first to the last.
         let options = ReplayOptions {
             speed: 0.5,
@@ -402,7 +402,7 @@ mod tests {
                 (out, started.elapsed())
             });
             assert_eq!(announced.recv().unwrap(), (2, 50, true));
-            let node = services::create_node(&run, "reader").unwrap();
+            let node = swarm_ipc::create_node(&run, "reader").unwrap();
             let services = Services::open(&node, &run, 2).unwrap();
             let frames = services.frame_subscriber(FrameReader::Supervisor).unwrap();
             let shutdown = services.shutdown_listener("reader").unwrap();
@@ -428,7 +428,7 @@ mod tests {
             assert!(took >= Duration::from_millis(196), "{took:?}");
             received
         });
-        let _ = services::remove_run_resources(&run);
+        let _ = swarm_ipc::remove_run_resources(&run);
         assert_eq!(received.len(), 50);
         for ((tick, states), frame) in received.iter().zip(&rec.frames) {
             assert_eq!(*tick, frame.tick);

@@ -2,21 +2,21 @@
 //! every frame, command (sent and applied), truth sample, beacon, telemetry sample, world
 //! event and crash, with the safety measurement and what the world said of each agent.
 
-use swarm_schemas::Scenario;
-use swarm_schemas::services::{
+use swarm_ipc::{
     self, EventListener, FrameReader, FrameSubscriber, ReceiveError, Services, TickSample,
     TickSubscriber, TopicSubscriber, ZeroCopySend,
 };
+use swarm_schemas::Scenario;
 use swarm_schemas::wire::{
     AgentLinkStats, AppliedCommand, Beacon, Crash, FrameHeader, SentCommand, Telemetry,
     VehicleState, VehicleTruth, WorldEvent, WorldEventKind, WorldStats,
 };
 
 use super::RunError;
-use crate::recorder::{EventKind, Level, Recorder};
-use crate::report::{crash_outcome, diverged};
-use crate::safety::SafetyMonitor;
-use crate::swarm_metrics::MetricsMonitor;
+use crate::run_summary::{crash_outcome, diverged};
+use swarm_measure::safety::SafetyMonitor;
+use swarm_measure::swarm_metrics::MetricsMonitor;
+use swarm_recorder::{EventKind, Level, Recorder};
 
 /// The supervisor's ports: what the world delivered, applied and measured, and each
 /// agent's telemetry.
@@ -35,7 +35,7 @@ pub(super) struct Ports {
 }
 
 impl Ports {
-    pub(super) fn open(services: &Services) -> Result<Ports, services::ServiceError> {
+    pub(super) fn open(services: &Services) -> Result<Ports, swarm_ipc::ServiceError> {
         Ok(Ports {
             applied: services.applied_commands_subscriber()?,
             sent: services.sent_commands_subscriber()?,

@@ -1,12 +1,12 @@
 //! How each agent ended and how the commands travelled, for the summary.
 
-use swarm_schemas::summary::{CommStats, RealtimeTiming};
+use swarm_schemas::summary::{CommStats, Outcome, RealtimeTiming};
 use swarm_schemas::wire::WorldStats;
 
 use super::intake::Observed;
 use crate::launch::{Children, describe};
-use crate::recorder::{Level, RecordError, Recorder};
-use crate::report::percentiles;
+use crate::run_summary::percentiles;
+use swarm_recorder::{Level, RecordError, Recorder};
 
 /// Each vehicle's outcome, from its agent's exit and the world's view of it; `cut_short`
 /// names why the run ended early, which a cleanly exited agent then did not complete.
@@ -16,23 +16,25 @@ pub(super) fn outcomes(
     observed: &Observed,
     cut_short: Option<&str>,
     count: usize,
-) -> Result<Vec<String>, RecordError> {
+) -> Result<Vec<Outcome>, RecordError> {
     let time = observed.last_header.sim_time_ns;
     let mut outcomes = Vec::with_capacity(count);
     for id in 0..count as u32 {
         // A manual agent has no exit status: the world's view is all there is.
-        let exit = children.agent_status(id).map(|s| describe(&s));
+        let exit = children
+            .agent_status(id)
+            .map(|s| Outcome::from_words(&describe(&s)));
         let outcome = match (exit, observed.lost_at[id as usize], cut_short) {
-            (Some(exit), _, _) if exit != "completed" => exit,
+            (Some(Outcome::Failed(exit)), _, _) => Outcome::Failed(exit),
             _ if observed.never_connected[id as usize] => {
-                "never connected: no command in the whole run".to_owned()
+                Outcome::Failed("never connected: no command in the whole run".to_owned())
             }
-            (_, Some(at), _) => format!("lost: no command since t = {at:.3} s"),
-            (_, None, Some(why)) => why.to_owned(),
-            _ => "completed".to_owned(),
+            (_, Some(at), _) => Outcome::Failed(format!("lost: no command since t = {at:.3} s")),
+            (_, None, Some(why)) => Outcome::Failed(why.to_owned()),
+            _ => Outcome::Completed,
         };
-        if outcome != "completed" {
-            recorder.event(time, Level::Warning, &format!("agent-{id}"), &outcome)?;
+        if let Outcome::Failed(why) = &outcome {
+            recorder.event(time, Level::Warning, &format!("agent-{id}"), why)?;
         }
         outcomes.push(outcome);
     }

@@ -9,14 +9,14 @@
 use std::path::Path;
 use std::process::ExitStatus;
 
-use swarm_schemas::services::RunId;
+use swarm_ipc::RunId;
 use swarm_schemas::summary::Restart;
 
 use super::intake::Observed;
 use super::spawn::respawn_agent;
 use super::{Options, RunError};
 use crate::launch::{Children, ProcessKind, describe};
-use crate::recorder::{Level, Recorder};
+use swarm_recorder::{Level, Recorder};
 
 /// Starts dead agents again and keeps what became of each restart.
 pub(super) struct Restarter<'a> {

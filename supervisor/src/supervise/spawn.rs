@@ -5,7 +5,7 @@ use std::fs::{File, OpenOptions};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-use swarm_schemas::services::{RunId, WaitStrategy};
+use swarm_ipc::{RunId, WaitStrategy};
 use swarm_world::Clock;
 
 use super::{Options, RunError};

@@ -3,7 +3,7 @@
 
 use swarm_schemas::wire::{FrameHeader, VehicleState};
 
-use crate::recorder::RecordedFrame;
+use swarm_recorder::RecordedFrame;
 
 /// A quantity of a vehicle's state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -2,6 +2,7 @@
 //! scenarios c5-* against what the thesis claims for them, and the pull of (4.169) that
 //! keeps a follower in its leader's sensing range.
 
+use swarm_measure::tracking::reference_at;
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::{
     ControllerSpec, Cylinder, FormationSpec, ObstacleSpec, PathSpec, Signal, StartLayout,
@@ -10,7 +11,6 @@ use swarm_schemas::summary::Summary;
 use swarm_schemas::wire::{FrameHeader, LeaderLink, Telemetry, VehicleState};
 use swarm_supervisor::in_process;
 use swarm_supervisor::progress::Progress;
-use swarm_supervisor::report::reference_at;
 use swarm_tests::golden::comparable;
 use swarm_tests::{assert_meets_claims, scenario};
 

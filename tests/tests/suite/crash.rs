@@ -55,7 +55,7 @@ fn assert_fell_from_10_m(summary: &Summary) {
     // Cut at 1.1 s, on the ground √(2 h / g) = 1.43 s later.
     assert!((crash.time_s - 2.53).abs() < 0.02, "{crash:?}");
     assert_eq!(crash.position_m[2], 0.0);
-    let outcome = &summary.agents[0].outcome;
+    let outcome = summary.agents[0].outcome.as_str();
     assert!(
         outcome.starts_with("crashed at 2.5") && outcome.contains("hit the ground at 14.0"),
         "{outcome}"
@@ -74,7 +74,7 @@ fn a_vehicle_whose_motors_are_cut_10_m_up_crashes_at_free_fall_speed() {
 fn the_same_vehicle_left_hovering_is_no_crash() {
     let summary = in_process::run(&lone_hover(false), &mut ());
     assert!(summary.crashes.is_empty(), "{:?}", summary.crashes);
-    assert_eq!(summary.agents[0].outcome, "completed");
+    assert!(summary.agents[0].outcome.is_completed());
     let z = summary.agents[0].final_state.position[2];
     assert!((z + 10.0).abs() < 0.01, "it holds 10 m, z = {z}");
     let json = serde_json::to_value(&summary).unwrap();

@@ -8,16 +8,17 @@ use std::time::{Duration, Instant};
 
 use nix::sys::signal::{Signal, kill};
 use nix::unistd::Pid;
-use swarm_schemas::services::RunId;
-use swarm_supervisor::recorder::{self, backup_path};
-use swarm_tests::{eventually, files_left, run_id_of, scenario, swarm, temp_dir};
+use swarm_ipc::RunId;
+use swarm_recorder::backup_path;
+use swarm_tests::{eventually, files_left, recording_frames, run_id_of, scenario, swarm, temp_dir};
 
 use crate::processes::{Run, no_process_left};
 
 /// What a killed run left, and what the test measured of it.
 struct Killed {
     run: RunId,
-    /// Wall time from the start of `swarm run` to the kill.
+    /// Wall time the world ticked before the kill, at most: from a flush period before
+    /// the first chunk of frames was seen on disk.
     ran: Duration,
     /// How long the children took to go after the kill.
     children_gone_after: Duration,
@@ -26,13 +27,18 @@ struct Killed {
 /// Starts `run`, lets it record for `record` once its processes are up, then SIGKILLs the
 /// supervisor and waits for the children to go.
 fn kill_mid_run(mut run: Run, out: &Path, record: Duration) -> Killed {
-    let started = Instant::now();
     let child = &mut run.child;
     assert!(
         eventually(Duration::from_secs(30), || run_id_of(out).is_some()),
         "the run starts"
     );
     let id = run_id_of(out).unwrap();
+    assert!(
+        eventually(Duration::from_secs(60), || recording_frames(out)),
+        "the run records frames"
+    );
+    // The first chunk closes at most a flush period after the first frame.
+    let started = Instant::now() - swarm_recorder::FLUSH_PERIOD;
     std::thread::sleep(record);
     kill(Pid::from_raw(child.id() as i32), Signal::SIGKILL).unwrap();
     let killed_at = Instant::now();
@@ -90,12 +96,13 @@ fn a_killed_supervisor_leaves_a_recording_that_recover_rebuilds_and_files_that_c
     let live_run = run_id_of(live_dir.path()).expect("the live run runs");
 
     // What the kill lost: the ticks the world went past the last frame recovered, in wall
-    // time at the run's mean pace (start-up included, so the pace is underestimated).
+    // time at the run's mean pace (over at most as long as it ticked: the pace is
+    // underestimated, the loss overestimated).
     let recording = out.join("run.mcap");
-    assert!(!recorder::is_finished(&recording).unwrap());
+    assert!(!swarm_recorder::is_finished(&recording).unwrap());
     let report = stdout(&swarm().arg("recover").arg(&recording).output().unwrap());
     assert!(report.contains("rebuilt from"), "{report}");
-    let mcap = recorder::inspect(&recording).unwrap();
+    let mcap = swarm_recorder::inspect(&recording).unwrap();
     assert!(mcap.summary_agrees() && mcap.undecodable() == 0);
     assert!(mcap.frames.consecutive && mcap.frames.first == Some(0));
     let (world, kept) = (world_last_tick(&out), mcap.frames.last.unwrap());
@@ -163,13 +170,13 @@ fn the_next_run_removes_a_dead_runs_files_and_keeps_its_unfinished_recording() {
     assert_eq!(files_left(&killed.run), Vec::<PathBuf>::new());
     let kept = out.join("run.unfinished.mcap");
     assert!(stderr.contains("kept as"), "{stderr}");
-    assert!(!recorder::is_finished(&kept).unwrap());
+    assert!(!swarm_recorder::is_finished(&kept).unwrap());
     assert!(
-        recorder::inspect(&out.join("run.mcap"))
+        swarm_recorder::inspect(&out.join("run.mcap"))
             .unwrap()
             .summary_agrees()
     );
     let report = stdout(&swarm().arg("recover").arg(&kept).output().unwrap());
     assert!(report.contains("rebuilt from"), "{report}");
-    assert!(recorder::inspect(&kept).unwrap().summary_agrees());
+    assert!(swarm_recorder::inspect(&kept).unwrap().summary_agrees());
 }

@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 
 use prost::Message as _;
 use serde_json::{Value, json};
-use swarm_supervisor::recorder::{self, Recording, Topic, proto};
+use swarm_recorder::{Recording, Topic, proto};
 use swarm_tests::{scenario_path, swarm, temp_dir};
 use tungstenite::client::IntoClientRequest;
 use tungstenite::http::HeaderValue;
@@ -181,7 +181,10 @@ fn exit_code(child: &mut Child, timeout: Duration) -> Option<i32> {
 /// when the supervisor drained them (a message is never logged before one already
 /// written), with or without `--live`.
 fn assert_same_content(a: &Path, b: &Path) {
-    let (ia, ib) = (recorder::inspect(a).unwrap(), recorder::inspect(b).unwrap());
+    let (ia, ib) = (
+        swarm_recorder::inspect(a).unwrap(),
+        swarm_recorder::inspect(b).unwrap(),
+    );
     for topic in Topic::ALL {
         assert_eq!(ia.count(topic), ib.count(topic), "{}", topic.name());
     }

@@ -1,6 +1,7 @@
 //! The test suite that runs shipped scenarios end to end: closed-loop runs in-process and
 //! the `swarm` binary itself.
 
+mod architecture;
 mod chapter3;
 mod cli;
 mod closed_loop;
@@ -15,6 +16,7 @@ mod network;
 mod non_finite;
 mod processes;
 mod python_reader;
+mod readme;
 mod realtime_clock;
 mod replay;
 mod report;

@@ -26,7 +26,7 @@ fn perfect_links_give_the_run_without_a_comm_table() {
     let perfect = in_process::run(&with, &mut ());
     assert_eq!(perfect.agents, without.agents);
     let n = perfect.network.expect("a [comm] table is reported");
-    assert_eq!((n.command.lost, n.beacon.lost), (0, 0));
+    assert_eq!((n.command.counts.lost, n.beacon.counts.lost), (0, 0));
     assert_eq!(
         n.command.age_ns.max, 0,
         "a perfect command link adds no delay"
@@ -64,7 +64,7 @@ fn delayed_and_lost_beacons_keep_the_followers_with_their_leaders() {
     });
     let summary = in_process::run(&s, &mut ());
     let beacons = summary.network.unwrap().beacon;
-    let lost = beacons.lost as f64 / beacons.sent as f64;
+    let lost = beacons.counts.lost as f64 / beacons.counts.sent as f64;
     assert!((lost - 0.3).abs() < 0.02, "lost share {lost}");
     assert!(beacons.age_ns.p50 >= 20_000_000);
     assert_eq!(summary.collisions, 0);
@@ -97,7 +97,7 @@ fn the_failsafe_cuts_the_motors_of_a_vehicle_whose_commands_stop() {
     let summary = in_process::run(&s, &mut ());
     let network = summary.network.unwrap();
     assert_eq!(network.failsafes, 1);
-    assert!(network.command.blackout > 0);
+    assert!(network.command.counts.blackout > 0);
     let fallen = &summary.agents[3].final_state;
     assert!(
         fallen.position[2] > -0.5,
@@ -149,15 +149,15 @@ fn a_diverged_vehicle_is_a_failure_not_a_completion() {
     let diverged = summary
         .agents
         .iter()
-        .filter(|a| a.outcome.contains("diverged"))
+        .filter(|a| a.outcome.as_str().contains("diverged"))
         .count();
     assert!(diverged > 0, "{:?}", summary.agents);
     assert!(
         summary
             .agents
             .iter()
-            .filter(|a| a.outcome.contains("diverged"))
-            .all(|a| a.outcome.contains("not finite at tick")),
+            .filter(|a| a.outcome.as_str().contains("diverged"))
+            .all(|a| a.outcome.as_str().contains("not finite at tick")),
         "the first non-finite tick is named: {:?}",
         summary.agents
     );
@@ -183,12 +183,12 @@ fn perfect_state_links_perceive_what_the_frame_shows() {
     let (own, neighbours) = (n.own_state.unwrap(), n.neighbour_state.unwrap());
     let frames = (5.0 / s.timing.control_period_s).round() as u64;
     assert_eq!(
-        own.sent,
+        own.counts.sent,
         frames * s.fleet.count as u64,
         "one per vehicle and frame"
     );
-    assert_eq!((own.delivered, own.age_ns.max), (own.sent, 0));
-    assert!(neighbours.sent > 0 && neighbours.delivered == neighbours.sent);
+    assert_eq!((own.counts.delivered, own.age_ns.max), (own.counts.sent, 0));
+    assert!(neighbours.counts.sent > 0 && neighbours.counts.delivered == neighbours.counts.sent);
 }
 
 /// Neighbour states 20 ms late and 20 % lost: the ages and the losses are what the link
@@ -217,13 +217,14 @@ fn delayed_and_lost_neighbour_states_are_counted_and_change_the_run() {
             .iter()
             .filter(move |v| v.channel == channel)
     };
-    let (sent, lost) = of("neighbour_state").fold((0, 0), |(s, l), v| (s + v.sent, l + v.lost));
+    let (sent, lost) =
+        of("neighbour_state").fold((0, 0), |(s, l), v| (s + v.counts.sent, l + v.counts.lost));
     let states = network.neighbour_state.as_ref().unwrap();
-    assert_eq!((sent, lost), (states.sent, states.lost));
+    assert_eq!((sent, lost), (states.counts.sent, states.counts.lost));
     assert_eq!(of("command").count(), s.fleet.count);
     assert!(of("neighbour_state").all(|v| v.age_mean_ns >= 20_000_000));
     let n = a.network.unwrap().neighbour_state.unwrap();
-    let (sent, lost) = (n.sent as f64, n.lost as f64);
+    let (sent, lost) = (n.counts.sent as f64, n.counts.lost as f64);
     // Four standard deviations of a binomial count.
     let bound = 4.0 * (sent * 0.2 * 0.8).sqrt();
     assert!((lost - 0.2 * sent).abs() < bound, "{lost} of {sent} lost");
@@ -256,6 +257,7 @@ fn a_neighbour_state_older_than_the_timeout_is_not_perceived() {
         .unwrap()
         .neighbour_state
         .unwrap()
+        .counts
         .rate_limited;
     assert!(rate_limited > 0);
     let (h, f) = (

@@ -6,15 +6,13 @@
 use std::convert::Infallible;
 use std::time::Duration;
 
+use swarm_measure::safety::SafetyMonitor;
 use swarm_network::Network;
 use swarm_schemas::Scenario;
-use swarm_schemas::wire::{
-    AgentLinkStats, AppliedCommand, Command, Crash, FrameHeader, SentCommand, VehicleState,
-    WorldEvent, WorldEventKind,
-};
-use swarm_supervisor::report::{self, RunRecord};
-use swarm_supervisor::safety::SafetyMonitor;
-use swarm_supervisor::{cli, exit_codes};
+use swarm_schemas::summary::Outcome;
+use swarm_schemas::wire::{Command, Crash, FrameHeader, VehicleState, WorldEvent, WorldEventKind};
+use swarm_supervisor::exit_codes;
+use swarm_supervisor::run_summary::{self, RunRecord};
 use swarm_tests::scenario;
 use swarm_world::{Clock, Frame, Scheduler, Transport, Uplink, World};
 
@@ -52,10 +50,6 @@ impl Transport for Scripted {
         Ok(self.queue.pop())
     }
 
-    fn wait(&mut self, _: Duration) -> Result<(), Infallible> {
-        Ok(())
-    }
-
     fn event(&mut self, event: &WorldEvent) -> Result<(), Infallible> {
         self.events.push(*event);
         Ok(())
@@ -63,26 +57,6 @@ impl Transport for Scripted {
 
     fn crash(&mut self, crash: &Crash) -> Result<(), Infallible> {
         self.crashes.push(*crash);
-        Ok(())
-    }
-
-    fn publish_applied(&mut self, _: &FrameHeader, _: &[AppliedCommand]) -> Result<(), Infallible> {
-        Ok(())
-    }
-
-    fn publish_sent(&mut self, _: &FrameHeader, _: &[SentCommand]) -> Result<(), Infallible> {
-        Ok(())
-    }
-
-    fn publish_link_stats(
-        &mut self,
-        _: &FrameHeader,
-        _: &[AgentLinkStats],
-    ) -> Result<(), Infallible> {
-        Ok(())
-    }
-
-    fn check_stop(&mut self, _: u64) -> Result<(), Infallible> {
         Ok(())
     }
 }
@@ -136,7 +110,7 @@ fn non_finite_commands_and_states_are_named_and_fail_the_run() {
         "vehicle 1 holds its last finite command"
     );
 
-    let summary = report::summarise(RunRecord {
+    let summary = run_summary::summarise(RunRecord {
         scenario: &s,
         clock: "in-process",
         last_header: transport.last_header,
@@ -151,7 +125,7 @@ fn non_finite_commands_and_states_are_named_and_fail_the_run() {
         links: &[],
         crashes: &[],
         non_finite: &non_finite,
-        outcomes: vec!["completed".to_owned(); 3],
+        outcomes: vec![Outcome::Completed; 3],
         wall_time_s: 0.0,
     });
     let outcomes: Vec<&str> = summary.agents.iter().map(|a| a.outcome.as_str()).collect();
@@ -163,5 +137,5 @@ fn non_finite_commands_and_states_are_named_and_fail_the_run() {
             "diverged: position not finite at tick 4 (t = 0.008 s)",
         ]
     );
-    assert_eq!(cli::exit_code(&summary), exit_codes::ERROR);
+    assert_eq!(exit_codes::for_summary(&summary), exit_codes::ERROR);
 }

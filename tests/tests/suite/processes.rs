@@ -7,14 +7,14 @@ use std::time::{Duration, Instant};
 
 use nix::sys::signal::{Signal, kill};
 use nix::unistd::Pid;
+use swarm_recorder::{Recording, Topic};
 use swarm_schemas::summary::Summary;
 use swarm_schemas::wire::{Command, CommandFate, SentCommand};
 use swarm_supervisor::in_process;
 use swarm_supervisor::progress::Progress;
-use swarm_supervisor::recorder::{self, Recording, Topic};
 use swarm_tests::{
-    agent_pid, eventually, files_left_by, processes_mentioning, read_summary, run_id_of, scenario,
-    scenario_path, swarm, temp_dir,
+    agent_pid, eventually, files_left_by, processes_mentioning, read_summary, recording_frames,
+    run_id_of, scenario, scenario_path, swarm, temp_dir,
 };
 
 /// A `swarm run` of a shipped scenario in a process of its own, writing to `out`.
@@ -121,7 +121,7 @@ fn c1_goal_across_processes_equals_in_process_and_its_log_is_complete() {
             "vehicle {} differs from the in-process run",
             a.id
         );
-        assert_eq!(a.outcome, "completed");
+        assert!(a.outcome.is_completed(), "{}", a.outcome);
         assert!(a.final_position_error_m <= 0.05 && a.final_heading_error_rad <= 0.05);
     }
     assert!(
@@ -140,7 +140,7 @@ fn c1_goal_across_processes_equals_in_process_and_its_log_is_complete() {
         "lockstep has no realtime clock to report"
     );
 
-    let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
+    let mcap = swarm_recorder::inspect(&dir.path().join("run.mcap")).unwrap();
     assert!(mcap.log_time_non_decreasing);
     assert!(
         mcap.frames.consecutive && mcap.frames.first == Some(0) && mcap.frames.last == Some(15_000)
@@ -161,7 +161,7 @@ fn c1_goal_across_processes_equals_in_process_and_its_log_is_complete() {
     assert_eq!(mcap.count(Topic::Command), 12 * sampled_ticks(15_000));
     assert_eq!(mcap.count(Topic::Telemetry), 12 * sampled_ticks(15_000));
     // The default recording of c1-goal is at most a quarter of the 64.9 MB the JSON
-    // recorder wrote (README, "Recording").
+    // recorder wrote (docs/recording.md).
     let bytes = std::fs::metadata(dir.path().join("run.mcap"))
         .unwrap()
         .len();
@@ -177,8 +177,9 @@ fn c1_goal_across_processes_equals_in_process_and_its_log_is_complete() {
     no_process_left(dir.path());
 }
 
-/// c1-goal with `--restart-agents 1`, half a second after agent 3 has started; returns
-/// the run and agent 3's pid.
+/// c1-goal with `--restart-agents 1`, once agent 3 has started and the run records frames
+/// (so the world waits for agent 3 at a lockstep deadline when it dies); returns the run
+/// and agent 3's pid.
 fn start_with_one_restart(out: &Path) -> (Run, u32) {
     let extra = [
         "--duration",
@@ -192,7 +193,10 @@ fn start_with_one_restart(out: &Path) -> (Run, u32) {
     let pid = eventually(Duration::from_secs(30), || agent_pid(out, 3).is_some())
         .then(|| agent_pid(out, 3).unwrap())
         .expect("agent 3 starts");
-    std::thread::sleep(Duration::from_millis(500));
+    assert!(
+        eventually(Duration::from_secs(60), || recording_frames(out)),
+        "the run records frames"
+    );
     (run, pid)
 }
 
@@ -218,7 +222,7 @@ fn a_killed_agent_is_restarted_up_to_the_limit_and_its_vehicle_flies_on() {
     let summary = run.finish(Duration::from_secs(120), &[3]);
     assert!(summary.comm.as_ref().is_some_and(|c| c.lockstep_broken));
     let agent = &summary.agents[3];
-    assert_eq!(agent.outcome, "completed");
+    assert!(agent.outcome.is_completed(), "{}", agent.outcome);
     assert_eq!(agent.restarts.len(), 1, "{:?}", agent.restarts);
     let restart = &agent.restarts[0];
     assert_eq!(restart.exit, "killed by SIGKILL");
@@ -246,7 +250,7 @@ fn a_killed_agent_is_restarted_up_to_the_limit_and_its_vehicle_flies_on() {
     let agent = &summary.agents[3];
     assert_eq!(agent.restarts.len(), 1, "{:?}", agent.restarts);
     assert!(
-        agent.outcome.ends_with("killed by SIGKILL"),
+        agent.outcome.as_str().ends_with("killed by SIGKILL"),
         "{}",
         agent.outcome
     );
@@ -281,7 +285,7 @@ fn a_killed_agent_is_reported_its_vehicle_crashes_and_the_others_fly_on() {
         .is_ok_and(|m| m.len() > 2_000_000)));
     kill(Pid::from_raw(pid as i32), Signal::SIGKILL).unwrap();
     let summary = run.finish(Duration::from_secs(120), &[2]);
-    let outcome = &summary.agents[3].outcome;
+    let outcome = summary.agents[3].outcome.as_str();
     assert!(outcome.starts_with("crashed at "), "{outcome}");
     assert!(outcome.ends_with("; killed by SIGKILL"), "{outcome}");
     assert_eq!(summary.crashes.len(), 1, "{:?}", summary.crashes);
@@ -303,13 +307,13 @@ fn a_killed_agent_is_reported_its_vehicle_crashes_and_the_others_fly_on() {
             .agents
             .iter()
             .filter(|a| a.id != 3)
-            .all(|a| a.outcome == "completed")
+            .all(|a| a.outcome.is_completed())
     );
     assert_eq!(summary.frames_lost, 0);
     assert_eq!(summary.ticks, 10_000, "the run went to its end");
     let comm = summary.comm.as_ref().unwrap();
     assert!(comm.deadline_misses >= 1 && comm.lockstep_broken);
-    let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
+    let mcap = swarm_recorder::inspect(&dir.path().join("run.mcap")).unwrap();
     assert!(mcap.frames.consecutive && mcap.log_time_non_decreasing);
     no_process_left(dir.path());
 
@@ -330,11 +334,14 @@ fn ctrl_c_stops_every_process_and_leaves_a_readable_log() {
     kill(Pid::from_raw(run.child.id() as i32), Signal::SIGINT).unwrap();
     let summary = run.finish(Duration::from_secs(30), &[1]);
     no_process_left(dir.path());
-    let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
+    let mcap = swarm_recorder::inspect(&dir.path().join("run.mcap")).unwrap();
     assert!(mcap.summary_agrees() && mcap.frames.consecutive && mcap.count(Topic::Frame) > 0);
     assert_eq!(files_left_by(dir.path()), Vec::<PathBuf>::new());
     assert!(
-        summary.agents.iter().all(|a| a.outcome == "interrupted"),
+        summary
+            .agents
+            .iter()
+            .all(|a| a.outcome.as_str() == "interrupted"),
         "{:?}",
         summary.agents
     );
@@ -492,7 +499,7 @@ fn world_truth_is_logged_beside_the_estimates() {
     let dir = temp_dir();
     let summary = Run::start("c2-sine", dir.path(), &["--duration", "1"])
         .finish(Duration::from_secs(60), &[0]);
-    let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
+    let mcap = swarm_recorder::inspect(&dir.path().join("run.mcap")).unwrap();
     assert_eq!(mcap.count(Topic::Truth), summary.frames_recorded);
     assert_eq!(
         mcap.count(Topic::Telemetry),
@@ -520,14 +527,14 @@ fn c5_beacons_across_processes_equal_the_in_process_handover() {
             "vehicle {} differs from the in-process run",
             a.id
         );
-        assert_eq!(a.outcome, "completed");
+        assert!(a.outcome.is_completed(), "{}", a.outcome);
     }
     let range = summary.leader_range.expect("c5 has groups");
     assert_eq!(range, expected.leader_range.unwrap());
     assert_eq!(range.out_of_range_s, 0.0);
     // Every delivered beacon is in the log: one per follower and tick (each tick's
     // beacons arrive with the next frame, the last ones with the final frame).
-    let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
+    let mcap = swarm_recorder::inspect(&dir.path().join("run.mcap")).unwrap();
     let ticks = summary.frames_recorded - 1;
     assert_eq!(mcap.count(Topic::Telemetry), 16 * sampled_ticks(ticks));
     assert_eq!(mcap.count(Topic::Beacon), 12 * ticks);
@@ -549,7 +556,7 @@ fn grouped_agents_equal_one_process_per_vehicle() {
     assert_eq!(summary.agents.len(), 16);
     for (a, b) in summary.agents.iter().zip(&expected.agents) {
         assert_eq!(a.final_state, b.final_state, "vehicle {}", a.id);
-        assert_eq!(a.outcome, "completed", "vehicle {}", a.id);
+        assert!(a.outcome.is_completed(), "vehicle {}: {}", a.id, a.outcome);
     }
     let comm = summary.comm.as_ref().expect("a multi-process run");
     assert_eq!((comm.commands_missing, comm.deadline_misses), (0, 0));
@@ -568,7 +575,7 @@ fn grouped_agents_equal_one_process_per_vehicle() {
             "world.log"
         ]
     );
-    let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
+    let mcap = swarm_recorder::inspect(&dir.path().join("run.mcap")).unwrap();
     assert_eq!(
         mcap.count(Topic::Telemetry),
         16 * sampled_ticks(summary.frames_recorded - 1)
@@ -627,10 +634,10 @@ fn comm_model_across_processes_equals_in_process() {
     assert_eq!(summary.crashes, expected.crashes);
     let (network, in_process) = (summary.network.unwrap(), expected.network.unwrap());
     assert_eq!(network, in_process);
-    assert!(network.command.lost > 0 && network.beacon.lost > 0);
+    assert!(network.command.counts.lost > 0 && network.beacon.counts.lost > 0);
     assert!(network.beacon.age_ns.p50 >= 4_000_000);
     // The per-vehicle counts on /comm: every 0.1 s of simulated time and at the end.
-    let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
+    let mcap = swarm_recorder::inspect(&dir.path().join("run.mcap")).unwrap();
     assert_eq!(mcap.count(Topic::Comm), 3_000 / 100 + 1);
     no_process_left(dir.path());
 }
@@ -681,10 +688,13 @@ fn commands_as_sent_show_what_a_lossy_link_did_with_each() {
             summary.ticks,
             "vehicle {id} answers every tick"
         );
-        assert_eq!(sent.len() as u64, link.sent, "vehicle {id}");
-        assert_eq!(fated(CommandFate::LOST), link.lost, "vehicle {id}");
-        assert_eq!(fated(CommandFate::DELIVERED) + link.lost, link.sent);
-        assert_eq!(applied.len() as u64, link.delivered, "vehicle {id}");
+        assert_eq!(sent.len() as u64, link.counts.sent, "vehicle {id}");
+        assert_eq!(fated(CommandFate::LOST), link.counts.lost, "vehicle {id}");
+        assert_eq!(
+            fated(CommandFate::DELIVERED) + link.counts.lost,
+            link.counts.sent
+        );
+        assert_eq!(applied.len() as u64, link.counts.delivered, "vehicle {id}");
         // Applied: exactly the delivered commands due by the last step, in order, each
         // logged no earlier than the first tick at or after its due time (a log time
         // never goes back, so it may be later).
@@ -706,9 +716,9 @@ fn commands_as_sent_show_what_a_lossy_link_did_with_each() {
             }
         }
         if id == 1 {
-            assert!(link.lost > 0 && sent.len() > applied.len());
+            assert!(link.counts.lost > 0 && sent.len() > applied.len());
         } else {
-            assert_eq!(link.lost, 0, "vehicle {id}");
+            assert_eq!(link.counts.lost, 0, "vehicle {id}");
         }
     }
 
@@ -758,7 +768,7 @@ fn state_channels_across_processes_equal_in_process() {
     let (network, in_process) = (summary.network.unwrap(), expected.network.unwrap());
     assert_eq!(network, in_process);
     let neighbours = network.neighbour_state.unwrap();
-    assert!(neighbours.lost > 0 && neighbours.age_ns.p50 >= 4_000_000);
+    assert!(neighbours.counts.lost > 0 && neighbours.age_ns.p50 >= 4_000_000);
     no_process_left(dir.path());
 }
 
@@ -787,8 +797,8 @@ fn a_killed_world_still_leaves_a_summary_that_names_the_failure() {
     let failure = summary.failure.expect("the summary names the failure");
     assert!(failure.contains("world"), "{failure}");
     assert!(summary.frames_recorded > 0 && summary.ticks < 10_000);
-    assert!(summary.agents.iter().all(|a| a.outcome != "completed"));
-    let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
+    assert!(summary.agents.iter().all(|a| !a.outcome.is_completed()));
+    let mcap = swarm_recorder::inspect(&dir.path().join("run.mcap")).unwrap();
     assert!(mcap.frames.consecutive);
     no_process_left(dir.path());
 }
@@ -856,7 +866,10 @@ fn services_lists_a_live_runs_services_and_points_iox2_at_it() {
     assert_eq!(summary.agents.len(), 12, "{summary:?}");
     // Even agents still starting when it came: the supervisor asks again while they go.
     assert!(
-        summary.agents.iter().all(|a| a.outcome == "interrupted"),
+        summary
+            .agents
+            .iter()
+            .all(|a| a.outcome.as_str() == "interrupted"),
         "{:?}",
         summary.agents
     );

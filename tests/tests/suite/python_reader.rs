@@ -7,7 +7,7 @@ use std::process::Command;
 use std::time::Duration;
 
 use serde_json::Value;
-use swarm_supervisor::recorder::{self, Topic};
+use swarm_recorder::Topic;
 use swarm_tests::temp_dir;
 
 use crate::processes::Run;
@@ -103,7 +103,7 @@ fn the_reference_python_reader_decodes_every_topic_through_the_schemas_in_the_fi
     let summary =
         Run::start("c4-one-leader", dir.path(), &args).finish(Duration::from_secs(120), &[0, 2]);
     let recording = dir.path().join("run.mcap");
-    let mcap = recorder::inspect(&recording).unwrap();
+    let mcap = swarm_recorder::inspect(&recording).unwrap();
     let script = dir.path().join("read.py");
     std::fs::write(&script, READER).unwrap();
     let output = Command::new("python3")

@@ -9,11 +9,9 @@ use std::collections::VecDeque;
 use std::convert::Infallible;
 use std::time::{Duration, Instant};
 
+use swarm_bench::realtime::{REALTIME_JSON, REALTIME_MD};
 use swarm_network::Network;
-use swarm_schemas::wire::{
-    AgentLinkStats, AppliedCommand, Command, Crash, FrameHeader, SentCommand, WorldEvent,
-};
-use swarm_supervisor::bench::realtime::{REALTIME_JSON, REALTIME_MD};
+use swarm_schemas::wire::Command;
 use swarm_tests::{scenario, swarm, temp_dir};
 use swarm_world::{Clock, Frame, Scheduler, Transport, Uplink, World};
 
@@ -57,34 +55,6 @@ impl Transport for SlowFrame {
         let until = Instant::now() + timeout;
         let wake = self.answers.front().map_or(until, |&(at, _)| at.min(until));
         std::thread::sleep(wake.saturating_duration_since(Instant::now()));
-        Ok(())
-    }
-
-    fn event(&mut self, _: &WorldEvent) -> Result<(), Infallible> {
-        Ok(())
-    }
-
-    fn crash(&mut self, _: &Crash) -> Result<(), Infallible> {
-        Ok(())
-    }
-
-    fn publish_applied(&mut self, _: &FrameHeader, _: &[AppliedCommand]) -> Result<(), Infallible> {
-        Ok(())
-    }
-
-    fn publish_sent(&mut self, _: &FrameHeader, _: &[SentCommand]) -> Result<(), Infallible> {
-        Ok(())
-    }
-
-    fn publish_link_stats(
-        &mut self,
-        _: &FrameHeader,
-        _: &[AgentLinkStats],
-    ) -> Result<(), Infallible> {
-        Ok(())
-    }
-
-    fn check_stop(&mut self, _: u64) -> Result<(), Infallible> {
         Ok(())
     }
 }

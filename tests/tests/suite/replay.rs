@@ -87,8 +87,8 @@ fn a_recording_replays_live_to_a_reader_of_the_printed_run() {
     use std::process::Stdio;
     use std::time::{Duration, Instant};
 
-    use swarm_schemas::services::{self, FrameReader, RunId, Services};
-    use swarm_supervisor::recorder::Recording;
+    use swarm_ipc::{self, FrameReader, RunId, Services};
+    use swarm_recorder::Recording;
 
     let dir = temp_dir();
     let out = record("c1-goal", &dir.path().join("run"), &[], &[0]);
@@ -118,7 +118,7 @@ fn a_recording_replays_live_to_a_reader_of_the_printed_run() {
         .unwrap_or_else(|| panic!("no run id in {line:?}"));
     let run = RunId::new(id).unwrap();
 
-    let node = services::create_node(&run, "reader").unwrap();
+    let node = swarm_ipc::create_node(&run, "reader").unwrap();
     let services = Services::open(&node, &run, recording.vehicles()).unwrap();
     let frames = services.frame_subscriber(FrameReader::Supervisor).unwrap();
     let mut received = Vec::new();
@@ -150,7 +150,7 @@ fn a_recording_replays_live_to_a_reader_of_the_printed_run() {
     drop(frames);
     drop(services);
     drop(node);
-    let _ = services::remove_run_resources(&run);
+    let _ = swarm_ipc::remove_run_resources(&run);
     assert!(swarm_tests::files_left(&run).is_empty());
 }
 

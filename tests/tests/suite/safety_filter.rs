@@ -38,7 +38,7 @@ impl Progress for Settling {
     }
 }
 
-/// The side by side of the README: closest approach, final error and settling time (to
+/// The side by side of docs/scenarios.md: closest approach, final error and settling time (to
 /// `expect.final_position_error_m`) of each crossing with and without the filter. The
 /// filter trades a slower crossing for the safety radius; both settle.
 #[test]

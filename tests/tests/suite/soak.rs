@@ -1,5 +1,6 @@
 //! Resources over many runs and across a killed sweep: back-to-back multi-process runs
-//! leave nothing behind, one by one, nor grow the test's own descriptors; a sweep of
+//! leave nothing behind, one by one, nor leave the test holding a descriptor on what they
+//! made; a sweep of
 //! multi-process runs SIGKILLed mid-way takes its runs' processes with it, and `swarm
 //! clean` then removes their files.
 
@@ -10,7 +11,7 @@ use std::time::{Duration, Instant};
 
 use nix::sys::signal::{Signal, kill};
 use nix::unistd::Pid;
-use swarm_schemas::services::RunId;
+use swarm_ipc::RunId;
 use swarm_tests::{
     eventually, files_left, files_left_by, processes_mentioning, run_id_of, scenario, swarm,
     temp_dir,
@@ -27,9 +28,16 @@ fn two_vehicles(dir: &Path) -> PathBuf {
     file
 }
 
-/// How many descriptors this process has open.
-fn open_fds() -> usize {
-    std::fs::read_dir("/proc/self/fd").unwrap().count()
+/// How many descriptors this process holds on what the soak's runs make: files under
+/// `dir` (their outputs) and in `/dev/shm` (iceoryx2's segments). Only these: the suite's
+/// other tests run as threads of this process (`cargo test`) and open descriptors of their
+/// own meanwhile.
+fn fds_on_runs(dir: &Path) -> usize {
+    std::fs::read_dir("/proc/self/fd")
+        .unwrap()
+        .filter_map(|e| std::fs::read_link(e.ok()?.path()).ok())
+        .filter(|target| target.starts_with(dir) || target.starts_with("/dev/shm"))
+        .count()
 }
 
 /// Back-to-back runs of this many: about 0.35 s each on two cores.
@@ -39,7 +47,11 @@ const RUNS: usize = 100;
 fn back_to_back_runs_leave_no_files_processes_or_descriptors() {
     let dir = temp_dir();
     let file = two_vehicles(dir.path());
-    let fds = open_fds();
+    let fds = fds_on_runs(dir.path());
+    // Negative control: a file held open in the soak's directory is counted.
+    let held = std::fs::File::create(dir.path().join("held")).unwrap();
+    assert_eq!(fds_on_runs(dir.path()), fds + 1);
+    drop(held);
     let started = Instant::now();
     for k in 0..RUNS {
         let out = dir.path().join(format!("run-{k}"));
@@ -74,7 +86,11 @@ fn back_to_back_runs_leave_no_files_processes_or_descriptors() {
         took.as_secs_f64(),
         took.as_secs_f64() * 1000.0 / RUNS as f64
     );
-    assert_eq!(open_fds(), fds, "descriptors of the test before and after");
+    assert_eq!(
+        fds_on_runs(dir.path()),
+        fds,
+        "descriptors of the test on the runs' files before and after"
+    );
 }
 
 /// The runs of the sweep writing to `out` whose root directory is in the temp dir, from

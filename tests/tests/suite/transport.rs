@@ -5,16 +5,16 @@
 use std::thread;
 use std::time::{Duration, Instant};
 
-use swarm_agent::node::{AgentExit, AgentOptions, run_agent};
+use swarm_ipc::agent_process::{AgentExit, AgentOptions, run_agent};
+use swarm_ipc::world_process::{WorldError, WorldOptions, run_world};
+use swarm_ipc::{self, FrameReader, RunId, Services};
 use swarm_schemas::Scenario;
-use swarm_schemas::services::{self, FrameReader, RunId, Services};
 use swarm_schemas::wire::{
     Command, FrameHeader, VehicleState, WorldEvent, WorldEventKind, WorldStats,
 };
 use swarm_supervisor::in_process;
 use swarm_supervisor::progress::Progress;
 use swarm_world::Clock;
-use swarm_world::node::{WorldError, WorldOptions, run_world};
 
 const C1_GOAL: &str = include_str!("../../../scenarios/c1-goal.toml");
 
@@ -63,7 +63,7 @@ impl Record {
 /// on every wake, and notify `shutdown` after the final frame — or after the frame of
 /// `stop_at`.
 fn supervise(run: &RunId, vehicles: usize, stop_at: Option<u64>) -> Record {
-    let node = services::create_node(run, "supervisor").unwrap();
+    let node = swarm_ipc::create_node(run, "supervisor").unwrap();
     let services = Services::open(&node, run, vehicles).unwrap();
     let events = services.world_event_subscriber().unwrap();
     let stats = services.world_stats_subscriber().unwrap();
@@ -124,7 +124,7 @@ fn supervise(run: &RunId, vehicles: usize, stop_at: Option<u64>) -> Record {
 /// Outcome of one run over shared memory.
 struct Run {
     world: Result<WorldStats, WorldError>,
-    agents: Vec<Result<AgentExit, swarm_agent::node::AgentError>>,
+    agents: Vec<Result<AgentExit, swarm_ipc::agent_process::AgentError>>,
     record: Record,
     wall: Duration,
 }
@@ -169,14 +169,14 @@ fn assert_every_frame_once(record: &Record, ticks: u64) {
 }
 
 fn assert_leaves_nothing(run: &RunId) {
-    services::remove_run_resources(run).unwrap();
+    swarm_ipc::remove_run_resources(run).unwrap();
     assert!(
         !run.root_dir().exists(),
         "{} is left",
         run.root_dir().display()
     );
     assert_eq!(
-        services::shared_memory_files(run),
+        swarm_ipc::shared_memory_files(run),
         Vec::<std::path::PathBuf>::new()
     );
 }
@@ -339,14 +339,14 @@ fn fake_agent(
     id: u32,
     mut answer: impl FnMut(u64) -> Option<Command>,
 ) -> u64 {
-    let node = services::create_node(run, &format!("agent-{id}")).unwrap();
+    let node = swarm_ipc::create_node(run, &format!("agent-{id}")).unwrap();
     let services = Services::open(&node, run, scenario.fleet.count).unwrap();
     let shutdown = services.shutdown_listener(&format!("agent-{id}")).unwrap();
     let frame_ready = services
         .frame_ready_listener(FrameReader::Agent(id))
         .unwrap();
     let commands = services
-        .command_publisher(id, services::qos::STALL_TIMEOUT)
+        .command_publisher(id, swarm_ipc::qos::STALL_TIMEOUT)
         .unwrap();
     let command_ready = services.command_ready_notifier(id).unwrap();
     let frames = services.frame_subscriber(FrameReader::Agent(id)).unwrap();
@@ -354,7 +354,7 @@ fn fake_agent(
     let mut answered = 0;
     loop {
         assert!(Instant::now() < give_up, "agent {id}: the run did not end");
-        let woken = services::timed_wait(&frame_ready, Duration::from_millis(50)).unwrap();
+        let woken = swarm_ipc::timed_wait(&frame_ready, Duration::from_millis(50)).unwrap();
         let mut newest = None;
         while let Some(sample) = frames.receive().unwrap() {
             newest = Some(*sample.user_header());
@@ -374,7 +374,7 @@ fn fake_agent(
             answered += 1;
         }
     }
-    services::timed_wait(&shutdown, Duration::from_secs(10)).unwrap();
+    swarm_ipc::timed_wait(&shutdown, Duration::from_secs(10)).unwrap();
     answered
 }
 
@@ -493,7 +493,7 @@ fn interrupted_process() {
     let world_interrupted = matches!(world, Err(WorldError::Interrupted { tick: 0, .. }));
     let agent_interrupted = matches!(
         agent,
-        Err(swarm_agent::node::AgentError::Interrupted { id: 0, .. })
+        Err(swarm_ipc::agent_process::AgentError::Interrupted { id: 0, .. })
     );
     std::process::exit(if world_interrupted && agent_interrupted {
         0
@@ -514,7 +514,7 @@ fn world_and_agent_exit_cleanly_on_sigint() {
         .unwrap();
     {
         // Wait until the world publishes and agent 0 listens, i.e. both are waiting.
-        let node = services::create_node(&run, "probe").unwrap();
+        let node = swarm_ipc::create_node(&run, "probe").unwrap();
         let services = Services::open(&node, &run, 2).unwrap();
         let give_up = Instant::now() + Duration::from_secs(20);
         let mut present = [false; 2];

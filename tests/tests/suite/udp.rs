@@ -6,10 +6,10 @@ use std::thread;
 use std::time::Duration;
 
 use swarm_agent::udp::{UdpAgentOptions, run_udp_agent};
+use swarm_bench::{BENCH_JSON, BENCH_PNG, first_difference};
 use swarm_network::Network;
 use swarm_schemas::Scenario;
 use swarm_schemas::datagram::UdpWait;
-use swarm_supervisor::bench::{BENCH_JSON, BENCH_PNG, first_difference};
 use swarm_supervisor::in_process;
 use swarm_tests::{scenario, swarm, temp_dir};
 use swarm_world::udp::UdpWorld;

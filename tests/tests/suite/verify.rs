@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-use swarm_supervisor::recorder::{
+use swarm_recorder::{
     EventKind, Level, RecordOptions, RecordedFrame, Recorder, Recording, RunMetadata,
 };
 use swarm_tests::{scenario_path, swarm, temp_dir};

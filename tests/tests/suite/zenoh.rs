@@ -6,7 +6,7 @@ use std::io::{BufRead, BufReader};
 use std::process::Stdio;
 use std::time::Duration;
 
-use swarm_supervisor::recorder::{self, Topic};
+use swarm_recorder::Topic;
 use swarm_tests::{scenario_path, swarm, temp_dir};
 
 use crate::processes::{Run, no_process_left};
@@ -25,12 +25,17 @@ fn assert_zenoh_equals_in_process(name: &str, extra: &[&str], vehicles: u64) {
     assert_eq!(summary.agents.len(), expected.agents.len());
     for (a, b) in summary.agents.iter().zip(&expected.agents) {
         assert_eq!(a.final_state, b.final_state, "{name}: vehicle {}", a.id);
-        assert_eq!(a.outcome, "completed", "{name}: vehicle {}", a.id);
+        assert!(
+            a.outcome.is_completed(),
+            "{name}: vehicle {}: {}",
+            a.id,
+            a.outcome
+        );
     }
     let comm = summary.comm.as_ref().expect("a multi-process run");
     assert_eq!((comm.commands_missing, comm.deadline_misses), (0, 0));
     let ticks = summary.frames_recorded - 1;
-    let mcap = recorder::inspect(&dir.path().join("run.mcap")).unwrap();
+    let mcap = swarm_recorder::inspect(&dir.path().join("run.mcap")).unwrap();
     assert_eq!(mcap.count(Topic::Command), vehicles * ticks);
     assert_eq!(mcap.count(Topic::Telemetry), vehicles * ticks);
     assert!(mcap.summary_agrees());
@@ -110,7 +115,7 @@ fn an_agent_started_by_hand_joins_with_the_printed_command() {
     .finish(Duration::from_secs(120), &[0]);
     for (a, b) in summary.agents.iter().zip(&expected.agents) {
         assert_eq!(a.final_state, b.final_state, "vehicle {}", a.id);
-        assert_eq!(a.outcome, "completed", "vehicle {}", a.id);
+        assert!(a.outcome.is_completed(), "vehicle {}: {}", a.id, a.outcome);
     }
     no_process_left(dir.path());
 }

@@ -26,7 +26,11 @@ pub enum Uplink {
 }
 
 /// How the world reaches the agents and the observers of a run. Implementations move
-/// bytes and wait; they decide nothing about time, order or admission.
+/// bytes and wait; they decide nothing about time, order or admission. Only the frame out
+/// and the messages in are required: what goes to the log (events, crashes, the applied,
+/// sent and link counts) is dropped by default, a transport with nothing to wait on
+/// returns from [`wait`](Transport::wait) at once, and one that cannot be stopped never
+/// fails [`check_stop`](Transport::check_stop).
 pub trait Transport {
     type Error;
 
@@ -45,14 +49,23 @@ pub trait Transport {
     }
 
     /// Sleeps until a message may have arrived, at most `timeout`.
-    fn wait(&mut self, timeout: Duration) -> Result<(), Self::Error>;
+    fn wait(&mut self, timeout: Duration) -> Result<(), Self::Error> {
+        let _ = timeout;
+        Ok(())
+    }
 
     /// Reports what happened to an agent or a command.
-    fn event(&mut self, event: &WorldEvent) -> Result<(), Self::Error>;
+    fn event(&mut self, event: &WorldEvent) -> Result<(), Self::Error> {
+        let _ = event;
+        Ok(())
+    }
 
     /// Reports a vehicle's first crash, after the step that found it and before the
     /// frame that shows it.
-    fn crash(&mut self, crash: &Crash) -> Result<(), Self::Error>;
+    fn crash(&mut self, crash: &Crash) -> Result<(), Self::Error> {
+        let _ = crash;
+        Ok(())
+    }
 
     /// The commands applied during tick `header`, published before it is integrated: for
     /// the log.
@@ -60,7 +73,10 @@ pub trait Transport {
         &mut self,
         header: &FrameHeader,
         applied: &[AppliedCommand],
-    ) -> Result<(), Self::Error>;
+    ) -> Result<(), Self::Error> {
+        let _ = (header, applied);
+        Ok(())
+    }
 
     /// The commands taken in during tick `header`, each with what became of it (its
     /// link's fate, or why it reached none), published before the tick's applied
@@ -69,7 +85,10 @@ pub trait Transport {
         &mut self,
         header: &FrameHeader,
         sent: &[SentCommand],
-    ) -> Result<(), Self::Error>;
+    ) -> Result<(), Self::Error> {
+        let _ = (header, sent);
+        Ok(())
+    }
 
     /// What the links did for each vehicle so far (runs with `[comm]`, every
     /// [`AgentLinkStats::PERIOD_S`] and at the end): for the log.
@@ -77,11 +96,17 @@ pub trait Transport {
         &mut self,
         header: &FrameHeader,
         stats: &[AgentLinkStats],
-    ) -> Result<(), Self::Error>;
+    ) -> Result<(), Self::Error> {
+        let _ = (header, stats);
+        Ok(())
+    }
 
     /// Fails when the run is to end early (a signal, a stop from the supervisor);
     /// checked once per tick and whenever a wait comes back empty.
-    fn check_stop(&mut self, tick: u64) -> Result<(), Self::Error>;
+    fn check_stop(&mut self, tick: u64) -> Result<(), Self::Error> {
+        let _ = tick;
+        Ok(())
+    }
 }
 
 /// What the world sends at the start of a tick.

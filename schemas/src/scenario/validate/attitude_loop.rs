@@ -1,7 +1,7 @@
 //! `[controller.attitude]`: gains in range, thrust limits that allow hovering and
 //! descending, and a command filter the control period can integrate.
 
-use super::controller::GAIN_1_S;
+use super::range::GAIN_1_S;
 use super::{Checker, GRAVITY, Range};
 use crate::scenario::{AttitudeLoop, Scenario, ThrustLimits};
 

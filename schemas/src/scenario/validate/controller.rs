@@ -4,13 +4,12 @@
 use super::adaptation::{check_c3_adaptation, check_ch3_adaptation};
 use super::attitude_loop::{check_attitude_loop, check_thrust_limits};
 use super::leader_follower::check_leader_follower;
+use super::range::GAIN_1_S;
 use super::{Checker, Range};
 use crate::scenario::{
     AttitudeLoop, C5Gains, ControllerSpec, Scenario, Se3Gains, Takeoff, VehicleModel,
 };
 
-/// Every gain k1, k2 (and k3, k4 of the attitude loop), 1/s.
-pub(super) const GAIN_1_S: Range = Range::new(1e-3, 100.0, "1/s");
 /// Controller 2's observer bandwidths and gain, rad/s or 1/s; the control period bounds
 /// them further.
 const OBSERVER_RATE: Range = Range::new(0.01, 1e3, "rad/s");

@@ -53,6 +53,9 @@ fn number(value: f64) -> String {
     }
 }
 
+/// Every gain k1, k2 (and k3, k4 of the attitude loop), 1/s.
+pub(in crate::scenario) const GAIN_1_S: Range = Range::new(1e-3, 100.0, "1/s");
+
 #[cfg(test)]
 mod tests {
     use super::Range;

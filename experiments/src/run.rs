@@ -1,0 +1,138 @@
+//! Running the points of a sweep: in this process, several at once on std threads, or as
+//! multi-process lockstep runs one at a time, each in a directory of its own; with a
+//! progress bar on stderr (hidden when stderr is not a terminal).
+
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use swarm_ipc::world_process::DEFAULT_DEADLINE;
+use swarm_ipc::{WaitStrategy, termination_requested};
+use swarm_schemas::Scenario;
+use swarm_schemas::summary::Summary;
+use swarm_world::Clock;
+
+use super::grid::Point;
+use super::{SweepError, create_dir, write_file};
+use swarm_recorder::RecordOptions;
+use swarm_supervisor::progress::Progress;
+use swarm_supervisor::{in_process, supervise};
+
+/// One point to run: the scenario with its overrides, already validated.
+pub struct Job {
+    pub point: Point,
+    pub scenario: Scenario,
+    /// The point in words, for progress and errors.
+    pub label: String,
+    /// Its directory under `runs/` in a multi-process sweep.
+    pub dir_name: String,
+}
+
+/// Runs every job in-process, `threads` at a time; the summaries in the jobs' order.
+/// Each run is deterministic, so which thread runs it changes nothing.
+pub fn in_process(jobs: &[Job], threads: usize) -> Vec<Summary> {
+    let bar = bar(jobs.len() as u64, "{pos}/{len} runs, last {msg}");
+    let next = AtomicUsize::new(0);
+    let (sender, finished) = mpsc::channel();
+    let mut summaries: Vec<Option<Summary>> = vec![None; jobs.len()];
+    std::thread::scope(|scope| {
+        for _ in 0..threads.clamp(1, jobs.len()) {
+            let (next, sender) = (&next, sender.clone());
+            scope.spawn(move || {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(job) = jobs.get(i) else { return };
+                    let summary = in_process::run(&job.scenario, &mut ());
+                    if sender.send((i, summary)).is_err() {
+                        return;
+                    }
+                }
+            });
+        }
+        drop(sender);
+        for (done, (i, summary)) in finished.into_iter().enumerate() {
+            bar.set_position(done as u64 + 1);
+            bar.set_message(jobs[i].label.clone());
+            summaries[i] = Some(summary);
+        }
+    });
+    bar.finish_and_clear();
+    summaries
+        .into_iter()
+        .map(|s| s.expect("every job ran"))
+        .collect()
+}
+
+/// Runs every job as a multi-process lockstep run, one after the other, each in
+/// `out/runs/<point>/` with its `summary.json`; the summaries in the jobs' order. Stops
+/// at the first run that fails or that Ctrl-C interrupts.
+pub fn processes(jobs: &[Job], out: &Path) -> Result<Vec<Summary>, SweepError> {
+    let ticks = jobs.first().map_or(0, |j| j.scenario.timing.ticks());
+    let bar = bar(jobs.len() as u64 * ticks, "run {msg}");
+    let options = supervise::Options {
+        clock: Clock::Lockstep,
+        deadline: DEFAULT_DEADLINE,
+        manual_agents: Vec::new(),
+        rt_priority: None,
+        record: RecordOptions::default(),
+        restart_agents: 0,
+        agents_per_process: 1,
+        wait: WaitStrategy::Event,
+        agent_link: swarm_supervisor::agent_link::AgentLink::Iceoryx2,
+    };
+    let mut summaries = Vec::with_capacity(jobs.len());
+    for (k, job) in jobs.iter().enumerate() {
+        let dir = out.join("runs").join(&job.dir_name);
+        create_dir(&dir)?;
+        bar.set_message(format!("{}/{}: {}", k + 1, jobs.len(), job.label));
+        let mut progress = Offset {
+            bar: &bar,
+            offset: k as u64 * ticks,
+        };
+        let summary =
+            supervise::run(&job.scenario, &dir, &options, &mut progress).map_err(|source| {
+                SweepError::Run {
+                    point: job.label.clone(),
+                    source,
+                }
+            })?;
+        let json = serde_json::to_string_pretty(&summary).expect("a summary serialises");
+        write_file(&dir.join("summary.json"), &(json + "\n"))?;
+        if termination_requested() {
+            bar.abandon();
+            return Err(SweepError::Interrupted {
+                done: k + 1,
+                total: jobs.len(),
+                runs: out.join("runs"),
+            });
+        }
+        summaries.push(summary);
+    }
+    bar.finish_and_clear();
+    Ok(summaries)
+}
+
+/// A bar of `len` steps, the template's tail after the bar itself.
+fn bar(len: u64, tail: &str) -> ProgressBar {
+    let bar = ProgressBar::new(len);
+    let template = format!("{{spinner}} [{{bar:40}}] {tail} ({{elapsed}}, eta {{eta}})");
+    bar.set_style(
+        ProgressStyle::with_template(&template)
+            .expect("the template is valid")
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+/// One run's ticks on the bar of the whole sweep, after the runs before it.
+struct Offset<'a> {
+    bar: &'a ProgressBar,
+    offset: u64,
+}
+
+impl Progress for Offset<'_> {
+    fn advance(&mut self, done: u64, _total: u64) {
+        self.bar.set_position(self.offset + done);
+    }
+}

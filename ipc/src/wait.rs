@@ -1,0 +1,162 @@
+//! How a process waits for the next message: asleep on the event (the default), or
+//! polling for it first, which trades a core for the wake-up latency ([`WaitStrategy`]).
+//! The strategy only decides when a process looks; what it finds, and so every result,
+//! is the same with each.
+
+use std::time::{Duration, Instant};
+
+use super::{EventListener, ListenerWaitError, timed_wait};
+
+/// How long `spin` polls before it sleeps when no budget is given.
+pub const DEFAULT_SPIN: Duration = Duration::from_micros(50);
+
+/// How the world and the agents wait for frames and commands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum WaitStrategy {
+    /// Sleep on the event until the sender notifies: no CPU while waiting, one kernel
+    /// wake-up per message.
+    #[default]
+    Event,
+    /// Poll for up to `budget`, then sleep on the event: a message that comes within the
+    /// budget is taken without a wake-up. Costs up to the budget of CPU per wait.
+    Spin { budget: Duration },
+    /// Poll, yielding the core between polls, and never sleep: the lowest latency when
+    /// every process has a core of its own; on a shared machine it takes every core.
+    Yield,
+}
+
+impl WaitStrategy {
+    /// `event`, `spin`, `spin:<duration>` (e.g. `spin:20us`) or `yield`.
+    pub fn parse(text: &str) -> Result<WaitStrategy, String> {
+        match text.split_once(':') {
+            None if text == "event" => Ok(WaitStrategy::Event),
+            None if text == "yield" => Ok(WaitStrategy::Yield),
+            None if text == "spin" => Ok(WaitStrategy::Spin {
+                budget: DEFAULT_SPIN,
+            }),
+            Some(("spin", budget)) => match humantime::parse_duration(budget) {
+                Ok(budget) if budget <= Duration::from_millis(10) => {
+                    Ok(WaitStrategy::Spin { budget })
+                }
+                Ok(_) => Err(format!("spin budget {budget} is above 10ms")),
+                Err(e) => Err(format!("spin budget `{budget}`: {e}")),
+            },
+            _ => Err(format!(
+                "`{text}`: expected event, spin, spin:<duration> (e.g. spin:20us) or yield"
+            )),
+        }
+    }
+
+    /// Waits until `ready()` or an event on `listener`, at most `timeout`; returns whether
+    /// something came (false: the timeout passed). A signal ends the wait with
+    /// [`ListenerWaitError::InterruptSignal`], as in [`timed_wait`].
+    pub fn wait(
+        self,
+        listener: &EventListener,
+        timeout: Duration,
+        mut ready: impl FnMut() -> bool,
+    ) -> Result<bool, ListenerWaitError> {
+        let started = Instant::now();
+        let poll_for = match self {
+            WaitStrategy::Event => Duration::ZERO,
+            WaitStrategy::Spin { budget } => budget.min(timeout),
+            WaitStrategy::Yield => timeout,
+        };
+        while started.elapsed() < poll_for {
+            if ready() {
+                // The notification that came with it would wake the next wait at once.
+                listener.try_wait(|_| {})?;
+                return Ok(true);
+            }
+            match self {
+                WaitStrategy::Yield => {
+                    std::thread::yield_now();
+                    if super::termination_requested() {
+                        return Err(ListenerWaitError::InterruptSignal);
+                    }
+                }
+                _ => std::hint::spin_loop(),
+            }
+        }
+        let left = timeout.saturating_sub(started.elapsed());
+        if left.is_zero() {
+            return Ok(ready());
+        }
+        Ok(timed_wait(listener, left)? > 0)
+    }
+}
+
+impl std::fmt::Display for WaitStrategy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            WaitStrategy::Event => write!(f, "event"),
+            WaitStrategy::Spin { budget } => {
+                write!(f, "spin:{}", humantime::format_duration(*budget))
+            }
+            WaitStrategy::Yield => write!(f, "yield"),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{RunId, Services, create_node, remove_run_resources};
+
+    #[test]
+    fn strategies_parse_and_print_back() {
+        for text in ["event", "yield", "spin:20us", "spin:1ms"] {
+            assert_eq!(WaitStrategy::parse(text).unwrap().to_string(), text);
+        }
+        assert_eq!(
+            WaitStrategy::parse("spin"),
+            Ok(WaitStrategy::Spin {
+                budget: DEFAULT_SPIN
+            })
+        );
+        for bad in ["busy", "spin:", "spin:fast", "spin:1s", "event:1ms"] {
+            assert!(WaitStrategy::parse(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn every_strategy_returns_what_is_ready_and_times_out_without_it() {
+        let run = RunId::generate();
+        {
+            let node = create_node(&run, "world").unwrap();
+            let services = Services::open(&node, &run, 1).unwrap();
+            let listener = services.command_ready_listener().unwrap();
+            // A budget and a timeout far longer than four polls take even on a loaded
+            // machine: a polling strategy returns at the fourth, long before either.
+            let strategies = [
+                WaitStrategy::Event,
+                WaitStrategy::Spin {
+                    budget: Duration::from_secs(5),
+                },
+                WaitStrategy::Yield,
+            ];
+            for strategy in strategies {
+                let short = Duration::from_millis(2);
+                assert!(!strategy.wait(&listener, short, || false).unwrap());
+                let mut polls = 0;
+                let timeout = match strategy {
+                    WaitStrategy::Event => short,
+                    _ => Duration::from_secs(10),
+                };
+                let came = strategy.wait(&listener, timeout, || {
+                    polls += 1;
+                    polls > 3
+                });
+                // Only a polling strategy looks before the timeout.
+                assert_eq!(came.unwrap(), strategy != WaitStrategy::Event, "{strategy}");
+                let looked = if strategy == WaitStrategy::Event {
+                    0
+                } else {
+                    4
+                };
+                assert_eq!(polls, looked, "{strategy}");
+            }
+        }
+        remove_run_resources(&run).unwrap();
+    }
+}
