@@ -17,13 +17,13 @@ use crate::{
 };
 use swarm_schemas::Scenario;
 use swarm_schemas::wire::{
-    AgentLinkStats, AppliedCommand, Beacon, Command, Crash, FrameHeader, SentCommand,
-    StateDelivery, VehicleTruth, WorldEvent, WorldStats,
+    AgentLinkStats, AppliedCommand, Beacon, Command, Crash, SentCommand, StateDelivery,
+    VehicleTruth, WorldEvent, WorldStats,
 };
 
 use swarm_network::Network;
 
-use swarm_world::schedule::{Clock, Frame, Scheduler, Transport, Uplink};
+use swarm_world::schedule::{Clock, Frame, Log, Scheduler, Transport, Uplink};
 use swarm_world::world::World;
 
 /// How long lockstep waits for an agent's command before it declares the agent lost.
@@ -449,54 +449,22 @@ impl Transport for IpcTransport<'_> {
         }
     }
 
-    fn event(&mut self, event: &WorldEvent) -> Result<(), WorldError> {
-        match self.events.send_copy(*event) {
-            Ok(_) => Ok(()),
-            Err(e) => Err(self.send_failure(&self.services.world_events, e)),
-        }
-    }
-
-    fn crash(&mut self, crash: &Crash) -> Result<(), WorldError> {
-        match self.crashes.send_copy(*crash) {
-            Ok(_) => Ok(()),
-            Err(e) => Err(self.send_failure(&self.services.crashes, e)),
-        }
-    }
-
-    fn publish_applied(
-        &mut self,
-        header: &FrameHeader,
-        applied: &[AppliedCommand],
-    ) -> Result<(), WorldError> {
-        for chunk in applied.chunks(self.services.applied_commands_per_sample()) {
-            if let Err(e) = crate::send_slice(&self.applied, header, chunk) {
-                return Err(self.send_failure(&self.services.applied_commands, e));
-            }
-        }
-        Ok(())
-    }
-
-    fn publish_sent(
-        &mut self,
-        header: &FrameHeader,
-        sent: &[SentCommand],
-    ) -> Result<(), WorldError> {
-        for chunk in sent.chunks(self.services.applied_commands_per_sample()) {
-            if let Err(e) = crate::send_slice(&self.sent, header, chunk) {
-                return Err(self.send_failure(&self.services.sent_commands, e));
-            }
-        }
-        Ok(())
-    }
-
-    fn publish_link_stats(
-        &mut self,
-        header: &FrameHeader,
-        stats: &[AgentLinkStats],
-    ) -> Result<(), WorldError> {
-        match crate::send_slice(&self.link_stats, header, stats) {
-            Ok(()) => Ok(()),
-            Err(e) => Err(self.send_failure(&self.services.link_stats, e)),
+    fn log(&mut self, entry: Log<'_>) -> Result<(), WorldError> {
+        let per_sample = self.services.applied_commands_per_sample();
+        let s = &self.services;
+        match entry {
+            Log::Event(event) => (self.events.send_copy(*event).map(drop))
+                .map_err(|e| self.send_failure(&s.world_events, e)),
+            Log::Crash(crash) => (self.crashes.send_copy(*crash).map(drop))
+                .map_err(|e| self.send_failure(&s.crashes, e)),
+            Log::Applied(header, applied) => (applied.chunks(per_sample))
+                .try_for_each(|chunk| crate::send_slice(&self.applied, header, chunk))
+                .map_err(|e| self.send_failure(&s.applied_commands, e)),
+            Log::Sent(header, sent) => (sent.chunks(per_sample))
+                .try_for_each(|chunk| crate::send_slice(&self.sent, header, chunk))
+                .map_err(|e| self.send_failure(&s.sent_commands, e)),
+            Log::LinkStats(header, stats) => crate::send_slice(&self.link_stats, header, stats)
+                .map_err(|e| self.send_failure(&s.link_stats, e)),
         }
     }
 

@@ -19,7 +19,7 @@ pub use link::{Ends, Fate, LinkState};
 use swarm_schemas::Scenario;
 use swarm_schemas::channel::Channel;
 use swarm_schemas::scenario::comm::{ChannelName, Comm, Failsafe};
-use swarm_schemas::wire::{AgentLinkStats, Beacon, LinkStats};
+use swarm_schemas::wire::{AgentLinkStats, Beacon, LinkCounts, LinkStats};
 
 use link::LinkSetup;
 
@@ -30,11 +30,7 @@ const COMM_DOMAIN: u64 = 0x636f_6d6d_6c69_6e6b;
 /// What the links of one channel did over a run, in all and per vehicle.
 #[derive(Debug, Default)]
 pub struct ChannelCounts {
-    pub sent: u64,
-    pub delivered: u64,
-    pub lost: u64,
-    pub rate_limited: u64,
-    pub blackout: u64,
+    pub counts: LinkCounts,
     /// Age of each delivered message when it took effect (simulated ns).
     pub age: Histogram,
     /// The same counts per vehicle (the sender of a command, the recipient of a beacon or
@@ -44,13 +40,20 @@ pub struct ChannelCounts {
 
 #[derive(Debug, Clone, Copy, Default)]
 struct VehicleCounts {
-    sent: u64,
-    delivered: u64,
-    lost: u64,
-    rate_limited: u64,
-    blackout: u64,
+    counts: LinkCounts,
     age_sum_ns: u64,
     age_max_ns: u64,
+}
+
+/// The counter of `counts` that a message of fate `fate` adds to, beside `sent`; `None`
+/// for a delivery, which is counted when it takes effect.
+fn tally(counts: &mut LinkCounts, fate: Fate) -> Option<&mut u64> {
+    match fate {
+        Fate::Delivered(_) => None,
+        Fate::Lost => Some(&mut counts.lost),
+        Fate::RateLimited => Some(&mut counts.rate_limited),
+        Fate::Blackout => Some(&mut counts.blackout),
+    }
 }
 
 impl ChannelCounts {
@@ -63,30 +66,22 @@ impl ChannelCounts {
 
     /// What became of a message for `vehicle`.
     fn count(&mut self, vehicle: usize, fate: Fate) {
-        let mut each = self.per_vehicle.get_mut(vehicle);
-        self.sent += 1;
-        if let Some(v) = each.as_deref_mut() {
-            v.sent += 1;
-        }
-        let (total, mine) = match fate {
-            Fate::Delivered(_) => return,
-            Fate::Lost => (&mut self.lost, each.map(|v| &mut v.lost)),
-            Fate::RateLimited => (&mut self.rate_limited, each.map(|v| &mut v.rate_limited)),
-            Fate::Blackout => (&mut self.blackout, each.map(|v| &mut v.blackout)),
-        };
-        *total += 1;
-        if let Some(mine) = mine {
-            *mine += 1;
+        let each = self.per_vehicle.get_mut(vehicle).map(|v| &mut v.counts);
+        for counts in std::iter::once(&mut self.counts).chain(each) {
+            counts.sent += 1;
+            if let Some(n) = tally(counts, fate) {
+                *n += 1;
+            }
         }
     }
 
     /// A message for `vehicle` sent at `sent_ns` took effect at `now_ns`.
     pub fn delivered(&mut self, vehicle: usize, sent_ns: u64, now_ns: u64) {
         let age = now_ns.saturating_sub(sent_ns);
-        self.delivered += 1;
+        self.counts.delivered += 1;
         self.age.record(age);
         if let Some(v) = self.per_vehicle.get_mut(vehicle) {
-            v.delivered += 1;
+            v.counts.delivered += 1;
             v.age_sum_ns += age;
             v.age_max_ns = v.age_max_ns.max(age);
         }
@@ -99,12 +94,8 @@ impl ChannelCounts {
         AgentLinkStats {
             vehicle: vehicle as u32,
             channel,
-            sent: v.sent,
-            delivered: v.delivered,
-            lost: v.lost,
-            rate_limited: v.rate_limited,
-            blackout: v.blackout,
-            age_mean_ns: v.age_sum_ns.checked_div(v.delivered).unwrap_or(0),
+            counts: v.counts,
+            age_mean_ns: v.age_sum_ns.checked_div(v.counts.delivered).unwrap_or(0),
             age_max_ns: v.age_max_ns,
         }
     }
@@ -112,11 +103,7 @@ impl ChannelCounts {
     /// The counts in their wire form.
     pub fn to_wire(&self) -> LinkStats {
         LinkStats {
-            sent: self.sent,
-            delivered: self.delivered,
-            lost: self.lost,
-            rate_limited: self.rate_limited,
-            blackout: self.blackout,
+            counts: self.counts,
             age: self.age.stats(),
         }
     }

@@ -53,6 +53,29 @@ fn set_text(dst: &mut String, src: &str) {
     dst.push_str(src);
 }
 
+/// `From<&wire::T> for T` for the messages that overwrite themselves with `set`: a
+/// default message, set.
+macro_rules! from_wire_by_set {
+    ($($name:ident),* $(,)?) => {$(
+        impl From<&wire::$name> for $name {
+            fn from(w: &wire::$name) -> Self {
+                let mut m = $name::default();
+                m.set(w);
+                m
+            }
+        }
+    )*};
+}
+
+from_wire_by_set!(
+    VehicleState,
+    Command,
+    SentCommand,
+    Telemetry,
+    Beacon,
+    VehicleTruth
+);
+
 impl Frame {
     /// Overwrites this message with a frame, reusing its vectors.
     pub fn set(&mut self, header: &wire::FrameHeader, states: &[wire::VehicleState]) {
@@ -85,14 +108,6 @@ impl VehicleState {
     }
 }
 
-impl From<&wire::VehicleState> for VehicleState {
-    fn from(s: &wire::VehicleState) -> Self {
-        let mut m = VehicleState::default();
-        m.set(s);
-        m
-    }
-}
-
 impl TryFrom<&VehicleState> for wire::VehicleState {
     type Error = WrongLength;
     fn try_from(m: &VehicleState) -> Result<Self, WrongLength> {
@@ -115,14 +130,6 @@ impl Command {
         self.kind = c.kind.0 as i32;
         self.thrust = c.thrust;
         set(&mut self.vector, &c.vector);
-    }
-}
-
-impl From<&wire::Command> for Command {
-    fn from(c: &wire::Command) -> Self {
-        let mut m = Command::default();
-        m.set(c);
-        m
     }
 }
 
@@ -151,14 +158,6 @@ impl SentCommand {
         self.fate = s.fate.0 as i32;
         self.sent_time_ns = s.sent_time_ns;
         self.due_time_ns = (s.fate == wire::CommandFate::DELIVERED).then_some(s.due_time_ns);
-    }
-}
-
-impl From<&wire::SentCommand> for SentCommand {
-    fn from(s: &wire::SentCommand) -> Self {
-        let mut m = SentCommand::default();
-        m.set(s);
-        m
     }
 }
 
@@ -212,14 +211,6 @@ impl Telemetry {
     }
 }
 
-impl From<&wire::Telemetry> for Telemetry {
-    fn from(t: &wire::Telemetry) -> Self {
-        let mut m = Telemetry::default();
-        m.set(t);
-        m
-    }
-}
-
 impl TryFrom<&Telemetry> for wire::Telemetry {
     type Error = WrongLength;
     fn try_from(m: &Telemetry) -> Result<Self, WrongLength> {
@@ -267,14 +258,6 @@ impl Beacon {
     }
 }
 
-impl From<&wire::Beacon> for Beacon {
-    fn from(b: &wire::Beacon) -> Self {
-        let mut m = Beacon::default();
-        m.set(b);
-        m
-    }
-}
-
 impl TryFrom<&Beacon> for wire::Beacon {
     type Error = WrongLength;
     fn try_from(m: &Beacon) -> Result<Self, WrongLength> {
@@ -314,14 +297,6 @@ impl VehicleTruth {
     }
 }
 
-impl From<&wire::VehicleTruth> for VehicleTruth {
-    fn from(v: &wire::VehicleTruth) -> Self {
-        let mut m = VehicleTruth::default();
-        m.set(v);
-        m
-    }
-}
-
 impl TryFrom<&VehicleTruth> for wire::VehicleTruth {
     type Error = WrongLength;
     fn try_from(m: &VehicleTruth) -> Result<Self, WrongLength> {
@@ -347,16 +322,30 @@ impl Comm {
 
 impl From<&wire::AgentLinkStats> for LinkCounts {
     fn from(l: &wire::AgentLinkStats) -> Self {
+        let c = &l.counts;
         LinkCounts {
             vehicle: l.vehicle,
             channel: l.channel as i32,
-            sent: l.sent,
-            delivered: l.delivered,
-            lost: l.lost,
-            rate_limited: l.rate_limited,
-            blackout: l.blackout,
+            sent: c.sent,
+            delivered: c.delivered,
+            lost: c.lost,
+            rate_limited: c.rate_limited,
+            blackout: c.blackout,
             age_mean_ms: l.age_mean_ns as f64 * 1e-6,
             age_max_ms: l.age_max_ns as f64 * 1e-6,
+        }
+    }
+}
+
+impl LinkCounts {
+    /// The counts this message holds beside its vehicle, channel and ages.
+    pub fn counts(&self) -> wire::LinkCounts {
+        wire::LinkCounts {
+            sent: self.sent,
+            delivered: self.delivered,
+            lost: self.lost,
+            rate_limited: self.rate_limited,
+            blackout: self.blackout,
         }
     }
 }
@@ -367,11 +356,7 @@ impl From<&LinkCounts> for wire::AgentLinkStats {
         wire::AgentLinkStats {
             vehicle: m.vehicle,
             channel: m.channel as u32,
-            sent: m.sent,
-            delivered: m.delivered,
-            lost: m.lost,
-            rate_limited: m.rate_limited,
-            blackout: m.blackout,
+            counts: m.counts(),
             age_mean_ns: (m.age_mean_ms * 1e6).round() as u64,
             age_max_ns: (m.age_max_ms * 1e6).round() as u64,
         }

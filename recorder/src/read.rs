@@ -259,6 +259,14 @@ impl Recording {
         fn decode<M: Message + Default>(data: &[u8]) -> Result<M, String> {
             M::decode(data).map_err(|e| e.to_string())
         }
+        /// The wire value of a message whose protobuf form is `M`.
+        fn wire<M, T>(data: &[u8]) -> Result<T, String>
+        where
+            M: Message + Default,
+            T: for<'m> TryFrom<&'m M, Error = proto::WrongLength>,
+        {
+            T::try_from(&decode::<M>(data)?).map_err(|e| e.to_string())
+        }
         let wrong = |e: proto::WrongLength| e.to_string();
         match topic {
             "/frame" => {
@@ -270,23 +278,19 @@ impl Recording {
                 });
             }
             "/command" => {
-                let c = decode::<proto::Command>(data)?;
-                let c = Command::try_from(&c).map_err(wrong)?;
+                let c: Command = wire::<proto::Command, _>(data)?;
                 self.commands.push(timed(time_ns, c));
             }
             "/command_sent" => {
-                let s = decode::<proto::SentCommand>(data)?;
-                let s = SentCommand::try_from(&s).map_err(wrong)?;
+                let s: SentCommand = wire::<proto::SentCommand, _>(data)?;
                 self.commands_sent.push(timed(time_ns, s));
             }
             "/telemetry" => {
-                let t = decode::<proto::Telemetry>(data)?;
-                let t = Telemetry::try_from(&t).map_err(wrong)?;
+                let t: Telemetry = wire::<proto::Telemetry, _>(data)?;
                 self.telemetry.push(timed(time_ns, t));
             }
             "/beacon" => {
-                let b = decode::<proto::Beacon>(data)?;
-                let mut beacon = Beacon::try_from(&b).map_err(wrong)?;
+                let mut beacon: Beacon = wire::<proto::Beacon, _>(data)?;
                 beacon.sim_time_ns = time_ns;
                 self.beacons.push(timed(time_ns, beacon));
             }
@@ -331,13 +335,7 @@ impl Recording {
                         .and_then(Channel::from_number)
                         .map_or("unknown", Channel::name)
                         .to_owned(),
-                    counts: LinkCounts {
-                        sent: l.sent,
-                        delivered: l.delivered,
-                        lost: l.lost,
-                        rate_limited: l.rate_limited,
-                        blackout: l.blackout,
-                    },
+                    counts: l.counts(),
                     age_mean_ms: l.age_mean_ms,
                     age_max_ms: l.age_max_ms,
                 });

@@ -113,12 +113,14 @@ fn record_run(dir: &Path, frames: u64) -> Written {
             .map(|s| AgentLinkStats {
                 vehicle: s.id,
                 channel: swarm_schemas::channel::Channel::Command.number(),
-                sent: k + 1,
-                delivered: k,
-                lost: 1,
+                counts: swarm_schemas::wire::LinkCounts {
+                    sent: k + 1,
+                    delivered: k,
+                    lost: 1,
+                    ..Default::default()
+                },
                 age_mean_ns: 2_000_000,
                 age_max_ns: 4_000_000,
-                ..AgentLinkStats::default()
             })
             .collect();
         rec.comm(&header, &links).unwrap();
@@ -379,7 +381,10 @@ fn commands_telemetry_truth_and_beacons_decode_to_what_was_recorded() {
     );
     let comm = decoded::<proto::Comm>(&w.path, Topic::Comm);
     let link = AgentLinkStats::from(&comm[2].1.links[4]);
-    assert_eq!((link.vehicle, link.sent, link.delivered), (4, 3, 2));
+    assert_eq!(
+        (link.vehicle, link.counts.sent, link.counts.delivered),
+        (4, 3, 2)
+    );
     assert_eq!((link.age_mean_ns, link.age_max_ns), (2_000_000, 4_000_000));
     let events = decoded::<proto::Event>(&w.path, Topic::Events);
     let crash = events.iter().find_map(|(_, e)| match &e.kind {

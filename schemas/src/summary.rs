@@ -143,49 +143,7 @@ pub struct NetworkStats {
     pub vehicles: Vec<VehicleChannel>,
 }
 
-/// What links did with the messages handed to them: the counts every report of the
-/// network layer shares (the summary's channels and vehicles, the recording's `/comm`),
-/// written in place of the struct that holds them.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub struct LinkCounts {
-    pub sent: u64,
-    /// Took effect: commands applied, beacons and states delivered.
-    pub delivered: u64,
-    pub lost: u64,
-    pub rate_limited: u64,
-    pub blackout: u64,
-}
-
-impl LinkCounts {
-    /// Lost, rate-limited or blacked out: sent but never delivered.
-    pub fn dropped(&self) -> u64 {
-        self.lost + self.rate_limited + self.blackout
-    }
-}
-
-impl From<&crate::wire::LinkStats> for LinkCounts {
-    fn from(l: &crate::wire::LinkStats) -> LinkCounts {
-        LinkCounts {
-            sent: l.sent,
-            delivered: l.delivered,
-            lost: l.lost,
-            rate_limited: l.rate_limited,
-            blackout: l.blackout,
-        }
-    }
-}
-
-impl From<&crate::wire::AgentLinkStats> for LinkCounts {
-    fn from(l: &crate::wire::AgentLinkStats) -> LinkCounts {
-        LinkCounts {
-            sent: l.sent,
-            delivered: l.delivered,
-            lost: l.lost,
-            rate_limited: l.rate_limited,
-            blackout: l.blackout,
-        }
-    }
-}
+pub use crate::wire::LinkCounts;
 
 /// What one channel's links did for one vehicle over the run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -415,13 +415,16 @@ pub struct LatencyStats {
     pub max_ns: u64,
 }
 
-/// What the links of one channel did over a run (module `swarm_network`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// What links did with the messages handed to them: the counts every report of the
+/// network layer shares (the world's per-channel [`LinkStats`], the per-vehicle
+/// [`AgentLinkStats`], the summary's channels and vehicles, the recording's `/comm`). In
+/// `summary.json` its fields stand in place of the struct that holds it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
-pub struct LinkStats {
-    /// Messages handed to the channel.
+pub struct LinkCounts {
+    /// Messages handed to the links.
     pub sent: u64,
-    /// Messages that took effect (commands applied, beacons delivered).
+    /// Messages that took effect: commands applied, beacons and states delivered.
     pub delivered: u64,
     /// Lost at random (loss, bursts, range).
     pub lost: u64,
@@ -429,6 +432,20 @@ pub struct LinkStats {
     pub rate_limited: u64,
     /// Sent inside a blackout.
     pub blackout: u64,
+}
+
+impl LinkCounts {
+    /// Lost, rate-limited or blacked out: sent but never delivered.
+    pub fn dropped(&self) -> u64 {
+        self.lost + self.rate_limited + self.blackout
+    }
+}
+
+/// What the links of one channel did over a run (module `swarm_network`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[repr(C)]
+pub struct LinkStats {
+    pub counts: LinkCounts,
     /// Age of each delivered message when it took effect, simulated ns.
     pub age: LatencyStats,
 }
@@ -443,11 +460,7 @@ pub struct AgentLinkStats {
     pub vehicle: u32,
     /// The [`Channel`](crate::channel::Channel)'s number.
     pub channel: u32,
-    pub sent: u64,
-    pub delivered: u64,
-    pub lost: u64,
-    pub rate_limited: u64,
-    pub blackout: u64,
+    pub counts: LinkCounts,
     /// Mean and largest age of the delivered messages when they took effect, ns.
     pub age_mean_ns: u64,
     pub age_max_ns: u64,

@@ -15,8 +15,8 @@ use serde::Serialize;
 
 use crate::wire::{
     AgentLinkStats, AppliedCommand, Beacon, Command, CommandFate, CommandKind, Crash, CrashCause,
-    FrameHeader, LatencyStats, LeaderLink, LinkStats, SentCommand, StateDelivery, Telemetry,
-    VehicleState, VehicleTruth, WorldEvent, WorldEventKind, WorldStats,
+    FrameHeader, LatencyStats, LeaderLink, LinkCounts, LinkStats, SentCommand, StateDelivery,
+    Telemetry, VehicleState, VehicleTruth, WorldEvent, WorldEventKind, WorldStats,
 };
 
 /// One wire type as it lies in shared memory.
@@ -171,11 +171,9 @@ layouts! {
     CrashCause { 0 }
     Crash { tick, sim_time_ns, position, speed_m_s, id, cause }
     LatencyStats { count, p50_ns, p99_ns, max_ns }
-    LinkStats { sent, delivered, lost, rate_limited, blackout, age }
-    AgentLinkStats {
-        vehicle, channel, sent, delivered, lost, rate_limited, blackout, age_mean_ns,
-        age_max_ns,
-    }
+    LinkCounts { sent, delivered, lost, rate_limited, blackout }
+    LinkStats { counts, age }
+    AgentLinkStats { vehicle, channel, counts, age_mean_ns, age_max_ns }
     WorldStats {
         ticks, sim_time_ns, wall_time_ns, clock, _reserved, speed, commands_applied,
         commands_rejected, commands_late, commands_missing, commands_missing_late_frame,
@@ -185,52 +183,4 @@ layouts! {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_wire_type_is_listed_under_its_pinned_name() {
-        let pinned = include_str!("wire.rs").matches("\n#[repr(C)]").count();
-        let layouts = layouts();
-        assert_eq!(layouts.len(), pinned);
-        for layout in &layouts {
-            assert_eq!(layout.type_name, format!("swarm.v1.{}", layout.name));
-        }
-    }
-
-    #[test]
-    fn fields_are_in_order_do_not_overlap_and_fit_the_type() {
-        for layout in layouts() {
-            let mut end = 0;
-            for f in &layout.fields {
-                assert!(f.offset >= end, "{}.{} overlaps", layout.name, f.name);
-                assert_eq!(f.offset % layout.alignment.min(f.size), 0);
-                end = f.offset + f.size;
-            }
-            assert!(end <= layout.size, "{}", layout.name);
-            assert_eq!(layout.size % layout.alignment, 0);
-        }
-    }
-
-    #[test]
-    fn a_frame_entry_is_as_the_wire_module_documents() {
-        let layouts = layouts();
-        let state = layouts.iter().find(|l| l.name == "VehicleState").unwrap();
-        assert_eq!((state.size, state.alignment), (112, 8));
-        let attitude = &state.fields[2];
-        assert_eq!(
-            (
-                attitude.name,
-                attitude.offset,
-                attitude.element,
-                attitude.count
-            ),
-            ("attitude", 48, "f64", 4)
-        );
-        let delivery = layouts.iter().find(|l| l.name == "StateDelivery").unwrap();
-        assert_eq!(delivery.fields[1].element, "swarm.v1.VehicleState");
-        let command = layouts.iter().find(|l| l.name == "Command").unwrap();
-        assert_eq!(command.fields[4].element, "swarm.v1.CommandKind");
-        assert_eq!(command.fields[4].size, 4);
-    }
-}
+mod tests;

@@ -16,10 +16,9 @@ use swarm_schemas::Scenario;
 use swarm_schemas::grid::Grid;
 use swarm_schemas::summary::{Outcome, Summary};
 use swarm_schemas::wire::{
-    AgentLinkStats, Crash, FrameHeader, SentCommand, VehicleState, WorldEvent, WorldEventKind,
-    WorldStats,
+    AgentLinkStats, Crash, VehicleState, WorldEvent, WorldEventKind, WorldStats,
 };
-use swarm_world::{Clock, Frame, Scheduler, Transport, Uplink, World};
+use swarm_world::{Clock, Frame, Log, Scheduler, Transport, Uplink, World};
 
 use crate::progress::Progress;
 use crate::run_summary::{self, RunRecord};
@@ -201,36 +200,19 @@ impl Transport for Loopback<'_> {
         Ok(self.queue.pop_front())
     }
 
-    fn event(&mut self, event: &WorldEvent) -> Result<(), Infallible> {
-        if event.kind == WorldEventKind::NOT_FINITE {
-            self.non_finite.push(*event);
+    fn log(&mut self, entry: Log<'_>) -> Result<(), Infallible> {
+        match entry {
+            Log::Event(event) if event.kind == WorldEventKind::NOT_FINITE => {
+                self.non_finite.push(*event)
+            }
+            Log::Crash(crash) => self.crashes.push(*crash),
+            Log::Sent(_, sent) => sent.iter().for_each(|s| self.progress.command_sent(s)),
+            Log::LinkStats(_, stats) => {
+                self.links.clear();
+                self.links.extend_from_slice(stats);
+            }
+            Log::Event(_) | Log::Applied(..) => {}
         }
-        Ok(())
-    }
-
-    fn crash(&mut self, crash: &Crash) -> Result<(), Infallible> {
-        self.crashes.push(*crash);
-        Ok(())
-    }
-
-    fn publish_sent(
-        &mut self,
-        _header: &FrameHeader,
-        sent: &[SentCommand],
-    ) -> Result<(), Infallible> {
-        for s in sent {
-            self.progress.command_sent(s);
-        }
-        Ok(())
-    }
-
-    fn publish_link_stats(
-        &mut self,
-        _header: &FrameHeader,
-        stats: &[AgentLinkStats],
-    ) -> Result<(), Infallible> {
-        self.links.clear();
-        self.links.extend_from_slice(stats);
         Ok(())
     }
 }

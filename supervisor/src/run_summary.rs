@@ -6,8 +6,8 @@ use swarm_measure::tracking::tracking_error;
 use swarm_schemas::Scenario;
 use swarm_schemas::channel::Channel;
 use swarm_schemas::summary::{
-    self, AgentOutcome, ChannelStats, CommStats, ErrorStats, FinalState, LinkCounts, MaxStat,
-    NetworkStats, Outcome, Percentiles, Summary, SwarmMetrics, VehicleChannel,
+    self, AgentOutcome, ChannelStats, CommStats, ErrorStats, FinalState, MaxStat, NetworkStats,
+    Outcome, Percentiles, Summary, SwarmMetrics, VehicleChannel,
 };
 use swarm_schemas::wire::{
     AgentLinkStats, Crash, CrashCause, FrameHeader, LatencyStats, LinkStats, VehicleState,
@@ -123,7 +123,7 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
                 vehicles: record
                     .links
                     .iter()
-                    .filter(|l| l.sent > 0)
+                    .filter(|l| l.counts.sent > 0)
                     .map(vehicle_channel)
                     .collect(),
             }),
@@ -229,7 +229,7 @@ fn vehicle_channel(l: &AgentLinkStats) -> VehicleChannel {
         vehicle: l.vehicle,
         channel: Channel::from_number(l.channel)
             .map_or_else(|| format!("channel {}", l.channel), |c| c.name().to_owned()),
-        counts: LinkCounts::from(l),
+        counts: l.counts,
         age_mean_ns: l.age_mean_ns,
         age_max_ns: l.age_max_ns,
     }
@@ -237,47 +237,10 @@ fn vehicle_channel(l: &AgentLinkStats) -> VehicleChannel {
 
 fn channel(l: &LinkStats) -> ChannelStats {
     ChannelStats {
-        counts: LinkCounts::from(l),
+        counts: l.counts,
         age_ns: percentiles(&l.age),
     }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A run stopped before its first frame still accounts for every vehicle, at its
-    /// start, and does not pass for a completed one.
-    #[test]
-    fn a_run_without_a_frame_lists_every_vehicle_where_it_started() {
-        let text = include_str!("../../scenarios/c1-goal.toml");
-        let scenario = Scenario::parse(text, "c1-goal.toml").unwrap();
-        let summary = summarise(RunRecord {
-            scenario: &scenario,
-            clock: "lockstep",
-            last_header: FrameHeader::default(),
-            last_frame: &[],
-            safety: &SafetyMonitor::for_scenario(&scenario),
-            metrics: None,
-            frames_recorded: 0,
-            frames_lost: 0,
-            commands_rejected: 0,
-            comm: None,
-            world_stats: None,
-            links: &[],
-            crashes: &[],
-            non_finite: &[],
-            outcomes: vec![Outcome::Failed("interrupted".to_owned()); scenario.fleet.count],
-            wall_time_s: 0.1,
-        });
-        assert_eq!(summary.agents.len(), scenario.fleet.count);
-        for (agent, start) in summary.agents.iter().zip(scenario.start_positions()) {
-            assert_eq!(agent.outcome.as_str(), "interrupted");
-            assert_eq!(agent.final_state.position, start);
-        }
-        assert_eq!(
-            crate::exit_codes::for_summary(&summary),
-            crate::exit_codes::ERROR
-        );
-    }
-}
+mod tests;

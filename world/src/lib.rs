@@ -27,6 +27,6 @@ pub use dynamics::point_mass::PointMassState;
 pub use dynamics::quadrotor::{GRAVITY_M_S2, QuadrotorState, RigidBody, ThrustTorque};
 pub use dynamics::rotor_model::RotorModel;
 pub use perturbation::{Perturbation, Perturbations, Unperturbed};
-pub use schedule::{Clock, Frame, Scheduler, Transport, Uplink};
+pub use schedule::{Clock, Frame, Log, Scheduler, Transport, Uplink};
 pub use truth::TruthModel;
 pub use world::World;

@@ -24,7 +24,7 @@
 //! by then ([`Frame::heard`]).
 //!
 //! On either clock, the crashes an integration finds go out right after it
-//! ([`Transport::crash`]), before the frame that shows them; so does a vehicle's first
+//! ([`Log::Crash`]), before the frame that shows them; so does a vehicle's first
 //! non-finite number, in a refused command or its state (a `NOT_FINITE` event).
 //!
 //! Files: `transport` (the [`Transport`] trait and what crosses it), `delivery` (what the
@@ -36,7 +36,7 @@ mod realtime;
 mod states;
 mod transport;
 
-pub use transport::{Clock, Frame, Transport, Uplink};
+pub use transport::{Clock, Frame, Log, Transport, Uplink};
 
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
@@ -397,10 +397,10 @@ impl Scheduler {
     fn step<T: Transport>(&mut self, transport: &mut T) -> Result<(), T::Error> {
         let header = self.world.header();
         if let Some(sent) = &mut self.sent {
-            transport.publish_sent(&header, sent)?;
+            transport.log(Log::Sent(&header, sent))?;
             sent.clear();
         }
-        transport.publish_applied(&header, &self.applied)?;
+        transport.log(Log::Applied(&header, &self.applied))?;
         self.applied.clear();
         if let Some(every) = self.link_stats_every
             && (self.world.tick() + 1).is_multiple_of(every)
@@ -410,26 +410,26 @@ impl Scheduler {
         self.world.step();
         self.world
             .new_crashes()
-            .try_for_each(|crash| transport.crash(crash))?;
+            .try_for_each(|crash| transport.log(Log::Crash(crash)))?;
         self.report_non_finite(transport)
     }
 
     /// Sends a `NOT_FINITE` event for each first non-finite number the world found.
     fn report_non_finite<T: Transport>(&mut self, transport: &mut T) -> Result<(), T::Error> {
         self.world.take_non_finite().try_for_each(|n| {
-            transport.event(&WorldEvent {
+            transport.log(Log::Event(&WorldEvent {
                 tick: n.tick,
                 sim_time_ns: n.sim_time_ns,
                 kind: WorldEventKind::NOT_FINITE,
                 agent: n.id,
                 value: n.field as f64,
-            })
+            }))
         })
     }
 
     fn publish_link_stats<T: Transport>(&mut self, transport: &mut T) -> Result<(), T::Error> {
         self.network.vehicle_stats(&mut self.link_stats);
-        transport.publish_link_stats(&self.world.header(), &self.link_stats)
+        transport.log(Log::LinkStats(&self.world.header(), &self.link_stats))
     }
 
     /// Publishes the current frame with the beacons due by its time.
@@ -503,13 +503,13 @@ impl Scheduler {
         value: f64,
     ) -> Result<(), T::Error> {
         let header = self.world.header();
-        transport.event(&WorldEvent {
+        transport.log(Log::Event(&WorldEvent {
             tick: header.tick,
             sim_time_ns: header.sim_time_ns,
             kind,
             agent,
             value,
-        })
+        }))
     }
 
     /// Timing and admission counts of the run so far.

@@ -149,15 +149,9 @@ pub fn attitude_torque(
     rate: &Vector3<f64>,
     reference: &AttitudeReference,
 ) -> AttitudeOutput {
-    let tracking = AttitudeTracking::new(gains.k3, attitude, rate, reference);
-    let angular_acceleration = tracking.demand(gains.k4);
-    let torque =
-        inertia.component_mul(&angular_acceleration) + rate.cross(&inertia.component_mul(rate));
-    AttitudeOutput {
-        torque,
-        error: tracking.error,
-        rate_error: tracking.rate_error,
-    }
+    // d̂_ω = 0: subtracting +0 leaves every component as it was, bit for bit.
+    let no_disturbance = Vector3::zeros();
+    attitude_torque_rejecting(gains, inertia, attitude, rate, reference, &no_disturbance)
 }
 
 /// The torque of (4.74): that of (4.32) with an estimated rotational disturbance d̂_ω

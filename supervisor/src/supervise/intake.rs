@@ -167,17 +167,11 @@ pub(super) fn drain(
         observed.last_frame.extend_from_slice(states);
         observed.frames += 1;
         frames += 1;
-        record_beacons(ports, recorder, observed, header.tick)?;
-        record_sent(ports, recorder, observed, header.tick)?;
-        record_applied(ports, recorder, observed, header.tick)?;
-        record_links(ports, recorder, observed, header.tick)?;
+        record_deliveries(ports, recorder, observed, header.tick)?;
     }
     let last = observed.last_header.tick;
     record_truth(ports, recorder, observed, last)?;
-    record_beacons(ports, recorder, observed, last)?;
-    record_sent(ports, recorder, observed, last)?;
-    record_applied(ports, recorder, observed, last)?;
-    record_links(ports, recorder, observed, last)?;
+    record_deliveries(ports, recorder, observed, last)?;
     let time = observed.last_header.sim_time_ns;
     while let Some(t) = ports.telemetry.receive().map_err(received("telemetry"))? {
         recorder.telemetry(time, t.payload())?;
@@ -216,6 +210,21 @@ fn next_through<T: std::fmt::Debug + ZeroCopySend>(
     Ok(Some(sample))
 }
 
+/// Hands `each` the samples of `subscriber` (of service `what`) through `tick`, in order;
+/// the first later one is held for the next call.
+fn each_through<T: std::fmt::Debug + ZeroCopySend>(
+    what: &'static str,
+    subscriber: &TickSubscriber<T>,
+    held: &mut Option<TickSample<T>>,
+    tick: u64,
+    mut each: impl FnMut(&TickSample<T>) -> Result<(), RunError>,
+) -> Result<(), RunError> {
+    while let Some(sample) = next_through(what, subscriber, held, tick)? {
+        each(&sample)?;
+    }
+    Ok(())
+}
+
 /// Records the world's truth at every frame up to `tick`.
 fn record_truth(
     ports: &Ports,
@@ -223,108 +232,87 @@ fn record_truth(
     observed: &mut Observed,
     tick: u64,
 ) -> Result<(), RunError> {
-    while let Some(sample) = next_through("truth", &ports.truth, &mut observed.held_truth, tick)? {
-        recorder.truth(sample.user_header(), sample.payload())?;
-    }
-    Ok(())
+    each_through("truth", &ports.truth, &mut observed.held_truth, tick, |s| {
+        Ok(recorder.truth(s.user_header(), s.payload())?)
+    })
 }
 
-/// Records the beacons the world delivered with every frame up to `tick`, at that frame's
-/// time: drained after the frames instead, they would be logged at the newest frame's time
-/// (log times never go back), and a replay would hand them to a follower frames too late.
-fn record_beacons(
+/// Records, for every tick up to `tick`: the beacons the world delivered, at that frame's
+/// time (drained after the frames instead, they would be logged at the newest frame's time,
+/// since log times never go back, and a replay would hand them to a follower frames too
+/// late); the commands it took in (runs with `[comm]`), at the time each was taken in,
+/// before the tick's applied ones; the commands it applied, at the time each took effect;
+/// and the link counts, keeping the newest.
+fn record_deliveries(
     ports: &Ports,
     recorder: &mut Recorder,
     observed: &mut Observed,
     tick: u64,
 ) -> Result<(), RunError> {
-    while let Some(sample) = next_through(
+    each_through(
         "delivered-beacons",
         &ports.beacons,
         &mut observed.held_beacons,
         tick,
-    )? {
-        for beacon in sample.payload() {
-            recorder.beacon(sample.user_header().sim_time_ns, beacon)?;
-        }
-    }
-    Ok(())
-}
-
-/// Records the commands the world took in during every tick up to `tick` (runs with
-/// `[comm]`), at the time each was taken in: before the tick's applied ones, so that log
-/// times never go back.
-fn record_sent(
-    ports: &Ports,
-    recorder: &mut Recorder,
-    observed: &mut Observed,
-    tick: u64,
-) -> Result<(), RunError> {
-    while let Some(sample) =
-        next_through("sent-commands", &ports.sent, &mut observed.held_sent, tick)?
-    {
-        for sent in sample.payload() {
-            recorder.command_sent(sent)?;
-        }
-    }
-    Ok(())
-}
-
-/// Records the commands the world applied in every tick up to `tick`, at the time each
-/// took effect.
-fn record_applied(
-    ports: &Ports,
-    recorder: &mut Recorder,
-    observed: &mut Observed,
-    tick: u64,
-) -> Result<(), RunError> {
-    while let Some(sample) = next_through(
+        |s| {
+            for beacon in s.payload() {
+                recorder.beacon(s.user_header().sim_time_ns, beacon)?;
+            }
+            Ok(())
+        },
+    )?;
+    each_through(
+        "sent-commands",
+        &ports.sent,
+        &mut observed.held_sent,
+        tick,
+        |s| {
+            for sent in s.payload() {
+                recorder.command_sent(sent)?;
+            }
+            Ok(())
+        },
+    )?;
+    each_through(
         "applied-commands",
         &ports.applied,
         &mut observed.held_applied,
         tick,
-    )? {
-        for applied in sample.payload() {
-            let time = applied.applied_time_ns;
-            recorder.command(time, &applied.command)?;
-            let id = applied.command.id as usize;
-            if let Some(last) = observed.last_command_ns.get_mut(id) {
-                *last = Some(time);
+        |s| {
+            for applied in s.payload() {
+                let time = applied.applied_time_ns;
+                recorder.command(time, &applied.command)?;
+                let id = applied.command.id as usize;
+                if let Some(last) = observed.last_command_ns.get_mut(id) {
+                    *last = Some(time);
+                }
+                if let Some(Some((restart, since))) = observed.rejoining.get(id).copied()
+                    && time > since
+                {
+                    observed.rejoining[id] = None;
+                    observed.rejoined.push((restart, time - since));
+                    let message = format!(
+                        "agent-{id} rejoined: its vehicle went {:.3} s without a command",
+                        (time - since) as f64 * 1e-9
+                    );
+                    recorder.event(time, Level::Info, "supervisor", &message)?;
+                }
             }
-            if let Some(Some((restart, since))) = observed.rejoining.get(id).copied()
-                && time > since
-            {
-                observed.rejoining[id] = None;
-                observed.rejoined.push((restart, time - since));
-                let message = format!(
-                    "agent-{id} rejoined: its vehicle went {:.3} s without a command",
-                    (time - since) as f64 * 1e-9
-                );
-                recorder.event(time, Level::Info, "supervisor", &message)?;
-            }
-        }
-    }
-    Ok(())
-}
-
-/// Records the link counts published in every tick up to `tick`, keeping the newest.
-fn record_links(
-    ports: &Ports,
-    recorder: &mut Recorder,
-    observed: &mut Observed,
-    tick: u64,
-) -> Result<(), RunError> {
-    while let Some(sample) = next_through(
+            Ok(())
+        },
+    )?;
+    each_through(
         "link-stats",
         &ports.link_stats,
         &mut observed.held_links,
         tick,
-    )? {
-        recorder.comm(sample.user_header(), sample.payload())?;
-        observed.links.clear();
-        observed.links.extend_from_slice(sample.payload());
-    }
-    Ok(())
+        |s| {
+            recorder.comm(s.user_header(), s.payload())?;
+            observed.links.clear();
+            observed.links.extend_from_slice(s.payload());
+            Ok(())
+        },
+    )
 }
 
 fn world_event(

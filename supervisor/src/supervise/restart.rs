@@ -13,7 +13,7 @@ use swarm_ipc::RunId;
 use swarm_schemas::summary::Restart;
 
 use super::intake::Observed;
-use super::spawn::respawn_agent;
+use super::spawn::spawn_agent;
 use super::{Options, RunError};
 use crate::launch::{Children, ProcessKind, describe};
 use swarm_recorder::{Level, Recorder};
@@ -60,13 +60,15 @@ impl<'a> Restarter<'a> {
         if done >= limit as usize {
             return Ok(false);
         }
-        respawn_agent(
+        let append = true;
+        spawn_agent(
             children,
             self.run,
             kind,
             self.scenario_file,
             self.logs,
             self.options,
+            append,
         )?;
         let time = observed.last_header.sim_time_ns;
         for id in kind.vehicles() {

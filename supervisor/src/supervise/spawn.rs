@@ -69,20 +69,9 @@ pub(super) fn spawn(
     Ok(())
 }
 
-/// Starts the agent process `kind` again after it died; its output goes on in the same
-/// log, after what the dead process wrote.
-pub(super) fn respawn_agent(
-    children: &mut Children,
-    run: &RunId,
-    kind: ProcessKind,
-    scenario_file: &Path,
-    logs: &Path,
-    options: &Options,
-) -> Result<(), RunError> {
-    spawn_agent(children, run, kind, scenario_file, logs, options, true)
-}
-
-fn spawn_agent(
+/// Starts the agent process `kind`; its output goes to its log in `logs`, after what an
+/// earlier process of the same agent wrote there if `append` (a restart after it died).
+pub(super) fn spawn_agent(
     children: &mut Children,
     run: &RunId,
     kind: ProcessKind,

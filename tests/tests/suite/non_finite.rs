@@ -14,7 +14,7 @@ use swarm_schemas::wire::{Command, Crash, FrameHeader, VehicleState, WorldEvent,
 use swarm_supervisor::exit_codes;
 use swarm_supervisor::run_summary::{self, RunRecord};
 use swarm_tests::scenario;
-use swarm_world::{Clock, Frame, Scheduler, Transport, Uplink, World};
+use swarm_world::{Clock, Frame, Log, Scheduler, Transport, Uplink, World};
 
 /// Answers every frame with a hover command per vehicle, except that vehicle 1 sends a
 /// NaN thrust from tick 5 on and vehicle 2 a thrust of 1e308 N from tick 3 on.
@@ -50,13 +50,12 @@ impl Transport for Scripted {
         Ok(self.queue.pop())
     }
 
-    fn event(&mut self, event: &WorldEvent) -> Result<(), Infallible> {
-        self.events.push(*event);
-        Ok(())
-    }
-
-    fn crash(&mut self, crash: &Crash) -> Result<(), Infallible> {
-        self.crashes.push(*crash);
+    fn log(&mut self, entry: Log<'_>) -> Result<(), Infallible> {
+        match entry {
+            Log::Event(event) => self.events.push(*event),
+            Log::Crash(crash) => self.crashes.push(*crash),
+            _ => {}
+        }
         Ok(())
     }
 }

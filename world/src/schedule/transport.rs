@@ -27,8 +27,7 @@ pub enum Uplink {
 
 /// How the world reaches the agents and the observers of a run. Implementations move
 /// bytes and wait; they decide nothing about time, order or admission. Only the frame out
-/// and the messages in are required: what goes to the log (events, crashes, the applied,
-/// sent and link counts) is dropped by default, a transport with nothing to wait on
+/// and the messages in are required: what goes to the log ([`Log`]) is dropped by default, a transport with nothing to wait on
 /// returns from [`wait`](Transport::wait) at once, and one that cannot be stopped never
 /// fails [`check_stop`](Transport::check_stop).
 pub trait Transport {
@@ -54,50 +53,9 @@ pub trait Transport {
         Ok(())
     }
 
-    /// Reports what happened to an agent or a command.
-    fn event(&mut self, event: &WorldEvent) -> Result<(), Self::Error> {
-        let _ = event;
-        Ok(())
-    }
-
-    /// Reports a vehicle's first crash, after the step that found it and before the
-    /// frame that shows it.
-    fn crash(&mut self, crash: &Crash) -> Result<(), Self::Error> {
-        let _ = crash;
-        Ok(())
-    }
-
-    /// The commands applied during tick `header`, published before it is integrated: for
-    /// the log.
-    fn publish_applied(
-        &mut self,
-        header: &FrameHeader,
-        applied: &[AppliedCommand],
-    ) -> Result<(), Self::Error> {
-        let _ = (header, applied);
-        Ok(())
-    }
-
-    /// The commands taken in during tick `header`, each with what became of it (its
-    /// link's fate, or why it reached none), published before the tick's applied
-    /// commands (runs with `[comm]` only): for the log.
-    fn publish_sent(
-        &mut self,
-        header: &FrameHeader,
-        sent: &[SentCommand],
-    ) -> Result<(), Self::Error> {
-        let _ = (header, sent);
-        Ok(())
-    }
-
-    /// What the links did for each vehicle so far (runs with `[comm]`, every
-    /// [`AgentLinkStats::PERIOD_S`] and at the end): for the log.
-    fn publish_link_stats(
-        &mut self,
-        header: &FrameHeader,
-        stats: &[AgentLinkStats],
-    ) -> Result<(), Self::Error> {
-        let _ = (header, stats);
+    /// Hands the log one of the world's records ([`Log`]); dropped by default.
+    fn log(&mut self, entry: Log<'_>) -> Result<(), Self::Error> {
+        let _ = entry;
         Ok(())
     }
 
@@ -107,6 +65,25 @@ pub trait Transport {
         let _ = tick;
         Ok(())
     }
+}
+
+/// What the world reports for the log, beside the frames.
+#[derive(Debug, Clone, Copy)]
+pub enum Log<'a> {
+    /// What happened to an agent or a command.
+    Event(&'a WorldEvent),
+    /// A vehicle's first crash, after the step that found it and before the frame that
+    /// shows it.
+    Crash(&'a Crash),
+    /// The commands applied during tick `header`, before it is integrated.
+    Applied(&'a FrameHeader, &'a [AppliedCommand]),
+    /// The commands taken in during tick `header`, each with what became of it (its
+    /// link's fate, or why it reached none), before the tick's applied commands (runs with
+    /// `[comm]` only).
+    Sent(&'a FrameHeader, &'a [SentCommand]),
+    /// What the links did for each vehicle so far (runs with `[comm]`, every
+    /// [`AgentLinkStats::PERIOD_S`] and at the end).
+    LinkStats(&'a FrameHeader, &'a [AgentLinkStats]),
 }
 
 /// What the world sends at the start of a tick.
