@@ -35,75 +35,21 @@ pub struct Agent {
 }
 
 impl Agent {
-    /// The agent of vehicle `id` in a validated `scenario`.
+    /// The agent of vehicle `id` in a validated `scenario`, flying the scenario's law.
     pub fn new(scenario: &Scenario, id: u32) -> Agent {
+        Agent::with_controller(scenario, id, built_in(scenario, id))
+    }
+
+    /// The agent of vehicle `id` in a validated `scenario`, flying `controller` (an
+    /// external vehicle's own law, `swarm-agent-sdk`) under the scenario's sensing: the same
+    /// sensing radius, beacons from a follower's leader and, with state channels, the
+    /// states its links deliver.
+    pub fn with_controller(
+        scenario: &Scenario,
+        id: u32,
+        controller: Box<dyn Controller + Send>,
+    ) -> Agent {
         let index = id as usize;
-        let reference = || FormationReference::for_vehicle(scenario, id);
-        // A single vehicle's trajectory (chapter 3).
-        let trajectory = || {
-            ReferenceTrajectory::for_vehicle(
-                &scenario.reference,
-                index,
-                scenario.fleet.count,
-                scenario.seed,
-            )
-        };
-        let avoidance = || Avoidance::for_vehicle(scenario, id);
-        let safety = || SafetyFilter::for_scenario(scenario);
-        let period = scenario.timing.control_period_s;
-        let controller: Box<dyn Controller + Send> =
-            match (&scenario.controller, &scenario.fleet.model) {
-                (ControllerSpec::C1(g), VehicleModel::Quadrotor(params)) => Box::new(
-                    FormationC1::new(scenario, id, g.k1, g.k2, &g.attitude, params),
-                ),
-                (ControllerSpec::C2(gains), VehicleModel::Quadrotor(params)) => Box::new(
-                    FormationC2::new(
-                        id,
-                        scenario.fleet.count,
-                        *gains,
-                        params,
-                        trajectory(),
-                        avoidance(),
-                        period,
-                    )
-                    .with_safety_filter(safety()),
-                ),
-                (
-                    ControllerSpec::C3(gains) | ControllerSpec::C4(gains),
-                    VehicleModel::Quadrotor(params),
-                ) => Box::new(
-                    FormationC3::new(id, gains, params, reference(), avoidance(), period)
-                        .with_safety_filter(safety()),
-                ),
-                (ControllerSpec::C5(gains), VehicleModel::PointMass(params)) => {
-                    Box::new(FormationC5::new(scenario, id, *gains, params.mass_kg))
-                }
-                (ControllerSpec::C5(g), VehicleModel::Quadrotor(params)) => {
-                    let attitude = g
-                        .attitude
-                        .as_ref()
-                        .expect("validation: c5 on quadrotors has an attitude loop");
-                    Box::new(FormationC1::new(scenario, id, g.k1, g.k2, attitude, params))
-                }
-                (ControllerSpec::Ch3Euler(gains), VehicleModel::Quadrotor(params)) => {
-                    Box::new(euler_tracker(scenario, id, gains, params))
-                }
-                (ControllerSpec::Ch3Quaternion(gains), VehicleModel::Quadrotor(params)) => {
-                    Box::new(QuaternionTracker::new(
-                        id,
-                        gains,
-                        params,
-                        trajectory(),
-                        period,
-                    ))
-                }
-                (ControllerSpec::Se3(gains), VehicleModel::Quadrotor(params)) => {
-                    Box::new(GeometricSe3::new(scenario, id, gains, params))
-                }
-                (_, VehicleModel::PointMass(_)) => {
-                    unreachable!("validation rejects quadrotor laws on point-mass vehicles")
-                }
-            };
         let leader = match scenario.role(index) {
             Some((g, Role::Follower(_))) => Some((
                 scenario.fleet.groups[g].leader as u32,
@@ -196,5 +142,74 @@ impl Agent {
                 .perceive_leader(inbox.before(header.tick), perception);
         }
         Ok(self.controller.step(perception))
+    }
+}
+
+/// The scenario's own law for vehicle `id`.
+fn built_in(scenario: &Scenario, id: u32) -> Box<dyn Controller + Send> {
+    let index = id as usize;
+    let reference = || FormationReference::for_vehicle(scenario, id);
+    // A single vehicle's trajectory (chapter 3).
+    let trajectory = || {
+        ReferenceTrajectory::for_vehicle(
+            &scenario.reference,
+            index,
+            scenario.fleet.count,
+            scenario.seed,
+        )
+    };
+    let avoidance = || Avoidance::for_vehicle(scenario, id);
+    let safety = || SafetyFilter::for_scenario(scenario);
+    let period = scenario.timing.control_period_s;
+    match (&scenario.controller, &scenario.fleet.model) {
+        (ControllerSpec::C1(g), VehicleModel::Quadrotor(params)) => Box::new(FormationC1::new(
+            scenario,
+            id,
+            g.k1,
+            g.k2,
+            &g.attitude,
+            params,
+        )),
+        (ControllerSpec::C2(gains), VehicleModel::Quadrotor(params)) => Box::new(
+            FormationC2::new(
+                id,
+                scenario.fleet.count,
+                *gains,
+                params,
+                trajectory(),
+                avoidance(),
+                period,
+            )
+            .with_safety_filter(safety()),
+        ),
+        (
+            ControllerSpec::C3(gains) | ControllerSpec::C4(gains),
+            VehicleModel::Quadrotor(params),
+        ) => Box::new(
+            FormationC3::new(id, gains, params, reference(), avoidance(), period)
+                .with_safety_filter(safety()),
+        ),
+        (ControllerSpec::C5(gains), VehicleModel::PointMass(params)) => {
+            Box::new(FormationC5::new(scenario, id, *gains, params.mass_kg))
+        }
+        (ControllerSpec::C5(g), VehicleModel::Quadrotor(params)) => {
+            let attitude = g
+                .attitude
+                .as_ref()
+                .expect("validation: c5 on quadrotors has an attitude loop");
+            Box::new(FormationC1::new(scenario, id, g.k1, g.k2, attitude, params))
+        }
+        (ControllerSpec::Ch3Euler(gains), VehicleModel::Quadrotor(params)) => {
+            Box::new(euler_tracker(scenario, id, gains, params))
+        }
+        (ControllerSpec::Ch3Quaternion(gains), VehicleModel::Quadrotor(params)) => Box::new(
+            QuaternionTracker::new(id, gains, params, trajectory(), period),
+        ),
+        (ControllerSpec::Se3(gains), VehicleModel::Quadrotor(params)) => {
+            Box::new(GeometricSe3::new(scenario, id, gains, params))
+        }
+        (_, VehicleModel::PointMass(_)) => {
+            unreachable!("validation rejects quadrotor laws on point-mass vehicles")
+        }
     }
 }

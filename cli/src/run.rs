@@ -175,6 +175,12 @@ pub(crate) fn run(args: &RunArgs) -> anyhow::Result<i32> {
         anyhow::bail!("--speed sets the pace of the realtime clock (hint: add --clock realtime)");
     }
     let scenario = args.overrides.load(&args.scenario)?;
+    if args.in_process && scenario.external.is_some() {
+        anyhow::bail!(
+            "the scenario's [external] vehicles are programs of their own, a process each: \
+             they do not fly in-process (hint: drop --in-process)"
+        );
+    }
     if let Some(&id) = args
         .manual_agent
         .iter()

@@ -85,6 +85,7 @@ pub(crate) fn print_summary(s: &Summary, dir: &Path) -> std::io::Result<()> {
             "  min distance {d:.3} m (vehicles {i} and {j} at t = {t:.2} s), safety radius {} m: {verdict}",
             s.safety_radius_m
         )?,
+        _ if s.vehicles > 1 => writeln!(out, "  no frame observed: no inter-agent distance")?,
         _ => writeln!(out, "  a single vehicle: no inter-agent distance")?,
     }
     if !s.crashes.is_empty() {

@@ -151,6 +151,7 @@ impl SweepGrid {
             jitter: self.jitter_s.override_at(p.jitter),
             loss: self.loss.override_at(p.loss),
             links: self.links.clone(),
+            agent_cmd: None,
         }
     }
 

@@ -3,21 +3,23 @@
 use plotters::style::{HSLColor, RGBColor};
 
 /// Twelve colours told apart at a glance (matplotlib's tab10, with a dark blue and a
-/// gold), for the fleets of up to twelve most scenarios fly.
-const DISTINCT: [RGBColor; 12] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-    RGBColor(57, 59, 121),
-    RGBColor(231, 186, 82),
+/// gold), for the fleets of up to twelve most scenarios fly; as `0xRRGGBB`.
+const DISTINCT_HEX: [u32; 12] = [
+    0x1f77b4, 0xff7f0e, 0x2ca02c, 0xd62728, 0x9467bd, 0x8c564b, 0xe377c2, 0x7f7f7f, 0xbcbd22,
+    0x17becf, 0x393b79, 0xe7ba52,
 ];
+
+/// [`DISTINCT_HEX`] as colours.
+const DISTINCT: [RGBColor; 12] = {
+    let mut colours = [RGBColor(0, 0, 0); 12];
+    let mut i = 0;
+    while i < colours.len() {
+        let [_, r, g, b] = DISTINCT_HEX[i].to_be_bytes();
+        colours[i] = RGBColor(r, g, b);
+        i += 1;
+    }
+    colours
+};
 
 /// The colour of series `index` of a figure with several lines (a bench's transports, a
 /// sweep's channels): the vehicles' colours, in turn.

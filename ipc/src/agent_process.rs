@@ -141,6 +141,19 @@ pub fn run_agents(
     ids: Range<u32>,
     options: &AgentOptions,
 ) -> Result<AgentExit, AgentError> {
+    run_agents_with(scenario, run, ids, options, |id| Agent::new(scenario, id))
+}
+
+/// [`run_agents`] with the agents `make` builds for each vehicle id: an external program's
+/// own controller under the scenario's sensing (`swarm-agent-sdk`), over the same ports
+/// and the same loop as the built-in agent.
+pub fn run_agents_with(
+    scenario: &Scenario,
+    run: &RunId,
+    ids: Range<u32>,
+    options: &AgentOptions,
+    mut make: impl FnMut(u32) -> Agent,
+) -> Result<AgentExit, AgentError> {
     let lead = ids.start;
     let setup = |id, source| AgentError::Setup {
         run: run.clone(),
@@ -156,8 +169,9 @@ pub fn run_agents(
     let mut members = Vec::with_capacity(ids.len());
     let mut agents = Vec::with_capacity(ids.len());
     for id in ids {
-        let (member, agent) =
-            Member::open(scenario, run, &node, &services, id, options).map_err(|e| setup(id, e))?;
+        let agent = make(id);
+        let member = Member::open(scenario, run, &node, &services, &agent, options)
+            .map_err(|e| setup(id, e))?;
         members.push(member);
         agents.push(agent);
     }
@@ -230,10 +244,10 @@ impl Member {
         run: &RunId,
         node: &crate::Node<crate::Ipc>,
         services: &Services,
-        id: u32,
+        agent: &Agent,
         options: &AgentOptions,
-    ) -> Result<(Member, Agent), ServiceError> {
-        let agent = Agent::new(scenario, id);
+    ) -> Result<Member, ServiceError> {
+        let id = agent.sensing.id;
         let states_in = match agent.hears_states() {
             true => {
                 let service = crate::delivered_states_service(node, run, scenario.fleet.count, id)?;
@@ -261,7 +275,7 @@ impl Member {
             frames: None,
             current: None,
         };
-        Ok((member, agent))
+        Ok(member)
     }
 
     fn frames(&self) -> &FrameSubscriber {

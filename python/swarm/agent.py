@@ -2,7 +2,7 @@
 
 Start the run with ``swarm run SCENARIO --manual-agent ID`` (it prints the run id and
 the run's ``scenario.toml``), then :func:`fly` that vehicle with a controller. Each
-round does what the Rust agent process does (``agent/src/node.rs``): sleep on
+round does what the Rust agent process does (``agent/src/agent_loop.rs``): sleep on
 ``frame-ready``, take the newest frame, perceive it through the sensing rule of the
 Rust sensing layer (:func:`perceive`), ask the controller for a command, publish it on
 ``command`` and notify ``command-ready``; on the final frame, wait for the supervisor's
@@ -31,7 +31,7 @@ from .wire import Command
 #: How long one wait sleeps before the loop checks for the supervisor's stop and
 #: Ctrl-C, s (the Rust processes' idle check interval).
 _IDLE_CHECK_S = 0.1
-#: An agent's frame buffer (``schemas/src/services/qos.rs``, AGENT_FRAME_BUFFER).
+#: An agent's frame buffer (``ipc/src/qos.rs``, AGENT_FRAME_BUFFER).
 _AGENT_FRAME_BUFFER = 8
 
 Vector = npt.NDArray[np.float64]

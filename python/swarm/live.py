@@ -19,7 +19,7 @@ from .wire import VehicleState
 
 #: A frame entry as a NumPy structured type, the layout of :class:`VehicleState`.
 STATE_DTYPE = np.dtype(VehicleState)
-#: A lossless reader's frame buffer (``schemas/src/services/qos.rs``, FRAME_BUFFER).
+#: A lossless reader's frame buffer (``ipc/src/qos.rs``, FRAME_BUFFER).
 _READER_BUFFER = 64
 _IDLE_CHECK_S = 0.1
 _readers = itertools.count()

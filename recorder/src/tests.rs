@@ -787,7 +787,7 @@ fn every_field_of_the_descriptor_is_written_by_the_proto_types() {
 /// descriptor lacks (DeadlineMiss has only fields 1 and 2).
 /// The fields of each recorded wire type (its layout, `swarm wire-layout`) that its
 /// message in `types` lacks, in words. `SentCommand.command` is flattened into the
-/// message, as the recorder writes it; a `_reserved` field and the frame header's `flags`
+/// message, as the recorder writes it, and so is `AgentLinkStats.counts`; a `_reserved` field and the frame header's `flags`
 /// are not recorded; the link counts' ages are in ms, not ns.
 fn wire_fields_missing(types: &HashMap<String, &DescriptorProto>) -> Vec<String> {
     const RECORDED: [(&str, &str); 8] = [
@@ -819,6 +819,10 @@ fn wire_fields_missing(types: &HashMap<String, &DescriptorProto>) -> Vec<String>
         if wire == "SentCommand" {
             names.retain(|&n| n != "command");
             names.extend(fields_of("Command"));
+        }
+        if wire == "AgentLinkStats" {
+            names.retain(|&n| n != "counts");
+            names.extend(fields_of("LinkCounts"));
         }
         for name in names {
             let recorded = match (wire, name) {

@@ -14,6 +14,7 @@ mod controller;
 mod crash;
 mod error;
 mod expect;
+pub mod external;
 mod fleet;
 mod leader_follower;
 mod locate;
@@ -42,6 +43,7 @@ pub use controller::{
 pub use crash::CrashRule;
 pub use error::{Problem, ScenarioError};
 pub use expect::Expect;
+pub use external::External;
 pub use fleet::{Fleet, PointMassParams, QuadrotorParams, RotorParams, StartLayout, VehicleModel};
 pub use leader_follower::{FollowerReference, FormationMotion, Group, Role};
 pub use obstacle::{Cylinder, ObstacleSpec};
@@ -92,6 +94,10 @@ pub struct Scenario {
     /// (module `safety_filter`); absent: the thesis's law.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub safety_filter: Option<SafetyFilterSpec>,
+    /// Vehicles flown by a program of the user's, a process each (module [`external`]);
+    /// absent: every vehicle flies `controller` in the built-in agent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub external: Option<External>,
 }
 
 impl Scenario {

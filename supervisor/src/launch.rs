@@ -83,9 +83,15 @@ pub struct Children {
 
 /// Why a child could not be started.
 #[derive(Debug, thiserror::Error)]
-#[error("cannot start the {kind} process")]
+#[error("cannot start the {kind} process, `{program}`{}",
+    if source.kind() == std::io::ErrorKind::NotFound {
+        " (hint: a program without a `/` is looked up on PATH, a relative path from the \
+         directory swarm run was started in)"
+    } else { "" })]
 pub struct SpawnError {
     pub kind: ProcessKind,
+    /// The program it was to run.
+    pub program: String,
     #[source]
     pub source: std::io::Error,
 }
@@ -123,9 +129,11 @@ impl Children {
                 }
             });
         }
-        let child = command
-            .spawn()
-            .map_err(|source| SpawnError { kind, source })?;
+        let child = command.spawn().map_err(|source| SpawnError {
+            kind,
+            program: command.get_program().to_string_lossy().into_owned(),
+            source,
+        })?;
         tracing::debug!("started the {kind} process, pid {}", child.id());
         self.running.push(Running {
             kind,

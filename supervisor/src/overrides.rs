@@ -1,5 +1,6 @@
 //! Changes to a scenario given on the command line (`--duration`, `--seed`, and the quick
-//! link settings `--latency`, `--jitter`, `--loss` on the channels `--links` names):
+//! link settings `--latency`, `--jitter`, `--loss` on the channels `--links` names, and
+//! `--agent-cmd`):
 //! merged into the file's values before
 //! the scenario is validated, once, here, so every check sees what will run.
 
@@ -7,8 +8,8 @@ use std::path::Path;
 
 use swarm_schemas::Scenario;
 use swarm_schemas::channel::Channel;
-use swarm_schemas::scenario::ScenarioError;
 use swarm_schemas::scenario::comm::{Comm, Jitter, Link};
+use swarm_schemas::scenario::{External, ScenarioError};
 
 /// Command-line overrides of a scenario.
 #[derive(Debug, Clone, Default, PartialEq, clap::Args)]
@@ -34,6 +35,12 @@ pub struct Overrides {
     /// links instead of the frame (given alone, with perfect links).
     #[arg(long, value_name = "CHANNEL,...", value_delimiter = ',', value_parser = channel_parser())]
     pub links: Vec<Channel>,
+    /// Fly the scenario's `[external]` vehicles (every vehicle, if it has no such table)
+    /// with this program, one process each: its words, split at spaces, replace
+    /// `external.command`, with `{id}`, `{run}`, `{scenario}` and `{out}` replaced per
+    /// vehicle (docs/external-agents.md). E.g. `--agent-cmd 'python3 my_agent.py'`.
+    #[arg(long, value_name = "COMMAND")]
+    pub agent_cmd: Option<String>,
 }
 
 /// The channels the quick link settings apply to by default.
@@ -91,6 +98,9 @@ impl Overrides {
         if self.seed.is_some() {
             keys.push("seed".to_owned());
         }
+        if self.agent_cmd.is_some() {
+            keys.push("external.command".to_owned());
+        }
         for (set, field) in [
             (self.latency.is_some(), "latency_s"),
             (self.jitter.is_some(), "jitter"),
@@ -112,6 +122,10 @@ impl Overrides {
         }
         if let Some(seed) = self.seed {
             s.seed = seed;
+        }
+        if let Some(command) = &self.agent_cmd {
+            let external = s.external.get_or_insert_with(External::default);
+            external.command = command.split_whitespace().map(str::to_owned).collect();
         }
         // `--links` alone puts those channels' links in place, perfect unless set.
         let settings = self.latency.is_some() || self.jitter.is_some() || self.loss.is_some();

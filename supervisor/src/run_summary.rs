@@ -84,7 +84,7 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
     let positions = errors.iter().map(|e| e.0);
     Summary {
         scenario: scenario.name.clone(),
-        controller: scenario.controller.name().to_owned(),
+        controller: controller_name(scenario),
         vehicles: scenario.fleet.count,
         seed: scenario.seed,
         clock: record.clock.to_owned(),
@@ -221,6 +221,18 @@ pub fn percentiles(l: &LatencyStats) -> Percentiles {
         p50: l.p50_ns,
         p99: l.p99_ns,
         max: l.max_ns,
+    }
+}
+
+/// What flew the vehicles: the scenario's law, `external` where `[external]` names every
+/// vehicle, or both, e.g. `c4 and external (9 of 12)`.
+fn controller_name(scenario: &Scenario) -> String {
+    let law = scenario.controller.name();
+    let count = scenario.fleet.count;
+    match &scenario.external {
+        None => law.to_owned(),
+        Some(e) if e.vehicles.is_empty() || e.vehicles.len() == count => "external".to_owned(),
+        Some(e) => format!("{law} and external ({} of {count})", e.vehicles.len()),
     }
 }
 

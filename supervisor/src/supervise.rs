@@ -62,6 +62,13 @@ pub enum RunError {
     Executable(#[source] std::io::Error),
     #[error(transparent)]
     Spawn(#[from] SpawnError),
+    /// The scenario's `[external]` vehicles with an option they cannot have; nothing was
+    /// started.
+    #[error(
+        "the scenario's [external] vehicles run a program each over shared memory: \
+         {option} is not for them"
+    )]
+    ExternalWith { option: &'static str },
     /// This machine cannot hold the run's services or processes; nothing was started.
     #[error(transparent)]
     Capacity(#[from] CapacityError),
@@ -125,8 +132,9 @@ const STARTUP_TIMEOUT: Duration = Duration::from_secs(60);
 enum Ending {
     Completed,
     Interrupted,
-    /// The world ended, or fell silent, before the final frame.
-    WorldFailed(String),
+    /// The world ended, or fell silent, before the final frame, or an agent process
+    /// ended before the first one (and was not restarted).
+    Failed(String),
 }
 
 /// Runs `scenario` with one process per vehicle, writing `out/run.mcap`,
@@ -138,6 +146,18 @@ pub fn run(
     progress: &mut dyn Progress,
 ) -> Result<Summary, RunError> {
     let started = Instant::now();
+    if scenario.external.is_some() {
+        if options.agents_per_process > 1 {
+            return Err(RunError::ExternalWith {
+                option: "--agents-per-process",
+            });
+        }
+        if options.agent_link != AgentLink::Iceoryx2 {
+            return Err(RunError::ExternalWith {
+                option: "--transport zenoh",
+            });
+        }
+    }
     let count = scenario.fleet.count;
     let states = scenario.comm.as_ref().is_some_and(|c| c.models_states());
     let processes = count.div_ceil(options.agents_per_process.max(1) as usize);
@@ -192,9 +212,17 @@ pub fn run(
     )?;
 
     let mut children = Children::new();
-    let spawned = spawn::spawn(&mut children, &run, &scenario_file, &logs, count, options);
+    let launcher = spawn::Launcher {
+        run: &run,
+        scenario_file: &scenario_file,
+        out,
+        logs: &logs,
+        options,
+        external: scenario.external.as_ref(),
+    };
+    let spawned = launcher.spawn(&mut children, count);
     let mut observed = Observed::new(scenario);
-    let mut restarter = Restarter::new(&run, &scenario_file, &logs, options);
+    let mut restarter = Restarter::new(&launcher);
     let ending = match spawned {
         Ok(()) => supervise(
             &ports,
@@ -240,7 +268,7 @@ pub fn run(
         recorder.event(time, Level::Warning, "supervisor", &message)?;
     }
     let failure = match &ending {
-        Ok(Ending::WorldFailed(why)) => Some(why.clone()),
+        Ok(Ending::Failed(why)) => Some(why.clone()),
         Err(e) => Some(chain(e)),
         Ok(_) => None,
     };
@@ -370,7 +398,7 @@ fn supervise(
             let message = format!("{role} {} before the end of the run", describe(&status));
             match role {
                 ProcessKind::World => {
-                    return Ok(Ending::WorldFailed(format!(
+                    return Ok(Ending::Failed(format!(
                         "the world process {}",
                         describe(&status)
                     )));
@@ -389,13 +417,22 @@ fn supervise(
                             },
                         )?;
                     }
-                    watched.restarter.restart(
+                    let restarted = watched.restarter.restart(
                         watched.children,
                         recorder,
                         observed,
                         role,
                         &status,
                     )?;
+                    // Before the first frame nothing of it ran: a program that cannot
+                    // start (an [external] command, a bad build) ends the run at once
+                    // rather than leaving its vehicles motorless for the whole run.
+                    if !restarted && observed.frames == 0 {
+                        return Ok(Ending::Failed(format!(
+                            "{role} {} before the first frame (its output: logs/{role}.log)",
+                            describe(&status)
+                        )));
+                    }
                 }
             }
         }
@@ -405,7 +442,7 @@ fn supervise(
             silence_limit
         };
         if last_frame_at.elapsed() > limit {
-            return Ok(Ending::WorldFailed(format!(
+            return Ok(Ending::Failed(format!(
                 "no frame from the world for {:.0} s",
                 limit.as_secs_f64()
             )));

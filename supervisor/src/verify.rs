@@ -48,6 +48,13 @@ pub enum VerifyError {
     /// The recording has no frame at all.
     #[error("{file} holds no frame to compare (hint: was the run stopped before it began?)")]
     NoFrames { file: String },
+    /// The run's vehicles were flown by a program of the user's (`[external]`), which a
+    /// re-run cannot start again.
+    #[error(
+        "{file} was flown by [external] programs, which verify cannot re-run: it re-runs \
+         the built-in agents in this process"
+    )]
+    External { file: String },
 }
 
 /// The outcome of `swarm verify`.
@@ -101,6 +108,11 @@ pub fn verify(path: &Path) -> Result<Verification, VerifyError> {
     recording.frames.sort_by_key(|f| f.tick);
     let limits = Reproducibility::of(&recording);
     let scenario = &recording.run.scenario;
+    if scenario.external.is_some() {
+        return Err(VerifyError::External {
+            file: file.display().to_string(),
+        });
+    }
     let mut observer = Observer(FrameComparison::new(
         &recording.frames,
         limits.exact_through(),

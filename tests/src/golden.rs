@@ -24,7 +24,10 @@ pub fn comparable(mut summary: Summary) -> Summary {
 /// compares its summary with the recorded one (or records it, with `SWARM_BLESS=1`).
 pub fn fly_shipped(name: &str) {
     let s = scenario(name);
-    let summary = comparable(assert_meets_claims(&s, &mut ()));
+    let summary = match s.external {
+        None => comparable(assert_meets_claims(&s, &mut ())),
+        Some(_) => fly_external(&s),
+    };
     let text = serde_json::to_string_pretty(&summary).expect("a summary serialises") + "\n";
     let path = path(name);
     if std::env::var_os("SWARM_BLESS").is_some() {
@@ -48,6 +51,35 @@ pub fn fly_shipped(name: &str) {
             first_difference(&want, &got, String::new())
         );
     }
+}
+
+/// Flies an `[external]` shipped scenario as `swarm run` does, its program the example
+/// this build made (see [`crate::external_program`]), and checks its claims; the summary
+/// with what differs between identical lockstep runs zeroed: the wall time, and the
+/// wall-clock timing of the links between the processes (`comm`).
+fn fly_external(s: &swarm_schemas::Scenario) -> Summary {
+    let out = crate::temp_dir();
+    let program = crate::external_program(s);
+    let ran = crate::swarm()
+        .arg("run")
+        .arg(crate::scenario_path(&s.name))
+        .arg("--out")
+        .arg(out.path())
+        .arg("--agent-cmd")
+        .arg(&program)
+        .arg("--quiet")
+        .status()
+        .expect("swarm runs");
+    let summary = crate::read_summary(out.path());
+    assert!(
+        ran.success(),
+        "{}: swarm run exited {ran}: {summary:?}",
+        s.name
+    );
+    crate::check_claims(s, &summary);
+    let mut summary = comparable(summary);
+    summary.comm = None;
+    summary
 }
 
 /// The JSON path of the first difference between `want` and `got`, with both values.

@@ -146,8 +146,14 @@ pub fn assert_meets_claims(
     s: &Scenario,
     progress: &mut dyn swarm_supervisor::progress::Progress,
 ) -> swarm_schemas::summary::Summary {
-    let name = &s.name;
     let summary = swarm_supervisor::in_process::run(s, progress);
+    check_claims(s, &summary);
+    summary
+}
+
+/// What [`assert_meets_claims`] checks, of a summary however the run was flown.
+pub fn check_claims(s: &Scenario, summary: &swarm_schemas::summary::Summary) {
+    let name = &s.name;
     assert_eq!(summary.ticks, s.timing.ticks());
     if let Some(distance) = summary.min_inter_agent_distance_m {
         let safe = distance >= s.avoidance.safety_radius_m && summary.collisions == 0;
@@ -188,7 +194,27 @@ pub fn assert_meets_claims(
         );
     }
     assert_eq!(summary.commands_rejected, 0);
-    summary
+}
+
+/// The program an `[external]` scenario's command names, as this build made it: the
+/// example binary of the same name beside the `swarm` binary of [`swarm`]
+/// (`target/<profile>/examples/`), whichever profile the suite runs in.
+pub fn external_program(s: &Scenario) -> PathBuf {
+    let external = s.external.as_ref().expect("an [external] scenario");
+    let program = std::path::Path::new(&external.command[0]);
+    let name = program.file_name().expect("a program name");
+    let swarm = swarm();
+    let profile_dir = std::path::Path::new(swarm.get_program())
+        .parent()
+        .expect("target/<profile>/swarm")
+        .to_owned();
+    let path = profile_dir.join("examples").join(name);
+    assert!(
+        path.exists(),
+        "{} is missing (hint: `cargo test --workspace` builds the examples)",
+        path.display()
+    );
+    path
 }
 
 /// Whether the run writing to `out` has recorded frames: its `run.mcap` has grown past the

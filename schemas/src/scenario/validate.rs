@@ -10,6 +10,7 @@ mod avoidance;
 mod controller;
 mod crash;
 mod expect;
+mod external;
 mod fleet;
 mod leader_follower;
 mod obstacles;
@@ -60,6 +61,9 @@ pub(super) fn check(s: &Scenario) -> Vec<Problem> {
     }
     if let Some(comm) = &s.comm {
         c.problems.extend(super::comm::check(comm, s));
+    }
+    if let Some(external) = &s.external {
+        external::check_external(&mut c, s, external);
     }
     crash::check_crash(&mut c, s);
     expect::check_expect(&mut c, s);

@@ -67,6 +67,13 @@ pub enum ReplayError {
         recording: String,
         what: String,
     },
+    /// The vehicle's law is a program of the user's (`[external]`), which a replay cannot
+    /// run.
+    #[error(
+        "--agent {id}: {scenario} flies it with an [external] program, which replay cannot \
+         run (hint: --scenario FILE replays its perception into a built-in law)"
+    )]
+    External { id: u32, scenario: String },
     /// A recorded frame lacks the vehicle.
     #[error("{file}: the frame of tick {tick} is unusable for agent {id}")]
     Sensing {
@@ -161,6 +168,16 @@ pub fn replay(
             scenario
         }
     };
+    if controller
+        .external
+        .as_ref()
+        .is_some_and(|e| e.flies(id as usize))
+    {
+        return Err(ReplayError::External {
+            id,
+            scenario: controller_file.map_or(name, |p| p.display().to_string()),
+        });
+    }
     recording.frames.sort_by_key(|f| f.tick);
     let limits = Reproducibility::of(&recording);
     let replayed =

@@ -6,40 +6,27 @@
 //! motors for a tick, as for any lost agent); each restart, the dead process's exit and
 //! that downtime end up in the summary.
 
-use std::path::Path;
 use std::process::ExitStatus;
 
-use swarm_ipc::RunId;
 use swarm_schemas::summary::Restart;
 
+use super::RunError;
 use super::intake::Observed;
-use super::spawn::spawn_agent;
-use super::{Options, RunError};
+use super::spawn::Launcher;
 use crate::launch::{Children, ProcessKind, describe};
 use swarm_recorder::{Level, Recorder};
 
 /// Starts dead agents again and keeps what became of each restart.
 pub(super) struct Restarter<'a> {
-    run: &'a RunId,
-    scenario_file: &'a Path,
-    logs: &'a Path,
-    options: &'a Options,
+    launcher: &'a Launcher<'a>,
     /// Every restart so far, with its vehicle, in order.
     restarts: Vec<(u32, Restart)>,
 }
 
 impl<'a> Restarter<'a> {
-    pub(super) fn new(
-        run: &'a RunId,
-        scenario_file: &'a Path,
-        logs: &'a Path,
-        options: &'a Options,
-    ) -> Self {
+    pub(super) fn new(launcher: &'a Launcher<'a>) -> Self {
         Restarter {
-            run,
-            scenario_file,
-            logs,
-            options,
+            launcher,
             restarts: Vec::new(),
         }
     }
@@ -54,22 +41,14 @@ impl<'a> Restarter<'a> {
         kind: ProcessKind,
         status: &ExitStatus,
     ) -> Result<bool, RunError> {
-        let limit = self.options.restart_agents;
+        let limit = self.launcher.options.restart_agents;
         let first = kind.vehicles().start;
         let done = self.restarts.iter().filter(|(v, _)| *v == first).count();
         if done >= limit as usize {
             return Ok(false);
         }
         let append = true;
-        spawn_agent(
-            children,
-            self.run,
-            kind,
-            self.scenario_file,
-            self.logs,
-            self.options,
-            append,
-        )?;
+        self.launcher.spawn_agent(children, kind, append)?;
         let time = observed.last_header.sim_time_ns;
         for id in kind.vehicles() {
             let vehicle = id as usize;

@@ -6,95 +6,135 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 use swarm_ipc::{RunId, WaitStrategy};
+use swarm_schemas::scenario::External;
 use swarm_world::Clock;
 
 use super::{Options, RunError};
 use crate::agent_link::AgentLink;
 use crate::launch::{Children, ProcessKind};
 
-/// Starts the world and every agent not in `options.manual_agents`, `options.
-/// agents_per_process` vehicles to a process, their output in `logs/<process>.log`.
-pub(super) fn spawn(
-    children: &mut Children,
-    run: &RunId,
-    scenario_file: &Path,
-    logs: &Path,
-    count: usize,
-    options: &Options,
-) -> Result<(), RunError> {
-    let exe = std::env::current_exe().map_err(RunError::Executable)?;
-    let log = |kind: ProcessKind| log_file(logs, kind, false);
-    let mut world = Command::new(&exe);
-    world
-        .args(["world", "--run", run.as_str(), "--scenario"])
-        .arg(scenario_file)
-        .args(["--deadline", &options.deadline.as_secs_f64().to_string()]);
-    if let Clock::Realtime { speed } = options.clock {
-        world.args(["--clock", "realtime", "--speed", &speed.to_string()]);
-    }
-    for id in &options.manual_agents {
-        world.args(["--manual-agent", &id.to_string()]);
-    }
-    if let AgentLink::Zenoh { endpoint } = &options.agent_link {
-        world.args(["--gateway", endpoint]);
-    }
-    wait_arg(&mut world, options);
-    world
-        .stdin(Stdio::null())
-        .stdout(log(ProcessKind::World)?)
-        .stderr(log(ProcessKind::World)?);
-    children.spawn(ProcessKind::World, world, options.rt_priority)?;
-    let per_process = options.agents_per_process.max(1);
-    for first in (0..count as u32).step_by(per_process as usize) {
-        let kind = ProcessKind::Agents {
-            first,
-            count: per_process.min(count as u32 - first),
-        };
-        // The command line refuses manual agents in a grouped run.
-        if options.manual_agents.contains(&first) {
-            let agent = Command::new(&exe);
-            eprintln!(
-                "start agent {first} yourself: {} {}",
-                exe.display(),
-                agent_args(agent, run, kind, scenario_file, &options.agent_link)
-                    .get_args()
-                    .map(|a| a.to_string_lossy())
-                    .collect::<Vec<_>>()
-                    .join(" ")
-            );
-            continue;
-        }
-        spawn_agent(children, run, kind, scenario_file, logs, options, false)?;
-    }
-    Ok(())
+/// What starting a run's processes needs: where the run's files are, its options, and
+/// which vehicles fly a program of the user's (`[external]`).
+pub(super) struct Launcher<'a> {
+    pub run: &'a RunId,
+    /// `out/scenario.toml`, what the children load.
+    pub scenario_file: &'a Path,
+    /// The run's output directory.
+    pub out: &'a Path,
+    /// `out/logs`.
+    pub logs: &'a Path,
+    pub options: &'a Options,
+    pub external: Option<&'a External>,
 }
 
-/// Starts the agent process `kind`; its output goes to its log in `logs`, after what an
-/// earlier process of the same agent wrote there if `append` (a restart after it died).
-pub(super) fn spawn_agent(
-    children: &mut Children,
-    run: &RunId,
-    kind: ProcessKind,
-    scenario_file: &Path,
-    logs: &Path,
-    options: &Options,
-    append: bool,
-) -> Result<(), RunError> {
-    let exe = std::env::current_exe().map_err(RunError::Executable)?;
-    let mut agent = agent_args(
-        Command::new(&exe),
-        run,
-        kind,
-        scenario_file,
-        &options.agent_link,
-    );
-    wait_arg(&mut agent, options);
-    agent
-        .stdin(Stdio::null())
-        .stdout(log_file(logs, kind, append)?)
-        .stderr(log_file(logs, kind, append)?);
-    children.spawn(kind, agent, options.rt_priority)?;
-    Ok(())
+impl Launcher<'_> {
+    /// Starts the world and every agent not in `options.manual_agents`,
+    /// `options.agents_per_process` vehicles to a process (an external vehicle's program
+    /// alone), their output in `logs/<process>.log`.
+    pub(super) fn spawn(&self, children: &mut Children, count: usize) -> Result<(), RunError> {
+        let options = self.options;
+        let exe = std::env::current_exe().map_err(RunError::Executable)?;
+        let log = |kind: ProcessKind| log_file(self.logs, kind, false);
+        let mut world = Command::new(&exe);
+        world
+            .args(["world", "--run", self.run.as_str(), "--scenario"])
+            .arg(self.scenario_file)
+            .args(["--deadline", &options.deadline.as_secs_f64().to_string()]);
+        if let Clock::Realtime { speed } = options.clock {
+            world.args(["--clock", "realtime", "--speed", &speed.to_string()]);
+        }
+        for id in &options.manual_agents {
+            world.args(["--manual-agent", &id.to_string()]);
+        }
+        if let AgentLink::Zenoh { endpoint } = &options.agent_link {
+            world.args(["--gateway", endpoint]);
+        }
+        wait_arg(&mut world, options);
+        world
+            .stdin(Stdio::null())
+            .stdout(log(ProcessKind::World)?)
+            .stderr(log(ProcessKind::World)?);
+        children.spawn(ProcessKind::World, world, options.rt_priority)?;
+        let per_process = options.agents_per_process.max(1);
+        for first in (0..count as u32).step_by(per_process as usize) {
+            let kind = ProcessKind::Agents {
+                first,
+                count: per_process.min(count as u32 - first),
+            };
+            // The command line refuses manual agents in a grouped run.
+            if options.manual_agents.contains(&first) {
+                let agent = self.agent_command(kind);
+                eprintln!(
+                    "start agent {first} yourself: {} {}",
+                    agent.get_program().to_string_lossy(),
+                    agent
+                        .get_args()
+                        .map(|a| a.to_string_lossy())
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                );
+                continue;
+            }
+            self.spawn_agent(children, kind, false)?;
+        }
+        Ok(())
+    }
+
+    /// Starts the agent process `kind`; its output goes to its log in `logs`, after what
+    /// an earlier process of the same agent wrote there if `append` (a restart after it
+    /// died).
+    pub(super) fn spawn_agent(
+        &self,
+        children: &mut Children,
+        kind: ProcessKind,
+        append: bool,
+    ) -> Result<(), RunError> {
+        let mut agent = self.agent_command(kind);
+        agent
+            .stdin(Stdio::null())
+            .stdout(log_file(self.logs, kind, append)?)
+            .stderr(log_file(self.logs, kind, append)?);
+        children.spawn(kind, agent, self.options.rt_priority)?;
+        Ok(())
+    }
+
+    /// The command of the agent process `kind`: the user's program for an external
+    /// vehicle, else `swarm agent`.
+    fn agent_command(&self, kind: ProcessKind) -> Command {
+        let first = kind.vehicles().start;
+        match self.external.filter(|e| e.flies(first as usize)) {
+            Some(external) => self.external_command(external, first),
+            None => {
+                let exe = std::env::current_exe().unwrap_or_else(|_| "swarm".into());
+                let mut agent = agent_args(
+                    Command::new(exe),
+                    self.run,
+                    kind,
+                    self.scenario_file,
+                    &self.options.agent_link,
+                );
+                wait_arg(&mut agent, self.options);
+                agent
+            }
+        }
+    }
+
+    /// `[external] command` for vehicle `id`, its placeholders replaced, with the same in
+    /// the environment: the contract of docs/external-agents.md.
+    fn external_command(&self, external: &External, id: u32) -> Command {
+        let scenario = self.scenario_file.to_string_lossy();
+        let out = self.out.to_string_lossy();
+        let words = external.command_for(id, self.run.as_str(), &scenario, &out);
+        let mut command = Command::new(&words[0]);
+        command
+            .args(&words[1..])
+            .env("SWARM_VEHICLE", id.to_string())
+            .env("SWARM_RUN", self.run.as_str())
+            .env("SWARM_SCENARIO", self.scenario_file)
+            .env("SWARM_OUT", self.out)
+            .env("SWARM_WAIT", self.options.wait.to_string());
+        command
+    }
 }
 
 /// `swarm agent` for the vehicles of `kind`.

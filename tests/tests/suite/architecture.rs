@@ -26,6 +26,7 @@ const LAYERS: &[(&str, &[&str])] = &[
             "swarm-figures",
             "swarm-experiments",
             "swarm-bench",
+            "swarm-agent-sdk",
         ],
     ),
     ("binary", &["swarm"]),

@@ -10,6 +10,7 @@ mod controller3;
 mod controller4;
 mod controller5;
 mod crash;
+mod external;
 mod killed;
 mod live;
 mod network;

@@ -78,6 +78,14 @@ fn every_command_in_the_readme_runs() {
     let dir = temp_dir();
     let scenarios = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
     std::os::unix::fs::symlink(&scenarios, dir.path().join("scenarios")).unwrap();
+    // The build's `target/`, where the external scenario's program is
+    // (`target/release/examples/formation`, which the README builds first).
+    let profile_dir = Path::new(swarm().get_program())
+        .parent()
+        .unwrap()
+        .to_owned();
+    let target = profile_dir.parent().unwrap();
+    std::os::unix::fs::symlink(target, dir.path().join("target")).unwrap();
     for command in readme_commands(readme) {
         let output = swarm()
             .args(swarm_arguments(&command))
