@@ -15,7 +15,7 @@
 //! in the output directory.
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use serde::Serialize;
@@ -23,7 +23,7 @@ use serde::Serialize;
 use swarm_ipc::WaitStrategy;
 use swarm_schemas::Scenario;
 use swarm_schemas::datagram::UdpWait;
-use swarm_schemas::scenario::{FormationSpec, StartLayout};
+use swarm_schemas::scenario::{External, FormationSpec, StartLayout};
 use swarm_schemas::wire::{LatencyStats, WorldStats};
 
 use swarm_supervisor::agent_link::AgentLink;
@@ -81,6 +81,9 @@ pub struct BenchOptions {
     pub skip_oversubscribed_polls: bool,
     /// The same for the iceoryx2 `spin` strategy.
     pub skip_oversubscribed_spins: bool,
+    /// A program to fly every vehicle with as an `[external]` agent, over iceoryx2 with
+    /// the event wait: one more row per fleet size.
+    pub external_agent: Option<PathBuf>,
 }
 
 /// How the agents and the world of a row wait for each other.
@@ -250,6 +253,19 @@ pub fn run(
         let baseline_rate = baseline.ticks_per_s;
         print_row(&mut stdout, &baseline).map_err(BenchError::Print)?;
         rows.push(baseline);
+        if let Some(program) = &options.external_agent {
+            let mut external = scenario.clone();
+            external.external = Some(External {
+                command: vec![program.to_string_lossy().into_owned()],
+                vehicles: Vec::new(),
+            });
+            let wait = WaitStrategy::Event;
+            let stats = iceoryx2_run(&external, &dir, 1, wait, AgentLink::Iceoryx2)?;
+            let strategy = Strategy::Ipc(wait);
+            let r = row(n, "iceoryx2", "external", strategy, &stats, baseline_rate);
+            print_row(&mut stdout, &r).map_err(BenchError::Print)?;
+            rows.push(r);
+        }
         for &transport in &options.transports {
             match transport {
                 BenchTransport::Iceoryx2 => {

@@ -14,6 +14,7 @@ use swarm_figures::plotting::{FONT, draw_png, message};
 fn series_name(r: &Row) -> String {
     match (r.mode, r.agents_per_process) {
         ("in-process", _) => "in-process".to_owned(),
+        ("external", _) => format!("{} external agents, {}", r.transport, r.strategy),
         (_, 1) => format!("{} processes, {}", r.transport, r.strategy),
         (_, _) => format!("{} grouped, {}", r.transport, r.strategy),
     }

@@ -276,6 +276,7 @@ pub fn execute(cli: Cli) -> anyhow::Result<i32> {
                 agents_per_process: args.agents_per_process.clone(),
                 skip_oversubscribed_polls: args.udp_wait == UdpWaitArg::All,
                 skip_oversubscribed_spins: args.wait.len() > 1,
+                external_agent: args.agent_cmd.clone(),
             };
             let sizes = args
                 .vehicles

@@ -118,6 +118,12 @@ pub struct BenchArgs {
     #[arg(long, value_name = "K,...", value_delimiter = ',', default_value = "1",
           value_parser = clap::value_parser!(u32).range(1..))]
     pub agents_per_process: Vec<u32>,
+    /// Also measure every vehicle flown by this program as an `[external]` agent (a row
+    /// `iceoryx2 external`), e.g. the SDK's example,
+    /// `target/release/examples/formation`: the cost of a user's own process per vehicle
+    /// beside the built-in agent's.
+    #[arg(long, value_name = "PROGRAM")]
+    pub agent_cmd: Option<PathBuf>,
 }
 
 /// A fleet size for the bench, for `value_parser`: at least one vehicle (the scenario's
@@ -135,6 +141,7 @@ pub(crate) fn bench_realtime(args: &BenchArgs) -> anyhow::Result<i32> {
     let lockstep_only = [
         (args.transport != TransportArg::Iceoryx2, "--transport"),
         (args.agents_per_process != [1], "--agents-per-process"),
+        (args.agent_cmd.is_some(), "--agent-cmd"),
     ];
     if let Some((_, flag)) = lockstep_only.iter().find(|(given, _)| *given) {
         anyhow::bail!(

@@ -52,11 +52,25 @@ pub struct Measured {
 
 /// [`run`], with the world's stats and the final states.
 pub fn run_measured(scenario: &Scenario, progress: &mut dyn Progress) -> Measured {
+    let agents = (0..scenario.fleet.count as u32)
+        .map(|id| Agent::new(scenario, id))
+        .collect();
+    run_agents(scenario, agents, progress)
+}
+
+/// [`run_measured`] with these agents, one per vehicle in vehicle order, in place of the
+/// scenario's (`swarm verify` of a run with `[external]` vehicles: agents that send the
+/// recorded commands).
+pub fn run_agents(
+    scenario: &Scenario,
+    agents: Vec<Agent>,
+    progress: &mut dyn Progress,
+) -> Measured {
     let started = Instant::now();
     let ticks = scenario.timing.ticks();
     let network = Network::new(scenario);
     let mut scheduler = Scheduler::new(World::new(scenario), network, ticks, Clock::Lockstep);
-    let mut loopback = Loopback::new(scenario, progress);
+    let mut loopback = Loopback::new(scenario, agents, progress);
     let Ok(()) = scheduler.run(&mut loopback, NO_DEADLINE);
     let Ok(stats) = scheduler.publish_final(&mut loopback, |_, _| Ok(()));
     let world = scheduler.world();
@@ -114,12 +128,13 @@ struct Loopback<'a> {
 }
 
 impl<'a> Loopback<'a> {
-    fn new(scenario: &Scenario, progress: &'a mut dyn Progress) -> Loopback<'a> {
+    fn new(
+        scenario: &Scenario,
+        agents: Vec<Agent>,
+        progress: &'a mut dyn Progress,
+    ) -> Loopback<'a> {
         let count = scenario.fleet.count;
         let ticks = scenario.timing.ticks();
-        let agents: Vec<Agent> = (0..count as u32)
-            .map(|id| Agent::new(scenario, id))
-            .collect();
         let use_grid = count >= GRID_FROM_VEHICLES && !agents.iter().any(Agent::hears_states);
         Loopback {
             agents,

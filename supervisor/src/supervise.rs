@@ -186,11 +186,20 @@ pub fn run(
         Clock::Lockstep => "lockstep",
         Clock::Realtime { .. } => "realtime",
     };
+    // What an external program commanded cannot be computed again from the frames, as
+    // a built-in agent's can: its commands are kept at every tick, for `swarm verify`.
+    let record = match scenario.external {
+        Some(_) => RecordOptions {
+            sample_rate_hz: None,
+            ..options.record.clone()
+        },
+        None => options.record.clone(),
+    };
     let mut recorder = Recorder::create(
         &recording,
         scenario,
         &RunMetadata::new(run.as_str(), clock, scenario),
-        &options.record,
+        &record,
     )?;
     let cylinders: Vec<VerticalCylinder> = scenario
         .cylinders()

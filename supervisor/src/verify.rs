@@ -14,11 +14,16 @@
 //!
 //! Frames the recorder lost (a gap in the ticks) are not compared, only counted.
 //!
+//! A run whose vehicles were flown by `[external]` programs cannot start them again: its
+//! re-run's agents send the recorded commands instead (`recorded_commands`), so what is
+//! verified is the world — dynamics, admission, links — and the report says so.
+//!
 //! The re-run is observed through [`Progress::frame`], which the in-process runner calls
 //! for every frame anyway, so the runner is neither duplicated nor slowed. Files:
 //! `compare` holds the comparison itself.
 
 mod compare;
+mod recorded_commands;
 
 pub use compare::{Comparison, Deviation, Divergence, Field, Largest, Mismatch, Quantity};
 
@@ -26,6 +31,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use swarm_schemas::wire::{FrameHeader, VehicleState};
+
+use swarm_agent::Agent;
 
 use crate::exit_codes;
 use crate::in_process;
@@ -48,13 +55,19 @@ pub enum VerifyError {
     /// The recording has no frame at all.
     #[error("{file} holds no frame to compare (hint: was the run stopped before it began?)")]
     NoFrames { file: String },
-    /// The run's vehicles were flown by a program of the user's (`[external]`), which a
-    /// re-run cannot start again.
+    /// The run had `[external]` vehicles, and the recording lacks a command to re-run
+    /// the world against.
     #[error(
-        "{file} was flown by [external] programs, which verify cannot re-run: it re-runs \
-         the built-in agents in this process"
+        "{file} was flown by [external] programs, and holds no command of vehicle \
+         {vehicle} for tick {tick}: verify re-runs the world against every recorded \
+         command (hint: an agent that was lost or late, or a recording cut short, cannot \
+         be verified)"
     )]
-    External { file: String },
+    External {
+        file: String,
+        vehicle: u32,
+        tick: u64,
+    },
 }
 
 /// The outcome of `swarm verify`.
@@ -74,6 +87,9 @@ pub struct Verification {
     pub comparison: Comparison,
     /// Wall time of the re-run, s.
     pub rerun_wall_s: f64,
+    /// The re-run's agents sent the recorded commands (a run with `[external]`
+    /// vehicles, whose programs it cannot start): the world is verified, not the agents.
+    pub recorded_commands: bool,
 }
 
 impl Verification {
@@ -94,10 +110,18 @@ impl Verification {
 /// Verifies the recording at `path` (a `run.mcap`, or the directory holding one).
 pub fn verify(path: &Path) -> Result<Verification, VerifyError> {
     let file = reproducibility::locate(path);
-    let mut recording = Recording::open(&file).map_err(|source| VerifyError::Read {
+    let recording = Recording::open(&file).map_err(|source| VerifyError::Read {
         file: file.display().to_string(),
         source: Box::new(source),
     })?;
+    verify_recording(recording, file)
+}
+
+/// [`verify`] of a recording already read from `file`.
+pub fn verify_recording(
+    mut recording: Recording,
+    file: PathBuf,
+) -> Result<Verification, VerifyError> {
     if recording.frames.is_empty() {
         return Err(VerifyError::NoFrames {
             file: file.display().to_string(),
@@ -108,16 +132,23 @@ pub fn verify(path: &Path) -> Result<Verification, VerifyError> {
     recording.frames.sort_by_key(|f| f.tick);
     let limits = Reproducibility::of(&recording);
     let scenario = &recording.run.scenario;
-    if scenario.external.is_some() {
-        return Err(VerifyError::External {
-            file: file.display().to_string(),
-        });
-    }
+    let agents = match scenario.external {
+        None => (0..scenario.fleet.count as u32)
+            .map(|id| Agent::new(scenario, id))
+            .collect(),
+        Some(_) => {
+            recorded_commands::agents(scenario, &recording).map_err(|m| VerifyError::External {
+                file: file.display().to_string(),
+                vehicle: m.vehicle,
+                tick: m.tick,
+            })?
+        }
+    };
     let mut observer = Observer(FrameComparison::new(
         &recording.frames,
         limits.exact_through(),
     ));
-    let summary = in_process::run(scenario, &mut observer);
+    let summary = in_process::run_agents(scenario, agents, &mut observer).summary;
     Ok(Verification {
         scenario: scenario.name.clone(),
         vehicles: scenario.fleet.count,
@@ -127,6 +158,7 @@ pub fn verify(path: &Path) -> Result<Verification, VerifyError> {
         rerun_frames: scenario.timing.ticks() + 1,
         comparison: observer.0.finish(),
         rerun_wall_s: summary.wall_time_s,
+        recorded_commands: scenario.external.is_some(),
         limits,
         file,
     })
@@ -178,6 +210,13 @@ pub fn write_report(v: &Verification, out: &mut impl Write) -> std::io::Result<(
         v.verified_by,
         v.rerun_wall_s
     )?;
+    if v.recorded_commands {
+        writeln!(
+            out,
+            "  the vehicles were flown by [external] programs: the world re-ran against \
+             the commands they sent, as recorded"
+        )?;
+    }
     let span = match c.ticks {
         Some((first, last)) => format!("ticks {first} to {last}"),
         None => "no tick".to_owned(),

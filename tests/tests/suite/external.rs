@@ -163,18 +163,28 @@ fn the_sdk_started_by_hand_says_what_it_needs() {
 }
 
 #[test]
-fn verify_and_replay_refuse_what_they_cannot_re_run() {
+fn verify_re_runs_the_world_against_the_recorded_commands_and_replay_refuses() {
     let dir = temp_dir();
     let program = example();
-    let ran = run(
-        &scenario_path("c1-goal-external"),
-        dir.path(),
-        &["--duration", "0.5", "--agent-cmd", &program],
-    );
+    let lossy = [
+        "--duration",
+        "1",
+        "--latency",
+        "10ms",
+        "--loss",
+        "0.2",
+        "--agent-cmd",
+        &program,
+    ];
+    let ran = run(&scenario_path("c1-goal-external"), dir.path(), &lossy);
     assert!(ran.status.success(), "{ran:?}");
     let verify = swarm().arg("verify").arg(dir.path()).output().unwrap();
-    assert_eq!(verify.status.code(), Some(1), "{verify:?}");
-    assert!(String::from_utf8_lossy(&verify.stderr).contains("[external]"));
+    let report = String::from_utf8_lossy(&verify.stdout);
+    assert_eq!(verify.status.code(), Some(0), "{verify:?}");
+    assert!(
+        report.contains("[external] programs") && report.contains("IDENTICAL"),
+        "{report}"
+    );
     let replay = swarm()
         .args(["replay", "--agent", "3"])
         .arg(dir.path())
@@ -182,15 +192,41 @@ fn verify_and_replay_refuse_what_they_cannot_re_run() {
         .unwrap();
     assert_eq!(replay.status.code(), Some(1), "{replay:?}");
     assert!(String::from_utf8_lossy(&replay.stderr).contains("--scenario FILE"));
-    // Into a built-in law, the recorded perception replays.
-    let into_c1 = swarm()
-        .args(["replay", "--agent", "3", "--scenario"])
-        .arg(scenario_path("c1-goal"))
-        .arg(dir.path())
-        .output()
-        .unwrap();
-    assert!(
-        String::from_utf8_lossy(&into_c1.stdout).contains("replayed"),
-        "{into_c1:?}"
+}
+
+/// Negative control of the verification: a recording whose commands were tampered with
+/// re-runs into other frames, and one that lacks a command is refused with its vehicle
+/// and tick.
+#[test]
+fn verify_of_an_external_run_notices_a_changed_or_missing_command() {
+    use swarm_recorder::Recording;
+    let dir = temp_dir();
+    let program = example();
+    let ran = run(
+        &scenario_path("c1-goal-external"),
+        dir.path(),
+        &["--duration", "0.2", "--agent-cmd", &program],
     );
+    assert!(ran.status.success(), "{ran:?}");
+    let recording = Recording::open(&dir.path().join("run.mcap")).unwrap();
+    assert!(
+        recording.commands.len() >= 12 * 100,
+        "every tick's commands are kept"
+    );
+    let file = dir.path().join("run.mcap");
+    let verify = |r: Recording| swarm_supervisor::verify::verify_recording(r, file.clone());
+    let verified = verify(recording.clone()).unwrap();
+    assert!(verified.recorded_commands && verified.comparison.identical());
+    let mut changed = recording.clone();
+    let k = changed.commands.len() / 2;
+    changed.commands[k].message.thrust *= 1.5;
+    assert!(!verify(changed).unwrap().comparison.identical());
+    let mut thinned = recording;
+    let gone = thinned.commands.remove(k).message;
+    match verify(thinned) {
+        Err(swarm_supervisor::verify::VerifyError::External { vehicle, tick, .. }) => {
+            assert_eq!((vehicle, tick), (gone.id, gone.tick));
+        }
+        other => panic!("{other:?}"),
+    }
 }
