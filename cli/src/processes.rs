@@ -88,7 +88,14 @@ pub(crate) fn world(args: &WorldArgs) -> anyhow::Result<i32> {
         clock,
         deadline: Duration::from_secs_f64(args.deadline),
         wait: args.wait,
-        manual_agents: args.manual_agent.len(),
+        // Neither a hand-started agent nor an [external] program need count its answer
+        // in the lockstep tally (a program in another language only notifies).
+        manual_agents: (0..scenario.fleet.count)
+            .filter(|&v| {
+                args.manual_agent.contains(&(v as u32))
+                    || scenario.external.as_ref().is_some_and(|e| e.flies(v))
+            })
+            .count(),
         ..WorldOptions::default()
     };
     let gateway = match &args.gateway {

@@ -126,8 +126,14 @@ pub fn write_iox2_config(run: &RunId) -> Result<PathBuf, ListingError> {
     let dir = root.join("config");
     let path = dir.join("iceoryx2.toml");
     let text = toml::to_string_pretty(&config).expect("an iceoryx2 config encodes as TOML");
+    // Written whole under a name of this process's, then renamed over the file: several
+    // processes of a run (its `[external]` agents, each asking `swarm services RUN
+    // --config-path`) write it at once, and a reader must never see a truncated file,
+    // which iceoryx2 would fill with its defaults (another root: no service found).
+    let partial = dir.join(format!("iceoryx2.toml.{}", std::process::id()));
     std::fs::create_dir_all(&dir)
-        .and_then(|()| std::fs::write(&path, text))
+        .and_then(|()| std::fs::write(&partial, text))
+        .and_then(|()| std::fs::rename(&partial, &path))
         .map_err(|source| ListingError::Config { path, source })?;
     Ok(root)
 }

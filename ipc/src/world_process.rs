@@ -47,9 +47,10 @@ pub struct WorldOptions {
     pub stall_timeout: Duration,
     /// How the world waits for the agents' messages. Default [`WaitStrategy::Event`].
     pub wait: WaitStrategy,
-    /// Lockstep: agents started by hand (`swarm run --manual-agent`), whose answers the
-    /// world does not await on the answer tally (module `answers` of the services): such
-    /// an agent may be a program that only notifies `command-ready`. Default 0.
+    /// Lockstep: agents started by hand (`swarm run --manual-agent`) or by the user's
+    /// program (`[external]`), whose answers the world does not await on the answer tally
+    /// (module `answers` of the services): such an agent may be a program that only
+    /// notifies `command-ready`. Default 0.
     pub manual_agents: usize,
 }
 

@@ -1,7 +1,9 @@
 """A vehicle whose software is Python: the agent loop of one vehicle of a live run.
 
 Start the run with ``swarm run SCENARIO --manual-agent ID`` (it prints the run id and
-the run's ``scenario.toml``), then :func:`fly` that vehicle with a controller. Each
+the run's ``scenario.toml``), then :func:`fly` that vehicle with a controller; or let
+``swarm run`` start the program for every vehicle a scenario's ``[external]`` table names
+(or ``--agent-cmd``), and :func:`fly_external` the vehicle it was started for. Each
 round does what the Rust agent process does (``agent/src/agent_loop.rs``): sleep on
 ``frame-ready``, take the newest frame, perceive it through the sensing rule of the
 Rust sensing layer (:func:`perceive`), ask the controller for a command, publish it on
@@ -14,6 +16,7 @@ controller is deterministic.
 
 from __future__ import annotations
 
+import os
 import time
 import tomllib
 from dataclasses import dataclass
@@ -227,6 +230,26 @@ def fly(
         commands.send_copy(command)
         sent += 1
         command_ready.notify()
+
+
+class NotStartedBySwarm(RuntimeError):
+    """The environment lacks what ``swarm run`` sets for an ``[external]`` program."""
+
+
+def fly_external(make: Callable[[Vehicle], Controller]) -> Flight:
+    """Flies the vehicle ``swarm run`` started this program for (a scenario's
+    ``[external]`` table or ``--agent-cmd``): its id, run and scenario come from
+    ``SWARM_VEHICLE``, ``SWARM_RUN`` and ``SWARM_SCENARIO`` (docs/external-agents.md),
+    the controller from ``make`` given the :class:`Vehicle`."""
+    missing = [n for n in ("SWARM_VEHICLE", "SWARM_RUN", "SWARM_SCENARIO") if n not in os.environ]
+    if missing:
+        raise NotStartedBySwarm(
+            f"{', '.join(missing)} not set: this program flies a vehicle of a swarm run, and "
+            "`swarm run` starts it with them set (a scenario's [external] table or --agent-cmd)"
+        )
+    vehicle = int(os.environ["SWARM_VEHICLE"])
+    scenario = os.environ["SWARM_SCENARIO"]
+    return fly(os.environ["SWARM_RUN"], vehicle, make(Vehicle.of(scenario, vehicle)), scenario)
 
 
 def _next_frame(

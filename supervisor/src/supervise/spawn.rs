@@ -133,6 +133,10 @@ impl Launcher<'_> {
             .env("SWARM_SCENARIO", self.scenario_file)
             .env("SWARM_OUT", self.out)
             .env("SWARM_WAIT", self.options.wait.to_string());
+        // The Python package asks the binary for the run's iceoryx2 configuration.
+        if let Ok(exe) = std::env::current_exe() {
+            command.env("SWARM_BIN", exe);
+        }
         command
     }
 }
