@@ -153,7 +153,12 @@ pub enum SwarmCommand {
     /// type name, size and alignment, and each field's name, offset, size, element type
     /// and count, as this build lays them out. A reader in another language checks its
     /// structures against it (the Python package's tests do).
-    WireLayout,
+    WireLayout {
+        /// Print them as a C header instead: a struct per type, with a static assertion
+        /// of every size, alignment and offset (what `sdk/include/swarm_wire.h` holds).
+        #[arg(long)]
+        c_header: bool,
+    },
     /// Print the shell completion script for SHELL, e.g. `swarm completions bash >
     /// ~/.local/share/bash-completion/completions/swarm` (bash), or `swarm completions
     /// zsh > ~/.zfunc/_swarm` (zsh, with ~/.zfunc in fpath).
@@ -303,7 +308,13 @@ pub fn execute(cli: Cli) -> anyhow::Result<i32> {
             }
             Ok(exit_codes::OK)
         }
-        SwarmCommand::WireLayout => {
+        SwarmCommand::WireLayout { c_header: true } => {
+            let header =
+                swarm_schemas::wire_layout::c_header(&swarm_schemas::wire_layout::layouts());
+            print_to_stdout(|out| out.write_all(header.as_bytes()))?;
+            Ok(exit_codes::OK)
+        }
+        SwarmCommand::WireLayout { c_header: false } => {
             let layouts = swarm_schemas::wire_layout::layouts();
             print_to_stdout(|out| {
                 serde_json::to_writer_pretty(&mut *out, &layouts).map_err(std::io::Error::from)?;

@@ -182,5 +182,9 @@ layouts! {
     }
 }
 
+mod c_header;
+
+pub use c_header::c_header;
+
 #[cfg(test)]
 mod tests;

@@ -2,6 +2,7 @@
 //! the `swarm` binary itself.
 
 mod architecture;
+mod c_header;
 mod chapter3;
 mod cli;
 mod closed_loop;
