@@ -158,6 +158,8 @@ pub fn run(
             });
         }
     }
+    // Before anything is set up: the world and the built-in agents are this program.
+    let exe = std::env::current_exe().map_err(RunError::Executable)?;
     let count = scenario.fleet.count;
     let states = scenario.comm.as_ref().is_some_and(|c| c.models_states());
     let processes = count.div_ceil(options.agents_per_process.max(1) as usize);
@@ -222,6 +224,7 @@ pub fn run(
 
     let mut children = Children::new();
     let launcher = spawn::Launcher {
+        exe,
         run: &run,
         scenario_file: &scenario_file,
         out,

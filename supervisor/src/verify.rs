@@ -32,8 +32,6 @@ use std::path::{Path, PathBuf};
 
 use swarm_schemas::wire::{FrameHeader, VehicleState};
 
-use swarm_agent::Agent;
-
 use crate::exit_codes;
 use crate::in_process;
 use crate::progress::Progress;
@@ -132,23 +130,26 @@ pub fn verify_recording(
     recording.frames.sort_by_key(|f| f.tick);
     let limits = Reproducibility::of(&recording);
     let scenario = &recording.run.scenario;
-    let agents = match scenario.external {
-        None => (0..scenario.fleet.count as u32)
-            .map(|id| Agent::new(scenario, id))
-            .collect(),
-        Some(_) => {
+    // An [external] run's programs cannot be started again: agents that send what they
+    // sent, as recorded.
+    let replayed = match scenario.external {
+        None => None,
+        Some(_) => Some(
             recorded_commands::agents(scenario, &recording).map_err(|m| VerifyError::External {
                 file: file.display().to_string(),
                 vehicle: m.vehicle,
                 tick: m.tick,
-            })?
-        }
+            })?,
+        ),
     };
     let mut observer = Observer(FrameComparison::new(
         &recording.frames,
         limits.exact_through(),
     ));
-    let summary = in_process::run_agents(scenario, agents, &mut observer).summary;
+    let summary = match replayed {
+        None => in_process::run(scenario, &mut observer),
+        Some(agents) => in_process::run_agents(scenario, agents, &mut observer).summary,
+    };
     Ok(Verification {
         scenario: scenario.name.clone(),
         vehicles: scenario.fleet.count,

@@ -16,6 +16,8 @@ use crate::launch::{Children, ProcessKind};
 /// What starting a run's processes needs: where the run's files are, its options, and
 /// which vehicles fly a program of the user's (`[external]`).
 pub(super) struct Launcher<'a> {
+    /// This `swarm` executable: the world's and the built-in agents' program.
+    pub exe: PathBuf,
     pub run: &'a RunId,
     /// `out/scenario.toml`, what the children load.
     pub scenario_file: &'a Path,
@@ -33,9 +35,8 @@ impl Launcher<'_> {
     /// alone), their output in `logs/<process>.log`.
     pub(super) fn spawn(&self, children: &mut Children, count: usize) -> Result<(), RunError> {
         let options = self.options;
-        let exe = std::env::current_exe().map_err(RunError::Executable)?;
         let log = |kind: ProcessKind| log_file(self.logs, kind, false);
-        let mut world = Command::new(&exe);
+        let mut world = Command::new(&self.exe);
         world
             .args(["world", "--run", self.run.as_str(), "--scenario"])
             .arg(self.scenario_file)
@@ -105,9 +106,8 @@ impl Launcher<'_> {
         match self.external.filter(|e| e.flies(first as usize)) {
             Some(external) => self.external_command(external, first),
             None => {
-                let exe = std::env::current_exe().unwrap_or_else(|_| "swarm".into());
                 let mut agent = agent_args(
-                    Command::new(exe),
+                    Command::new(&self.exe),
                     self.run,
                     kind,
                     self.scenario_file,
@@ -134,9 +134,7 @@ impl Launcher<'_> {
             .env("SWARM_OUT", self.out)
             .env("SWARM_WAIT", self.options.wait.to_string());
         // The Python package asks the binary for the run's iceoryx2 configuration.
-        if let Ok(exe) = std::env::current_exe() {
-            command.env("SWARM_BIN", exe);
-        }
+        command.env("SWARM_BIN", &self.exe);
         command
     }
 }
