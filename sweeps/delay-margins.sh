@@ -1,6 +1,6 @@
 #!/bin/sh
 # The delay margins of the shipped controllers (docs/communication.md, "What the shipped controllers
-# tolerate"): five sweeps over the command and beacon links, five over the perception
+# tolerate"): six sweeps over the command and beacon links, five over the perception
 # links (own_state, neighbour_state), then the margins per loss level and the heat maps
 # docs/communication.md shows, copied to docs/figures/.
 #
@@ -39,8 +39,10 @@ C5=0,1ms,2ms,3ms,5ms,7ms,10ms,20ms,50ms
 # no longer perceived, so c1-goal's perception sweep stops below it.
 C1_PERCEPTION=0,1ms,2ms,5ms,10ms,20ms,50ms,70ms,90ms
 
-# Commands and beacons (c1-goal, c2-sine, c3-sine have no beacons).
+# Commands and beacons (c1-goal, c2-sine, c3-sine have no beacons); c1-goal-setpoints is
+# c1-goal's law sending thrust-attitude setpoints to the onboard loop (docs/setpoints.md).
 sweep links c1-goal "$C1"
+sweep links c1-goal-setpoints "$C1"
 sweep links c2-sine "$C2"
 sweep links c3-sine "$C3"
 sweep links c4-one-leader "$C4"
@@ -88,7 +90,8 @@ margins() {
 {
     for dir in links perception; do
         echo "$dir:"
-        for scenario in c1-goal c2-sine c3-sine c4-one-leader c5-goal; do
+        for scenario in c1-goal c1-goal-setpoints c2-sine c3-sine c4-one-leader c5-goal; do
+            [ -f "$OUT/$dir/$scenario/results.csv" ] || continue
             echo "  $scenario"
             margins "$OUT/$dir/$scenario/results.csv"
         done

@@ -207,7 +207,8 @@ pub enum SwarmCommand {
     /// however late a command link delivered it); ticks whose command was lost on its link
     /// or refused have none and are skipped. Prints the ticks compared, zero difference or
     /// the first divergence (tick, field, both values), and the largest absolute
-    /// difference per field (thrust, vector x, y, z).
+    /// difference per field the command kind uses (thrust, vector x, y, z; attitude w, x, y, z
+    /// for thrust-attitude setpoints; yaw for velocity and position setpoints).
     ///
     /// A run with state channels ([comm.own_state], [comm.neighbour_state]) cannot be
     /// replayed exactly: its agents perceived delayed states that are not recorded, and

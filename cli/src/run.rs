@@ -197,6 +197,8 @@ pub(crate) fn run(args: &RunArgs) -> anyhow::Result<i32> {
         .unwrap_or_else(|| Path::new("out").join(&scenario.name));
     std::fs::create_dir_all(&out)
         .with_context(|| format!("cannot create output directory {}", out.display()))?;
+    // Held until this run ends: a second run into the same directory refuses.
+    let _held = swarm_supervisor::output_lock::OutputLock::take(&out)?;
     let live = match &args.live {
         Some(addr) => {
             let server = LiveServer::start(addr, swarm_recorder::live::run_channels())?;

@@ -97,24 +97,68 @@ def perceive(
     )
 
 
+def _triple(values: Vector | tuple[float, float, float]) -> tuple[float, float, float]:
+    x, y, z = (float(v) for v in values)
+    return (x, y, z)
+
+
+#: The command kinds a quadrotor takes: its actuators' and its onboard loop's setpoints.
+QUADROTOR_KINDS = frozenset(
+    {
+        Command.THRUST_TORQUE,
+        Command.THRUST_ATTITUDE,
+        Command.THRUST_RATES,
+        Command.VELOCITY,
+        Command.POSITION,
+    }
+)
+
+
 @dataclass(frozen=True)
 class Actuation:
     """What a controller asks for: thrust (N) and body torque (N m) for a quadrotor, or
-    an earth-frame force (N, ``thrust`` 0) for a point mass."""
+    an earth-frame force (N, ``thrust`` 0) for a point mass; or a setpoint for a
+    quadrotor's onboard loop (thrust and attitude, thrust and body rates, velocity or
+    position with a heading; docs/external-agents.md)."""
 
     thrust: float
     vector: tuple[float, float, float]
     kind: int = Command.THRUST_TORQUE
+    attitude: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+    yaw: float = 0.0
 
     @staticmethod
     def thrust_torque(thrust: float, torque: Vector | tuple[float, float, float]) -> Actuation:
-        x, y, z = (float(v) for v in torque)
-        return Actuation(float(thrust), (x, y, z), Command.THRUST_TORQUE)
+        return Actuation(float(thrust), _triple(torque), Command.THRUST_TORQUE)
 
     @staticmethod
     def force(force: Vector | tuple[float, float, float]) -> Actuation:
-        x, y, z = (float(v) for v in force)
-        return Actuation(0.0, (x, y, z), Command.FORCE)
+        return Actuation(0.0, _triple(force), Command.FORCE)
+
+    @staticmethod
+    def thrust_attitude(
+        thrust: float, attitude: Vector | tuple[float, float, float, float]
+    ) -> Actuation:
+        """Thrust (N) and the attitude [eta, q1, q2, q3] (body to earth) to hold."""
+        w, x, y, z = (float(v) for v in attitude)
+        return Actuation(
+            float(thrust), (0.0, 0.0, 0.0), Command.THRUST_ATTITUDE, (w, x, y, z)
+        )
+
+    @staticmethod
+    def thrust_rates(thrust: float, rates: Vector | tuple[float, float, float]) -> Actuation:
+        """Thrust (N) and the body rates (rad/s) to hold."""
+        return Actuation(float(thrust), _triple(rates), Command.THRUST_RATES)
+
+    @staticmethod
+    def velocity(velocity: Vector | tuple[float, float, float], yaw: float) -> Actuation:
+        """The earth-frame (NED) velocity (m/s) and heading (rad) to hold."""
+        return Actuation(0.0, _triple(velocity), Command.VELOCITY, yaw=float(yaw))
+
+    @staticmethod
+    def position(position: Vector | tuple[float, float, float], yaw: float) -> Actuation:
+        """The earth-frame (NED) position (m) and heading (rad) to fly to and hold."""
+        return Actuation(0.0, _triple(position), Command.POSITION, yaw=float(yaw))
 
 
 Controller = Callable[[Perception], Actuation]
@@ -196,7 +240,7 @@ def fly(
     vehicle``) with ``controller`` until the run's final frame; ``scenario`` is the run's
     ``scenario.toml``."""
     spec = Vehicle.of(scenario, vehicle)
-    kind = Command.FORCE if spec.model == "point_mass" else Command.THRUST_TORQUE
+    kinds = frozenset({Command.FORCE}) if spec.model == "point_mass" else QUADROTOR_KINDS
     name = f"agent-{vehicle}"
     ipc = Run(run, name, swarm)
     shutdown = port(ipc.event("shutdown").listener_builder(), name)
@@ -222,11 +266,19 @@ def fly(
             return Flight(sent, completed=True, last_tick=last_tick)
         last_tick = tick
         actuation = controller(perceive(tick, time_ns, states, vehicle, spec.radius_m))
-        if actuation.kind != kind:
+        if actuation.kind not in kinds:
             raise ValueError(
-                f"vehicle {vehicle} is a {spec.model}: it takes the other command kind"
+                f"vehicle {vehicle} is a {spec.model}: it takes no command of kind {actuation.kind}"
             )
-        command = Command(tick, actuation.thrust, actuation.vector, vehicle, kind)
+        command = Command(
+            tick=tick,
+            thrust=actuation.thrust,
+            vector=actuation.vector,
+            attitude=actuation.attitude,
+            yaw=actuation.yaw,
+            id=vehicle,
+            kind=actuation.kind,
+        )
         commands.send_copy(command)
         sent += 1
         command_ready.notify()
@@ -246,6 +298,12 @@ def fly_external(make: Callable[[Vehicle], Controller]) -> Flight:
         raise NotStartedBySwarm(
             f"{', '.join(missing)} not set: this program flies a vehicle of a swarm run, and "
             "`swarm run` starts it with them set (a scenario's [external] table or --agent-cmd)"
+        )
+    group = os.environ.get("SWARM_VEHICLES", "").split(",")
+    if len(group) > 1:
+        raise NotStartedBySwarm(
+            f"SWARM_VEHICLES is {','.join(group)}: this Python agent flies one vehicle per "
+            "process; run without --agents-per-process (the Rust SDK flies groups)"
         )
     vehicle = int(os.environ["SWARM_VEHICLE"])
     scenario = os.environ["SWARM_SCENARIO"]

@@ -20,11 +20,11 @@ F64x4 = ctypes.c_double * 4
 
 
 class _Wire(ctypes.Structure):
-    """A wire type: its iceoryx2 type name is ``swarm.v1.<class name>``."""
+    """A wire type: its iceoryx2 type name is ``swarm.v2.<class name>``."""
 
     @classmethod
     def type_name(cls) -> str:
-        return f"swarm.v1.{cls.__name__}"
+        return f"swarm.v2.{cls.__name__}"
 
 
 class FrameHeader(_Wire):
@@ -61,8 +61,10 @@ class Command(_Wire):
 
     _fields_ = [
         ("tick", ctypes.c_uint64),
-        ("thrust", ctypes.c_double),
-        ("vector", F64x3),
+        ("thrust", ctypes.c_double),  # N, for the thrust_* kinds
+        ("vector", F64x3),  # torque, force, rates, velocity or position, by kind
+        ("attitude", F64x4),  # [eta, q1, q2, q3], THRUST_ATTITUDE; [1, 0, 0, 0] otherwise
+        ("yaw", ctypes.c_double),  # rad, VELOCITY and POSITION
         ("id", ctypes.c_uint32),
         ("kind", ctypes.c_uint32),
     ]
@@ -71,6 +73,14 @@ class Command(_Wire):
     THRUST_TORQUE = 0
     #: Earth-frame force (N): point-mass vehicles.
     FORCE = 1
+    #: Thrust (N) and an attitude setpoint for the onboard loop: quadrotors.
+    THRUST_ATTITUDE = 2
+    #: Thrust (N) and body-rate setpoint (rad/s) for the onboard loop: quadrotors.
+    THRUST_RATES = 3
+    #: Earth-frame velocity (m/s) and heading (rad) setpoint: quadrotors.
+    VELOCITY = 4
+    #: Earth-frame position (m) and heading (rad) setpoint: quadrotors.
+    POSITION = 5
 
 
 #: Every structure this package defines, by Rust name.

@@ -16,6 +16,8 @@ use std::io::{Read, Seek};
 use std::path::Path;
 
 use foxglove::schemas::{FrameTransforms, Log, SceneUpdate};
+
+use crate::bounded::{chunk_records, chunk_size_limit, record_length_limit};
 use mcap::McapError;
 use mcap::read::ChannelAccumulator;
 use mcap::records::{Record, op};
@@ -146,7 +148,8 @@ pub fn inspect(path: &Path) -> Result<Inspection, RecordError> {
         source,
     };
     let mut source = File::open(path).map_err(open_err)?;
-    let mut inspection = stream(&mut source).map_err(read_err)?;
+    let len = source.metadata().map_err(open_err)?.len();
+    let mut inspection = stream(&mut source, len).map_err(read_err)?;
     inspection.summary = summary(&mut source).map_err(read_err)?;
     Ok(inspection)
 }
@@ -201,10 +204,12 @@ fn check_for(topic: &str, schema: &str, encoding: &str) -> Check {
     }
 }
 
-/// One pass over every record of the file.
-fn stream(source: &mut File) -> Result<Inspection, McapError> {
+/// One pass over every record of the file, `len` bytes long.
+fn stream(source: &mut File, len: u64) -> Result<Inspection, McapError> {
     let mut reader = LinearReader::new_with_options(
         LinearReaderOptions::default()
+            .with_emit_chunks(true)
+            .with_record_length_limit(record_length_limit(len))
             .with_validate_chunk_crcs(true)
             .with_validate_data_section_crc(true)
             .with_validate_summary_section_crc(true),
@@ -246,58 +251,65 @@ fn stream(source: &mut File) -> Result<Inspection, McapError> {
             past_data_end = true;
             continue;
         }
-        match mcap::parse_record(opcode, data)? {
-            Record::Schema { header, data } => {
-                channels.add_schema(header, Cow::Owned(data.into_owned()))?
-            }
-            Record::Channel(channel) => {
-                let id = channel.id;
-                channels.add_channel(channel)?;
-                let channel = channels.get(id).expect("just added");
-                let (schema, schema_encoding) = channel
-                    .schema
-                    .as_ref()
-                    .map(|s| (s.name.clone(), s.encoding.clone()))
-                    .unwrap_or_default();
-                let seen = TopicInspection {
-                    schema,
-                    schema_encoding,
-                    message_encoding: channel.message_encoding.clone(),
-                    ..TopicInspection::default()
-                };
-                let check = check_for(&channel.topic, &seen.schema, &seen.message_encoding);
-                topics
-                    .entry(id)
-                    .or_insert_with(|| (channel.topic.clone(), check, seen));
-            }
-            Record::Metadata(m) => {
-                out.metadata.insert(m.name, m.metadata);
-            }
-            Record::Message { header, data } => {
-                let (_, check, topic) =
-                    topics
-                        .get_mut(&header.channel_id)
-                        .ok_or(McapError::UnknownChannel(
-                            header.sequence,
-                            header.channel_id,
-                        ))?;
-                topic.messages += 1;
-                match check(&data) {
-                    Ok(Some(tick)) => out.frames.push(tick),
-                    Ok(None) => {}
-                    Err(()) => topic.undecodable += 1,
+        // Chunks are opened here, every length bounded (module `bounded`).
+        let records = match mcap::parse_record(opcode, data)? {
+            Record::Chunk { header, data } => chunk_records(&header, &data, chunk_size_limit(len))?,
+            record => vec![record.into_owned()],
+        };
+        for record in records {
+            match record {
+                Record::Schema { header, data } => {
+                    channels.add_schema(header, Cow::Owned(data.into_owned()))?
                 }
-                let t = header.log_time;
-                out.messages += 1;
-                out.publish_time_is_log_time &= header.publish_time == t;
-                out.log_time_non_decreasing &= last_log_time.is_none_or(|last| t >= last);
-                last_log_time = Some(t);
-                out.log_time_range_ns = Some(match out.log_time_range_ns {
-                    None => (t, t),
-                    Some((min, max)) => (min.min(t), max.max(t)),
-                });
+                Record::Channel(channel) => {
+                    let id = channel.id;
+                    channels.add_channel(channel)?;
+                    let channel = channels.get(id).expect("just added");
+                    let (schema, schema_encoding) = channel
+                        .schema
+                        .as_ref()
+                        .map(|s| (s.name.clone(), s.encoding.clone()))
+                        .unwrap_or_default();
+                    let seen = TopicInspection {
+                        schema,
+                        schema_encoding,
+                        message_encoding: channel.message_encoding.clone(),
+                        ..TopicInspection::default()
+                    };
+                    let check = check_for(&channel.topic, &seen.schema, &seen.message_encoding);
+                    topics
+                        .entry(id)
+                        .or_insert_with(|| (channel.topic.clone(), check, seen));
+                }
+                Record::Metadata(m) => {
+                    out.metadata.insert(m.name, m.metadata);
+                }
+                Record::Message { header, data } => {
+                    let (_, check, topic) =
+                        topics
+                            .get_mut(&header.channel_id)
+                            .ok_or(McapError::UnknownChannel(
+                                header.sequence,
+                                header.channel_id,
+                            ))?;
+                    topic.messages += 1;
+                    match check(&data) {
+                        Ok(Some(tick)) => out.frames.push(tick),
+                        Ok(None) => {}
+                        Err(()) => topic.undecodable += 1,
+                    }
+                    let t = header.log_time;
+                    out.messages += 1;
+                    out.publish_time_is_log_time &= header.publish_time == t;
+                    out.log_time_non_decreasing &= last_log_time.is_none_or(|last| t >= last);
+                    last_log_time = Some(t);
+                    out.log_time_range_ns = Some(match out.log_time_range_ns {
+                        None => (t, t),
+                        Some((min, max)) => (min.min(t), max.max(t)),
+                    });
+                }
+                _ => {}
             }
-            _ => {}
         }
     }
     for (name, _, seen) in topics.into_values() {

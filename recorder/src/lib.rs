@@ -80,6 +80,7 @@
 //! a file; `read` loads its content as swarm's types ([`Recording`]); `recover` rebuilds
 //! one whose writer was killed.
 
+mod bounded;
 mod descriptor;
 mod error;
 mod event;

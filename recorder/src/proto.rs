@@ -122,27 +122,77 @@ impl TryFrom<&VehicleState> for wire::VehicleState {
     }
 }
 
+/// The setpoint fields of a recorded command: the attitude only for `thrust_attitude`
+/// (an empty list otherwise), the heading only for `velocity` and `position`, so a
+/// recording of thrust-torque commands is as it always was.
+fn set_setpoint(attitude: &mut Vec<f64>, yaw: &mut Option<f64>, c: &wire::Command) {
+    attitude.clear();
+    if c.kind == wire::CommandKind::THRUST_ATTITUDE {
+        attitude.extend_from_slice(&c.attitude);
+    }
+    *yaw = matches!(
+        c.kind,
+        wire::CommandKind::VELOCITY | wire::CommandKind::POSITION
+    )
+    .then_some(c.yaw);
+}
+
+/// The wire command of recorded fields, an absent attitude the level one.
+fn wire_command(
+    id: u32,
+    tick: u64,
+    kind: i32,
+    thrust: f64,
+    vector: &[f64],
+    attitude: &[f64],
+    yaw: Option<f64>,
+) -> Result<wire::Command, WrongLength> {
+    Ok(wire::Command {
+        tick,
+        thrust,
+        vector: array("vector", vector)?,
+        attitude: if attitude.is_empty() {
+            wire::Command::LEVEL
+        } else {
+            array("attitude", attitude)?
+        },
+        yaw: yaw.unwrap_or(0.0),
+        id,
+        kind: wire::CommandKind(kind as u32),
+    })
+}
+
 impl Command {
-    /// Overwrites this message with `c`, reusing its vector.
+    /// Overwrites this message with `c`, reusing its vectors.
     pub fn set(&mut self, c: &wire::Command) {
         self.id = c.id;
         self.tick = c.tick;
         self.kind = c.kind.0 as i32;
         self.thrust = c.thrust;
         set(&mut self.vector, &c.vector);
+        set_setpoint(&mut self.attitude, &mut self.yaw, c);
     }
+}
+
+/// The wire command of a message with `Command`'s fields (`Command`, `SentCommand`).
+macro_rules! wire_command_of {
+    ($m:expr) => {
+        wire_command(
+            $m.id,
+            $m.tick,
+            $m.kind,
+            $m.thrust,
+            &$m.vector,
+            &$m.attitude,
+            $m.yaw,
+        )
+    };
 }
 
 impl TryFrom<&Command> for wire::Command {
     type Error = WrongLength;
     fn try_from(m: &Command) -> Result<Self, WrongLength> {
-        Ok(wire::Command {
-            tick: m.tick,
-            thrust: m.thrust,
-            vector: array("vector", &m.vector)?,
-            id: m.id,
-            kind: wire::CommandKind(m.kind as u32),
-        })
+        wire_command_of!(m)
     }
 }
 
@@ -155,6 +205,7 @@ impl SentCommand {
         self.kind = c.kind.0 as i32;
         self.thrust = c.thrust;
         set(&mut self.vector, &c.vector);
+        set_setpoint(&mut self.attitude, &mut self.yaw, c);
         self.fate = s.fate.0 as i32;
         self.sent_time_ns = s.sent_time_ns;
         self.due_time_ns = (s.fate == wire::CommandFate::DELIVERED).then_some(s.due_time_ns);
@@ -167,13 +218,7 @@ impl TryFrom<&SentCommand> for wire::SentCommand {
         Ok(wire::SentCommand {
             sent_time_ns: m.sent_time_ns,
             due_time_ns: m.due_time_ns.unwrap_or(0),
-            command: wire::Command {
-                tick: m.tick,
-                thrust: m.thrust,
-                vector: array("vector", &m.vector)?,
-                id: m.id,
-                kind: wire::CommandKind(m.kind as u32),
-            },
+            command: wire_command_of!(m)?,
             fate: wire::CommandFate(m.fate as u32),
             _reserved: 0,
         })

@@ -21,6 +21,7 @@ use swarm_schemas::wire::{
     Beacon, Command, CommandKind, LeaderLink, SentCommand, Telemetry, VehicleState, VehicleTruth,
 };
 
+use super::bounded::{MessagesError, messages};
 use super::{RUN_METADATA, is_finished, proto};
 
 /// Why a recording could not be read.
@@ -213,21 +214,30 @@ impl Recording {
             events: Vec::new(),
         };
         let mut index: BTreeMap<String, u64> = BTreeMap::new();
-        for message in mcap::MessageStream::new(&bytes).map_err(mcap_err)? {
-            let message = message.map_err(mcap_err)?;
-            let topic = message.channel.topic.as_str();
-            let encoding = message.channel.message_encoding.as_str();
-            let n = index.entry(topic.to_owned()).or_default();
+        // Every length bounded by the file (module `bounded`): a damaged recording is an
+        // error, never an allocation of what a corrupted field claims.
+        let read = messages(&bytes, |message| {
+            let n = index.entry(message.topic.to_owned()).or_default();
             *n += 1;
             recording
-                .push(topic, encoding, message.log_time, &message.data)
-                .map_err(|message| ReadError::Decode {
+                .push(
+                    message.topic,
+                    message.encoding,
+                    message.log_time,
+                    message.data,
+                )
+                .map_err(|text| ReadError::Decode {
                     file: file.clone(),
-                    topic: topic.to_owned(),
-                    encoding: encoding.to_owned(),
+                    topic: message.topic.to_owned(),
+                    encoding: message.encoding.to_owned(),
                     index: *n - 1,
-                    message,
-                })?;
+                    message: text,
+                })
+        });
+        match read {
+            Ok(()) => {}
+            Err(MessagesError::Mcap(source)) => return Err(mcap_err(source)),
+            Err(MessagesError::Message(error)) => return Err(error),
         }
         Ok(recording)
     }

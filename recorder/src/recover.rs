@@ -3,7 +3,9 @@
 //! intact chunks, written beside it and renamed into place.
 //!
 //! The original is read with the mcap crate's linear reader, whole chunk records at a
-//! time: a chunk is kept only if it decompresses and its CRC matches, a damaged chunk
+//! time, no record longer than the file (module `bounded`): a chunk is kept only if it
+//! decompresses to its stated size within `bounded::chunk_size_limit`, its CRC matches
+//! and every record in it parses, a damaged chunk
 //! whose length is intact is skipped, and the first record that does not end inside the
 //! file (the chunk the writer had open, whose length and CRC it had not yet written) ends
 //! the reading; the bytes from there on are dropped. Schemas, channels, messages and metadata
@@ -16,10 +18,10 @@ use std::io::{BufWriter, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 
 use mcap::McapError;
-use mcap::read::ChunkReader;
 use mcap::records::{Record, op};
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
+use super::bounded::{chunk_records, chunk_size_limit, record_length_limit};
 use super::inspect;
 
 /// What [`recover()`] found and did.
@@ -222,7 +224,7 @@ fn copy_intact(
     let mut reader = LinearReader::new_with_options(
         LinearReaderOptions::default()
             .with_emit_chunks(true)
-            .with_record_length_limit(usize::try_from(len).unwrap_or(usize::MAX)),
+            .with_record_length_limit(record_length_limit(len)),
     );
     let mut kept = Recovered::default();
     let mut channels = HashSet::new();
@@ -259,9 +261,7 @@ fn copy_intact(
         seen_header = true;
         match mcap::parse_record(opcode, data) {
             Ok(Record::Chunk { header, data }) => {
-                let records: Result<Vec<Record>, McapError> =
-                    ChunkReader::new(header, &data[..]).and_then(|chunk| chunk.collect());
-                match records {
+                match chunk_records(&header, &data, chunk_size_limit(len)) {
                     Ok(records) => {
                         for record in records {
                             copy(record, writer, &mut channels, &mut kept).map_err(write_error)?;

@@ -426,6 +426,19 @@ fn wire_types_round_trip_through_the_proto_types() {
     };
     let m = proto::Command::decode(&proto::Command::from(&c).encode_to_vec()[..]).unwrap();
     assert_eq!(Command::try_from(&m).unwrap(), c);
+    // Every setpoint kind round-trips with its attitude or heading; a thrust-torque
+    // command writes neither (its recording is as before the setpoint kinds).
+    for setpoint in [
+        Command::thrust_attitude(2, 4, 3.4, [0.9, 0.1, -0.2, 0.3]),
+        Command::thrust_rates(2, 4, 3.4, [0.1, 0.2, 0.3]),
+        Command::velocity(2, 4, [1.0, -1.0, 0.5], 0.7),
+        Command::position(2, 4, [5.0, 5.0, -10.0], -3.0),
+    ] {
+        let m = proto::Command::decode(&proto::Command::from(&setpoint).encode_to_vec()[..]);
+        assert_eq!(Command::try_from(&m.unwrap()).unwrap(), setpoint);
+    }
+    let torque = proto::Command::from(&Command::thrust_torque(2, 4, 3.4, [0.0; 3]));
+    assert!(torque.attitude.is_empty() && torque.yaw.is_none());
     // So does a fate; `due_time_ns` is kept for a delivered command only.
     for (fate, due) in [(CommandFate::DELIVERED, 40), (CommandFate(9), 0)] {
         let s = SentCommand {
@@ -718,6 +731,37 @@ fn every_field_of_the_descriptor_is_written_by_the_proto_types() {
                 due_time_ns: 0,
                 command: Command::force(1, 1, [1.0; 3]),
                 fate: CommandFate::RATE_LIMITED,
+                _reserved: 0,
+            })
+            .encode_to_vec(),
+        ),
+        // The setpoint fields: an attitude, and a heading.
+        (
+            ".swarm.Command",
+            proto::Command::from(&Command::thrust_attitude(1, 1, 1.0, [0.5; 4])).encode_to_vec(),
+        ),
+        (
+            ".swarm.Command",
+            proto::Command::from(&Command::position(1, 1, [1.0; 3], 1.0)).encode_to_vec(),
+        ),
+        (
+            ".swarm.SentCommand",
+            proto::SentCommand::from(&SentCommand {
+                sent_time_ns: 1,
+                due_time_ns: 1,
+                command: Command::thrust_attitude(1, 1, 1.0, [0.5; 4]),
+                fate: CommandFate::DELIVERED,
+                _reserved: 0,
+            })
+            .encode_to_vec(),
+        ),
+        (
+            ".swarm.SentCommand",
+            proto::SentCommand::from(&SentCommand {
+                sent_time_ns: 1,
+                due_time_ns: 1,
+                command: Command::velocity(1, 1, [1.0; 3], 1.0),
+                fate: CommandFate::DELIVERED,
                 _reserved: 0,
             })
             .encode_to_vec(),
@@ -1602,3 +1646,5 @@ fn the_topics_table_is_current() {
         "docs/topics.md is out of date: rewrite it with SWARM_BLESS=1 (test the_topics_table_is_current)"
     );
 }
+
+mod hostile;

@@ -242,11 +242,13 @@ impl Fixed for Beacon {
 }
 
 impl Fixed for Command {
-    const SIZE: usize = 48;
+    const SIZE: usize = 88;
     fn put(&self, out: &mut Vec<u8>) {
         out.extend_from_slice(&self.tick.to_le_bytes());
         put_f64s(out, &[self.thrust]);
         put_f64s(out, &self.vector);
+        put_f64s(out, &self.attitude);
+        put_f64s(out, &[self.yaw]);
         out.extend_from_slice(&self.id.to_le_bytes());
         out.extend_from_slice(&self.kind.0.to_le_bytes());
     }
@@ -255,6 +257,8 @@ impl Fixed for Command {
             tick: r.u64(),
             thrust: r.f64(),
             vector: r.f64s(),
+            attitude: r.f64s(),
+            yaw: r.f64(),
             id: r.u32(),
             kind: CommandKind(r.u32()),
         }

@@ -19,6 +19,7 @@ mod fleet;
 mod leader_follower;
 mod locate;
 mod obstacle;
+mod onboard;
 mod reference;
 mod safety_filter;
 mod signal;
@@ -34,7 +35,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 pub use adaptation::{C3Adaptation, Ch3Adaptation};
-pub use attitude_loop::{AttitudeLoop, CommandFilterSpec, ThrustLimits};
+pub use attitude_loop::{AttitudeLoop, CommandFilterSpec, Sends, ThrustLimits};
 pub use avoidance::{AvoidanceSpec, SensingSpec, TwoSided};
 pub use controller::{
     C1Gains, C2Gains, C2Observers, C3Gains, C5Gains, Ch3QuaternionGains, ControllerSpec, Se3Gains,
@@ -47,6 +48,7 @@ pub use external::External;
 pub use fleet::{Fleet, PointMassParams, QuadrotorParams, RotorParams, StartLayout, VehicleModel};
 pub use leader_follower::{FollowerReference, FormationMotion, Group, Role};
 pub use obstacle::{Cylinder, ObstacleSpec};
+pub use onboard::Onboard;
 pub use reference::{FormationSpec, PathSpec, Reference};
 pub use safety_filter::SafetyFilterSpec;
 pub use signal::{Signal, Sine};

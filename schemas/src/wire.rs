@@ -1,7 +1,7 @@
 //! Messages exchanged over shared memory between the world and the agents.
 //!
 //! Every type is `#[repr(C)]`, holds only fixed-size fields and carries a versioned type
-//! name (`swarm.v1.<Type>`, given in [`crate::wire_layout`], which also marks each one
+//! name (`swarm.v2.<Type>`, given in [`crate::wire_layout`], which also marks each one
 //! zero-copy for iceoryx2 with the `zero-copy` feature), so both ends agree on the layout
 //! without serialisation. Vectors are `[f64; 3]`,
 //! quaternions `[η, q1, q2, q3]` (scalar first); conversion to nalgebra happens at the
@@ -69,6 +69,50 @@ impl CommandKind {
     pub const THRUST_TORQUE: CommandKind = CommandKind(0);
     /// Earth-frame force (N): point-mass vehicles.
     pub const FORCE: CommandKind = CommandKind(1);
+    /// Total thrust T (N) and an attitude Q_d for the vehicle's onboard attitude loop to
+    /// hold: quadrotors (the world's `onboard` module).
+    pub const THRUST_ATTITUDE: CommandKind = CommandKind(2);
+    /// Total thrust T (N) and body rates ω_d (rad/s) for the onboard rate loop.
+    pub const THRUST_RATES: CommandKind = CommandKind(3);
+    /// An earth-frame velocity v_d (m/s) and heading ψ_d for the onboard velocity loop.
+    pub const VELOCITY: CommandKind = CommandKind(4);
+    /// An earth-frame position p_d (m) and heading ψ_d for the onboard position loop.
+    pub const POSITION: CommandKind = CommandKind(5);
+
+    /// Every kind, in number order.
+    pub const ALL: [CommandKind; 6] = [
+        CommandKind::THRUST_TORQUE,
+        CommandKind::FORCE,
+        CommandKind::THRUST_ATTITUDE,
+        CommandKind::THRUST_RATES,
+        CommandKind::VELOCITY,
+        CommandKind::POSITION,
+    ];
+
+    /// The kind's name as a scenario file and the recording write it (`thrust_torque`,
+    /// …), `None` for a number no kind has.
+    pub fn name(self) -> Option<&'static str> {
+        Some(match self {
+            CommandKind::THRUST_TORQUE => "thrust_torque",
+            CommandKind::FORCE => "force",
+            CommandKind::THRUST_ATTITUDE => "thrust_attitude",
+            CommandKind::THRUST_RATES => "thrust_rates",
+            CommandKind::VELOCITY => "velocity",
+            CommandKind::POSITION => "position",
+            _ => return None,
+        })
+    }
+
+    /// Whether a vehicle's onboard loop, not the command itself, decides its torque.
+    pub fn is_setpoint(self) -> bool {
+        matches!(
+            self,
+            CommandKind::THRUST_ATTITUDE
+                | CommandKind::THRUST_RATES
+                | CommandKind::VELOCITY
+                | CommandKind::POSITION
+        )
+    }
 }
 
 /// One agent's actuator command for one tick.
@@ -77,40 +121,87 @@ impl CommandKind {
 pub struct Command {
     /// Tick of the frame the command answers.
     pub tick: u64,
-    /// T for [`CommandKind::THRUST_TORQUE`]; unused otherwise.
+    /// T, N, for [`CommandKind::THRUST_TORQUE`], [`CommandKind::THRUST_ATTITUDE`] and
+    /// [`CommandKind::THRUST_RATES`]; 0 otherwise.
     pub thrust: f64,
-    /// τ (body frame) or the earth-frame force, by `kind`.
+    /// By `kind`: τ (body, N m), the earth-frame force (N), ω_d (body, rad/s), v_d
+    /// (earth, m/s) or p_d (earth, m); zero for [`CommandKind::THRUST_ATTITUDE`].
     pub vector: [f64; 3],
+    /// Q_d [η, q1, q2, q3] for [`CommandKind::THRUST_ATTITUDE`] (any non-zero length: the
+    /// world normalises it); [1, 0, 0, 0] otherwise.
+    pub attitude: [f64; 4],
+    /// ψ_d, rad, for [`CommandKind::VELOCITY`] and [`CommandKind::POSITION`]; 0 otherwise.
+    pub yaw: f64,
     pub id: u32,
     pub kind: CommandKind,
 }
 
 impl Command {
-    /// A quadrotor command.
-    pub fn thrust_torque(id: u32, tick: u64, thrust: f64, torque: [f64; 3]) -> Command {
+    /// The quaternion of no rotation, the `attitude` of every kind but
+    /// [`CommandKind::THRUST_ATTITUDE`].
+    pub const LEVEL: [f64; 4] = [1.0, 0.0, 0.0, 0.0];
+
+    fn of(kind: CommandKind, id: u32, tick: u64, thrust: f64, vector: [f64; 3]) -> Command {
         Command {
             tick,
             thrust,
-            vector: torque,
+            vector,
+            attitude: Command::LEVEL,
+            yaw: 0.0,
             id,
-            kind: CommandKind::THRUST_TORQUE,
+            kind,
         }
     }
 
-    /// A point-mass command.
+    /// A quadrotor command: thrust T (N) and body torque τ (N m).
+    pub fn thrust_torque(id: u32, tick: u64, thrust: f64, torque: [f64; 3]) -> Command {
+        Command::of(CommandKind::THRUST_TORQUE, id, tick, thrust, torque)
+    }
+
+    /// A point-mass command: an earth-frame force (N).
     pub fn force(id: u32, tick: u64, force: [f64; 3]) -> Command {
+        Command::of(CommandKind::FORCE, id, tick, 0.0, force)
+    }
+
+    /// A quadrotor setpoint: thrust T (N) and the attitude Q_d [η, q1, q2, q3] the onboard
+    /// loop holds.
+    pub fn thrust_attitude(id: u32, tick: u64, thrust: f64, attitude: [f64; 4]) -> Command {
         Command {
-            tick,
-            thrust: 0.0,
-            vector: force,
-            id,
-            kind: CommandKind::FORCE,
+            attitude,
+            ..Command::of(CommandKind::THRUST_ATTITUDE, id, tick, thrust, [0.0; 3])
+        }
+    }
+
+    /// A quadrotor setpoint: thrust T (N) and the body rates ω_d (rad/s) the onboard loop
+    /// holds.
+    pub fn thrust_rates(id: u32, tick: u64, thrust: f64, rates: [f64; 3]) -> Command {
+        Command::of(CommandKind::THRUST_RATES, id, tick, thrust, rates)
+    }
+
+    /// A quadrotor setpoint: the earth-frame velocity v_d (m/s) and heading ψ_d (rad) the
+    /// onboard loop holds.
+    pub fn velocity(id: u32, tick: u64, velocity: [f64; 3], yaw: f64) -> Command {
+        Command {
+            yaw,
+            ..Command::of(CommandKind::VELOCITY, id, tick, 0.0, velocity)
+        }
+    }
+
+    /// A quadrotor setpoint: the earth-frame position p_d (m) and heading ψ_d (rad) the
+    /// onboard loop flies to and holds.
+    pub fn position(id: u32, tick: u64, position: [f64; 3], yaw: f64) -> Command {
+        Command {
+            yaw,
+            ..Command::of(CommandKind::POSITION, id, tick, 0.0, position)
         }
     }
 
     /// Whether every number in it is finite; the world applies no other.
     pub fn is_finite(&self) -> bool {
-        self.thrust.is_finite() && self.vector.iter().all(|x| x.is_finite())
+        self.thrust.is_finite()
+            && self.yaw.is_finite()
+            && self.vector.iter().all(|x| x.is_finite())
+            && self.attitude.iter().all(|x| x.is_finite())
     }
 }
 
@@ -333,14 +424,18 @@ pub struct WorldEvent {
 impl WorldEvent {
     /// [`WorldEventKind::COMMAND_REJECTED`]: the id names no vehicle.
     pub const REJECTED_UNKNOWN_VEHICLE: f64 = 1.0;
-    /// [`WorldEventKind::COMMAND_REJECTED`]: the vehicle takes the other command kind.
+    /// [`WorldEventKind::COMMAND_REJECTED`]: the vehicle's model takes no command of
+    /// that kind.
     pub const REJECTED_WRONG_KIND: f64 = 2.0;
     /// [`WorldEventKind::COMMAND_REJECTED`]: NaN or infinity in the command.
     pub const REJECTED_NOT_FINITE: f64 = 3.0;
     /// [`WorldEventKind::COMMAND_REJECTED`]: it answers a frame the world has not published.
     pub const REJECTED_FUTURE_TICK: f64 = 4.0;
-    /// [`WorldEventKind::NOT_FINITE`]: the fields a `value` names, commands' first.
-    pub const NOT_FINITE_FIELDS: [&'static str; 8] = [
+    /// [`WorldEventKind::COMMAND_REJECTED`]: an attitude setpoint of zero length.
+    pub const REJECTED_NO_ROTATION: f64 = 5.0;
+    /// [`WorldEventKind::NOT_FINITE`]: the fields a `value` names, commands' first, then
+    /// the state's, then the setpoint fields added later (numbers once given stay).
+    pub const NOT_FINITE_FIELDS: [&'static str; 10] = [
         "command thrust",
         "command vector x",
         "command vector y",
@@ -349,6 +444,8 @@ impl WorldEvent {
         "velocity",
         "attitude",
         "angular velocity",
+        "command attitude",
+        "command yaw",
     ];
 
     /// The field a [`WorldEventKind::NOT_FINITE`] event names.

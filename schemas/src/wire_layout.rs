@@ -4,10 +4,14 @@
 //! the Python package checks its ctypes structures against it, so the two cannot drift.
 //!
 //! The list below is the one declaration of the wire types: it gives each its pinned type
-//! name (`swarm.v1.<Type>`, [`WireType::TYPE_NAME`]) and, with the `zero-copy` feature
+//! name (`swarm.v2.<Type>`, [`WireType::TYPE_NAME`]) and, with the `zero-copy` feature
 //! (which the iceoryx2 runtime turns on), implements iceoryx2's `ZeroCopySend` for it,
 //! checking at compile time that every field is zero-copy too, as iceoryx2's derive does.
 //! Without the feature this crate needs nothing of iceoryx2.
+//!
+//! The version in the names counts layouts: v2 since `Command` gained the setpoint fields
+//! `attitude` and `yaw`, so a program built against v1 fails to open a run's services
+//! with a type-name mismatch rather than reading misplaced numbers.
 
 use std::mem::{MaybeUninit, align_of, offset_of, size_of};
 
@@ -22,7 +26,7 @@ use crate::wire::{
 /// One wire type as it lies in shared memory.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct TypeLayout {
-    /// The iceoryx2 type name a service records, e.g. `swarm.v1.VehicleState`.
+    /// The iceoryx2 type name a service records, e.g. `swarm.v2.VehicleState`.
     pub type_name: &'static str,
     /// The Rust name, e.g. `VehicleState`.
     pub name: &'static str,
@@ -48,7 +52,7 @@ pub struct FieldLayout {
 /// A type that travels in shared memory as it lies in memory: `#[repr(C)]`, fixed-size
 /// fields, no pointers.
 pub trait WireType: Copy + 'static {
-    /// The versioned name both ends of a service check, e.g. `swarm.v1.VehicleState`.
+    /// The versioned name both ends of a service check, e.g. `swarm.v2.VehicleState`.
     const TYPE_NAME: &'static str;
 }
 
@@ -93,7 +97,7 @@ macro_rules! layouts {
     ($($ty:ident { $($field:tt),* $(,)? })*) => {
         $(
             impl WireType for $ty {
-                const TYPE_NAME: &'static str = concat!("swarm.v1.", stringify!($ty));
+                const TYPE_NAME: &'static str = concat!("swarm.v2.", stringify!($ty));
             }
 
             impl Element for $ty {
@@ -151,7 +155,7 @@ layouts! {
     VehicleState { position, velocity, attitude, angular_velocity, id, _reserved }
     StateDelivery { sent_ns, state }
     CommandKind { 0 }
-    Command { tick, thrust, vector, id, kind }
+    Command { tick, thrust, vector, attitude, yaw, id, kind }
     AppliedCommand { applied_tick, applied_time_ns, command }
     CommandFate { 0 }
     SentCommand { sent_time_ns, due_time_ns, command, fate, _reserved }

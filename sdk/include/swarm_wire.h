@@ -16,7 +16,7 @@
 #endif
 #endif
 
-/* swarm.v1.FrameHeader */
+/* swarm.v2.FrameHeader */
 typedef struct swarm_FrameHeader {
     uint64_t tick;
     uint64_t sim_time_ns;
@@ -28,7 +28,7 @@ static_assert(offsetof(swarm_FrameHeader, flags) == 16, "FrameHeader.flags at 16
 static_assert(sizeof(swarm_FrameHeader) == 24, "FrameHeader is 24 bytes");
 static_assert(SWARM_ALIGNOF(swarm_FrameHeader) == 8, "FrameHeader aligns to 8");
 
-/* swarm.v1.VehicleState */
+/* swarm.v2.VehicleState */
 typedef struct swarm_VehicleState {
     double position[3];
     double velocity[3];
@@ -46,7 +46,7 @@ static_assert(offsetof(swarm_VehicleState, _reserved) == 108, "VehicleState._res
 static_assert(sizeof(swarm_VehicleState) == 112, "VehicleState is 112 bytes");
 static_assert(SWARM_ALIGNOF(swarm_VehicleState) == 8, "VehicleState aligns to 8");
 
-/* swarm.v1.StateDelivery */
+/* swarm.v2.StateDelivery */
 typedef struct swarm_StateDelivery {
     uint64_t sent_ns;
     swarm_VehicleState state;
@@ -56,28 +56,38 @@ static_assert(offsetof(swarm_StateDelivery, state) == 8, "StateDelivery.state at
 static_assert(sizeof(swarm_StateDelivery) == 120, "StateDelivery is 120 bytes");
 static_assert(SWARM_ALIGNOF(swarm_StateDelivery) == 8, "StateDelivery aligns to 8");
 
-/* swarm.v1.CommandKind */
+/* swarm.v2.CommandKind */
 typedef uint32_t swarm_CommandKind;
+#define SWARM_COMMAND_KIND_THRUST_TORQUE ((swarm_CommandKind)0u)
+#define SWARM_COMMAND_KIND_FORCE ((swarm_CommandKind)1u)
+#define SWARM_COMMAND_KIND_THRUST_ATTITUDE ((swarm_CommandKind)2u)
+#define SWARM_COMMAND_KIND_THRUST_RATES ((swarm_CommandKind)3u)
+#define SWARM_COMMAND_KIND_VELOCITY ((swarm_CommandKind)4u)
+#define SWARM_COMMAND_KIND_POSITION ((swarm_CommandKind)5u)
 static_assert(sizeof(swarm_CommandKind) == 4, "CommandKind is 4 bytes");
 static_assert(SWARM_ALIGNOF(swarm_CommandKind) == 4, "CommandKind aligns to 4");
 
-/* swarm.v1.Command */
+/* swarm.v2.Command */
 typedef struct swarm_Command {
     uint64_t tick;
     double thrust;
     double vector[3];
+    double attitude[4];
+    double yaw;
     uint32_t id;
     swarm_CommandKind kind;
 } swarm_Command;
 static_assert(offsetof(swarm_Command, tick) == 0, "Command.tick at 0");
 static_assert(offsetof(swarm_Command, thrust) == 8, "Command.thrust at 8");
 static_assert(offsetof(swarm_Command, vector) == 16, "Command.vector at 16");
-static_assert(offsetof(swarm_Command, id) == 40, "Command.id at 40");
-static_assert(offsetof(swarm_Command, kind) == 44, "Command.kind at 44");
-static_assert(sizeof(swarm_Command) == 48, "Command is 48 bytes");
+static_assert(offsetof(swarm_Command, attitude) == 40, "Command.attitude at 40");
+static_assert(offsetof(swarm_Command, yaw) == 72, "Command.yaw at 72");
+static_assert(offsetof(swarm_Command, id) == 80, "Command.id at 80");
+static_assert(offsetof(swarm_Command, kind) == 84, "Command.kind at 84");
+static_assert(sizeof(swarm_Command) == 88, "Command is 88 bytes");
 static_assert(SWARM_ALIGNOF(swarm_Command) == 8, "Command aligns to 8");
 
-/* swarm.v1.AppliedCommand */
+/* swarm.v2.AppliedCommand */
 typedef struct swarm_AppliedCommand {
     uint64_t applied_tick;
     uint64_t applied_time_ns;
@@ -86,15 +96,15 @@ typedef struct swarm_AppliedCommand {
 static_assert(offsetof(swarm_AppliedCommand, applied_tick) == 0, "AppliedCommand.applied_tick at 0");
 static_assert(offsetof(swarm_AppliedCommand, applied_time_ns) == 8, "AppliedCommand.applied_time_ns at 8");
 static_assert(offsetof(swarm_AppliedCommand, command) == 16, "AppliedCommand.command at 16");
-static_assert(sizeof(swarm_AppliedCommand) == 64, "AppliedCommand is 64 bytes");
+static_assert(sizeof(swarm_AppliedCommand) == 104, "AppliedCommand is 104 bytes");
 static_assert(SWARM_ALIGNOF(swarm_AppliedCommand) == 8, "AppliedCommand aligns to 8");
 
-/* swarm.v1.CommandFate */
+/* swarm.v2.CommandFate */
 typedef uint32_t swarm_CommandFate;
 static_assert(sizeof(swarm_CommandFate) == 4, "CommandFate is 4 bytes");
 static_assert(SWARM_ALIGNOF(swarm_CommandFate) == 4, "CommandFate aligns to 4");
 
-/* swarm.v1.SentCommand */
+/* swarm.v2.SentCommand */
 typedef struct swarm_SentCommand {
     uint64_t sent_time_ns;
     uint64_t due_time_ns;
@@ -105,12 +115,12 @@ typedef struct swarm_SentCommand {
 static_assert(offsetof(swarm_SentCommand, sent_time_ns) == 0, "SentCommand.sent_time_ns at 0");
 static_assert(offsetof(swarm_SentCommand, due_time_ns) == 8, "SentCommand.due_time_ns at 8");
 static_assert(offsetof(swarm_SentCommand, command) == 16, "SentCommand.command at 16");
-static_assert(offsetof(swarm_SentCommand, fate) == 64, "SentCommand.fate at 64");
-static_assert(offsetof(swarm_SentCommand, _reserved) == 68, "SentCommand._reserved at 68");
-static_assert(sizeof(swarm_SentCommand) == 72, "SentCommand is 72 bytes");
+static_assert(offsetof(swarm_SentCommand, fate) == 104, "SentCommand.fate at 104");
+static_assert(offsetof(swarm_SentCommand, _reserved) == 108, "SentCommand._reserved at 108");
+static_assert(sizeof(swarm_SentCommand) == 112, "SentCommand is 112 bytes");
 static_assert(SWARM_ALIGNOF(swarm_SentCommand) == 8, "SentCommand aligns to 8");
 
-/* swarm.v1.VehicleTruth */
+/* swarm.v2.VehicleTruth */
 typedef struct swarm_VehicleTruth {
     double velocity_disturbance[3];
     double angular_disturbance[3];
@@ -128,12 +138,12 @@ static_assert(offsetof(swarm_VehicleTruth, _reserved) == 84, "VehicleTruth._rese
 static_assert(sizeof(swarm_VehicleTruth) == 88, "VehicleTruth is 88 bytes");
 static_assert(SWARM_ALIGNOF(swarm_VehicleTruth) == 8, "VehicleTruth aligns to 8");
 
-/* swarm.v1.LeaderLink */
+/* swarm.v2.LeaderLink */
 typedef uint32_t swarm_LeaderLink;
 static_assert(sizeof(swarm_LeaderLink) == 4, "LeaderLink is 4 bytes");
 static_assert(SWARM_ALIGNOF(swarm_LeaderLink) == 4, "LeaderLink aligns to 4");
 
-/* swarm.v1.Beacon */
+/* swarm.v2.Beacon */
 typedef struct swarm_Beacon {
     uint64_t tick;
     uint64_t sim_time_ns;
@@ -155,12 +165,12 @@ static_assert(offsetof(swarm_Beacon, recipient) == 116, "Beacon.recipient at 116
 static_assert(sizeof(swarm_Beacon) == 120, "Beacon is 120 bytes");
 static_assert(SWARM_ALIGNOF(swarm_Beacon) == 8, "Beacon aligns to 8");
 
-/* swarm.v1.WorldEventKind */
+/* swarm.v2.WorldEventKind */
 typedef uint32_t swarm_WorldEventKind;
 static_assert(sizeof(swarm_WorldEventKind) == 4, "WorldEventKind is 4 bytes");
 static_assert(SWARM_ALIGNOF(swarm_WorldEventKind) == 4, "WorldEventKind aligns to 4");
 
-/* swarm.v1.WorldEvent */
+/* swarm.v2.WorldEvent */
 typedef struct swarm_WorldEvent {
     uint64_t tick;
     uint64_t sim_time_ns;
@@ -176,12 +186,12 @@ static_assert(offsetof(swarm_WorldEvent, value) == 24, "WorldEvent.value at 24")
 static_assert(sizeof(swarm_WorldEvent) == 32, "WorldEvent is 32 bytes");
 static_assert(SWARM_ALIGNOF(swarm_WorldEvent) == 8, "WorldEvent aligns to 8");
 
-/* swarm.v1.CrashCause */
+/* swarm.v2.CrashCause */
 typedef uint32_t swarm_CrashCause;
 static_assert(sizeof(swarm_CrashCause) == 4, "CrashCause is 4 bytes");
 static_assert(SWARM_ALIGNOF(swarm_CrashCause) == 4, "CrashCause aligns to 4");
 
-/* swarm.v1.Crash */
+/* swarm.v2.Crash */
 typedef struct swarm_Crash {
     uint64_t tick;
     uint64_t sim_time_ns;
@@ -199,7 +209,7 @@ static_assert(offsetof(swarm_Crash, cause) == 52, "Crash.cause at 52");
 static_assert(sizeof(swarm_Crash) == 56, "Crash is 56 bytes");
 static_assert(SWARM_ALIGNOF(swarm_Crash) == 8, "Crash aligns to 8");
 
-/* swarm.v1.LatencyStats */
+/* swarm.v2.LatencyStats */
 typedef struct swarm_LatencyStats {
     uint64_t count;
     uint64_t p50_ns;
@@ -213,7 +223,7 @@ static_assert(offsetof(swarm_LatencyStats, max_ns) == 24, "LatencyStats.max_ns a
 static_assert(sizeof(swarm_LatencyStats) == 32, "LatencyStats is 32 bytes");
 static_assert(SWARM_ALIGNOF(swarm_LatencyStats) == 8, "LatencyStats aligns to 8");
 
-/* swarm.v1.LinkCounts */
+/* swarm.v2.LinkCounts */
 typedef struct swarm_LinkCounts {
     uint64_t sent;
     uint64_t delivered;
@@ -229,7 +239,7 @@ static_assert(offsetof(swarm_LinkCounts, blackout) == 32, "LinkCounts.blackout a
 static_assert(sizeof(swarm_LinkCounts) == 40, "LinkCounts is 40 bytes");
 static_assert(SWARM_ALIGNOF(swarm_LinkCounts) == 8, "LinkCounts aligns to 8");
 
-/* swarm.v1.LinkStats */
+/* swarm.v2.LinkStats */
 typedef struct swarm_LinkStats {
     swarm_LinkCounts counts;
     swarm_LatencyStats age;
@@ -239,7 +249,7 @@ static_assert(offsetof(swarm_LinkStats, age) == 40, "LinkStats.age at 40");
 static_assert(sizeof(swarm_LinkStats) == 72, "LinkStats is 72 bytes");
 static_assert(SWARM_ALIGNOF(swarm_LinkStats) == 8, "LinkStats aligns to 8");
 
-/* swarm.v1.AgentLinkStats */
+/* swarm.v2.AgentLinkStats */
 typedef struct swarm_AgentLinkStats {
     uint32_t vehicle;
     uint32_t channel;
@@ -255,7 +265,7 @@ static_assert(offsetof(swarm_AgentLinkStats, age_max_ns) == 56, "AgentLinkStats.
 static_assert(sizeof(swarm_AgentLinkStats) == 64, "AgentLinkStats is 64 bytes");
 static_assert(SWARM_ALIGNOF(swarm_AgentLinkStats) == 8, "AgentLinkStats aligns to 8");
 
-/* swarm.v1.WorldStats */
+/* swarm.v2.WorldStats */
 typedef struct swarm_WorldStats {
     uint64_t ticks;
     uint64_t sim_time_ns;
@@ -303,7 +313,7 @@ static_assert(offsetof(swarm_WorldStats, failsafes) == 480, "WorldStats.failsafe
 static_assert(sizeof(swarm_WorldStats) == 488, "WorldStats is 488 bytes");
 static_assert(SWARM_ALIGNOF(swarm_WorldStats) == 8, "WorldStats aligns to 8");
 
-/* swarm.v1.Telemetry */
+/* swarm.v2.Telemetry */
 typedef struct swarm_Telemetry {
     uint64_t tick;
     double position_error[3];

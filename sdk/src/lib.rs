@@ -32,6 +32,8 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+pub mod c_abi;
+
 pub use nalgebra;
 pub use swarm_agent::reference::ReferencePoint;
 pub use swarm_agent::role::FormationReference;
@@ -82,6 +84,12 @@ pub enum SdkError {
     /// The vehicle is not one of the scenario's.
     #[error("vehicle {id}: the scenario has vehicles 0 to {}", count.saturating_sub(1))]
     NoSuchVehicle { id: u32, count: usize },
+    /// [`Vehicle::from_env`] in a process started for several vehicles.
+    #[error(
+        "this process was started for vehicles {ids:?} (--agents-per-process), and \
+         Vehicle::from_env gives one (hint: Vehicle::all_from_env and try_fly_all, or fly)"
+    )]
+    Group { ids: Vec<u32> },
     /// The agent loop failed (the world died, a signal, the run's memory).
     #[error(transparent)]
     Agent(#[from] AgentError),
@@ -89,8 +97,24 @@ pub enum SdkError {
 
 impl Vehicle {
     /// The vehicle the supervisor started this process for: `SWARM_VEHICLE`, `SWARM_RUN`,
-    /// `SWARM_SCENARIO` and (optional) `SWARM_WAIT`.
+    /// `SWARM_SCENARIO` and (optional) `SWARM_WAIT`. A process started for a group
+    /// (`--agents-per-process`) is refused ([`SdkError::Group`]): flying only one of its
+    /// vehicles would leave the others silent; [`Vehicle::all_from_env`] and [`fly`]
+    /// take groups.
     pub fn from_env() -> Result<Vehicle, SdkError> {
+        let mut all = Vehicle::all_from_env()?;
+        if all.len() > 1 {
+            return Err(SdkError::Group {
+                ids: all.iter().map(|v| v.id).collect(),
+            });
+        }
+        Ok(all.swap_remove(0))
+    }
+
+    /// Every vehicle the supervisor started this process for, in id order: those of
+    /// `SWARM_VEHICLES` (`3,4,5`, a group of `--agents-per-process`), or the one of
+    /// `SWARM_VEHICLE`.
+    pub fn all_from_env() -> Result<Vec<Vehicle>, SdkError> {
         let var = |name: &'static str| std::env::var(name).ok();
         let required = |name: &'static str, what: &'static str| {
             var(name).ok_or(SdkError::Environment {
@@ -99,12 +123,22 @@ impl Vehicle {
                 what,
             })
         };
-        let id_text = required("SWARM_VEHICLE", "a vehicle id")?;
-        let id = id_text.parse().map_err(|_| SdkError::Environment {
-            name: "SWARM_VEHICLE",
-            value: Some(id_text.clone()),
-            what: "a vehicle id",
-        })?;
+        let (name, what) = match var("SWARM_VEHICLES") {
+            Some(_) => ("SWARM_VEHICLES", "vehicle ids separated by commas"),
+            None => ("SWARM_VEHICLE", "a vehicle id"),
+        };
+        let ids_text = required(name, what)?;
+        let ids: Vec<u32> = ids_text
+            .split(',')
+            .map(|id| id.trim().parse())
+            .collect::<Result<_, _>>()
+            .ok()
+            .filter(|ids: &Vec<u32>| !ids.is_empty())
+            .ok_or_else(|| SdkError::Environment {
+                name,
+                value: Some(ids_text.clone()),
+                what,
+            })?;
         let run = required("SWARM_RUN", "a run id")?;
         let scenario_file = PathBuf::from(required("SWARM_SCENARIO", "a scenario file")?);
         let wait = match var("SWARM_WAIT") {
@@ -116,19 +150,27 @@ impl Vehicle {
             })?,
         };
         let scenario = Scenario::load(&scenario_file)?;
-        if id as usize >= scenario.fleet.count {
-            return Err(SdkError::NoSuchVehicle {
-                id,
-                count: scenario.fleet.count,
+        let count = scenario.fleet.count;
+        if let Some(&id) = ids.iter().find(|&&id| id as usize >= count) {
+            return Err(SdkError::NoSuchVehicle { id, count });
+        }
+        if ids.windows(2).any(|w| w[1] != w[0] + 1) {
+            return Err(SdkError::Environment {
+                name,
+                value: Some(ids_text.clone()),
+                what: "consecutive vehicle ids, as the supervisor groups them",
             });
         }
-        Ok(Vehicle {
-            id,
-            run,
-            scenario,
-            scenario_file,
-            wait,
-        })
+        Ok(ids
+            .into_iter()
+            .map(|id| Vehicle {
+                id,
+                run: run.clone(),
+                scenario: scenario.clone(),
+                scenario_file: scenario_file.clone(),
+                wait,
+            })
+            .collect())
     }
 
     /// The reference this vehicle tracks in the formation: its place in the virtual
@@ -152,33 +194,52 @@ pub fn try_fly(
     vehicle: &Vehicle,
     controller: impl Controller + Send + 'static,
 ) -> Result<AgentExit, SdkError> {
-    let run = RunId::new(&vehicle.run).map_err(|_| SdkError::Environment {
+    let mut controller = Some(controller);
+    try_fly_all(std::slice::from_ref(vehicle), |_| {
+        controller.take().expect("one vehicle, one controller")
+    })
+}
+
+/// Flies every vehicle of `vehicles` (consecutive ids of one run, as
+/// [`Vehicle::all_from_env`] gives them) in this process, each with the controller `make`
+/// builds for it, until the run ends: the built-in agent's loop for a group, one wake-up
+/// per frame for all of them.
+pub fn try_fly_all<C: Controller + Send + 'static>(
+    vehicles: &[Vehicle],
+    mut make: impl FnMut(&Vehicle) -> C,
+) -> Result<AgentExit, SdkError> {
+    let Some(first) = vehicles.first() else {
+        return Err(SdkError::Environment {
+            name: "SWARM_VEHICLES",
+            value: Some(String::new()),
+            what: "at least one vehicle id",
+        });
+    };
+    let run = RunId::new(&first.run).map_err(|_| SdkError::Environment {
         name: "SWARM_RUN",
-        value: Some(vehicle.run.clone()),
+        value: Some(first.run.clone()),
         what: "a run id",
     })?;
     let options = AgentOptions {
-        wait: vehicle.wait,
+        wait: first.wait,
         ..AgentOptions::default()
     };
-    let mut controller = Some(Box::new(controller) as Box<dyn Controller + Send>);
-    let scenario = &vehicle.scenario;
-    let id = vehicle.id;
-    let exit = run_agents_with(scenario, &run, id..id + 1, &options, |id| {
-        let controller = controller.take().expect("one vehicle, one controller");
+    let scenario = &first.scenario;
+    let ids = first.id..first.id + vehicles.len() as u32;
+    let exit = run_agents_with(scenario, &run, ids, &options, |id| {
+        let vehicle = &vehicles[(id - first.id) as usize];
+        let controller: Box<dyn Controller + Send> = Box::new(make(vehicle));
         Agent::with_controller(scenario, id, controller)
     })?;
     Ok(exit)
 }
 
-/// The program's `main`: the vehicle from the environment ([`Vehicle::from_env`]), the
-/// controller `make` builds for it, flown with [`try_fly`]. An error is printed with its
-/// causes on stderr (the run's log of this vehicle) and gives exit code 1.
-pub fn fly<C: Controller + Send + 'static>(make: impl FnOnce(&Vehicle) -> C) -> ExitCode {
-    let flown = Vehicle::from_env().and_then(|vehicle| {
-        let controller = make(&vehicle);
-        try_fly(&vehicle, controller)
-    });
+/// The program's `main`: every vehicle the supervisor started it for
+/// ([`Vehicle::all_from_env`]: one, or a group with `--agents-per-process`), each with
+/// the controller `make` builds for it, flown with [`try_fly_all`]. An error is printed
+/// with its causes on stderr (the run's log of this process) and gives exit code 1.
+pub fn fly<C: Controller + Send + 'static>(make: impl FnMut(&Vehicle) -> C) -> ExitCode {
+    let flown = Vehicle::all_from_env().and_then(|vehicles| try_fly_all(&vehicles, make));
     match flown {
         Ok(_) => ExitCode::SUCCESS,
         Err(error) => {

@@ -12,6 +12,7 @@ pub mod exit_codes;
 pub mod in_process;
 pub mod launch;
 pub mod logging;
+pub mod output_lock;
 pub mod overrides;
 pub mod progress;
 pub mod replay;

@@ -69,6 +69,17 @@ pub enum RunError {
          {option} is not for them"
     )]
     ExternalWith { option: &'static str },
+    /// `--agents-per-process` would put built-in and `[external]` vehicles in one process.
+    #[error(
+        "--agents-per-process {per_process} puts vehicles {first} to {last} in one process, \
+         but only some of them are [external] (hint: a value whose groups are all [external] \
+         or all built-in, or `[external] vehicles` that fill whole groups)"
+    )]
+    ExternalGroup {
+        per_process: u32,
+        first: u32,
+        last: u32,
+    },
     /// This machine cannot hold the run's services or processes; nothing was started.
     #[error(transparent)]
     Capacity(#[from] CapacityError),
@@ -146,11 +157,20 @@ pub fn run(
     progress: &mut dyn Progress,
 ) -> Result<Summary, RunError> {
     let started = Instant::now();
-    if scenario.external.is_some() {
-        if options.agents_per_process > 1 {
-            return Err(RunError::ExternalWith {
-                option: "--agents-per-process",
-            });
+    if let Some(external) = &scenario.external {
+        let per_process = options.agents_per_process.max(1);
+        for first in (0..scenario.fleet.count as u32).step_by(per_process as usize) {
+            let last = (first + per_process).min(scenario.fleet.count as u32) - 1;
+            let flown = (first..=last)
+                .filter(|&id| external.flies(id as usize))
+                .count();
+            if flown != 0 && flown != (last - first + 1) as usize {
+                return Err(RunError::ExternalGroup {
+                    per_process,
+                    first,
+                    last,
+                });
+            }
         }
         if options.agent_link != AgentLink::Iceoryx2 {
             return Err(RunError::ExternalWith {

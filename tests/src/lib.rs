@@ -125,6 +125,23 @@ pub fn eventually(timeout: std::time::Duration, mut condition: impl FnMut() -> b
     condition()
 }
 
+/// Checks that the file at `path`, shipped in the repository, is `generated` (`what` says
+/// what made it), or with `SWARM_BLESS` set rewrites it; `test` names the suite's tests
+/// that do, for the hint.
+pub fn assert_blessed(path: &std::path::Path, generated: &str, what: &str, test: &str) {
+    if std::env::var_os("SWARM_BLESS").is_some() {
+        std::fs::write(path, generated).unwrap();
+        return;
+    }
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    assert!(
+        text == generated,
+        "{} is not {what} (hint: SWARM_BLESS=1 cargo test --release -p swarm-tests --test \
+         suite {test} rewrites it)",
+        path.display()
+    );
+}
+
 /// Reads `dir/summary.json`.
 pub fn read_summary(dir: &std::path::Path) -> swarm_schemas::summary::Summary {
     let text = std::fs::read_to_string(dir.join("summary.json"))

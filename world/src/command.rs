@@ -16,12 +16,17 @@ pub enum CommandRejected {
         kind: CommandKind,
         expected: CommandKind,
     },
-    /// The thrust or a vector component is NaN or infinite.
+    /// A number of the command (thrust, vector, a setpoint's attitude or yaw) is NaN or
+    /// infinite.
     NotFinite {
         id: u32,
         thrust: f64,
         vector: [f64; 3],
+        attitude: [f64; 4],
+        yaw: f64,
     },
+    /// An attitude setpoint of zero length, which names no rotation.
+    NoRotation { id: u32, attitude: [f64; 4] },
 }
 
 impl CommandRejected {
@@ -30,7 +35,8 @@ impl CommandRejected {
         match *self {
             CommandRejected::UnknownVehicle { id, .. }
             | CommandRejected::WrongKind { id, .. }
-            | CommandRejected::NotFinite { id, .. } => id,
+            | CommandRejected::NotFinite { id, .. }
+            | CommandRejected::NoRotation { id, .. } => id,
         }
     }
 }
@@ -43,15 +49,42 @@ impl fmt::Display for CommandRejected {
                 "vehicle {id}: no such vehicle, the world has {vehicle_count} (ids 0 to {})",
                 vehicle_count.saturating_sub(1)
             ),
-            CommandRejected::WrongKind { id, kind, expected } => write!(
+            CommandRejected::WrongKind { id, kind, expected } => {
+                let takes = match expected {
+                    CommandKind::THRUST_TORQUE => {
+                        "thrust-torque commands or a setpoint (thrust-attitude, thrust-rates, velocity, position)"
+                    }
+                    _ => "force commands",
+                };
+                write!(
+                    f,
+                    "vehicle {id}: its model takes {takes}, not {}",
+                    KindName(kind)
+                )
+            }
+            CommandRejected::NotFinite {
+                id,
+                thrust,
+                vector,
+                attitude,
+                yaw,
+            } => {
+                write!(
+                    f,
+                    "vehicle {id}: command has non-finite numbers (thrust {thrust}, vector {vector:?}"
+                )?;
+                // A setpoint's fields, when they are what is wrong or in use.
+                if attitude != [1.0, 0.0, 0.0, 0.0] {
+                    write!(f, ", attitude {attitude:?}")?;
+                }
+                if yaw != 0.0 {
+                    write!(f, ", yaw {yaw}")?;
+                }
+                f.write_str(")")
+            }
+            CommandRejected::NoRotation { id, attitude } => write!(
                 f,
-                "vehicle {id}: its model takes {} commands, not {}",
-                KindName(expected),
-                KindName(kind)
-            ),
-            CommandRejected::NotFinite { id, thrust, vector } => write!(
-                f,
-                "vehicle {id}: command has non-finite numbers (thrust {thrust}, vector {vector:?})"
+                "vehicle {id}: attitude setpoint {attitude:?} has zero length and names no rotation"
             ),
         }
     }
@@ -64,10 +97,9 @@ struct KindName(CommandKind);
 
 impl fmt::Display for KindName {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.0 {
-            CommandKind::THRUST_TORQUE => f.write_str("thrust-torque"),
-            CommandKind::FORCE => f.write_str("force"),
-            CommandKind(other) => write!(f, "unknown kind {other}"),
+        match self.0.name() {
+            Some(name) => f.write_str(&name.replace('_', "-")),
+            None => write!(f, "unknown kind {}", self.0.0),
         }
     }
 }

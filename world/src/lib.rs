@@ -15,6 +15,7 @@ pub mod ground;
 mod in_flight;
 pub mod integrator;
 pub mod non_finite;
+pub mod onboard;
 pub mod perturbation;
 pub mod schedule;
 pub mod truth;

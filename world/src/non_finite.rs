@@ -16,11 +16,14 @@ pub struct NonFinite {
     pub field: usize,
 }
 
-/// The first non-finite field of `command`: thrust, then the vector's components.
+/// The first non-finite field of `command`: thrust, then the vector's components, then
+/// the attitude and the yaw of a setpoint.
 pub fn in_command(command: &Command) -> Option<usize> {
     std::iter::once(command.thrust)
         .chain(command.vector)
         .position(|x| !x.is_finite())
+        .or_else(|| command.attitude.iter().any(|x| !x.is_finite()).then_some(8))
+        .or_else(|| (!command.yaw.is_finite()).then_some(9))
 }
 
 /// The first non-finite part of `state`: position, velocity, attitude, angular velocity.

@@ -368,6 +368,7 @@ impl Scheduler {
                     CommandRejected::UnknownVehicle { .. } => WorldEvent::REJECTED_UNKNOWN_VEHICLE,
                     CommandRejected::WrongKind { .. } => WorldEvent::REJECTED_WRONG_KIND,
                     CommandRejected::NotFinite { .. } => WorldEvent::REJECTED_NOT_FINITE,
+                    CommandRejected::NoRotation { .. } => WorldEvent::REJECTED_NO_ROTATION,
                 };
                 let id = rejected.id();
                 self.event(transport, WorldEventKind::COMMAND_REJECTED, id, reason)?;

@@ -11,6 +11,7 @@ use crate::dynamics::quadrotor::{self, QuadrotorState, RigidBody, ThrustTorque};
 use crate::dynamics::rotor_model::{RotorModel, Rotors};
 use crate::ground::rest_on_ground;
 use crate::integrator::rk4_step;
+use crate::onboard::{OnboardLoop, Setpoint};
 use crate::perturbation::Perturbations;
 
 /// A vehicle of either model.
@@ -32,7 +33,13 @@ pub struct Quadrotor {
     /// With rotors, `command` is what the mixer is asked for and the rotors' speeds
     /// decide what the body gets; without, `command` is applied exactly.
     pub rotors: Option<Rotors>,
+    /// What the body is asked for: the command's thrust and torque, or under a
+    /// setpoint what the onboard loop computed at the start of the current physics
+    /// step.
     pub command: ThrustTorque,
+    /// The setpoint the onboard loop holds; `None` under a thrust-torque command.
+    pub setpoint: Option<Setpoint>,
+    pub onboard: OnboardLoop,
     pub state: QuadrotorState,
 }
 
@@ -51,15 +58,21 @@ impl Vehicle {
         match model {
             VehicleModel::Quadrotor(params) => {
                 let command = ThrustTorque::default();
+                let nominal = RigidBody {
+                    mass: params.mass_kg,
+                    inertia: Vector3::from(params.inertia_kg_m2),
+                };
                 Vehicle::Quadrotor(Quadrotor {
-                    nominal: RigidBody {
-                        mass: params.mass_kg,
-                        inertia: Vector3::from(params.inertia_kg_m2),
-                    },
+                    nominal,
                     rotors: params
                         .rotor
                         .map(|rotor| Rotors::settled(RotorModel::new(params, &rotor), &command)),
                     command,
+                    setpoint: None,
+                    onboard: OnboardLoop {
+                        gains: params.onboard(),
+                        body: nominal,
+                    },
                     state: QuadrotorState::at_rest(position),
                 })
             }
@@ -83,7 +96,9 @@ impl Vehicle {
         }
     }
 
-    /// The command kind the model takes.
+    /// The command kind the model's actuators take: thrust and torque for a quadrotor
+    /// (which also takes every setpoint kind, through its onboard loop), force for a
+    /// point mass.
     pub fn command_kind(&self) -> CommandKind {
         match self {
             Vehicle::Quadrotor(_) => CommandKind::THRUST_TORQUE,
@@ -91,11 +106,24 @@ impl Vehicle {
         }
     }
 
+    /// Whether the model takes commands of `kind`.
+    pub fn takes(&self, kind: CommandKind) -> bool {
+        kind == self.command_kind() || (matches!(self, Vehicle::Quadrotor(_)) && kind.is_setpoint())
+    }
+
     /// Holds `command` from now on; the caller has checked its kind and that it is
-    /// finite.
-    pub fn hold(&mut self, command: &Command) {
+    /// finite. A setpoint whose attitude names no rotation ([`Setpoint::of`]) is refused:
+    /// `false`, and the vehicle holds what it held.
+    pub fn hold(&mut self, command: &Command) -> bool {
         match self {
+            Vehicle::Quadrotor(q) if command.kind.is_setpoint() => {
+                let Some(setpoint) = Setpoint::of(command) else {
+                    return false;
+                };
+                q.setpoint = Some(setpoint);
+            }
             Vehicle::Quadrotor(q) => {
+                q.setpoint = None;
                 q.command = ThrustTorque {
                     thrust: command.thrust,
                     torque: Vector3::from(command.vector),
@@ -106,6 +134,7 @@ impl Vehicle {
             }
             Vehicle::PointMass(p) => p.force = Vector3::from(command.vector),
         }
+        true
     }
 
     /// Advances one physics step of `h` seconds from time `t`; `index` is the vehicle's
@@ -158,6 +187,14 @@ impl Vehicle {
 
 impl Quadrotor {
     fn step(&mut self, index: usize, t: f64, h: f64, perturbations: &dyn Perturbations) -> f64 {
+        // Under a setpoint the onboard loop runs at the physics rate: its thrust and
+        // torque from the state at the step's start, held over the step.
+        if let Some(setpoint) = &self.setpoint {
+            self.command = self.onboard.thrust_torque(setpoint, &self.state);
+            if let Some(rotors) = &mut self.rotors {
+                rotors.command(&self.command);
+            }
+        }
         let (nominal, rotors, command) = (self.nominal, self.rotors, self.command);
         // The motors follow their lag within the step, so the input is sampled at each
         // stage time like the perturbations.

@@ -123,12 +123,11 @@ impl World {
             .vehicles
             .get_mut(id as usize)
             .ok_or(CommandRejected::UnknownVehicle { id, vehicle_count })?;
-        let expected = vehicle.command_kind();
-        if command.kind != expected {
+        if !vehicle.takes(command.kind) {
             return Err(CommandRejected::WrongKind {
                 id,
                 kind: command.kind,
-                expected,
+                expected: vehicle.command_kind(),
             });
         }
         if !command.is_finite() {
@@ -136,9 +135,16 @@ impl World {
                 id,
                 thrust: command.thrust,
                 vector: command.vector,
+                attitude: command.attitude,
+                yaw: command.yaw,
             });
         }
-        vehicle.hold(command);
+        if !vehicle.hold(command) {
+            return Err(CommandRejected::NoRotation {
+                id,
+                attitude: command.attitude,
+            });
+        }
         Ok(())
     }
 

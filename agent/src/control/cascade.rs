@@ -2,7 +2,9 @@
 //! demanded specific force F through the thrust limits (module `thrust_limits`) and, with
 //! `[safety_filter]`, the safety filter (module `safety_filter`), T and Q_d
 //! extracted and command-filtered (module `attitude_reference`), the law's own rotational
-//! step for the torque, and the step's telemetry and command.
+//! step for the torque, and the step's telemetry and command: T and τ, or with
+//! `[controller.attitude] sends = "thrust_attitude"` T and Q_d for the vehicle's onboard
+//! attitude loop (the world's `onboard` module).
 //!
 //! A law feeds it what only the law knows: its demanded F with the part the limits keep
 //! whole, the reference and errors it used, and the mass (known or estimated) that turns F
@@ -14,7 +16,7 @@
 //! attitude from the bounded F its own way.
 
 use nalgebra::Vector3;
-use swarm_schemas::scenario::{AttitudeLoop, ThrustLimits};
+use swarm_schemas::scenario::{AttitudeLoop, Sends, ThrustLimits};
 use swarm_schemas::wire::{Command, Telemetry};
 
 use super::attitude_law::heading_error;
@@ -110,6 +112,7 @@ pub struct Cascade {
     id: u32,
     bound: ForceBound,
     shaper: AttitudeShaper,
+    sends: Sends,
 }
 
 impl Cascade {
@@ -125,6 +128,7 @@ impl Cascade {
                 safety: None,
             },
             shaper: AttitudeShaper::new(filter, period),
+            sends: spec.sends,
         }
     }
 
@@ -157,13 +161,28 @@ impl Cascade {
         let force = self.bound.apply(&demanded, &base, &unforced, neighbours);
         let shaped = self.shaper.shape(&force, reference, mass);
         let rotation = law.step(own, &shaped);
-        Cascaded {
-            command: Command::thrust_torque(
+        // With `sends = "thrust_attitude"` the vehicle's onboard loop, not the law's
+        // torque, holds Q_d; the law's rotational step still runs, for its telemetry
+        // (validation keeps the laws that estimate from their torque off this path).
+        let command = match self.sends {
+            Sends::ThrustTorque => Command::thrust_torque(
                 self.id,
                 perception.tick,
                 shaped.thrust,
                 rotation.torque.into(),
             ),
+            Sends::ThrustAttitude => {
+                let q = shaped.attitude.attitude.quaternion();
+                Command::thrust_attitude(
+                    self.id,
+                    perception.tick,
+                    shaped.thrust,
+                    [q.w, q.i, q.j, q.k],
+                )
+            }
+        };
+        Cascaded {
+            command,
             telemetry: Telemetry {
                 tick: perception.tick,
                 position_error: error.position.into(),

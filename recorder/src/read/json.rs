@@ -54,6 +54,7 @@ pub(super) struct Command {
 impl TryFrom<Command> for wire::Command {
     type Error = String;
     fn try_from(c: Command) -> Result<wire::Command, String> {
+        // Recordings of this format predate the setpoint kinds.
         let kind = match c.kind.as_str() {
             "thrust_torque" => CommandKind::THRUST_TORQUE,
             "force" => CommandKind::FORCE,
@@ -63,6 +64,8 @@ impl TryFrom<Command> for wire::Command {
             tick: c.tick,
             thrust: c.thrust,
             vector: c.vector,
+            attitude: wire::Command::LEVEL,
+            yaw: 0.0,
             id: c.id,
             kind,
         })

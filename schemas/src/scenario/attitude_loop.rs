@@ -24,6 +24,32 @@ pub struct AttitudeLoop {
     pub limits: ThrustLimits,
     /// `[controller.attitude.attitude_filter]`: the filter ω_d and its rate come from.
     pub attitude_filter: CommandFilterSpec,
+    /// What the cascade sends the vehicle: `thrust_torque` (the default, the thesis's
+    /// cascade whole) or `thrust_attitude`, T and Q_d for the vehicle's onboard loop
+    /// (`[fleet.model.onboard]`) to turn into torque at the physics rate.
+    #[serde(default, skip_serializing_if = "Sends::is_thrust_torque")]
+    pub sends: Sends,
+}
+
+/// What a quadrotor law's cascade sends the vehicle (`[controller.attitude] sends`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Sends {
+    /// T and the law's own torque τ: the thesis's cascade, the command link carries
+    /// torques.
+    #[default]
+    ThrustTorque,
+    /// T and the extracted, filtered Q_d; the law's torque is computed for the telemetry
+    /// but the vehicle's onboard attitude loop decides the torque it gets. Only for laws
+    /// that estimate nothing from their torque (c1, c5, ch3_euler; validated).
+    ThrustAttitude,
+}
+
+impl Sends {
+    /// Whether this is the default.
+    pub fn is_thrust_torque(&self) -> bool {
+        *self == Sends::ThrustTorque
+    }
 }
 
 /// Bounds on the commanded specific force F, which (4.21) leaves unbounded although rotors

@@ -11,7 +11,9 @@
 //! with `{id}`, `{run}`, `{scenario}` and `{out}` replaced (the vehicle, the run id, the
 //! run's scenario file and its output directory) and the same in the environment
 //! (`SWARM_VEHICLE`, `SWARM_RUN`, `SWARM_SCENARIO`, `SWARM_OUT`); it supervises it like a
-//! built-in agent. The other vehicles fly the scenario's `[controller]`.
+//! built-in agent. With `--agents-per-process K` it starts the program once per group of
+//! K vehicles instead, `{ids}` (and `SWARM_VEHICLES`) the group's ids separated by commas,
+//! `{id}` its first. The other vehicles fly the scenario's `[controller]`.
 
 use serde::{Deserialize, Serialize};
 
@@ -19,8 +21,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct External {
-    /// The program and its arguments; `{id}`, `{run}`, `{scenario}` and `{out}` are
-    /// replaced in each. A program without a `/` is looked up on `PATH`; a relative path
+    /// The program and its arguments; `{id}`, `{ids}`, `{run}`, `{scenario}` and `{out}`
+    /// are replaced in each. A program without a `/` is looked up on `PATH`; a relative path
     /// is taken from the directory `swarm run` is started in.
     pub command: Vec<String>,
     /// The vehicles it flies, each once; empty (absent): every vehicle.
@@ -29,7 +31,7 @@ pub struct External {
 }
 
 /// The words `command` may hold in braces, each replaced per vehicle.
-pub const PLACEHOLDERS: [&str; 4] = ["{id}", "{run}", "{scenario}", "{out}"];
+pub const PLACEHOLDERS: [&str; 5] = ["{id}", "{ids}", "{run}", "{scenario}", "{out}"];
 
 impl External {
     /// Whether vehicle `id` of a fleet runs the program.
@@ -37,17 +39,31 @@ impl External {
         self.vehicles.is_empty() || self.vehicles.contains(&id)
     }
 
-    /// `command` for vehicle `id` of run `run`, its placeholders replaced.
-    pub fn command_for(&self, id: u32, run: &str, scenario: &str, out: &str) -> Vec<String> {
-        let id = id.to_string();
+    /// `command` for the vehicles `ids` (one, or a group of `--agents-per-process`) of
+    /// run `run`, its placeholders replaced.
+    pub fn command_for(
+        &self,
+        ids: std::ops::Range<u32>,
+        run: &str,
+        scenario: &str,
+        out: &str,
+    ) -> Vec<String> {
+        let id = ids.start.to_string();
+        let list = id_list(ids);
         self.command
             .iter()
             .map(|word| {
                 word.replace("{id}", &id)
+                    .replace("{ids}", &list)
                     .replace("{run}", run)
                     .replace("{scenario}", scenario)
                     .replace("{out}", out)
             })
             .collect()
     }
+}
+
+/// `ids` as `SWARM_VEHICLES` and `{ids}` give them: `3,4,5`.
+pub fn id_list(ids: std::ops::Range<u32>) -> String {
+    ids.map(|id| id.to_string()).collect::<Vec<_>>().join(",")
 }

@@ -3,8 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::Group;
 use super::obstacle::SplitMix64;
+use super::{Group, Onboard};
 
 /// The vehicles: how many, what they are, where they start.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -48,6 +48,17 @@ pub struct QuadrotorParams {
     /// Rotor speed limits and motor lag; without it T and τ are applied exactly.
     #[serde(default)]
     pub rotor: Option<RotorParams>,
+    /// `[fleet.model.onboard]`: the onboard loops that fly setpoint commands; absent,
+    /// their defaults.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub onboard: Option<Onboard>,
+}
+
+impl QuadrotorParams {
+    /// The onboard loops' gains and limits: the scenario's, or the defaults.
+    pub fn onboard(&self) -> Onboard {
+        self.onboard.unwrap_or_default()
+    }
 }
 
 /// Motor model of (2.11): speed limits and a first-order lag.

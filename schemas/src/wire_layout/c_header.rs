@@ -8,6 +8,22 @@
 use std::fmt::Write;
 
 use super::TypeLayout;
+use crate::wire::CommandKind;
+
+/// The named values of a newtype a C program sets, as `#define`s: the command kinds
+/// (`SWARM_COMMAND_KIND_THRUST_TORQUE` …).
+fn constants(rust_name: &str) -> Vec<(String, u32)> {
+    match rust_name {
+        "CommandKind" => CommandKind::ALL
+            .iter()
+            .filter_map(|k| {
+                let name = k.name()?.to_ascii_uppercase();
+                Some((format!("SWARM_COMMAND_KIND_{name}"), k.0))
+            })
+            .collect(),
+        _ => Vec::new(),
+    }
+}
 
 /// The C name of a wire type: `swarm_<Type>`.
 fn c_name(rust_name: &str) -> String {
@@ -81,6 +97,9 @@ pub fn c_header(layouts: &[TypeLayout]) -> String {
         if is_newtype(t) {
             let element = c_element(t.fields[0].element, layouts);
             let _ = writeln!(w, "typedef {element} {name};");
+            for (constant, value) in constants(t.name) {
+                let _ = writeln!(w, "#define {constant} (({name}){value}u)");
+            }
         } else {
             let _ = writeln!(w, "typedef struct {name} {{");
             for f in &t.fields {

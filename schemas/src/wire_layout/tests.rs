@@ -6,7 +6,7 @@ fn every_wire_type_is_listed_under_its_pinned_name() {
     let layouts = layouts();
     assert_eq!(layouts.len(), pinned);
     for layout in &layouts {
-        assert_eq!(layout.type_name, format!("swarm.v1.{}", layout.name));
+        assert_eq!(layout.type_name, format!("swarm.v2.{}", layout.name));
     }
 }
 
@@ -40,8 +40,13 @@ fn a_frame_entry_is_as_the_wire_module_documents() {
         ("attitude", 48, "f64", 4)
     );
     let delivery = layouts.iter().find(|l| l.name == "StateDelivery").unwrap();
-    assert_eq!(delivery.fields[1].element, "swarm.v1.VehicleState");
+    assert_eq!(delivery.fields[1].element, "swarm.v2.VehicleState");
     let command = layouts.iter().find(|l| l.name == "Command").unwrap();
-    assert_eq!(command.fields[4].element, "swarm.v1.CommandKind");
-    assert_eq!(command.fields[4].size, 4);
+    assert_eq!(command.fields[6].element, "swarm.v2.CommandKind");
+    assert_eq!(command.fields[6].size, 4);
+    assert_eq!(
+        (command.fields[3].name, command.fields[3].count),
+        ("attitude", 4)
+    );
+    assert_eq!(command.size, 88);
 }

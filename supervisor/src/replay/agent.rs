@@ -223,10 +223,15 @@ pub fn replay(
         scenario: recording.run.scenario.name.clone(),
         controller: controller.controller.name(),
         controller_file: controller_file.map(Path::to_owned),
-        kind: match controller.fleet.model {
-            VehicleModel::Quadrotor(_) => CommandKind::THRUST_TORQUE,
-            VehicleModel::PointMass(_) => CommandKind::FORCE,
-        },
+        // What the agent commanded (a setpoint with `sends = "thrust_attitude"`), else
+        // what the model's actuators take.
+        kind: replayed
+            .comparison
+            .kind
+            .unwrap_or(match controller.fleet.model {
+                VehicleModel::Quadrotor(_) => CommandKind::THRUST_TORQUE,
+                VehicleModel::PointMass(_) => CommandKind::FORCE,
+            }),
         replayed: replayed.steps,
         skipped: replayed.skipped,
         beacons: replayed.beacons,
@@ -522,22 +527,15 @@ pub fn write_report(r: &AgentReplay, out: &mut impl Write) -> std::io::Result<()
             writeln!(out, "  DIFFERENT: first at tick {}, {what}", d.tick)?;
         }
     }
-    // A point mass's command is a force alone; its thrust is always 0.
-    let (thrust, vector) = match r.kind {
-        CommandKind::FORCE => (None, "N"),
-        _ => (Some("N"), "N m"),
-    };
+    // Only the fields the command kind uses: a point mass's force has no thrust.
     writeln!(out, "  largest absolute difference per field:")?;
     for (field, largest) in CommandField::ALL.iter().zip(c.largest) {
-        let Some(unit) = (match field {
-            CommandField::Thrust => thrust,
-            CommandField::Vector(_) => Some(vector),
-        }) else {
+        let Some(unit) = field.unit(r.kind) else {
             continue;
         };
         writeln!(
             out,
-            "    {:<9} {} {unit}",
+            "    {:<10} {} {unit}",
             field.to_string(),
             difference(largest)
         )?;

@@ -8,23 +8,56 @@ use swarm_schemas::wire::{Command, CommandKind};
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CommandField {
     Thrust,
-    /// Component 0, 1 or 2 of the torque (thrust and torque) or force (point masses).
+    /// Component 0, 1 or 2 of the command's vector: torque, force, rates, velocity or
+    /// position, by kind.
     Vector(usize),
+    /// Component 0 to 3 ([η, q1, q2, q3]) of an attitude setpoint.
+    Attitude(usize),
+    /// The heading of a velocity or position setpoint.
+    Yaw,
 }
 
 impl CommandField {
     /// Every number, in the order compared.
-    pub const ALL: [CommandField; 4] = [
+    pub const ALL: [CommandField; 9] = [
         CommandField::Thrust,
         CommandField::Vector(0),
         CommandField::Vector(1),
         CommandField::Vector(2),
+        CommandField::Attitude(0),
+        CommandField::Attitude(1),
+        CommandField::Attitude(2),
+        CommandField::Attitude(3),
+        CommandField::Yaw,
     ];
 
     fn of(self, command: &Command) -> f64 {
         match self {
             CommandField::Thrust => command.thrust,
             CommandField::Vector(k) => command.vector[k],
+            CommandField::Attitude(k) => command.attitude[k],
+            CommandField::Yaw => command.yaw,
+        }
+    }
+
+    /// The field's unit in a command of `kind` (empty for a quaternion's component), or
+    /// `None` if commands of that kind leave it unused.
+    pub fn unit(self, kind: CommandKind) -> Option<&'static str> {
+        match (self, kind) {
+            (
+                CommandField::Thrust,
+                CommandKind::THRUST_TORQUE
+                | CommandKind::THRUST_ATTITUDE
+                | CommandKind::THRUST_RATES,
+            ) => Some("N"),
+            (CommandField::Vector(_), CommandKind::THRUST_TORQUE) => Some("N m"),
+            (CommandField::Vector(_), CommandKind::FORCE) => Some("N"),
+            (CommandField::Vector(_), CommandKind::THRUST_RATES) => Some("rad/s"),
+            (CommandField::Vector(_), CommandKind::VELOCITY) => Some("m/s"),
+            (CommandField::Vector(_), CommandKind::POSITION) => Some("m"),
+            (CommandField::Attitude(_), CommandKind::THRUST_ATTITUDE) => Some(""),
+            (CommandField::Yaw, CommandKind::VELOCITY | CommandKind::POSITION) => Some("rad"),
+            _ => None,
         }
     }
 }
@@ -34,6 +67,8 @@ impl std::fmt::Display for CommandField {
         match self {
             CommandField::Thrust => f.write_str("thrust"),
             CommandField::Vector(k) => write!(f, "vector.{}", ["x", "y", "z"][*k]),
+            CommandField::Attitude(k) => write!(f, "attitude.{}", ["w", "x", "y", "z"][*k]),
+            CommandField::Yaw => f.write_str("yaw"),
         }
     }
 }
@@ -71,7 +106,9 @@ pub struct CommandComparison {
     pub ticks: Option<(u64, u64)>,
     pub first: Option<CommandDivergence>,
     /// Largest absolute difference per field, in [`CommandField::ALL`]'s order.
-    pub largest: [f64; 4],
+    pub largest: [f64; 9],
+    /// The kind of the first compared recorded command: which fields the report shows.
+    pub kind: Option<CommandKind>,
 }
 
 impl CommandComparison {
@@ -82,6 +119,7 @@ impl CommandComparison {
             return;
         };
         self.compared += 1;
+        self.kind.get_or_insert(recorded.kind);
         self.ticks = Some((self.ticks.map_or(tick, |(first, _)| first), tick));
         let mut mismatch = (recorded.kind != replayed.kind).then_some(CommandMismatch::Kind {
             recorded: recorded.kind,
@@ -110,11 +148,7 @@ impl CommandComparison {
 
 /// A command kind's name, as `/command` writes it.
 pub fn kind_name(kind: CommandKind) -> &'static str {
-    match kind {
-        CommandKind::THRUST_TORQUE => "thrust_torque",
-        CommandKind::FORCE => "force",
-        _ => "unknown",
-    }
+    kind.name().unwrap_or("unknown")
 }
 
 #[cfg(test)]

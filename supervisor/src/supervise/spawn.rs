@@ -7,6 +7,7 @@ use std::process::{Command, Stdio};
 
 use swarm_ipc::{RunId, WaitStrategy};
 use swarm_schemas::scenario::External;
+use swarm_schemas::scenario::external::id_list;
 use swarm_world::Clock;
 
 use super::{Options, RunError};
@@ -31,8 +32,8 @@ pub(super) struct Launcher<'a> {
 
 impl Launcher<'_> {
     /// Starts the world and every agent not in `options.manual_agents`,
-    /// `options.agents_per_process` vehicles to a process (an external vehicle's program
-    /// alone), their output in `logs/<process>.log`.
+    /// `options.agents_per_process` vehicles to a process (a group of external vehicles
+    /// in one run of their program), their output in `logs/<process>.log`.
     pub(super) fn spawn(&self, children: &mut Children, count: usize) -> Result<(), RunError> {
         let options = self.options;
         let log = |kind: ProcessKind| log_file(self.logs, kind, false);
@@ -102,9 +103,10 @@ impl Launcher<'_> {
     /// The command of the agent process `kind`: the user's program for an external
     /// vehicle, else `swarm agent`.
     fn agent_command(&self, kind: ProcessKind) -> Command {
-        let first = kind.vehicles().start;
-        match self.external.filter(|e| e.flies(first as usize)) {
-            Some(external) => self.external_command(external, first),
+        let vehicles = kind.vehicles();
+        // A group is all external or all built-in (`supervise::run` checks).
+        match self.external.filter(|e| e.flies(vehicles.start as usize)) {
+            Some(external) => self.external_command(external, vehicles),
             None => {
                 let mut agent = agent_args(
                     Command::new(&self.exe),
@@ -119,16 +121,18 @@ impl Launcher<'_> {
         }
     }
 
-    /// `[external] command` for vehicle `id`, its placeholders replaced, with the same in
-    /// the environment: the contract of docs/external-agents.md.
-    fn external_command(&self, external: &External, id: u32) -> Command {
+    /// `[external] command` for the vehicles `ids` (one, or a group), its placeholders
+    /// replaced, with the same in the environment: the contract of
+    /// docs/external-agents.md.
+    fn external_command(&self, external: &External, ids: std::ops::Range<u32>) -> Command {
         let scenario = self.scenario_file.to_string_lossy();
         let out = self.out.to_string_lossy();
-        let words = external.command_for(id, self.run.as_str(), &scenario, &out);
+        let words = external.command_for(ids.clone(), self.run.as_str(), &scenario, &out);
         let mut command = Command::new(&words[0]);
         command
             .args(&words[1..])
-            .env("SWARM_VEHICLE", id.to_string())
+            .env("SWARM_VEHICLE", ids.start.to_string())
+            .env("SWARM_VEHICLES", id_list(ids))
             .env("SWARM_RUN", self.run.as_str())
             .env("SWARM_SCENARIO", self.scenario_file)
             .env("SWARM_OUT", self.out)

@@ -16,17 +16,11 @@ fn shipped() -> PathBuf {
 #[test]
 fn the_shipped_header_is_the_generated_one() {
     let generated = c_header(&layouts());
-    let path = shipped();
-    if std::env::var_os("SWARM_BLESS").is_some() {
-        std::fs::write(&path, &generated).unwrap();
-        return;
-    }
-    let text = std::fs::read_to_string(&path).unwrap_or_default();
-    assert!(
-        text == generated,
-        "{} is not what `swarm wire-layout --c-header` prints (hint: SWARM_BLESS=1 cargo \
-         test --release -p swarm-tests c_header rewrites it)",
-        path.display()
+    swarm_tests::assert_blessed(
+        &shipped(),
+        &generated,
+        "what `swarm wire-layout --c-header` prints",
+        "c_header",
     );
     let printed = swarm_tests::swarm()
         .args(["wire-layout", "--c-header"])

@@ -148,3 +148,54 @@ fn completions_know_the_subcommands_and_refuse_an_unknown_shell() {
     assert_eq!(output.status.code(), Some(1));
     assert!(stderr(&output).contains("bash"), "{}", stderr(&output));
 }
+
+#[test]
+fn a_second_run_into_the_same_out_refuses_while_the_first_goes_on() {
+    let dir = temp_dir();
+    let out = dir.path().join("out");
+    let mut first = swarm()
+        .arg("run")
+        .arg(scenario_path("c1-goal"))
+        .args(["--quiet", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // The first holds the directory once its lock file names it.
+    let held = swarm_tests::eventually(std::time::Duration::from_secs(30), || {
+        std::fs::read_to_string(out.join(".swarm-run.lock"))
+            .is_ok_and(|pid| pid.trim() == first.id().to_string())
+    });
+    assert!(held, "the first run never took its output directory");
+    let second = swarm()
+        .arg("run")
+        .arg(scenario_path("c1-goal"))
+        .args(["--in-process", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(second.status.code(), Some(1), "{second:?}");
+    let message = stderr(&second);
+    assert!(
+        message.contains(&format!("another run (pid {})", first.id()))
+            && message.contains("another --out"),
+        "{message}"
+    );
+    // The first is undisturbed and leaves a complete recording; the directory is then
+    // free for the next run.
+    assert!(first.wait().unwrap().success());
+    assert!(
+        swarm_recorder::inspect(&out.join("run.mcap"))
+            .unwrap()
+            .summary_agrees()
+    );
+    let third = swarm()
+        .arg("run")
+        .arg(scenario_path("c1-goal"))
+        .args(["--in-process", "--duration", "0.1", "--quiet", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(third.status.success(), "{third:?}");
+}

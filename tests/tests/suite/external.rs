@@ -133,22 +133,63 @@ fn a_program_that_is_not_there_is_named_with_a_hint() {
 }
 
 #[test]
-fn external_vehicles_do_not_fly_in_process_or_grouped() {
+fn external_vehicles_do_not_fly_in_process() {
     let dir = temp_dir();
-    for (extra, says) in [
-        (&["--in-process"][..], "--in-process"),
-        (&["--agents-per-process", "2"][..], "--agents-per-process"),
-    ] {
-        let mut args = vec!["--duration", "1", "--agent-cmd", "my-agent"];
-        args.extend(extra);
-        let out = run(&scenario_path("c1-goal"), dir.path(), &args);
-        assert_eq!(out.status.code(), Some(1), "{out:?}");
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(
-            stderr.contains("[external]") && stderr.contains(says),
-            "{stderr}"
-        );
+    let args = ["--duration", "1", "--agent-cmd", "my-agent", "--in-process"];
+    let out = run(&scenario_path("c1-goal"), dir.path(), &args);
+    assert_eq!(out.status.code(), Some(1), "{out:?}");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("[external]") && stderr.contains("--in-process"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn grouped_external_agents_fly_as_one_process_each_does() {
+    // The SDK's example started once per group of four (SWARM_VEHICLES, `{ids}`): the
+    // same trajectories bit for bit as a process per vehicle, and a log per group.
+    let program = example();
+    let (single, grouped) = (temp_dir(), temp_dir());
+    let file = scenario_path("c1-goal");
+    let args = ["--duration", "2", "--agent-cmd", &program];
+    let one = run(&file, single.path(), &args);
+    assert!(one.status.success(), "{one:?}");
+    let four = run(
+        &file,
+        grouped.path(),
+        &[&args[..], &["--agents-per-process", "4"]].concat(),
+    );
+    assert!(four.status.success(), "{four:?}");
+    let (a, b) = (read_summary(single.path()), read_summary(grouped.path()));
+    for (x, y) in a.agents.iter().zip(&b.agents) {
+        assert_eq!(x.final_state, y.final_state, "vehicle {}", x.id);
+        assert!(y.outcome.is_completed(), "{}", y.outcome);
     }
+    for log in ["agents-0-3.log", "agents-4-7.log", "agents-8-11.log"] {
+        assert!(grouped.path().join("logs").join(log).exists(), "{log}");
+    }
+}
+
+#[test]
+fn a_process_of_built_in_and_external_vehicles_is_refused() {
+    let dir = temp_dir();
+    let text = std::fs::read_to_string(scenario_path("c1-goal")).unwrap()
+        + "\n[external]\ncommand = [\"my-agent\", \"{ids}\"]\nvehicles = [1, 2]\n";
+    let file = dir.path().join("mixed.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = run(
+        &file,
+        &dir.path().join("out"),
+        &["--duration", "1", "--agents-per-process", "2"],
+    );
+    assert_eq!(out.status.code(), Some(1), "{out:?}");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("--agents-per-process 2 puts vehicles 0 to 1 in one process")
+            && stderr.contains("hint"),
+        "{stderr}"
+    );
 }
 
 #[test]

@@ -2,6 +2,7 @@
 //! the `swarm` binary itself.
 
 mod architecture;
+mod c_abi;
 mod c_header;
 mod chapter3;
 mod cli;
@@ -16,6 +17,7 @@ mod killed;
 mod live;
 mod network;
 mod non_finite;
+mod permissions;
 mod processes;
 mod python_reader;
 mod readme;
@@ -24,6 +26,7 @@ mod replay;
 mod report;
 mod safety_filter;
 mod se3;
+mod setpoints;
 mod soak;
 mod sweep;
 mod takeoff;

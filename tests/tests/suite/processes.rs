@@ -835,7 +835,7 @@ fn services_lists_a_live_runs_services_and_points_iox2_at_it() {
     assert!(text.contains(&format!("run {id}: 15 services")), "{text}");
     assert!(
         text.contains(&format!(
-            "swarm/{id}/frame [publish-subscribe] swarm.v1.VehicleState (112 B) + swarm.v1.FrameHeader header"
+            "swarm/{id}/frame [publish-subscribe] swarm.v2.VehicleState (112 B) + swarm.v2.FrameHeader header"
         )),
         "{text}"
     );

@@ -22,7 +22,7 @@ fn an_unchanged_agent_replays_with_zero_difference_and_a_gain_change_is_located(
     assert!(
         text.contains("150 commands compared (ticks 0 to 149)")
             && text.contains("IDENTICAL: every compared command bit for bit (zero difference)")
-            && text.contains("thrust    0 N"),
+            && text.contains("thrust     0 N"),
         "{text}"
     );
 
@@ -42,7 +42,7 @@ fn an_unchanged_agent_replays_with_zero_difference_and_a_gain_change_is_located(
         text.contains("DIFFERENT: first at tick 0, thrust: recorded "),
         "{text}"
     );
-    assert!(!text.contains("thrust    0 N"), "{text}");
+    assert!(!text.contains("thrust     0 N"), "{text}");
 
     let (code, text) = replay(&["--agent".as_ref(), "12".as_ref()]);
     assert_eq!(code, Some(1), "{text}");

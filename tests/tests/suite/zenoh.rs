@@ -174,10 +174,12 @@ fn the_gateway_refuses_a_vehicle_the_scenario_does_not_have() {
 
 #[test]
 fn listen_without_the_zenoh_transport_is_refused_with_a_hint() {
+    let dir = temp_dir();
     let output = swarm()
         .arg("run")
         .arg(scenario_path("c1-goal"))
-        .args(["--listen", "127.0.0.1:7447"])
+        .args(["--listen", "127.0.0.1:7447", "--out"])
+        .arg(dir.path())
         .output()
         .unwrap();
     assert_eq!(output.status.code(), Some(1));

@@ -23,8 +23,20 @@ fn messages_name_the_vehicle_and_the_reason() {
                 id: 1,
                 thrust: f64::NAN,
                 vector: [0.0, f64::INFINITY, 1.5],
+                attitude: [1.0, 0.0, 0.0, 0.0],
+                yaw: 0.0,
             },
             "vehicle 1: command has non-finite numbers (thrust NaN, vector [0.0, inf, 1.5])",
+        ),
+        (
+            CommandRejected::NotFinite {
+                id: 1,
+                thrust: 3.4,
+                vector: [0.0; 3],
+                attitude: [f64::NAN, 0.0, 0.0, 0.0],
+                yaw: 0.0,
+            },
+            "vehicle 1: command has non-finite numbers (thrust 3.4, vector [0.0, 0.0, 0.0], attitude [NaN, 0.0, 0.0, 0.0])",
         ),
     ];
     for (error, message) in cases {

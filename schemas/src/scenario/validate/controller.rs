@@ -26,7 +26,34 @@ const SE3_K_R: Range = Range::new(1e-4, 100.0, "N m/rad");
 /// se3's k_Ω, N m s/rad; k_Ω / min diag(J) is further bounded by the control period.
 const SE3_K_OMEGA: Range = Range::new(1e-4, 100.0, "N m s/rad");
 
+/// `[controller.attitude] sends = "thrust_attitude"` only for laws whose rotational step
+/// estimates nothing from the torque it computes: the vehicle's onboard loop decides the
+/// torque, so an adaptive law's Ĵ⁻¹, ĉ, d̂_ω (c3, c4, ch3_quaternion) or Controller 2's
+/// d̂_ω observer would be fed a torque never applied.
+fn check_sends(c: &mut Checker, s: &Scenario) {
+    let Some(attitude) = s.controller.attitude() else {
+        return;
+    };
+    let estimates_from_torque = matches!(
+        s.controller,
+        ControllerSpec::C2(_)
+            | ControllerSpec::C3(_)
+            | ControllerSpec::C4(_)
+            | ControllerSpec::Ch3Quaternion(_)
+    );
+    if attitude.sends == crate::scenario::Sends::ThrustAttitude && estimates_from_torque {
+        c.fail(
+            "controller.attitude.sends",
+            format!(
+                "\"thrust_attitude\" is not for {}: its attitude law estimates from the torque it computes, and the vehicle's onboard loop would apply another (hint: c1, c5 or ch3_euler)",
+                s.controller.name()
+            ),
+        );
+    }
+}
+
 pub(super) fn check_controller(c: &mut Checker, s: &Scenario) {
+    check_sends(c, s);
     match &s.controller {
         ControllerSpec::C1(g) => check_quadrotor_law(c, s, g.k1, g.k2, &g.attitude),
         ControllerSpec::C2(g) => {

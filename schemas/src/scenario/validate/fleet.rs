@@ -4,7 +4,7 @@
 
 use super::{Checker, GRAVITY, POSITION_M, Range};
 use crate::scenario::fleet::random_starts;
-use crate::scenario::{Scenario, StartLayout, VehicleModel};
+use crate::scenario::{Onboard, Scenario, StartLayout, VehicleModel};
 
 /// Largest fleet the runtime is sized for.
 pub const MAX_VEHICLES: usize = 1000;
@@ -27,6 +27,62 @@ const ROTOR_TIME_CONSTANT_S: Range = Range::new(0.0, 1.0, "s");
 const START_SPACING_M: Range = Range::new(0.01, 100.0, "m");
 /// `fleet.start.area_m`, each side of a random layout's rectangle.
 const START_AREA_M: Range = Range::new(0.0, 1e4, "m");
+
+/// `fleet.model.onboard.*_gain_1_s` of the attitude, position and velocity loops.
+const ONBOARD_GAIN_1_S: Range = Range::new(1e-3, 100.0, "1/s");
+/// `fleet.model.onboard.rate_gain_1_s`.
+const ONBOARD_RATE_GAIN_1_S: Range = Range::new(1e-3, 1000.0, "1/s");
+/// `fleet.model.onboard.max_rate_rad_s`.
+const ONBOARD_MAX_RATE_RAD_S: Range = Range::new(0.1, 100.0, "rad/s");
+/// `fleet.model.onboard.max_speed_m_s`.
+const ONBOARD_MAX_SPEED_M_S: Range = Range::new(0.01, 100.0, "m/s");
+/// `fleet.model.onboard.max_tilt_rad`: below π/2, or the thrust could point down.
+const ONBOARD_MAX_TILT_RAD: Range = Range::new(0.01, 1.5, "rad");
+/// `fleet.model.onboard.max_thrust_to_weight`: above 1, or the vehicle cannot climb.
+const ONBOARD_THRUST_TO_WEIGHT: Range = Range::new(1.01, 10.0, "");
+
+/// `[fleet.model.onboard]`: each number in its range, a rate loop the physics step can
+/// follow (k_ω h ≤ 0.5) and faster than the attitude loop it serves (k_ω ≥ k_q).
+fn check_onboard(c: &mut Checker, o: &Onboard, physics_step_s: f64) {
+    let key = |name: &str| format!("fleet.model.onboard.{name}");
+    for (name, value) in [
+        ("attitude_gain_1_s", o.attitude_gain_1_s),
+        ("position_gain_1_s", o.position_gain_1_s),
+        ("velocity_gain_1_s", o.velocity_gain_1_s),
+    ] {
+        c.range(&key(name), value, ONBOARD_GAIN_1_S);
+    }
+    let rate_key = key("rate_gain_1_s");
+    if c.range(&rate_key, o.rate_gain_1_s, ONBOARD_RATE_GAIN_1_S)
+        && physics_step_s.is_finite()
+        && o.rate_gain_1_s * physics_step_s > 0.5
+    {
+        c.fail(
+            rate_key,
+            format!(
+                "times the physics step ({physics_step_s} s) must be at most 0.5 for the discrete rate loop to follow the continuous one, got {} (hint: at most {})",
+                o.rate_gain_1_s * physics_step_s,
+                0.5 / physics_step_s
+            ),
+        );
+    }
+    c.range(
+        &key("max_rate_rad_s"),
+        o.max_rate_rad_s,
+        ONBOARD_MAX_RATE_RAD_S,
+    );
+    c.range(
+        &key("max_speed_m_s"),
+        o.max_speed_m_s,
+        ONBOARD_MAX_SPEED_M_S,
+    );
+    c.range(&key("max_tilt_rad"), o.max_tilt_rad, ONBOARD_MAX_TILT_RAD);
+    c.range(
+        &key("max_thrust_to_weight"),
+        o.max_thrust_to_weight,
+        ONBOARD_THRUST_TO_WEIGHT,
+    );
+}
 
 pub(super) fn check_fleet(c: &mut Checker, s: &Scenario) {
     let f = &s.fleet;
@@ -82,6 +138,11 @@ pub(super) fn check_fleet(c: &mut Checker, s: &Scenario) {
         VehicleModel::PointMass(p) => {
             c.range("fleet.model.mass_kg", p.mass_kg, MASS_KG);
         }
+    }
+    if let VehicleModel::Quadrotor(q) = &f.model
+        && let Some(onboard) = &q.onboard
+    {
+        check_onboard(c, onboard, s.timing.physics_step_s);
     }
     match &f.start {
         StartLayout::Grid {

@@ -1,13 +1,7 @@
 use super::*;
 
 fn command(tick: u64, thrust: f64, vector: [f64; 3]) -> Command {
-    Command {
-        tick,
-        thrust,
-        vector,
-        id: 2,
-        kind: CommandKind::THRUST_TORQUE,
-    }
+    Command::thrust_torque(2, tick, thrust, vector)
 }
 
 #[test]
@@ -20,7 +14,7 @@ fn identical_commands_and_absent_ticks() {
     }
     assert!(c.identical());
     assert_eq!((c.compared, c.unrecorded, c.ticks), (4, 1, Some((0, 4))));
-    assert_eq!(c.largest, [0.0; 4]);
+    assert_eq!(c.largest, [0.0; 9]);
 }
 
 #[test]
@@ -49,7 +43,8 @@ fn the_first_differing_tick_and_field_and_the_largest_per_field() {
             replayed: 0.25
         }
     );
-    assert_eq!(c.largest, [1.0, 0.0, 0.25, 2.0]);
+    assert_eq!(c.largest[..4], [1.0, 0.0, 0.25, 2.0]);
+    assert_eq!(c.largest[4..], [0.0; 5]);
     assert_eq!(CommandField::Vector(1).to_string(), "vector.y");
 }
 

@@ -178,3 +178,21 @@ fn c5_needs_an_attitude_loop_on_quadrotors_only() {
         .collect();
     assert_eq!(keys, ["controller.attitude"]);
 }
+
+#[test]
+fn attitude_setpoints_are_for_laws_that_estimate_nothing_from_their_torque() {
+    let sends =
+        |text: &str| text.replacen("k4 = 2.0\n", "k4 = 2.0\nsends = \"thrust_attitude\"\n", 1);
+    let c1 = sends(C1_GOAL);
+    assert_ne!(c1, C1_GOAL, "the fixture has the line");
+    Scenario::parse(&c1, "t.toml").expect("c1 sends attitude setpoints");
+    let c3 = sends(C3_SINE);
+    assert_ne!(c3, C3_SINE, "the fixture has the line");
+    let p = problems(&c3);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert_eq!(p[0].key, "controller.attitude.sends");
+    assert!(
+        p[0].message.contains("c3") && p[0].message.contains("hint"),
+        "{p:?}"
+    );
+}

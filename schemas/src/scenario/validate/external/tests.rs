@@ -12,8 +12,17 @@ fn an_external_table_parses_and_names_its_vehicles() {
     let e = s.external.unwrap();
     assert!(e.flies(1) && e.flies(2) && !e.flies(0));
     assert_eq!(
-        e.command_for(2, "r1", "s.toml", "out"),
+        e.command_for(2..3, "r1", "s.toml", "out"),
         ["my-agent", "--vehicle", "2"]
+    );
+    let group = with_external("command = [\"my-agent\", \"--vehicles\", \"{ids}\", \"{id}\"]");
+    let e = crate::scenario::Scenario::parse(&group, "t.toml")
+        .unwrap()
+        .external
+        .unwrap();
+    assert_eq!(
+        e.command_for(4..7, "r1", "s.toml", "out"),
+        ["my-agent", "--vehicles", "4,5,6", "4"]
     );
 }
 
