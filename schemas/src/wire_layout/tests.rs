@@ -2,7 +2,13 @@ use super::*;
 
 #[test]
 fn every_wire_type_is_listed_under_its_pinned_name() {
-    let pinned = include_str!("../wire.rs").matches("\n#[repr(C)]").count();
+    let pinned = [
+        include_str!("../wire.rs"),
+        include_str!("../wire/command.rs"),
+    ]
+    .iter()
+    .map(|file| file.matches("\n#[repr(C)]").count())
+    .sum::<usize>();
     let layouts = layouts();
     assert_eq!(layouts.len(), pinned);
     for layout in &layouts {
