@@ -68,7 +68,10 @@
 //! otherwise Dykstra's alternating projection, whose iterates converge to the exact
 //! projection onto an intersection of closed convex sets, each projected in closed form
 //! (to a tolerance far below any physical acceleration, within a cycle cap that only an
-//! infeasible or degenerate case reaches; the result is then moved into the bound).
+//! infeasible or degenerate case reaches; the result is then moved into the bound). Where
+//! Dykstra stalls, the exact projection from the active set its increments mark is tried
+//! every [`STALLED`] cycles and kept when it meets the KKT conditions (module
+//! `active_set`).
 //! Buffers are sized for the fleet once; nothing is allocated per tick.
 
 use nalgebra::Vector3;
@@ -78,11 +81,18 @@ use swarm_schemas::scenario::ThrustLimits;
 use super::thrust_limits::clip;
 use crate::sensing::Neighbour;
 
+mod active_set;
+
 /// At most this many Dykstra cycles. Most cases converge in tens; where a half-space
 /// meets the tilt cone at a shallow angle Dykstra can stall for thousands of cycles
 /// (docs/design-notes.md, "Dykstra's cycles"). The cap bounds the time of such a case and
 /// of an infeasible one.
 const MAX_CYCLES: usize = 20_000;
+
+/// Every this many cycles without convergence, the exact projection from the active set
+/// Dykstra's iterate suggests is tried (module `active_set`): well beyond the tens of
+/// cycles a usual case takes, so only a stalled one reaches it.
+const STALLED: usize = 1_000;
 
 /// A cycle that changes the Dykstra increments by less than this (relative, squared)
 /// while the iterate meets every set to [`FEASIBLE`] ends the iteration: far below any
@@ -336,7 +346,7 @@ impl Dykstra {
             .extend(std::iter::repeat_n(Vector3::zeros(), self.sets.len()));
         let mut x = *x0;
         let scale = 1.0 + x0.norm_squared();
-        for _ in 0..MAX_CYCLES {
+        for cycle in 1..=MAX_CYCLES {
             let mut change = 0.0;
             for (set, increment) in self.sets.iter().zip(&mut self.increments) {
                 let y = x + *increment;
@@ -345,11 +355,16 @@ impl Dykstra {
                 change += (next - *increment).norm_squared();
                 *increment = next;
             }
-            if change <= CONVERGED * scale {
-                let tolerance = FEASIBLE * (1.0 + x.norm());
-                if self.sets.iter().all(|s| s.violation(&x) <= tolerance) {
-                    break;
-                }
+            let tolerance = FEASIBLE * (1.0 + x.norm());
+            if change <= CONVERGED * scale && self.sets.iter().all(|s| s.violation(&x) <= tolerance)
+            {
+                break;
+            }
+            if cycle % STALLED == 0
+                && let Some(exact) =
+                    active_set::exact_projection(&self.sets, &self.increments, x0, tolerance)
+            {
+                return exact;
             }
         }
         x

@@ -225,3 +225,57 @@ proptest! {
         prop_assert!(closest >= barrier.distance - 1e-3, "closest {closest}");
     }
 }
+
+/// Three half-spaces whose vertex lies 0.14 mm/s² inside the ball, the nearest point to a
+/// demand far outside both: Dykstra, with the ball nearly active, was still 7e-5 m/s²
+/// outside the half-spaces after 20 000 cycles (found by the property above); the
+/// active-set step returns the vertex.
+#[test]
+fn a_vertex_just_inside_the_ball_is_found_exactly() {
+    let normals = [
+        Vector3::new(0.7670855349429306, 0.5133818681563926, -0.38473216596688453),
+        Vector3::new(
+            -0.3737472871139313,
+            -0.24052250675855272,
+            -0.8958023716856072,
+        ),
+        Vector3::new(-0.6681850753128876, 0.40505356062926556, 0.6240675589635023),
+    ];
+    let inside = Vector3::new(
+        0.4440022007012238,
+        -0.5620012954089284,
+        -0.07744492369290859,
+    );
+    let slack = [1.6651812796165801, 0.7875719494408745, 1.674869399129233];
+    let offsets = [0, 1, 2].map(|k| normals[k].dot(&inside) + slack[k]);
+    let x0 = Vector3::new(0.0, 7.767312819331479, -4.424523224178064);
+    let mut sets: Vec<Set> = normals
+        .iter()
+        .zip(offsets)
+        .map(|(n, b)| half_space(*n, b))
+        .collect();
+    sets.extend(Bound::Ball(4.0).pieces());
+    // The negative control: plain Dykstra for the whole cycle cap.
+    let mut increments = vec![Vector3::zeros(); sets.len()];
+    let mut plain = x0;
+    for _ in 0..MAX_CYCLES {
+        for (set, increment) in sets.iter().zip(&mut increments) {
+            let y = plain + *increment;
+            plain = set.project(&y);
+            *increment = y - plain;
+        }
+    }
+    assert!(!brute_force_agrees(&sets, &x0, &plain, 7), "{plain}");
+    let x = projection(&sets).project(&x0).unwrap();
+    let vertex = nalgebra::Matrix3::from_rows(&normals.map(|n| n.transpose()))
+        .try_inverse()
+        .unwrap()
+        * Vector3::from(offsets);
+    assert!((x - vertex).norm() < 1e-12, "{x} vs the vertex {vertex}");
+    assert!(
+        vertex.norm() < 4.0 && vertex.norm() > 3.9998,
+        "{}",
+        vertex.norm()
+    );
+    assert!(brute_force_agrees(&sets, &x0, &x, 7), "{x0} → {x}");
+}
