@@ -20,7 +20,9 @@ pub(crate) const SHARDS_HELP: &str = r#"Sharding over a cluster:
     swarm sweep scenarios/c1-goal.toml --latency 0,5ms,10ms,20ms --loss 0,0.1,0.3 \
       --seeds 1-10 --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT \
       --out results/shard-$SLURM_ARRAY_TASK_ID
-  then, once every task has finished (e.g. sbatch --dependency=afterok:<job id>):
+  (add --resume, and a task that is requeued after preemption or a time limit keeps
+  the runs it had finished) then, once every task has finished (e.g. sbatch
+  --dependency=afterok:<job id>):
     swarm sweep merge results/shard-* --out results/c1-goal
 
   An indexed Kubernetes Job (completionMode: Indexed, completions: 10), every pod with
@@ -77,6 +79,12 @@ pub struct SweepArgs {
     /// Run only the points whose index modulo N is I (0-based), e.g. `0/4`.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<grid::Shard>,
+    /// Go on with a sweep that was stopped (Ctrl-C, killed, a cluster's time limit) in the
+    /// same output directory: the runs in its journal.csv are kept, not run again, and
+    /// the others run. The scenario, grid, duration, runner and shard must be the ones
+    /// it was started with; without a journal the sweep starts from the first point.
+    #[arg(long)]
+    pub resume: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -125,6 +133,7 @@ pub(crate) fn sweep(args: SweepArgs) -> anyhow::Result<i32> {
                 jobs,
                 out: args.out,
                 shard: args.shard.unwrap_or(grid::Shard::ALL),
+                resume: args.resume,
                 command_line,
             };
             swarm_experiments::run(&request)?

@@ -6,12 +6,14 @@
 //! the shards' directories into the directory the whole grid would have written.
 //!
 //! - [`grid`]: the axes, their product, shards, the command-line lists;
-//! - `run`: running the points; [`results`]: `results.csv`; [`record`]: `sweep.json`;
+//! - `run`: running the points; [`journal`]: each finished run's row as it finishes, for
+//!   `--resume`; [`results`]: `results.csv`; [`record`]: `sweep.json`;
 //! - [`aggregate`]: the statistics per cell; [`plot`]: the heat maps; [`table`]: the
 //!   table on stdout.
 
 pub mod aggregate;
 pub mod grid;
+pub mod journal;
 pub mod plot;
 pub mod record;
 pub mod results;
@@ -22,12 +24,15 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use swarm_schemas::scenario::ScenarioError;
+use swarm_schemas::summary::Summary;
 
 use grid::{Point, Shard, SweepGrid};
+use journal::{Finished, Journal};
 use record::{Plan, Record, Runner};
 use results::Row;
 use swarm_figures::plotting::OutputError;
 use swarm_schemas::channel::Channel;
+use swarm_supervisor::output_lock::{OutputLock, OutputLockError};
 use swarm_supervisor::overrides::Overrides;
 use swarm_supervisor::supervise;
 
@@ -50,6 +55,8 @@ pub struct Request {
     /// Output directory; default `out/sweep/<scenario name>` (a shard's under it).
     pub out: Option<PathBuf>,
     pub shard: Shard,
+    /// Keep the runs in the output directory's journal and run only the others.
+    pub resume: bool,
     /// The command line, recorded in `sweep.json`.
     pub command_line: Vec<String>,
 }
@@ -65,6 +72,8 @@ pub struct SweepOutcome {
     pub files: Vec<PathBuf>,
     /// Wall time of the sweep (of the merge, for a merge).
     pub wall_time_s: f64,
+    /// Runs taken from the journal of an earlier, stopped sweep (`--resume`).
+    pub resumed: usize,
 }
 
 /// Why a sweep failed.
@@ -95,7 +104,8 @@ pub enum SweepError {
     },
     /// Ctrl-C stopped a multi-process sweep.
     #[error(
-        "interrupted after {done} of {total} runs (the finished runs are in {})",
+        "interrupted after {done} of {total} runs (the finished runs are in {}; go on \
+         with the same command and --resume)",
         runs.display()
     )]
     Interrupted {
@@ -103,6 +113,27 @@ pub enum SweepError {
         total: usize,
         runs: PathBuf,
     },
+    /// Another sweep or run writes into the output directory.
+    #[error(transparent)]
+    Busy(#[from] OutputLockError),
+    /// `--resume` into a directory of another sweep.
+    #[error(
+        "cannot resume the sweep in {}: its {what} differs from this command's (hint: \
+         give the command that started it, or another --out)",
+        dir.display()
+    )]
+    ResumeMismatch { dir: PathBuf, what: &'static str },
+    /// A sweep without `--resume` into the directory of a stopped one.
+    #[error(
+        "{} holds a sweep that was stopped with {runs} runs finished (its journal.csv) \
+         (hint: go on with the same command and --resume, or give another --out, or remove \
+         the directory to start again)",
+        dir.display()
+    )]
+    Stopped { dir: PathBuf, runs: usize },
+    /// The journal or the plan of the sweep to resume cannot be read.
+    #[error("cannot resume from {}: {message}", path.display())]
+    ResumeRead { path: PathBuf, message: String },
     #[error(transparent)]
     Output(#[from] OutputError),
 }
@@ -177,34 +208,6 @@ pub fn run(request: &Request) -> Result<SweepOutcome, SweepError> {
         request.seeds.clone(),
     );
     let points = grid.point_count();
-    let jobs = request
-        .shard
-        .indices(points)
-        .map(|index| {
-            let point = grid.point(index);
-            let label = grid.describe(&point);
-            let scenario = grid
-                .overrides(&point, request.duration_s)
-                .load(&request.scenario)
-                .map_err(|source| SweepError::Point {
-                    index,
-                    point: label.clone(),
-                    source,
-                })?;
-            Ok(run::Job {
-                point,
-                scenario,
-                label,
-                dir_name: grid.dir_name(&point),
-            })
-        })
-        .collect::<Result<Vec<_>, SweepError>>()?;
-    if jobs.is_empty() {
-        return Err(SweepError::EmptyShard {
-            shard: request.shard,
-            points,
-        });
-    }
     let plan = Plan {
         scenario: base.name.clone(),
         runner: request.runner,
@@ -219,26 +222,130 @@ pub fn run(request: &Request) -> Result<SweepOutcome, SweepError> {
         .clone()
         .unwrap_or_else(|| default_dir(&plan.scenario, request.shard));
     create_dir(&dir)?;
-    let summaries = match request.runner {
-        Runner::InProcess => run::in_process(&jobs, request.jobs),
-        Runner::Processes => run::processes(&jobs, &dir)?,
+    let _held = OutputLock::take(&dir)?;
+    let mut finished = if request.resume {
+        resumable(&dir, &plan, request.shard)?
+    } else {
+        refuse_stopped(&dir)?;
+        Finished::new()
     };
-    let limit = plan.final_position_error_limit_m;
-    let runs: Vec<(Point, Row)> = jobs
-        .iter()
-        .zip(&summaries)
-        .map(|(job, s)| (job.point, Row::new(&plan.grid, &job.point, s, limit)))
-        .collect();
-    let record = Record {
+    // An earlier sweep's results, about to be replaced, would not match the journal.
+    remove_file(&dir.join(RESULTS_CSV))?;
+    let resumed = finished.len();
+    let grid = &plan.grid;
+    let jobs = request
+        .shard
+        .indices(points)
+        .filter(|index| !finished.contains_key(index))
+        .map(|index| {
+            let point = grid.point(index);
+            let label = grid.describe(&point);
+            let scenario = grid
+                .overrides(&point, request.duration_s)
+                .load(&request.scenario)
+                .map_err(|source| SweepError::Point {
+                    index,
+                    point: label.clone(),
+                    source,
+                })?;
+            Ok(run::Job {
+                index,
+                point,
+                scenario,
+                label,
+                dir_name: grid.dir_name(&point),
+            })
+        })
+        .collect::<Result<Vec<_>, SweepError>>()?;
+    if jobs.is_empty() && resumed == 0 {
+        return Err(SweepError::EmptyShard {
+            shard: request.shard,
+            points,
+        });
+    }
+    let mut record = Record {
         scenario_file: request.scenario.clone(),
         command_line: request.command_line.clone(),
-        cells: aggregate::cells(&plan.grid, &runs, limit),
-        totals: aggregate::totals(&runs, limit),
+        cells: Vec::new(),
+        totals: None,
         plan,
         shard: request.shard,
         merged_from: Vec::new(),
     };
-    Ok(write_outcome(dir, record, runs, started)?)
+    // The plan first, so that a sweep stopped half-way can be resumed against it.
+    write_record(&dir, &record)?;
+    let mut journal = Journal::start(&dir, &finished)?;
+    let limit = record.plan.final_position_error_limit_m;
+    let mut done = |job: &run::Job, summary: &Summary| -> Result<(), OutputError> {
+        let row = Row::new(&record.plan.grid, &job.point, summary, limit);
+        journal.append(job.index, &row)?;
+        finished.insert(job.index, row);
+        Ok(())
+    };
+    match request.runner {
+        Runner::InProcess => run::in_process(&jobs, request.jobs, &mut done)?,
+        Runner::Processes => run::processes(&jobs, &dir, &mut done)?,
+    }
+    let runs: Vec<(Point, Row)> = finished
+        .into_iter()
+        .map(|(index, row)| (record.plan.grid.point(index), row))
+        .collect();
+    record.cells = aggregate::cells(&record.plan.grid, &runs, limit);
+    record.totals = aggregate::totals(&runs, limit);
+    let mut outcome = write_outcome(dir, record, runs, started)?;
+    outcome.resumed = resumed;
+    Ok(outcome)
+}
+
+/// Refuses to start afresh over the journal of a stopped sweep (one without its
+/// `results.csv`), which `--resume` would go on with.
+fn refuse_stopped(dir: &Path) -> Result<(), SweepError> {
+    if dir.join(RESULTS_CSV).exists() {
+        return Ok(());
+    }
+    match journal::read(dir) {
+        Ok(finished) if !finished.is_empty() => Err(SweepError::Stopped {
+            dir: dir.to_path_buf(),
+            runs: finished.len(),
+        }),
+        // Nothing finished, or a journal too damaged to resume from: nothing to keep.
+        _ => Ok(()),
+    }
+}
+
+/// The finished runs of the sweep in `dir` that `plan`'s `shard` resumes: none without a
+/// journal; refused when the directory's plan or shard is not this one.
+fn resumable(dir: &Path, plan: &Plan, shard: Shard) -> Result<Finished, SweepError> {
+    let path = dir.join(journal::JOURNAL_CSV);
+    let finished = journal::read(dir).map_err(|message| SweepError::ResumeRead {
+        path: path.clone(),
+        message,
+    })?;
+    if finished.is_empty() {
+        return Ok(finished);
+    }
+    let path = dir.join(SWEEP_JSON);
+    let record: Record = std::fs::read_to_string(&path)
+        .map_err(|e| e.to_string())
+        .and_then(|text| serde_json::from_str(&text).map_err(|e| e.to_string()))
+        .map_err(|message| SweepError::ResumeRead { path, message })?;
+    let what = difference(plan, &record.plan).or((record.shard != shard).then_some("shard"));
+    if let Some(what) = what {
+        return Err(SweepError::ResumeMismatch {
+            dir: dir.to_path_buf(),
+            what,
+        });
+    }
+    if let Some(index) = finished
+        .keys()
+        .find(|&&i| i >= plan.points || i % shard.count != shard.index)
+    {
+        return Err(SweepError::ResumeRead {
+            path: dir.join(journal::JOURNAL_CSV),
+            message: format!("grid point {index} is not one of shard {shard}'s"),
+        });
+    }
+    Ok(finished)
 }
 
 /// Joins the directories of a sweep's shards into one, as the whole grid run at once
@@ -374,6 +481,7 @@ fn write_outcome(
         runs,
         files,
         wall_time_s: started.elapsed().as_secs_f64(),
+        resumed: 0,
     })
 }
 
@@ -381,14 +489,30 @@ fn write(dir: &Path, record: &Record, runs: &[(Point, Row)]) -> Result<Vec<PathB
     let rows: Vec<Row> = runs.iter().map(|(_, row)| row.clone()).collect();
     let csv = dir.join(RESULTS_CSV);
     write_file(&csv, &results::to_csv(&rows))?;
-    let json = dir.join(SWEEP_JSON);
-    let text = serde_json::to_string_pretty(record).expect("a record serialises");
-    write_file(&json, &(text + "\n"))?;
+    let json = write_record(dir, record)?;
     let mut files = vec![csv, json];
     if record.shard.is_all() {
         files.extend(plot::heat_maps(dir, &record.plan, runs)?);
     }
     Ok(files)
+}
+
+/// Writes `sweep.json`.
+fn write_record(dir: &Path, record: &Record) -> Result<PathBuf, OutputError> {
+    let json = dir.join(SWEEP_JSON);
+    let text = serde_json::to_string_pretty(record).expect("a record serialises");
+    write_file(&json, &(text + "\n"))?;
+    Ok(json)
+}
+
+fn remove_file(path: &Path) -> Result<(), OutputError> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(OutputError::Write {
+            path: path.to_path_buf(),
+            source: e,
+        }),
+        _ => Ok(()),
+    }
 }
 
 fn create_dir(dir: &Path) -> Result<(), OutputError> {

@@ -59,7 +59,7 @@ impl Row {
         }
     }
 
-    fn to_line(&self) -> String {
+    pub(crate) fn to_line(&self) -> String {
         let cell = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
         format!(
             "{},{},{},{},{},{},{},{},{},{}",
@@ -76,7 +76,7 @@ impl Row {
         )
     }
 
-    fn from_line(line: &str) -> Result<Row, String> {
+    pub(crate) fn from_line(line: &str) -> Result<Row, String> {
         let cells: Vec<&str> = line.split(',').collect();
         let [
             latency,

@@ -15,12 +15,15 @@ use swarm_world::Clock;
 
 use super::grid::Point;
 use super::{SweepError, create_dir, write_file};
+use swarm_figures::plotting::OutputError;
 use swarm_recorder::RecordOptions;
 use swarm_supervisor::progress::Progress;
 use swarm_supervisor::{in_process, supervise};
 
 /// One point to run: the scenario with its overrides, already validated.
 pub struct Job {
+    /// The point's index in the grid.
+    pub index: usize,
     pub point: Point,
     pub scenario: Scenario,
     /// The point in words, for progress and errors.
@@ -29,14 +32,19 @@ pub struct Job {
     pub dir_name: String,
 }
 
-/// Runs every job in-process, `threads` at a time; the summaries in the jobs' order.
-/// Each run is deterministic, so which thread runs it changes nothing.
-pub fn in_process(jobs: &[Job], threads: usize) -> Vec<Summary> {
+/// What a runner does with each run as it finishes (journal it).
+pub type Done<'a> = dyn FnMut(&Job, &Summary) -> Result<(), OutputError> + 'a;
+
+/// Runs every job in-process, `threads` at a time, handing each summary to `done` as its
+/// run finishes. Each run is deterministic, so which thread runs it changes nothing.
+pub fn in_process(jobs: &[Job], threads: usize, done: &mut Done) -> Result<(), SweepError> {
+    if jobs.is_empty() {
+        return Ok(());
+    }
     let bar = bar(jobs.len() as u64, "{pos}/{len} runs, last {msg}");
     let next = AtomicUsize::new(0);
     let (sender, finished) = mpsc::channel();
-    let mut summaries: Vec<Option<Summary>> = vec![None; jobs.len()];
-    std::thread::scope(|scope| {
+    let outcome = std::thread::scope(|scope| {
         for _ in 0..threads.clamp(1, jobs.len()) {
             let (next, sender) = (&next, sender.clone());
             scope.spawn(move || {
@@ -51,23 +59,26 @@ pub fn in_process(jobs: &[Job], threads: usize) -> Vec<Summary> {
             });
         }
         drop(sender);
-        for (done, (i, summary)) in finished.into_iter().enumerate() {
-            bar.set_position(done as u64 + 1);
+        for (count, (i, summary)) in finished.iter().enumerate() {
+            bar.set_position(count as u64 + 1);
             bar.set_message(jobs[i].label.clone());
-            summaries[i] = Some(summary);
+            if let Err(e) = done(&jobs[i], &summary) {
+                // No more jobs are taken; the running ones end and are dropped.
+                next.store(jobs.len(), Ordering::Relaxed);
+                return Err(e);
+            }
         }
+        Ok(())
     });
     bar.finish_and_clear();
-    summaries
-        .into_iter()
-        .map(|s| s.expect("every job ran"))
-        .collect()
+    Ok(outcome?)
 }
 
 /// Runs every job as a multi-process lockstep run, one after the other, each in
-/// `out/runs/<point>/` with its `summary.json`; the summaries in the jobs' order. Stops
-/// at the first run that fails or that Ctrl-C interrupts.
-pub fn processes(jobs: &[Job], out: &Path) -> Result<Vec<Summary>, SweepError> {
+/// `out/runs/<point>/` with its `summary.json`, handing each finished run's summary to
+/// `done`. Stops at the first run that fails or that Ctrl-C interrupts (that one is not
+/// handed on: it did not finish).
+pub fn processes(jobs: &[Job], out: &Path, done: &mut Done) -> Result<(), SweepError> {
     let ticks = jobs.first().map_or(0, |j| j.scenario.timing.ticks());
     let bar = bar(jobs.len() as u64 * ticks, "run {msg}");
     let options = supervise::Options {
@@ -81,7 +92,6 @@ pub fn processes(jobs: &[Job], out: &Path) -> Result<Vec<Summary>, SweepError> {
         wait: WaitStrategy::Event,
         agent_link: swarm_supervisor::agent_link::AgentLink::Iceoryx2,
     };
-    let mut summaries = Vec::with_capacity(jobs.len());
     for (k, job) in jobs.iter().enumerate() {
         let dir = out.join("runs").join(&job.dir_name);
         create_dir(&dir)?;
@@ -102,15 +112,15 @@ pub fn processes(jobs: &[Job], out: &Path) -> Result<Vec<Summary>, SweepError> {
         if termination_requested() {
             bar.abandon();
             return Err(SweepError::Interrupted {
-                done: k + 1,
+                done: k,
                 total: jobs.len(),
                 runs: out.join("runs"),
             });
         }
-        summaries.push(summary);
+        done(job, &summary)?;
     }
     bar.finish_and_clear();
-    Ok(summaries)
+    Ok(())
 }
 
 /// A bar of `len` steps, the template's tail after the bar itself.

@@ -25,9 +25,13 @@ pub fn write(out: &mut impl Write, outcome: &SweepOutcome) -> io::Result<()> {
         super::record::Runner::InProcess => "in-process",
         super::record::Runner::Processes => "multi-process lockstep",
     };
+    let resumed = match outcome.resumed {
+        0 => String::new(),
+        n => format!(", {n} of them from the journal of the stopped sweep"),
+    };
     writeln!(
         out,
-        "{}: {} of {} runs{part} ({runner}, {} s simulated each) in {:.1} s",
+        "{}: {} of {} runs{part} ({runner}, {} s simulated each{resumed}) in {:.1} s",
         plan.scenario,
         outcome.runs.len(),
         plan.points,

@@ -277,3 +277,105 @@ fn a_sweeps_shares_count_its_csv_rows() {
         .fold(f64::INFINITY, f64::min);
     assert_eq!(totals["worst_min_distance_m"].as_f64(), Some(closest));
 }
+
+/// 2 latencies × 2 losses × 5 seeds of c1-goal, 20 s each: long enough per run (some
+/// 0.3 s) for the sweep to be killed half-way.
+const LONG_GRID: [&str; 10] = [
+    "--duration",
+    "20",
+    "--latency",
+    "0,5ms",
+    "--loss",
+    "0,0.1",
+    "--seeds",
+    "1-5",
+    "--jobs",
+    "1",
+];
+
+/// The grid points in `dir`'s journal, one per complete line.
+fn journaled(dir: &Path) -> Vec<usize> {
+    let text = std::fs::read_to_string(dir.join("journal.csv")).unwrap_or_default();
+    let complete = &text[..text.rfind('\n').map_or(0, |end| end + 1)];
+    complete
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn a_killed_sweep_resumes_without_running_its_finished_points_again() {
+    let whole = temp_dir();
+    succeeded(&sweep(&LONG_GRID, whole.path()));
+
+    let out = temp_dir();
+    let mut child = swarm()
+        .arg("sweep")
+        .arg(scenario_path("c1-goal"))
+        .args(LONG_GRID)
+        .arg("--out")
+        .arg(out.path())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while journaled(out.path()).len() < 3 {
+        assert!(started.elapsed().as_secs() < 120, "no 3 runs in 120 s");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let before = journaled(out.path());
+    assert!(before.len() < 20, "the sweep ended before the kill");
+    assert!(!out.path().join("results.csv").exists());
+
+    // Another grid into the same directory is refused: it is not this sweep.
+    let other: Vec<&str> = LONG_GRID
+        .map(|a| if a == "0,0.1" { "0,0.2" } else { a })
+        .to_vec();
+    let refused = sweep(&[&other[..], &["--resume"]].concat(), out.path());
+    assert_eq!(refused.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(stderr.contains("its grid differs"), "{stderr}");
+    assert_eq!(
+        journaled(out.path()),
+        before,
+        "a refused resume keeps the journal"
+    );
+
+    // The same command without --resume is refused too: it would lose the journal.
+    let fresh = sweep(&LONG_GRID, out.path());
+    assert_eq!(fresh.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&fresh.stderr);
+    assert!(
+        stderr.contains(&format!("stopped with {} runs finished", before.len()))
+            && stderr.contains("--resume"),
+        "{stderr}"
+    );
+    assert_eq!(journaled(out.path()), before);
+
+    let resumed = sweep(&[&LONG_GRID[..], &["--resume"]].concat(), out.path());
+    let stdout = String::from_utf8_lossy(&succeeded(&resumed).stdout).into_owned();
+    assert!(
+        stdout.contains(&format!(
+            "20 of 20 runs (in-process, 20 s simulated each, {} of them from the journal",
+            before.len()
+        )),
+        "{stdout}"
+    );
+    assert_eq!(csv(out.path()), csv(whole.path()));
+    // Every point ran once: the journal holds each index once, the killed run's first.
+    let mut after = journaled(out.path());
+    assert_eq!(after[..before.len()], before[..]);
+    after.sort_unstable();
+    assert_eq!(after, (0..20).collect::<Vec<_>>());
+
+    // The negative control: over a finished sweep, the same command without --resume runs
+    // every point again.
+    let again = sweep(&LONG_GRID, out.path());
+    let stdout = String::from_utf8_lossy(&succeeded(&again).stdout).into_owned();
+    assert!(!stdout.contains("from the journal"), "{stdout}");
+    assert_eq!(journaled(out.path()).len(), 20);
+}
