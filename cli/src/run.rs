@@ -277,8 +277,12 @@ pub(crate) fn run(args: &RunArgs) -> anyhow::Result<i32> {
             // The run failed, but what it observed until then is written all the same.
             Err(supervise::RunError::Ended { why, out, summary }) => {
                 bar.finish();
-                write_outputs(&summary, &out, print)?;
-                anyhow::bail!("{why} (what was recorded is in {})", out.display());
+                let written = write_outputs(&summary, &out, print);
+                let why = format!("{why} (what was recorded is in {})", out.display());
+                return Err(match written {
+                    Ok(()) => anyhow::anyhow!(why),
+                    Err(e) => e.context(why),
+                });
             }
             Err(e) => return Err(e.into()),
         }
@@ -296,18 +300,23 @@ pub(crate) enum Print {
     Nothing,
 }
 
-/// Writes `out/summary.json` and prints the summary.
+/// Prints the summary and writes `out/summary.json` (whole or not at all: through a
+/// temporary file and a rename, so a full disk leaves no truncated summary).
 pub(crate) fn write_outputs(summary: &Summary, out: &Path, print: Print) -> anyhow::Result<()> {
     let path = out.join("summary.json");
     let json = serde_json::to_string_pretty(summary)? + "\n";
-    std::fs::write(&path, &json).with_context(|| format!("cannot write {}", path.display()))?;
     let printed = match print {
         Print::Text => print_summary(summary, out),
         Print::Json => std::io::stdout().lock().write_all(json.as_bytes()),
         Print::Nothing => Ok(()),
     };
-    // A reader that went away (`swarm run … | head`) is no error of the run: the outputs
-    // are already written.
+    let partial = out.join("summary.json.partial");
+    let written = std::fs::write(&partial, &json).and_then(|()| std::fs::rename(&partial, &path));
+    if written.is_err() {
+        let _ = std::fs::remove_file(&partial);
+    }
+    written.with_context(|| format!("cannot write {}", path.display()))?;
+    // A reader that went away (`swarm run … | head`) is no error of the run.
     match printed {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
         _ => Ok(()),

@@ -17,6 +17,12 @@ pub enum RecordError {
         #[source]
         source: mcap::McapError,
     },
+    /// A write failed earlier, and the file was left as it was then.
+    #[error(
+        "recording {file} stopped at a write error: it has no summary or footer \
+         (`swarm recover {file}` rebuilds the chunks written before it)"
+    )]
+    Stopped { file: String },
     /// The file's last bytes could not be flushed to the disk.
     #[error("cannot flush recording {file}")]
     Flush {

@@ -36,7 +36,11 @@ type McapWriter = mcap::Writer<BufWriter<File>>;
 /// The file and what has been written to it; `writer` is `None` once finished, or from
 /// the start when nothing is recorded.
 struct Sink {
+    /// `None` when no topic is recorded, or once the file refused bytes.
     writer: Option<McapWriter>,
+    /// Whether a write failed (a full disk, mostly): the writer is gone, and nothing more
+    /// goes to the file, so the run can end, and say why, without a second error.
+    stopped: bool,
     file: String,
     /// Per topic, its channel id if it is recorded.
     channels: [Option<u16>; Topic::ALL.len()],
@@ -117,6 +121,7 @@ impl Recorder {
         let mut recorder = Recorder {
             sink: Sink {
                 writer: None,
+                stopped: false,
                 file: file.clone(),
                 channels: [None; Topic::ALL.len()],
                 counts: RecordCounts::default(),
@@ -388,10 +393,8 @@ impl Recorder {
     /// far survives even a process that is killed outright.
     pub fn flush(&mut self) -> Result<(), RecordError> {
         if let Some(writer) = self.sink.writer.as_mut() {
-            writer.flush().map_err(|source| RecordError::Write {
-                file: self.sink.file.clone(),
-                source,
-            })?;
+            let flushed = writer.flush();
+            self.sink.check(flushed)?;
         }
         self.flushed_at = Instant::now();
         Ok(())
@@ -412,8 +415,13 @@ impl Recorder {
     }
 
     /// Writes the summary section and footer, flushes the file and returns the messages
-    /// written per channel.
+    /// written per channel; [`RecordError::Stopped`] if a write failed earlier.
     pub fn finish(mut self) -> Result<RecordCounts, RecordError> {
+        if self.sink.stopped {
+            return Err(RecordError::Stopped {
+                file: self.sink.file.clone(),
+            });
+        }
         if let Some(mut writer) = self.sink.writer.take() {
             writer.finish().map_err(|source| RecordError::Write {
                 file: self.sink.file.clone(),
@@ -509,22 +517,31 @@ impl Sink {
             return Ok(());
         };
         self.last_time_ns = self.last_time_ns.max(time_ns);
-        let count = &mut self.counts.counts[topic.index()];
         let header = MessageHeader {
             channel_id,
             // MCAP sequence numbers are 32 bits and may wrap.
-            sequence: *count as u32,
+            sequence: self.counts.counts[topic.index()] as u32,
             log_time: self.last_time_ns,
             publish_time: self.last_time_ns,
         };
-        writer
-            .write_to_known_channel(&header, &self.buf)
-            .map_err(|source| RecordError::Write {
+        let written = writer.write_to_known_channel(&header, &self.buf);
+        self.check(written)?;
+        self.counts.counts[topic.index()] += 1;
+        Ok(())
+    }
+
+    /// `result` of a write to the file; a failure stops the recording (the first error is
+    /// returned, and every later message goes nowhere).
+    fn check(&mut self, result: Result<(), mcap::McapError>) -> Result<(), RecordError> {
+        result.map_err(|source| {
+            // Dropped, the writer tries to finish the file and ignores the error.
+            self.writer = None;
+            self.stopped = true;
+            RecordError::Write {
                 file: self.file.clone(),
                 source,
-            })?;
-        *count += 1;
-        Ok(())
+            }
+        })
     }
 }
 

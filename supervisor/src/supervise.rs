@@ -299,8 +299,12 @@ pub fn run(
         let message = format!("{role} did not exit in time and was signalled");
         recorder.event(time, Level::Warning, "supervisor", &message)?;
     }
-    let failure = match &ending {
+    let mut failure = match &ending {
         Ok(Ending::Failed(why)) => Some(why.clone()),
+        Err(e @ RunError::Record(RecordError::Write { file, .. })) => Some(format!(
+            "{} (`swarm recover {file}` rebuilds what was written before)",
+            chain(e)
+        )),
         Err(e) => Some(chain(e)),
         Ok(_) => None,
     };
@@ -314,7 +318,11 @@ pub fn run(
         _ => None,
     };
     let outcomes = outcomes(&children, &mut recorder, &observed, cut_short, count)?;
-    recorder.finish()?;
+    // A recording that stopped at a write error (a full disk) ends the run with that
+    // error, which the summary then gives; the run's resources still go below.
+    if let Err(e) = recorder.finish() {
+        failure.get_or_insert_with(|| chain(&e));
+    }
     drop(ports);
     drop(services);
     drop(node);

@@ -13,6 +13,7 @@ mod controller4;
 mod controller5;
 mod crash;
 mod external;
+mod full_disk;
 mod killed;
 mod live;
 mod network;
