@@ -176,8 +176,8 @@ fn a_sweep_of_processes_killed_mid_way_leaves_no_process_and_clean_removes_its_f
         runs_of_sweep.len()
     );
 
-    // The same sweep again, into the same directory, completes.
-    let again = sweep().status().unwrap();
+    // The same sweep resumed, in the same directory, completes.
+    let again = sweep().arg("--resume").status().unwrap();
     assert!(again.success(), "{again:?}");
     let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
     assert_eq!(csv.lines().count(), 7, "{csv}");
