@@ -81,19 +81,32 @@ pub(crate) fn chunk_records(
     Ok(records)
 }
 
-/// One message of a file: its channel's topic and message encoding, its log time and data.
-pub(crate) struct Message<'a> {
+/// One message of a file: its channel (id, topic, message encoding and schema), its log
+/// time and data.
+pub struct Message<'a> {
+    pub channel_id: u16,
     pub topic: &'a str,
     pub encoding: &'a str,
+    /// The channel's schema; `None` for schema id 0 (no schema) or one the file never
+    /// declared.
+    pub schema: Option<&'a Schema>,
     pub log_time: u64,
     pub data: &'a [u8],
+}
+
+/// A schema as the file declares it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Schema {
+    pub name: String,
+    pub encoding: String,
+    pub data: Vec<u8>,
 }
 
 /// Calls `each` on every message of the MCAP file `bytes`, in file order, through the
 /// channels declared before it. Any damage — a record that does not fit, a chunk that does
 /// not decompress or check, a message of an undeclared channel — is an error, as the mcap
 /// crate's message stream makes it, with no allocation beyond those bounds.
-pub(crate) fn messages<E>(
+pub fn messages<E>(
     bytes: &[u8],
     mut each: impl FnMut(Message<'_>) -> Result<(), E>,
 ) -> Result<(), MessagesError<E>> {
@@ -103,21 +116,32 @@ pub(crate) fn messages<E>(
             .with_emit_chunks(true)
             .with_record_length_limit(record_length_limit(len)),
     );
-    let mut channels: HashMap<u16, (String, String)> = HashMap::new();
+    let mut schemas: HashMap<u16, Schema> = HashMap::new();
+    let mut channels: HashMap<u16, (String, String, u16)> = HashMap::new();
     let mut rest = bytes;
     let mut handle = |record: Record<'_>| -> Result<(), MessagesError<E>> {
         match record {
+            Record::Schema { header, data } => {
+                let schema = Schema {
+                    name: header.name,
+                    encoding: header.encoding,
+                    data: data.into_owned(),
+                };
+                schemas.insert(header.id, schema);
+            }
             Record::Channel(c) => {
-                channels.insert(c.id, (c.topic, c.message_encoding));
+                channels.insert(c.id, (c.topic, c.message_encoding, c.schema_id));
             }
             Record::Message { header, data } => {
-                let (topic, encoding) =
+                let (topic, encoding, schema_id) =
                     channels.get(&header.channel_id).ok_or(MessagesError::Mcap(
                         McapError::UnknownChannel(header.sequence, header.channel_id),
                     ))?;
                 each(Message {
+                    channel_id: header.channel_id,
                     topic,
                     encoding,
+                    schema: schemas.get(schema_id),
                     log_time: header.log_time,
                     data: &data,
                 })
@@ -157,7 +181,7 @@ pub(crate) fn messages<E>(
 
 /// Why [`messages`] stopped.
 #[derive(Debug)]
-pub(crate) enum MessagesError<E> {
+pub enum MessagesError<E> {
     /// The file's structure: a record that does not fit or parse, a damaged chunk, an
     /// unknown channel.
     Mcap(McapError),

@@ -80,7 +80,7 @@
 //! a file; `read` loads its content as swarm's types ([`Recording`]); `recover` rebuilds
 //! one whose writer was killed.
 
-mod bounded;
+pub mod bounded;
 mod descriptor;
 mod error;
 mod event;

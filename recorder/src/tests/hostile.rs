@@ -1,8 +1,9 @@
 //! Hostile recordings: thousands of mutated copies of a fresh recording — truncated, bits
 //! flipped, a record's or a chunk's length set to 2⁴⁰–2⁶³, zeroed, a wrong magic, random
 //! bytes — into every reader of a recording (`inspect`, `recover`, `Recording::open`, on
-//! which `verify`, `report` and `replay` stand). Each must end with a result or an error,
-//! never a panic, and allocate no more than the file can hold.
+//! which `verify`, `report` and `replay` stand, and `bounded::messages`, which `replay
+//! --live` reads with). Each must end with a result or an error, never a panic, and
+//! allocate no more than the file can hold.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
@@ -121,8 +122,13 @@ fn mutate(original: &[u8], records: &[usize], m: &mut Mutations) -> (Vec<u8>, &'
 
 /// Every reader of a recording on the file at `path`; `Err` names the one that panicked.
 fn read_every_way(path: &Path, out: &Path) -> Result<(), String> {
-    let readers: [(&str, &dyn Fn()); 3] = [
+    let readers: [(&str, &dyn Fn()); 4] = [
         ("inspect", &|| drop(inspect(path))),
+        // What `replay --live` reads every message with.
+        ("bounded::messages", &|| {
+            let bytes = std::fs::read(path).unwrap();
+            drop(crate::bounded::messages(&bytes, |_| Ok::<(), ()>(())));
+        }),
         ("Recording::open", &|| drop(Recording::open(path))),
         ("recover", &|| {
             let _ = std::fs::remove_file(out);

@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use crate::replay::publish::Cue;
+use swarm_recorder::bounded;
 use swarm_recorder::live::{ChannelIndex, ChannelSpec, LiveServer, RETAINED_TOPIC};
 
 /// One recorded message.
@@ -48,36 +49,40 @@ impl Feed {
             path: path.to_owned(),
             source,
         })?;
-        let mcap = |source| FeedError::Mcap {
-            path: path.to_owned(),
-            source,
-        };
         let mut channels = Vec::new();
         let mut by_id: BTreeMap<u16, ChannelIndex> = BTreeMap::new();
         let mut messages = Vec::new();
-        for message in mcap::MessageStream::new(&bytes).map_err(mcap)? {
-            let message = message.map_err(mcap)?;
-            let c = &message.channel;
-            let channel = *by_id.entry(c.id).or_insert_with(|| {
-                let (schema_name, schema_encoding, schema) = match &c.schema {
-                    Some(s) => (s.name.clone(), s.encoding.clone(), s.data.to_vec()),
-                    None => (String::new(), String::new(), Vec::new()),
-                };
+        // Bounded like every other reader: a forged length costs at most the file's size.
+        bounded::messages(&bytes, |m| {
+            let channel = *by_id.entry(m.channel_id).or_insert_with(|| {
+                let schema = m.schema.cloned().unwrap_or(bounded::Schema {
+                    name: String::new(),
+                    encoding: String::new(),
+                    data: Vec::new(),
+                });
                 channels.push(ChannelSpec {
-                    topic: c.topic.clone(),
-                    schema_name,
-                    schema_encoding,
-                    schema,
-                    message_encoding: c.message_encoding.clone(),
+                    topic: m.topic.to_owned(),
+                    schema_name: schema.name,
+                    schema_encoding: schema.encoding,
+                    schema: schema.data,
+                    message_encoding: m.encoding.to_owned(),
                 });
                 channels.len() - 1
             });
             messages.push(Recorded {
                 channel,
-                log_time_ns: message.log_time,
-                data: message.data.into_owned(),
+                log_time_ns: m.log_time,
+                data: m.data.to_vec(),
             });
-        }
+            Ok::<(), std::convert::Infallible>(())
+        })
+        .map_err(|e| match e {
+            bounded::MessagesError::Mcap(source) => FeedError::Mcap {
+                path: path.to_owned(),
+                source,
+            },
+            bounded::MessagesError::Message(never) => match never {},
+        })?;
         // The recorder writes in log-time order; a stable sort keeps the file's order at
         // equal times.
         messages.sort_by_key(|m| m.log_time_ns);
