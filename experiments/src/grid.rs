@@ -121,6 +121,19 @@ impl SweepGrid {
             * self.seeds.len()
     }
 
+    /// The number of points, `None` when an axis has no level (a `sweep.json` someone
+    /// edited) or the product overflows.
+    pub fn checked_point_count(&self) -> Option<usize> {
+        [
+            self.latency_s.level_count(),
+            self.jitter_s.level_count(),
+            self.loss.level_count(),
+            self.seeds.len(),
+        ]
+        .into_iter()
+        .try_fold(1usize, |n, levels| n.checked_mul(levels).filter(|&n| n > 0))
+    }
+
     /// The point at `index` (< [`SweepGrid::point_count`]).
     pub fn point(&self, index: usize) -> Point {
         let mut rest = index;
@@ -240,6 +253,17 @@ impl Shard {
     /// The indices of a grid of `len` points this shard runs, in grid order.
     pub fn indices(self, len: usize) -> impl Iterator<Item = usize> {
         (self.index..len).step_by(self.count)
+    }
+
+    /// How many of a grid of `len` points this shard runs (`indices(len).count()`,
+    /// without walking them).
+    pub fn len(self, len: usize) -> usize {
+        (len.saturating_sub(self.index)).div_ceil(self.count.max(1))
+    }
+
+    /// Whether it is a part of some grid: `index < count`.
+    pub fn is_valid(self) -> bool {
+        self.index < self.count
     }
 
     /// Whether this is the whole grid.

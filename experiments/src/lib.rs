@@ -364,7 +364,8 @@ pub fn merge(
         return Err(MergeError::NoParts);
     };
     let plan = first.plan.clone();
-    let mut slots: Vec<Option<(Row, &Path)>> = vec![None; plan.points];
+    // Every part checked against the plan before anything is allocated for the grid:
+    // the rows each holds bound what the grid may claim.
     for (dir, (record, rows)) in dirs.iter().zip(&parts) {
         if let Some(what) = difference(&plan, &record.plan) {
             return Err(MergeError::Mismatch {
@@ -373,17 +374,20 @@ pub fn merge(
                 what,
             });
         }
-        let indices: Vec<usize> = record.shard.indices(plan.points).collect();
-        if rows.len() != indices.len() {
+        let expected = record.shard.len(plan.points);
+        if rows.len() != expected {
             return Err(MergeError::RowCount {
                 path: dir.join(RESULTS_CSV),
                 rows: rows.len(),
                 shard: record.shard,
                 points: plan.points,
-                expected: indices.len(),
+                expected,
             });
         }
-        for (index, row) in indices.into_iter().zip(rows) {
+    }
+    let mut slots: Vec<Option<(Row, &Path)>> = vec![None; plan.points];
+    for (dir, (record, rows)) in dirs.iter().zip(&parts) {
+        for (index, row) in record.shard.indices(plan.points).zip(rows) {
             if let Some((_, other)) = &slots[index] {
                 return Err(MergeError::Overlap {
                     a: other.to_path_buf(),
@@ -443,6 +447,19 @@ fn read_part(dir: &Path) -> Result<(Record, Vec<Row>), MergeError> {
     };
     let text = std::fs::read_to_string(&path).map_err(|e| read(e.to_string()))?;
     let record: Record = serde_json::from_str(&text).map_err(|e| read(e.to_string()))?;
+    if !record.shard.is_valid() {
+        return Err(read(format!(
+            "shard {} is not a part of a grid",
+            record.shard
+        )));
+    }
+    let points = record.plan.grid.checked_point_count();
+    if points != Some(record.plan.points) {
+        return Err(read(match points {
+            None => "an axis of its grid has no level".to_owned(),
+            Some(n) => format!("its grid has {n} points, not {}", record.plan.points),
+        }));
+    }
     let path = dir.join(RESULTS_CSV);
     let rows = results::read_csv(&path).map_err(|message| MergeError::Read { path, message })?;
     Ok((record, rows))
@@ -528,3 +545,6 @@ fn write_file(path: &Path, contents: &str) -> Result<(), OutputError> {
         source,
     })
 }
+
+#[cfg(test)]
+mod tests;

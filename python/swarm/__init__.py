@@ -9,12 +9,13 @@ only reads what it writes and speaks its shared-memory protocol.
 """
 
 from .live import Frame, Live, live
-from .read import positions, read, topic_counts
+from .read import RecordingError, positions, read, topic_counts
 from .run import Result, Started, run, start
 
 __all__ = [
     "Frame",
     "Live",
+    "RecordingError",
     "Result",
     "Started",
     "live",

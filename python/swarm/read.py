@@ -12,8 +12,9 @@ wire types (``position`` in m, NED).
 from __future__ import annotations
 
 from collections import defaultdict
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Iterable
+from typing import IO, Any, Iterable, Iterator
 
 import numpy as np
 import numpy.typing as npt
@@ -30,6 +31,29 @@ _ROWS = ("vehicles", "links")
 _AXES = "xyz"
 
 
+class RecordingError(ValueError):
+    """A file that is not a readable recording (truncated, damaged, forged, or no MCAP at
+    all): the message names the file and the byte the reader had reached."""
+
+
+@contextmanager
+def _reading(path: str | Path) -> Iterator[IO[bytes]]:
+    """``path``'s recording opened for reading; whatever the MCAP and protobuf readers
+    raise on a damaged file (``struct.error``, a decompression error, ``MemoryError`` for
+    a forged length, ...) becomes a :class:`RecordingError`."""
+    file = recording(path)
+    with open(file, "rb") as f:
+        try:
+            yield f
+        except RecordingError:
+            raise
+        except (Exception, MemoryError) as e:
+            at = f.tell() if not f.closed else "?"
+            raise RecordingError(
+                f"{file}: not a readable recording (at byte {at}: {type(e).__name__}: {e})"
+            ) from e
+
+
 def recording(path: str | Path) -> Path:
     """``path`` itself, or the ``run.mcap`` in the run directory ``path``."""
     p = Path(path)
@@ -37,11 +61,14 @@ def recording(path: str | Path) -> Path:
 
 
 def topic_counts(path: str | Path) -> dict[str, int]:
-    """The topics of a recording with their message counts."""
-    with open(recording(path), "rb") as f:
+    """The topics of a recording with their message counts; :class:`RecordingError` for a
+    damaged file or one without a summary."""
+    with _reading(path) as f:
         summary = make_reader(f).get_summary()
     if summary is None:
-        raise ValueError(f"{path}: no summary (an unfinished recording: swarm recover it)")
+        raise RecordingError(
+            f"{path}: no summary (an unfinished recording: swarm recover it)"
+        )
     counts = summary.statistics.channel_message_counts if summary.statistics else {}
     return {c.topic: counts.get(c.id, 0) for c in summary.channels.values()}
 
@@ -50,10 +77,11 @@ def read(
     path: str | Path, topics: Iterable[str] | None = None
 ) -> dict[str, pd.DataFrame]:
     """The recording at ``path`` (a ``run.mcap`` or its run directory) as a DataFrame per
-    topic; by default every topic but the Foxglove view's (:data:`VIEW_TOPICS`)."""
+    topic; by default every topic but the Foxglove view's (:data:`VIEW_TOPICS`).
+    :class:`RecordingError` for a damaged file, naming it and the byte reached."""
     wanted = None if topics is None else set(topics)
     rows: dict[str, list[dict[str, Any]]] = defaultdict(list)
-    with open(recording(path), "rb") as f:
+    with _reading(path) as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         decoded = reader.iter_decoded_messages(
             topics=None if wanted is None else sorted(wanted)
