@@ -10,7 +10,7 @@ use swarm_schemas::channel::Channel;
 use swarm_supervisor::exit_codes;
 use swarm_supervisor::overrides::{channel_parser, positive};
 
-pub(crate) const SHARDS_HELP: &str = r#"Sharding over a cluster:
+pub(crate) const SHARDS_HELP: &str = r#"Sharding over a cluster (scripts to copy for Slurm: sweeps/slurm/):
   --shard I/N runs the points whose index modulo N is I and writes a partial directory
   (results.csv and sweep.json, no heat maps); `swarm sweep merge` joins the N parts into
   the directory the whole grid would have written, heat maps included.
