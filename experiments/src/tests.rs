@@ -5,6 +5,9 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
 use super::*;
 
 /// Two shards of c1-goal over 2 latencies × 2 seeds, 0.2 s each, in `dir`.
@@ -32,20 +35,12 @@ fn two_shards(dir: &Path) -> [PathBuf; 2] {
     })
 }
 
-/// A seeded SplitMix64.
-struct Mutations(u64);
+/// The mutations' random numbers, seeded: the same mutations on every run.
+struct Mutations(ChaCha8Rng);
 
 impl Mutations {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
     fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
+        self.0.random_range(0..n.max(1))
     }
 }
 
@@ -104,7 +99,7 @@ fn mutated_parts_meet_merge_with_an_error_never_a_panic() {
     merge(&parts, Some(&out), Vec::new()).unwrap();
     let originals =
         [SWEEP_JSON, RESULTS_CSV].map(|name| std::fs::read_to_string(parts[0].join(name)).unwrap());
-    let mut m = Mutations(0x5eed);
+    let mut m = Mutations(ChaCha8Rng::seed_from_u64(0x5eed));
     let (mut refused, mut panics) = (0, Vec::new());
     let hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(|_| {}));

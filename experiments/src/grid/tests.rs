@@ -59,6 +59,21 @@ fn shards_split_the_grid_by_index_modulo_their_count() {
     let shard: Shard = "1/3".parse().unwrap();
     assert_eq!(shard.indices(8).collect::<Vec<_>>(), vec![1, 4, 7]);
     assert_eq!(Shard::ALL.indices(3).collect::<Vec<_>>(), vec![0, 1, 2]);
+    // `len` counts what `indices` walks, for every shard of grids up to 12 points.
+    for count in 1..6 {
+        for index in 0..count {
+            let shard = Shard { index, count };
+            assert!(shard.is_valid());
+            for points in 0..12 {
+                assert_eq!(
+                    shard.len(points),
+                    shard.indices(points).count(),
+                    "{shard} of {points}"
+                );
+            }
+        }
+    }
+    assert!(!Shard { index: 2, count: 2 }.is_valid() && !Shard { index: 0, count: 0 }.is_valid());
     for (bad, why) in [
         ("3/3", "out of range"),
         ("0/0", "at least 1"),

@@ -141,8 +141,14 @@ fn read_every_way(path: &Path, out: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// The number of mutated files of the regular suite.
-const MUTATED_FILES: u64 = 10_000;
+/// The number of mutated files of the regular suite; `SWARM_MUTATIONS` sets another (the
+/// long run docs/recording.md reports).
+fn mutated_files() -> u64 {
+    std::env::var("SWARM_MUTATIONS")
+        .ok()
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(10_000)
+}
 
 #[test]
 fn ten_thousand_mutated_recordings_meet_every_reader_without_a_panic() {
@@ -158,7 +164,9 @@ fn ten_thousand_mutated_recordings_meet_every_reader_without_a_panic() {
     // Silence the default hook's message for each caught panic; count them instead.
     let hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(|_| {}));
-    for i in 0..MUTATED_FILES {
+    let files = mutated_files();
+    let started = std::time::Instant::now();
+    for i in 0..files {
         let (bytes, what) = mutate(&original, &records, &mut m);
         std::fs::write(&file, &bytes).unwrap();
         if let Err(reader) = read_every_way(&file, &out) {
@@ -166,9 +174,14 @@ fn ten_thousand_mutated_recordings_meet_every_reader_without_a_panic() {
         }
     }
     std::panic::set_hook(hook);
+    eprintln!(
+        "{files} mutated files, {} panics, in {:.0} s",
+        panics.len(),
+        started.elapsed().as_secs_f64()
+    );
     assert!(
         panics.is_empty(),
-        "{} of {MUTATED_FILES}:\n{}",
+        "{} of {files}:\n{}",
         panics.len(),
         panics.join("\n")
     );
