@@ -12,6 +12,9 @@ use swarm_world::udp::UdpError;
 /// Why `swarm bench` failed.
 #[derive(Debug, thiserror::Error)]
 pub enum BenchError {
+    /// The floor's processes or shared memory could not be made.
+    #[error("cannot measure the machine's floor (forked agents over a futex)")]
+    Floor(#[source] std::io::Error),
     /// An output directory or file could not be made.
     #[error("cannot write {}", path.display())]
     Write {

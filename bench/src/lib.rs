@@ -30,6 +30,7 @@ use swarm_supervisor::agent_link::AgentLink;
 use swarm_supervisor::in_process;
 
 mod error;
+pub mod floor;
 mod output;
 pub mod realtime;
 mod runs;
@@ -142,6 +143,9 @@ pub struct Row {
     pub deadline_misses: u64,
     /// UDP rows: whether the final states equal the in-process run's bit for bit.
     pub identical_to_in_process: Option<bool>,
+    /// Multi-process rows: ticks/s over the floor including the work, 1/(1/floor +
+    /// 1/in-process), both measured beside it (module [`floor`]).
+    pub of_floor: Option<f64>,
 }
 
 /// What `bench.json` holds.
@@ -154,6 +158,8 @@ pub struct BenchReport {
     /// `git rev-parse --short HEAD` where the bench ran, if it could tell.
     pub commit: Option<String>,
     pub recording: &'static str,
+    /// What the `futex` floor rows are, and what `of_floor` divides by.
+    pub floor: &'static str,
     pub rows: Vec<Row>,
     /// Runs left out, and why.
     pub skipped: Vec<Skipped>,
@@ -247,12 +253,40 @@ pub fn run(
             "in-process",
             Strategy::None,
             &local.stats,
-            1.0,
+            Rates {
+                in_process: 1.0,
+                floor_with_work: 1.0,
+            },
         );
         baseline.slowdown_vs_in_process = 1.0;
+        baseline.of_floor = None;
         let baseline_rate = baseline.ticks_per_s;
         print_row(&mut stdout, &baseline).map_err(BenchError::Print)?;
         rows.push(baseline);
+        let measured = floor::measure(n, ticks).map_err(BenchError::Floor)?;
+        let floor_row = Row {
+            vehicles: n,
+            transport: "futex",
+            mode: "floor",
+            strategy: "event",
+            agents_per_process: 1,
+            ticks: measured.ticks,
+            stepping_wall_time_s: measured.wall_time_s,
+            ticks_per_s: measured.ticks_per_s,
+            slowdown_vs_in_process: baseline_rate / measured.ticks_per_s,
+            latency_p50_us: measured.p50_us,
+            latency_p99_us: measured.p99_us,
+            latency_max_us: measured.max_us,
+            deadline_misses: 0,
+            identical_to_in_process: None,
+            of_floor: None,
+        };
+        print_row(&mut stdout, &floor_row).map_err(BenchError::Print)?;
+        rows.push(floor_row);
+        let rates = Rates {
+            in_process: baseline_rate,
+            floor_with_work: floor::including_work(measured.ticks_per_s, baseline_rate),
+        };
         if let Some(program) = &options.external_agent {
             let mut external = scenario.clone();
             external.external = Some(External {
@@ -262,7 +296,7 @@ pub fn run(
             let wait = WaitStrategy::Event;
             let stats = iceoryx2_run(&external, &dir, 1, wait, AgentLink::Iceoryx2)?;
             let strategy = Strategy::Ipc(wait);
-            let r = row(n, "iceoryx2", "external", strategy, &stats, baseline_rate);
+            let r = row(n, "iceoryx2", "external", strategy, &stats, rates);
             print_row(&mut stdout, &r).map_err(BenchError::Print)?;
             rows.push(r);
         }
@@ -303,8 +337,7 @@ pub fn run(
                             }
                             let link = AgentLink::Iceoryx2;
                             let stats = iceoryx2_run(&scenario, &dir, k, wait, link)?;
-                            let mut r =
-                                row(n, "iceoryx2", "processes", strategy, &stats, baseline_rate);
+                            let mut r = row(n, "iceoryx2", "processes", strategy, &stats, rates);
                             r.agents_per_process = k;
                             print_row(&mut stdout, &r).map_err(BenchError::Print)?;
                             rows.push(r);
@@ -318,7 +351,7 @@ pub fn run(
                     let wait = WaitStrategy::Event;
                     let stats = iceoryx2_run(&scenario, &dir, 1, wait, link)?;
                     let strategy = Strategy::Ipc(wait);
-                    let r = row(n, "zenoh", "processes", strategy, &stats, baseline_rate);
+                    let r = row(n, "zenoh", "processes", strategy, &stats, rates);
                     print_row(&mut stdout, &r).map_err(BenchError::Print)?;
                     rows.push(r);
                 }
@@ -342,7 +375,7 @@ pub fn run(
                         }
                         let udp = udp_run(&loaded, &text, &dir, wait)?;
                         let strategy = Strategy::Udp(wait);
-                        let mut r = row(n, "udp", "processes", strategy, &udp.0, baseline_rate);
+                        let mut r = row(n, "udp", "processes", strategy, &udp.0, rates);
                         let same = first_difference(&local.final_states, &udp.1);
                         r.identical_to_in_process = Some(same.is_none());
                         print_row(&mut stdout, &r).map_err(BenchError::Print)?;
@@ -363,6 +396,9 @@ pub fn run(
     }
     drop(stdout);
     let report = BenchReport {
+        floor: "futex: a process per vehicle doing no work, one FUTEX_WAKE per tick, the last \
+                agent waking the world (bench/src/floor.rs); of_floor = ticks/s over \
+                1/(1/floor + 1/in-process)",
         scenario: base.name.clone(),
         ticks,
         cores,
@@ -425,7 +461,7 @@ fn row(
     mode: &'static str,
     strategy: Strategy,
     stats: &WorldStats,
-    baseline_rate: f64,
+    rates: Rates,
 ) -> Row {
     let wall = stats.wall_time_ns as f64 * 1e-9;
     let rate = stats.ticks as f64 / wall.max(1e-9);
@@ -444,14 +480,23 @@ fn row(
         ticks: stats.ticks,
         stepping_wall_time_s: wall,
         ticks_per_s: rate,
-        slowdown_vs_in_process: baseline_rate / rate,
+        slowdown_vs_in_process: rates.in_process / rate,
         latency_p50_us: us(p50_ns),
         latency_p99_us: us(p99_ns),
         latency_max_us: us(max_ns),
         deadline_misses: stats.deadline_misses,
         agents_per_process: 1,
         identical_to_in_process: None,
+        of_floor: Some(rate / rates.floor_with_work),
     }
+}
+
+/// The rates a multi-process row is set against, measured beside it: the in-process
+/// run's and the floor including the work (ticks/s).
+#[derive(Debug, Clone, Copy)]
+struct Rates {
+    in_process: f64,
+    floor_with_work: f64,
 }
 
 fn print_row(out: &mut impl Write, r: &Row) -> std::io::Result<()> {
@@ -474,7 +519,9 @@ fn print_row(out: &mut impl Write, r: &Row) -> std::io::Result<()> {
             (0, Some(false)) => "  DIFFERS from in-process".to_owned(),
             (0, _) => String::new(),
             (m, _) => format!("  {m} deadline misses"),
-        }
+        } + &r
+            .of_floor
+            .map_or(String::new(), |e| format!("  {e:.2} of the floor"))
     )
 }
 

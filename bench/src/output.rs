@@ -14,6 +14,7 @@ use swarm_figures::plotting::{FONT, draw_png, message};
 fn series_name(r: &Row) -> String {
     match (r.mode, r.agents_per_process) {
         ("in-process", _) => "in-process".to_owned(),
+        ("floor", _) => "floor (futex, no work)".to_owned(),
         ("external", _) => format!("{} external agents, {}", r.transport, r.strategy),
         (_, 1) => format!("{} processes, {}", r.transport, r.strategy),
         (_, _) => format!("{} grouped, {}", r.transport, r.strategy),
@@ -47,8 +48,8 @@ pub fn markdown(report: &BenchReport) -> String {
     for name in &names {
         text += &format!(" {name} |");
     }
-    text += " iceoryx2 tick / best UDP tick |\n|---:|";
-    text += &"---:|".repeat(names.len() + 1);
+    text += " iceoryx2 tick / best UDP tick | iceoryx2 processes, event: of the floor incl. work |\n|---:|";
+    text += &"---:|".repeat(names.len() + 2);
     text += "\n";
     for n in sizes {
         text += &format!("| {n} |");
@@ -78,8 +79,12 @@ pub fn markdown(report: &BenchReport) -> String {
                 })
         };
         text += &match (best("iceoryx2"), best("udp")) {
-            (Some(ipc), Some(udp)) => format!(" {:.2} |\n", udp / ipc),
-            _ => " – |\n".to_owned(),
+            (Some(ipc), Some(udp)) => format!(" {:.2} |", udp / ipc),
+            _ => " – |".to_owned(),
+        };
+        text += &match of("iceoryx2 processes, event").and_then(|r| r.of_floor) {
+            Some(e) => format!(" {e:.2} |\n"),
+            None => " – |\n".to_owned(),
         };
     }
     text

@@ -33,6 +33,10 @@ fn the_figure_has_one_line_per_transport_mode_and_strategy() {
         wall_time_ns: 1_000_000,
         ..WorldStats::default()
     };
+    let rates = Rates {
+        in_process: 1.0,
+        floor_with_work: 200_000.0,
+    };
     let mut rows = Vec::new();
     for n in [1, 12] {
         rows.push(row(
@@ -41,7 +45,7 @@ fn the_figure_has_one_line_per_transport_mode_and_strategy() {
             "in-process",
             Strategy::None,
             &stats,
-            1.0,
+            rates,
         ));
         rows.push(row(
             n,
@@ -49,10 +53,17 @@ fn the_figure_has_one_line_per_transport_mode_and_strategy() {
             "processes",
             Strategy::Ipc(WaitStrategy::Event),
             &stats,
-            1.0,
+            rates,
         ));
         for wait in UdpWait::ALL {
-            rows.push(row(n, "udp", "processes", Strategy::Udp(wait), &stats, 1.0));
+            rows.push(row(
+                n,
+                "udp",
+                "processes",
+                Strategy::Udp(wait),
+                &stats,
+                rates,
+            ));
         }
     }
     let names: Vec<_> = series(&rows)
@@ -76,12 +87,15 @@ fn the_figure_has_one_line_per_transport_mode_and_strategy() {
         cores: 2,
         commit: None,
         recording: "none",
+        floor: "futex",
         rows,
         skipped: Vec::new(),
     };
     let table = markdown(&report);
     assert!(table.contains("| 12 | 100000 (0.0) |"), "{table}");
     assert!(table.contains(" 1.00 |"), "{table}");
+    // 100 000 ticks/s over a floor including the work of 200 000.
+    assert!(table.contains(" 0.50 |\n"), "{table}");
     let png = plot(&report, &dir.path().join(BENCH_PNG)).unwrap();
     assert!(std::fs::metadata(png).unwrap().len() > 1000);
 }

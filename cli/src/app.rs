@@ -65,7 +65,10 @@ pub enum SwarmCommand {
     ///
     /// The processes talk over iceoryx2 (the runtime of `swarm run`, recording nothing),
     /// over UDP loopback sockets (a baseline, each wait strategy a row; its final states
-    /// must equal the in-process run's bit for bit) or both (--transport). Prints a row
+    /// must equal the in-process run's bit for bit) or both (--transport). Each fleet size
+    /// also gets the machine's floor (forked processes that do no work, one futex wake per
+    /// tick), and each multi-process row its ticks/s over the floor including the work,
+    /// 1/(1/floor + 1/in-process). Prints a row
     /// per run and writes DIR/bench.json (every row, the core count, the commit),
     /// DIR/bench.png (ticks/s against fleet size, log-log) and DIR/bench.md (the table).
     /// Exit code 0; 1: error, or a UDP run that differs from the in-process run.
