@@ -89,8 +89,8 @@ fn udp_lockstep_carries_the_beacons_of_a_group() {
     assert_same_as_in_process(&cut("c4-one-leader", None, 200), UdpWait::Blocking);
 }
 
-/// The bench itself: agents as processes, bench.json and bench.png written, every UDP row
-/// identical to the in-process run.
+/// The bench itself: agents as processes, the floor beside them, bench.json and bench.png
+/// written, every UDP row identical to the in-process run.
 #[test]
 fn bench_over_udp_writes_its_rows_and_matches_in_process() {
     let out = temp_dir();
@@ -122,10 +122,19 @@ fn bench_over_udp_writes_its_rows_and_matches_in_process() {
         kinds,
         [
             ("loopback", "in-process", "none"),
+            ("futex", "floor", "event"),
             ("udp", "processes", "blocking")
         ]
     );
-    assert_eq!(rows[1]["identical_to_in_process"], true);
+    assert_eq!(rows[2]["identical_to_in_process"], true);
+    assert_eq!(rows[2]["ticks"], 200);
+    // Set against the floor measured beside it; the floor row and in-process are not.
+    assert!(
+        rows[2]["of_floor"].as_f64().is_some_and(|e| e > 0.0),
+        "{}",
+        rows[2]
+    );
+    assert!(rows[0]["of_floor"].is_null() && rows[1]["of_floor"].is_null());
     assert_eq!(rows[1]["ticks"], 200);
     assert!(json["cores"].as_u64().unwrap() >= 1);
     let png = std::fs::read(out.path().join(BENCH_PNG)).unwrap();
