@@ -26,6 +26,7 @@ use swarm_schemas::datagram::UdpWait;
 use swarm_schemas::scenario::{External, FormationSpec, StartLayout};
 use swarm_schemas::wire::{LatencyStats, WorldStats};
 
+use swarm_recorder::{RecordOptions, TopicSet};
 use swarm_supervisor::agent_link::AgentLink;
 use swarm_supervisor::in_process;
 
@@ -85,6 +86,32 @@ pub struct BenchOptions {
     /// A program to fly every vehicle with as an `[external]` agent, over iceoryx2 with
     /// the event wait: one more row per fleet size.
     pub external_agent: Option<PathBuf>,
+    /// Recordings to measure besides recording nothing: a row each per fleet size,
+    /// iceoryx2, a process per vehicle, the event wait, recording into `run.mcap`.
+    pub recordings: Vec<Recording>,
+}
+
+/// What a recorded row writes (`swarm run`'s default sampling, or `--full-rate`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Recording {
+    Default,
+    FullRate,
+}
+
+impl Recording {
+    fn mode(self) -> &'static str {
+        match self {
+            Recording::Default => "recorded",
+            Recording::FullRate => "full-rate",
+        }
+    }
+
+    fn options(self) -> RecordOptions {
+        match self {
+            Recording::Default => RecordOptions::default(),
+            Recording::FullRate => RecordOptions::default().full_rate(),
+        }
+    }
 }
 
 /// How the agents and the world of a row wait for each other.
@@ -294,9 +321,24 @@ pub fn run(
                 vehicles: Vec::new(),
             });
             let wait = WaitStrategy::Event;
-            let stats = iceoryx2_run(&external, &dir, 1, wait, AgentLink::Iceoryx2)?;
+            let stats = iceoryx2_run(&external, &dir, 1, wait, AgentLink::Iceoryx2, nothing())?;
             let strategy = Strategy::Ipc(wait);
             let r = row(n, "iceoryx2", "external", strategy, &stats, rates);
+            print_row(&mut stdout, &r).map_err(BenchError::Print)?;
+            rows.push(r);
+        }
+        for &recording in &options.recordings {
+            let wait = WaitStrategy::Event;
+            let link = AgentLink::Iceoryx2;
+            let stats = iceoryx2_run(&scenario, &dir, 1, wait, link, recording.options())?;
+            let r = row(
+                n,
+                "iceoryx2",
+                recording.mode(),
+                Strategy::Ipc(wait),
+                &stats,
+                rates,
+            );
             print_row(&mut stdout, &r).map_err(BenchError::Print)?;
             rows.push(r);
         }
@@ -336,7 +378,7 @@ pub fn run(
                                 continue;
                             }
                             let link = AgentLink::Iceoryx2;
-                            let stats = iceoryx2_run(&scenario, &dir, k, wait, link)?;
+                            let stats = iceoryx2_run(&scenario, &dir, k, wait, link, nothing())?;
                             let mut r = row(n, "iceoryx2", "processes", strategy, &stats, rates);
                             r.agents_per_process = k;
                             print_row(&mut stdout, &r).map_err(BenchError::Print)?;
@@ -349,7 +391,7 @@ pub fn run(
                         endpoint: swarm_supervisor::agent_link::free_endpoint()?,
                     };
                     let wait = WaitStrategy::Event;
-                    let stats = iceoryx2_run(&scenario, &dir, 1, wait, link)?;
+                    let stats = iceoryx2_run(&scenario, &dir, 1, wait, link, nothing())?;
                     let strategy = Strategy::Ipc(wait);
                     let r = row(n, "zenoh", "processes", strategy, &stats, rates);
                     print_row(&mut stdout, &r).map_err(BenchError::Print)?;
@@ -403,7 +445,8 @@ pub fn run(
         ticks,
         cores,
         commit: commit(),
-        recording: "none (iceoryx2 runs with --record none; the UDP world records nothing)",
+        recording: "none (iceoryx2 runs with --record none, but the `recorded` rows; the UDP \
+                    world records nothing)",
         rows,
         skipped,
     };
@@ -426,6 +469,14 @@ pub fn run(
         return Err(BenchError::Mismatch(mismatches));
     }
     Ok(report)
+}
+
+/// The recording of the unrecorded rows.
+fn nothing() -> RecordOptions {
+    RecordOptions {
+        topics: TopicSet::NONE,
+        ..RecordOptions::default()
+    }
 }
 
 /// Prints and keeps a row not measured, with why.

@@ -15,6 +15,11 @@ fn series_name(r: &Row) -> String {
     match (r.mode, r.agents_per_process) {
         ("in-process", _) => "in-process".to_owned(),
         ("floor", _) => "floor (futex, no work)".to_owned(),
+        ("recorded", _) => format!("{} processes, {}, recorded", r.transport, r.strategy),
+        ("full-rate", _) => format!(
+            "{} processes, {}, recorded full-rate",
+            r.transport, r.strategy
+        ),
         ("external", _) => format!("{} external agents, {}", r.transport, r.strategy),
         (_, 1) => format!("{} processes, {}", r.transport, r.strategy),
         (_, _) => format!("{} grouped, {}", r.transport, r.strategy),

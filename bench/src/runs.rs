@@ -9,7 +9,7 @@ use std::process::{Command, Stdio};
 use std::time::Duration;
 use swarm_ipc::WaitStrategy;
 use swarm_network::Network;
-use swarm_recorder::{RecordOptions, TopicSet};
+use swarm_recorder::RecordOptions;
 use swarm_schemas::Scenario;
 use swarm_schemas::datagram::UdpWait;
 use swarm_schemas::wire::{LatencyStats, VehicleState, WorldStats};
@@ -20,27 +20,27 @@ use swarm_world::udp::UdpWorld;
 use swarm_world::{Clock, Scheduler, World};
 
 /// `scenario` as `swarm run` runs it, `agents_per_process` agents to a process, waiting
-/// with `wait`, recording nothing; the world's stats.
+/// with `wait`, recording as `record` says; the world's stats.
 pub(crate) fn iceoryx2_run(
     scenario: &Scenario,
     dir: &Path,
     agents_per_process: u32,
     wait: WaitStrategy,
     agent_link: AgentLink,
+    record: RecordOptions,
 ) -> Result<WorldStats, BenchError> {
-    let run_dir = dir.join(match agent_link {
-        AgentLink::Iceoryx2 => "iceoryx2",
-        AgentLink::Zenoh { .. } => "zenoh",
+    let recorded = !record.topics.is_empty();
+    let run_dir = dir.join(match (&agent_link, recorded) {
+        (AgentLink::Iceoryx2, false) => "iceoryx2",
+        (AgentLink::Iceoryx2, true) => "iceoryx2-recorded",
+        (AgentLink::Zenoh { .. }, _) => "zenoh",
     });
     let options = supervise::Options {
         clock: Clock::Lockstep,
         deadline: DEADLINE,
         manual_agents: Vec::new(),
         rt_priority: None,
-        record: RecordOptions {
-            topics: TopicSet::NONE,
-            ..RecordOptions::default()
-        },
+        record,
         restart_agents: 0,
         agents_per_process,
         wait,

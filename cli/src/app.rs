@@ -286,6 +286,7 @@ pub fn execute(cli: Cli) -> anyhow::Result<i32> {
                 skip_oversubscribed_polls: args.udp_wait == UdpWaitArg::All,
                 skip_oversubscribed_spins: args.wait.len() > 1,
                 external_agent: args.agent_cmd.clone(),
+                recordings: args.record.iter().map(|r| r.recording()).collect(),
             };
             let sizes = args
                 .vehicles

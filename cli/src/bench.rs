@@ -124,6 +124,29 @@ pub struct BenchArgs {
     /// beside the built-in agent's.
     #[arg(long, value_name = "PROGRAM")]
     pub agent_cmd: Option<PathBuf>,
+    /// Also measure iceoryx2 runs that record into run.mcap (a process per vehicle, the
+    /// event wait), a row each: `default` (`swarm run`'s sampling) and/or `full-rate`
+    /// (`swarm run --full-rate`): what recording costs the lockstep.
+    #[arg(long, value_name = "RECORDING,...", value_delimiter = ',', value_enum)]
+    pub record: Vec<RecordArg>,
+}
+
+/// A recording `swarm bench --record` measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RecordArg {
+    /// `swarm run`'s default topics and sampling.
+    Default,
+    /// Every message of every topic (`swarm run --full-rate`).
+    FullRate,
+}
+
+impl RecordArg {
+    pub(crate) fn recording(self) -> swarm_bench::Recording {
+        match self {
+            RecordArg::Default => swarm_bench::Recording::Default,
+            RecordArg::FullRate => swarm_bench::Recording::FullRate,
+        }
+    }
 }
 
 /// A fleet size for the bench, for `value_parser`: at least one vehicle (the scenario's

@@ -144,3 +144,49 @@ fn bench_over_udp_writes_its_rows_and_matches_in_process() {
         "the paths are printed:\n{stdout}"
     );
 }
+
+/// `--record` adds a recorded row beside the unrecorded one, and that run writes its
+/// recording (the negative control: the unrecorded run's directory has none).
+#[test]
+fn bench_record_rows_record_and_the_others_do_not() {
+    let out = temp_dir();
+    let output = swarm()
+        .args([
+            "bench",
+            "--record",
+            "default",
+            "--vehicles",
+            "2",
+            "--ticks",
+            "100",
+        ])
+        .arg("--out")
+        .arg(out.path())
+        .arg(swarm_tests::scenario_path("c1-goal"))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join(BENCH_JSON)).unwrap())
+            .unwrap();
+    let modes: Vec<_> = json["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["mode"].as_str().unwrap().to_owned())
+        .collect();
+    assert_eq!(modes, ["in-process", "floor", "recorded", "processes"]);
+    let dir = out.path().join("c1-goal-x2");
+    assert!(
+        std::fs::metadata(dir.join("iceoryx2-recorded/run.mcap"))
+            .unwrap()
+            .len()
+            > 1000
+    );
+    assert!(!dir.join("iceoryx2/run.mcap").exists());
+}
