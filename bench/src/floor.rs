@@ -61,8 +61,17 @@ fn futex_wake(word: &AtomicU32, waiters: i32) {
     }
 }
 
-/// One agent: waits for each new tick, counts itself in, wakes the world if last.
-fn agent(shared: &Shared, agents: u32) -> ! {
+/// One agent: waits for each new tick, counts itself in, wakes the world if last. It dies
+/// with the world (`PR_SET_PDEATHSIG`): a killed bench leaves no agent blocked for good.
+fn agent(shared: &Shared, agents: u32, world: libc::pid_t) -> ! {
+    // SAFETY: prctl and getppid only set and read this process's attributes; if the
+    // world died before the death signal was asked for, the parent is no longer it.
+    unsafe {
+        libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL);
+        if libc::getppid() != world {
+            libc::_exit(1);
+        }
+    }
     let mut seen = 0;
     loop {
         let mut seq = shared.seq.load(Ordering::Acquire);
@@ -111,6 +120,8 @@ pub fn measure(agents: usize, ticks: u64) -> io::Result<FloorRun> {
     let mut children = Vec::with_capacity(n as usize);
     let mut round_trips = Vec::with_capacity(ticks as usize);
     let mut outcome = Ok(());
+    // SAFETY: getpid has no preconditions.
+    let world = unsafe { libc::getpid() };
     for _ in 0..n {
         // SAFETY: the child runs only `agent` (atomics and futex calls) and `_exit`s.
         match unsafe { libc::fork() } {
@@ -118,7 +129,7 @@ pub fn measure(agents: usize, ticks: u64) -> io::Result<FloorRun> {
                 outcome = Err(io::Error::last_os_error());
                 break;
             }
-            0 => agent(shared, n),
+            0 => agent(shared, n, world),
             pid => children.push(pid),
         }
     }
@@ -145,7 +156,9 @@ pub fn measure(agents: usize, ticks: u64) -> io::Result<FloorRun> {
     futex_wake(&shared.seq, i32::MAX);
     for pid in children {
         // SAFETY: waits for a child of this process; the status is not read.
-        unsafe { libc::waitpid(pid, std::ptr::null_mut(), 0) };
+        while unsafe { libc::waitpid(pid, std::ptr::null_mut(), 0) } == -1
+            && io::Error::last_os_error().kind() == io::ErrorKind::Interrupted
+        {}
     }
     // SAFETY: the mapping made above; nothing refers to it any more.
     unsafe { libc::munmap(page, len) };

@@ -199,6 +199,19 @@ pub(crate) fn run(args: &RunArgs) -> anyhow::Result<i32> {
         .with_context(|| format!("cannot create output directory {}", out.display()))?;
     // Held until this run ends: a second run into the same directory refuses.
     let _held = swarm_supervisor::output_lock::OutputLock::take(&out)?;
+    // An earlier run's summary would stand beside this run's recording if this one
+    // cannot write its own (a full disk).
+    match std::fs::remove_file(out.join("summary.json")) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            return Err(e).with_context(|| {
+                format!(
+                    "cannot remove the earlier {}",
+                    out.join("summary.json").display()
+                )
+            });
+        }
+        _ => {}
+    }
     let live = match &args.live {
         Some(addr) => {
             let server = LiveServer::start(addr, swarm_recorder::live::run_channels())?;

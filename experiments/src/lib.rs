@@ -173,6 +173,9 @@ pub enum MergeError {
         b: PathBuf,
         index: usize,
     },
+    /// Another sweep or merge writes into the output directory.
+    #[error(transparent)]
+    Busy(#[from] OutputLockError),
     /// The parts do not cover the grid.
     #[error(
         "the parts hold {held} of the {points} grid points; point {first_missing} is missing (hint: give the directory of every shard)"
@@ -210,6 +213,7 @@ pub fn run(request: &Request) -> Result<SweepOutcome, SweepError> {
     let points = grid.point_count();
     let plan = Plan {
         scenario: base.name.clone(),
+        scenario_settings: serde_json::to_value(&base).expect("a scenario serialises"),
         runner: request.runner,
         duration_s: base.timing.duration_s,
         safety_radius_m: base.avoidance.safety_radius_m,
@@ -229,8 +233,6 @@ pub fn run(request: &Request) -> Result<SweepOutcome, SweepError> {
         refuse_stopped(&dir)?;
         Finished::new()
     };
-    // An earlier sweep's results, about to be replaced, would not match the journal.
-    remove_file(&dir.join(RESULTS_CSV))?;
     let resumed = finished.len();
     let grid = &plan.grid;
     let jobs = request
@@ -272,9 +274,13 @@ pub fn run(request: &Request) -> Result<SweepOutcome, SweepError> {
         shard: request.shard,
         merged_from: Vec::new(),
     };
-    // The plan first, so that a sweep stopped half-way can be resumed against it.
-    write_record(&dir, &record)?;
+    // Nothing in the directory changes before every point is validated. Then the
+    // journal (fresh, or the rows kept), so that no plan is ever beside another
+    // sweep's rows; an earlier sweep's results, which would not match it; and the plan,
+    // against which a sweep stopped half-way is resumed.
     let mut journal = Journal::start(&dir, &finished)?;
+    remove_file(&dir.join(RESULTS_CSV))?;
+    write_record(&dir, &record)?;
     let limit = record.plan.final_position_error_limit_m;
     let mut done = |job: &run::Job, summary: &Summary| -> Result<(), OutputError> {
         let row = Row::new(&record.plan.grid, &job.point, summary, limit);
@@ -345,6 +351,23 @@ fn resumable(dir: &Path, plan: &Plan, shard: Shard) -> Result<Finished, SweepErr
             message: format!("grid point {index} is not one of shard {shard}'s"),
         });
     }
+    // Each row is its point's: the same link settings and seed.
+    let grid = &plan.grid;
+    if let Some((index, _)) = finished.iter().find(|(i, row)| {
+        let p = grid.point(**i);
+        (row.latency_s, row.jitter_s, row.loss, row.seed)
+            != (
+                grid.latency_s.value(p.latency),
+                grid.jitter_s.value(p.jitter),
+                grid.loss.value(p.loss),
+                grid.seeds[p.seed],
+            )
+    }) {
+        return Err(SweepError::ResumeRead {
+            path: dir.join(journal::JOURNAL_CSV),
+            message: format!("the row of grid point {index} is not that point's settings"),
+        });
+    }
     Ok(finished)
 }
 
@@ -385,21 +408,23 @@ pub fn merge(
             });
         }
     }
-    let mut slots: Vec<Option<(Row, &Path)>> = vec![None; plan.points];
+    // The rows by index: as many entries as the parts hold rows, whatever the grid claims.
+    let mut slots: std::collections::BTreeMap<usize, (Row, &Path)> = Default::default();
     for (dir, (record, rows)) in dirs.iter().zip(&parts) {
         for (index, row) in record.shard.indices(plan.points).zip(rows) {
-            if let Some((_, other)) = &slots[index] {
+            if let Some((_, other)) = slots.get(&index) {
                 return Err(MergeError::Overlap {
                     a: other.to_path_buf(),
                     b: dir.clone(),
                     index,
                 });
             }
-            slots[index] = Some((row.clone(), dir));
+            slots.insert(index, (row.clone(), dir));
         }
     }
-    let held = slots.iter().filter(|s| s.is_some()).count();
-    if let Some(first_missing) = slots.iter().position(Option::is_none) {
+    let held = slots.len();
+    if held != plan.points {
+        let first_missing = (0..).find(|i| !slots.contains_key(i)).unwrap_or(held);
         return Err(MergeError::Missing {
             held,
             points: plan.points,
@@ -408,8 +433,7 @@ pub fn merge(
     }
     let runs: Vec<(Point, Row)> = slots
         .into_iter()
-        .enumerate()
-        .filter_map(|(index, slot)| slot.map(|(row, _)| (plan.grid.point(index), row)))
+        .map(|(index, (row, _))| (plan.grid.point(index), row))
         .collect();
     let record = Record {
         scenario_file: first.scenario_file.clone(),
@@ -425,6 +449,7 @@ pub fn merge(
         Path::to_path_buf,
     );
     create_dir(&dir)?;
+    let _held = OutputLock::take(&dir)?;
     Ok(write_outcome(dir, record, runs, started)?)
 }
 
@@ -468,7 +493,10 @@ fn read_part(dir: &Path) -> Result<(Record, Vec<Row>), MergeError> {
 /// What differs between two parts' plans, if anything.
 fn difference(a: &Plan, b: &Plan) -> Option<&'static str> {
     [
-        (a.scenario != b.scenario, "scenario"),
+        (
+            a.scenario != b.scenario || a.scenario_settings != b.scenario_settings,
+            "scenario",
+        ),
         (a.runner != b.runner, "runner"),
         (a.duration_s != b.duration_s, "duration"),
         (a.safety_radius_m != b.safety_radius_m, "safety radius"),

@@ -24,6 +24,10 @@ pub enum Runner {
 pub struct Plan {
     /// The scenario's name.
     pub scenario: String,
+    /// The whole scenario as loaded (the file with `--duration`), so that a part or a
+    /// journal of an edited file with the same name is told apart.
+    #[serde(default)]
+    pub scenario_settings: serde_json::Value,
     pub runner: Runner,
     /// Simulated time of each run, s.
     pub duration_s: f64,

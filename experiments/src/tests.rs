@@ -171,4 +171,24 @@ fn a_forged_plan_or_shard_is_refused_before_the_grid_is_allocated() {
             "{what}: {e}"
         );
     }
+    // A forgery consistent in itself: four axes of 1024 levels (2⁴⁰ points), a shard
+    // of 2⁴⁰ parts and one row. Every part's own check passes; the grid is not
+    // allocated for it, only the rows the parts hold.
+    let mut forged = original.clone();
+    let levels: Vec<f64> = (0..1024).map(f64::from).collect();
+    for axis in ["latency_s", "jitter_s", "loss"] {
+        forged["plan"]["grid"][axis] = serde_json::json!({ "swept": levels });
+    }
+    forged["plan"]["grid"]["seeds"] = (1..=1024u64).collect::<Vec<_>>().into();
+    forged["plan"]["points"] = (1u64 << 40).into();
+    forged["shard"] = serde_json::json!({ "index": 0, "count": 1u64 << 40 });
+    std::fs::write(&path, forged.to_string()).unwrap();
+    let csv = parts[0].join(RESULTS_CSV);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let one_row: Vec<&str> = text.lines().take(2).collect();
+    std::fs::write(&csv, one_row.join("\n") + "\n").unwrap();
+    let e = merge(&[parts[0].clone()], None, Vec::new())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("hold 1 of the 1099511627776 grid points"), "{e}");
 }

@@ -285,31 +285,36 @@ pub fn run(
         children.stop_asking(EXIT_GRACE, ask)
     };
     let time = observed.last_header.sim_time_ns;
+    // From here on a recording error (the disk filling up now) does not cut the ending
+    // short: the first one is kept and ends the run below, after the summary.
+    let mut late: Option<RecordError> = None;
+    let mut keep = |result: Result<(), RecordError>| {
+        if let Err(e) = result {
+            late.get_or_insert(e);
+        }
+    };
     // What the children sent before they went; a port torn down with its process is not
     // an error of the run, so the summary is still written.
     if let Err(e) = drain(&ports, &mut recorder, &mut observed) {
-        recorder.event(
+        keep(recorder.event(
             time,
             Level::Warning,
             "supervisor",
             &format!("last messages lost: {}", chain(&e)),
-        )?;
+        ));
     }
     for role in &signalled {
         let message = format!("{role} did not exit in time and was signalled");
-        recorder.event(time, Level::Warning, "supervisor", &message)?;
+        keep(recorder.event(time, Level::Warning, "supervisor", &message));
     }
     let mut failure = match &ending {
         Ok(Ending::Failed(why)) => Some(why.clone()),
-        Err(e @ RunError::Record(RecordError::Write { file, .. })) => Some(format!(
-            "{} (`swarm recover {file}` rebuilds what was written before)",
-            chain(e)
-        )),
+        Err(e @ RunError::Record(r)) => Some(with_recover_hint(r, chain(e))),
         Err(e) => Some(chain(e)),
         Ok(_) => None,
     };
     if let Some(why) = &failure {
-        recorder.event(time, Level::Error, "supervisor", why)?;
+        keep(recorder.event(time, Level::Error, "supervisor", why));
     }
     // An agent that exited cleanly did not complete a run that ended early.
     let cut_short = match (&ending, &failure) {
@@ -317,11 +322,13 @@ pub fn run(
         (_, Some(_)) => Some("stopped: the run failed"),
         _ => None,
     };
-    let outcomes = outcomes(&children, &mut recorder, &observed, cut_short, count)?;
+    let (outcomes, recorded) = outcomes(&children, &mut recorder, &observed, cut_short, count);
+    keep(recorded);
     // A recording that stopped at a write error (a full disk) ends the run with that
     // error, which the summary then gives; the run's resources still go below.
-    if let Err(e) = recorder.finish() {
-        failure.get_or_insert_with(|| chain(&e));
+    keep(recorder.finish().map(drop));
+    if let Some(e) = late {
+        failure.get_or_insert_with(|| with_recover_hint(&e, chain(&e)));
     }
     drop(ports);
     drop(services);
@@ -364,6 +371,16 @@ pub fn run(
                 summary: Box::new(summary),
             })
         }
+    }
+}
+
+/// `message` about recording error `e`, with how to rebuild the file after a write error.
+fn with_recover_hint(e: &RecordError, message: String) -> String {
+    match e {
+        RecordError::Write { file, .. } => {
+            format!("{message} (`swarm recover {file}` rebuilds what was written before)")
+        }
+        _ => message,
     }
 }
 

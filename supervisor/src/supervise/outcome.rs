@@ -10,13 +10,16 @@ use swarm_recorder::{Level, RecordError, Recorder};
 
 /// Each vehicle's outcome, from its agent's exit and the world's view of it; `cut_short`
 /// names why the run ended early, which a cleanly exited agent then did not complete.
+/// Each failed one is also an event; the first error recording them is returned beside
+/// the outcomes, which are whole all the same.
 pub(super) fn outcomes(
     children: &Children,
     recorder: &mut Recorder,
     observed: &Observed,
     cut_short: Option<&str>,
     count: usize,
-) -> Result<Vec<Outcome>, RecordError> {
+) -> (Vec<Outcome>, Result<(), RecordError>) {
+    let mut recorded = Ok(());
     let time = observed.last_header.sim_time_ns;
     let mut outcomes = Vec::with_capacity(count);
     for id in 0..count as u32 {
@@ -33,12 +36,15 @@ pub(super) fn outcomes(
             (_, None, Some(why)) => Outcome::Failed(why.to_owned()),
             _ => Outcome::Completed,
         };
-        if let Outcome::Failed(why) = &outcome {
-            recorder.event(time, Level::Warning, &format!("agent-{id}"), why)?;
+        if let Outcome::Failed(why) = &outcome
+            && let Err(e) = recorder.event(time, Level::Warning, &format!("agent-{id}"), why)
+            && recorded.is_ok()
+        {
+            recorded = Err(e);
         }
         outcomes.push(outcome);
     }
-    Ok(outcomes)
+    (outcomes, recorded)
 }
 
 pub(super) fn comm_stats(s: &WorldStats) -> CommStats {
