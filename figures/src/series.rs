@@ -44,20 +44,12 @@ impl<'a> Run<'a> {
 
     /// The frame of `tick`, if it was recorded.
     pub fn frame(&self, tick: u64) -> Option<&'a RecordedFrame> {
-        let frames = &self.recording.frames;
-        frames
-            .binary_search_by_key(&tick, |f| f.tick)
-            .ok()
-            .map(|i| &frames[i])
+        at_tick(&self.recording.frames, tick, |f| f.tick)
     }
 
     /// The world's truth at `tick`, if it was recorded (runs with a `[truth]` table).
     pub fn truth(&self, tick: u64) -> Option<&'a RecordedTruth> {
-        let truth = &self.recording.truth;
-        truth
-            .binary_search_by_key(&tick, |t| t.tick)
-            .ok()
-            .map(|i| &truth[i])
+        at_tick(&self.recording.truth, tick, |t| t.tick)
     }
 
     /// Per vehicle, `value` of each of its telemetry samples.
@@ -96,4 +88,12 @@ impl<'a> Run<'a> {
             .iter()
             .any(|t| value(&t.message) != 0.0)
     }
+}
+
+/// The entry of `tick` in `entries`, which are in tick order, if there is one.
+fn at_tick<T>(entries: &[T], tick: u64, tick_of: impl FnMut(&T) -> u64) -> Option<&T> {
+    entries
+        .binary_search_by_key(&tick, tick_of)
+        .ok()
+        .map(|i| &entries[i])
 }

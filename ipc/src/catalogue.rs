@@ -5,6 +5,8 @@
 use std::sync::{Arc, OnceLock};
 
 use iceoryx2::prelude::*;
+use iceoryx2::service::builder::Builder as ServiceBuilder;
+use iceoryx2::service::builder::publish_subscribe::Builder as PubSubBuilder;
 use iceoryx2::service::port_factory::{event, publish_subscribe};
 
 use super::error::{cause, open_error};
@@ -67,86 +69,59 @@ impl Services {
     /// vehicles. Every process of the run must pass the same `vehicles`.
     pub fn open(node: &Node<Ipc>, run: &RunId, vehicles: usize) -> Result<Services, ServiceError> {
         let vehicles = vehicles.max(1);
-        // The world, the supervisor, every agent, and spares.
-        let nodes = vehicles + 2 + qos::SPARE;
-        let frame = tick_service(node, run, "frame", vehicles + 1 + qos::SPARE, nodes)?;
-        let applied_commands = tick_service(node, run, "applied-commands", 1 + qos::SPARE, nodes)?;
-        let sent_commands = tick_service(node, run, "sent-commands", 1 + qos::SPARE, nodes)?;
-        let truth = tick_service(node, run, "truth", 1 + qos::SPARE, nodes)?;
-        let link_stats = tick_service(node, run, "link-stats", 1 + qos::SPARE, nodes)?;
-        let command = topic::<Command>(
+        let open = Opener {
             node,
             run,
+            // The world, the supervisor, every agent, and spares.
+            nodes: vehicles + 2 + qos::SPARE,
+        };
+        let frame = open.tick_service("frame", vehicles + 1 + qos::SPARE)?;
+        let applied_commands = open.tick_service("applied-commands", 1 + qos::SPARE)?;
+        let sent_commands = open.tick_service("sent-commands", 1 + qos::SPARE)?;
+        let truth = open.tick_service("truth", 1 + qos::SPARE)?;
+        let link_stats = open.tick_service("link-stats", 1 + qos::SPARE)?;
+        let command = open.topic::<Command>(
             "command",
             qos::COMMAND_BUFFER,
             vehicles + qos::SPARE,
             1 + qos::SPARE,
-            nodes,
         )?;
-        let beacon = topic::<Beacon>(
-            node,
-            run,
+        let beacon = open.topic::<Beacon>(
             "beacon",
             qos::COMMAND_BUFFER,
             vehicles + qos::SPARE,
             1 + qos::SPARE,
-            nodes,
         )?;
-        let delivered_beacons = tick_service(
-            node,
-            run,
-            "delivered-beacons",
-            vehicles + 1 + qos::SPARE,
-            nodes,
-        )?;
-        let telemetry = topic::<Telemetry>(
-            node,
-            run,
+        let delivered_beacons =
+            open.tick_service("delivered-beacons", vehicles + 1 + qos::SPARE)?;
+        let telemetry = open.topic::<Telemetry>(
             "telemetry",
             qos::TELEMETRY_BUFFER,
             vehicles + qos::SPARE,
             1 + qos::SPARE,
-            nodes,
         )?;
-        let world_events = topic::<WorldEvent>(
-            node,
-            run,
+        let world_events = open.topic::<WorldEvent>(
             "world-events",
             qos::WORLD_EVENT_BUFFER + 2 * vehicles,
             1 + qos::SPARE,
             1 + qos::SPARE,
-            nodes,
         )?;
         // A vehicle crashes at most once a run.
-        let crashes = topic::<Crash>(
-            node,
-            run,
-            "crashes",
-            vehicles,
-            1 + qos::SPARE,
-            1 + qos::SPARE,
-            nodes,
-        )?;
-        let world_stats = topic::<WorldStats>(
-            node,
-            run,
+        let crashes = open.topic::<Crash>("crashes", vehicles, 1 + qos::SPARE, 1 + qos::SPARE)?;
+        let world_stats = open.topic::<WorldStats>(
             "world-stats",
             qos::WORLD_STATS_BUFFER,
             1 + qos::SPARE,
             1 + qos::SPARE,
-            nodes,
         )?;
         Ok(Services {
             run: run.clone(),
             vehicles,
             frame,
-            frame_ready: event_service(
-                node,
-                run,
+            frame_ready: open.event_service(
                 "frame-ready",
                 1 + qos::SPARE,
                 vehicles + 1 + qos::SPARE,
-                nodes,
             )?,
             command,
             beacon,
@@ -155,26 +130,16 @@ impl Services {
             sent_commands,
             truth,
             link_stats,
-            command_ready: event_service(
-                node,
-                run,
+            command_ready: open.event_service(
                 "command-ready",
                 vehicles + qos::SPARE,
                 1 + qos::SPARE,
-                nodes,
             )?,
             telemetry,
             world_events,
             crashes,
             world_stats,
-            shutdown: event_service(
-                node,
-                run,
-                "shutdown",
-                1 + qos::SPARE,
-                vehicles + 1 + qos::SPARE,
-                nodes,
-            )?,
+            shutdown: open.event_service("shutdown", 1 + qos::SPARE, vehicles + 1 + qos::SPARE)?,
             lossless_frame_readers: Arc::new(OnceLock::new()),
             lossless_beacon_readers: Arc::new(OnceLock::new()),
         })
@@ -191,56 +156,114 @@ pub fn delivered_states_service(
     vehicles: usize,
     id: u32,
 ) -> Result<TickService<StateDelivery>, ServiceError> {
-    let nodes = vehicles.max(1) + 2 + qos::SPARE;
-    tick_service(
+    let open = Opener {
         node,
         run,
-        &format!("delivered-states-{id}"),
-        1 + qos::SPARE,
-        nodes,
-    )
+        nodes: vehicles.max(1) + 2 + qos::SPARE,
+    };
+    open.tick_service(&format!("delivered-states-{id}"), 1 + qos::SPARE)
 }
 
 fn service_name(name: &str) -> Result<ServiceName, ServiceError> {
     ServiceName::new(name).map_err(|e| open_error(name)(cause(e)))
 }
 
-/// A per-tick slice service, lossless to every reader but the agents (see
-/// [`Services::frame_publisher`]).
-fn tick_service<T: std::fmt::Debug + ZeroCopySend>(
-    node: &Node<Ipc>,
-    run: &RunId,
-    what: &str,
-    subscribers: usize,
+/// Opens (or creates) services of `run` for at most `nodes` nodes, each named by
+/// [`RunId::service_name`].
+struct Opener<'a> {
+    node: &'a Node<Ipc>,
+    run: &'a RunId,
     nodes: usize,
-) -> Result<TickService<T>, ServiceError> {
-    let name = run.service_name(what);
-    node.service_builder(&service_name(&name)?)
-        .publish_subscribe::<[T]>()
-        .user_header::<FrameHeader>()
-        .enable_safe_overflow(false)
-        .history_size(qos::HISTORY)
-        .subscriber_max_buffer_size(qos::FRAME_BUFFER)
-        .subscriber_max_borrowed_samples(qos::MAX_BORROWED)
-        .max_publishers(1 + qos::SPARE)
-        .max_subscribers(subscribers)
-        .max_nodes(nodes)
-        .open_or_create()
-        .map_err(|e| open_error(&name)(cause(e)))
 }
 
-fn topic<T: std::fmt::Debug + ZeroCopySend>(
-    node: &Node<Ipc>,
-    run: &RunId,
-    what: &str,
+impl Opener<'_> {
+    /// The builder of service `what`, and its full name for errors.
+    fn builder(&self, what: &str) -> Result<(ServiceBuilder<Ipc>, String), ServiceError> {
+        let name = self.run.service_name(what);
+        Ok((self.node.service_builder(&service_name(&name)?), name))
+    }
+
+    /// A per-tick slice service, lossless to every reader but the agents (see
+    /// [`Services::frame_publisher`]).
+    fn tick_service<T: std::fmt::Debug + ZeroCopySend>(
+        &self,
+        what: &str,
+        subscribers: usize,
+    ) -> Result<TickService<T>, ServiceError> {
+        let (builder, name) = self.builder(what)?;
+        let builder = builder
+            .publish_subscribe::<[T]>()
+            .user_header::<FrameHeader>();
+        with_qos(
+            builder,
+            qos::FRAME_BUFFER,
+            1 + qos::SPARE,
+            subscribers,
+            self.nodes,
+        )
+        .open_or_create()
+        .map_err(|e| open_error(&name)(cause(e)))
+    }
+
+    /// A topic without user header: readers' buffers of `buffer`.
+    fn topic<T: std::fmt::Debug + ZeroCopySend>(
+        &self,
+        what: &str,
+        buffer: usize,
+        publishers: usize,
+        subscribers: usize,
+    ) -> Result<TopicService<T>, ServiceError> {
+        let (builder, name) = self.builder(what)?;
+        with_qos(
+            builder.publish_subscribe::<T>(),
+            buffer,
+            publishers,
+            subscribers,
+            self.nodes,
+        )
+        .open_or_create()
+        .map_err(|e| open_error(&name)(cause(e)))
+    }
+
+    /// An event service without deadline or notifier events.
+    fn event_service(
+        &self,
+        what: &str,
+        notifiers: usize,
+        listeners: usize,
+    ) -> Result<EventService, ServiceError> {
+        let (builder, name) = self.builder(what)?;
+        builder
+            .event()
+            .max_notifiers(notifiers)
+            .max_listeners(listeners)
+            .max_nodes(self.nodes)
+            .event_id_max_value(qos::EVENT_ID_MAX)
+            .disable_deadline()
+            .disable_notifier_created_event()
+            .disable_notifier_dropped_event()
+            .disable_notifier_dead_event()
+            .open_or_create()
+            .map_err(|e| open_error(&name)(cause(e)))
+    }
+}
+
+/// The QoS of every publish-subscribe service of a run, sized or slice: no safe overflow
+/// (a full reader blocks or drops by its publisher's choice), [`qos::HISTORY`] and
+/// [`qos::MAX_BORROWED`], readers' buffers of at most `buffer`, and at most `publishers`
+/// publishers, `subscribers` subscribers and `nodes` nodes.
+fn with_qos<P, H>(
+    builder: PubSubBuilder<P, H, Ipc>,
     buffer: usize,
     publishers: usize,
     subscribers: usize,
     nodes: usize,
-) -> Result<TopicService<T>, ServiceError> {
-    let name = run.service_name(what);
-    node.service_builder(&service_name(&name)?)
-        .publish_subscribe::<T>()
+) -> PubSubBuilder<P, H, Ipc>
+where
+    P: std::fmt::Debug + IceoryxSend + ?Sized,
+    H: std::fmt::Debug + ZeroCopySend,
+{
+    builder
         .enable_safe_overflow(false)
         .history_size(qos::HISTORY)
         .subscriber_max_buffer_size(buffer)
@@ -248,31 +271,6 @@ fn topic<T: std::fmt::Debug + ZeroCopySend>(
         .max_publishers(publishers)
         .max_subscribers(subscribers)
         .max_nodes(nodes)
-        .open_or_create()
-        .map_err(|e| open_error(&name)(cause(e)))
-}
-
-fn event_service(
-    node: &Node<Ipc>,
-    run: &RunId,
-    what: &str,
-    notifiers: usize,
-    listeners: usize,
-    nodes: usize,
-) -> Result<EventService, ServiceError> {
-    let name = run.service_name(what);
-    node.service_builder(&service_name(&name)?)
-        .event()
-        .max_notifiers(notifiers)
-        .max_listeners(listeners)
-        .max_nodes(nodes)
-        .event_id_max_value(qos::EVENT_ID_MAX)
-        .disable_deadline()
-        .disable_notifier_created_event()
-        .disable_notifier_dropped_event()
-        .disable_notifier_dead_event()
-        .open_or_create()
-        .map_err(|e| open_error(&name)(cause(e)))
 }
 
 #[cfg(test)]

@@ -14,6 +14,8 @@ use iceoryx2::port::{BackpressureAction, BackpressureInfo, SendError};
 use iceoryx2::prelude::*;
 use iceoryx2::sample::Sample;
 use iceoryx2::service::dynamic_config::publish_subscribe::SubscriberDetails;
+use iceoryx2::service::port_factory::publish_subscribe;
+use iceoryx2::service::port_factory::publisher::PortFactoryPublisher;
 
 use super::error::{cause, port_error};
 use super::{
@@ -155,7 +157,7 @@ impl Services {
     pub fn applied_commands_subscriber(
         &self,
     ) -> Result<TickSubscriber<AppliedCommand>, ServiceError> {
-        tick_subscriber(&self.applied_commands, SUPERVISOR_PORT)
+        reader_subscriber(&self.applied_commands, FrameReader::Supervisor)
     }
 
     /// The world's publisher of the commands it took in during each tick, with what the
@@ -174,7 +176,7 @@ impl Services {
 
     /// The supervisor's subscriber to the sent commands.
     pub fn sent_commands_subscriber(&self) -> Result<TickSubscriber<SentCommand>, ServiceError> {
-        tick_subscriber(&self.sent_commands, SUPERVISOR_PORT)
+        reader_subscriber(&self.sent_commands, FrameReader::Supervisor)
     }
 
     /// The world's publisher of every vehicle's truth at each frame; blocks for a full
@@ -198,12 +200,12 @@ impl Services {
 
     /// The supervisor's subscriber to the per-vehicle link counts.
     pub fn link_stats_subscriber(&self) -> Result<TickSubscriber<AgentLinkStats>, ServiceError> {
-        tick_subscriber(&self.link_stats, SUPERVISOR_PORT)
+        reader_subscriber(&self.link_stats, FrameReader::Supervisor)
     }
 
     /// The supervisor's subscriber to the world's truth.
     pub fn truth_subscriber(&self) -> Result<TickSubscriber<VehicleTruth>, ServiceError> {
-        tick_subscriber(&self.truth, SUPERVISOR_PORT)
+        reader_subscriber(&self.truth, FrameReader::Supervisor)
     }
 
     /// A frame subscriber for `reader`.
@@ -223,7 +225,7 @@ impl Services {
 
     /// The world's command subscriber.
     pub fn command_subscriber(&self) -> Result<TopicSubscriber<Command>, ServiceError> {
-        topic_subscriber(&self.command, "world", qos::COMMAND_BUFFER)
+        subscriber(&self.command, "world", qos::COMMAND_BUFFER)
     }
 
     /// Agent `agent`'s telemetry publisher; blocks while the reader's buffer is full, up to
@@ -238,7 +240,7 @@ impl Services {
 
     /// The supervisor's telemetry subscriber.
     pub fn telemetry_subscriber(&self) -> Result<TopicSubscriber<Telemetry>, ServiceError> {
-        topic_subscriber(&self.telemetry, SUPERVISOR_PORT, qos::TELEMETRY_BUFFER)
+        subscriber(&self.telemetry, SUPERVISOR_PORT, qos::TELEMETRY_BUFFER)
     }
 
     /// Group leader `leader`'s beacon publisher, to the world; blocks while the world's
@@ -253,7 +255,7 @@ impl Services {
 
     /// The world's subscriber to the leaders' beacons.
     pub fn beacon_subscriber(&self) -> Result<TopicSubscriber<Beacon>, ServiceError> {
-        topic_subscriber(&self.beacon, "world", qos::COMMAND_BUFFER)
+        subscriber(&self.beacon, "world", qos::COMMAND_BUFFER)
     }
 
     /// The world's event publisher; blocks while a reader's buffer is full, up to `stall`.
@@ -266,7 +268,7 @@ impl Services {
 
     /// The supervisor's world-event subscriber.
     pub fn world_event_subscriber(&self) -> Result<TopicSubscriber<WorldEvent>, ServiceError> {
-        topic_subscriber(
+        subscriber(
             &self.world_events,
             SUPERVISOR_PORT,
             qos::WORLD_EVENT_BUFFER + 2 * self.vehicles,
@@ -280,7 +282,7 @@ impl Services {
 
     /// The supervisor's crash subscriber.
     pub fn crash_subscriber(&self) -> Result<TopicSubscriber<Crash>, ServiceError> {
-        topic_subscriber(&self.crashes, SUPERVISOR_PORT, self.vehicles)
+        subscriber(&self.crashes, SUPERVISOR_PORT, self.vehicles)
     }
 
     /// The world's stats publisher; blocks while a reader's buffer is full, up to `stall`.
@@ -293,7 +295,7 @@ impl Services {
 
     /// The supervisor's world-stats subscriber.
     pub fn world_stats_subscriber(&self) -> Result<TopicSubscriber<WorldStats>, ServiceError> {
-        topic_subscriber(&self.world_stats, SUPERVISOR_PORT, qos::WORLD_STATS_BUFFER)
+        subscriber(&self.world_stats, SUPERVISOR_PORT, qos::WORLD_STATS_BUFFER)
     }
 
     /// The world's `frame-ready` notifier.
@@ -365,16 +367,10 @@ pub fn delivered_states_publisher(
     vehicles: usize,
 ) -> Result<TickPublisher<StateDelivery>, ServiceError> {
     let slots = (1 + qos::SPARE) * (qos::AGENT_FRAME_BUFFER + qos::MAX_BORROWED) + qos::MAX_LOANED;
-    service
-        .publisher_builder()
-        .name(&port_name("world")?)
-        .initial_max_slice_len(vehicles.max(1))
-        .allocation_strategy(AllocationStrategy::Static)
-        .max_loaned_samples(qos::MAX_LOANED)
+    let builder = world_slice_publisher(service, vehicles)?
         .backpressure_strategy(BackpressureStrategy::DiscardData)
-        .override_sample_preallocation(move |worst| worst.min(slots))
-        .create()
-        .map_err(|e| port_error(service.name(), "publisher `world`".into())(cause(e)))
+        .override_sample_preallocation(move |worst| worst.min(slots));
+    create_publisher(service, "world", builder)
 }
 
 /// Agent `agent`'s subscriber to its `delivered-states` service.
@@ -444,19 +440,18 @@ fn block_unless_stalled(info: &BackpressureInfo, stall: Duration) -> Backpressur
     }
 }
 
+/// A publisher of a topic, named `name`, that blocks while a reader's buffer is full, up
+/// to `stall`.
 fn lossless_publisher<T: std::fmt::Debug + ZeroCopySend>(
     service: &TopicService<T>,
     name: &str,
     stall: Duration,
 ) -> Result<TopicPublisher<T>, ServiceError> {
-    service
+    let builder = service
         .publisher_builder()
         .name(&port_name(name)?)
-        .max_loaned_samples(qos::MAX_LOANED)
-        .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
-        .set_backpressure_handler(move |info: &BackpressureInfo| block_unless_stalled(info, stall))
-        .create()
-        .map_err(|e| port_error(service.name(), format!("publisher `{name}`"))(cause(e)))
+        .max_loaned_samples(qos::MAX_LOANED);
+    create_publisher(service, name, blocking(builder, stall))
 }
 
 /// The world's publisher on a per-tick service that agents and lossless readers share:
@@ -475,23 +470,17 @@ fn agents_drop_publisher<T: std::fmt::Debug + ZeroCopySend>(
     let slots = agents * (qos::AGENT_FRAME_BUFFER + qos::MAX_BORROWED)
         + (1 + qos::SPARE) * (qos::FRAME_BUFFER + qos::MAX_BORROWED)
         + qos::MAX_LOANED;
-    service
-        .publisher_builder()
-        .name(&port_name("world")?)
-        .initial_max_slice_len(slice_len.max(1))
-        .allocation_strategy(AllocationStrategy::Static)
-        .max_loaned_samples(qos::MAX_LOANED)
+    let builder = world_slice_publisher(service, slice_len)?
         .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
         .override_sample_preallocation(move |worst| worst.min(slots))
         .set_backpressure_handler(move |info: &BackpressureInfo| {
             block_only_lossless(&lossless, info, stall)
-        })
-        .create()
-        .map_err(|e| port_error(service.name(), "publisher `world`".into())(cause(e)))
+        });
+    create_publisher(service, "world", builder)
 }
 
-/// A subscriber on a service of [`agents_drop_publisher`]: an agent's small buffer, or a
-/// lossless reader's deep one.
+/// A subscriber on a per-tick service for `reader`: an agent's small buffer (on a service
+/// of [`agents_drop_publisher`]), or a lossless reader's deep one.
 fn reader_subscriber<T: std::fmt::Debug + ZeroCopySend>(
     service: &TickService<T>,
     reader: FrameReader,
@@ -500,51 +489,74 @@ fn reader_subscriber<T: std::fmt::Debug + ZeroCopySend>(
         FrameReader::Agent(_) => qos::AGENT_FRAME_BUFFER,
         FrameReader::Supervisor => qos::FRAME_BUFFER,
     };
-    let name = reader.port_name();
-    service
-        .subscriber_builder()
-        .name(&port_name(&name)?)
-        .buffer_size(buffer)
-        .history_request(qos::HISTORY)
-        .create()
-        .map_err(|e| port_error(service.name(), format!("subscriber `{name}`"))(cause(e)))
+    subscriber(service, &reader.port_name(), buffer)
 }
 
+/// The world's publisher on a per-tick service: slices of up to `slice_len`, blocking
+/// while a reader's buffer is full, up to `stall`.
 fn tick_publisher<T: std::fmt::Debug + ZeroCopySend>(
     service: &TickService<T>,
     slice_len: usize,
     stall: Duration,
 ) -> Result<TickPublisher<T>, ServiceError> {
-    service
+    let builder = blocking(world_slice_publisher(service, slice_len)?, stall);
+    create_publisher(service, "world", builder)
+}
+
+/// The start of every world publisher on a per-tick service: named `world`, slices of up
+/// to `slice_len` (at least 1) in samples allocated once, at most `qos::MAX_LOANED` loaned;
+/// the caller sets the backpressure.
+fn world_slice_publisher<T: std::fmt::Debug + ZeroCopySend>(
+    service: &TickService<T>,
+    slice_len: usize,
+) -> Result<PortFactoryPublisher<'_, Ipc, [T], FrameHeader>, ServiceError> {
+    Ok(service
         .publisher_builder()
         .name(&port_name("world")?)
         .initial_max_slice_len(slice_len.max(1))
         .allocation_strategy(AllocationStrategy::Static)
-        .max_loaned_samples(qos::MAX_LOANED)
+        .max_loaned_samples(qos::MAX_LOANED))
+}
+
+/// `builder`, blocking (retrying) while a reader's buffer is full, up to `stall`.
+fn blocking<P, H>(
+    builder: PortFactoryPublisher<'_, Ipc, P, H>,
+    stall: Duration,
+) -> PortFactoryPublisher<'_, Ipc, P, H>
+where
+    P: std::fmt::Debug + IceoryxSend + ?Sized,
+    H: std::fmt::Debug + ZeroCopySend,
+{
+    builder
         .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
         .set_backpressure_handler(move |info: &BackpressureInfo| block_unless_stalled(info, stall))
-        .create()
-        .map_err(|e| port_error(service.name(), "publisher `world`".into())(cause(e)))
 }
 
-fn tick_subscriber<T: std::fmt::Debug + ZeroCopySend>(
-    service: &TickService<T>,
+/// Creates publisher `name` from `builder` on `service`.
+fn create_publisher<P, H>(
+    service: &publish_subscribe::PortFactory<Ipc, P, H>,
     name: &str,
-) -> Result<TickSubscriber<T>, ServiceError> {
-    service
-        .subscriber_builder()
-        .name(&port_name(name)?)
-        .buffer_size(qos::FRAME_BUFFER)
-        .history_request(qos::HISTORY)
+    builder: PortFactoryPublisher<'_, Ipc, P, H>,
+) -> Result<Publisher<Ipc, P, H>, ServiceError>
+where
+    P: std::fmt::Debug + IceoryxSend + ?Sized,
+    H: std::fmt::Debug + ZeroCopySend,
+{
+    builder
         .create()
-        .map_err(|e| port_error(service.name(), format!("subscriber `{name}`"))(cause(e)))
+        .map_err(|e| port_error(service.name(), format!("publisher `{name}`"))(cause(e)))
 }
 
-fn topic_subscriber<T: std::fmt::Debug + ZeroCopySend>(
-    service: &TopicService<T>,
+/// A subscriber named `name` holding `buffer` samples, on a topic or per-tick service.
+fn subscriber<P, H>(
+    service: &publish_subscribe::PortFactory<Ipc, P, H>,
     name: &str,
     buffer: usize,
-) -> Result<TopicSubscriber<T>, ServiceError> {
+) -> Result<Subscriber<Ipc, P, H>, ServiceError>
+where
+    P: std::fmt::Debug + IceoryxSend + ?Sized,
+    H: std::fmt::Debug + ZeroCopySend,
+{
     service
         .subscriber_builder()
         .name(&port_name(name)?)

@@ -53,6 +53,16 @@ fn set_text(dst: &mut String, src: &str) {
     dst.push_str(src);
 }
 
+/// Overwrites `dst` with one message per item of `src`, set by `set`, keeping the
+/// allocations of the messages already there.
+fn set_each<M: Default, W>(dst: &mut Vec<M>, src: &[W], set: fn(&mut M, &W)) {
+    dst.truncate(src.len());
+    dst.resize_with(src.len(), M::default);
+    for (m, w) in dst.iter_mut().zip(src) {
+        set(m, w);
+    }
+}
+
 /// `From<&wire::T> for T` for the messages that overwrite themselves with `set`: a
 /// default message, set.
 macro_rules! from_wire_by_set {
@@ -81,12 +91,7 @@ impl Frame {
     pub fn set(&mut self, header: &wire::FrameHeader, states: &[wire::VehicleState]) {
         self.tick = header.tick;
         self.sim_time_ns = header.sim_time_ns;
-        self.vehicles.truncate(states.len());
-        self.vehicles
-            .resize_with(states.len(), VehicleState::default);
-        for (m, s) in self.vehicles.iter_mut().zip(states) {
-            m.set(s);
-        }
+        set_each(&mut self.vehicles, states, VehicleState::set);
     }
 
     /// The frame's states as the wire carries them.
@@ -162,15 +167,24 @@ fn wire_command(
     })
 }
 
+/// Sets the fields of a message with `Command`'s fields (`Command`, `SentCommand`) from
+/// the wire command `$c`, reusing its vectors.
+macro_rules! set_command_of {
+    ($m:expr, $c:expr) => {{
+        let c: &wire::Command = $c;
+        $m.id = c.id;
+        $m.tick = c.tick;
+        $m.kind = c.kind.0 as i32;
+        $m.thrust = c.thrust;
+        set(&mut $m.vector, &c.vector);
+        set_setpoint(&mut $m.attitude, &mut $m.yaw, c);
+    }};
+}
+
 impl Command {
     /// Overwrites this message with `c`, reusing its vectors.
     pub fn set(&mut self, c: &wire::Command) {
-        self.id = c.id;
-        self.tick = c.tick;
-        self.kind = c.kind.0 as i32;
-        self.thrust = c.thrust;
-        set(&mut self.vector, &c.vector);
-        set_setpoint(&mut self.attitude, &mut self.yaw, c);
+        set_command_of!(self, c);
     }
 }
 
@@ -199,13 +213,7 @@ impl TryFrom<&Command> for wire::Command {
 impl SentCommand {
     /// Overwrites this message with `s`, reusing its vector.
     pub fn set(&mut self, s: &wire::SentCommand) {
-        let c = &s.command;
-        self.id = c.id;
-        self.tick = c.tick;
-        self.kind = c.kind.0 as i32;
-        self.thrust = c.thrust;
-        set(&mut self.vector, &c.vector);
-        set_setpoint(&mut self.attitude, &mut self.yaw, c);
+        set_command_of!(self, &s.command);
         self.fate = s.fate.0 as i32;
         self.sent_time_ns = s.sent_time_ns;
         self.due_time_ns = (s.fate == wire::CommandFate::DELIVERED).then_some(s.due_time_ns);
@@ -323,12 +331,7 @@ impl Truth {
     /// Overwrites this message with one frame's truth, reusing its vectors.
     pub fn set(&mut self, header: &wire::FrameHeader, vehicles: &[wire::VehicleTruth]) {
         self.tick = header.tick;
-        self.vehicles.truncate(vehicles.len());
-        self.vehicles
-            .resize_with(vehicles.len(), VehicleTruth::default);
-        for (m, v) in self.vehicles.iter_mut().zip(vehicles) {
-            m.set(v);
-        }
+        set_each(&mut self.vehicles, vehicles, VehicleTruth::set);
     }
 }
 

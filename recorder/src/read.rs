@@ -21,7 +21,7 @@ use swarm_schemas::wire::{
     Beacon, Command, CommandKind, LeaderLink, SentCommand, Telemetry, VehicleState, VehicleTruth,
 };
 
-use super::bounded::{MessagesError, messages};
+use super::bounded::{Message, MessagesError, messages};
 use super::{RUN_METADATA, is_finished, proto};
 
 /// Why a recording could not be read.
@@ -219,20 +219,13 @@ impl Recording {
         let read = messages(&bytes, |message| {
             let n = index.entry(message.topic.to_owned()).or_default();
             *n += 1;
-            recording
-                .push(
-                    message.topic,
-                    message.encoding,
-                    message.log_time,
-                    message.data,
-                )
-                .map_err(|text| ReadError::Decode {
-                    file: file.clone(),
-                    topic: message.topic.to_owned(),
-                    encoding: message.encoding.to_owned(),
-                    index: *n - 1,
-                    message: text,
-                })
+            recording.push(&message).map_err(|text| ReadError::Decode {
+                file: file.clone(),
+                topic: message.topic.to_owned(),
+                encoding: message.encoding.to_owned(),
+                index: *n - 1,
+                message: text,
+            })
         });
         match read {
             Ok(()) => {}
@@ -249,17 +242,11 @@ impl Recording {
 
     /// Decodes one message of `topic` by its encoding and keeps it; topics the reader has
     /// no use for (`/tf`, `/log`, `/scene`: views of what the others hold) are skipped.
-    fn push(
-        &mut self,
-        topic: &str,
-        encoding: &str,
-        time_ns: u64,
-        data: &[u8],
-    ) -> Result<(), String> {
-        match (topic, encoding) {
+    fn push(&mut self, m: &Message<'_>) -> Result<(), String> {
+        match (m.topic, m.encoding) {
             ("/tf" | "/log" | "/scene", _) => Ok(()),
-            (_, "protobuf") => self.push_protobuf(topic, time_ns, data),
-            _ => self.push_json(topic, encoding, time_ns, data),
+            (_, "protobuf") => self.push_protobuf(m.topic, m.log_time, m.data),
+            _ => self.push_json(m.topic, m.encoding, m.log_time, m.data),
         }
     }
 

@@ -228,48 +228,42 @@ impl Recorder {
     /// Records an agent's command on `/command`, as the world applied it at `sim_time_ns`,
     /// if its tick is one the sample rate keeps.
     pub fn command(&mut self, sim_time_ns: u64, c: &Command) -> Result<(), RecordError> {
-        if !self.sampled(c.tick) || !self.sink.wants(Topic::Command) {
+        if !self.sampled(c.tick) {
             return Ok(());
         }
-        self.reused.command.set(c);
+        let m = &mut self.reused.command;
         self.sink
-            .write(Topic::Command, sim_time_ns, &self.reused.command)
+            .write_reused(Topic::Command, sim_time_ns, m, |m| m.set(c))
     }
 
     /// Records on `/command_sent` a command as its agent sent it and the world took it in,
     /// with what became of it, at the time it was taken in, if its tick is one the sample
     /// rate keeps.
     pub fn command_sent(&mut self, s: &SentCommand) -> Result<(), RecordError> {
-        if !self.sampled(s.command.tick) || !self.sink.wants(Topic::CommandSent) {
+        if !self.sampled(s.command.tick) {
             return Ok(());
         }
-        self.reused.command_sent.set(s);
-        self.sink.write(
-            Topic::CommandSent,
-            s.sent_time_ns,
-            &self.reused.command_sent,
-        )
+        let m = &mut self.reused.command_sent;
+        self.sink
+            .write_reused(Topic::CommandSent, s.sent_time_ns, m, |m| m.set(s))
     }
 
     /// Records a group leader's beacon on `/beacon`, as delivered at `sim_time_ns`.
     pub fn beacon(&mut self, sim_time_ns: u64, b: &Beacon) -> Result<(), RecordError> {
-        if !self.sink.wants(Topic::Beacon) {
-            return Ok(());
-        }
-        self.reused.beacon.set(b);
+        let m = &mut self.reused.beacon;
         self.sink
-            .write(Topic::Beacon, sim_time_ns, &self.reused.beacon)
+            .write_reused(Topic::Beacon, sim_time_ns, m, |m| m.set(b))
     }
 
     /// Records an agent's telemetry on `/telemetry`, if its tick is one the sample rate
     /// keeps.
     pub fn telemetry(&mut self, sim_time_ns: u64, t: &Telemetry) -> Result<(), RecordError> {
-        if !self.sampled(t.tick) || !self.sink.wants(Topic::Telemetry) {
+        if !self.sampled(t.tick) {
             return Ok(());
         }
-        self.reused.telemetry.set(t);
+        let m = &mut self.reused.telemetry;
         self.sink
-            .write(Topic::Telemetry, sim_time_ns, &self.reused.telemetry)
+            .write_reused(Topic::Telemetry, sim_time_ns, m, |m| m.set(t))
     }
 
     /// Records the safety measurement of a frame on `/safety`: its closest pair (`None`
@@ -299,12 +293,9 @@ impl Recorder {
 
     /// Records a sample of the swarm metrics on `/metrics`.
     pub fn metrics(&mut self, sim_time_ns: u64, sample: &MetricsSample) -> Result<(), RecordError> {
-        if !self.sink.wants(Topic::Metrics) {
-            return Ok(());
-        }
-        self.reused.metrics.set(sample);
+        let m = &mut self.reused.metrics;
         self.sink
-            .write(Topic::Metrics, sim_time_ns, &self.reused.metrics)
+            .write_reused(Topic::Metrics, sim_time_ns, m, |m| m.set(sample))
     }
 
     /// Records an event on `/events` and `/log`. `source` says who reports it
@@ -362,12 +353,11 @@ impl Recorder {
         header: &FrameHeader,
         vehicles: &[VehicleTruth],
     ) -> Result<(), RecordError> {
-        if !self.sink.wants(Topic::Truth) {
-            return Ok(());
-        }
-        self.reused.truth.set(header, vehicles);
+        let m = &mut self.reused.truth;
         self.sink
-            .write(Topic::Truth, header.sim_time_ns, &self.reused.truth)
+            .write_reused(Topic::Truth, header.sim_time_ns, m, |m| {
+                m.set(header, vehicles)
+            })
     }
 
     /// Records what the links did for each vehicle so far on `/comm`.
@@ -376,12 +366,9 @@ impl Recorder {
         header: &FrameHeader,
         links: &[AgentLinkStats],
     ) -> Result<(), RecordError> {
-        if !self.sink.wants(Topic::Comm) {
-            return Ok(());
-        }
-        self.reused.comm.set(header, links);
+        let m = &mut self.reused.comm;
         self.sink
-            .write(Topic::Comm, header.sim_time_ns, &self.reused.comm)
+            .write_reused(Topic::Comm, header.sim_time_ns, m, |m| m.set(header, links))
     }
 
     /// Whether a message answering `tick` is kept on the sampled topics.
@@ -479,6 +466,22 @@ impl Sink {
             || self.live.as_ref().is_some_and(|live| {
                 live.channels[topic.index()].is_some_and(|c| live.server.wants(c))
             })
+    }
+
+    /// Where `topic` is wanted, overwrites the reused message `m` with `set` and writes it
+    /// on `topic` at `time_ns`; nothing otherwise (not even `set`).
+    fn write_reused<M: prost::Message>(
+        &mut self,
+        topic: Topic,
+        time_ns: u64,
+        m: &mut M,
+        set: impl FnOnce(&mut M),
+    ) -> Result<(), RecordError> {
+        if !self.wants(topic) {
+            return Ok(());
+        }
+        set(m);
+        self.write(topic, time_ns, m)
     }
 
     /// Encodes `message` into the reused buffer and writes it on `topic` at `time_ns`,

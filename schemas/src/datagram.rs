@@ -157,152 +157,100 @@ impl<'a> Reader<'a> {
     }
 }
 
-fn put_f64s(out: &mut Vec<u8>, values: &[f64]) {
-    for v in values {
-        out.extend_from_slice(&v.to_bits().to_le_bytes());
+/// `Fixed` for a number field: little-endian (an `f64` by its bits).
+macro_rules! fixed_number {
+    ($($ty:ty => $take:ident),* $(,)?) => {$(
+        impl Fixed for $ty {
+            const SIZE: usize = size_of::<$ty>();
+            fn put(&self, out: &mut Vec<u8>) {
+                out.extend_from_slice(&self.to_le_bytes());
+            }
+            fn take(r: &mut Reader<'_>) -> Self {
+                r.$take()
+            }
+        }
+    )*};
+}
+
+fixed_number!(u32 => u32, u64 => u64, f64 => f64);
+
+impl<const N: usize> Fixed for [f64; N] {
+    const SIZE: usize = 8 * N;
+    fn put(&self, out: &mut Vec<u8>) {
+        self.iter().for_each(|v| v.put(out));
+    }
+    fn take(r: &mut Reader<'_>) -> Self {
+        r.f64s()
     }
 }
 
-impl Fixed for FrameHeader {
-    const SIZE: usize = 24;
-    fn put(&self, out: &mut Vec<u8>) {
-        out.extend_from_slice(&self.tick.to_le_bytes());
-        out.extend_from_slice(&self.sim_time_ns.to_le_bytes());
-        out.extend_from_slice(&self.flags.to_le_bytes());
-    }
-    fn take(r: &mut Reader<'_>) -> Self {
-        FrameHeader {
-            tick: r.u64(),
-            sim_time_ns: r.u64(),
-            flags: r.u64(),
+/// `Fixed` for the plain-integer enumerations of [`crate::wire`]: their `u32`.
+macro_rules! fixed_code {
+    ($($ty:ident),* $(,)?) => {$(
+        impl Fixed for $ty {
+            const SIZE: usize = 4;
+            fn put(&self, out: &mut Vec<u8>) {
+                self.0.put(out);
+            }
+            fn take(r: &mut Reader<'_>) -> Self {
+                $ty(r.u32())
+            }
         }
-    }
+    )*};
 }
 
-impl Fixed for VehicleState {
-    const SIZE: usize = 112;
-    fn put(&self, out: &mut Vec<u8>) {
-        put_f64s(out, &self.position);
-        put_f64s(out, &self.velocity);
-        put_f64s(out, &self.attitude);
-        put_f64s(out, &self.angular_velocity);
-        out.extend_from_slice(&self.id.to_le_bytes());
-        out.extend_from_slice(&self._reserved.to_le_bytes());
-    }
-    fn take(r: &mut Reader<'_>) -> Self {
-        VehicleState {
-            position: r.f64s(),
-            velocity: r.f64s(),
-            attitude: r.f64s(),
-            angular_velocity: r.f64s(),
-            id: r.u32(),
-            _reserved: r.u32(),
+fixed_code!(CommandKind, LeaderLink);
+
+/// `Fixed` for a `repr(C)` message of `SIZE` bytes from its fields, each `Fixed`, in
+/// declaration order: the order is written once, so writing and reading cannot disagree.
+macro_rules! fixed_message {
+    ($($ty:ident ($size:expr) { $($field:ident),* $(,)? })*) => {$(
+        impl Fixed for $ty {
+            const SIZE: usize = $size;
+            fn put(&self, out: &mut Vec<u8>) {
+                $(self.$field.put(out);)*
+            }
+            fn take(r: &mut Reader<'_>) -> Self {
+                $ty {
+                    $($field: Fixed::take(r),)*
+                }
+            }
         }
-    }
+    )*};
 }
 
-impl Fixed for StateDelivery {
-    const SIZE: usize = 8 + VehicleState::SIZE;
-    fn put(&self, out: &mut Vec<u8>) {
-        out.extend_from_slice(&self.sent_ns.to_le_bytes());
-        self.state.put(out);
+fixed_message! {
+    FrameHeader(24) { tick, sim_time_ns, flags }
+    VehicleState(112) { position, velocity, attitude, angular_velocity, id, _reserved }
+    StateDelivery(8 + VehicleState::SIZE) { sent_ns, state }
+    Beacon(120) {
+        tick,
+        sim_time_ns,
+        position,
+        velocity,
+        acceleration,
+        heading,
+        leader,
+        recipient,
     }
-    fn take(r: &mut Reader<'_>) -> Self {
-        StateDelivery {
-            sent_ns: r.u64(),
-            state: VehicleState::take(r),
-        }
-    }
-}
-
-impl Fixed for Beacon {
-    const SIZE: usize = 120;
-    fn put(&self, out: &mut Vec<u8>) {
-        out.extend_from_slice(&self.tick.to_le_bytes());
-        out.extend_from_slice(&self.sim_time_ns.to_le_bytes());
-        put_f64s(out, &self.position);
-        put_f64s(out, &self.velocity);
-        put_f64s(out, &self.acceleration);
-        put_f64s(out, &self.heading);
-        out.extend_from_slice(&self.leader.to_le_bytes());
-        out.extend_from_slice(&self.recipient.to_le_bytes());
-    }
-    fn take(r: &mut Reader<'_>) -> Self {
-        Beacon {
-            tick: r.u64(),
-            sim_time_ns: r.u64(),
-            position: r.f64s(),
-            velocity: r.f64s(),
-            acceleration: r.f64s(),
-            heading: r.f64s(),
-            leader: r.u32(),
-            recipient: r.u32(),
-        }
-    }
-}
-
-impl Fixed for Command {
-    const SIZE: usize = 88;
-    fn put(&self, out: &mut Vec<u8>) {
-        out.extend_from_slice(&self.tick.to_le_bytes());
-        put_f64s(out, &[self.thrust]);
-        put_f64s(out, &self.vector);
-        put_f64s(out, &self.attitude);
-        put_f64s(out, &[self.yaw]);
-        out.extend_from_slice(&self.id.to_le_bytes());
-        out.extend_from_slice(&self.kind.0.to_le_bytes());
-    }
-    fn take(r: &mut Reader<'_>) -> Self {
-        Command {
-            tick: r.u64(),
-            thrust: r.f64(),
-            vector: r.f64s(),
-            attitude: r.f64s(),
-            yaw: r.f64(),
-            id: r.u32(),
-            kind: CommandKind(r.u32()),
-        }
-    }
-}
-
-impl Fixed for Telemetry {
-    const SIZE: usize = 260;
-    fn put(&self, out: &mut Vec<u8>) {
-        out.extend_from_slice(&self.tick.to_le_bytes());
-        put_f64s(out, &self.position_error);
-        put_f64s(out, &self.velocity_error);
-        put_f64s(out, &[self.heading_error, self.attitude_error]);
-        put_f64s(out, &self.demanded_force);
-        put_f64s(out, &self.force);
-        put_f64s(out, &self.avoidance);
-        put_f64s(out, &self.velocity_estimate);
-        put_f64s(out, &self.velocity_disturbance_estimate);
-        put_f64s(out, &self.angular_disturbance_estimate);
-        put_f64s(out, &[self.inverse_mass_estimate]);
-        put_f64s(out, &self.inverse_inertia_estimate);
-        out.extend_from_slice(&self.neighbours.to_le_bytes());
-        out.extend_from_slice(&self.id.to_le_bytes());
-        out.extend_from_slice(&self.leader_link.0.to_le_bytes());
-    }
-    fn take(r: &mut Reader<'_>) -> Self {
-        Telemetry {
-            tick: r.u64(),
-            position_error: r.f64s(),
-            velocity_error: r.f64s(),
-            heading_error: r.f64(),
-            attitude_error: r.f64(),
-            demanded_force: r.f64s(),
-            force: r.f64s(),
-            avoidance: r.f64s(),
-            velocity_estimate: r.f64s(),
-            velocity_disturbance_estimate: r.f64s(),
-            angular_disturbance_estimate: r.f64s(),
-            inverse_mass_estimate: r.f64(),
-            inverse_inertia_estimate: r.f64s(),
-            neighbours: r.u32(),
-            id: r.u32(),
-            leader_link: LeaderLink(r.u32()),
-        }
+    Command(88) { tick, thrust, vector, attitude, yaw, id, kind }
+    Telemetry(260) {
+        tick,
+        position_error,
+        velocity_error,
+        heading_error,
+        attitude_error,
+        demanded_force,
+        force,
+        avoidance,
+        velocity_estimate,
+        velocity_disturbance_estimate,
+        angular_disturbance_estimate,
+        inverse_mass_estimate,
+        inverse_inertia_estimate,
+        neighbours,
+        id,
+        leader_link,
     }
 }
 
@@ -310,7 +258,7 @@ impl Fixed for Telemetry {
 pub fn encode_hello(id: u32, out: &mut Vec<u8>) {
     out.clear();
     out.push(HELLO);
-    out.extend_from_slice(&id.to_le_bytes());
+    id.put(out);
 }
 
 /// The vehicle id of a hello.
@@ -346,7 +294,7 @@ pub fn encode_frame(
     out.push(FRAME);
     header.put(out);
     for n in [states.len(), beacons.len(), heard.len()] {
-        out.extend_from_slice(&(n as u32).to_le_bytes());
+        (n as u32).put(out);
     }
     states.iter().for_each(|s| s.put(out));
     beacons.iter().for_each(|b| b.put(out));

@@ -194,6 +194,19 @@ pub(crate) fn count(n: u64, noun: &str) -> String {
     }
 }
 
+/// Writes the report line `  <n noun> <why>: not compared`, or nothing for `n` = 0.
+pub(crate) fn not_compared(
+    out: &mut impl Write,
+    n: u64,
+    noun: &str,
+    why: &str,
+) -> std::io::Result<()> {
+    if n > 0 {
+        writeln!(out, "  {} {why}: not compared", count(n, noun))?;
+    }
+    Ok(())
+}
+
 /// Rows of the deviation table of a run that cannot be repeated exactly.
 const DEVIATION_ROWS: usize = 10;
 
@@ -229,13 +242,12 @@ pub fn write_report(v: &Verification, out: &mut impl Write) -> std::io::Result<(
         count(v.vehicles as u64, "vehicle"),
         v.rerun_frames
     )?;
-    if c.missing > 0 {
-        writeln!(
-            out,
-            "  {} missing from the recording (lost by the recorder): not compared",
-            count(c.missing, "frame")
-        )?;
-    }
+    not_compared(
+        out,
+        c.missing,
+        "frame",
+        "missing from the recording (lost by the recorder)",
+    )?;
     if c.after_end > 0 {
         writeln!(
             out,

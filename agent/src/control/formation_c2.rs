@@ -249,23 +249,15 @@ impl Controller for FormationC2 {
         };
         let e = TranslationalError::new(k1, &own_estimated, &r, &estimated, Some(&self.avoidance));
         self.estimated = estimated;
-        let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
-        // F = g e3 + d̂_v + F_avoid + F_track; the base kept whole by the limits holds
-        // station against the disturbance and collects every A and Ȧ term, as in C1.
-        let out = self.cascade.step(
-            &self.attitude.rejecting(angular_disturbance),
-            &Demand {
-                perception,
-                reference: &r,
-                error: &e,
-                // (4.63)
-                force: e.specific_force(k2) + velocity_disturbance,
-                base: gravity + velocity_disturbance + e.avoidance_force(k1, k2),
-                mass: self.mass,
-                unforced: gravity + velocity_disturbance,
-                neighbours: &self.estimated,
-            },
-        );
+        // (4.63): F = g e3 + d̂_v + F_avoid + F_track; the base kept whole by the limits
+        // holds station against the disturbance and collects every A and Ȧ term, as in C1.
+        let demand = Demand {
+            neighbours: &self.estimated,
+            ..Demand::compensated(perception, &r, &e, k1, k2, velocity_disturbance, self.mass)
+        };
+        let out = self
+            .cascade
+            .step(&self.attitude.rejecting(angular_disturbance), &demand);
 
         self.last_step = Some(perception.tick);
         self.applied = Applied {

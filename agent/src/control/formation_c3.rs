@@ -369,23 +369,13 @@ impl Controller for FormationC3 {
         let unit = unit_regressor();
         let d_v = self.translation.compensation(&unit);
         let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
-        // (4.96): θ̂1 u = F̂ = k2 v_e + g e3 − α̇_v + Ω + d̂_v.
-        let demanded = e.specific_force(k2) + d_v;
-        // Hover against gravity and the estimated disturbance, and the avoidance, are
-        // kept whole by the limits; the tracking part is scaled.
-        let out = self.cascade.step(
-            &self.attitude,
-            &Demand {
-                perception,
-                reference: &r,
-                error: &e,
-                force: demanded,
-                base: gravity + d_v + e.avoidance_force(k1, k2),
-                mass: self.translation.input_scale(),
-                unforced: gravity + d_v,
-                neighbours: &perception.neighbours,
-            },
-        );
+        // (4.96): θ̂1 u = F̂ = k2 v_e + g e3 − α̇_v + Ω + d̂_v. Hover against gravity and the
+        // estimated disturbance, and the avoidance, are kept whole by the limits; the
+        // tracking part is scaled.
+        let mass = self.translation.input_scale();
+        let demand = Demand::compensated(perception, &r, &e, k1, k2, d_v, mass);
+        let demanded = demand.force;
+        let out = self.cascade.step(&self.attitude, &demand);
         let (force, attitude) = (out.force, out.attitude);
 
         // The thrust vector u = T R_Qᵀ(Q) e3 as applied, with the measured attitude.

@@ -199,52 +199,57 @@ pub enum ChannelName {
     NeighbourState,
 }
 
-/// Which links, and when: a link matches if it touches one of `vehicles` (sender or
-/// receiver; every link if empty) and, with `group`, lies inside that group, for messages
-/// sent in [from_s, to_s). Both times in [0, 86 400] s, `to_s` after `from_s`.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Selector {
-    #[serde(default)]
-    pub channel: ChannelName,
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub vehicles: Vec<usize>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub group: Option<usize>,
-    #[serde(default)]
-    pub from_s: f64,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub to_s: Option<f64>,
+/// Declares a struct whose keys are those of a [`Selector`] followed by the `extra` ones,
+/// each optional: the selector keys written once for `[[comm.blackout]]` and
+/// `[[comm.override]]`. (serde's `flatten` would nest a `Selector` instead, but it does
+/// not combine with `deny_unknown_fields`, which names the keys a typo could have meant.)
+macro_rules! selected {
+    (
+        $(#[$attr:meta])*
+        pub struct $name:ident { $($(#[$extra_attr:meta])* $extra:ident: $ty:ty,)* }
+    ) => {
+        $(#[$attr])*
+        #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct $name {
+            #[serde(default)]
+            pub channel: ChannelName,
+            #[serde(default, skip_serializing_if = "Vec::is_empty")]
+            pub vehicles: Vec<usize>,
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub group: Option<usize>,
+            #[serde(default)]
+            pub from_s: f64,
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub to_s: Option<f64>,
+            $(
+                $(#[$extra_attr])*
+                #[serde(default, skip_serializing_if = "Option::is_none")]
+                pub $extra: Option<$ty>,
+            )*
+        }
+    };
 }
 
-/// `[[comm.override]]`: the link fields given replace the channel's on the links and in
-/// the window its selector fields (those of [`Selector`]) name, each in the range the
-/// channel's field has ([`Link`]).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Override {
-    #[serde(default)]
-    pub channel: ChannelName,
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub vehicles: Vec<usize>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub group: Option<usize>,
-    #[serde(default)]
-    pub from_s: f64,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub to_s: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub latency_s: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub jitter: Option<Jitter>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub loss: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub burst: Option<Burst>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rate_hz: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub range_loss: Option<RangeLoss>,
+selected! {
+    /// Which links, and when: a link matches if it touches one of `vehicles` (sender or
+    /// receiver; every link if empty) and, with `group`, lies inside that group, for
+    /// messages sent in [from_s, to_s). Both times in [0, 86 400] s, `to_s` after `from_s`.
+    pub struct Selector {}
+}
+
+selected! {
+    /// `[[comm.override]]`: the link fields given replace the channel's on the links and in
+    /// the window its selector fields (those of [`Selector`]) name, each in the range the
+    /// channel's field has ([`Link`]).
+    pub struct Override {
+        latency_s: f64,
+        jitter: Jitter,
+        loss: f64,
+        burst: Burst,
+        rate_hz: f64,
+        range_loss: RangeLoss,
+    }
 }
 
 /// `[[comm.blackout]]`: the selected links deliver nothing sent in the window.

@@ -10,28 +10,32 @@ use serde::{Deserialize, Serialize};
 pub enum ObstacleSpec {
     /// A single vertical cylinder.
     Cylinder(Cylinder),
-    /// `rows × columns` cylinders on a square lattice: cylinder (r, c) stands at
-    /// `origin_m + [c·spacing_m, r·spacing_m]`, with radius drawn from
-    /// U(0, max_radius_m) and height from U(0, max_height_m), in row-major order, radius
-    /// first, from a generator seeded with `seed` (the thesis's `rand(1)`, `rand(6)`).
-    /// The expansion is part of this crate, so the same file gives the same obstacles on
-    /// every machine and release.
-    Grid {
-        /// 1 to 100.
-        rows: usize,
-        /// 1 to 100.
-        columns: usize,
-        /// m: in [0.01, 1000], more than twice `max_radius_m`.
-        spacing_m: f64,
-        /// North and east of cylinder (0, 0), m: each in [-10 000, 10 000].
-        origin_m: [f64; 2],
-        /// m: in [0.01, 1000].
-        max_radius_m: f64,
-        /// m: in [0.01, 1000].
-        max_height_m: f64,
-        /// Any.
-        seed: u64,
-    },
+    /// A seeded grid of cylinders.
+    Grid(ObstacleGrid),
+}
+
+/// `rows × columns` cylinders on a square lattice: cylinder (r, c) stands at
+/// `origin_m + [c·spacing_m, r·spacing_m]`, with radius drawn from U(0, max_radius_m) and
+/// height from U(0, max_height_m), in row-major order, radius first, from a generator
+/// seeded with `seed` (the thesis's `rand(1)`, `rand(6)`). The expansion is part of this
+/// crate, so the same file gives the same obstacles on every machine and release.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleGrid {
+    /// 1 to 100.
+    pub rows: usize,
+    /// 1 to 100.
+    pub columns: usize,
+    /// m: in [0.01, 1000], more than twice `max_radius_m`.
+    pub spacing_m: f64,
+    /// North and east of cylinder (0, 0), m: each in [-10 000, 10 000].
+    pub origin_m: [f64; 2],
+    /// m: in [0.01, 1000].
+    pub max_radius_m: f64,
+    /// m: in [0.01, 1000].
+    pub max_height_m: f64,
+    /// Any.
+    pub seed: u64,
 }
 
 /// A vertical cylinder standing on the ground: its axis at `centre_m` (north, east), its
@@ -65,35 +69,32 @@ impl Cylinder {
 impl ObstacleSpec {
     /// The cylinders this entry stands for.
     pub fn cylinders(&self) -> Vec<Cylinder> {
-        match *self {
-            ObstacleSpec::Cylinder(c) => vec![c],
-            ObstacleSpec::Grid {
-                rows,
-                columns,
-                spacing_m,
-                origin_m,
-                max_radius_m,
-                max_height_m,
-                seed,
-            } => {
-                let mut rng = SplitMix64(seed);
-                (0..rows * columns)
-                    .map(|k| {
-                        let (row, col) = (k / columns, k % columns);
-                        let radius_m = max_radius_m * rng.unit();
-                        let height_m = max_height_m * rng.unit();
-                        Cylinder {
-                            centre_m: [
-                                origin_m[0] + col as f64 * spacing_m,
-                                origin_m[1] + row as f64 * spacing_m,
-                            ],
-                            radius_m,
-                            height_m,
-                        }
-                    })
-                    .collect()
-            }
+        match self {
+            ObstacleSpec::Cylinder(c) => vec![*c],
+            ObstacleSpec::Grid(g) => g.cylinders(),
         }
+    }
+}
+
+impl ObstacleGrid {
+    /// The grid's cylinders, in row-major order.
+    pub fn cylinders(&self) -> Vec<Cylinder> {
+        let mut rng = SplitMix64(self.seed);
+        (0..self.rows * self.columns)
+            .map(|k| {
+                let (row, col) = (k / self.columns, k % self.columns);
+                let radius_m = self.max_radius_m * rng.unit();
+                let height_m = self.max_height_m * rng.unit();
+                Cylinder {
+                    centre_m: [
+                        self.origin_m[0] + col as f64 * self.spacing_m,
+                        self.origin_m[1] + row as f64 * self.spacing_m,
+                    ],
+                    radius_m,
+                    height_m,
+                }
+            })
+            .collect()
     }
 }
 

@@ -97,6 +97,13 @@ impl Checker {
         }
     }
 
+    /// A count of 1 to `max` (rows or columns of a grid).
+    fn count(&mut self, key: &str, n: usize, max: usize) {
+        if !(1..=max).contains(&n) {
+            self.fail(key, format!("must be between 1 and {max}, got {n}"));
+        }
+    }
+
     /// Every component within `range`, each refused under its own key (`key.0`, …).
     fn components(&mut self, key: &str, v: &[f64], range: Range) -> bool {
         let mut ok = true;

@@ -29,7 +29,7 @@ use swarm_schemas::wire::{Command, CommandKind, FrameHeader};
 use super::compare::{CommandComparison, CommandField, CommandMismatch, kind_name};
 use crate::exit_codes;
 use crate::reproducibility::{self, Reproducibility};
-use crate::verify::{count, difference};
+use crate::verify::{count, difference, not_compared};
 use swarm_recorder::{ReadError, Recording};
 
 /// Why an agent could not be replayed.
@@ -451,30 +451,25 @@ pub fn write_report(r: &AgentReplay, out: &mut impl Write) -> std::io::Result<()
             count(r.skipped, "frame")
         )?;
     }
-    if r.unsampled > 0 {
-        writeln!(
-            out,
-            "  {} whose commands the recording does not keep (it keeps the ticks that are \
-             multiples of {}; `swarm run --full-rate` keeps every tick): not compared",
-            count(r.unsampled, "replayed tick"),
-            r.sample_every
-        )?;
-    }
-    if c.unrecorded > 0 {
-        writeln!(
-            out,
-            "  {} without a recorded command (lost or still in flight on the command link, \
-             refused, or late): not compared",
-            count(c.unrecorded, "replayed tick")
-        )?;
-    }
-    if r.not_replayed > 0 {
-        writeln!(
-            out,
-            "  {} answering frames the recording lacks: not compared",
-            count(r.not_replayed, "recorded command")
-        )?;
-    }
+    let unsampled = format!(
+        "whose commands the recording does not keep (it keeps the ticks that are multiples \
+         of {}; `swarm run --full-rate` keeps every tick)",
+        r.sample_every
+    );
+    not_compared(out, r.unsampled, "replayed tick", &unsampled)?;
+    not_compared(
+        out,
+        c.unrecorded,
+        "replayed tick",
+        "without a recorded command (lost or still in flight on the command link, refused, \
+         or late)",
+    )?;
+    not_compared(
+        out,
+        r.not_replayed,
+        "recorded command",
+        "answering frames the recording lacks",
+    )?;
     for inexact in &r.inexact {
         let why = match inexact {
             Inexact::StateChannels => "the run had state channels ([comm.own_state] or \

@@ -20,14 +20,16 @@ fn surface_distance_is_signed_and_exact() {
 
 #[test]
 fn grid_expands_deterministically_within_its_ranges() {
-    let grid = |rows, columns, seed| ObstacleSpec::Grid {
-        rows,
-        columns,
-        spacing_m: 2.5,
-        origin_m: [1.0, -2.0],
-        max_radius_m: 1.0,
-        max_height_m: 6.0,
-        seed,
+    let grid = |rows, columns, seed| {
+        ObstacleSpec::Grid(ObstacleGrid {
+            rows,
+            columns,
+            spacing_m: 2.5,
+            origin_m: [1.0, -2.0],
+            max_radius_m: 1.0,
+            max_height_m: 6.0,
+            seed,
+        })
     };
     let a = grid(6, 6, 7).cylinders();
     assert_eq!(a, grid(6, 6, 7).cylinders());

@@ -152,12 +152,7 @@ pub(super) fn check_fleet(c: &mut Checker, s: &Scenario) {
             origin_m,
         } => {
             for (name, n) in [("rows", rows), ("columns", columns)] {
-                if !(1..=MAX_VEHICLES).contains(n) {
-                    c.fail(
-                        format!("fleet.start.{name}"),
-                        format!("must be between 1 and {MAX_VEHICLES}, got {n}"),
-                    );
-                }
+                c.count(&format!("fleet.start.{name}"), *n, MAX_VEHICLES);
             }
             c.range("fleet.start.spacing_m", *spacing_m, START_SPACING_M);
             c.components("fleet.start.origin_m", origin_m, POSITION_M);

@@ -23,28 +23,16 @@ pub(super) fn check_obstacles(c: &mut Checker, s: &Scenario) {
                 c.range(&format!("{key}.radius_m"), cyl.radius_m, RADIUS_M);
                 c.range(&format!("{key}.height_m"), cyl.height_m, HEIGHT_M);
             }
-            ObstacleSpec::Grid {
-                rows,
-                columns,
-                spacing_m,
-                origin_m,
-                max_radius_m,
-                max_height_m,
-                ..
-            } => {
-                for (name, n) in [("rows", rows), ("columns", columns)] {
-                    if !(1..=MAX_GRID_SIDE).contains(n) {
-                        c.fail(
-                            format!("{key}.{name}"),
-                            format!("must be between 1 and {MAX_GRID_SIDE}, got {n}"),
-                        );
-                    }
+            ObstacleSpec::Grid(g) => {
+                for (name, n) in [("rows", g.rows), ("columns", g.columns)] {
+                    c.count(&format!("{key}.{name}"), n, MAX_GRID_SIDE);
                 }
-                let spacing_ok = c.range(&format!("{key}.spacing_m"), *spacing_m, SPACING_M);
-                c.components(&format!("{key}.origin_m"), origin_m, POSITION_M);
-                let radius_ok = c.range(&format!("{key}.max_radius_m"), *max_radius_m, RADIUS_M);
-                c.range(&format!("{key}.max_height_m"), *max_height_m, HEIGHT_M);
-                if spacing_ok && radius_ok && 2.0 * max_radius_m >= *spacing_m {
+                let (spacing_m, max_radius_m) = (g.spacing_m, g.max_radius_m);
+                let spacing_ok = c.range(&format!("{key}.spacing_m"), spacing_m, SPACING_M);
+                c.components(&format!("{key}.origin_m"), &g.origin_m, POSITION_M);
+                let radius_ok = c.range(&format!("{key}.max_radius_m"), max_radius_m, RADIUS_M);
+                c.range(&format!("{key}.max_height_m"), g.max_height_m, HEIGHT_M);
+                if spacing_ok && radius_ok && 2.0 * max_radius_m >= spacing_m {
                     c.fail(
                         format!("{key}.max_radius_m"),
                         format!("lets neighbouring cylinders touch: 2 × {max_radius_m} m >= spacing_m {spacing_m} m"),
