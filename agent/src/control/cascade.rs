@@ -16,6 +16,7 @@
 //! attitude from the bounded F its own way.
 
 use nalgebra::Vector3;
+use swarm_schemas::GRAVITY_M_S2;
 use swarm_schemas::scenario::{AttitudeLoop, Sends, ThrustLimits};
 use swarm_schemas::wire::{Command, Telemetry};
 
@@ -27,7 +28,7 @@ use super::safety_filter::{Bound, SafetyFilter};
 use super::thrust_limits::limit;
 use super::translational_error::TranslationalError;
 use crate::reference::ReferencePoint;
-use crate::sensing::{Neighbour, Perception};
+use crate::sensing::{Neighbour, OwnState, Perception};
 
 /// What a translational law hands the cascade at one step.
 #[derive(Debug, Clone, Copy)]
@@ -50,6 +51,34 @@ pub struct Demand<'a> {
     /// The neighbours the law used, with the relative velocities it used (measured, or
     /// estimated by Controller 2): what the safety filter keeps apart from.
     pub neighbours: &'a [Neighbour],
+}
+
+impl<'a> Demand<'a> {
+    /// The demand of a law that adds a compensation `d` of its estimated disturbance to
+    /// (4.21)'s F (d̂_v: Controller 2's (4.63), Controller 3's (4.96)): F + d, with
+    /// g e3 + d and the avoidance terms kept whole by the limits, g e3 + d the unforced
+    /// acceleration and the perceived neighbours those the law used.
+    pub fn compensated(
+        perception: &'a Perception,
+        reference: &'a ReferencePoint,
+        error: &'a TranslationalError,
+        k1: f64,
+        k2: f64,
+        d: Vector3<f64>,
+        mass: f64,
+    ) -> Self {
+        let gravity = Vector3::new(0.0, 0.0, GRAVITY_M_S2);
+        Demand {
+            perception,
+            reference,
+            error,
+            force: error.specific_force(k2) + d,
+            base: gravity + d + error.avoidance_force(k1, k2),
+            mass,
+            unforced: gravity + d,
+            neighbours: &perception.neighbours,
+        }
+    }
 }
 
 /// What one pass through the cascade produced.
@@ -78,13 +107,14 @@ pub struct ForceBound {
 
 impl ForceBound {
     /// F for the demand `demanded` whose part `base` the limits keep whole, with
-    /// `unforced` the acceleration without thrust as the law models it and `neighbours`
-    /// what the safety filter keeps apart from.
+    /// `unforced` the acceleration without thrust as the law models it, `own` the state
+    /// it was computed from and `neighbours` what the safety filter keeps apart from.
     pub fn apply(
         &mut self,
         demanded: &Vector3<f64>,
         base: &Vector3<f64>,
         unforced: &Vector3<f64>,
+        own: &OwnState,
         neighbours: &[Neighbour],
     ) -> Vector3<f64> {
         let force = limit(&self.limits, base, &(demanded - base));
@@ -98,7 +128,7 @@ impl ForceBound {
                     unforced: *unforced,
                 };
                 safety
-                    .filter(&(unforced - force), &bound, neighbours)
+                    .filter(&(unforced - force), &bound, own, neighbours)
                     .map_or(force, |a| unforced - a)
             }
         }
@@ -158,7 +188,9 @@ impl Cascade {
             neighbours,
         } = *demand;
         let own = &perception.own;
-        let force = self.bound.apply(&demanded, &base, &unforced, neighbours);
+        let force = self
+            .bound
+            .apply(&demanded, &base, &unforced, own, neighbours);
         let shaped = self.shaper.shape(&force, reference, mass);
         let rotation = law.step(own, &shaped);
         // With `sends = "thrust_attitude"` the vehicle's onboard loop, not the law's

@@ -110,7 +110,12 @@ impl Controller for FormationC5 {
                 let base = -e.avoidance_force(k1, k2);
                 let limited = limit_norm(*max, &base, &(demanded - base));
                 filter
-                    .filter(&limited, &Bound::Ball(*max), &perception.neighbours)
+                    .filter(
+                        &limited,
+                        &Bound::Ball(*max),
+                        &perception.own,
+                        &perception.neighbours,
+                    )
                     .unwrap_or(limited)
             }
         };

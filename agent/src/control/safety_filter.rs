@@ -79,9 +79,13 @@ use swarm_schemas::Scenario;
 use swarm_schemas::scenario::ThrustLimits;
 
 use super::thrust_limits::clip;
-use crate::sensing::Neighbour;
+use crate::sensing::{Neighbour, OwnState};
 
 mod active_set;
+mod reachable;
+
+use reachable::Cap;
+pub use reachable::Delay;
 
 /// At most this many Dykstra cycles. Most cases converge in tens; where a half-space
 /// meets the tilt cone at a shallow angle Dykstra can stall for thousands of cycles
@@ -148,6 +152,8 @@ enum Set {
         apex: Vector3<f64>,
         tan: f64,
     },
+    /// The delay-aware half-condition over a cap of normals (module `reachable`).
+    Cap(Cap),
 }
 
 impl Barrier {
@@ -260,6 +266,7 @@ impl Set {
                 let f = apex - a;
                 f.xy().norm() - f.z * tan
             }
+            Set::Cap(cap) => cap.violation(a),
         }
     }
 
@@ -284,6 +291,7 @@ impl Set {
                 }
             }
             Set::Cone { apex, tan } => apex - project_on_cone(&(apex - a), *tan),
+            Set::Cap(cap) => cap.project(a),
         }
     }
 }
@@ -371,47 +379,76 @@ impl Dykstra {
     }
 }
 
-/// One vehicle's safety filter: its barrier and the buffers for its constraints.
+/// One vehicle's safety filter: its barrier, with `[safety_filter.delay_aware]` the
+/// bounds of its reachable sets, and the buffers for its constraints.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SafetyFilter {
     barrier: Barrier,
+    delay: Option<Delay>,
     projection: Dykstra,
 }
 
-/// The sets of the bound besides the half-spaces: at most three (floor, ball, cone).
-const BOUND_PIECES: usize = 3;
+/// The sets of the bound besides the neighbours' constraints: at most five (floor, ball,
+/// cone, and the delay-aware barrier's ball of radius A and ground).
+const BOUND_PIECES: usize = 5;
 
 impl SafetyFilter {
     /// The filter with `barrier`, for up to `neighbours` neighbours without allocating.
     pub fn new(barrier: Barrier, neighbours: usize) -> Self {
         SafetyFilter {
             barrier,
+            delay: None,
             projection: Dykstra::with_capacity(neighbours + BOUND_PIECES),
         }
     }
 
+    /// This filter with the delay-aware barrier of bounds `delay` (module `reachable`).
+    pub fn with_delay(self, delay: Option<Delay>) -> Self {
+        SafetyFilter { delay, ..self }
+    }
+
     /// The filter of a validated `scenario`, `None` without `[safety_filter]`.
     pub fn for_scenario(scenario: &Scenario) -> Option<Self> {
-        Barrier::of(scenario).map(|b| SafetyFilter::new(b, scenario.fleet.count))
+        Barrier::of(scenario).map(|b| {
+            SafetyFilter::new(b, scenario.fleet.count)
+                .with_delay(scenario.delay_bounds().map(Delay::from))
+        })
     }
 
     /// The admissible acceleration nearest to `demanded` that keeps every perceived
     /// neighbour's half-constraint (relative velocities required; a neighbour without
-    /// one is skipped); `None` when `demanded` already meets them and the bound.
+    /// one is skipped); `None` when `demanded` already meets them and the bound. With
+    /// the delay-aware barrier each constraint holds over the pair's reachable set from
+    /// the ages of `own` and of each neighbour's state; ‖a‖ ≤ A and the ground's
+    /// barrier are two more sets (module `reachable`).
     pub fn filter(
         &mut self,
         demanded: &Vector3<f64>,
         bound: &Bound,
+        own: &OwnState,
         neighbours: &[Neighbour],
     ) -> Option<Vector3<f64>> {
         let sets = &mut self.projection.sets;
         sets.clear();
-        sets.extend(neighbours.iter().filter_map(|n| {
-            let v = n.relative_velocity?;
-            self.barrier
-                .half_constraint(&n.relative_position, &v)
-                .map(Set::HalfSpace)
-        }));
+        match &self.delay {
+            None => sets.extend(neighbours.iter().filter_map(|n| {
+                let v = n.relative_velocity?;
+                self.barrier
+                    .half_constraint(&n.relative_position, &v)
+                    .map(Set::HalfSpace)
+            })),
+            Some(delay) => {
+                sets.extend(neighbours.iter().filter_map(|n| {
+                    let set = delay.reachable(own, n)?;
+                    self.barrier.robust_constraint(&set)
+                }));
+                sets.push(Set::Ball {
+                    centre: Vector3::zeros(),
+                    radius: delay.acceleration,
+                });
+                sets.extend(delay.ground(&self.barrier, own).map(Set::HalfSpace));
+            }
+        }
         sets.extend(bound.pieces());
         self.projection.project(demanded).map(|a| bound.admit(&a))
     }

@@ -206,7 +206,7 @@ impl Controller for GeometricSe3 {
         let demanded = base + tracking;
         let force = self
             .bound
-            .apply(&demanded, &base, &gravity, &perception.neighbours);
+            .apply(&demanded, &base, &gravity, own, &perception.neighbours);
         let desired = desired_attitude(&force, r.heading);
         // Ω_d and Ω̇_d of the heading alone (module doc): R_dᵀ e3 ψ̇_d, R_dᵀ e3 ψ̈_d.
         let down = desired.inverse() * Vector3::z();

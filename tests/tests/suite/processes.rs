@@ -772,6 +772,34 @@ fn state_channels_across_processes_equal_in_process() {
     no_process_left(dir.path());
 }
 
+/// The delay-aware safety filter (`[safety_filter.delay_aware]`) on late, jittered and
+/// lossy neighbour states: the multi-process lockstep run equals the in-process one bit
+/// for bit.
+#[test]
+fn the_delay_aware_filter_across_processes_equals_in_process() {
+    let (dir, local) = (temp_dir(), temp_dir());
+    let extra = [
+        "--duration",
+        "2",
+        "--links",
+        "neighbour_state",
+        "--latency",
+        "90ms",
+        "--jitter",
+        "30ms",
+        "--loss",
+        "0.3",
+    ];
+    let summary =
+        Run::start("mc-c1-16-delay", dir.path(), &extra).finish(Duration::from_secs(300), &[0]);
+    let expected = in_process("mc-c1-16-delay", local.path(), &extra, &[0]);
+    for (a, b) in summary.agents.iter().zip(&expected.agents) {
+        assert_eq!(a.final_state, b.final_state, "vehicle {}", a.id);
+    }
+    assert_eq!(summary.network, expected.network);
+    no_process_left(dir.path());
+}
+
 /// Regression: a killed world used to leave no `summary.json`. Now the summary of what was
 /// observed until then is written with the failure in it, the run exits 1 and the log
 /// stays readable.

@@ -140,6 +140,7 @@ fn the_filter_keeps_bounded_point_masses_apart_on_c5_goal() {
         rate_1_s: 5.0,
         margin_m: 0.05,
         max_acceleration_m_s2: Some(40.0),
+        delay_aware: None,
     });
     let summary = swarm_tests::assert_meets_claims(&s, &mut ());
     eprintln!("c5-goal filtered: closest {:.3} m", closest(&summary));
@@ -183,4 +184,31 @@ fn random_starts_stay_apart_with_the_filter() {
         let summary = swarm_tests::assert_meets_claims(&s, &mut ());
         eprintln!("seed {seed}: closest {:.3} m", closest(&summary));
     }
+}
+
+/// c1-crossing-16-safe with every neighbour state 90 ms late: today's barrier lets pairs
+/// inside the safety radius; with `[safety_filter.delay_aware]` (the bound over each
+/// pair's reachable set) every pair stays outside it and every vehicle still converges.
+#[test]
+fn late_neighbour_states_break_the_plain_filter_and_not_the_delay_aware_one() {
+    let text = std::fs::read_to_string(swarm_tests::scenario_path("c1-crossing-16-safe")).unwrap();
+    let late = format!(
+        "{text}\n[comm]\nneighbour_timeout_s = 0.2\n[comm.neighbour_state]\nlatency_s = 0.09\n"
+    );
+    let plain = Scenario::parse(&late, "late.toml").expect("valid");
+    let aware = Scenario::parse(
+        &format!("{late}\n[safety_filter.delay_aware]\nmax_age_s = 0.2\n"),
+        "aware.toml",
+    )
+    .expect("valid");
+    let radius = plain.avoidance.safety_radius_m;
+    let without = in_process_run(&plain);
+    eprintln!(
+        "90 ms late, plain barrier: closest {:.3} m",
+        closest(&without)
+    );
+    assert!(closest(&without) < radius && without.collisions > 0);
+    let with = swarm_tests::assert_meets_claims(&aware, &mut ());
+    eprintln!("90 ms late, delay-aware: closest {:.3} m", closest(&with));
+    assert!(closest(&with) >= radius && with.collisions == 0);
 }

@@ -62,7 +62,7 @@ pub(super) fn exact_projection(
             .filter(move |(_, p)| p.norm() > threshold)
             .map(|(s, _)| s)
     };
-    if active().any(|s| matches!(s, Set::Cone { .. })) {
+    if active().any(|s| matches!(s, Set::Cone { .. } | Set::Cap(_))) {
         return None;
     }
     let half_spaces = || {
@@ -74,10 +74,14 @@ pub(super) fn exact_projection(
     if half_spaces().count() > MAX_GUESSED {
         return None;
     }
-    let ball = sets.iter().find_map(|s| match *s {
+    // The ball Dykstra marks, else the first (the delay-aware barrier adds a second).
+    let as_ball = |s: &Set| match *s {
         Set::Ball { centre, radius } => Some((centre, radius)),
         _ => None,
-    });
+    };
+    let ball = active()
+        .find_map(as_ball)
+        .or_else(|| sets.iter().find_map(as_ball));
     let floor = -MULTIPLIER * (1.0 + x0.norm());
     // The KKT point with `planes` active, then with the ball as well, if one meets
     // every set.

@@ -32,6 +32,17 @@ fn projection(sets: &[Set]) -> Dykstra {
     d
 }
 
+/// An own state at rest at the origin, measured now.
+fn own() -> OwnState {
+    OwnState {
+        position: Vector3::zeros(),
+        velocity: Some(Vector3::zeros()),
+        attitude: nalgebra::UnitQuaternion::identity(),
+        angular_velocity: Vector3::zeros(),
+        age_s: 0.0,
+    }
+}
+
 fn neighbour(p: Vector3<f64>, v: Vector3<f64>) -> Neighbour {
     Neighbour {
         id: 1,
@@ -70,12 +81,15 @@ fn a_demand_that_meets_every_constraint_is_returned_unchanged() {
     // Two vehicles 3 m apart at rest: h = √(2·4·2.5) > 0 and b < 0.
     let n = [neighbour(Vector3::new(3.0, 0.0, 0.0), Vector3::zeros())];
     let demanded = Vector3::new(-1.0, 0.5, 0.0);
-    assert_eq!(filter.filter(&demanded, &Bound::Ball(5.0), &n), None);
+    assert_eq!(
+        filter.filter(&demanded, &Bound::Ball(5.0), &own(), &n),
+        None
+    );
     let bound = Bound::Thrust {
         limits: LIMITS,
         unforced: gravity(),
     };
-    assert_eq!(filter.filter(&demanded, &bound, &n), None);
+    assert_eq!(filter.filter(&demanded, &bound, &own(), &n), None);
 }
 
 #[test]
@@ -87,7 +101,7 @@ fn one_violated_half_space_is_solved_in_closed_form() {
     let mut filter = SafetyFilter::new(BARRIER, 1);
     let demanded = Vector3::new(-3.0, 1.0, 0.5);
     let a = filter
-        .filter(&demanded, &Bound::Ball(10.0), &[neighbour(p, v)])
+        .filter(&demanded, &Bound::Ball(10.0), &own(), &[neighbour(p, v)])
         .unwrap();
     assert!((a.x - 0.5 * b).abs() < 1e-12, "{a} vs b/2 = {}", 0.5 * b);
     assert_eq!((a.y, a.z), (1.0, 0.5));
@@ -210,11 +224,11 @@ proptest! {
             let toward = -p.normalize();
             let desired = (toward * push + wander * (1.0 - push)).normalize() * a_max;
             let a_i = filter_i
-                .filter(&desired, &bound, &[neighbour(p, v)])
+                .filter(&desired, &bound, &own(), &[neighbour(p, v)])
                 .unwrap_or(desired);
             let desired_j = (-toward * push + wander * (1.0 - push)).normalize() * a_max;
             let a_j = filter_j
-                .filter(&desired_j, &bound, &[neighbour(-p, -v)])
+                .filter(&desired_j, &bound, &own(), &[neighbour(-p, -v)])
                 .unwrap_or(desired_j);
             prop_assert!(a_i.norm() <= a_max + 1e-9 && a_j.norm() <= a_max + 1e-9);
             p_i += v_i * dt + a_i * (0.5 * dt * dt);

@@ -1,9 +1,10 @@
 //! `[safety_filter]`: numbers in range, a braking deceleration the vehicles have in every
 //! direction, an acceleration bound exactly on point masses, and only on the laws that
-//! avoid neighbours.
+//! avoid neighbours; with `delay_aware`, the bounds its guarantee rests on.
 
 use super::{Checker, Range};
-use crate::scenario::{ControllerSpec, SafetyFilterSpec, Scenario, VehicleModel};
+use crate::scenario::comm::{ChannelName, Jitter};
+use crate::scenario::{ControllerSpec, DelayAwareSpec, SafetyFilterSpec, Scenario, VehicleModel};
 
 /// `safety_filter.braking_m_s2`; the vehicle's limits bound it further.
 const BRAKING_M_S2: Range = Range::new(0.01, 100.0, "m/s²");
@@ -11,8 +12,10 @@ const BRAKING_M_S2: Range = Range::new(0.01, 100.0, "m/s²");
 const RATE_1_S: Range = Range::new(0.01, 1e3, "1/s");
 /// `safety_filter.margin_m`.
 const MARGIN_M: Range = Range::new(0.0, 10.0, "m");
-/// `safety_filter.max_acceleration_m_s2`.
+/// `safety_filter.max_acceleration_m_s2` and `safety_filter.delay_aware.acceleration_m_s2`.
 const MAX_ACCELERATION_M_S2: Range = Range::new(0.01, 1e3, "m/s²");
+/// `safety_filter.delay_aware.max_age_s`.
+const MAX_AGE_S: Range = Range::new(0.0, 10.0, "s");
 
 pub(super) fn check_safety_filter(c: &mut Checker, s: &Scenario, f: &SafetyFilterSpec) {
     if matches!(
@@ -75,6 +78,74 @@ pub(super) fn check_safety_filter(c: &mut Checker, s: &Scenario, f: &SafetyFilte
                 "({} m/s²) must be at most twice the acceleration each vehicle has in every direction, 2 × {available:.4} m/s² from {from}: each vehicle of a pair brakes with half",
                 f.braking_m_s2
             ),
+        );
+    }
+    if let Some(delay) = &f.delay_aware {
+        check_delay_aware(c, s, f, delay);
+    }
+}
+
+/// `[safety_filter.delay_aware]`: a bounded age and acceleration, measured velocities, a
+/// neighbour timeout that keeps every state the guarantee covers, and a command link whose
+/// delay is bounded (every command delivered, within its latency and a uniform jitter).
+fn check_delay_aware(c: &mut Checker, s: &Scenario, f: &SafetyFilterSpec, d: &DelayAwareSpec) {
+    let key = "safety_filter.delay_aware";
+    c.range(&format!("{key}.max_age_s"), d.max_age_s, MAX_AGE_S);
+    if let Some(a) = d.acceleration_m_s2 {
+        let at = format!("{key}.acceleration_m_s2");
+        if c.range(&at, a, MAX_ACCELERATION_M_S2) && 2.0 * a < f.braking_m_s2 {
+            c.fail(
+                at,
+                format!(
+                    "({a} m/s²) must be at least half of safety_filter.braking_m_s2 ({} m/s²): each vehicle brakes with half of it, inside its own bound",
+                    f.braking_m_s2
+                ),
+            );
+        }
+    }
+    if !s.controller.measures_linear_velocity() {
+        c.fail(
+            key,
+            format!(
+                "needs measured velocities to bound where a neighbour can be; {} estimates them",
+                s.controller.name()
+            ),
+        );
+    }
+    let Some(comm) = &s.comm else { return };
+    if comm.models_states() && comm.neighbour_timeout_s() < d.max_age_s {
+        c.fail(
+            "comm.neighbour_timeout_s",
+            format!(
+                "({} s) must be at least safety_filter.delay_aware.max_age_s ({} s): a neighbour whose state the guarantee covers must not be forgotten",
+                comm.neighbour_timeout_s(),
+                d.max_age_s
+            ),
+        );
+    }
+    if let Some(link) = &comm.command {
+        let unbounded = link.loss > 0.0
+            || link.burst.is_some()
+            || link.rate_hz.is_some()
+            || matches!(link.jitter, Some(j) if !matches!(j, Jitter::Uniform { .. }));
+        if unbounded {
+            c.fail(
+                "comm.command",
+                "must deliver every command within a bounded delay for safety_filter.delay_aware (a latency and a uniform jitter; no loss, burst, rate limit or unbounded jitter): a command that does not arrive leaves the last one in force for as long as it likes",
+            );
+        }
+    }
+    let on_commands =
+        |channel: ChannelName| matches!(channel, ChannelName::All | ChannelName::Command);
+    if comm
+        .overrides
+        .iter()
+        .any(|o| on_commands(o.selector().channel))
+        || comm.blackouts.iter().any(|b| on_commands(b.channel))
+    {
+        c.fail(
+            "comm.command",
+            "may not have overrides or blackouts with safety_filter.delay_aware: the command delay the barrier allows for is the channel's own",
         );
     }
 }
