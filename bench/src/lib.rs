@@ -222,6 +222,7 @@ pub fn scaled(base: &Scenario, vehicles: usize, ticks: u64) -> Scenario {
     s.reference.formation = FormationSpec::Ellipse {
         semi_x_m: radius,
         semi_y_m: radius,
+        jitter_m: 0.0,
     };
     s.timing.duration_s = ticks as f64 * s.timing.control_period_s;
     s.name = format!("{}-x{vehicles}", base.name);

@@ -71,7 +71,10 @@
 //! infeasible or degenerate case reaches; the result is then moved into the bound). Where
 //! Dykstra stalls, the exact projection from the active set its increments mark is tried
 //! every [`STALLED`] cycles and kept when it meets the KKT conditions (module
-//! `active_set`).
+//! `active_set`); with the delay-aware barrier's cones among the sets, Newton's method on
+//! those conditions every [`CURVED_STALLED`] cycles (module `curved`), and a projection
+//! that does not converge within [`CURVED_CYCLES`] is handled as module `reachable` says
+//! ("When the sets do not meet").
 //! Buffers are sized for the fleet once; nothing is allocated per tick.
 
 use nalgebra::Vector3;
@@ -82,6 +85,7 @@ use super::thrust_limits::clip;
 use crate::sensing::{Neighbour, OwnState};
 
 mod active_set;
+mod curved;
 mod reachable;
 
 use reachable::Cap;
@@ -97,6 +101,18 @@ const MAX_CYCLES: usize = 20_000;
 /// Dykstra's iterate suggests is tried (module `active_set`): well beyond the tens of
 /// cycles a usual case takes, so only a stalled one reaches it.
 const STALLED: usize = 1_000;
+
+/// With the delay-aware barrier's cones among the sets, every this many cycles without
+/// convergence the exact projection by Newton's method (module `curved`) is tried: two
+/// such cones active at once stall Dykstra for hundreds of cycles, where tens suffice
+/// for the rest. Without them the filter's path is [`STALLED`]'s alone, as before the
+/// delay-aware barrier.
+const CURVED_STALLED: usize = 50;
+
+/// With those cones, this many cycles before the filter takes its sets as not meeting
+/// within the acceleration ball, or only just (no multipliers), where Dykstra creeps:
+/// far beyond the cycles at which Newton's step finds the others (docs/performance.md).
+const CURVED_CYCLES: usize = 1_000;
 
 /// A cycle that changes the Dykstra increments by less than this (relative, squared)
 /// while the iterate meets every set to [`FEASIBLE`] ends the iteration: far below any
@@ -331,8 +347,9 @@ impl Dykstra {
 
     /// The projection of `x0` onto the intersection of `self.sets`: `None` if `x0` is in
     /// every set, the closed form for a single violated half-space whose projection is
-    /// in every set, else Dykstra's iterate after convergence (or the cycle cap).
-    fn project(&mut self, x0: &Vector3<f64>) -> Option<Vector3<f64>> {
+    /// in every set, else Dykstra's iterate after convergence (or the cycle cap), with
+    /// whether it converged.
+    fn project(&mut self, x0: &Vector3<f64>, cycles: usize) -> Option<(Vector3<f64>, bool)> {
         let mut violated = self.sets.iter().filter(|s| s.violation(x0) > 0.0);
         let first = violated.next()?;
         if violated.next().is_none()
@@ -341,20 +358,22 @@ impl Dykstra {
             let x = first.project(x0);
             let tolerance = FEASIBLE * (1.0 + x.norm());
             if self.sets.iter().all(|s| s.violation(&x) <= tolerance) {
-                return Some(x);
+                return Some((x, true));
             }
         }
-        Some(self.iterate(x0))
+        Some(self.iterate(x0, cycles))
     }
 
-    /// Dykstra's iteration: x ← P_k(x + p_k), p_k ← x + p_k − P_k(x + p_k), cyclically.
-    fn iterate(&mut self, x0: &Vector3<f64>) -> Vector3<f64> {
+    /// Dykstra's iteration: x ← P_k(x + p_k), p_k ← x + p_k − P_k(x + p_k), cyclically,
+    /// for at most `cycles` cycles; the iterate and whether it converged.
+    fn iterate(&mut self, x0: &Vector3<f64>, cycles: usize) -> (Vector3<f64>, bool) {
         self.increments.clear();
         self.increments
             .extend(std::iter::repeat_n(Vector3::zeros(), self.sets.len()));
         let mut x = *x0;
         let scale = 1.0 + x0.norm_squared();
-        for cycle in 1..=MAX_CYCLES {
+        let curved = self.sets.iter().any(|s| matches!(s, Set::Cap(_)));
+        for cycle in 1..=cycles {
             let mut change = 0.0;
             for (set, increment) in self.sets.iter().zip(&mut self.increments) {
                 let y = x + *increment;
@@ -366,16 +385,23 @@ impl Dykstra {
             let tolerance = FEASIBLE * (1.0 + x.norm());
             if change <= CONVERGED * scale && self.sets.iter().all(|s| s.violation(&x) <= tolerance)
             {
-                break;
+                return (x, true);
+            }
+            if curved
+                && cycle % CURVED_STALLED == 0
+                && let Some(exact) =
+                    curved::exact_projection(&self.sets, &self.increments, x0, &x, tolerance)
+            {
+                return (exact, true);
             }
             if cycle % STALLED == 0
                 && let Some(exact) =
                     active_set::exact_projection(&self.sets, &self.increments, x0, tolerance)
             {
-                return exact;
+                return (exact, true);
             }
         }
-        x
+        (x, false)
     }
 }
 
@@ -430,6 +456,7 @@ impl SafetyFilter {
     ) -> Option<Vector3<f64>> {
         let sets = &mut self.projection.sets;
         sets.clear();
+        let mut own_ball = None;
         match &self.delay {
             None => sets.extend(neighbours.iter().filter_map(|n| {
                 let v = n.relative_velocity?;
@@ -442,6 +469,7 @@ impl SafetyFilter {
                     let set = delay.reachable(own, n)?;
                     self.barrier.robust_constraint(&set)
                 }));
+                own_ball = Some(sets.len());
                 sets.push(Set::Ball {
                     centre: Vector3::zeros(),
                     radius: delay.acceleration,
@@ -450,7 +478,22 @@ impl SafetyFilter {
             }
         }
         sets.extend(bound.pieces());
-        self.projection.project(demanded).map(|a| bound.admit(&a))
+        let Some(at) = own_ball else {
+            let (a, _) = self.projection.project(demanded, MAX_CYCLES)?;
+            return Some(bound.admit(&a));
+        };
+        let (a, converged) = self.projection.project(demanded, CURVED_CYCLES)?;
+        if converged {
+            return Some(bound.admit(&a));
+        }
+        // The constraints do not meet within ‖a‖ ≤ A, or only just: keep the pairs' and
+        // the thrust's and let this vehicle exceed A; where those do not meet either, as
+        // far as Dykstra gets with them (module `reachable`, "When the sets do not meet").
+        self.projection.sets.remove(at);
+        match self.projection.project(demanded, CURVED_CYCLES) {
+            Some((b, _)) => Some(bound.admit(&b)),
+            None => Some(bound.admit(demanded)),
+        }
     }
 }
 

@@ -32,6 +32,7 @@ fn helix_derivatives_are_exact() {
         formation: FormationSpec::Ellipse {
             semi_x_m: 5.0,
             semi_y_m: 5.0,
+            jitter_m: 0.0,
         },
         motion: Default::default(),
         followers: None,
@@ -96,6 +97,7 @@ fn rotating_scaling_offsets_keep_exact_derivatives() {
         formation: FormationSpec::Ellipse {
             semi_x_m: 5.0,
             semi_y_m: 5.0,
+            jitter_m: 0.0,
         },
         motion: FormationMotion {
             rotation_rad: Signal {

@@ -119,11 +119,25 @@ pub enum StartLayout {
         /// radius, and small enough for the fleet to fit the area.
         min_spacing_m: f64,
     },
+    /// Vehicle i of N on a horizontal circle, at `centre_m + r [sin(2πi/N), cos(2πi/N), 0]`
+    /// (the angles of an `ellipse` formation), each moved by a draw uniform in the disc of
+    /// radius `jitter_m` from the scenario's seed. With an `ellipse` formation of
+    /// semi-axes −r every vehicle flies to the far side: the antipodal swap, a different
+    /// one per seed when either jitter is above 0.
+    Ring {
+        /// m (NED): each component in [-10 000, 10 000].
+        centre_m: [f64; 3],
+        /// r, m: in [0.01, 1000].
+        radius_m: f64,
+        /// m: in [0, 100]. Default 0 (no draw).
+        #[serde(default, skip_serializing_if = "is_zero")]
+        jitter_m: f64,
+    },
 }
 
 /// Random starts are drawn with this key mixed into the scenario's seed, so they never
 /// share a stream with another use of the seed.
-const RANDOM_START_DOMAIN: u64 = 0x5354_4152_5453_0001;
+pub(super) const RANDOM_START_DOMAIN: u64 = 0x5354_4152_5453_0001;
 
 /// Draws per vehicle before random placement gives up: far more than a layout that fits
 /// comfortably needs, few enough that one that does not fit is refused at once.
@@ -161,18 +175,35 @@ impl StartLayout {
                 let placed = random_starts(area_m, origin_m, *min_spacing_m, count, seed);
                 (placed.len() == count).then_some(placed)
             }
+            StartLayout::Ring {
+                centre_m,
+                radius_m,
+                jitter_m,
+            } => Some(
+                (0..count)
+                    .map(|i| {
+                        let angle = i as f64 * std::f64::consts::TAU / count as f64;
+                        let [dx, dy] = jitter(*jitter_m, i, seed ^ RANDOM_START_DOMAIN);
+                        [
+                            centre_m[0] + radius_m * angle.sin() + dx,
+                            centre_m[1] + radius_m * angle.cos() + dy,
+                            centre_m[2],
+                        ]
+                    })
+                    .collect(),
+            ),
         }
     }
 }
 
 impl StartLayout {
     /// How many vehicles a grid or a list places; `None` for random starts, which place
-    /// as many as fit.
+    /// as many as fit, and a ring, which places any number.
     pub(super) fn capacity(&self) -> Option<usize> {
         match self {
             StartLayout::Grid { rows, columns, .. } => Some(rows.saturating_mul(*columns)),
             StartLayout::Positions { positions_m } => Some(positions_m.len()),
-            StartLayout::Random { .. } => None,
+            StartLayout::Random { .. } | StartLayout::Ring { .. } => None,
         }
     }
 }
@@ -195,6 +226,28 @@ pub(super) fn random_starts(
         &[],
         seed ^ RANDOM_START_DOMAIN,
     )
+}
+
+/// Whether a default-zero field is at its default (left out when written).
+pub(super) fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
+/// Vehicle `index`'s draw uniform in the disc of radius `radius` (m) from the stream
+/// `stream`: the stream's draws 2·index and 2·index + 1, so each index has its own
+/// whatever the fleet's size; [0, 0] for radius 0.
+pub(super) fn jitter(radius: f64, index: usize, stream: u64) -> [f64; 2] {
+    if radius == 0.0 {
+        return [0.0, 0.0];
+    }
+    // SplitMix64 advances its state by a constant: skipping 2·index draws is one product.
+    let skip = (2 * index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    let mut rng = SplitMix64(stream.wrapping_add(skip));
+    let (r, angle) = (
+        radius * rng.unit().sqrt(),
+        std::f64::consts::TAU * rng.unit(),
+    );
+    [r * angle.cos(), r * angle.sin()]
 }
 
 /// Random sequential placement from the stream `stream`: up to `count` points drawn

@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::fleet::scatter;
+use super::fleet::{is_zero, jitter, scatter};
 use super::{FollowerReference, FormationMotion, Signal};
 
 /// The virtual structure: a path for its base point p_0d, a heading ψ_d and the offsets
@@ -61,8 +61,14 @@ pub enum PathSpec {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum FormationSpec {
     /// `L_i = [a sin(2π(i−1)/N), b cos(2π(i−1)/N), 0]` (thesis (4.36), i counted from 1);
-    /// a and b in [-1000, 1000] m.
-    Ellipse { semi_x_m: f64, semi_y_m: f64 },
+    /// a and b in [-1000, 1000] m; each offset moved by a draw uniform in the disc of
+    /// radius `jitter_m` (m, in [0, 100], default 0) from the seed, as a `ring` start.
+    Ellipse {
+        semi_x_m: f64,
+        semi_y_m: f64,
+        #[serde(default, skip_serializing_if = "is_zero")]
+        jitter_m: f64,
+    },
     /// One offset per vehicle, m: each component in [-1000, 1000].
     Offsets { offsets_m: Vec<[f64; 3]> },
     /// Offsets drawn at random, uniformly in a horizontal rectangle centred on the base
@@ -94,9 +100,18 @@ impl FormationSpec {
     /// `reference.formation`). A random formation must be one that validation placed.
     pub fn offset(&self, index: usize, count: usize, seed: u64) -> [f64; 3] {
         match self {
-            FormationSpec::Ellipse { semi_x_m, semi_y_m } => {
+            FormationSpec::Ellipse {
+                semi_x_m,
+                semi_y_m,
+                jitter_m,
+            } => {
                 let angle = index as f64 * std::f64::consts::TAU / count as f64;
-                [semi_x_m * angle.sin(), semi_y_m * angle.cos(), 0.0]
+                let [dx, dy] = jitter(*jitter_m, index, seed ^ RANDOM_FORMATION_DOMAIN);
+                [
+                    semi_x_m * angle.sin() + dx,
+                    semi_y_m * angle.cos() + dy,
+                    0.0,
+                ]
             }
             FormationSpec::Offsets { offsets_m } => offsets_m[index],
             FormationSpec::Random { .. } => self

@@ -32,6 +32,9 @@ const PHASE_RAD: Range = Range::symmetric(10.0, "rad");
 /// An offset from a formation's base point, per axis.
 const OFFSET_M: Range = Range::symmetric(1e3, "m");
 
+/// The radius of a ring start's or an ellipse formation's random displacements.
+const JITTER_M: Range = Range::new(0.0, 100.0, "m");
+
 /// The ranges of a [`Signal`]'s parts where it is used; phases are in [`PHASE_RAD`].
 struct SignalRanges {
     offset: Range,

@@ -36,14 +36,14 @@ use super::{HalfSpace, Set};
 /// A set whose Dykstra increment is longer than this (relative to the demand) is
 /// guessed active: a set the iterate was inside at its last turn has an increment of
 /// exactly zero.
-const ACTIVE: f64 = 1e-12;
+pub(super) const ACTIVE: f64 = 1e-12;
 
 /// At most this many half-spaces guessed active are tried, in subsets of up to three
 /// (41 subsets): more at once is a degenerate case that Dykstra is left to.
-const MAX_GUESSED: usize = 6;
+pub(super) const MAX_GUESSED: usize = 6;
 
 /// How negative a multiplier may be and still count as ≥ 0 (relative).
-const MULTIPLIER: f64 = 1e-12;
+pub(super) const MULTIPLIER: f64 = 1e-12;
 
 /// The projection of `x0` onto the intersection of `sets`, if an active set of at most
 /// three of the half-spaces Dykstra's `increments` (one per set) mark as active, with or

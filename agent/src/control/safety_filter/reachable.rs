@@ -62,6 +62,18 @@
 //! the parent does inside D. Lost messages therefore cost distance, not safety, as long as
 //! one arrives within `max_age_s`.
 //!
+//! # When the sets do not meet
+//! (A4) can fail here as in the parent module, and sooner: two neighbours closing from
+//! different sides each ask for up to a_b/2 away from themselves over their caps, which
+//! together can need more than A. Dykstra then creeps (its increments grow without
+//! bound) and a projection that has not converged within its cycles is taken as that
+//! case: the vehicle keeps the pairs' cones and its thrust limits and drops its own
+//! ‖a‖ ≤ A — braking away from the neighbours matters more than the bound its neighbours
+//! assume of it, which it then breaks, so the guarantee is void for that instant. Where
+//! the cones and the thrust limits do not meet either, Dykstra's iterate as far as it got,
+//! moved into the thrust limits (how often, and by how much A is exceeded, on the swap:
+//! docs/performance.md).
+//!
 //! # The ground
 //! The ground (z = 0, NED) does not brake for the vehicle, so i keeps the whole condition
 //! of the barrier h_g = √(2 a_g δ) + δ̇ on its height δ = −z, with a_g = a_b/2 (what each

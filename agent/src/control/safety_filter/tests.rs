@@ -26,14 +26,14 @@ fn half_space(normal: Vector3<f64>, offset: f64) -> Set {
     })
 }
 
-fn projection(sets: &[Set]) -> Dykstra {
+pub(super) fn projection(sets: &[Set]) -> Dykstra {
     let mut d = Dykstra::with_capacity(sets.len());
     d.sets.extend_from_slice(sets);
     d
 }
 
 /// An own state at rest at the origin, measured now.
-fn own() -> OwnState {
+pub(super) fn own() -> OwnState {
     OwnState {
         position: Vector3::zeros(),
         velocity: Some(Vector3::zeros()),
@@ -43,7 +43,7 @@ fn own() -> OwnState {
     }
 }
 
-fn neighbour(p: Vector3<f64>, v: Vector3<f64>) -> Neighbour {
+pub(super) fn neighbour(p: Vector3<f64>, v: Vector3<f64>) -> Neighbour {
     Neighbour {
         id: 1,
         relative_position: p,
@@ -55,7 +55,12 @@ fn neighbour(p: Vector3<f64>, v: Vector3<f64>) -> Neighbour {
 /// Whether no sampled point of the intersection near `x` is nearer to `x0` than `x`
 /// (a convex problem's local optimum is global, so sampling near `x` is a brute
 /// force check), and `x` itself is in every set.
-fn brute_force_agrees(sets: &[Set], x0: &Vector3<f64>, x: &Vector3<f64>, seed: u64) -> bool {
+pub(super) fn brute_force_agrees(
+    sets: &[Set],
+    x0: &Vector3<f64>,
+    x: &Vector3<f64>,
+    seed: u64,
+) -> bool {
     let tolerance = 1e-7 * (1.0 + x.norm());
     if sets.iter().any(|s| s.violation(x) > tolerance) {
         return false;
@@ -124,7 +129,8 @@ fn the_projection_onto_the_thrust_bound_is_the_nearest_admissible_force() {
     .iter()
     .enumerate()
     {
-        let a = projection(&sets).project(a0).unwrap();
+        let (a, converged) = projection(&sets).project(a0, MAX_CYCLES).unwrap();
+        assert!(converged);
         assert!(brute_force_agrees(&sets, a0, &a, k as u64), "{a0} → {a}");
     }
 }
@@ -140,9 +146,10 @@ fn the_projection_of_an_infeasible_family_stays_admissible() {
             radius: 2.0,
         },
     ];
-    let a = projection(&sets)
-        .project(&Vector3::new(0.5, 0.0, 0.0))
+    let (a, converged) = projection(&sets)
+        .project(&Vector3::new(0.5, 0.0, 0.0), MAX_CYCLES)
         .unwrap();
+    assert!(!converged);
     assert!(
         a.norm() <= 2.0 + 1e-12 && a.iter().all(|x| x.is_finite()),
         "{a}"
@@ -185,9 +192,9 @@ proptest! {
             .map(|(n, s)| half_space(*n, n.dot(&inside) + s))
             .collect();
         sets.extend(bound.pieces());
-        match projection(&sets).project(&x0) {
+        match projection(&sets).project(&x0, MAX_CYCLES) {
             None => prop_assert!(sets.iter().all(|s| s.violation(&x0) <= 0.0)),
-            Some(x) => prop_assert!(brute_force_agrees(&sets, &x0, &x, seed), "{x0} → {x}"),
+            Some((x, _)) => prop_assert!(brute_force_agrees(&sets, &x0, &x, seed), "{x0} → {x}"),
         }
     }
 
@@ -280,7 +287,8 @@ fn a_vertex_just_inside_the_ball_is_found_exactly() {
         }
     }
     assert!(!brute_force_agrees(&sets, &x0, &plain, 7), "{plain}");
-    let x = projection(&sets).project(&x0).unwrap();
+    let (x, converged) = projection(&sets).project(&x0, MAX_CYCLES).unwrap();
+    assert!(converged);
     let vertex = nalgebra::Matrix3::from_rows(&normals.map(|n| n.transpose()))
         .try_inverse()
         .unwrap()

@@ -2,7 +2,7 @@
 //! can lift the vehicle, and starts that fill the layout outside each other's safety
 //! radius.
 
-use super::{Checker, GRAVITY, POSITION_M, Range};
+use super::{Checker, GRAVITY, JITTER_M, POSITION_M, Range};
 use crate::scenario::fleet::random_starts;
 use crate::scenario::{Onboard, Scenario, StartLayout, VehicleModel};
 
@@ -27,6 +27,9 @@ const ROTOR_TIME_CONSTANT_S: Range = Range::new(0.0, 1.0, "s");
 const START_SPACING_M: Range = Range::new(0.01, 100.0, "m");
 /// `fleet.start.area_m`, each side of a random layout's rectangle.
 const START_AREA_M: Range = Range::new(0.0, 1e4, "m");
+
+/// A ring start's radius.
+const RING_RADIUS_M: Range = Range::new(0.01, 1e3, "m");
 
 /// `fleet.model.onboard.*_gain_1_s` of the attitude, position and velocity loops.
 const ONBOARD_GAIN_1_S: Range = Range::new(1e-3, 100.0, "1/s");
@@ -178,6 +181,15 @@ pub(super) fn check_fleet(c: &mut Checker, s: &Scenario) {
                     *min_spacing_m,
                 );
             }
+        }
+        StartLayout::Ring {
+            centre_m,
+            radius_m,
+            jitter_m,
+        } => {
+            c.components("fleet.start.centre_m", centre_m, POSITION_M);
+            c.range("fleet.start.radius_m", *radius_m, RING_RADIUS_M);
+            c.range("fleet.start.jitter_m", *jitter_m, JITTER_M);
         }
     }
     // A layout refused above is not placed.

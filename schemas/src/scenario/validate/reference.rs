@@ -2,7 +2,7 @@
 //! formation motions whose scale stays positive.
 
 use super::fleet::check_random_fit;
-use super::{Checker, OFFSET_M, PHASE_RAD, POSITION_M, Range, SignalRanges};
+use super::{Checker, JITTER_M, OFFSET_M, PHASE_RAD, POSITION_M, Range, SignalRanges};
 use crate::scenario::{FormationMotion, FormationSpec, PathSpec, Scenario};
 
 /// Frequency of any sine of a reference, rad/s (1000 s period to 16 Hz).
@@ -101,9 +101,14 @@ pub(super) fn check_formation(
     safety_m: f64,
 ) {
     match f {
-        FormationSpec::Ellipse { semi_x_m, semi_y_m } => {
+        FormationSpec::Ellipse {
+            semi_x_m,
+            semi_y_m,
+            jitter_m,
+        } => {
             c.range(&format!("{key}.semi_x_m"), *semi_x_m, OFFSET_M);
             c.range(&format!("{key}.semi_y_m"), *semi_y_m, OFFSET_M);
+            c.range(&format!("{key}.jitter_m"), *jitter_m, JITTER_M);
         }
         FormationSpec::Offsets { offsets_m } => {
             match expected {

@@ -7,7 +7,8 @@ use std::collections::VecDeque;
 use nalgebra::{UnitQuaternion, Vector3};
 use proptest::prelude::*;
 
-use super::super::{Barrier, Bound, SafetyFilter, Set};
+use super::super::tests::{neighbour, own, projection};
+use super::super::{Barrier, Bound, MAX_CYCLES, SafetyFilter, Set};
 use super::{Cap, Delay};
 use crate::sensing::{Neighbour, OwnState};
 
@@ -317,4 +318,53 @@ fn a_set_reaching_inside_the_distance_pushes_apart_at_the_braking_limit() {
         }
         other => panic!("{other:?}"),
     }
+}
+
+#[test]
+fn cones_beyond_the_acceleration_bound_are_kept_and_the_bound_exceeded() {
+    // Two neighbours 1.5 m away along −x and −y, closing at 5 m/s: each cone asks for
+    // a_b/2 = 2 m/s² away from its neighbour over its cap, together more than A = 2.5.
+    let barrier = Barrier {
+        braking: 4.0,
+        rate: 5.0,
+        distance: 0.5,
+    };
+    let delay = Delay {
+        acceleration: 2.5,
+        command_delay: 0.01,
+        hold: 0.002,
+    };
+    let mut filter = SafetyFilter::new(barrier, 2).with_delay(Some(delay));
+    let own = OwnState {
+        position: Vector3::new(0.0, 0.0, -5.0),
+        ..own()
+    };
+    let neighbours = [
+        neighbour(Vector3::new(1.5, 0.0, 0.0), Vector3::new(-5.0, 0.0, 0.0)),
+        neighbour(Vector3::new(0.0, 1.5, 0.0), Vector3::new(0.0, -5.0, 0.0)),
+    ];
+    let bound = Bound::Ball(20.0);
+    let a = filter
+        .filter(&Vector3::zeros(), &bound, &own, &neighbours)
+        .unwrap();
+    // The own ball is gone from the sets; everything else is met, beyond A.
+    let sets = filter.projection.sets.clone();
+    assert!(matches!(sets[0], Set::Cap(_)) && matches!(sets[1], Set::Cap(_)));
+    assert!(sets.iter().all(|s| s.violation(&a) <= 1e-9), "{a}");
+    assert!(a.norm() > 2.5, "{a}");
+    // Negative control: with ‖a‖ ≤ A kept the sets do not meet, Dykstra does not
+    // converge and its iterate leaves a cone violated.
+    let mut within = sets;
+    within.insert(
+        2,
+        Set::Ball {
+            centre: Vector3::zeros(),
+            radius: 2.5,
+        },
+    );
+    let (b, converged) = projection(&within)
+        .project(&Vector3::zeros(), MAX_CYCLES)
+        .unwrap();
+    assert!(!converged);
+    assert!(within[..2].iter().any(|s| s.violation(&b) > 1e-3), "{b}");
 }

@@ -86,3 +86,55 @@ fn overlapping_starts_are_rejected() {
         "{p:?}"
     );
 }
+
+fn ring_start(radius: &str, jitter: &str) -> String {
+    C1_GOAL.replace(
+        "kind = \"grid\"\nrows = 3\ncolumns = 4\nspacing_m = 1.5",
+        &format!(
+            "kind = \"ring\"\ncentre_m = [0.0, 0.0, -5.0]\nradius_m = {radius}\njitter_m = {jitter}"
+        ),
+    )
+}
+
+#[test]
+fn a_ring_places_every_vehicle_within_its_jitter_of_the_circle_and_the_seed_moves_them() {
+    let s = crate::scenario::Scenario::parse(&ring_start("8.0", "0.5"), "ring.toml").unwrap();
+    let starts = s.start_positions();
+    assert_eq!(starts.len(), 12);
+    for (i, p) in starts.iter().enumerate() {
+        let angle = i as f64 * std::f64::consts::TAU / 12.0;
+        let (x, y) = (8.0 * angle.sin(), 8.0 * angle.cos());
+        let off = (p[0] - x).hypot(p[1] - y);
+        assert!(off <= 0.5 && p[2] == -5.0, "vehicle {i}: {p:?}");
+    }
+    // Displaced, and otherwise by another seed; the first vehicles keep their draws in a
+    // larger fleet.
+    let plain = crate::scenario::Scenario::parse(&ring_start("8.0", "0.0"), "ring.toml").unwrap();
+    assert!(
+        starts
+            .iter()
+            .zip(plain.start_positions())
+            .all(|(a, b)| a != &b)
+    );
+    let text = ring_start("8.0", "0.5");
+    let other = crate::scenario::Scenario::parse(&text.replace("seed = 1", "seed = 2"), "r.toml");
+    assert_ne!(starts, other.unwrap().start_positions());
+    let more = text.replace("count = 12", "count = 13");
+    let more = crate::scenario::Scenario::parse(&more, "r.toml").unwrap();
+    let [dx, dy] =
+        crate::scenario::fleet::jitter(0.5, 3, 1 ^ crate::scenario::fleet::RANDOM_START_DOMAIN);
+    let angle = 3.0 * std::f64::consts::TAU / 13.0;
+    assert_eq!(more.start_positions()[3][0], 8.0 * angle.sin() + dx);
+    assert_eq!(more.start_positions()[3][1], 8.0 * angle.cos() + dy);
+}
+
+#[test]
+fn a_ring_whose_jitter_brings_starts_inside_the_safety_radius_is_refused() {
+    // Twelve on a 0.3 m circle are 0.16 m apart; 100 m of jitter is beyond the range.
+    let p = problems(&ring_start("0.3", "0.0"));
+    assert_eq!(p[0].key, "fleet.start", "{p:?}");
+    assert!(p[0].message.contains("inside the safety radius"), "{p:?}");
+    let p = problems(&ring_start("8.0", "101.0"));
+    assert_eq!(p[0].key, "fleet.start.jitter_m", "{p:?}");
+    assert!(crate::scenario::Scenario::parse(&ring_start("8.0", "0.5"), "r.toml").is_ok());
+}

@@ -112,3 +112,38 @@ fn groups_draw_their_random_follower_formations_apart() {
     assert_eq!(p.len(), 1, "{p:?}");
     assert_eq!(p[0].key, "reference.followers.formation.min_spacing_m");
 }
+
+#[test]
+fn an_ellipse_with_jitter_moves_each_offset_within_it_by_its_own_seeded_draw() {
+    let jittered =
+        "formation = { kind = \"ellipse\", semi_x_m = 5.0, semi_y_m = 5.0, jitter_m = 0.4 }";
+    let plain = Scenario::parse(C1_GOAL, "plain.toml").unwrap();
+    let s = Scenario::parse(&C1_GOAL.replace(ELLIPSE, jittered), "jitter.toml").unwrap();
+    let other = Scenario::parse(
+        &C1_GOAL
+            .replace(ELLIPSE, jittered)
+            .replace("seed = 1", "seed = 2"),
+        "jitter.toml",
+    )
+    .unwrap();
+    for i in 0..12 {
+        let thesis = plain.reference.formation.offset(i, 12, plain.seed);
+        let a = s.reference.formation.offset(i, 12, s.seed);
+        let moved = (a[0] - thesis[0]).hypot(a[1] - thesis[1]);
+        assert!(
+            moved > 0.0 && moved <= 0.4 && a[2] == 0.0,
+            "{i}: {a:?} vs {thesis:?}"
+        );
+        assert_ne!(a, other.reference.formation.offset(i, 12, other.seed));
+    }
+    // Without jitter the thesis's (4.36) exactly, and the field is not written back.
+    let angle = 3.0 * std::f64::consts::TAU / 12.0;
+    assert_eq!(
+        plain.reference.formation.offset(3, 12, 1),
+        [5.0 * angle.sin(), 5.0 * angle.cos(), 0.0]
+    );
+    let written = serde_json::to_string(&plain.reference.formation).unwrap();
+    assert!(!written.contains("jitter"), "{written}");
+    let p = problems(&C1_GOAL.replace(ELLIPSE, &jittered.replace("0.4", "-1.0")));
+    assert_eq!(p[0].key, "reference.formation.jitter_m", "{p:?}");
+}
