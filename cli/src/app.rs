@@ -13,6 +13,7 @@ use crate::bench::{
     BenchArgs, BenchUdpAgentArgs, TransportArg, UdpWaitArg, bench_realtime, bench_udp_agent,
 };
 use crate::check::check;
+use crate::margin::{MarginArgs, margin};
 use crate::processes::{AgentArgs, WorldArgs, agent, world};
 use crate::recover::{RecoverArgs, recover};
 use crate::replay::{REPLAY_HELP, ReplayArgs, VerifyArgs, replay_live};
@@ -101,6 +102,25 @@ pub enum SwarmCommand {
     /// 1: error.
     #[command(after_help = SHARDS_HELP)]
     Sweep(SweepArgs),
+    /// Find how far one link setting can go before a run fails: the largest latency
+    /// (jitter width, loss) of the `--links` channels at which every seed's run is ok, by
+    /// bisection, and write DIR/margin.json with every probe.
+    ///
+    /// A run is ok as in `swarm sweep` (no collision, no crash, final error within the
+    /// scenario's expect). The search probes the range's ends, then halves the bracket
+    /// between the largest passing and the smallest failing value to `--resolution`,
+    /// running the seeds of a probe `--jobs` at a time and stopping it at the first batch
+    /// with a failing run. It prints the margin with the first failing value in brackets
+    /// (`42 ms [44 ms]`), how many distinct outcomes the seeds gave (seeds that change
+    /// nothing in the scenario are one sample, not several) with a 95 % Wilson interval,
+    /// and the probes. Bisection assumes that above a failing value everything fails;
+    /// where that is not so it finds one boundary of several: a `swarm sweep` over the
+    /// range shows them all. E.g. `swarm margin scenarios/c5-goal.toml --links
+    /// command,beacon --seeds 1-3`, `swarm margin scenarios/c1-goal.toml --loss 0.1`,
+    /// `swarm margin scenarios/c4-one-leader.toml --per-channel`.
+    ///
+    /// Exit code 0: the search finished, whatever the margin; 1: error.
+    Margin(MarginArgs),
     /// Draw the figures of a recorded run, and a page that shows them with its summary.
     ///
     /// Reads RUN.mcap, or DIR/run.mcap, and writes into report/ beside it (or --out DIR)
@@ -296,6 +316,7 @@ pub fn execute(cli: Cli) -> anyhow::Result<i32> {
             Ok(exit_codes::OK)
         }
         SwarmCommand::Sweep(args) => sweep(args),
+        SwarmCommand::Margin(args) => margin(args),
         SwarmCommand::Report(args) => report(&args),
         SwarmCommand::Recover(args) => recover(&args),
         SwarmCommand::Completions { shell } => {

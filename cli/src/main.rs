@@ -3,6 +3,7 @@
 mod app;
 mod bench;
 mod check;
+mod margin;
 mod processes;
 mod recover;
 mod replay;

@@ -9,11 +9,14 @@
 //! - `run`: running the points; [`journal`]: each finished run's row as it finishes, for
 //!   `--resume`; [`results`]: `results.csv`; [`record`]: `sweep.json`;
 //! - [`aggregate`]: the statistics per cell; [`plot`]: the heat maps; [`table`]: the
-//!   table on stdout.
+//!   table on stdout;
+//! - [`margin`]: `swarm margin`, the largest passing value of one link setting, by
+//!   bisection over the same runs.
 
 pub mod aggregate;
 pub mod grid;
 pub mod journal;
+pub mod margin;
 pub mod plot;
 pub mod record;
 pub mod results;

@@ -16,6 +16,7 @@ mod external;
 mod full_disk;
 mod killed;
 mod live;
+mod margin;
 mod network;
 mod non_finite;
 mod permissions;

@@ -1,7 +1,8 @@
 //! Every command the README shows runs as written: the lines of its code blocks that start
 //! with `swarm` or `cargo run`, in order, in a fresh directory that has the shipped
-//! scenarios, with a short `--duration` for the commands that fly (`run`, `sweep`). A
-//! command that exits non-zero, or one the README stops showing, fails the test.
+//! scenarios, with a short `--duration` for the commands that fly (`run`, `sweep`,
+//! `margin`). A command that exits non-zero, or one the README stops showing, fails the
+//! test.
 
 use std::path::Path;
 use std::process::Stdio;
@@ -41,7 +42,10 @@ fn swarm_arguments(command: &str) -> Vec<String> {
         _ => panic!("`{command}` is not a swarm command"),
     };
     let mut args: Vec<String> = args.iter().map(|w| w.to_string()).collect();
-    if matches!(args.first().map(String::as_str), Some("run" | "sweep")) {
+    if matches!(
+        args.first().map(String::as_str),
+        Some("run" | "sweep" | "margin")
+    ) {
         args.extend(["--duration".to_owned(), "0.5".to_owned()]);
     }
     args
