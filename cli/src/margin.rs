@@ -73,6 +73,19 @@ fn value(varied: Varied, text: &str) -> anyhow::Result<f64> {
 }
 
 pub(crate) fn margin(args: MarginArgs) -> anyhow::Result<i32> {
+    match search(args) {
+        // A reader that stopped reading (`| head`) is not an error of the search.
+        Err(e)
+            if e.downcast_ref::<std::io::Error>()
+                .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe) =>
+        {
+            Ok(exit_codes::OK)
+        }
+        outcome => outcome,
+    }
+}
+
+fn search(args: MarginArgs) -> anyhow::Result<i32> {
     let varied = Varied::from_name(&args.vary).expect("one of the names offered");
     let range = match &args.range {
         None => varied.default_range(),

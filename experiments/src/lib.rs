@@ -105,7 +105,7 @@ pub enum SweepError {
         #[source]
         source: supervise::RunError,
     },
-    /// Ctrl-C stopped a multi-process sweep.
+    /// Ctrl-C stopped a sweep.
     #[error(
         "interrupted after {done} of {total} runs (the finished runs are in {}; go on \
          with the same command and --resume)",
@@ -292,7 +292,12 @@ pub fn run(request: &Request) -> Result<SweepOutcome, SweepError> {
         Ok(())
     };
     match request.runner {
-        Runner::InProcess => run::in_process(&jobs, request.jobs, &mut done)?,
+        Runner::InProcess => run::in_process(
+            &jobs,
+            request.jobs,
+            &mut done,
+            &dir.join(journal::JOURNAL_CSV),
+        )?,
         Runner::Processes => run::processes(&jobs, &dir, &mut done)?,
     }
     let runs: Vec<(Point, Row)> = finished

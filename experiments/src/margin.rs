@@ -22,7 +22,7 @@
 //! and crash counts count once), and the share of passing samples is given with its 95 %
 //! Wilson interval over that number.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 use swarm_figures::plotting::OutputError;
@@ -65,6 +65,11 @@ pub enum MarginError {
     /// The runs of a probe could not be carried out.
     #[error(transparent)]
     Run(#[from] SweepError),
+    /// Ctrl-C stopped the search (nothing is written).
+    #[error(
+        "interrupted: the search stopped before it found the margin; margin.json is not written"
+    )]
+    Interrupted,
 }
 
 /// The link setting a margin search varies.
@@ -377,10 +382,14 @@ fn run_probe(
             })
             .collect::<Result<Vec<_>, MarginError>>()?;
         let mut made: Vec<(u64, Summary)> = Vec::with_capacity(jobs.len());
-        run::in_process(&jobs, request.jobs, &mut |job: &Job, summary: &Summary| {
+        let mut keep = |job: &Job, summary: &Summary| {
             made.push((job.scenario.seed, summary.clone()));
             Ok(())
-        })?;
+        };
+        match run::in_process(&jobs, request.jobs, &mut keep, Path::new("")) {
+            Err(SweepError::Interrupted { .. }) => return Err(MarginError::Interrupted),
+            outcome => outcome?,
+        }
         made.sort_by_key(|(seed, _)| *seed);
         let before = runs.len();
         runs.extend(made.iter().map(|(seed, s)| {

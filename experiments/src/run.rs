@@ -37,7 +37,15 @@ pub type Done<'a> = dyn FnMut(&Job, &Summary) -> Result<(), OutputError> + 'a;
 
 /// Runs every job in-process, `threads` at a time, handing each summary to `done` as its
 /// run finishes. Each run is deterministic, so which thread runs it changes nothing.
-pub fn in_process(jobs: &[Job], threads: usize, done: &mut Done) -> Result<(), SweepError> {
+/// After Ctrl-C (SIGINT, SIGTERM) no job is started; the running ones finish and are
+/// handed on, then [`SweepError::Interrupted`] says how many were, and that `kept` holds
+/// them.
+pub fn in_process(
+    jobs: &[Job],
+    threads: usize,
+    done: &mut Done,
+    kept: &Path,
+) -> Result<(), SweepError> {
     if jobs.is_empty() {
         return Ok(());
     }
@@ -49,6 +57,9 @@ pub fn in_process(jobs: &[Job], threads: usize, done: &mut Done) -> Result<(), S
             let (next, sender) = (&next, sender.clone());
             scope.spawn(move || {
                 loop {
+                    if termination_requested() {
+                        return;
+                    }
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(job) = jobs.get(i) else { return };
                     let summary = in_process::run(&job.scenario, &mut ());
@@ -59,19 +70,28 @@ pub fn in_process(jobs: &[Job], threads: usize, done: &mut Done) -> Result<(), S
             });
         }
         drop(sender);
+        let mut handed = 0;
         for (count, (i, summary)) in finished.iter().enumerate() {
             bar.set_position(count as u64 + 1);
             bar.set_message(jobs[i].label.clone());
             if let Err(e) = done(&jobs[i], &summary) {
                 // No more jobs are taken; the running ones end and are dropped.
                 next.store(jobs.len(), Ordering::Relaxed);
-                return Err(e);
+                return Err(e.into());
             }
+            handed = count + 1;
+        }
+        if handed < jobs.len() {
+            return Err(SweepError::Interrupted {
+                done: handed,
+                total: jobs.len(),
+                runs: kept.to_path_buf(),
+            });
         }
         Ok(())
     });
     bar.finish_and_clear();
-    Ok(outcome?)
+    outcome
 }
 
 /// Runs every job as a multi-process lockstep run, one after the other, each in

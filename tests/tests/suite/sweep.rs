@@ -379,3 +379,46 @@ fn a_killed_sweep_resumes_without_running_its_finished_points_again() {
     assert!(!stdout.contains("from the journal"), "{stdout}");
     assert_eq!(journaled(out.path()).len(), 20);
 }
+
+#[test]
+fn ctrl_c_stops_an_in_process_sweep_that_then_resumes() {
+    let out = temp_dir();
+    let child = swarm()
+        .arg("sweep")
+        .arg(scenario_path("c1-goal"))
+        .args(LONG_GRID)
+        .arg("--out")
+        .arg(out.path())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while journaled(out.path()).is_empty() {
+        assert!(started.elapsed().as_secs() < 120, "no run in 120 s");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let pid = nix::unistd::Pid::from_raw(child.id() as i32);
+    nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGINT).unwrap();
+    let stopped = std::time::Instant::now();
+    let output = child.wait_with_output().unwrap();
+    // The run in progress finishes (a second or two), no other starts.
+    assert!(stopped.elapsed().as_secs() < 30, "{:?}", stopped.elapsed());
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    let kept = journaled(out.path());
+    assert!(
+        stderr.contains(&format!("interrupted after {} of 20 runs", kept.len()))
+            && stderr.contains("--resume"),
+        "{stderr}"
+    );
+    assert!(kept.len() < 20, "the sweep ended before Ctrl-C");
+    assert!(!out.path().join("results.csv").exists());
+    // Negative control of the stop: the resumed sweep runs the rest.
+    let resumed = sweep(&[&LONG_GRID[..], &["--resume"]].concat(), out.path());
+    let stdout = String::from_utf8_lossy(&succeeded(&resumed).stdout).into_owned();
+    assert!(
+        stdout.contains(&format!("{} of them from the journal", kept.len())),
+        "{stdout}"
+    );
+}
