@@ -227,8 +227,21 @@ pub(crate) fn print_summary(s: &Summary, dir: &Path) -> std::io::Result<()> {
     if let Some(why) = &s.failure {
         writeln!(out, "  the run failed: {why}")?;
     }
+    // One line per outcome, with the vehicles that had it (a thousand interrupted agents
+    // are one line).
+    let mut failed: Vec<(&str, Vec<u32>)> = Vec::new();
     for a in s.agents.iter().filter(|a| !a.outcome.is_completed()) {
-        writeln!(out, "  agent {}: {}", a.id, a.outcome)?;
+        match failed
+            .iter_mut()
+            .find(|(why, _)| *why == a.outcome.as_str())
+        {
+            Some((_, ids)) => ids.push(a.id),
+            None => failed.push((a.outcome.as_str(), vec![a.id])),
+        }
+    }
+    for (why, ids) in &failed {
+        let noun = if ids.len() == 1 { "agent" } else { "agents" };
+        writeln!(out, "  {noun} {}: {why}", id_ranges(ids))?;
     }
     for a in &s.agents {
         for r in &a.restarts {
@@ -244,4 +257,23 @@ pub(crate) fn print_summary(s: &Summary, dir: &Path) -> std::io::Result<()> {
         }
     }
     writeln!(out, "  outputs: {}", dir.display())
+}
+
+/// `ids` (ascending) as ranges: `0–3, 7, 9–10`.
+pub(crate) fn id_ranges(ids: &[u32]) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < ids.len() {
+        let mut j = i;
+        while j + 1 < ids.len() && ids[j + 1] == ids[j] + 1 {
+            j += 1;
+        }
+        parts.push(if j == i {
+            ids[i].to_string()
+        } else {
+            format!("{}–{}", ids[i], ids[j])
+        });
+        i = j + 1;
+    }
+    parts.join(", ")
 }

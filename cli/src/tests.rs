@@ -132,3 +132,11 @@ fn speed_factor_keeps_the_digits_that_matter() {
     assert_eq!(speed_factor(0.18), "0.18×");
     assert_eq!(speed_factor(0.004), "0.004×");
 }
+
+#[test]
+fn vehicle_ids_read_as_ranges() {
+    use crate::terminal_summary::id_ranges;
+    assert_eq!(id_ranges(&[3]), "3");
+    assert_eq!(id_ranges(&[0, 1, 2, 3, 7, 9, 10]), "0–3, 7, 9–10");
+    assert_eq!(id_ranges(&(0..1000).collect::<Vec<_>>()), "0–999");
+}

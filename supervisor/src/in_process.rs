@@ -6,7 +6,6 @@
 //! the baseline the multi-process runtime must match.
 
 use std::collections::VecDeque;
-use std::convert::Infallible;
 use std::time::{Duration, Instant};
 
 use swarm_agent::Agent;
@@ -29,6 +28,10 @@ use swarm_measure::swarm_metrics::MetricsMonitor;
 /// one only has to be representable as an instant from now.
 const NO_DEADLINE: Duration = Duration::from_secs(3600);
 
+/// How often the runner asks its progress whether to stop, in ticks: within a tenth of a
+/// second of wall time at a thousand vehicles.
+const STOP_CHECK_TICKS: u64 = 64;
+
 /// Fleets at least this large find each agent's neighbours through a [`Grid`] of the
 /// frame; smaller ones let every agent go through the whole frame, which is as fast or
 /// faster there: a candidate from the grid costs about three times a pair of the plain
@@ -37,7 +40,8 @@ const NO_DEADLINE: Duration = Duration::from_secs(3600);
 /// give the same perceptions bit for bit.
 pub const GRID_FROM_VEHICLES: usize = 200;
 
-/// Runs `scenario` (already validated) to its end and summarises the run.
+/// Runs `scenario` (already validated) to its end, or until `progress` asks it to stop
+/// (every agent's outcome is then `interrupted`), and summarises the run.
 pub fn run(scenario: &Scenario, progress: &mut dyn Progress) -> Summary {
     run_measured(scenario, progress).summary
 }
@@ -71,10 +75,18 @@ pub fn run_agents(
     let network = Network::new(scenario);
     let mut scheduler = Scheduler::new(World::new(scenario), network, ticks, Clock::Lockstep);
     let mut loopback = Loopback::new(scenario, agents, progress);
-    let Ok(()) = scheduler.run(&mut loopback, NO_DEADLINE);
-    let Ok(stats) = scheduler.publish_final(&mut loopback, |_, _| Ok(()));
+    let stopped = scheduler.run(&mut loopback, NO_DEADLINE).is_err();
+    let stats = scheduler
+        .publish_final(&mut loopback, |_, _| Ok(()))
+        .expect("only the per-tick stop check fails, which the final frame does not make");
     let world = scheduler.world();
-    loopback.progress.advance(ticks, ticks);
+    let done = world.header().tick;
+    loopback.progress.advance(done, ticks);
+    let outcome = if stopped {
+        Outcome::Failed("interrupted".to_owned())
+    } else {
+        Outcome::Completed
+    };
 
     let summary = run_summary::summarise(RunRecord {
         scenario,
@@ -83,7 +95,7 @@ pub fn run_agents(
         last_frame: &loopback.last_frame,
         safety: &loopback.safety,
         metrics: loopback.metrics.summary(),
-        frames_recorded: ticks + 1,
+        frames_recorded: done + 1,
         frames_lost: 0,
         commands_rejected: world.rejected_commands(),
         comm: None,
@@ -91,7 +103,7 @@ pub fn run_agents(
         links: &loopback.links,
         crashes: &loopback.crashes,
         non_finite: &loopback.non_finite,
-        outcomes: vec![Outcome::Completed; scenario.fleet.count],
+        outcomes: vec![outcome; scenario.fleet.count],
         wall_time_s: started.elapsed().as_secs_f64(),
     });
     Measured {
@@ -157,10 +169,14 @@ impl<'a> Loopback<'a> {
     }
 }
 
-impl Transport for Loopback<'_> {
-    type Error = Infallible;
+/// The run was asked to end early ([`Progress::stop_requested`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Stopped;
 
-    fn publish_frame(&mut self, frame: &Frame<'_>) -> Result<(), Infallible> {
+impl Transport for Loopback<'_> {
+    type Error = Stopped;
+
+    fn publish_frame(&mut self, frame: &Frame<'_>) -> Result<(), Stopped> {
         let header = &frame.header;
         for &beacon in frame.beacons {
             if let Some(agent) = self.agents.get_mut(beacon.recipient as usize) {
@@ -211,11 +227,11 @@ impl Transport for Loopback<'_> {
         Ok(())
     }
 
-    fn receive(&mut self) -> Result<Option<Uplink>, Infallible> {
+    fn receive(&mut self) -> Result<Option<Uplink>, Stopped> {
         Ok(self.queue.pop_front())
     }
 
-    fn log(&mut self, entry: Log<'_>) -> Result<(), Infallible> {
+    fn log(&mut self, entry: Log<'_>) -> Result<(), Stopped> {
         match entry {
             Log::Event(event) if event.kind == WorldEventKind::NOT_FINITE => {
                 self.non_finite.push(*event)
@@ -229,5 +245,15 @@ impl Transport for Loopback<'_> {
             Log::Event(_) | Log::Applied(..) => {}
         }
         Ok(())
+    }
+
+    /// Asks every [`STOP_CHECK_TICKS`] ticks: the signal check takes iceoryx2's global
+    /// lock, which a tick needs no more often.
+    fn check_stop(&mut self, tick: u64) -> Result<(), Stopped> {
+        if tick.is_multiple_of(STOP_CHECK_TICKS) && self.progress.stop_requested() {
+            Err(Stopped)
+        } else {
+            Ok(())
+        }
     }
 }

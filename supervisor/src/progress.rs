@@ -22,6 +22,13 @@ pub trait Progress {
     /// A command as an agent sent it and the world took it in, with what became of it
     /// (runs with `[comm]` only, in the order taken in): what `/command_sent` records.
     fn command_sent(&mut self, _sent: &SentCommand) {}
+
+    /// Whether the run is to end before its last tick: the in-process runner asks once
+    /// per tick. By default never (a sweep's runs finish; Ctrl-C stops the sweep between
+    /// them).
+    fn stop_requested(&mut self) -> bool {
+        false
+    }
 }
 
 impl Progress for () {
@@ -61,6 +68,11 @@ impl Bar {
 }
 
 impl Progress for Bar {
+    /// Ctrl-C (SIGINT, SIGTERM) ends a run with a bar, `swarm run --in-process`.
+    fn stop_requested(&mut self) -> bool {
+        swarm_ipc::termination_requested()
+    }
+
     fn advance(&mut self, done: u64, total: u64) {
         self.bar.set_position(done);
         self.bar.set_message(format!(

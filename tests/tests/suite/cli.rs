@@ -199,3 +199,41 @@ fn a_second_run_into_the_same_out_refuses_while_the_first_goes_on() {
         .unwrap();
     assert!(third.status.success(), "{third:?}");
 }
+
+#[test]
+fn ctrl_c_ends_an_in_process_run_with_its_summary_and_exit_one() {
+    let out = temp_dir();
+    // 3000 s of c1-goal: about a minute in process, far longer than the test waits.
+    let child = swarm()
+        .arg("run")
+        .arg(scenario_path("c1-goal"))
+        .args(["--in-process", "--duration", "3000", "--out"])
+        .arg(out.path())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let pid = nix::unistd::Pid::from_raw(child.id() as i32);
+    nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGINT).unwrap();
+    let stopped = std::time::Instant::now();
+    let output = child.wait_with_output().unwrap();
+    assert!(stopped.elapsed().as_secs() < 10, "{:?}", stopped.elapsed());
+    assert_eq!(output.status.code(), Some(1), "{}", stderr(&output));
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(stdout.contains("agents 0–11: interrupted"), "{stdout}");
+    let summary: Summary =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap())
+            .unwrap();
+    assert!(
+        summary.sim_time_s > 0.0 && summary.sim_time_s < 3000.0,
+        "{}",
+        summary.sim_time_s
+    );
+    assert!(
+        summary
+            .agents
+            .iter()
+            .all(|a| a.outcome.as_str() == "interrupted")
+    );
+}
