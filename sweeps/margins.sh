@@ -28,7 +28,8 @@ row() {
             --range "$range" --seeds 1-3 --jobs "$JOBS" --out "$dir" | sed -n 1p)
         runs=$(grep -o '"runs": [0-9]*$' "$dir/margin.json" | tail -n 1 | grep -o '[0-9]*$')
         # The first line ends "(3 seeds, resolution 2 ms): <margin>".
-        line="$line ${found#*): } ($runs runs) |"
+        [ "$runs" = 1 ] && word=run || word=runs
+        line="$line ${found#*): } ($runs $word) |"
     done
     echo "$line" >> "$TABLE"
     echo "$line"
