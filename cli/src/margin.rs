@@ -7,7 +7,9 @@ use swarm_experiments::grid;
 use swarm_experiments::margin::{self, Margin, MarginRequest, Varied};
 use swarm_schemas::channel::Channel;
 use swarm_supervisor::exit_codes;
-use swarm_supervisor::overrides::{Overrides, channel_parser, duration_s, positive};
+use swarm_supervisor::overrides::{Overrides, channel_parser, duration_s};
+
+use crate::sweep::RunsArgs;
 
 #[derive(Debug, clap::Args)]
 pub struct MarginArgs {
@@ -45,16 +47,9 @@ pub struct MarginArgs {
     /// latency margin at 10 % loss.
     #[arg(long, value_name = "P")]
     pub loss: Option<f64>,
-    /// Seeds every value is run with: a range `1-5`, a list `1,4,7` or both [default: the
-    /// scenario's].
-    #[arg(long, value_name = "SEEDS", value_parser = grid::seed_list)]
-    pub seeds: Option<grid::Seeds>,
-    /// Simulated time of each run instead of the scenario's duration.
-    #[arg(long, value_name = "SECONDS", value_parser = positive)]
-    pub duration: Option<f64>,
-    /// In-process runs at once [default: the available parallelism].
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
-    pub jobs: Option<u32>,
+    /// The seeds every value is run with, the runs' duration, the runs at once.
+    #[command(flatten)]
+    pub runs: RunsArgs,
     /// Directory for margin.json [default: out/margin/<scenario name>].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -102,10 +97,7 @@ fn search(args: MarginArgs) -> anyhow::Result<i32> {
             Varied::Loss => 0.01,
         },
     };
-    let jobs = match args.jobs {
-        Some(n) => n as usize,
-        None => std::thread::available_parallelism().map_or(1, usize::from),
-    };
+    let jobs = args.runs.jobs();
     let request = |links: Vec<Channel>, out: Option<PathBuf>| MarginRequest {
         scenario: args.scenario.clone(),
         varied,
@@ -113,10 +105,10 @@ fn search(args: MarginArgs) -> anyhow::Result<i32> {
         latency_s: args.latency,
         jitter_s: args.jitter,
         loss: args.loss,
-        seeds: args.seeds.clone().map(|s| s.0),
+        seeds: args.runs.seeds.clone().map(|s| s.0),
         range,
         resolution,
-        duration_s: args.duration,
+        duration_s: args.runs.duration,
         jobs,
         out,
     };

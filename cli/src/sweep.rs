@@ -59,15 +59,8 @@ pub struct SweepArgs {
     /// perceive.
     #[arg(long, value_name = "CHANNEL,...", value_delimiter = ',', value_parser = channel_parser())]
     pub links: Vec<Channel>,
-    /// Seeds: a range `1-10`, a list `1,4,7` or both `1-3,7` [default: the scenario's].
-    #[arg(long, value_name = "SEEDS", value_parser = grid::seed_list)]
-    pub seeds: Option<grid::Seeds>,
-    /// Simulated time of each run instead of the scenario's duration.
-    #[arg(long, value_name = "SECONDS", value_parser = positive)]
-    pub duration: Option<f64>,
-    /// In-process runs at once [default: the available parallelism].
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
-    pub jobs: Option<u32>,
+    #[command(flatten)]
+    pub runs: RunsArgs,
     /// Run each point as a multi-process lockstep run (world and agent processes), one
     /// at a time, each in `DIR/runs/<point>/` with its summary.json and run.mcap.
     #[arg(long, conflicts_with = "jobs")]
@@ -85,6 +78,30 @@ pub struct SweepArgs {
     /// it was started with; without a journal the sweep starts from the first point.
     #[arg(long)]
     pub resume: bool,
+}
+
+/// The runs of a sweep or a margin search: their seeds, duration and parallelism.
+#[derive(Debug, clap::Args)]
+pub struct RunsArgs {
+    /// Seeds: a range `1-10`, a list `1,4,7` or both `1-3,7` [default: the scenario's].
+    #[arg(long, value_name = "SEEDS", value_parser = grid::seed_list)]
+    pub seeds: Option<grid::Seeds>,
+    /// Simulated time of each run instead of the scenario's duration.
+    #[arg(long, value_name = "SECONDS", value_parser = positive)]
+    pub duration: Option<f64>,
+    /// In-process runs at once [default: the available parallelism].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub jobs: Option<u32>,
+}
+
+impl RunsArgs {
+    /// `--jobs`, or the available parallelism.
+    pub fn jobs(&self) -> usize {
+        match self.jobs {
+            Some(n) => n as usize,
+            None => std::thread::available_parallelism().map_or(1, usize::from),
+        }
+    }
 }
 
 #[derive(Debug, Subcommand)]
@@ -113,18 +130,15 @@ pub(crate) fn sweep(args: SweepArgs) -> anyhow::Result<i32> {
             let scenario = args
                 .scenario
                 .ok_or_else(|| anyhow::anyhow!("SCENARIO is missing"))?;
-            let jobs = match args.jobs {
-                Some(n) => n as usize,
-                None => std::thread::available_parallelism().map_or(1, usize::from),
-            };
+            let jobs = args.runs.jobs();
             let request = swarm_experiments::Request {
                 scenario,
                 links: args.links,
                 latency_s: args.latency.map(|l| l.0),
                 jitter_s: args.jitter.map(|l| l.0),
                 loss: args.loss.map(|l| l.0),
-                seeds: args.seeds.map(|s| s.0),
-                duration_s: args.duration,
+                seeds: args.runs.seeds.map(|s| s.0),
+                duration_s: args.runs.duration,
                 runner: if args.processes {
                     Runner::Processes
                 } else {
