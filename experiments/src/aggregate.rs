@@ -106,6 +106,23 @@ pub struct Totals {
     pub converged: Share,
     pub ok: Share,
     pub worst_min_distance_m: Option<f64>,
+    /// Cells of link settings with more than one run (seeds), and how many of them gave
+    /// one outcome for every seed ([`same_outcome`]): there the seeds are one sample, not
+    /// several, and the shares above count it several times.
+    #[serde(default)]
+    pub cells_with_seeds: usize,
+    #[serde(default)]
+    pub cells_of_one_outcome: usize,
+}
+
+/// Whether `a` and `b` are the same outcome: bit-equal closest approach and final errors,
+/// equal collision and crash counts (a seed that changes nothing in the scenario).
+pub fn same_outcome(a: &Row, b: &Row) -> bool {
+    a.min_distance_m.map(f64::to_bits) == b.min_distance_m.map(f64::to_bits)
+        && a.final_error_max_m.to_bits() == b.final_error_max_m.to_bits()
+        && a.final_error_mean_m.to_bits() == b.final_error_mean_m.to_bits()
+        && a.collisions == b.collisions
+        && a.crashed == b.crashed
 }
 
 /// The totals of `runs`, `None` without any; converged within `limit_m`.
@@ -115,6 +132,17 @@ pub fn totals(runs: &[(Point, Row)], limit_m: f64) -> Option<Totals> {
     }
     let s = Stats::of(runs.iter().map(|(_, row)| row), limit_m);
     let share = |count| Share::new(count, s.runs);
+    // The runs of each cell (one latency, jitter and loss) side by side.
+    let mut by_cell: Vec<&(Point, Row)> = runs.iter().collect();
+    by_cell.sort_by_key(|(p, _)| (p.latency, p.jitter, p.loss));
+    let cell_of = |(p, _): &&(Point, Row)| (p.latency, p.jitter, p.loss);
+    let seeded = by_cell
+        .chunk_by(|a, b| cell_of(a) == cell_of(b))
+        .filter(|rows| rows.len() > 1);
+    let cells_with_seeds = seeded.clone().count();
+    let cells_of_one_outcome = seeded
+        .filter(|rows| rows.iter().all(|(_, r)| same_outcome(r, &rows[0].1)))
+        .count();
     Some(Totals {
         runs: s.runs,
         collision_free: share(s.collision_free),
@@ -122,6 +150,8 @@ pub fn totals(runs: &[(Point, Row)], limit_m: f64) -> Option<Totals> {
         converged: share(s.converged),
         ok: share(s.ok),
         worst_min_distance_m: s.worst_min_distance_m,
+        cells_with_seeds,
+        cells_of_one_outcome,
     })
 }
 

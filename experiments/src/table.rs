@@ -145,5 +145,14 @@ fn write_totals(out: &mut impl Write, t: &Totals, safety_radius_m: f64) -> io::R
         };
         writeln!(out, "{:>16} {d:.3} m{mark}", "closest, worst")?;
     }
+    if t.cells_of_one_outcome > 0 {
+        writeln!(
+            out,
+            "in {} of {} cells every seed gave the same run: there the seeds are one sample, \
+             which the intervals above count once per seed (nothing the seed draws changes \
+             the scenario: give it random starts, a random formation or lossy links)",
+            t.cells_of_one_outcome, t.cells_with_seeds
+        )?;
+    }
     Ok(())
 }

@@ -98,3 +98,28 @@ fn totals_count_each_criterion_apart_with_wilson_intervals() {
         "{none:?}"
     );
 }
+
+#[test]
+fn cells_whose_seeds_all_gave_one_run_are_counted() {
+    let grid = SweepGrid {
+        links: DEFAULT_CHANNELS.to_vec(),
+        latency_s: Axis::Swept(vec![0.0, 0.01]),
+        jitter_s: Axis::Scenario(Some(0.0)),
+        loss: Axis::Scenario(Some(0.0)),
+        seeds: vec![1, 2, 3],
+    };
+    // Latency 0: three bit-equal runs; 0.01 s: one differs in the last bit.
+    let next = f64::from_bits(0.5f64.to_bits() + 1);
+    let rows = [
+        row(0.5, 0.01, true),
+        row(0.5, 0.01, true),
+        row(0.5, 0.01, true),
+        row(0.5, 0.01, true),
+        row(next, 0.01, true),
+        row(0.5, 0.01, true),
+    ];
+    let runs: Vec<(Point, Row)> = (0..6).map(|i| (grid.point(i), rows[i].clone())).collect();
+    let t = totals(&runs, 0.05).unwrap();
+    assert_eq!((t.cells_with_seeds, t.cells_of_one_outcome), (2, 1));
+    assert!(same_outcome(&rows[0], &rows[1]) && !same_outcome(&rows[0], &rows[4]));
+}
