@@ -4,7 +4,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use swarm_experiments::grid;
-use swarm_experiments::margin::{self, Margin, MarginRequest, Varied};
+use swarm_experiments::margin::{self, Margin, MarginError, MarginRequest, Varied};
 use swarm_schemas::channel::Channel;
 use swarm_supervisor::exit_codes;
 use swarm_supervisor::overrides::{Overrides, channel_parser, duration_s};
@@ -45,7 +45,7 @@ pub struct MarginArgs {
     pub jitter: Option<f64>,
     /// Loss of the varied links while another setting varies, e.g. `--loss 0.1` for the
     /// latency margin at 10 % loss.
-    #[arg(long, value_name = "P")]
+    #[arg(long, value_name = "P", value_parser = probability)]
     pub loss: Option<f64>,
     /// The seeds every value is run with, the runs' duration, the runs at once.
     #[command(flatten)]
@@ -53,6 +53,14 @@ pub struct MarginArgs {
     /// Directory for margin.json [default: out/margin/<scenario name>].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+}
+
+/// One probability in [0, 1].
+fn probability(text: &str) -> Result<f64, String> {
+    match grid::probability_list(text)?.0.as_slice() {
+        [p] => Ok(*p),
+        _ => Err(format!("`{text}` is not one probability")),
+    }
 }
 
 /// Parses `text` as one value of `varied`'s kind.
@@ -130,9 +138,22 @@ fn search(args: MarginArgs) -> anyhow::Result<i32> {
     });
     let mut found = Vec::new();
     for channel in channels {
-        let (m, _) = margin::search(&request(vec![channel], Some(base.join(channel.name()))))?;
-        write_margin(&mut stdout, &m)?;
-        found.push(m);
+        match margin::search(&request(vec![channel], Some(base.join(channel.name())))) {
+            Ok((m, _)) => {
+                write_margin(&mut stdout, &m)?;
+                found.push(m);
+            }
+            // A channel the scenario refuses the range on (a delay-aware filter's bounds)
+            // is reported and left out of the ranking; the others go on.
+            Err(e @ MarginError::Value { .. }) => {
+                let why = swarm_supervisor::error_chain::chain(&e);
+                writeln!(stdout, "{} left out: {why}", channel.name())?;
+            }
+            Err(e) => return Err(e.into()),
+        }
+    }
+    if found.is_empty() {
+        anyhow::bail!("no channel admits the range: every search was refused");
     }
     // The smallest margin first; none (the low end fails) before any.
     found.sort_by(|a, b| {

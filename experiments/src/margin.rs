@@ -18,8 +18,8 @@
 //! Seeds are independent samples only where the seed changes something (random starts or
 //! formations, the links' draws); at loss 0 a scenario without either repeats one run for
 //! every seed. So the outcome at the margin is reported as the number of *distinct*
-//! outcomes among the seeds' runs (bit-equal closest approach, final errors, collision
-//! and crash counts count once), and the share of passing samples is given with its 95 %
+//! outcomes among the seeds' runs (`aggregate::same_outcome`: bit-equal closest
+//! approach and final errors, equal collision and crash counts count once), and the share of passing samples is given with its 95 %
 //! Wilson interval over that number.
 
 use std::path::{Path, PathBuf};
@@ -33,7 +33,7 @@ use swarm_schemas::summary::Summary;
 use swarm_supervisor::output_lock::{OutputLock, OutputLockError};
 use swarm_supervisor::overrides::{DEFAULT_CHANNELS, Overrides};
 
-use super::aggregate::Share;
+use super::aggregate::{Share, same_outcome};
 use super::grid::SweepGrid;
 use super::results::Row;
 use super::run::{self, Job};
@@ -46,7 +46,10 @@ pub enum MarginError {
     #[error(transparent)]
     Scenario(ScenarioError),
     /// A value of the range makes the scenario invalid.
-    #[error("the scenario with {setting} {value} and seed {seed} is invalid")]
+    #[error(
+        "the scenario with {setting} {value} and seed {seed} is invalid (hint: a --range the \
+         scenario admits)"
+    )]
     Value {
         setting: &'static str,
         value: String,
@@ -150,7 +153,7 @@ pub struct Probe {
     pub value: f64,
     /// Every seed's run was ok (a probe stops at its first batch with one that is not).
     pub passed: bool,
-    /// The rows of the runs made, in seed order.
+    /// The runs made, in the order run (the seed that failed last first).
     pub runs: Vec<ProbeRun>,
     /// The number of distinct outcomes among them (module doc).
     pub distinct_outcomes: usize,
@@ -238,6 +241,21 @@ pub fn search(request: &MarginRequest) -> Result<(Margin, PathBuf), MarginError>
         )));
     }
     let seeds = request.seeds.clone().unwrap_or_else(|| vec![base.seed]);
+    if seeds.is_empty() {
+        return Err(MarginError::Request("no seeds to run".to_owned()));
+    }
+    let fixed = match request.varied {
+        Varied::Latency => request.latency_s,
+        Varied::Jitter => request.jitter_s,
+        Varied::Loss => request.loss,
+    };
+    if fixed.is_some() {
+        return Err(MarginError::Request(format!(
+            "--{0} is the setting varied; it cannot also be held fixed (hint: leave --{0} out, \
+             or vary another setting)",
+            request.varied.name()
+        )));
+    }
     let links = if request.links.is_empty() {
         DEFAULT_CHANNELS.to_vec()
     } else {
@@ -360,6 +378,7 @@ fn run_probe(
     );
     let point = grid.point(0);
     let mut runs = Vec::with_capacity(seeds.len());
+    let mut rows: Vec<Row> = Vec::with_capacity(seeds.len());
     // The first seed alone (a failing value then costs one run), the others `jobs` at a
     // time.
     let (first, rest) = seeds.split_at(1);
@@ -392,45 +411,36 @@ fn run_probe(
         }
         made.sort_by_key(|(seed, _)| *seed);
         let before = runs.len();
-        runs.extend(made.iter().map(|(seed, s)| {
-            let row = Row::new(&grid, &point, s, limit_m);
-            ProbeRun {
-                seed: *seed,
-                min_distance_m: row.min_distance_m,
-                collisions: row.collisions,
-                crashed: row.crashed,
-                final_error_max_m: row.final_error_max_m,
-                ok: row.ok,
-            }
-        }));
+        rows.extend(
+            made.iter()
+                .map(|(_, s)| Row::new(&grid, &point, s, limit_m)),
+        );
+        runs.extend(
+            made.iter()
+                .zip(&rows[before..])
+                .map(|((seed, _), row)| ProbeRun {
+                    seed: *seed,
+                    min_distance_m: row.min_distance_m,
+                    collisions: row.collisions,
+                    crashed: row.crashed,
+                    final_error_max_m: row.final_error_max_m,
+                    ok: row.ok,
+                }),
+        );
         if runs[before..].iter().any(|r| !r.ok) {
             break;
         }
     }
-    let distinct_outcomes = distinct(&runs);
+    // Rows that are the same outcome as an earlier one count once.
+    let distinct_outcomes = (0..rows.len())
+        .filter(|&i| !rows[..i].iter().any(|r| same_outcome(r, &rows[i])))
+        .count();
     Ok(Probe {
         value,
         passed: runs.len() == seeds.len() && runs.iter().all(|r| r.ok),
         runs,
         distinct_outcomes,
     })
-}
-
-/// The number of runs with different outcomes: bit-equal closest approach and final
-/// error, equal collision and crash counts count once.
-fn distinct(runs: &[ProbeRun]) -> usize {
-    let key = |r: &ProbeRun| {
-        (
-            r.min_distance_m.map(f64::to_bits),
-            r.final_error_max_m.to_bits(),
-            r.collisions,
-            r.crashed,
-        )
-    };
-    let mut keys: Vec<_> = runs.iter().map(key).collect();
-    keys.sort_unstable();
-    keys.dedup();
-    keys.len()
 }
 
 #[cfg(test)]

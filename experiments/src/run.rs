@@ -37,9 +37,9 @@ pub type Done<'a> = dyn FnMut(&Job, &Summary) -> Result<(), OutputError> + 'a;
 
 /// Runs every job in-process, `threads` at a time, handing each summary to `done` as its
 /// run finishes. Each run is deterministic, so which thread runs it changes nothing.
-/// After Ctrl-C (SIGINT, SIGTERM) no job is started; the running ones finish and are
-/// handed on, then [`SweepError::Interrupted`] says how many were, and that `kept` holds
-/// them.
+/// Once a thread sees Ctrl-C (SIGINT, SIGTERM) it starts no job, the running ones stop
+/// within a few ticks and are not handed on, and [`SweepError::Interrupted`] says how many
+/// runs were, and that `kept` holds them.
 pub fn in_process(
     jobs: &[Job],
     threads: usize,
@@ -62,7 +62,11 @@ pub fn in_process(
                     }
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(job) = jobs.get(i) else { return };
-                    let summary = in_process::run(&job.scenario, &mut ());
+                    let summary = in_process::run(&job.scenario, &mut StopOnSignal);
+                    // A run Ctrl-C cut short is not handed on: it did not finish.
+                    if summary.ticks < job.scenario.timing.ticks() {
+                        return;
+                    }
                     if sender.send((i, summary)).is_err() {
                         return;
                     }
@@ -141,6 +145,17 @@ pub fn processes(jobs: &[Job], out: &Path, done: &mut Done) -> Result<(), SweepE
     }
     bar.finish_and_clear();
     Ok(())
+}
+
+/// The progress of a sweep's in-process run: none shown; Ctrl-C stops it.
+struct StopOnSignal;
+
+impl Progress for StopOnSignal {
+    fn advance(&mut self, _done: u64, _total: u64) {}
+
+    fn stop_requested(&mut self) -> bool {
+        termination_requested()
+    }
 }
 
 /// A bar of `len` steps, the template's tail after the bar itself.

@@ -28,8 +28,8 @@ use swarm_measure::swarm_metrics::MetricsMonitor;
 /// one only has to be representable as an instant from now.
 const NO_DEADLINE: Duration = Duration::from_secs(3600);
 
-/// How often the runner asks its progress whether to stop, in ticks: within a tenth of a
-/// second of wall time at a thousand vehicles.
+/// How often the runner asks its progress whether to stop, in ticks: often enough that
+/// Ctrl-C takes effect at once to a user, rarely enough that the check costs nothing.
 const STOP_CHECK_TICKS: u64 = 64;
 
 /// Fleets at least this large find each agent's neighbours through a [`Grid`] of the

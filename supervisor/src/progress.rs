@@ -23,9 +23,8 @@ pub trait Progress {
     /// (runs with `[comm]` only, in the order taken in): what `/command_sent` records.
     fn command_sent(&mut self, _sent: &SentCommand) {}
 
-    /// Whether the run is to end before its last tick: the in-process runner asks once
-    /// per tick. By default never (a sweep's runs finish; Ctrl-C stops the sweep between
-    /// them).
+    /// Whether the run is to end before its last tick: the in-process runner asks every
+    /// few ticks. By default never.
     fn stop_requested(&mut self) -> bool {
         false
     }

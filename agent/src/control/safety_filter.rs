@@ -104,14 +104,15 @@ const STALLED: usize = 1_000;
 
 /// With the delay-aware barrier's cones among the sets, every this many cycles without
 /// convergence the exact projection by Newton's method (module `curved`) is tried: two
-/// such cones active at once stall Dykstra for hundreds of cycles, where tens suffice
-/// for the rest. Without them the filter's path is [`STALLED`]'s alone, as before the
-/// delay-aware barrier.
+/// such cones active at once stall Dykstra far longer than the other cases take
+/// (docs/performance.md). Without them the filter's path is [`STALLED`]'s alone, as
+/// before the delay-aware barrier.
 const CURVED_STALLED: usize = 50;
 
-/// With those cones, this many cycles before the filter takes its sets as not meeting
-/// within the acceleration ball, or only just (no multipliers), where Dykstra creeps:
-/// far beyond the cycles at which Newton's step finds the others (docs/performance.md).
+/// With those cones among the sets, this many cycles before the filter takes them as not
+/// meeting within the acceleration ball, or only just (no multipliers), where Dykstra
+/// creeps: far beyond the cycles at which Newton's step finds the others
+/// (docs/performance.md). Sets without a cone get [`MAX_CYCLES`] and keep the ball.
 const CURVED_CYCLES: usize = 1_000;
 
 /// A cycle that changes the Dykstra increments by less than this (relative, squared)
@@ -478,7 +479,8 @@ impl SafetyFilter {
             }
         }
         sets.extend(bound.pieces());
-        let Some(at) = own_ball else {
+        let cones = sets.iter().any(|s| matches!(s, Set::Cap(_)));
+        let Some(at) = own_ball.filter(|_| cones) else {
             let (a, _) = self.projection.project(demanded, MAX_CYCLES)?;
             return Some(bound.admit(&a));
         };

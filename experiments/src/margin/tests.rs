@@ -1,5 +1,4 @@
-//! Tests of module `margin`: the bisection's midpoints, the distinct outcomes and the
-//! margin in words; the search itself is flown in the suite (`tests/tests/suite/margin.rs`).
+//! Tests of module `margin`: the bisection's midpoints and the margin in words; the search itself is flown in the suite (`tests/tests/suite/margin.rs`).
 
 use super::*;
 
@@ -35,29 +34,6 @@ fn a_midpoint_lies_on_the_resolutions_grid_strictly_inside_the_bracket() {
         "{steps} steps, [{low}, {high}]"
     );
     assert!(low <= 0.0731 && high > 0.0731);
-}
-
-fn run(seed: u64, distance: f64, ok: bool) -> ProbeRun {
-    ProbeRun {
-        seed,
-        min_distance_m: Some(distance),
-        collisions: 0,
-        crashed: u64::from(!ok),
-        final_error_max_m: 0.01,
-        ok,
-    }
-}
-
-#[test]
-fn seeds_that_change_nothing_are_one_outcome() {
-    let same = [run(1, 0.5, true), run(2, 0.5, true), run(3, 0.5, true)];
-    assert_eq!(distinct(&same), 1);
-    let other = [
-        run(1, 0.5, true),
-        run(2, 0.5000000000000001, true),
-        run(3, 0.5, false),
-    ];
-    assert_eq!(distinct(&other), 3);
 }
 
 #[test]

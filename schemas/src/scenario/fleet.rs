@@ -122,8 +122,9 @@ pub enum StartLayout {
     /// Vehicle i of N on a horizontal circle, at `centre_m + r [sin(2πi/N), cos(2πi/N), 0]`
     /// (the angles of an `ellipse` formation), each moved by a draw uniform in the disc of
     /// radius `jitter_m` from the scenario's seed. With an `ellipse` formation of
-    /// semi-axes −r every vehicle flies to the far side: the antipodal swap, a different
-    /// one per seed when either jitter is above 0.
+    /// semi-axes −r about the ring's centre (the reference's base point there) every
+    /// vehicle flies to the far side: the antipodal swap, a different one per seed when
+    /// either jitter is above 0.
     Ring {
         /// m (NED): each component in [-10 000, 10 000].
         centre_m: [f64; 3],

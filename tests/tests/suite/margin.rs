@@ -110,6 +110,8 @@ fn impossible_ranges_are_refused_before_any_run() {
         ),
         (vec!["--resolution", "0"], "resolution"),
         (vec!["--vary", "delay"], "invalid value 'delay'"),
+        (vec!["--latency", "5ms"], "is the setting varied"),
+        (vec!["--loss", "1.5"], "not a probability"),
     ] {
         let output = margin("c5-goal", &args, out.path());
         let stderr = String::from_utf8_lossy(&output.stderr);

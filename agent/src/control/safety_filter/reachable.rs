@@ -66,8 +66,8 @@
 //! (A4) can fail here as in the parent module, and sooner: two neighbours closing from
 //! different sides each ask for up to a_b/2 away from themselves over their caps, which
 //! together can need more than A. Dykstra then creeps (its increments grow without
-//! bound) and a projection that has not converged within its cycles is taken as that
-//! case: the vehicle keeps the pairs' cones and its thrust limits and drops its own
+//! bound) and a projection with such cones that has not converged within its cycles is
+//! taken as that case: the vehicle keeps the pairs' cones and its thrust limits and drops its own
 //! ‖a‖ ≤ A — braking away from the neighbours matters more than the bound its neighbours
 //! assume of it, which it then breaks, so the guarantee is void for that instant. Where
 //! the cones and the thrust limits do not meet either, Dykstra's iterate as far as it got,

@@ -88,6 +88,14 @@ pub(super) fn check_reference(c: &mut Checker, s: &Scenario) {
         safety,
     );
     check_random_placement(c, "reference.formation", &r.formation, count, s.seed);
+    check_jittered_goals(
+        c,
+        "reference.formation",
+        &r.formation,
+        count,
+        s.seed,
+        safety,
+    );
     check_motion(c, "reference.motion", &r.motion, s.timing.duration_s);
 }
 
@@ -136,6 +144,40 @@ pub(super) fn check_formation(
                         "{min_spacing_m} m is not above the safety radius {safety_m} m: vehicles would be asked to end inside it"
                     ),
                 );
+            }
+        }
+    }
+}
+
+/// An ellipse formation at `key` whose offsets the seed moves (`jitter_m`), its ranges
+/// already checked, keeps every two offsets beyond the safety radius `safety_m` with
+/// `seed`'s draws (the ellipse alone is the file's own choice).
+fn check_jittered_goals(
+    c: &mut Checker,
+    key: &str,
+    f: &FormationSpec,
+    count: usize,
+    seed: u64,
+    safety_m: f64,
+) {
+    let FormationSpec::Ellipse { jitter_m, .. } = f else {
+        return;
+    };
+    if *jitter_m == 0.0 || c.problems.iter().any(|p| p.key.starts_with(key)) {
+        return;
+    }
+    let offsets: Vec<[f64; 3]> = (0..count).map(|i| f.offset(i, count, seed)).collect();
+    for (i, a) in offsets.iter().enumerate() {
+        for (j, b) in offsets.iter().enumerate().skip(i + 1) {
+            let d = (a[0] - b[0]).hypot(a[1] - b[1]);
+            if d <= safety_m {
+                c.fail(
+                    format!("{key}.jitter_m"),
+                    format!(
+                        "moves the offsets of vehicles {i} and {j} to {d:.3} m apart with seed {seed}, inside the safety radius {safety_m} m (hint: a smaller jitter_m or a larger ellipse)"
+                    ),
+                );
+                return;
             }
         }
     }

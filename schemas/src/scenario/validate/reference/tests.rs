@@ -146,4 +146,12 @@ fn an_ellipse_with_jitter_moves_each_offset_within_it_by_its_own_seeded_draw() {
     assert!(!written.contains("jitter"), "{written}");
     let p = problems(&C1_GOAL.replace(ELLIPSE, &jittered.replace("0.4", "-1.0")));
     assert_eq!(p[0].key, "reference.formation.jitter_m", "{p:?}");
+    // Twelve on a 0.5 m circle are 0.26 m apart: a jitter that brings two inside the
+    // safety radius is refused; the same circle without jitter is the file's choice.
+    let small = jittered.replace("5.0", "0.5").replace("0.4", "0.2");
+    let p = problems(&C1_GOAL.replace(ELLIPSE, &small));
+    assert_eq!(p[0].key, "reference.formation.jitter_m", "{p:?}");
+    assert!(p[0].message.contains("inside the safety radius"), "{p:?}");
+    let unjittered = small.replace(", jitter_m = 0.2", "");
+    assert!(Scenario::parse(&C1_GOAL.replace(ELLIPSE, &unjittered), "e.toml").is_ok());
 }
