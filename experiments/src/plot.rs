@@ -113,7 +113,7 @@ impl HeatMap {
             let y_ticks = ticks(&grid.latency_s, |v| in_ms(v).to_string());
             let channels = channels(&grid.links);
             let mut chart = ChartBuilder::on(&area)
-                .caption(&self.title, (FONT, 17))
+                .caption(&self.title, (FONT, caption_size(&self.title)))
                 .margin(16)
                 .x_label_area_size(60)
                 .y_label_area_size(80)
@@ -293,4 +293,12 @@ fn colour(value: f64, low: f64, high: f64) -> RGBColor {
 
 fn luminance(c: RGBColor) -> f64 {
     0.299 * f64::from(c.0) + 0.587 * f64::from(c.1) + 0.114 * f64::from(c.2)
+}
+
+/// The caption's font size: 17 px, smaller for a title that would not fit the chart's
+/// width otherwise (a long scenario name), at least 11 px.
+fn caption_size(title: &str) -> f64 {
+    // A glyph of this sans-serif font is about 0.42 of its size wide on average.
+    let fits = f64::from(WIDTH - SCALE_WIDTH - 40) / (0.42 * title.chars().count() as f64);
+    fits.clamp(11.0, 17.0)
 }
