@@ -304,27 +304,34 @@ fn journaled(dir: &Path) -> Vec<usize> {
         .collect()
 }
 
+/// The sweep of [`LONG_GRID`] into `out`, started and running, once `runs` of its runs
+/// are in its journal (stderr piped, stdout dropped).
+fn long_sweep_with_runs(out: &Path, runs: usize) -> std::process::Child {
+    let child = swarm()
+        .arg("sweep")
+        .arg(scenario_path("c1-goal"))
+        .args(LONG_GRID)
+        .arg("--out")
+        .arg(out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while journaled(out).len() < runs {
+        assert!(started.elapsed().as_secs() < 120, "no {runs} runs in 120 s");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child
+}
+
 #[test]
 fn a_killed_sweep_resumes_without_running_its_finished_points_again() {
     let whole = temp_dir();
     succeeded(&sweep(&LONG_GRID, whole.path()));
 
     let out = temp_dir();
-    let mut child = swarm()
-        .arg("sweep")
-        .arg(scenario_path("c1-goal"))
-        .args(LONG_GRID)
-        .arg("--out")
-        .arg(out.path())
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let started = std::time::Instant::now();
-    while journaled(out.path()).len() < 3 {
-        assert!(started.elapsed().as_secs() < 120, "no 3 runs in 120 s");
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    let mut child = long_sweep_with_runs(out.path(), 3);
     child.kill().unwrap();
     child.wait().unwrap();
     let before = journaled(out.path());
@@ -383,21 +390,7 @@ fn a_killed_sweep_resumes_without_running_its_finished_points_again() {
 #[test]
 fn ctrl_c_stops_an_in_process_sweep_that_then_resumes() {
     let out = temp_dir();
-    let child = swarm()
-        .arg("sweep")
-        .arg(scenario_path("c1-goal"))
-        .args(LONG_GRID)
-        .arg("--out")
-        .arg(out.path())
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let started = std::time::Instant::now();
-    while journaled(out.path()).is_empty() {
-        assert!(started.elapsed().as_secs() < 120, "no run in 120 s");
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    let child = long_sweep_with_runs(out.path(), 1);
     let pid = nix::unistd::Pid::from_raw(child.id() as i32);
     nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGINT).unwrap();
     let stopped = std::time::Instant::now();
