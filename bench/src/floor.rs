@@ -18,6 +18,8 @@ use std::io;
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::Instant;
 
+use swarm_ipc::futex;
+
 /// The words the world and the agents share.
 #[repr(C)]
 struct Shared {
@@ -40,27 +42,6 @@ pub struct FloorRun {
     pub max_us: f64,
 }
 
-fn futex_wait(word: &AtomicU32, expected: u32) {
-    // SAFETY: `word` is a live, aligned u32 in shared memory; FUTEX_WAIT only reads it,
-    // returns at once if it is not `expected`, and takes no timeout (a null pointer).
-    unsafe {
-        libc::syscall(
-            libc::SYS_futex,
-            word.as_ptr(),
-            libc::FUTEX_WAIT,
-            expected,
-            std::ptr::null::<libc::timespec>(),
-        );
-    }
-}
-
-fn futex_wake(word: &AtomicU32, waiters: i32) {
-    // SAFETY: as above; FUTEX_WAKE only wakes threads waiting on the word's address.
-    unsafe {
-        libc::syscall(libc::SYS_futex, word.as_ptr(), libc::FUTEX_WAKE, waiters);
-    }
-}
-
 /// One agent: waits for each new tick, counts itself in, wakes the world if last. It dies
 /// with the world (`PR_SET_PDEATHSIG`): a killed bench leaves no agent blocked for good.
 fn agent(shared: &Shared, agents: u32, world: libc::pid_t) -> ! {
@@ -81,7 +62,7 @@ fn agent(shared: &Shared, agents: u32, world: libc::pid_t) -> ! {
                 // atexit handlers, as a forked child must.
                 unsafe { libc::_exit(0) }
             }
-            futex_wait(&shared.seq, seen);
+            futex::wait(&shared.seq, seen, None);
             seq = shared.seq.load(Ordering::Acquire);
         }
         seen = seq;
@@ -90,7 +71,7 @@ fn agent(shared: &Shared, agents: u32, world: libc::pid_t) -> ! {
             unsafe { libc::_exit(0) }
         }
         if shared.done.fetch_add(1, Ordering::AcqRel) + 1 == agents {
-            futex_wake(&shared.done, 1);
+            futex::wake(&shared.done);
         }
     }
 }
@@ -139,13 +120,13 @@ pub fn measure(agents: usize, ticks: u64) -> io::Result<FloorRun> {
             let sent = Instant::now();
             shared.done.store(0, Ordering::Release);
             shared.seq.store(t, Ordering::Release);
-            futex_wake(&shared.seq, i32::MAX);
+            futex::wake(&shared.seq);
             loop {
                 let done = shared.done.load(Ordering::Acquire);
                 if done >= n {
                     break;
                 }
-                futex_wait(&shared.done, done);
+                futex::wait(&shared.done, done, None);
             }
             round_trips.push(sent.elapsed().as_nanos() as u64);
         }
@@ -153,7 +134,7 @@ pub fn measure(agents: usize, ticks: u64) -> io::Result<FloorRun> {
     let wall_time_s = started.elapsed().as_secs_f64();
     shared.stop.store(1, Ordering::Release);
     shared.seq.fetch_add(1, Ordering::AcqRel);
-    futex_wake(&shared.seq, i32::MAX);
+    futex::wake(&shared.seq);
     for pid in children {
         // SAFETY: waits for a child of this process; the status is not read.
         while unsafe { libc::waitpid(pid, std::ptr::null_mut(), 0) } == -1

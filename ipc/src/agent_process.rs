@@ -2,13 +2,14 @@
 //! agent loop ([`swarm_agent::agent_loop`]) over the run's shared-memory services: this
 //! module is its [`AgentPort`]. The controller does not know about any of it.
 //!
-//! Each round: sleep on `frame-ready` (event-driven, bounded so a dead world is noticed),
+//! Each round: sleep on the run's `frames` bell (module `rendezvous`; bounded so a dead
+//! world is noticed),
 //! take the newest frame (older queued ones are skipped), take in the beacons the world
 //! delivered with it (a follower) and, with state channels, the states, perceive the
 //! frame through the sensing layer, step the controller, publish a leader's beacon to the
-//! world, then the command and the telemetry; then notify `command-ready` if a command
-//! completed the lockstep tick (module `answers` of the services) or the process cannot
-//! tell. The beacon goes out before the command, so by the time the world has every
+//! world, then the command and the telemetry; then wake the world (its `answered` bell,
+//! or `command-ready`) if a command completed the lockstep tick (the tally of module
+//! `rendezvous`) or the process cannot tell. The beacon goes out before the command, so by the time the world has every
 //! command of a tick it has every beacon of that tick, and delivers them with the next
 //! frame (module `beacon`). On the final frame the process keeps its ports until the
 //! supervisor notifies `shutdown` (bounded), so nothing it published is lost, and
@@ -18,8 +19,8 @@ use std::ops::Range;
 use std::time::{Duration, Instant};
 
 use crate::{
-    EventListener, FrameReader, FrameSample, FrameSubscriber, RunId, ServiceError, Services,
-    TickService, TickSubscriber, WaitStrategy, termination_requested,
+    EventListener, FrameReader, FrameSample, FrameSubscriber, Rendezvous, RunId, ServiceError,
+    Services, TickService, TickSubscriber, WaitStrategy, termination_requested,
 };
 use swarm_schemas::Scenario;
 use swarm_schemas::scenario::Role;
@@ -164,7 +165,7 @@ pub fn run_agents_with(
         1 => format!("agent-{lead}"),
         n => format!("agents-{lead}-{}", lead as usize + n - 1),
     };
-    let node = crate::create_node(run, &name).map_err(|e| setup(lead, e))?;
+    let node = crate::create_agent_node(run, &name).map_err(|e| setup(lead, e))?;
     let services = Services::open(&node, run, scenario.fleet.count).map_err(|e| setup(lead, e))?;
     let mut members = Vec::with_capacity(ids.len());
     let mut agents = Vec::with_capacity(ids.len());
@@ -179,13 +180,11 @@ pub fn run_agents_with(
         shutdown: services
             .shutdown_listener(&name)
             .map_err(|e| setup(lead, e))?,
-        frame_ready: services
-            .frame_ready_listener(FrameReader::Agent(lead))
-            .map_err(|e| setup(lead, e))?,
         command_ready: services
             .command_ready_notifier(lead)
             .map_err(|e| setup(lead, e))?,
     };
+    let rendezvous = Rendezvous::join(run).map_err(|e| setup(lead, e))?;
     // Last: the world starts once it sees every agent's frame subscriber, so every other
     // port exists before the first frame.
     for member in &mut members {
@@ -209,7 +208,7 @@ pub fn run_agents_with(
         services: &services,
         members,
         wakes,
-        answers: None,
+        rendezvous,
         notify: false,
         last_tick: None,
     };
@@ -286,7 +285,6 @@ impl Member {
 /// The events an agent process sleeps on and sends, one of each for all its vehicles.
 struct Wakes {
     shutdown: EventListener,
-    frame_ready: EventListener,
     command_ready: crate::EventNotifier,
 }
 
@@ -299,9 +297,8 @@ struct IpcPort<'a> {
     /// In vehicle order; never empty.
     members: Vec<Member>,
     wakes: Wakes,
-    /// The lockstep world's count of answers, mapped at the first frame (the world makes
-    /// it before frame 0); `None` without one: every round notifies.
-    answers: Option<crate::AnswerTally>,
+    /// The lockstep tally and the bells, mapped before the frame subscribers.
+    rendezvous: Rendezvous,
     /// Whether a command of this round completed the tick (or the process cannot tell).
     notify: bool,
     /// The newest tick the first vehicle got a frame of.
@@ -324,9 +321,6 @@ impl AgentPort for IpcPort<'_> {
         };
         let header = *sample.user_header();
         if index == 0 && !header.is_final() {
-            if self.last_tick.is_none() {
-                self.answers = crate::AnswerTally::open(self.run).ok();
-            }
             self.last_tick = Some(header.tick);
         }
         self.take_beacons(index, agent)?;
@@ -355,15 +349,15 @@ impl AgentPort for IpcPort<'_> {
         if let Err(e) = member.telemetry.send_copy(step.telemetry) {
             return Err(self.send_failure(index, &self.services.telemetry, e));
         }
-        self.notify |= self.answers.as_ref().is_none_or(|a| a.answer(tick));
+        self.notify |= self.rendezvous.answer(tick);
         Ok(())
     }
 
-    /// Notifies `command-ready` if a command of the round completed the lockstep tick
-    /// (module `answers`) or the process cannot tell.
+    /// Wakes the world if a command of the round completed the lockstep tick (the
+    /// tally of module `rendezvous`) or the process cannot tell.
     fn end_round(&mut self, _tick: u64) -> Result<(), AgentError> {
         if std::mem::take(&mut self.notify)
-            && let Err(e) = self.wakes.command_ready.notify()
+            && let Err(e) = self.rendezvous.wake_world(&self.wakes.command_ready)
         {
             return Err(self.transport(0, &self.services.command_ready, "notifying", e));
         }
@@ -435,7 +429,7 @@ impl IpcPort<'_> {
     }
 
     /// Vehicle `index`'s newest queued frame, of tick `at_least` or later if given,
-    /// sleeping on `frame-ready` until one comes, for at most `timeout`; `None` when the
+    /// sleeping on the `frames` bell until one comes, for at most `timeout`; `None` when the
     /// supervisor said stop.
     fn wait_frame(
         &mut self,
@@ -476,11 +470,8 @@ impl IpcPort<'_> {
             let slice = (until - now).min(crate::IDLE_CHECK_INTERVAL);
             let frames = self.members[index].frames();
             let queued = || frames.has_samples().unwrap_or(true);
-            match self
-                .options
-                .wait
-                .wait(&self.wakes.frame_ready, slice, queued)
-            {
+            let bell = self.rendezvous.frames();
+            match self.options.wait.wait(&bell, slice, queued) {
                 Ok(false) => {
                     // Idle: has the supervisor said stop?
                     match self.wakes.shutdown.try_wait(|_| {}) {
@@ -494,7 +485,7 @@ impl IpcPort<'_> {
                 }
                 Ok(true) | Err(crate::ListenerWaitError::InterruptSignal) => {}
                 Err(e) => {
-                    let service = &self.services.frame_ready;
+                    let service = &self.services.frame;
                     return Err(self.transport(0, service, "waiting", e));
                 }
             }

@@ -47,6 +47,15 @@ pub enum ServiceError {
         #[source]
         source: Cause,
     },
+    /// The run's rendezvous page (the lockstep tally and bells) could not be made or
+    /// mapped, or it has another layout.
+    #[error("the rendezvous page `{name}` of run {run} could not be mapped")]
+    Rendezvous {
+        run: RunId,
+        name: String,
+        #[source]
+        source: nix::Error,
+    },
     /// A port of a service could not be created, e.g. because the service is full.
     #[error("the {port} of service `{service}` could not be created")]
     Port {

@@ -13,9 +13,9 @@
 //! | service          | pattern                                | writers        | readers              |
 //! |------------------|----------------------------------------|----------------|----------------------|
 //! | `frame`          | `[VehicleState]` + `FrameHeader`       | world          | every agent, supervisor |
-//! | `frame-ready`    | event                                  | world          | every agent, supervisor |
+//! | `frame-ready`    | event (beside the `frames` bell, see `rendezvous`) | world | agents in other languages, the Zenoh gateway |
 //! | `command`        | `Command`                              | every agent    | world                |
-//! | `command-ready`  | event                                  | every agent    | world                |
+//! | `command-ready`  | event (or the `answered` bell, see `rendezvous`) | every agent | world      |
 //! | `beacon`         | `Beacon`                               | group leaders  | world                |
 //! | `delivered-beacons` | `Beacon`                            | world          | followers, supervisor |
 //! | `delivered-states-<id>` | `[StateDelivery]` + `FrameHeader` | world        | agent `id`           |
@@ -49,14 +49,15 @@
 //!    [`Services::applied_commands_subscriber`], [`Services::sent_commands_subscriber`],
 //!    [`Services::truth_subscriber`],
 //!    [`Services::delivered_beacon_subscriber`], [`Services::telemetry_subscriber`],
-//!    [`Services::frame_ready_listener`] and
+//!    [`Rendezvous::join`] (or [`Services::frame_ready_listener`]) and
 //!    [`Services::shutdown_notifier`]; the frame subscriber
 //!    ([`Services::frame_subscriber`]`(FrameReader::Supervisor)`) last, because the world
 //!    starts frame 0 as soon as it sees it and every agent's. Best create it once
 //!    [`Services::frame_publishers`] is 1: a subscriber attaches to the publishers that
 //!    exist when it is made, and iceoryx2 holds a publisher back only for attached
 //!    subscribers (an earlier one attaches on its first `receive`).
-//! 3. Loop: sleep on `frame-ready` with `timed_wait`, at most [`IDLE_CHECK_INTERVAL`] at a
+//! 3. Loop: sleep on the `frames` bell ([`Rendezvous::frames_for_observers`], rung every
+//!    [`OBSERVER_EVERY`] frames) or on `frame-ready` with `timed_wait`, at most [`IDLE_CHECK_INTERVAL`] at a
 //!    time, and on every wake (timeouts too) drain every subscriber until `receive` gives
 //!    `None`. Agents and the world block while the supervisor's buffers are full.
 //! 4. The world publishes `WorldStats`, then the final frame
@@ -64,14 +65,17 @@
 //!    final frame is in, drain every subscriber once more (all commands, telemetry and
 //!    events are in by then) and notify `shutdown`. The world and the agents keep their
 //!    ports until that (at most their shutdown timeout) and exit.
-//! 5. To stop a run early, notify `shutdown` at any time: the world ends with `Stopped`
-//!    at its next tick, the agents once they have been idle for [`IDLE_CHECK_INTERVAL`].
+//! 5. To stop a run early, [`Rendezvous::ask_to_stop`] and notify `shutdown` at any
+//!    time: the world ends with `Stopped` at its next tick (within 16 ticks on the
+//!    event alone), the agents once they have been idle for [`IDLE_CHECK_INTERVAL`].
 //! 6. After every process has exited, [`remove_run_resources`]: a clean run leaves empty
 //!    directories and a management segment behind, a crashed one much more.
 //!
 //! ## Files
 //!
-//! `answers` lets the last agent of a lockstep tick alone wake the world ([`AnswerTally`]);
+//! `rendezvous` is where the world and the agents meet each tick: the answer tally that
+//! lets the last agent of a lockstep tick alone wake the world, and the bells every
+//! built-in process sleeps on ([`Rendezvous`], over [`futex`]);
 //! `run_id` names a run ([`RunId`]) and its files ([`RunFiles`]); `owner` records the
 //! supervisor that claimed it ([`RunOwner`]); `node` gives a process the run's iceoryx2 instance
 //! and its node ([`config`], [`create_node`]); `signals` covers SIGINT/SIGTERM and bounded
@@ -82,11 +86,11 @@
 //! what a run left behind; `leftovers` finds the runs that died and left files.
 
 pub mod agent_process;
-mod answers;
 mod catalogue;
 mod cleanup;
 mod error;
 pub mod footprint;
+pub mod futex;
 mod instance;
 mod leftovers;
 mod listing;
@@ -94,12 +98,12 @@ mod node;
 mod owner;
 mod ports;
 pub mod qos;
+mod rendezvous;
 mod run_id;
 mod signals;
 mod wait;
 pub mod world_process;
 
-pub use answers::AnswerTally;
 pub use catalogue::{
     EventService, FrameService, Services, TickService, TopicService, delivered_states_service,
 };
@@ -108,16 +112,17 @@ pub use error::{Cause, ServiceError};
 pub use instance::{Ipc, config};
 pub use leftovers::{LeftoverRun, Leftovers, OWNERLESS_GRACE, RunState, find_leftovers};
 pub use listing::{ListedService, ListingError, list_services, write_iox2_config};
-pub use node::create_node;
+pub use node::{create_agent_node, create_node};
 pub use owner::{RunOwner, claim_run};
 pub use ports::{
     EventListener, EventNotifier, FramePublisher, FrameReader, FrameSample, FrameSubscriber,
     TickPublisher, TickSample, TickSubscriber, TopicPublisher, TopicSubscriber,
     delivered_states_publisher, delivered_states_subscriber, send_slice,
 };
+pub use rendezvous::{Bell, OBSERVER_EVERY, Rendezvous};
 pub use run_id::{RunFiles, RunId, RunIdError};
 pub use signals::{IDLE_CHECK_INTERVAL, termination_requested, timed_wait, wake_on_time};
-pub use wait::{DEFAULT_SPIN, WaitStrategy};
+pub use wait::{DEFAULT_SPIN, Sleeper, WaitStrategy};
 
 /// iceoryx2 types the processes handle when they use the ports.
 pub use iceoryx2::port::listener::ListenerWaitError;

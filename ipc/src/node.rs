@@ -12,27 +12,47 @@ use super::instance::{Ipc, config};
 use super::signals::termination_requested;
 use super::{Cause, RunFiles, RunId, ServiceError};
 
-/// Creates the iceoryx2 node `name` of `run` (`world`, `agent-<id>` or `supervisor`), with
+/// Creates the iceoryx2 node `name` of `run` (`world`, `supervisor`, a tool), with
 /// iceoryx2's SIGINT/SIGTERM handling installed so [`termination_requested`] sees them.
+/// It removes what dead nodes of the run left when it is made, when it opens a service
+/// and when it goes.
 pub fn create_node(run: &RunId, name: &str) -> Result<Node<Ipc>, ServiceError> {
+    let node = create(run, name, config(run)?)?;
+    restrict_to_owner(&run.files());
+    Ok(node)
+}
+
+/// [`create_node`] for an agent process (`agent-<id>`, `agents-<first>-<last>`), which
+/// leaves dead nodes alone: iceoryx2 finds them by listing every node of the run (and
+/// every node of a service it opens), so with a process per vehicle each agent's
+/// start-up would cost O(N) and the fleet's O(N²) — the cost that kept 256 processes
+/// from starting in time. The supervisor removes a dead agent's node before it starts
+/// the agent again, and the run's clean-up removes the rest. Nor does it look for files
+/// others could write: the supervisor's node, made before any agent, fixed those.
+pub fn create_agent_node(run: &RunId, name: &str) -> Result<Node<Ipc>, ServiceError> {
+    let mut config = config(run)?;
+    config.global.node.cleanup_dead_nodes_on_creation = false;
+    config.global.node.cleanup_dead_nodes_on_destruction = false;
+    config.global.service.cleanup_dead_nodes_on_open = false;
+    create(run, name, config)
+}
+
+fn create(run: &RunId, name: &str, config: Config) -> Result<Node<Ipc>, ServiceError> {
     let node_error = |source: Cause| ServiceError::Node {
         run: run.clone(),
         node: name.to_owned(),
         source,
     };
     let node_name = NodeName::new(name).map_err(|e| node_error(cause(e)))?;
-    let config = config(run)?;
     load_global_config_quietly();
     // Installs iceoryx2's handler (it is installed on first use).
     termination_requested();
-    let node = NodeBuilder::new()
+    NodeBuilder::new()
         .name(&node_name)
         .config(&config)
         .signal_handling_mode(SignalHandlingMode::HandleTerminationRequests)
         .create::<Ipc>()
-        .map_err(|e: NodeCreationFailure| node_error(cause(e)))?;
-    restrict_to_owner(&run.files());
-    Ok(node)
+        .map_err(|e: NodeCreationFailure| node_error(cause(e)))
 }
 
 /// Has iceoryx2 set up its global config once, without its warning that no config file

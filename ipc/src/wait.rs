@@ -5,7 +5,53 @@
 
 use std::time::{Duration, Instant};
 
-use super::{EventListener, ListenerWaitError, timed_wait};
+use super::{Bell, EventListener, ListenerWaitError, timed_wait};
+
+/// What a process sleeps on: an iceoryx2 event's listener, or a bell of the run's
+/// rendezvous page.
+pub trait Sleeper {
+    /// Sleeps until woken or `timeout`; true when woken. `ready()` says whether what the
+    /// wake announces is there already (a bell looks before it sleeps; an event's
+    /// notification is kept until taken, so a listener need not).
+    fn sleep(
+        &self,
+        timeout: Duration,
+        ready: &mut dyn FnMut() -> bool,
+    ) -> Result<bool, ListenerWaitError>;
+
+    /// Takes a wake that polling made unnecessary, so that it does not end the next
+    /// sleep at once.
+    fn take_wake(&self) -> Result<(), ListenerWaitError>;
+}
+
+impl Sleeper for EventListener {
+    fn sleep(
+        &self,
+        timeout: Duration,
+        _ready: &mut dyn FnMut() -> bool,
+    ) -> Result<bool, ListenerWaitError> {
+        Ok(timed_wait(self, timeout)? > 0)
+    }
+
+    fn take_wake(&self) -> Result<(), ListenerWaitError> {
+        self.try_wait(|_| {}).map(drop)
+    }
+}
+
+impl Sleeper for Bell<'_> {
+    fn sleep(
+        &self,
+        timeout: Duration,
+        ready: &mut dyn FnMut() -> bool,
+    ) -> Result<bool, ListenerWaitError> {
+        Bell::sleep(self, timeout, ready)
+    }
+
+    /// A bell keeps no wake: a sleeper loads its counter afresh each time.
+    fn take_wake(&self) -> Result<(), ListenerWaitError> {
+        Ok(())
+    }
+}
 
 /// How long `spin` polls before it sleeps when no budget is given.
 pub const DEFAULT_SPIN: Duration = Duration::from_micros(50);
@@ -47,12 +93,12 @@ impl WaitStrategy {
         }
     }
 
-    /// Waits until `ready()` or an event on `listener`, at most `timeout`; returns whether
+    /// Waits until `ready()` or a wake of `sleeper`, at most `timeout`; returns whether
     /// something came (false: the timeout passed). A signal ends the wait with
     /// [`ListenerWaitError::InterruptSignal`], as in [`timed_wait`].
     pub fn wait(
         self,
-        listener: &EventListener,
+        sleeper: &impl Sleeper,
         timeout: Duration,
         mut ready: impl FnMut() -> bool,
     ) -> Result<bool, ListenerWaitError> {
@@ -64,8 +110,8 @@ impl WaitStrategy {
         };
         while started.elapsed() < poll_for {
             if ready() {
-                // The notification that came with it would wake the next wait at once.
-                listener.try_wait(|_| {})?;
+                // The wake that came with it would end the next wait at once.
+                sleeper.take_wake()?;
                 return Ok(true);
             }
             match self {
@@ -82,7 +128,7 @@ impl WaitStrategy {
         if left.is_zero() {
             return Ok(ready());
         }
-        Ok(timed_wait(listener, left)? > 0)
+        sleeper.sleep(left, &mut ready)
     }
 }
 

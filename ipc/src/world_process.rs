@@ -11,8 +11,8 @@
 use std::time::{Duration, Instant};
 
 use crate::{
-    EventListener, EventNotifier, FramePublisher, RunId, ServiceError, Services, TickPublisher,
-    TickService, TopicPublisher, TopicSubscriber, UpdateConnections, WaitStrategy,
+    EventListener, EventNotifier, FramePublisher, Rendezvous, RunId, ServiceError, Services,
+    TickPublisher, TickService, TopicPublisher, TopicSubscriber, UpdateConnections, WaitStrategy,
     termination_requested,
 };
 use swarm_schemas::Scenario;
@@ -25,6 +25,10 @@ use swarm_network::Network;
 
 use swarm_world::schedule::{Clock, Frame, Log, Scheduler, Transport, Uplink};
 use swarm_world::world::World;
+
+/// The world looks at the `shutdown` event every this many ticks (and at the rendezvous
+/// page's stop word, which the supervisor sets beside it, every tick).
+const SHUTDOWN_EVENT_EVERY: u64 = 16;
 
 /// How long lockstep waits for an agent's command before it declares the agent lost.
 pub const DEFAULT_DEADLINE: Duration = Duration::from_secs(2);
@@ -141,14 +145,10 @@ pub fn run_world(
     let node = crate::create_node(run, "world").map_err(setup)?;
     let services = Services::open(&node, run, scenario.fleet.count).map_err(setup)?;
     let states = scenario.comm.as_ref().is_some_and(|c| c.models_states());
-    let mut ipc = IpcTransport::connect(run, &services, options)?;
-    if options.clock == Clock::Lockstep {
-        ipc.answers = crate::AnswerTally::create(run)
-            .inspect_err(|e| {
-                tracing::warn!("no answer tally ({e}): every agent's command wakes the world")
-            })
-            .ok();
-    }
+    // The world sleeps on the `answered` bell unless an agent may be one that only
+    // notifies `command-ready` (see the `rendezvous` module).
+    let rendezvous = Rendezvous::host(run, options.manual_agents == 0).map_err(setup)?;
+    let mut ipc = IpcTransport::connect(run, &services, options, &rendezvous)?;
     if states {
         ipc.connect_states(&node)?;
     }
@@ -202,8 +202,8 @@ struct IpcTransport<'a> {
     /// With state channels: each agent's `delivered-states` service and the world's
     /// publisher on it, in vehicle order.
     states: Vec<(TickService<StateDelivery>, TickPublisher<StateDelivery>)>,
-    /// Lockstep: the agents' count of answers, so that the last one wakes the world.
-    answers: Option<crate::AnswerTally>,
+    /// The answer tally (lockstep) and the bells.
+    rendezvous: &'a Rendezvous,
 }
 
 impl<'a> IpcTransport<'a> {
@@ -213,6 +213,7 @@ impl<'a> IpcTransport<'a> {
         run: &'a RunId,
         services: &'a Services,
         options: &'a WorldOptions,
+        rendezvous: &'a Rendezvous,
     ) -> Result<IpcTransport<'a>, WorldError> {
         let setup = |source| WorldError::Setup {
             run: run.clone(),
@@ -239,7 +240,7 @@ impl<'a> IpcTransport<'a> {
             crashes: services.crash_publisher(stall).map_err(setup)?,
             stats: services.world_stats_publisher(stall).map_err(setup)?,
             states: Vec::new(),
-            answers: None,
+            rendezvous,
         })
     }
 
@@ -410,6 +411,9 @@ impl Transport for IpcTransport<'_> {
         if let Err(e) = crate::send_slice(&self.frames, &frame.header, frame.states) {
             return Err(self.send_failure(&self.services.frame, e));
         }
+        self.rendezvous.ring_frame(&frame.header);
+        // For the readers that listen to the event instead (none when every process is
+        // a built-in one: then this sends nothing).
         if let Err(e) = self.frame_ready.notify() {
             return Err(self.transport(&self.services.frame_ready, "notifying", e));
         }
@@ -429,14 +433,16 @@ impl Transport for IpcTransport<'_> {
     }
 
     fn await_answers(&mut self, tick: u64, agents: usize) {
-        if let Some(answers) = &self.answers {
-            answers.open_round(tick, agents.saturating_sub(self.options.manual_agents));
+        if self.options.clock == Clock::Lockstep {
+            let awaited = agents.saturating_sub(self.options.manual_agents);
+            self.rendezvous.open_round(tick, awaited);
         }
     }
 
-    /// Waits for a command or a beacon (sleeps on `command-ready`, after polling with a
-    /// polling strategy), at most [`crate::IDLE_CHECK_INTERVAL`] at a time so that
-    /// the scheduler checks for a stop while nothing comes.
+    /// Waits for a command or a beacon (sleeps on the `answered` bell or on
+    /// `command-ready`, after polling with a polling strategy), at most
+    /// [`crate::IDLE_CHECK_INTERVAL`] at a time so that the scheduler checks for a stop
+    /// while nothing comes.
     fn wait(&mut self, timeout: Duration) -> Result<(), WorldError> {
         let slice = timeout.min(crate::IDLE_CHECK_INTERVAL);
         let (commands, beacons) = (&self.commands, &self.beacons);
@@ -444,7 +450,13 @@ impl Transport for IpcTransport<'_> {
             // A failure shows on the next receive: end the wait and let it.
             commands.has_samples().unwrap_or(true) || beacons.has_samples().unwrap_or(true)
         };
-        match self.options.wait.wait(&self.command_ready, slice, queued) {
+        let waited = if self.rendezvous.world_waits_on_bell() {
+            let answered = self.rendezvous.answered();
+            self.options.wait.wait(&answered, slice, queued)
+        } else {
+            self.options.wait.wait(&self.command_ready, slice, queued)
+        };
+        match waited {
             Ok(_) | Err(crate::ListenerWaitError::InterruptSignal) => Ok(()),
             Err(e) => Err(self.transport(&self.services.command_ready, "waiting", e)),
         }
@@ -469,11 +481,22 @@ impl Transport for IpcTransport<'_> {
         }
     }
 
-    /// A signal, or the supervisor's `shutdown` before the end.
+    /// A signal, or the supervisor's `shutdown` before the end: its word in the rendezvous
+    /// page at every call, the event (which costs a system call) every
+    /// [`SHUTDOWN_EVENT_EVERY`] ticks.
     fn check_stop(&mut self, tick: u64) -> Result<(), WorldError> {
         self.tick = tick;
         if termination_requested() {
             return Err(self.interrupted());
+        }
+        if self.rendezvous.stop_asked() {
+            return Err(WorldError::Stopped {
+                run: self.run.clone(),
+                tick,
+            });
+        }
+        if !tick.is_multiple_of(SHUTDOWN_EVENT_EVERY) {
+            return Ok(());
         }
         match self.shutdown.try_wait(|_| {}) {
             Ok(0) => Ok(()),

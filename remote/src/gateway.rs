@@ -26,7 +26,7 @@ use std::thread::JoinHandle;
 use std::time::Duration;
 
 use swarm_ipc::{
-    self, AnswerTally, EventNotifier, FrameReader, FrameSubscriber, RunId, ServiceError, Services,
+    self, EventNotifier, FrameReader, FrameSubscriber, Rendezvous, RunId, ServiceError, Services,
     TickService, TickSubscriber, TopicPublisher, WaitStrategy, termination_requested,
 };
 use swarm_schemas::Scenario;
@@ -245,9 +245,8 @@ fn down(
     let count = scenario.fleet.count;
     let node = swarm_ipc::create_node(run, "gateway-down").map_err(setup)?;
     let services = Services::open(&node, run, count).map_err(setup)?;
-    let frame_ready = services
-        .frame_ready_listener(FrameReader::Agent(0))
-        .map_err(setup)?;
+    let rendezvous = Rendezvous::join(run).map_err(setup)?;
+    let frame_bell = rendezvous.frames();
     let shutdown = services.shutdown_listener("gateway").map_err(setup)?;
     let joins = session
         .declare_queryable(keys::joins(run))
@@ -287,9 +286,9 @@ fn down(
         let slice = swarm_ipc::IDLE_CHECK_INTERVAL.min(Duration::from_millis(100));
         let first = &links[0].frames;
         let queued = || first.has_samples().unwrap_or(true);
-        match options.wait.wait(&frame_ready, slice, queued) {
+        match options.wait.wait(&frame_bell, slice, queued) {
             Ok(_) | Err(swarm_ipc::ListenerWaitError::InterruptSignal) => {}
-            Err(e) => return Err(transport(run, &services.frame_ready, "waiting")(e)),
+            Err(e) => return Err(transport(run, &services.frame, "waiting")(e)),
         }
         for link in &links {
             let Some(sample) = newest(link, run, &services)? else {
@@ -466,8 +465,7 @@ fn up(
         .wait()
         .map_err(zenoh_error(run, "declaring the uplink subscriber"))?;
     let _ = ready.send(());
-    let mut answers: Option<AnswerTally> = None;
-    let mut tally_looked_for = false;
+    let rendezvous = Rendezvous::join(run).map_err(setup)?;
     loop {
         let sample = match subscriber.recv_timeout(Duration::from_millis(50)) {
             Ok(Some(sample)) => sample,
@@ -517,13 +515,8 @@ fn up(
                     &services.command,
                     "sending",
                 ))?;
-                // The world makes the tally before frame 0: look once a command came.
-                if !tally_looked_for {
-                    answers = AnswerTally::open(run).ok();
-                    tally_looked_for = true;
-                }
-                if answers.as_ref().is_none_or(|a| a.answer(command.tick)) {
-                    command_ready.notify().map_err(transport(
+                if rendezvous.answer(command.tick) {
+                    rendezvous.wake_world(&command_ready).map_err(transport(
                         run,
                         &services.command_ready,
                         "notifying",

@@ -254,7 +254,7 @@ pub fn run(
     };
     let spawned = launcher.spawn(&mut children, count);
     let mut observed = Observed::new(scenario);
-    let mut restarter = Restarter::new(&launcher);
+    let mut restarter = Restarter::new(&launcher, &node);
     let ending = match spawned {
         Ok(()) => supervise(
             &ports,
@@ -277,6 +277,7 @@ pub fn run(
     let signalled = {
         let notifier = services.shutdown_notifier().ok();
         let ask = || {
+            ports.rendezvous.ask_to_stop();
             if let Some(n) = &notifier {
                 let _ = n.notify();
             }
@@ -330,6 +331,7 @@ pub fn run(
     if let Some(e) = late {
         failure.get_or_insert_with(|| with_recover_hint(&e, chain(&e)));
     }
+    let restarts = restarter.finish(&observed, count);
     drop(ports);
     drop(services);
     drop(node);
@@ -354,11 +356,7 @@ pub fn run(
         outcomes,
         wall_time_s: started.elapsed().as_secs_f64(),
     });
-    for (agent, restarts) in summary
-        .agents
-        .iter_mut()
-        .zip(restarter.finish(&observed, count))
-    {
+    for (agent, restarts) in summary.agents.iter_mut().zip(restarts) {
         agent.restarts = restarts;
     }
     match failure {
@@ -425,12 +423,18 @@ fn supervise(
     let ticks = scenario.timing.ticks();
     let silence_limit = options.deadline + Duration::from_secs(10);
     let mut last_frame_at = Instant::now();
+    let mut last_reaped = Instant::now();
+    let observed_bell = ports.rendezvous.observed();
+    let mut ticket = observed_bell.ticket();
     loop {
-        // A signal cuts the wait short; the check for it follows the drain.
-        match swarm_ipc::timed_wait(&ports.frame_ready, WATCH_PERIOD) {
+        // Every few frames (the world rings `observed`), or at the watch period. A signal
+        // cuts the wait short; the check for it follows the drain.
+        match observed_bell.sleep_past(ticket, WATCH_PERIOD) {
             Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
             Err(e) => return Err(RunError::Wait(e)),
         }
+        // Taken before the drain: a ring while it drains ends the next sleep at once.
+        ticket = observed_bell.ticket();
         let received = drain(ports, recorder, observed)?;
         recorder.flush_if_due()?;
         if received > 0 {
@@ -450,6 +454,12 @@ fn supervise(
             )?;
             return Ok(Ending::Interrupted);
         }
+        // Each reap asks every child (a system call each): at the watch period, not at
+        // every batch of frames.
+        if last_reaped.elapsed() < WATCH_PERIOD {
+            continue;
+        }
+        last_reaped = Instant::now();
         for (role, status) in watched.children.reap() {
             let time = observed.last_header.sim_time_ns;
             let message = format!("{role} {} before the end of the run", describe(&status));

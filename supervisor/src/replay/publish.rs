@@ -2,8 +2,8 @@
 //! live run uses, under a new run id, at the recorded rate × `speed`. Whatever reads a live
 //! run — an agent started by hand, a script, a viewer — can be fed a recording.
 //!
-//! The replay takes the world's place: it publishes each recorded frame on `frame` and
-//! notifies `frame-ready`, with the beacons delivered in that tick on `delivered-beacons`
+//! The replay takes the world's place: it publishes each recorded frame on `frame`, rings
+//! the run's `frames` bell and notifies `frame-ready`, with the beacons delivered in that tick on `delivered-beacons`
 //! and the world's truth on `truth`; at the end it notifies `shutdown`, as a supervisor
 //! does. It reads nothing: commands an agent sends go nowhere. Every reader is fed as a
 //! late reader of a live run is: frames are dropped for a reader whose buffer is full
@@ -139,6 +139,8 @@ pub fn replay(
     let stall = Duration::ZERO;
     let frames = services.frame_publisher(stall)?;
     let frame_ready = services.frame_ready_notifier()?;
+    // The bells a built-in agent started by hand sleeps on; nothing waits for answers.
+    let rendezvous = swarm_ipc::Rendezvous::host(run, false)?;
     let beacons = services.delivered_beacon_publisher(stall)?;
     let truth = services.truth_publisher(stall)?;
     let shutdown = services.shutdown_notifier()?;
@@ -163,6 +165,7 @@ pub fn replay(
         beacons: &beacons,
         truth: &truth,
         frame_ready: &frame_ready,
+        rendezvous: &rendezvous,
     };
     loop {
         out.passes += 1;
@@ -201,6 +204,7 @@ struct Publishers<'a> {
     beacons: &'a TickPublisher<Beacon>,
     truth: &'a TickPublisher<VehicleTruth>,
     frame_ready: &'a swarm_ipc::EventNotifier,
+    rendezvous: &'a swarm_ipc::Rendezvous,
 }
 
 /// Sleeps in short steps until a frame reader is there, `wait` passes or a signal comes.
@@ -283,6 +287,7 @@ fn publish_pass(
             "frame",
             swarm_ipc::send_slice(publishers.frames, &header, &frame.states),
         )?;
+        publishers.rendezvous.ring_frame(&header);
         publishers
             .frame_ready
             .notify()

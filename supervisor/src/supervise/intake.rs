@@ -3,7 +3,7 @@
 //! event and crash, with the safety measurement and what the world said of each agent.
 
 use swarm_ipc::{
-    self, EventListener, FrameReader, FrameSubscriber, ReceiveError, Services, TickSample,
+    self, FrameReader, FrameSubscriber, ReceiveError, Rendezvous, Services, TickSample,
     TickSubscriber, TopicSubscriber, ZeroCopySend,
 };
 use swarm_schemas::Scenario;
@@ -22,7 +22,8 @@ use swarm_recorder::{EventKind, Level, Recorder};
 /// agent's telemetry.
 pub(super) struct Ports {
     frames: FrameSubscriber,
-    pub(super) frame_ready: EventListener,
+    /// The run's bells: the supervisor sleeps on `observed`, rung every few frames.
+    pub(super) rendezvous: Rendezvous,
     applied: TickSubscriber<AppliedCommand>,
     sent: TickSubscriber<SentCommand>,
     truth: TickSubscriber<VehicleTruth>,
@@ -46,7 +47,7 @@ impl Ports {
             events: services.world_event_subscriber()?,
             crashes: services.crash_subscriber()?,
             stats: services.world_stats_subscriber()?,
-            frame_ready: services.frame_ready_listener(FrameReader::Supervisor)?,
+            rendezvous: Rendezvous::join(&services.run)?,
             // Last: the world starts once it sees this one.
             frames: services.frame_subscriber(FrameReader::Supervisor)?,
         })

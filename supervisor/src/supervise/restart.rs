@@ -7,6 +7,9 @@
 //! that downtime end up in the summary.
 
 use std::process::ExitStatus;
+use std::time::Duration;
+
+use swarm_ipc::{Ipc, Node};
 
 use swarm_schemas::summary::Restart;
 
@@ -16,17 +19,24 @@ use super::spawn::Launcher;
 use crate::launch::{Children, ProcessKind, describe};
 use swarm_recorder::{Level, Recorder};
 
+/// How long the removal of a dead agent's node waits for another process removing it.
+const NODE_CLEANUP_TIMEOUT: Duration = Duration::from_millis(500);
+
 /// Starts dead agents again and keeps what became of each restart.
 pub(super) struct Restarter<'a> {
     launcher: &'a Launcher<'a>,
+    /// The supervisor's node, which removes a dead agent's node (agents' nodes do not
+    /// look for dead ones: [`swarm_ipc::create_agent_node`]).
+    node: &'a Node<Ipc>,
     /// Every restart so far, with its vehicle, in order.
     restarts: Vec<(u32, Restart)>,
 }
 
 impl<'a> Restarter<'a> {
-    pub(super) fn new(launcher: &'a Launcher<'a>) -> Self {
+    pub(super) fn new(launcher: &'a Launcher<'a>, node: &'a Node<Ipc>) -> Self {
         Restarter {
             launcher,
+            node,
             restarts: Vec::new(),
         }
     }
@@ -47,6 +57,8 @@ impl<'a> Restarter<'a> {
         if done >= limit as usize {
             return Ok(false);
         }
+        // The dead process's ports hold places on the services its new one needs.
+        self.node.blocking_cleanup_dead_nodes(NODE_CLEANUP_TIMEOUT);
         let append = true;
         self.launcher.spawn_agent(children, kind, append)?;
         let time = observed.last_header.sim_time_ns;

@@ -177,6 +177,28 @@ fn c1_goal_across_processes_equals_in_process_and_its_log_is_complete() {
     no_process_left(dir.path());
 }
 
+/// 256 vehicles, each in its own process: they start (agents' nodes do not list each
+/// other), fly 2 s in lockstep without a deadline miss and end where the in-process run
+/// ends, bit for bit. Before agent nodes left dead-node cleanup to the supervisor, this
+/// run took 40.9 s here with 45 deadline misses (docs/performance.md).
+#[test]
+fn two_hundred_fifty_six_processes_fly_in_lockstep_equal_to_in_process() {
+    let (dir, local) = (temp_dir(), temp_dir());
+    let extra = ["--duration", "2", "--record", "none"];
+    let summary =
+        Run::start("c1-goal-256", dir.path(), &extra).finish(Duration::from_secs(600), &[0]);
+    let expected = in_process("c1-goal-256", local.path(), &extra[..2], &[0]);
+    assert_eq!(summary.agents.len(), 256);
+    for (a, b) in summary.agents.iter().zip(&expected.agents) {
+        assert_eq!(a.final_state, b.final_state, "vehicle {}", a.id);
+        assert!(a.outcome.is_completed(), "vehicle {}: {}", a.id, a.outcome);
+    }
+    let comm = summary.comm.as_ref().expect("a multi-process run's links");
+    assert_eq!(comm.deadline_misses, 0);
+    assert!(!comm.lockstep_broken);
+    no_process_left(dir.path());
+}
+
 /// c1-goal with `--restart-agents 1`, once agent 3 has started and the run records frames
 /// (so the world waits for agent 3 at a lockstep deadline when it dies); returns the run
 /// and agent 3's pid.

@@ -349,6 +349,9 @@ fn fake_agent(
         .command_publisher(id, swarm_ipc::qos::STALL_TIMEOUT)
         .unwrap();
     let command_ready = services.command_ready_notifier(id).unwrap();
+    // It counts no answer: it wakes the world after every command, on what the world
+    // sleeps on (the `answered` bell, as no agent is declared manual).
+    let rendezvous = swarm_ipc::Rendezvous::join(run).unwrap();
     let frames = services.frame_subscriber(FrameReader::Agent(id)).unwrap();
     let give_up = Instant::now() + Duration::from_secs(60);
     let mut answered = 0;
@@ -370,7 +373,7 @@ fn fake_agent(
         }
         if let Some(command) = answer(header.tick) {
             commands.send_copy(command).unwrap();
-            command_ready.notify().unwrap();
+            rendezvous.wake_world(&command_ready).unwrap();
             answered += 1;
         }
     }
