@@ -125,6 +125,18 @@ pub(crate) fn series(rows: &[Row]) -> Vec<(String, Vec<(f64, f64)>)> {
 }
 
 /// Ticks/s against fleet size, log-log, one line per series.
+/// A log axis's label: 1, 2 and 5 times a power of ten, the others blank (the key points
+/// between two decades are too close to be read: 60, 70, 80, 90 ran into 100).
+pub(crate) fn one_two_five(v: &f64) -> String {
+    let decade = 10f64.powf(v.log10().floor());
+    let leading = (v / decade).round();
+    if (v / decade - leading).abs() < 1e-6 && matches!(leading as u32, 1 | 2 | 5) {
+        format!("{v:.0}")
+    } else {
+        String::new()
+    }
+}
+
 pub(crate) fn plot(report: &BenchReport, path: &Path) -> Result<PathBuf, BenchError> {
     let series = series(&report.rows);
     let finite = |v: f64| v.is_finite() && v > 0.0;
@@ -173,8 +185,8 @@ pub(crate) fn plot(report: &BenchReport, path: &Path) -> Result<PathBuf, BenchEr
             .y_desc("ticks per second")
             .label_style((FONT, 15))
             .axis_desc_style((FONT, 17))
-            .x_label_formatter(&|v| format!("{v:.0}"))
-            .y_label_formatter(&|v| format!("{v:.0}"))
+            .x_label_formatter(&one_two_five)
+            .y_label_formatter(&one_two_five)
             .light_line_style(RGBColor(238, 238, 238))
             .bold_line_style(RGBColor(205, 205, 205))
             .draw()

@@ -99,3 +99,12 @@ fn the_figure_has_one_line_per_transport_mode_and_strategy() {
     let png = plot(&report, &dir.path().join(BENCH_PNG)).unwrap();
     assert!(std::fs::metadata(png).unwrap().len() > 1000);
 }
+
+#[test]
+fn log_axes_label_one_two_and_five_of_each_decade_only() {
+    let labels: Vec<String> = [10.0, 20.0, 50.0, 60.0, 90.0, 100.0, 300.0, 5000.0, 7000.0]
+        .iter()
+        .map(super::output::one_two_five)
+        .collect();
+    assert_eq!(labels, ["10", "20", "50", "", "", "100", "", "5000", ""]);
+}
