@@ -13,11 +13,11 @@ use nix::sys::signal::{Signal, kill};
 use nix::unistd::Pid;
 use swarm_ipc::RunId;
 use swarm_tests::{
-    eventually, files_left, files_left_by, processes_mentioning, run_id_of, scenario, swarm,
-    temp_dir,
+    agent_pid, eventually, files_left, files_left_by, processes_mentioning, run_id_of, scenario,
+    swarm, temp_dir,
 };
 
-use crate::processes::no_process_left;
+use crate::processes::{Run, no_process_left};
 
 /// A copy of c1-goal with 2 vehicles, in `dir`.
 fn two_vehicles(dir: &Path) -> PathBuf {
@@ -40,8 +40,29 @@ fn fds_on_runs(dir: &Path) -> usize {
         .count()
 }
 
+/// What the machine holds that runs could leak, printed before and after each soak (not
+/// asserted: the suite's other tests make and remove such files meanwhile; run alone,
+/// `cargo test --release -p swarm-tests --test suite -- soak:: --test-threads 1
+/// --nocapture`, for docs/recording.md): files in `/dev/shm`, entries in the temp dir,
+/// and this process's resident memory in kB.
+fn footprint() -> String {
+    let count = |dir: &Path| std::fs::read_dir(dir).map_or(0, |d| d.count());
+    let rss = std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            let line = s.lines().find(|l| l.starts_with("VmRSS:"))?;
+            line.split_whitespace().nth(1)?.parse::<u64>().ok()
+        })
+        .unwrap_or(0);
+    format!(
+        "{} files in /dev/shm, {} entries in the temp dir, {rss} kB resident",
+        count(Path::new("/dev/shm")),
+        count(&std::env::temp_dir())
+    )
+}
+
 /// Back-to-back runs of this many: about 0.35 s each on two cores.
-const RUNS: usize = 100;
+const RUNS: usize = 200;
 
 #[test]
 fn back_to_back_runs_leave_no_files_processes_or_descriptors() {
@@ -52,6 +73,7 @@ fn back_to_back_runs_leave_no_files_processes_or_descriptors() {
     let held = std::fs::File::create(dir.path().join("held")).unwrap();
     assert_eq!(fds_on_runs(dir.path()), fds + 1);
     drop(held);
+    let before = footprint();
     let started = Instant::now();
     for k in 0..RUNS {
         let out = dir.path().join(format!("run-{k}"));
@@ -82,9 +104,10 @@ fn back_to_back_runs_leave_no_files_processes_or_descriptors() {
     }
     let took = started.elapsed();
     eprintln!(
-        "{RUNS} runs in {:.1} s ({:.0} ms each)",
+        "{RUNS} runs in {:.1} s ({:.0} ms each); before: {before}; after: {}",
         took.as_secs_f64(),
-        took.as_secs_f64() * 1000.0 / RUNS as f64
+        took.as_secs_f64() * 1000.0 / RUNS as f64,
+        footprint()
     );
     assert_eq!(
         fds_on_runs(dir.path()),
@@ -191,4 +214,125 @@ fn a_sweep_of_processes_killed_mid_way_leaves_no_process_and_clean_removes_its_f
             run.display()
         );
     }
+}
+
+/// Runs killed at seeded random moments, a third each with SIGKILL to the world, to an
+/// agent and to the supervisor.
+const KILLED: usize = 50;
+
+/// Which process of a run a kill hits.
+#[derive(Debug, Clone, Copy)]
+enum Victim {
+    World,
+    Agent(u32),
+    Supervisor,
+}
+
+/// The process of the run writing to `out` whose command line holds `word` (`world`).
+fn child_with_arg(out: &Path, word: &[u8]) -> Option<u32> {
+    processes_mentioning(&out.display().to_string())
+        .into_iter()
+        .find(|pid| {
+            std::fs::read(format!("/proc/{pid}/cmdline"))
+                .is_ok_and(|c| c.split(|&b| b == 0).any(|arg| arg == word))
+        })
+}
+
+#[test]
+fn runs_killed_at_random_moments_leave_nothing_after_clean_and_every_recording_reads() {
+    let dir = temp_dir();
+    let file = two_vehicles(dir.path());
+    let fds = fds_on_runs(dir.path());
+    let before = footprint();
+    // A seeded stream of moments (a 64-bit LCG): the same kills on every run of the test.
+    let mut state: u64 = 0x5eed_0f_50a6;
+    let mut next = move || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        state >> 33
+    };
+    let (mut recovered, mut finished, mut runs) = (0, 0, BTreeSet::new());
+    for k in 0..KILLED {
+        let out = dir.path().join(format!("killed-{k}"));
+        let victim = match k % 3 {
+            0 => Victim::World,
+            1 => Victim::Agent((next() % 2) as u32),
+            _ => Victim::Supervisor,
+        };
+        let mut run = Run::start_file(&file, &out, &["--duration", "600"]);
+        let supervisor = run.child.id();
+        assert!(
+            eventually(Duration::from_secs(30), || run_id_of(&out).is_some()),
+            "run {k} starts"
+        );
+        runs.extend(run_id_of(&out));
+        // Up to 1.5 s in: start-up (agents connecting, frame 0) or flight.
+        std::thread::sleep(Duration::from_millis(next() % 1500));
+        let pid = match victim {
+            Victim::World => child_with_arg(&out, b"world"),
+            Victim::Agent(id) => agent_pid(&out, id),
+            Victim::Supervisor => Some(supervisor),
+        };
+        let pid = pid.unwrap_or_else(|| panic!("run {k}: no {victim:?} to kill"));
+        kill(Pid::from_raw(pid as i32), Signal::SIGKILL).unwrap();
+        let recording = out.join("run.mcap");
+        match victim {
+            Victim::Supervisor => {
+                run.child.wait().unwrap();
+                no_process_left(&out);
+                let rebuilt = swarm().arg("recover").arg(&recording).output().unwrap();
+                assert!(
+                    rebuilt.status.success(),
+                    "run {k}: recover: {}",
+                    String::from_utf8_lossy(&rebuilt.stderr)
+                );
+                recovered += 1;
+            }
+            // A dead world ends the run (exit 1); a dead agent's vehicle falls while the
+            // run goes on, which Ctrl-C then stops (exit 1, or 2 if it hit the ground).
+            _ => {
+                if let Victim::Agent(_) = victim {
+                    std::thread::sleep(Duration::from_millis(200));
+                    kill(Pid::from_raw(supervisor as i32), Signal::SIGINT).unwrap();
+                }
+                let summary = run.finish(Duration::from_secs(120), &[1, 2]);
+                let dead = match victim {
+                    Victim::Agent(id) => vec![id as usize],
+                    _ => vec![0, 1],
+                };
+                for id in dead {
+                    let outcome = &summary.agents[id].outcome;
+                    assert!(!outcome.is_completed(), "run {k}: agent {id} {outcome}");
+                }
+                no_process_left(&out);
+                finished += 1;
+            }
+        }
+        let mcap = swarm_recorder::inspect(&recording)
+            .unwrap_or_else(|e| panic!("run {k} ({victim:?}): {e}"));
+        assert_eq!(mcap.undecodable(), 0, "run {k}");
+        assert!(mcap.frames.consecutive, "run {k}");
+    }
+    let cleaned = swarm().arg("clean").output().unwrap();
+    assert!(cleaned.status.success());
+    for run in &runs {
+        assert_eq!(
+            files_left(run),
+            Vec::<PathBuf>::new(),
+            "run {run:?}: {}",
+            String::from_utf8_lossy(&cleaned.stdout)
+        );
+    }
+    assert_eq!(
+        fds_on_runs(dir.path()),
+        fds,
+        "descriptors on the runs' files"
+    );
+    eprintln!(
+        "{KILLED} runs killed: {finished} ended by their supervisor, {recovered} recovered; \
+         {} runs' files removed; before: {before}; after clean: {}",
+        runs.len(),
+        footprint()
+    );
 }
