@@ -245,7 +245,7 @@ fn runs_killed_at_random_moments_leave_nothing_after_clean_and_every_recording_r
     let fds = fds_on_runs(dir.path());
     let before = footprint();
     // A seeded stream of moments (a 64-bit LCG): the same kills on every run of the test.
-    let mut state: u64 = 0x5eed_0f_50a6;
+    let mut state: u64 = 0x005e_ed0f_50a6;
     let mut next = move || {
         state = state
             .wrapping_mul(6_364_136_223_846_793_005)
