@@ -134,10 +134,16 @@ pub struct RunArgs {
           conflicts_with_all = ["in_process", "agents_per_process"])]
     pub transport: AgentTransportArg,
     /// With --transport zenoh: where the gateway listens, e.g. `tcp/0.0.0.0:7447` for
-    /// agents on other computers (`HOST:PORT` and `HOST` are read as TCP, port 7447).
-    /// Default: a free port on the loopback interface.
+    /// agents on other computers (`HOST:PORT` and `HOST` are read as TCP, port 7447);
+    /// anything but the loopback also needs --insecure. Default: a free port on the
+    /// loopback interface.
     #[arg(long, value_name = "ENDPOINT")]
     pub listen: Option<String>,
+    /// With --listen on anything but the loopback: listen there although the gateway
+    /// has no TLS or authentication yet, so that any host that reaches the port can join
+    /// the run and command any vehicle. Only on a network you trust.
+    #[arg(long, requires = "listen")]
+    pub insecure: bool,
     /// Serve the run live to the Foxglove app while it runs, over the Foxglove WebSocket
     /// protocol on ADDR (HOST:PORT, default 127.0.0.1:8765; port 0 picks a free port):
     /// every topic of run.mcap, whatever --record keeps, at the file's rates (/tf at
@@ -255,6 +261,20 @@ pub(crate) fn run(args: &RunArgs) -> anyhow::Result<i32> {
             (AgentTransportArg::Zenoh, listen) => {
                 agent_link::require_zenoh()?;
                 let endpoint = match listen {
+                    Some(listen) if !args.insecure && !agent_link::is_loopback(listen) => {
+                        anyhow::bail!(
+                            "--listen {listen}: the Zenoh gateway has no TLS or authentication \
+                             yet, so any host that reaches this port could join the run and \
+                             command any vehicle (hint: listen on the loopback, the default, \
+                             or add --insecure to listen on {listen} on a network you trust)"
+                        )
+                    }
+                    Some(listen) if listen.rsplit_once(':').map(|(_, port)| port) == Some("0") => {
+                        anyhow::bail!(
+                            "--listen {listen}: port 0 would pick a port the agents cannot know \
+                             (hint: name a port, or leave --listen out for a free loopback port)"
+                        )
+                    }
                     Some(listen) => listen.clone(),
                     None => agent_link::free_endpoint()?,
                 };

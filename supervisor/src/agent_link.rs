@@ -22,6 +22,27 @@ impl AgentLink {
     }
 }
 
+/// Whether `listen` (`tcp/HOST:PORT`, `HOST:PORT` or `HOST`, as `--listen` takes it) is
+/// an address of the loopback interface only: 127.0.0.0/8, `::1` or `localhost`. Only
+/// then may the gateway, which has no TLS or authentication yet, listen without
+/// `--insecure`.
+pub fn is_loopback(listen: &str) -> bool {
+    let address = listen.split_once('/').map_or(listen, |(_, rest)| rest);
+    if let Ok(ip) = address.parse::<std::net::IpAddr>() {
+        // A bare address, IPv6 ones included (`::1` has colons of its own).
+        return ip.is_loopback();
+    }
+    let host = match address.rsplit_once(':') {
+        Some((host, port)) if port.parse::<u16>().is_ok() && !host.is_empty() => host,
+        _ => address,
+    };
+    let host = host.trim_start_matches('[').trim_end_matches(']');
+    host.eq_ignore_ascii_case("localhost")
+        || host
+            .parse::<std::net::IpAddr>()
+            .is_ok_and(|ip| ip.is_loopback())
+}
+
 /// Why the agents' Zenoh link could not be had.
 #[derive(Debug, thiserror::Error)]
 pub enum AgentLinkError {
@@ -144,5 +165,34 @@ pub fn run_remote_agent(id: u32, connect: &str, run: Option<&str>) -> Result<(),
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::is_loopback;
+
+    #[test]
+    fn only_loopback_addresses_are_loopback() {
+        for listen in [
+            "tcp/127.0.0.1:7447",
+            "127.0.0.1",
+            "127.1.2.3:9000",
+            "localhost:7447",
+            "tcp/[::1]:7447",
+            "::1",
+        ] {
+            assert!(is_loopback(listen), "{listen}");
+        }
+        for listen in [
+            "tcp/0.0.0.0:7447",
+            "0.0.0.0",
+            "tcp/192.168.1.5:7447",
+            "10.0.0.1",
+            "tcp/[::]:7447",
+            "example.org:7447",
+        ] {
+            assert!(!is_loopback(listen), "{listen}");
+        }
     }
 }

@@ -187,6 +187,64 @@ fn listen_without_the_zenoh_transport_is_refused_with_a_hint() {
     assert!(said.contains("--transport zenoh"), "{said}");
 }
 
+/// Listening beyond the loopback without TLS or authentication is refused before any
+/// process starts, with what it would expose and the way out; `--insecure` is the way
+/// (the network-namespace test below listens on a veth address with it).
+#[test]
+fn listening_beyond_the_loopback_needs_insecure() {
+    for listen in ["tcp/0.0.0.0:7447", "192.168.7.1"] {
+        let dir = temp_dir();
+        let output = swarm()
+            .arg("run")
+            .arg(scenario_path("c1-goal"))
+            .args(["--transport", "zenoh", "--listen", listen, "--out"])
+            .arg(dir.path())
+            .output()
+            .unwrap();
+        assert_eq!(output.status.code(), Some(1), "{listen}");
+        let said = String::from_utf8_lossy(&output.stderr);
+        assert!(
+            said.contains("no TLS or authentication") && said.contains("--insecure"),
+            "{said}"
+        );
+        assert!(!dir.path().join("run.mcap").exists(), "nothing started");
+    }
+    // Port 0 would be a port no agent knows.
+    let output = swarm()
+        .arg("run")
+        .arg(scenario_path("c1-goal"))
+        .args([
+            "--transport",
+            "zenoh",
+            "--listen",
+            "tcp/127.0.0.1:0",
+            "--out",
+        ])
+        .arg(temp_dir().path())
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&output.stderr).contains("port 0"));
+    // Negative control: the loopback needs no flag (a free port; a run of a few ticks).
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let listen = format!("tcp/127.0.0.1:{port}");
+    let dir = temp_dir();
+    let output = swarm()
+        .arg("run")
+        .arg(scenario_path("c1-goal"))
+        .args(["--transport", "zenoh", "--listen", &listen])
+        .args(["--duration", "0.01", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(0), "{said}");
+}
+
 /// A network namespace with a veth link to this one, removed when dropped: another
 /// computer, as far as the agent inside can tell. `None` where the test may not make
 /// one (not root, no `ip`).
@@ -269,6 +327,7 @@ fn an_agent_in_another_network_namespace_flies_its_vehicle() {
             "3",
             "--listen",
             &listen,
+            "--insecure",
         ])
         .arg("--out")
         .arg(dir.path())
