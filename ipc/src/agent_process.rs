@@ -133,9 +133,9 @@ pub fn run_agent(
 /// (`swarm run --agents-per-process`): each vehicle keeps its own ports, named for it, and
 /// its own sensing and controller, so the world sees the same agents as with a process
 /// each; the process has one node and opens the services once (the start-up of a large
-/// fleet is mostly opening services), sleeps on one `frame-ready`, steps the vehicles in
-/// turn and notifies `command-ready` once, so a fleet larger than the cores costs one
-/// wake-up per process and not one per vehicle.
+/// fleet is mostly opening services), sleeps once on the `frames` bell, steps the
+/// vehicles in turn and wakes the world at most once, so a fleet larger than the cores
+/// costs one wake-up per process and not one per vehicle.
 pub fn run_agents(
     scenario: &Scenario,
     run: &RunId,

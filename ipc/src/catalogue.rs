@@ -102,7 +102,9 @@ impl Services {
         )?;
         let world_events = open.topic::<WorldEvent>(
             "world-events",
-            qos::WORLD_EVENT_BUFFER + 2 * vehicles,
+            // The supervisor drains every `OBSERVER_EVERY` frames, and a tick can raise
+            // an event per agent.
+            qos::WORLD_EVENT_BUFFER + (crate::OBSERVER_EVERY as usize + 2) * vehicles,
             1 + qos::SPARE,
             1 + qos::SPARE,
         )?;

@@ -16,6 +16,8 @@ pub enum Woken {
     TimedOut,
     /// A signal interrupted the sleep.
     Interrupted,
+    /// The call failed otherwise (e.g. a sandbox that forbids `futex`): the errno.
+    Failed(i32),
 }
 
 /// Sleeps while `word` holds `expected`, until a [`wake`], a signal or `timeout` (none: no
@@ -53,9 +55,10 @@ pub fn wait(word: &AtomicU32, expected: u32, timeout: Option<Duration>) -> Woken
     match std::io::Error::last_os_error().raw_os_error() {
         Some(libc::ETIMEDOUT) => Woken::TimedOut,
         Some(libc::EINTR) => Woken::Interrupted,
-        // EAGAIN: the word had changed already. Any other error (none is expected of a
-        // valid word) is taken as a wake: the caller looks, and waits again.
-        _ => Woken::Rung,
+        // The word had changed already.
+        Some(libc::EAGAIN) => Woken::Rung,
+        // Not expected of a valid word: a caller that took it for a wake would spin.
+        errno => Woken::Failed(errno.unwrap_or(0)),
     }
 }
 

@@ -13,7 +13,7 @@
 //! | service          | pattern                                | writers        | readers              |
 //! |------------------|----------------------------------------|----------------|----------------------|
 //! | `frame`          | `[VehicleState]` + `FrameHeader`       | world          | every agent, supervisor |
-//! | `frame-ready`    | event (beside the `frames` bell, see `rendezvous`) | world | agents in other languages, the Zenoh gateway |
+//! | `frame-ready`    | event (beside the `frames` bell, see `rendezvous`) | world | agents in other languages, test probes |
 //! | `command`        | `Command`                              | every agent    | world                |
 //! | `command-ready`  | event (or the `answered` bell, see `rendezvous`) | every agent | world      |
 //! | `beacon`         | `Beacon`                               | group leaders  | world                |
@@ -56,8 +56,9 @@
 //!    [`Services::frame_publishers`] is 1: a subscriber attaches to the publishers that
 //!    exist when it is made, and iceoryx2 holds a publisher back only for attached
 //!    subscribers (an earlier one attaches on its first `receive`).
-//! 3. Loop: sleep on the `frames` bell ([`Rendezvous::frames_for_observers`], rung every
-//!    [`OBSERVER_EVERY`] frames) or on `frame-ready` with `timed_wait`, at most [`IDLE_CHECK_INTERVAL`] at a
+//! 3. Loop: sleep on the `observed` bell ([`Rendezvous::observed`], rung every
+//!    [`OBSERVER_EVERY`] frames and by the final one) or on `frame-ready` with
+//!    `timed_wait`, at most [`IDLE_CHECK_INTERVAL`] at a
 //!    time, and on every wake (timeouts too) drain every subscriber until `receive` gives
 //!    `None`. Agents and the world block while the supervisor's buffers are full.
 //! 4. The world publishes `WorldStats`, then the final frame

@@ -25,8 +25,9 @@ pub const MAX_LOANED: usize = 1;
 pub const COMMAND_BUFFER: usize = 128;
 /// See [`COMMAND_BUFFER`].
 pub const TELEMETRY_BUFFER: usize = 128;
-/// World events a reader can have queued, beyond two per vehicle (a tick can raise one
-/// event per agent).
+/// World events a reader can have queued, beyond `OBSERVER_EVERY + 2` per vehicle (a tick
+/// can raise one event per agent, and the supervisor drains every `OBSERVER_EVERY`
+/// frames).
 pub const WORLD_EVENT_BUFFER: usize = 64;
 /// `WorldStats` is published once; room for it and a spare.
 pub const WORLD_STATS_BUFFER: usize = 2;

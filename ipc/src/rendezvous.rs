@@ -29,9 +29,11 @@
 //! drain on each side. A sleeper loads the counter before it looks for the message, so
 //! a ring in between is never missed ([`Bell`]). The world rings `frames` and also
 //! notifies `frame-ready` for whatever listens to the event (a program in another
-//! language, the Zenoh gateway, a test probe); the built-in processes do not listen to
+//! language, a test probe); the built-in processes and the Zenoh gateway do not listen to
 //! it. The world says which it waits on for answers: the `answered` bell when every agent
-//! is a built-in one, `command-ready` otherwise ([`Rendezvous::host`]).
+//! is a built-in one, `command-ready` otherwise ([`Rendezvous::host`]); a program that
+//! only notifies the event without being declared makes it change to the event for the
+//! rest of the run ([`Rendezvous::wait_on_event`]).
 //!
 //! Whoever comes first creates the page (agents, the supervisor and the world start in
 //! any order); the world removes its name when it ends, and the run's clean-up removes
@@ -199,6 +201,14 @@ impl Rendezvous {
         }
     }
 
+    /// The world, from now on: it sleeps on `command-ready`, and every agent notifies it
+    /// (an agent that only notifies the event came without being declared manual).
+    pub fn wait_on_event(&self) {
+        self.shared()
+            .world_waits_on
+            .store(ON_EVENT, Ordering::Release);
+    }
+
     /// Whether the world sleeps on the `answered` bell (set by [`Rendezvous::host`]).
     pub fn world_waits_on_bell(&self) -> bool {
         self.shared().world_waits_on.load(Ordering::Acquire) == ON_BELL
@@ -284,6 +294,10 @@ impl Bell<'_> {
             Woken::Rung => Ok(true),
             Woken::TimedOut => Ok(false),
             Woken::Interrupted => Err(ListenerWaitError::InterruptSignal),
+            Woken::Failed(errno) => {
+                tracing::error!("futex wait failed: errno {errno}");
+                Err(ListenerWaitError::InternalFailure)
+            }
         }
     }
 

@@ -53,8 +53,8 @@ pub struct WorldOptions {
     pub wait: WaitStrategy,
     /// Lockstep: agents started by hand (`swarm run --manual-agent`) or by the user's
     /// program (`[external]`), whose answers the world does not await on the answer tally
-    /// (module `answers` of the services): such an agent may be a program that only
-    /// notifies `command-ready`. Default 0.
+    /// (module `rendezvous`): such an agent may be a program that only notifies
+    /// `command-ready`, which the world then waits on instead of its bell. Default 0.
     pub manual_agents: usize,
 }
 
@@ -452,7 +452,22 @@ impl Transport for IpcTransport<'_> {
         };
         let waited = if self.rendezvous.world_waits_on_bell() {
             let answered = self.rendezvous.answered();
-            self.options.wait.wait(&answered, slice, queued)
+            let started = Instant::now();
+            let waited = self.options.wait.wait(&answered, slice, queued);
+            // A whole slice without a ring, and a notification on the event: an agent
+            // that only notifies `command-ready` (a program not declared manual) would
+            // cost a slice a tick from now on.
+            if started.elapsed() >= slice
+                && self.command_ready.try_wait(|_| {}).is_ok_and(|n| n > 0)
+            {
+                tracing::warn!(
+                    "an agent notifies `command-ready` without counting in the tally: the \
+                     world waits on the event from now on (hint: declare it with \
+                     --manual-agent, or as [external])"
+                );
+                self.rendezvous.wait_on_event();
+            }
+            waited
         } else {
             self.options.wait.wait(&self.command_ready, slice, queued)
         };

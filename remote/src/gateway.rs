@@ -4,14 +4,14 @@
 //! Two threads, each with its own iceoryx2 node (ports stay on the thread that made
 //! them):
 //! * *down* answers the agents' joins (with the scenario) and, once agent `N` has
-//!   joined, subscribes to the frames for it. It sleeps on `frame-ready`; each frame
+//!   joined, subscribes to the frames for it. It sleeps on the run's `frames` bell; each frame
 //!   goes to each joined agent as one datagram with the beacons and delivered states the
 //!   world gave it, as the iceoryx2 agent would read them. A `shutdown` before the final
 //!   frame goes to the agents as a stop.
 //! * *up* holds every vehicle's command, beacon and telemetry publishers from the start,
 //!   and publishes what the agents send, in the order each sent it. A command counts in
 //!   the lockstep answer tally as the agent's own would, and the one that completes a
-//!   tick notifies `command-ready`.
+//!   tick wakes the world as the agent's would (`Rendezvous::wake_world`).
 //!
 //! An agent is present for the world only once it has joined (its frame subscriber
 //! exists from then), so frame 0 waits for every remote agent as it does for local ones.

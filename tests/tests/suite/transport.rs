@@ -337,6 +337,25 @@ fn fake_agent(
     scenario: &Scenario,
     run: &RunId,
     id: u32,
+    answer: impl FnMut(u64) -> Option<Command>,
+) -> u64 {
+    fake_agent_waking(scenario, run, id, Wakes::Rendezvous, answer)
+}
+
+/// How a fake agent wakes the world after its command.
+#[derive(Clone, Copy, PartialEq)]
+enum Wakes {
+    /// On what the world sleeps on (`Rendezvous::wake_world`), as a built-in agent does.
+    Rendezvous,
+    /// Only the `command-ready` event, as a program in another language may.
+    EventOnly,
+}
+
+fn fake_agent_waking(
+    scenario: &Scenario,
+    run: &RunId,
+    id: u32,
+    wakes: Wakes,
     mut answer: impl FnMut(u64) -> Option<Command>,
 ) -> u64 {
     let node = swarm_ipc::create_node(run, &format!("agent-{id}")).unwrap();
@@ -373,7 +392,10 @@ fn fake_agent(
         }
         if let Some(command) = answer(header.tick) {
             commands.send_copy(command).unwrap();
-            rendezvous.wake_world(&command_ready).unwrap();
+            match wakes {
+                Wakes::Rendezvous => rendezvous.wake_world(&command_ready).unwrap(),
+                Wakes::EventOnly => drop(command_ready.notify().unwrap()),
+            }
             answered += 1;
         }
     }
@@ -383,6 +405,38 @@ fn fake_agent(
 
 fn hover(id: u32, tick: u64) -> Command {
     Command::thrust_torque(id, tick, 0.35 * 9.81, [0.0; 3])
+}
+
+/// An agent that only notifies `command-ready`, in a run that did not declare it manual:
+/// the world, asleep on its bell, finds the notification when a wait slice (0.1 s) ends
+/// and waits on the event from then on. Without that each of the 500 ticks costs a slice
+/// (measured: 50.3 s, against 0.4 s with it); the bound below is a fifth of that.
+#[test]
+fn an_undeclared_agent_that_only_notifies_the_event_does_not_slow_the_run() {
+    let scenario = c1_goal(1, 1.0);
+    let ticks = scenario.timing.ticks();
+    let run = RunId::generate();
+    let started = Instant::now();
+    let (world, record) = thread::scope(|scope| {
+        let world = scope.spawn(|| run_world(&scenario, &run, &WorldOptions::default()));
+        let agent = scope.spawn(|| {
+            fake_agent_waking(&scenario, &run, 0, Wakes::EventOnly, |tick| {
+                Some(hover(0, tick))
+            })
+        });
+        let record = supervise(&run, 1, None);
+        agent.join().unwrap();
+        (world.join().unwrap(), record)
+    });
+    let took = started.elapsed();
+    let stats = world.unwrap();
+    assert_every_frame_once(&record, ticks);
+    assert_eq!((stats.deadline_misses, stats.commands_missing), (0, 0));
+    assert!(
+        took < Duration::from_secs(10),
+        "{ticks} ticks took {took:?}"
+    );
+    assert_leaves_nothing(&run);
 }
 
 #[test]
