@@ -152,11 +152,6 @@ impl Rendezvous {
         shared.round.store(round_of(tick), Ordering::Release);
     }
 
-    /// The world: no round is open (the realtime clock): every agent wakes the world.
-    pub fn close(&self) {
-        self.shared().round.store(NO_ROUND, Ordering::Release);
-    }
-
     /// An agent, after it has sent its command for `tick`: counts it, and tells whether
     /// the world should be woken ([`Rendezvous::wake_world`]) — false only if the round
     /// of `tick` is open and is still short of what the world waits for.

@@ -43,10 +43,15 @@ fn with_no_round_open_every_answer_notifies() {
     let run = RunId::generate();
     let world = Rendezvous::host(&run, true).unwrap();
     let agent = Rendezvous::join(&run).unwrap();
-    assert!(agent.answer(0));
+    assert!(
+        agent.answer(0),
+        "hosted, no round opened yet (the realtime clock)"
+    );
     world.open_round(0, 5);
-    world.close();
-    assert!(agent.answer(0));
+    assert!(
+        !agent.answer(0),
+        "the control: an open round short of its count"
+    );
 }
 
 #[test]
