@@ -390,6 +390,8 @@ pub fn run(
                 BenchTransport::Zenoh => {
                     let link = AgentLink::Zenoh {
                         endpoint: swarm_supervisor::agent_link::free_endpoint()?,
+                        tls: None,
+                        insecure: false,
                     };
                     let wait = WaitStrategy::Event;
                     let stats = iceoryx2_run(&scenario, &dir, 1, wait, link, nothing())?;

@@ -53,7 +53,8 @@ pub enum SwarmCommand {
     /// `crash.bounds_m`); 1: error, an agent died or the run was interrupted (the outputs
     /// are still written); 3: it completed, but not in lockstep: an agent missed the
     /// lockstep deadline and the world went on without it, so the run depends on the
-    /// machine's timing and does not repeat bit for bit.
+    /// machine's timing and does not repeat bit for bit; 4 (--transport zenoh): it
+    /// completed, but the gateway refused messages that claimed a vehicle without its key.
     Run(RunArgs),
     /// Check scenario files without running them; report every problem found.
     Check {

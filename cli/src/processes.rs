@@ -42,9 +42,21 @@ pub struct WorldArgs {
     #[arg(long, value_name = "ID")]
     pub manual_agent: Vec<u32>,
     /// Hold a gateway for agents over Zenoh, listening on ENDPOINT (`swarm run
-    /// --transport zenoh` passes it).
-    #[arg(long, value_name = "ENDPOINT")]
+    /// --transport zenoh` passes it, with the options below).
+    #[arg(long, value_name = "ENDPOINT", requires = "keys")]
     pub gateway: Option<String>,
+    /// With --gateway: the run's key directory (OUT/keys), whom the gateway admits.
+    #[arg(long, value_name = "DIR", requires = "gateway")]
+    pub keys: Option<PathBuf>,
+    /// With --gateway tls/…: the gateway's certificate (PEM).
+    #[arg(long, value_name = "FILE", requires_all = ["gateway", "tls_key"])]
+    pub tls_cert: Option<PathBuf>,
+    /// With --tls-cert: its private key (PEM).
+    #[arg(long, value_name = "FILE", requires = "tls_cert")]
+    pub tls_key: Option<PathBuf>,
+    /// With --gateway beyond the loopback: listen without TLS.
+    #[arg(long, requires = "gateway")]
+    pub insecure: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -69,8 +81,20 @@ pub struct AgentArgs {
     /// `HOST:PORT` or `HOST`; `swarm run --transport zenoh` prints it), from this or
     /// another computer. The gateway sends the scenario: no --scenario; --run, if
     /// given, makes sure it is that run.
-    #[arg(long, value_name = "ENDPOINT", conflicts_with = "scenario")]
+    #[arg(
+        long,
+        value_name = "ENDPOINT",
+        conflicts_with = "scenario",
+        requires = "key"
+    )]
     pub connect: Option<String>,
+    /// With --connect: the vehicle's key for this run, `OUT/keys/vehicle-N.key` of the
+    /// `swarm run` (copy it to the agent's computer; only its owner may read it).
+    #[arg(long, value_name = "FILE", requires = "connect")]
+    pub key: Option<PathBuf>,
+    /// With --connect tls/…: the CA certificate (PEM) that signed the gateway's.
+    #[arg(long, value_name = "FILE", requires = "connect")]
+    pub tls_ca: Option<PathBuf>,
 }
 
 pub(crate) fn load_run(run: &str, scenario: &Path) -> anyhow::Result<(RunId, Scenario)> {
@@ -98,11 +122,19 @@ pub(crate) fn world(args: &WorldArgs) -> anyhow::Result<i32> {
             .count(),
         ..WorldOptions::default()
     };
-    let gateway = match &args.gateway {
-        Some(listen) => Some(agent_link::Gateway::start(
-            &scenario, &run, listen, args.wait,
-        )?),
-        None => None,
+    let gateway = match (&args.gateway, &args.keys) {
+        (Some(listen), Some(keys)) => {
+            let setup = agent_link::GatewaySetup {
+                listen,
+                keys,
+                tls: args.tls_cert.as_deref().zip(args.tls_key.as_deref()),
+                insecure: args.insecure,
+            };
+            Some(agent_link::Gateway::start(
+                &scenario, &run, &setup, args.wait,
+            )?)
+        }
+        _ => None,
     };
     let ran = run_world(&scenario, &run, &options).with_context(|| format!("world of run {run}"));
     if let Some(gateway) = gateway {
@@ -117,7 +149,16 @@ pub(crate) fn agent(args: &AgentArgs) -> anyhow::Result<i32> {
         if args.count > 1 {
             anyhow::bail!("--connect runs one vehicle's agent: no --count");
         }
-        agent_link::run_remote_agent(args.id, connect, args.run.as_deref())?;
+        let Some(key) = &args.key else {
+            anyhow::bail!("--connect needs --key: the vehicle's key file of the run");
+        };
+        let setup = agent_link::RemoteAgentSetup {
+            connect,
+            run: args.run.as_deref(),
+            key,
+            root_ca: args.tls_ca.as_deref(),
+        };
+        agent_link::run_remote_agent(args.id, &setup)?;
         return Ok(exit_codes::OK);
     }
     let (Some(run), Some(scenario)) = (&args.run, &args.scenario) else {

@@ -16,7 +16,7 @@ use swarm_world::Clock;
 use crate::terminal_summary::print_summary;
 use swarm_recorder::live::{LiveAddr, LiveServer};
 use swarm_recorder::{RecordOptions, TopicSet};
-use swarm_supervisor::agent_link::{self, AgentLink};
+use swarm_supervisor::agent_link::{self, AgentLink, TlsFiles};
 use swarm_supervisor::exit_codes;
 use swarm_supervisor::in_process;
 use swarm_supervisor::overrides::{Overrides, positive};
@@ -133,15 +133,27 @@ pub struct RunArgs {
     #[arg(long, value_enum, default_value_t = AgentTransportArg::Iceoryx2,
           conflicts_with_all = ["in_process", "agents_per_process"])]
     pub transport: AgentTransportArg,
-    /// With --transport zenoh: where the gateway listens, e.g. `tcp/0.0.0.0:7447` for
-    /// agents on other computers (`HOST:PORT` and `HOST` are read as TCP, port 7447);
-    /// anything but the loopback also needs --insecure. Default: a free port on the
-    /// loopback interface.
+    /// With --transport zenoh: where the gateway listens, e.g. `tls/0.0.0.0:7447` for
+    /// agents on other computers (with --tls-cert, --tls-key, --tls-ca; `HOST:PORT` and
+    /// `HOST` are read as TCP, port 7447, which beyond the loopback also needs
+    /// --insecure). Default: a free port on the loopback interface. Every vehicle gets a
+    /// key of its own in OUT/keys/; the gateway admits only sessions with a vehicle's key
+    /// and forwards vehicle N's commands only with vehicle N's (docs/multi-host.md).
     #[arg(long, value_name = "ENDPOINT")]
     pub listen: Option<String>,
-    /// With --listen on anything but the loopback: listen there although the gateway
-    /// has no TLS or authentication yet, so that any host that reaches the port can join
-    /// the run and command any vehicle. Only on a network you trust.
+    /// With --listen tls/…: the gateway's certificate (PEM, the chain up to the CA); it
+    /// must name the address the agents connect to (this machine's agents: 127.0.0.1).
+    #[arg(long, value_name = "FILE", requires_all = ["listen", "tls_key", "tls_ca"])]
+    pub tls_cert: Option<PathBuf>,
+    /// With --tls-cert: its private key (PEM).
+    #[arg(long, value_name = "FILE", requires = "tls_cert")]
+    pub tls_key: Option<PathBuf>,
+    /// With --tls-cert: the CA certificate (PEM) that signed it, which the agents trust.
+    #[arg(long, value_name = "FILE", requires = "tls_cert")]
+    pub tls_ca: Option<PathBuf>,
+    /// With --listen on anything but the loopback: listen there without TLS, so that
+    /// anyone on the path can read the vehicles' keys (and then command them). Only on a
+    /// network you trust.
     #[arg(long, requires = "listen")]
     pub insecure: bool,
     /// Serve the run live to the Foxglove app while it runs, over the Foxglove WebSocket
@@ -260,25 +272,27 @@ pub(crate) fn run(args: &RunArgs) -> anyhow::Result<i32> {
             }
             (AgentTransportArg::Zenoh, listen) => {
                 agent_link::require_zenoh()?;
+                let tls = match (&args.tls_cert, &args.tls_key, &args.tls_ca) {
+                    (Some(certificate), Some(private_key), Some(root_ca)) => Some(TlsFiles {
+                        certificate: std::path::absolute(certificate)?,
+                        private_key: std::path::absolute(private_key)?,
+                        root_ca: std::path::absolute(root_ca)?,
+                    }),
+                    _ => None,
+                };
                 let endpoint = match listen {
-                    Some(listen) if !args.insecure && !agent_link::is_loopback(listen) => {
-                        anyhow::bail!(
-                            "--listen {listen}: the Zenoh gateway has no TLS or authentication \
-                             yet, so any host that reaches this port could join the run and \
-                             command any vehicle (hint: listen on the loopback, the default, \
-                             or add --insecure to listen on {listen} on a network you trust)"
-                        )
+                    Some(listen) => {
+                        agent_link::check_listen(listen, tls.is_some(), args.insecure)
+                            .map_err(anyhow::Error::msg)?;
+                        listen.clone()
                     }
-                    Some(listen) if listen.rsplit_once(':').map(|(_, port)| port) == Some("0") => {
-                        anyhow::bail!(
-                            "--listen {listen}: port 0 would pick a port the agents cannot know \
-                             (hint: name a port, or leave --listen out for a free loopback port)"
-                        )
-                    }
-                    Some(listen) => listen.clone(),
                     None => agent_link::free_endpoint()?,
                 };
-                AgentLink::Zenoh { endpoint }
+                AgentLink::Zenoh {
+                    endpoint,
+                    tls,
+                    insecure: args.insecure,
+                }
             }
         };
         let options = supervise::Options {

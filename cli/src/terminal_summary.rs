@@ -136,6 +136,14 @@ pub(crate) fn print_summary(s: &Summary, dir: &Path) -> std::io::Result<()> {
             s.commands_rejected
         )?;
     }
+    if s.uplinks_refused > 0 {
+        writeln!(
+            out,
+            "  REFUSED {} messages claiming a vehicle without its key (a stranger, or another \
+             vehicle's agent; the events say which vehicle)",
+            s.uplinks_refused
+        )?;
+    }
     if let Some(comm) = &s.comm {
         let l = &comm.latency_ns;
         writeln!(

@@ -9,6 +9,7 @@
 //! the final frame, or at the gateway's stop, and closes its session so that what it sent
 //! goes out first.
 
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use swarm_agent::sensing::{Perception, SensingError};
@@ -20,13 +21,18 @@ use swarm_schemas::{Scenario, ScenarioError};
 use zenoh::Wait;
 use zenoh::qos::CongestionControl;
 
+use crate::access::{KEY_BYTES, VehicleKey};
 use crate::keys;
 
 /// Settings of a remote agent.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RemoteAgentOptions {
-    /// The gateway: `tcp/HOST:PORT`, `HOST:PORT` or `HOST`.
+    /// The gateway: `tcp/HOST:PORT`, `HOST:PORT`, `HOST` or `tls/HOST:PORT`.
     pub connect: String,
+    /// The vehicle's key for this run ([`crate::access`]).
+    pub key: VehicleKey,
+    /// For a `tls/` gateway: the CA certificate (PEM) that signed the gateway's.
+    pub root_ca: Option<PathBuf>,
     /// The run to join; `None`: the one run whose gateway is at `connect`.
     pub run: Option<String>,
     /// How long to try to reach the gateway and join, and then to wait for frame 0.
@@ -37,9 +43,11 @@ pub struct RemoteAgentOptions {
 }
 
 impl RemoteAgentOptions {
-    pub fn new(connect: &str, run: Option<&str>) -> RemoteAgentOptions {
+    pub fn new(connect: &str, run: Option<&str>, key: VehicleKey) -> RemoteAgentOptions {
         RemoteAgentOptions {
             connect: connect.to_owned(),
+            key,
+            root_ca: None,
             run: run.map(str::to_owned),
             startup_timeout: Duration::from_secs(60),
             idle_timeout: Duration::from_secs(10),
@@ -52,6 +60,16 @@ impl RemoteAgentOptions {
 pub enum RemoteAgentError {
     #[error("agent {id}: cannot reach the gateway at {connect}: {why}")]
     Unreachable {
+        id: u32,
+        connect: String,
+        why: String,
+    },
+    #[error(
+        "agent {id}: the gateway at {connect} answers but admits no session: {why} (hint: \
+         is the key vehicle {id}'s, of the run there? over tls/, does --tls-ca name the CA \
+         that signed the gateway's certificate, and does it name {connect}?)"
+    )]
+    NotAdmitted {
         id: u32,
         connect: String,
         why: String,
@@ -110,16 +128,7 @@ pub fn run_remote_agent(
             why: e.to_string(),
         }
     };
-    let unreachable = |why| RemoteAgentError::Unreachable {
-        id,
-        connect: options.connect.clone(),
-        why,
-    };
-    let config =
-        keys::agent_config(&options.connect, options.startup_timeout).map_err(unreachable)?;
-    let session = zenoh::open(config)
-        .wait()
-        .map_err(|e| unreachable(e.to_string()))?;
+    let session = open_session(id, options)?;
     // Before the join, so the gateway knows where frame 0 goes once it has answered.
     let frames = session
         .declare_subscriber(keys::frame_of(options.run.as_deref(), id))
@@ -141,7 +150,9 @@ pub fn run_remote_agent(
         states: Vec::with_capacity(count),
         beacons: Vec::with_capacity(count),
         heard: Vec::with_capacity(count),
+        key: options.key.clone(),
         out: Vec::with_capacity(datagram::MAX_DATAGRAM),
+        sealed: Vec::with_capacity(KEY_BYTES + datagram::MAX_DATAGRAM),
     };
     let mut agents = [Agent::new(&scenario, id)];
     let mut perception = Perception::with_capacity(count);
@@ -157,6 +168,55 @@ pub fn run_remote_agent(
     ended
 }
 
+/// A session with the gateway. Zenoh retries a session it was refused as it retries an
+/// address where nothing listens, so the port is tried first: once it takes a TCP
+/// connection, a session that still fails to open was refused (the key, or TLS), and
+/// the agent says so at once instead of after the whole startup wait.
+fn open_session(id: u32, options: &RemoteAgentOptions) -> Result<zenoh::Session, RemoteAgentError> {
+    const ATTEMPT: Duration = Duration::from_secs(5);
+    let unreachable = |why| RemoteAgentError::Unreachable {
+        id,
+        connect: options.connect.clone(),
+        why,
+    };
+    let endpoint = keys::endpoint(&options.connect);
+    let address = endpoint.split_once('/').map_or(&*endpoint, |(_, a)| a);
+    let started = Instant::now();
+    loop {
+        if termination_requested() {
+            return Err(RemoteAgentError::Interrupted { id });
+        }
+        let listening = std::net::ToSocketAddrs::to_socket_addrs(address)
+            .map_err(|e| unreachable(format!("{address}: {e}")))?
+            .any(|a| std::net::TcpStream::connect_timeout(&a, ATTEMPT).is_ok());
+        if listening {
+            break;
+        }
+        if started.elapsed() >= options.startup_timeout {
+            return Err(unreachable(format!(
+                "nothing listens there after {:?}",
+                options.startup_timeout
+            )));
+        }
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    let config = keys::agent_config(
+        &options.connect,
+        ATTEMPT,
+        id,
+        &options.key,
+        options.root_ca.as_deref(),
+    )
+    .map_err(unreachable)?;
+    zenoh::open(config)
+        .wait()
+        .map_err(|e| RemoteAgentError::NotAdmitted {
+            id,
+            connect: options.connect.clone(),
+            why: e.to_string(),
+        })
+}
+
 /// One vehicle's Zenoh ends, and the buffers a frame is decoded into.
 struct ZenohPort<'a> {
     id: u32,
@@ -165,7 +225,27 @@ struct ZenohPort<'a> {
     states: Vec<VehicleState>,
     beacons: Vec<Beacon>,
     heard: Vec<StateDelivery>,
+    key: VehicleKey,
+    /// A datagram as encoded, and as sent: after the key.
     out: Vec<u8>,
+    sealed: Vec<u8>,
+}
+
+impl ZenohPort<'_> {
+    /// Sends `self.out` after the vehicle's key.
+    fn put(&mut self, action: &'static str) -> Result<(), RemoteAgentError> {
+        self.sealed.clear();
+        self.sealed.extend_from_slice(self.key.as_bytes());
+        self.sealed.extend_from_slice(&self.out);
+        self.uplink
+            .put(self.sealed.as_slice())
+            .wait()
+            .map_err(|e| RemoteAgentError::Zenoh {
+                id: self.id,
+                action,
+                why: e.to_string(),
+            })
+    }
 }
 
 impl AgentPort for ZenohPort<'_> {
@@ -208,24 +288,10 @@ impl AgentPort for ZenohPort<'_> {
 
     /// The uplink (a leader's beacon, then the command), then the telemetry.
     fn send(&mut self, _index: usize, _tick: u64, step: &Step) -> Result<(), RemoteAgentError> {
-        let id = self.id;
-        let zenoh = |action| {
-            move |e: zenoh::Error| RemoteAgentError::Zenoh {
-                id,
-                action,
-                why: e.to_string(),
-            }
-        };
         datagram::encode_uplink(step.beacon.as_ref(), &step.command, &mut self.out);
-        self.uplink
-            .put(self.out.as_slice())
-            .wait()
-            .map_err(zenoh("sending a command"))?;
+        self.put("sending a command")?;
         datagram::encode_telemetry(&step.telemetry, &mut self.out);
-        self.uplink
-            .put(self.out.as_slice())
-            .wait()
-            .map_err(zenoh("sending telemetry"))
+        self.put("sending telemetry")
     }
 
     fn unusable_frame(&self, _index: usize, tick: u64, source: SensingError) -> RemoteAgentError {
@@ -251,6 +317,7 @@ fn join(
         }
         let replies = session
             .get(keys::join_of(options.run.as_deref(), id))
+            .payload(&options.key.as_bytes()[..])
             .timeout(ATTEMPT)
             .wait()
             .map_err(|e| RemoteAgentError::Zenoh {

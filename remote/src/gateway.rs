@@ -19,11 +19,12 @@
 //! keeps its ports until the supervisor's `shutdown`, so by then the supervisor has taken
 //! everything the agents sent.
 
+use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc;
 use std::thread::JoinHandle;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use swarm_ipc::{
     self, EventNotifier, FrameReader, FrameSubscriber, Rendezvous, RunId, ServiceError, Services,
@@ -32,17 +33,24 @@ use swarm_ipc::{
 use swarm_schemas::Scenario;
 use swarm_schemas::datagram::{self, DatagramError, STOP_DATAGRAM, Upstream};
 use swarm_schemas::scenario::Role;
-use swarm_schemas::wire::{Beacon, Command, StateDelivery, Telemetry, VehicleState};
+use swarm_schemas::wire::{
+    Beacon, Command, StateDelivery, Telemetry, VehicleState, WorldEvent, WorldEventKind,
+};
 use zenoh::Wait;
 use zenoh::qos::CongestionControl;
 
-use crate::keys;
+use crate::access::{KEY_BYTES, KeyError, RunKeys, USERS_FILE};
+use crate::keys::{self, TlsIdentity};
 
 /// Settings of a gateway.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GatewayOptions {
-    /// Where the agents connect: `tcp/HOST:PORT`, `HOST:PORT` or `HOST`.
+    /// Where the agents connect: `tcp/HOST:PORT`, `HOST:PORT`, `HOST` or `tls/HOST:PORT`.
     pub listen: String,
+    /// The run's key directory ([`crate::access`]): who may fly which vehicle.
+    pub keys: PathBuf,
+    /// The gateway's certificate and key, for a `tls/` endpoint.
+    pub tls: Option<TlsIdentity>,
     /// How long a publisher waits for a reader whose buffer stays full.
     pub stall_timeout: Duration,
     /// How the gateway waits for frames.
@@ -85,6 +93,12 @@ pub enum GatewayError {
         #[source]
         source: DatagramError,
     },
+    #[error("gateway of run {run}: the vehicles' keys")]
+    Keys {
+        run: RunId,
+        #[source]
+        source: KeyError,
+    },
     #[error("gateway of run {run}: its {thread} thread panicked")]
     Panicked { run: RunId, thread: &'static str },
 }
@@ -106,11 +120,21 @@ impl Gateway {
         run: &RunId,
         options: &GatewayOptions,
     ) -> Result<Gateway, GatewayError> {
-        let config = keys::gateway_config(&options.listen).map_err(|why| GatewayError::Listen {
-            run: run.clone(),
-            listen: options.listen.clone(),
-            why,
+        let keys = RunKeys::load(&options.keys, scenario.fleet.count).map_err(|source| {
+            GatewayError::Keys {
+                run: run.clone(),
+                source,
+            }
         })?;
+        let users = options.keys.join(USERS_FILE);
+        let config =
+            keys::gateway_config(&options.listen, &users, options.tls.as_ref()).map_err(|why| {
+                GatewayError::Listen {
+                    run: run.clone(),
+                    listen: options.listen.clone(),
+                    why,
+                }
+            })?;
         let session = zenoh::open(config)
             .wait()
             .map_err(|e| GatewayError::Listen {
@@ -119,14 +143,19 @@ impl Gateway {
                 why: e.to_string(),
             })?;
         let done = Arc::new(AtomicBool::new(false));
+        let shared = Arc::new(Shared::new(keys));
         let text = toml_text(scenario, run)?;
         let (ready_tx, ready_rx) = mpsc::channel();
         let up = {
             let (scenario, run, session) = (scenario.clone(), run.clone(), session.clone());
-            let (options, done) = (options.clone(), done.clone());
+            let (options, done, shared) = (options.clone(), done.clone(), shared.clone());
             std::thread::Builder::new()
                 .name("gateway-up".into())
-                .spawn(move || up(&scenario, &run, &session, &options, &done, ready_tx))
+                .spawn(move || {
+                    up(
+                        &scenario, &run, &session, &options, &shared, &done, ready_tx,
+                    )
+                })
                 .expect("a thread")
         };
         // The world must not see an agent join before its publishers exist.
@@ -138,7 +167,7 @@ impl Gateway {
             let (options, done) = (options.clone(), done.clone());
             std::thread::Builder::new()
                 .name("gateway-down".into())
-                .spawn(move || down(&scenario, &text, &run, &session, &options, &done))
+                .spawn(move || down(&scenario, &text, &run, &session, &options, &shared, &done))
                 .expect("a thread")
         };
         tracing::info!(
@@ -221,6 +250,35 @@ fn transport<E: std::error::Error + Send + Sync + 'static>(
     }
 }
 
+/// What both threads know: the keys, what was refused, the newest frame sent.
+struct Shared {
+    keys: RunKeys,
+    /// Messages refused per vehicle they claimed (see [`WorldEventKind::UPLINK_REFUSED`]).
+    refused: Vec<AtomicU64>,
+    /// Tick and simulated time of the newest frame sent, for the refusals' events.
+    tick: AtomicU64,
+    sim_time_ns: AtomicU64,
+}
+
+impl Shared {
+    fn new(keys: RunKeys) -> Shared {
+        Shared {
+            refused: keys.keys.iter().map(|_| AtomicU64::new(0)).collect(),
+            keys,
+            tick: AtomicU64::new(0),
+            sim_time_ns: AtomicU64::new(0),
+        }
+    }
+
+    /// Counts a message claiming vehicle `id` that was refused.
+    fn refuse(&self, run: &RunId, id: u32, why: &str) {
+        let count = self.refused[id as usize].fetch_add(1, Ordering::Relaxed) + 1;
+        if count == 1 {
+            tracing::warn!("gateway of run {run}: refused a message claiming vehicle {id}: {why}");
+        }
+    }
+}
+
 /// What the down thread reads for one joined agent.
 struct Downlink {
     id: u32,
@@ -236,6 +294,7 @@ fn down(
     run: &RunId,
     session: &zenoh::Session,
     options: &GatewayOptions,
+    shared: &Shared,
     done: &AtomicBool,
 ) -> Result<(), GatewayError> {
     let setup = |source| GatewayError::Setup {
@@ -267,6 +326,13 @@ fn down(
             };
             if id as usize >= count {
                 let why = format!("the scenario has vehicles 0 to {}", count - 1);
+                let _ = query.reply_err(why).wait();
+                continue;
+            }
+            let key = query.payload().map(|p| p.to_bytes());
+            if !key.is_some_and(|k| shared.keys.keys[id as usize].opens(&k)) {
+                shared.refuse(run, id, "a join without the vehicle's key");
+                let why = format!("the join does not carry vehicle {id}'s key");
                 let _ = query.reply_err(why).wait();
                 continue;
             }
@@ -311,6 +377,10 @@ fn down(
                 .wait()
                 .map_err(zenoh_error(run, "sending a frame"))?;
             ended |= header.is_final();
+            shared.tick.store(header.tick, Ordering::Relaxed);
+            shared
+                .sim_time_ns
+                .store(header.sim_time_ns, Ordering::Relaxed);
         }
         match shutdown.try_wait(|_| {}) {
             Ok(0) => {}
@@ -435,6 +505,7 @@ fn up(
     run: &RunId,
     session: &zenoh::Session,
     options: &GatewayOptions,
+    shared: &Shared,
     done: &AtomicBool,
     ready: mpsc::Sender<()>,
 ) -> Result<(), GatewayError> {
@@ -460,6 +531,8 @@ fn up(
         });
     }
     let command_ready: EventNotifier = services.command_ready_notifier(0).map_err(setup)?;
+    let events = services.world_event_publisher(stall).map_err(setup)?;
+    let mut reported = vec![(0, Instant::now()); count];
     let subscriber = session
         .declare_subscriber(keys::uplinks(run))
         .wait()
@@ -467,7 +540,8 @@ fn up(
     let _ = ready.send(());
     let rendezvous = Rendezvous::join(run).map_err(setup)?;
     loop {
-        let sample = match subscriber.recv_timeout(Duration::from_millis(50)) {
+        report_refusals(run, &services, &events, shared, &mut reported)?;
+        let sample = match subscriber.recv_timeout(REPORT_EVERY) {
             Ok(Some(sample)) => sample,
             Ok(None) if done.load(Ordering::Relaxed) || termination_requested() => {
                 return Ok(());
@@ -488,12 +562,18 @@ fn up(
             continue;
         };
         let bytes = sample.payload().to_bytes();
-        let upstream =
-            datagram::decode_upstream(&bytes).map_err(|source| GatewayError::Datagram {
-                run: run.clone(),
-                id,
-                source,
-            })?;
+        if !shared.keys.keys[id as usize].opens(&bytes) {
+            shared.refuse(run, id, "an uplink without the vehicle's key");
+            continue;
+        }
+        let Ok(upstream) = datagram::decode_upstream(&bytes[KEY_BYTES..]) else {
+            shared.refuse(run, id, "an uplink that does not decode");
+            continue;
+        };
+        if !upstream_is_of(&upstream, id) {
+            shared.refuse(run, id, "an uplink naming another vehicle inside");
+            continue;
+        }
         match upstream {
             Upstream::Telemetry(t) => {
                 link.telemetry.send_copy(t).map_err(transport(
@@ -525,4 +605,46 @@ fn up(
             }
         }
     }
+}
+
+/// How often, at most, the refusals for one vehicle are reported to the log.
+const REPORT_EVERY: Duration = Duration::from_millis(50);
+
+/// Whether every vehicle id inside `upstream` is `id`.
+fn upstream_is_of(upstream: &Upstream, id: u32) -> bool {
+    match upstream {
+        Upstream::Telemetry(t) => t.id == id,
+        Upstream::Uplink(beacon, command) => {
+            command.id == id && beacon.is_none_or(|b| b.leader == id)
+        }
+    }
+}
+
+/// Publishes, as a world event, each vehicle's refusal count that grew since it was last
+/// reported, at most every [`REPORT_EVERY`] per vehicle.
+fn report_refusals(
+    run: &RunId,
+    services: &Services,
+    events: &TopicPublisher<WorldEvent>,
+    shared: &Shared,
+    reported: &mut [(u64, Instant)],
+) -> Result<(), GatewayError> {
+    for (id, (count, at)) in reported.iter_mut().enumerate() {
+        let now = shared.refused[id].load(Ordering::Relaxed);
+        if now == *count || (*count > 0 && at.elapsed() < REPORT_EVERY) {
+            continue;
+        }
+        let event = WorldEvent {
+            tick: shared.tick.load(Ordering::Relaxed),
+            sim_time_ns: shared.sim_time_ns.load(Ordering::Relaxed),
+            kind: WorldEventKind::UPLINK_REFUSED,
+            agent: id as u32,
+            value: now as f64,
+        };
+        events
+            .send_copy(event)
+            .map_err(transport(run, &services.world_events, "sending"))?;
+        (*count, *at) = (now, Instant::now());
+    }
+    Ok(())
 }

@@ -11,9 +11,12 @@
 //! Multicast scouting is off on both sides: a run meets only the endpoints it is given.
 
 use std::net::{Ipv4Addr, TcpListener};
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use swarm_ipc::RunId;
+
+use crate::access::{self, VehicleKey};
 
 /// Zenoh's usual port, for `--listen` and `--connect` without one.
 pub const DEFAULT_PORT: u16 = 7447;
@@ -80,19 +83,56 @@ pub fn endpoint(given: &str) -> String {
     }
 }
 
-/// The gateway's session: a peer listening on `listen`.
-pub fn gateway_config(listen: &str) -> Result<zenoh::Config, String> {
+/// A TLS identity: the certificate (PEM, the chain up to the CA) and its private key.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TlsIdentity {
+    pub certificate: PathBuf,
+    pub private_key: PathBuf,
+}
+
+/// The gateway's session: a peer listening on `listen` that admits only the users of
+/// `users` (the run's Zenoh user dictionary, see [`crate::access`]), with `tls` as its
+/// identity on a `tls/` endpoint.
+pub fn gateway_config(
+    listen: &str,
+    users: &Path,
+    tls: Option<&TlsIdentity>,
+) -> Result<zenoh::Config, String> {
     let mut config = zenoh::Config::default();
     let endpoints = format!("[{:?}]", endpoint(listen));
     set(&mut config, "mode", "\"peer\"")?;
     set(&mut config, "listen/endpoints", &endpoints)?;
     set(&mut config, "scouting/multicast/enabled", "false")?;
+    set(
+        &mut config,
+        "transport/auth/usrpwd/dictionary_file",
+        &quoted(users),
+    )?;
+    if let Some(tls) = tls {
+        set(
+            &mut config,
+            "transport/link/tls/listen_certificate",
+            &quoted(&tls.certificate),
+        )?;
+        set(
+            &mut config,
+            "transport/link/tls/listen_private_key",
+            &quoted(&tls.private_key),
+        )?;
+    }
     Ok(config)
 }
 
 /// An agent's session: a client of the gateway at `connect`, trying for `timeout` before
-/// it gives up.
-pub fn agent_config(connect: &str, timeout: Duration) -> Result<zenoh::Config, String> {
+/// it gives up, authenticated as vehicle `id` with `key`; on a `tls/` endpoint it trusts
+/// the gateway's certificate if `root_ca` (PEM) signed it.
+pub fn agent_config(
+    connect: &str,
+    timeout: Duration,
+    id: u32,
+    key: &VehicleKey,
+    root_ca: Option<&Path>,
+) -> Result<zenoh::Config, String> {
     let mut config = zenoh::Config::default();
     let endpoints = format!("[{:?}]", endpoint(connect));
     set(&mut config, "mode", "\"client\"")?;
@@ -103,7 +143,29 @@ pub fn agent_config(connect: &str, timeout: Duration) -> Result<zenoh::Config, S
         &timeout.as_millis().to_string(),
     )?;
     set(&mut config, "scouting/multicast/enabled", "false")?;
+    set(
+        &mut config,
+        "transport/auth/usrpwd/user",
+        &format!("{:?}", access::user(id)),
+    )?;
+    set(
+        &mut config,
+        "transport/auth/usrpwd/password",
+        &format!("{:?}", key.to_hex()),
+    )?;
+    if let Some(ca) = root_ca {
+        set(
+            &mut config,
+            "transport/link/tls/root_ca_certificate",
+            &quoted(ca),
+        )?;
+    }
     Ok(config)
+}
+
+/// `path` as a JSON5 string.
+fn quoted(path: &Path) -> String {
+    format!("{:?}", path.display().to_string())
 }
 
 fn set(config: &mut zenoh::Config, key: &str, value: &str) -> Result<(), String> {

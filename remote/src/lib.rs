@@ -14,13 +14,15 @@
 //! service, but no release of it matches iceoryx2 0.10; this one knows the run's services
 //! and moves one message per agent and tick each way.
 //!
-//! Files: `keys` (the key expressions and the sessions' configuration), `gateway` (the
-//! world's side), `agent` (a vehicle's side).
+//! Files: `keys` (the key expressions and the sessions' configuration), `access` (who
+//! may fly which vehicle: the vehicles' keys), `gateway` (the world's side), `agent` (a
+//! vehicle's side).
 
+pub mod access;
 mod agent;
 mod gateway;
 mod keys;
 
 pub use agent::{RemoteAgentError, RemoteAgentOptions, run_remote_agent};
 pub use gateway::{Gateway, GatewayError, GatewayOptions};
-pub use keys::{DEFAULT_PORT, free_loopback_endpoint};
+pub use keys::{DEFAULT_PORT, TlsIdentity, free_loopback_endpoint};

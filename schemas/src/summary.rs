@@ -38,6 +38,10 @@ pub struct Summary {
     pub frames_lost: u64,
     /// Commands the world refused (NaN or infinity, wrong kind, unknown vehicle).
     pub commands_rejected: u64,
+    /// Runs over Zenoh: messages the gateway refused because they claimed a vehicle whose
+    /// key they did not carry (a stranger, or another vehicle's agent); absent when 0.
+    #[serde(default, skip_serializing_if = "is_zero_count")]
+    pub uplinks_refused: u64,
     /// Timing of the links between world and agents; `None` in-process, where there are
     /// none.
     pub comm: Option<CommStats>,
@@ -335,4 +339,9 @@ pub struct FinalState {
     pub velocity: [f64; 3],
     pub attitude: [f64; 4],
     pub angular_velocity: [f64; 3],
+}
+
+/// Whether a count is 0 (a field then left out of the JSON).
+fn is_zero_count(n: &u64) -> bool {
+    *n == 0
 }

@@ -204,6 +204,12 @@ impl WorldEventKind {
     /// shows it). `value`: the first such field, its index in
     /// [`WorldEvent::NOT_FINITE_FIELDS`].
     pub const NOT_FINITE: WorldEventKind = WorldEventKind(6);
+    /// The Zenoh gateway refused messages that claimed to be the agent's (`agent`) but
+    /// did not carry its key, or named another vehicle inside, or did not decode: a
+    /// stranger, or another vehicle's agent. `value`: how many so far this run (a later
+    /// event's count includes an earlier one's). Sent by the gateway, at most every
+    /// 50 ms per vehicle; `tick` is the newest frame it had sent.
+    pub const UPLINK_REFUSED: WorldEventKind = WorldEventKind(7);
 }
 
 /// Something the world noticed about one agent, for the log.

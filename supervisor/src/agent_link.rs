@@ -2,6 +2,8 @@
 //! or Zenoh through a gateway in the world's process, so that agents can run on other
 //! computers (crate `swarm-remote`, cargo feature `zenoh`).
 
+use std::path::{Path, PathBuf};
+
 use swarm_ipc::{RunId, WaitStrategy};
 use swarm_schemas::Scenario;
 
@@ -10,8 +12,67 @@ use swarm_schemas::Scenario;
 pub enum AgentLink {
     #[default]
     Iceoryx2,
-    /// Every agent connects to the world's gateway at `endpoint`.
-    Zenoh { endpoint: String },
+    /// Every agent connects to the world's gateway at `endpoint` (over TLS with `tls`;
+    /// beyond the loopback without it only if `insecure`), each with its vehicle's key
+    /// (`keys/` in the run's output directory, see [`swarm_remote::access`] with the
+    /// `zenoh` feature).
+    Zenoh {
+        endpoint: String,
+        tls: Option<TlsFiles>,
+        insecure: bool,
+    },
+}
+
+/// The files of a TLS link (PEM): the gateway's certificate and private key, and the
+/// certificate of the CA that signed it, which the agents trust.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TlsFiles {
+    pub certificate: PathBuf,
+    pub private_key: PathBuf,
+    pub root_ca: PathBuf,
+}
+
+/// The directory of a run's vehicle keys, in its output directory.
+pub fn keys_dir(out: &Path) -> PathBuf {
+    out.join("keys")
+}
+
+/// Vehicle `id`'s key file in the key directory `keys`.
+pub fn key_file(keys: &Path, id: u32) -> PathBuf {
+    keys.join(format!("vehicle-{id}.key"))
+}
+
+/// Whether a gateway may listen on `listen`: on the loopback always; elsewhere over TLS
+/// (`tls/` with a certificate), or without it if `insecure` says so. The vehicles' keys
+/// guard every run; without TLS anyone on the path reads them.
+pub fn check_listen(listen: &str, tls: bool, insecure: bool) -> Result<(), String> {
+    let is_tls = listen.starts_with("tls/");
+    if is_tls != tls {
+        return Err(if is_tls {
+            format!("--listen {listen}: a TLS endpoint needs --tls-cert, --tls-key and --tls-ca")
+        } else {
+            format!(
+                "--listen {listen}: --tls-cert and --tls-key are for a TLS endpoint (hint: \
+                 --listen tls/HOST:PORT)"
+            )
+        });
+    }
+    if !tls && !insecure && !is_loopback(listen) {
+        return Err(format!(
+            "--listen {listen}: beyond the loopback the gateway listens over TLS, or anyone on \
+             the path could read the vehicles' keys and command them (hint: --listen \
+             tls/{} --tls-cert CERT --tls-key KEY --tls-ca CA; or add --insecure to listen \
+             without TLS on a network you trust)",
+            listen.split_once('/').map_or(listen, |(_, rest)| rest)
+        ));
+    }
+    if listen.rsplit_once(':').map(|(_, port)| port) == Some("0") {
+        return Err(format!(
+            "--listen {listen}: port 0 would pick a port the agents cannot know (hint: name a \
+             port, or leave --listen out for a free loopback port)"
+        ));
+    }
+    Ok(())
 }
 
 impl AgentLink {
@@ -24,8 +85,7 @@ impl AgentLink {
 
 /// Whether `listen` (`tcp/HOST:PORT`, `HOST:PORT` or `HOST`, as `--listen` takes it) is
 /// an address of the loopback interface only: 127.0.0.0/8, `::1` or `localhost`. Only
-/// then may the gateway, which has no TLS or authentication yet, listen without
-/// `--insecure`.
+/// then may the gateway listen without TLS or `--insecure`.
 pub fn is_loopback(listen: &str) -> bool {
     let address = listen.split_once('/').map_or(listen, |(_, rest)| rest);
     if let Ok(ip) = address.parse::<std::net::IpAddr>() {
@@ -52,6 +112,16 @@ pub enum AgentLinkError {
          --features zenoh, or cargo install --path cli --features zenoh)"
     )]
     NotBuilt,
+    /// A run's keys could not be written, or an agent's read.
+    #[cfg(feature = "zenoh")]
+    #[error(transparent)]
+    Keys(#[from] swarm_remote::access::KeyError),
+    /// The system's random source failed.
+    #[error("cannot draw the vehicles' keys")]
+    Random(#[source] std::io::Error),
+    /// The gateway may not listen there.
+    #[error("{0}")]
+    Listen(String),
     /// No free loopback port for a gateway.
     #[error("cannot find a free loopback port for the Zenoh gateway")]
     NoFreePort(#[source] std::io::Error),
@@ -105,29 +175,64 @@ pub fn free_endpoint() -> Result<String, AgentLinkError> {
     swarm_remote::free_loopback_endpoint().map_err(AgentLinkError::NoFreePort)
 }
 
+/// Writes new keys for the `vehicles` of a run into `dir` (see `swarm_remote::access`).
+pub fn write_keys(dir: &Path, vehicles: usize) -> Result<(), AgentLinkError> {
+    #[cfg(not(feature = "zenoh"))]
+    {
+        let _ = (dir, vehicles);
+        Err(AgentLinkError::NotBuilt)
+    }
+    #[cfg(feature = "zenoh")]
+    {
+        let keys =
+            swarm_remote::access::RunKeys::generate(vehicles).map_err(AgentLinkError::Random)?;
+        Ok(keys.write(dir)?)
+    }
+}
+
 /// The world's gateway, while its run lasts.
 pub struct Gateway {
     #[cfg(feature = "zenoh")]
     inner: swarm_remote::Gateway,
 }
 
+/// Where a gateway listens, and whom it admits.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct GatewaySetup<'a> {
+    pub listen: &'a str,
+    /// The run's key directory.
+    pub keys: &'a Path,
+    /// Its certificate and private key, for a `tls/` endpoint.
+    pub tls: Option<(&'a Path, &'a Path)>,
+    pub insecure: bool,
+}
+
 impl Gateway {
-    /// Listens on `listen` for the agents of `scenario`'s vehicles.
+    /// Listens as `setup` says for the agents of `scenario`'s vehicles.
     pub fn start(
         scenario: &Scenario,
         run: &RunId,
-        listen: &str,
+        setup: &GatewaySetup<'_>,
         wait: WaitStrategy,
     ) -> Result<Gateway, AgentLinkError> {
+        check_listen(setup.listen, setup.tls.is_some(), setup.insecure)
+            .map_err(AgentLinkError::Listen)?;
         #[cfg(not(feature = "zenoh"))]
         {
-            let _ = (scenario, run, listen, wait);
+            let _ = (scenario, run, wait);
             Err(AgentLinkError::NotBuilt)
         }
         #[cfg(feature = "zenoh")]
         {
             let options = swarm_remote::GatewayOptions {
-                listen: listen.to_owned(),
+                listen: setup.listen.to_owned(),
+                keys: setup.keys.to_owned(),
+                tls: setup
+                    .tls
+                    .map(|(certificate, private_key)| swarm_remote::TlsIdentity {
+                        certificate: certificate.to_owned(),
+                        private_key: private_key.to_owned(),
+                    }),
                 stall_timeout: swarm_ipc::qos::STALL_TIMEOUT,
                 wait,
             };
@@ -145,17 +250,30 @@ impl Gateway {
     }
 }
 
-/// Runs vehicle `id`'s agent of run `run` (or of the one run there) against the gateway at
-/// `connect` (`swarm agent --connect`).
-pub fn run_remote_agent(id: u32, connect: &str, run: Option<&str>) -> Result<(), AgentLinkError> {
+/// How a remote agent reaches its gateway and proves whose it is.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RemoteAgentSetup<'a> {
+    pub connect: &'a str,
+    /// The run to join; `None`: the one at `connect`.
+    pub run: Option<&'a str>,
+    /// The vehicle's key file.
+    pub key: &'a Path,
+    /// For a `tls/` gateway: the CA certificate that signed the gateway's.
+    pub root_ca: Option<&'a Path>,
+}
+
+/// Runs vehicle `id`'s agent as `setup` says (`swarm agent --connect`).
+pub fn run_remote_agent(id: u32, setup: &RemoteAgentSetup<'_>) -> Result<(), AgentLinkError> {
     #[cfg(not(feature = "zenoh"))]
     {
-        let _ = (id, connect, run);
+        let _ = (id, setup);
         Err(AgentLinkError::NotBuilt)
     }
     #[cfg(feature = "zenoh")]
     {
-        let options = swarm_remote::RemoteAgentOptions::new(connect, run);
+        let key = swarm_remote::access::VehicleKey::load(setup.key)?;
+        let mut options = swarm_remote::RemoteAgentOptions::new(setup.connect, setup.run, key);
+        options.root_ca = setup.root_ca.map(Path::to_owned);
         match swarm_remote::run_remote_agent(id, &options)? {
             swarm_agent::AgentExit::Completed { commands, .. } => {
                 tracing::info!("agent {id}: final frame after {commands} commands");
@@ -170,7 +288,28 @@ pub fn run_remote_agent(id: u32, connect: &str, run: Option<&str>) -> Result<(),
 
 #[cfg(test)]
 mod tests {
-    use super::is_loopback;
+    use super::{check_listen, is_loopback};
+
+    #[test]
+    fn beyond_the_loopback_a_gateway_listens_over_tls_or_if_insecure() {
+        assert!(check_listen("tcp/127.0.0.1:7447", false, false).is_ok());
+        assert!(check_listen("tls/0.0.0.0:7447", true, false).is_ok());
+        assert!(check_listen("tcp/0.0.0.0:7447", false, true).is_ok());
+        let refused = check_listen("tcp/0.0.0.0:7447", false, false).unwrap_err();
+        assert!(refused.contains("tls/0.0.0.0:7447"), "{refused}");
+        assert!(
+            check_listen("tls/0.0.0.0:7447", false, false).is_err(),
+            "TLS without files"
+        );
+        assert!(
+            check_listen("tcp/127.0.0.1:7447", true, false).is_err(),
+            "files without TLS"
+        );
+        assert!(
+            check_listen("tcp/127.0.0.1:0", false, false).is_err(),
+            "port 0"
+        );
+    }
 
     #[test]
     fn only_loopback_addresses_are_loopback() {

@@ -18,14 +18,20 @@ pub const DIFFERENT: i32 = 1;
 /// lockstep run broken by a deadline miss), and what can be compared exactly — the frames
 /// up to the start, or up to the first miss — is identical.
 pub const NOT_REPRODUCIBLE: i32 = 3;
+/// `swarm run --transport zenoh`: the run completed, but the gateway refused messages
+/// claiming a vehicle without its key — someone tried to fly a vehicle not theirs.
+pub const REFUSED: i32 = 4;
 
 /// 2 for a safety violation (a collision or a crash), 1 when an agent did not complete,
-/// 3 when a lockstep deadline was missed, else 0.
+/// 4 when the gateway refused a stranger's messages, 3 when a lockstep deadline was
+/// missed, else 0.
 pub fn for_summary(summary: &Summary) -> i32 {
     if summary.collisions > 0 || !summary.crashes.is_empty() {
         SAFETY_VIOLATION
     } else if summary.agents.iter().any(|a| !a.outcome.is_completed()) {
         ERROR
+    } else if summary.uplinks_refused > 0 {
+        REFUSED
     } else if summary.comm.as_ref().is_some_and(|c| c.lockstep_broken) {
         NOT_REPRODUCIBLE
     } else {

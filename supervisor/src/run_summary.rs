@@ -109,6 +109,7 @@ pub fn summarise(record: RunRecord<'_>) -> Summary {
         frames_recorded: record.frames_recorded,
         frames_lost: record.frames_lost,
         commands_rejected: record.commands_rejected,
+        uplinks_refused: 0,
         comm: record.comm,
         failure: None,
         network: record

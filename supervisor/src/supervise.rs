@@ -98,6 +98,9 @@ pub enum RunError {
     },
     #[error(transparent)]
     Record(#[from] RecordError),
+    /// The vehicles' keys of a run over Zenoh could not be written.
+    #[error("the vehicles' keys")]
+    Keys(#[source] crate::agent_link::AgentLinkError),
     /// The world failed or fell silent, or the run itself failed, before the end; the
     /// summary of what was observed until then says so in `failure`.
     #[error("{why} (what was recorded is in {})", out.display())]
@@ -196,6 +199,17 @@ pub fn run(
         source,
     })?;
 
+    if let AgentLink::Zenoh { .. } = options.agent_link {
+        // New keys for every run: a key of an earlier run in this directory flies nothing.
+        let keys = crate::agent_link::keys_dir(out);
+        if keys.exists() {
+            std::fs::remove_dir_all(&keys).map_err(|source| RunError::Output {
+                path: keys.clone(),
+                source,
+            })?;
+        }
+        crate::agent_link::write_keys(&keys, count).map_err(RunError::Keys)?;
+    }
     let recording = out.join("run.mcap");
     keep_unfinished(&recording);
     clean::before_run();
@@ -359,6 +373,7 @@ pub fn run(
     for (agent, restarts) in summary.agents.iter_mut().zip(restarts) {
         agent.restarts = restarts;
     }
+    summary.uplinks_refused = observed.uplinks_refused.iter().sum();
     match failure {
         None => Ok(summary),
         Some(why) => {

@@ -62,6 +62,8 @@ pub(super) struct Observed {
     pub(super) last_frame: Vec<VehicleState>,
     pub(super) frames: u64,
     pub(super) frames_lost: u64,
+    /// Per vehicle: messages the Zenoh gateway refused that claimed it.
+    pub(super) uplinks_refused: Vec<u64>,
     pub(super) next_tick: u64,
     pub(super) stats: Option<WorldStats>,
     /// Per vehicle: the time it was declared lost and not since returned.
@@ -102,6 +104,7 @@ impl Observed {
             last_frame: Vec::with_capacity(count),
             frames: 0,
             frames_lost: 0,
+            uplinks_refused: vec![0; count],
             next_tick: 0,
             stats: None,
             lost_at: vec![None; count],
@@ -389,6 +392,25 @@ fn world_event(
                     e.value
                 ),
             )?
+        }
+        WorldEventKind::UPLINK_REFUSED => {
+            let count = e.value as u64;
+            let first = observed
+                .uplinks_refused
+                .get_mut(agent as usize)
+                .map(|seen| std::mem::replace(seen, count.max(*seen)) == 0);
+            // The first refusal is an event; later counts only grow the summary's.
+            if first == Some(true) {
+                recorder.event(
+                    time,
+                    Level::Error,
+                    "gateway",
+                    &format!(
+                        "refused messages claiming vehicle {agent} without its key (a \
+                         stranger, or another vehicle's agent)"
+                    ),
+                )?;
+            }
         }
         other => recorder.event(
             time,

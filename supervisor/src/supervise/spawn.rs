@@ -11,7 +11,7 @@ use swarm_schemas::scenario::external::id_list;
 use swarm_world::Clock;
 
 use super::{Options, RunError};
-use crate::agent_link::AgentLink;
+use crate::agent_link::{AgentLink, key_file, keys_dir};
 use crate::launch::{Children, ProcessKind};
 
 /// What starting a run's processes needs: where the run's files are, its options, and
@@ -48,8 +48,23 @@ impl Launcher<'_> {
         for id in &options.manual_agents {
             world.args(["--manual-agent", &id.to_string()]);
         }
-        if let AgentLink::Zenoh { endpoint } = &options.agent_link {
-            world.args(["--gateway", endpoint]);
+        if let AgentLink::Zenoh {
+            endpoint,
+            tls,
+            insecure,
+        } = &options.agent_link
+        {
+            world
+                .args(["--gateway", endpoint])
+                .arg("--keys")
+                .arg(keys_dir(self.out));
+            if let Some(tls) = tls {
+                world.arg("--tls-cert").arg(&tls.certificate);
+                world.arg("--tls-key").arg(&tls.private_key);
+            }
+            if *insecure {
+                world.arg("--insecure");
+            }
         }
         wait_arg(&mut world, options);
         world
@@ -114,6 +129,7 @@ impl Launcher<'_> {
                     kind,
                     self.scenario_file,
                     &self.options.agent_link,
+                    &keys_dir(self.out),
                 );
                 wait_arg(&mut agent, self.options);
                 agent
@@ -150,9 +166,10 @@ fn agent_args(
     kind: ProcessKind,
     scenario_file: &Path,
     link: &AgentLink,
+    keys: &Path,
 ) -> Command {
     let vehicles = kind.vehicles();
-    if let AgentLink::Zenoh { endpoint } = link {
+    if let AgentLink::Zenoh { endpoint, tls, .. } = link {
         // One vehicle per process (the command line refuses grouping); the gateway
         // sends the scenario, and the run id keeps the agent off another run's gateway.
         let endpoint = AgentLink::local_endpoint(endpoint);
@@ -164,6 +181,10 @@ fn agent_args(
             &vehicles.start.to_string(),
         ]);
         agent.args(["--connect", &endpoint]);
+        agent.arg("--key").arg(key_file(keys, vehicles.start));
+        if let Some(tls) = tls {
+            agent.arg("--tls-ca").arg(&tls.root_ca);
+        }
         return agent;
     }
     agent.args(["agent", "--run", run.as_str()]);

@@ -312,7 +312,14 @@ fn runs_killed_at_random_moments_leave_nothing_after_clean_and_every_recording_r
         let mcap = swarm_recorder::inspect(&recording)
             .unwrap_or_else(|e| panic!("run {k} ({victim:?}): {e}"));
         assert_eq!(mcap.undecodable(), 0, "run {k}");
-        assert!(mcap.frames.consecutive, "run {k}");
+        if !mcap.frames.consecutive {
+            let kept = dir.keep();
+            panic!(
+                "run {k} ({victim:?}): frames {:?} in {}",
+                mcap.frames,
+                kept.join(format!("killed-{k}")).display()
+            );
+        }
     }
     let cleaned = swarm().arg("clean").output().unwrap();
     assert!(cleaned.status.success());

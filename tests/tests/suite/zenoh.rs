@@ -120,7 +120,8 @@ fn an_agent_started_by_hand_joins_with_the_printed_command() {
     no_process_left(dir.path());
 }
 
-/// A vehicle the run does not have is refused by the gateway, with the fleet's range.
+/// A vehicle the run does not have has no key: its agent is refused when it connects,
+/// with a hint at the key.
 #[test]
 fn the_gateway_refuses_a_vehicle_the_scenario_does_not_have() {
     let dir = temp_dir();
@@ -143,30 +144,25 @@ fn the_gateway_refuses_a_vehicle_the_scenario_does_not_have() {
         .unwrap();
     let mut stderr = BufReader::new(run.stderr.take().unwrap());
     let mut line = String::new();
-    let endpoint = loop {
+    let command = loop {
         line.clear();
         assert!(
             stderr.read_line(&mut line).unwrap() > 0,
             "no command printed"
         );
-        if let Some((_, endpoint)) = line.split_once("--connect ") {
-            break endpoint.trim().to_owned();
+        if let Some((_, command)) = line.split_once("start agent 0 yourself: ") {
+            break command.trim().to_owned();
         }
     };
-    let wrong = swarm()
-        .args(["agent", "--id", "12", "--connect", &endpoint])
-        .output()
-        .unwrap();
+    let right: Vec<&str> = command.split_whitespace().skip(1).collect();
+    let id = right.iter().position(|a| *a == "--id").unwrap() + 1;
+    let mut wrong = right.clone();
+    wrong[id] = "12";
+    let wrong = swarm().args(&wrong).output().unwrap();
     assert_eq!(wrong.status.code(), Some(1));
     let said = String::from_utf8_lossy(&wrong.stderr);
-    assert!(
-        said.contains("refused") && said.contains("vehicles 0 to 11"),
-        "{said}"
-    );
-    let right = swarm()
-        .args(["agent", "--id", "0", "--connect", &endpoint])
-        .output()
-        .unwrap();
+    assert!(said.contains("agent 12") && said.contains("key"), "{said}");
+    let right = swarm().args(&right).output().unwrap();
     assert!(right.status.success());
     assert!(run.wait().unwrap().success());
     no_process_left(dir.path());
@@ -191,7 +187,7 @@ fn listen_without_the_zenoh_transport_is_refused_with_a_hint() {
 /// process starts, with what it would expose and the way out; `--insecure` is the way
 /// (the network-namespace test below listens on a veth address with it).
 #[test]
-fn listening_beyond_the_loopback_needs_insecure() {
+fn listening_beyond_the_loopback_needs_tls_or_insecure() {
     for listen in ["tcp/0.0.0.0:7447", "192.168.7.1"] {
         let dir = temp_dir();
         let output = swarm()
@@ -204,7 +200,7 @@ fn listening_beyond_the_loopback_needs_insecure() {
         assert_eq!(output.status.code(), Some(1), "{listen}");
         let said = String::from_utf8_lossy(&output.stderr);
         assert!(
-            said.contains("no TLS or authentication") && said.contains("--insecure"),
+            said.contains("over TLS") && said.contains("--insecure"),
             "{said}"
         );
         assert!(!dir.path().join("run.mcap").exists(), "nothing started");
@@ -336,10 +332,14 @@ fn an_agent_in_another_network_namespace_flies_its_vehicle() {
         .spawn()
         .unwrap();
     let exe = swarm().get_program().to_owned();
+    // The run writes the vehicles' keys as it starts.
+    let key = dir.path().join("keys/vehicle-3.key");
+    assert!(swarm_tests::eventually(Duration::from_secs(30), || key.exists()));
     let agent = std::process::Command::new("ip")
         .args(["netns", "exec", &host.name])
         .arg(exe)
-        .args(["agent", "--id", "3", "--connect", &listen])
+        .args(["agent", "--id", "3", "--connect", &listen, "--key"])
+        .arg(&key)
         .output()
         .unwrap();
     assert!(
@@ -360,4 +360,229 @@ fn an_agent_in_another_network_namespace_flies_its_vehicle() {
         assert_eq!(a.final_state, b.final_state, "vehicle {}", a.id);
     }
     no_process_left(dir.path());
+}
+
+/// The test certificates (`tests/tls`): a CA and the gateway's certificate for
+/// `localhost` and 127.0.0.1, signed by it.
+fn tls_file(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tls")
+        .join(name)
+}
+
+/// A Zenoh client of the gateway at `endpoint` over TLS, as user `user` (none: no
+/// credentials at all).
+fn stranger_session(endpoint: &str, user: Option<(&str, &str)>) -> zenoh::Result<zenoh::Session> {
+    use zenoh::Wait;
+    let mut config = zenoh::Config::default();
+    let set = |c: &mut zenoh::Config, k: &str, v: String| c.insert_json5(k, &v).unwrap();
+    set(&mut config, "mode", "\"client\"".into());
+    set(&mut config, "connect/endpoints", format!("[{endpoint:?}]"));
+    set(&mut config, "connect/timeout_ms", "3000".into());
+    set(&mut config, "scouting/multicast/enabled", "false".into());
+    let ca = tls_file("ca.pem").display().to_string();
+    set(
+        &mut config,
+        "transport/link/tls/root_ca_certificate",
+        format!("{ca:?}"),
+    );
+    if let Some((user, password)) = user {
+        set(
+            &mut config,
+            "transport/auth/usrpwd/user",
+            format!("{user:?}"),
+        );
+        set(
+            &mut config,
+            "transport/auth/usrpwd/password",
+            format!("{password:?}"),
+        );
+    }
+    zenoh::open(config).wait()
+}
+
+/// Over TLS with the vehicles' keys: a session without credentials is refused when it
+/// opens; one with vehicle 0's key can neither join as vehicle 1 nor command it, and
+/// what it sent is refused, counted and reported (summary, exit code 4); the other
+/// vehicles fly as they do without it.
+#[test]
+fn strangers_and_another_vehicles_agent_cannot_fly_a_vehicle_and_are_counted() {
+    use swarm_remote::access::{KEY_BYTES, VehicleKey};
+    use swarm_schemas::datagram;
+    use swarm_schemas::wire::{Command, CommandKind};
+    use zenoh::Wait;
+
+    let dir = temp_dir();
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let endpoint = format!("tls/127.0.0.1:{port}");
+    let mut run = swarm()
+        .arg("run")
+        .arg(scenario_path("c1-goal"))
+        .args([
+            "--duration",
+            "0.5",
+            "--transport",
+            "zenoh",
+            "--manual-agent",
+            "1",
+        ])
+        .args(["--listen", &endpoint])
+        .arg("--tls-cert")
+        .arg(tls_file("gateway.pem"))
+        .arg("--tls-key")
+        .arg(tls_file("gateway.key"))
+        .arg("--tls-ca")
+        .arg(tls_file("ca.pem"))
+        .arg("--out")
+        .arg(dir.path())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stderr = BufReader::new(run.stderr.take().unwrap());
+    let mut line = String::new();
+    let command = loop {
+        line.clear();
+        assert!(
+            stderr.read_line(&mut line).unwrap() > 0,
+            "no command printed"
+        );
+        if let Some((_, command)) = line.split_once("start agent 1 yourself: ") {
+            break command.trim().to_owned();
+        }
+    };
+    let args: Vec<&str> = command.split_whitespace().skip(1).collect();
+    let after = |flag: &str| args[args.iter().position(|a| *a == flag).unwrap() + 1];
+    let run_id = after("--run").to_owned();
+    assert!(
+        args.contains(&"--tls-ca") && after("--connect") == endpoint,
+        "{command}"
+    );
+
+    // No credentials, or vehicle 1's name with a key of one's own: no session.
+    assert!(
+        stranger_session(&endpoint, None).is_err(),
+        "a session without credentials"
+    );
+    let guess = VehicleKey::generate().unwrap().to_hex();
+    assert!(
+        stranger_session(&endpoint, Some(("vehicle-1", &guess))).is_err(),
+        "a session with a guessed key"
+    );
+    // Vehicle 0's agent (its key file) tries vehicle 1.
+    let key0 = VehicleKey::load(&dir.path().join("keys/vehicle-0.key")).unwrap();
+    let session = stranger_session(&endpoint, Some(("vehicle-0", &key0.to_hex()))).unwrap();
+    let joined = session
+        .get(format!("swarm/{run_id}/join/1"))
+        .payload(&key0.as_bytes()[..])
+        .timeout(Duration::from_secs(5))
+        .wait()
+        .unwrap()
+        .recv()
+        .expect("a reply to the join");
+    assert!(
+        joined.into_result().is_err(),
+        "vehicle 0's key joined as vehicle 1"
+    );
+    let command = Command {
+        tick: 0,
+        thrust: 100.0,
+        vector: [0.0; 3],
+        attitude: Command::LEVEL,
+        yaw: 0.0,
+        id: 1,
+        kind: CommandKind::THRUST_TORQUE,
+    };
+    let mut uplink = Vec::new();
+    datagram::encode_uplink(None, &command, &mut uplink);
+    let with_key0: Vec<u8> = key0.as_bytes().iter().chain(&uplink).copied().collect();
+    let without_key: Vec<u8> = [0u8; KEY_BYTES].iter().chain(&uplink).copied().collect();
+    // On vehicle 1's key: with vehicle 0's key, with none, and garbage; on vehicle 0's
+    // own, with its key, a command naming vehicle 1.
+    let forged = [
+        (1, with_key0.clone()),
+        (1, without_key),
+        (1, b"garbage".to_vec()),
+        (0, with_key0),
+    ];
+    for (on, bytes) in &forged {
+        session
+            .put(format!("swarm/{run_id}/uplink/{on}"), bytes.clone())
+            .wait()
+            .unwrap();
+    }
+    // Flushed before the agent that starts the run comes.
+    session.close().wait().unwrap();
+
+    let agent = swarm().args(&args).output().unwrap();
+    assert!(
+        agent.status.success(),
+        "{command:?}: {}",
+        String::from_utf8_lossy(&agent.stderr)
+    );
+    let status = run.wait().unwrap();
+    assert_eq!(
+        status.code(),
+        Some(4),
+        "a run with refused messages exits 4"
+    );
+    let summary = swarm_tests::read_summary(dir.path());
+    // The join, and the four uplinks.
+    assert_eq!(summary.uplinks_refused, 1 + forged.len() as u64);
+    for agent in &summary.agents {
+        assert!(
+            agent.outcome.is_completed(),
+            "vehicle {}: {}",
+            agent.id,
+            agent.outcome
+        );
+    }
+    let local = temp_dir();
+    let expected = Run::start(
+        "c1-goal",
+        local.path(),
+        &["--duration", "0.5", "--in-process"],
+    )
+    .finish(Duration::from_secs(120), &[0]);
+    for (a, b) in summary.agents.iter().zip(&expected.agents) {
+        assert_eq!(a.final_state, b.final_state, "vehicle {}", a.id);
+    }
+    no_process_left(dir.path());
+}
+
+/// Beyond the loopback the gateway listens over TLS (or with --insecure); a TLS endpoint
+/// without its files, and a key file others may read, are refused with a hint.
+#[test]
+fn listening_beyond_the_loopback_without_tls_and_an_exposed_key_are_refused() {
+    let dir = temp_dir();
+    let refused = swarm()
+        .arg("run")
+        .arg(scenario_path("c1-goal"))
+        .args([
+            "--transport",
+            "zenoh",
+            "--listen",
+            "tls/0.0.0.0:7447",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(refused.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(err.contains("needs --tls-cert"), "{err}");
+    let key = dir.path().join("vehicle-0.key");
+    std::fs::write(&key, "00112233445566778899aabbccddeeff\n").unwrap();
+    let agent = swarm()
+        .args(["agent", "--id", "0", "--connect", "127.0.0.1:1", "--key"])
+        .arg(&key)
+        .output()
+        .unwrap();
+    assert_eq!(agent.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&agent.stderr);
+    assert!(err.contains("chmod 600"), "{err}");
 }
