@@ -7,6 +7,7 @@ use std::process::Stdio;
 use std::time::Duration;
 
 use swarm_recorder::Topic;
+use swarm_schemas::summary::Summary;
 use swarm_tests::{scenario_path, swarm, temp_dir};
 
 use crate::processes::{Run, no_process_left};
@@ -59,6 +60,42 @@ fn beacons_and_delivered_states_cross_the_gateway() {
     );
 }
 
+/// Every vehicle of a c1-goal run of `duration` s (`summary`) completed and ended where
+/// the in-process run's does.
+fn assert_c1_goal_flew_as_in_process(summary: &Summary, duration: f64) {
+    let local = temp_dir();
+    let duration = duration.to_string();
+    let expected = Run::start(
+        "c1-goal",
+        local.path(),
+        &["--duration", &duration, "--in-process"],
+    )
+    .finish(Duration::from_secs(120), &[0]);
+    assert_eq!(summary.agents.len(), expected.agents.len());
+    for (a, b) in summary.agents.iter().zip(&expected.agents) {
+        assert_eq!(a.final_state, b.final_state, "vehicle {}", a.id);
+        assert!(a.outcome.is_completed(), "vehicle {}: {}", a.id, a.outcome);
+    }
+}
+
+/// The command `swarm run` (`run`, its stderr piped) prints for the hand-started agent
+/// `id`.
+fn printed_command(run: &mut std::process::Child, id: u32) -> String {
+    let mut stderr = BufReader::new(run.stderr.take().unwrap());
+    let mut line = String::new();
+    let prefix = format!("start agent {id} yourself: ");
+    loop {
+        line.clear();
+        assert!(
+            stderr.read_line(&mut line).unwrap() > 0,
+            "no command printed"
+        );
+        if let Some((_, command)) = line.split_once(&prefix) {
+            return command.trim().to_owned();
+        }
+    }
+}
+
 /// A vehicle whose agent the user starts: the run prints the command, which needs no
 /// scenario or run id (the gateway sends them), and the run completes with it.
 #[test]
@@ -81,18 +118,7 @@ fn an_agent_started_by_hand_joins_with_the_printed_command() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let mut stderr = BufReader::new(run.stderr.take().unwrap());
-    let mut line = String::new();
-    let command = loop {
-        line.clear();
-        assert!(
-            stderr.read_line(&mut line).unwrap() > 0,
-            "no command printed"
-        );
-        if let Some((_, command)) = line.split_once("start agent 3 yourself: ") {
-            break command.trim().to_owned();
-        }
-    };
+    let command = printed_command(&mut run, 3);
     let args: Vec<&str> = command.split_whitespace().skip(1).collect();
     assert!(
         args.contains(&"--connect") && !args.contains(&"--scenario"),
@@ -106,17 +132,7 @@ fn an_agent_started_by_hand_joins_with_the_printed_command() {
     );
     assert!(run.wait().unwrap().success());
     let summary = swarm_tests::read_summary(dir.path());
-    let local = temp_dir();
-    let expected = Run::start(
-        "c1-goal",
-        local.path(),
-        &["--duration", "0.5", "--in-process"],
-    )
-    .finish(Duration::from_secs(120), &[0]);
-    for (a, b) in summary.agents.iter().zip(&expected.agents) {
-        assert_eq!(a.final_state, b.final_state, "vehicle {}", a.id);
-        assert!(a.outcome.is_completed(), "vehicle {}: {}", a.id, a.outcome);
-    }
+    assert_c1_goal_flew_as_in_process(&summary, 0.5);
     no_process_left(dir.path());
 }
 
@@ -142,18 +158,7 @@ fn the_gateway_refuses_a_vehicle_the_scenario_does_not_have() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let mut stderr = BufReader::new(run.stderr.take().unwrap());
-    let mut line = String::new();
-    let command = loop {
-        line.clear();
-        assert!(
-            stderr.read_line(&mut line).unwrap() > 0,
-            "no command printed"
-        );
-        if let Some((_, command)) = line.split_once("start agent 0 yourself: ") {
-            break command.trim().to_owned();
-        }
-    };
+    let command = printed_command(&mut run, 0);
     let right: Vec<&str> = command.split_whitespace().skip(1).collect();
     let id = right.iter().position(|a| *a == "--id").unwrap() + 1;
     let mut wrong = right.clone();
@@ -349,16 +354,7 @@ fn an_agent_in_another_network_namespace_flies_its_vehicle() {
     );
     assert!(run.wait().unwrap().success());
     let summary = swarm_tests::read_summary(dir.path());
-    let local = temp_dir();
-    let expected = Run::start(
-        "c1-goal",
-        local.path(),
-        &[&extra[..], &["--in-process"]].concat(),
-    )
-    .finish(Duration::from_secs(120), &[0]);
-    for (a, b) in summary.agents.iter().zip(&expected.agents) {
-        assert_eq!(a.final_state, b.final_state, "vehicle {}", a.id);
-    }
+    assert_c1_goal_flew_as_in_process(&summary, 0.5);
     no_process_left(dir.path());
 }
 
@@ -443,18 +439,7 @@ fn strangers_and_another_vehicles_agent_cannot_fly_a_vehicle_and_are_counted() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let mut stderr = BufReader::new(run.stderr.take().unwrap());
-    let mut line = String::new();
-    let command = loop {
-        line.clear();
-        assert!(
-            stderr.read_line(&mut line).unwrap() > 0,
-            "no command printed"
-        );
-        if let Some((_, command)) = line.split_once("start agent 1 yourself: ") {
-            break command.trim().to_owned();
-        }
-    };
+    let command = printed_command(&mut run, 1);
     let args: Vec<&str> = command.split_whitespace().skip(1).collect();
     let after = |flag: &str| args[args.iter().position(|a| *a == flag).unwrap() + 1];
     let run_id = after("--run").to_owned();
@@ -533,24 +518,7 @@ fn strangers_and_another_vehicles_agent_cannot_fly_a_vehicle_and_are_counted() {
     let summary = swarm_tests::read_summary(dir.path());
     // The join, and the four uplinks.
     assert_eq!(summary.uplinks_refused, 1 + forged.len() as u64);
-    for agent in &summary.agents {
-        assert!(
-            agent.outcome.is_completed(),
-            "vehicle {}: {}",
-            agent.id,
-            agent.outcome
-        );
-    }
-    let local = temp_dir();
-    let expected = Run::start(
-        "c1-goal",
-        local.path(),
-        &["--duration", "0.5", "--in-process"],
-    )
-    .finish(Duration::from_secs(120), &[0]);
-    for (a, b) in summary.agents.iter().zip(&expected.agents) {
-        assert_eq!(a.final_state, b.final_state, "vehicle {}", a.id);
-    }
+    assert_c1_goal_flew_as_in_process(&summary, 0.5);
     no_process_left(dir.path());
 }
 
