@@ -255,6 +255,8 @@ struct Shared {
     keys: RunKeys,
     /// Messages refused per vehicle they claimed (see [`WorldEventKind::UPLINK_REFUSED`]).
     refused: Vec<AtomicU64>,
+    /// Their sum: while it equals what was reported, the up thread looks at no vehicle.
+    refused_total: AtomicU64,
     /// Tick and simulated time of the newest frame sent, for the refusals' events.
     tick: AtomicU64,
     sim_time_ns: AtomicU64,
@@ -264,6 +266,7 @@ impl Shared {
     fn new(keys: RunKeys) -> Shared {
         Shared {
             refused: keys.keys.iter().map(|_| AtomicU64::new(0)).collect(),
+            refused_total: AtomicU64::new(0),
             keys,
             tick: AtomicU64::new(0),
             sim_time_ns: AtomicU64::new(0),
@@ -273,6 +276,7 @@ impl Shared {
     /// Counts a message claiming vehicle `id` that was refused.
     fn refuse(&self, run: &RunId, id: u32, why: &str) {
         let count = self.refused[id as usize].fetch_add(1, Ordering::Relaxed) + 1;
+        self.refused_total.fetch_add(1, Ordering::Relaxed);
         if count == 1 {
             tracing::warn!("gateway of run {run}: refused a message claiming vehicle {id}: {why}");
         }
@@ -532,7 +536,10 @@ fn up(
     }
     let command_ready: EventNotifier = services.command_ready_notifier(0).map_err(setup)?;
     let events = services.world_event_publisher(stall).map_err(setup)?;
-    let mut reported = vec![(0, Instant::now()); count];
+    let mut reported = Reported {
+        total: 0,
+        each: vec![(0, Instant::now()); count],
+    };
     let subscriber = session
         .declare_subscriber(keys::uplinks(run))
         .wait()
@@ -620,6 +627,12 @@ fn upstream_is_of(upstream: &Upstream, id: u32) -> bool {
     }
 }
 
+/// The refusal counts reported so far: their sum, and each vehicle's with when.
+struct Reported {
+    total: u64,
+    each: Vec<(u64, Instant)>,
+}
+
 /// Publishes, as a world event, each vehicle's refusal count that grew since it was last
 /// reported, at most every [`REPORT_EVERY`] per vehicle.
 fn report_refusals(
@@ -627,9 +640,14 @@ fn report_refusals(
     services: &Services,
     events: &TopicPublisher<WorldEvent>,
     shared: &Shared,
-    reported: &mut [(u64, Instant)],
+    reported: &mut Reported,
 ) -> Result<(), GatewayError> {
-    for (id, (count, at)) in reported.iter_mut().enumerate() {
+    if shared.refused_total.load(Ordering::Relaxed) == reported.total {
+        return Ok(());
+    }
+    reported.total = 0;
+    for (id, (count, at)) in reported.each.iter_mut().enumerate() {
+        reported.total += *count;
         let now = shared.refused[id].load(Ordering::Relaxed);
         if now == *count || (*count > 0 && at.elapsed() < REPORT_EVERY) {
             continue;
@@ -644,6 +662,7 @@ fn report_refusals(
         events
             .send_copy(event)
             .map_err(transport(run, &services.world_events, "sending"))?;
+        reported.total += now - *count;
         (*count, *at) = (now, Instant::now());
     }
     Ok(())
