@@ -43,6 +43,17 @@ pub fn swarm() -> Command {
     Command::new(path)
 }
 
+/// Makes the tests that start whole swarms of processes, or time them, run one at a time
+/// within the suite: the `processes` group of `.config/nextest.toml`, which nextest runs
+/// one at a time by itself, while `cargo test` runs a binary's tests on parallel threads
+/// (there a 256-process run beside the realtime-clock test made it miss 7-10 % of its
+/// commands). Hold the guard for the whole test.
+pub fn one_swarm_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    static ONE: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    // A test that failed holding it leaves it poisoned; the next one still runs alone.
+    ONE.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
 /// A fresh directory, removed when dropped.
 pub fn temp_dir() -> tempfile::TempDir {
     tempfile::Builder::new()

@@ -111,6 +111,7 @@ fn in_process(name: &str, out: &Path, extra: &[&str], codes: &[i32]) -> Summary 
 
 #[test]
 fn c1_goal_across_processes_equals_in_process_and_its_log_is_complete() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let (dir, local) = (temp_dir(), temp_dir());
     let summary = Run::start("c1-goal", dir.path(), &[]).finish(Duration::from_secs(300), &[0]);
     let expected = in_process("c1-goal", local.path(), &[], &[0]);
@@ -183,6 +184,7 @@ fn c1_goal_across_processes_equals_in_process_and_its_log_is_complete() {
 /// run took 40.9 s here with 45 deadline misses (docs/performance.md).
 #[test]
 fn two_hundred_fifty_six_processes_fly_in_lockstep_equal_to_in_process() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let (dir, local) = (temp_dir(), temp_dir());
     let extra = ["--duration", "2", "--record", "none"];
     let summary =
@@ -237,6 +239,7 @@ fn kill_and_await_restart(out: &Path, pid: u32) -> u32 {
 /// the summary. A second death past the limit of one stays dead.
 #[test]
 fn a_killed_agent_is_restarted_up_to_the_limit_and_its_vehicle_flies_on() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let dir = temp_dir();
     let (run, pid) = start_with_one_restart(dir.path());
     kill_and_await_restart(dir.path(), pid);
@@ -285,6 +288,7 @@ fn a_killed_agent_is_restarted_up_to_the_limit_and_its_vehicle_flies_on() {
 /// an error (1).
 #[test]
 fn a_killed_agent_is_reported_its_vehicle_crashes_and_the_others_fly_on() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let dir = temp_dir();
     let run = Run::start(
         "c1-goal",
@@ -346,6 +350,7 @@ fn a_killed_agent_is_reported_its_vehicle_crashes_and_the_others_fly_on() {
 
 #[test]
 fn ctrl_c_stops_every_process_and_leaves_a_readable_log() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let dir = temp_dir();
     let run = Run::start("c1-goal", dir.path(), &["--duration", "600"]);
     assert!(eventually(Duration::from_secs(30), || dir
@@ -371,6 +376,7 @@ fn ctrl_c_stops_every_process_and_leaves_a_readable_log() {
 
 #[test]
 fn two_runs_at_once_do_not_interfere() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let (a, b, local) = (temp_dir(), temp_dir(), temp_dir());
     let args = ["--duration", "3"];
     let runs = [
@@ -394,6 +400,7 @@ fn two_runs_at_once_do_not_interfere() {
 
 #[test]
 fn realtime_clock_runs_on_the_wall_clock_and_measures_command_age() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let dir = temp_dir();
     let started = Instant::now();
     let args = ["--clock", "realtime", "--speed", "2", "--duration", "3"];
@@ -426,6 +433,7 @@ fn realtime_clock_runs_on_the_wall_clock_and_measures_command_age() {
 /// now and then: a run may miss 5 % of its ticks, and one of three runs must do no worse.
 #[test]
 fn realtime_two_vehicles_at_speed_1_miss_few_commands() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     const TRIES: usize = 3;
     let dir = temp_dir();
     let mut scenario = scenario("c1-goal");
@@ -471,6 +479,7 @@ fn scheduling_policy(pid: u32) -> Option<u32> {
 /// reason; the test then checks that instead.
 #[test]
 fn rt_priority_puts_world_and_agents_under_sched_fifo() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     const SCHED_FIFO: u32 = 1;
     let dir = temp_dir();
     let mut scenario = scenario("c1-goal");
@@ -518,6 +527,7 @@ fn rt_priority_puts_world_and_agents_under_sched_fifo() {
 
 #[test]
 fn world_truth_is_logged_beside_the_estimates() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let dir = temp_dir();
     let summary = Run::start("c2-sine", dir.path(), &["--duration", "1"])
         .finish(Duration::from_secs(60), &[0]);
@@ -537,6 +547,7 @@ fn world_truth_is_logged_beside_the_estimates() {
 /// followers.
 #[test]
 fn c5_beacons_across_processes_equal_the_in_process_handover() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let (dir, local) = (temp_dir(), temp_dir());
     let extra = ["--duration", "5"];
     let summary =
@@ -569,6 +580,7 @@ fn c5_beacons_across_processes_equal_the_in_process_handover() {
 /// world cannot tell, and the run equals the in-process one bit for bit.
 #[test]
 fn grouped_agents_equal_one_process_per_vehicle() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let (dir, local) = (temp_dir(), temp_dir());
     let extra = ["--duration", "3"];
     let grouped = [&extra[..], &["--agents-per-process", "5"]].concat();
@@ -610,6 +622,7 @@ fn grouped_agents_equal_one_process_per_vehicle() {
 /// in-process one bit for bit.
 #[test]
 fn every_wait_strategy_gives_the_in_process_trajectories() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let local = temp_dir();
     let extra = ["--duration", "1"];
     let expected = in_process("c1-goal", local.path(), &extra, &[0]);
@@ -634,6 +647,7 @@ fn every_wait_strategy_gives_the_in_process_trajectories() {
 /// runs exit 2).
 #[test]
 fn comm_model_across_processes_equals_in_process() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let (dir, local) = (temp_dir(), temp_dir());
     let extra = [
         "--duration",
@@ -671,6 +685,7 @@ fn comm_model_across_processes_equals_in_process() {
 /// ones due by the last step, and the lost ones were never applied. The in-process runner hands its observer the same sent commands.
 #[test]
 fn commands_as_sent_show_what_a_lossy_link_did_with_each() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let dir = temp_dir();
     let text = std::fs::read_to_string(scenario_path("c3-sine")).unwrap()
         + "\n[comm.command]\nlatency_s = 0.003\n\n[[comm.override]]\nchannel = \"command\"\nvehicles = [1]\nloss = 0.3\n";
@@ -770,6 +785,7 @@ fn commands_as_sent_show_what_a_lossy_link_did_with_each() {
 /// one bit for bit.
 #[test]
 fn state_channels_across_processes_equal_in_process() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let (dir, local) = (temp_dir(), temp_dir());
     let extra = [
         "--duration",
@@ -799,6 +815,7 @@ fn state_channels_across_processes_equal_in_process() {
 /// for bit.
 #[test]
 fn the_delay_aware_filter_across_processes_equals_in_process() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let (dir, local) = (temp_dir(), temp_dir());
     let extra = [
         "--duration",
@@ -827,6 +844,7 @@ fn the_delay_aware_filter_across_processes_equals_in_process() {
 /// stays readable.
 #[test]
 fn a_killed_world_still_leaves_a_summary_that_names_the_failure() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let dir = temp_dir();
     let run = Run::start("c1-goal", dir.path(), &["--duration", "20"]);
     let needle = dir.path().display().to_string();
@@ -857,6 +875,7 @@ fn a_killed_world_still_leaves_a_summary_that_names_the_failure() {
 /// nodes on them, and writes the configuration that points `iox2` at the run.
 #[test]
 fn services_lists_a_live_runs_services_and_points_iox2_at_it() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let dir = temp_dir();
     let run = Run::start("c1-goal", dir.path(), &["--duration", "600"]);
     let id = eventually(Duration::from_secs(30), || {

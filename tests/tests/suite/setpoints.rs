@@ -67,6 +67,7 @@ fn torques_over_a_late_lossy_link_tip_vehicles_and_setpoints_keep_them_upright()
 
 #[test]
 fn setpoints_across_processes_equal_in_process_and_verify_identical() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let (dir, local) = (temp_dir(), temp_dir());
     let extra = [&["--duration", "3"][..], &LATE_LOSSY_COMMANDS].concat();
     let processes = run("c1-goal-setpoints", dir.path(), &extra, 0);

@@ -66,6 +66,7 @@ const RUNS: usize = 200;
 
 #[test]
 fn back_to_back_runs_leave_no_files_processes_or_descriptors() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let dir = temp_dir();
     let file = two_vehicles(dir.path());
     let fds = fds_on_runs(dir.path());
@@ -139,6 +140,7 @@ fn runs_with_root_dirs_under(out: &Path) -> BTreeSet<RunId> {
 
 #[test]
 fn a_sweep_of_processes_killed_mid_way_leaves_no_process_and_clean_removes_its_files() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let dir = temp_dir();
     let file = two_vehicles(dir.path());
     let out = dir.path().join("sweep");
@@ -240,6 +242,7 @@ fn child_with_arg(out: &Path, word: &[u8]) -> Option<u32> {
 
 #[test]
 fn runs_killed_at_random_moments_leave_nothing_after_clean_and_every_recording_reads() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
     let dir = temp_dir();
     let file = two_vehicles(dir.path());
     let fds = fds_on_runs(dir.path());
