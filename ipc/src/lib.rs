@@ -34,7 +34,10 @@
 //! commands it took in (with what their links did) and those it applied, and its truth.
 //!
 //! Nothing is lost on the way to the supervisor: no service overflows safely and every
-//! publisher blocks while a lossless reader's buffer is full (see [`qos`]). Frames and
+//! publisher blocks while a lossless reader's buffer is full (see [`qos`]) — once that
+//! reader has attached, which a subscriber made before the publisher does on its first
+//! `receive`; so the world also keeps no more than `LOG_AHEAD` frames ahead of what the
+//! supervisor has taken in (the pace of the [`rendezvous`] page). Frames and
 //! delivered beacons to an agent are the one exception (and the states, which only
 //! scenarios with state channels have, one service per agent): an agent only ever uses
 //! the newest, so when an agent's (small) buffer is full — it is dead or far behind — the

@@ -35,6 +35,13 @@
 //! only notifies the event without being declared makes it change to the event for the
 //! rest of the run ([`Rendezvous::wait_on_event`]).
 //!
+//! **The pace.** The supervisor's log must get every frame, and iceoryx2 holds a publisher
+//! back for a full reader only once that reader has attached to it — on its first
+//! `receive`, for a subscriber made before the publisher, as the supervisor's are. So the
+//! supervisor says in the page that it paces the world ([`Rendezvous::pace_world`]) and,
+//! after each drain, which tick it expects next ([`Rendezvous::logged`]); the world
+//! publishes no frame [`LOG_AHEAD`] or more ticks past that ([`Rendezvous::wait_for_log`]).
+//!
 //! Whoever comes first creates the page (agents, the supervisor and the world start in
 //! any order); the world removes its name when it ends, and the run's clean-up removes
 //! what a killed world left.
@@ -57,6 +64,10 @@ use super::{EventNotifier, ListenerWaitError, RunId, ServiceError};
 /// what came in between at once. Well below [`crate::qos::FRAME_BUFFER`], the frames a
 /// lossless reader may have queued before the world blocks.
 pub const OBSERVER_EVERY: u64 = 16;
+
+/// How many frames the world may publish past the log's next expected tick: its buffer
+/// ([`crate::qos::FRAME_BUFFER`]) less one batch it drains at once ([`OBSERVER_EVERY`]).
+pub const LOG_AHEAD: u64 = crate::qos::FRAME_BUFFER as u64 - OBSERVER_EVERY;
 
 /// No round is open: the realtime clock, or before frame 0 (a zeroed page).
 const NO_ROUND: u64 = 0;
@@ -83,6 +94,10 @@ struct Shared {
     answered: AtomicU32,
     /// Non-zero once the supervisor has asked every process to stop.
     stop: AtomicU32,
+    /// Non-zero once a log (the supervisor) paces the world ([`Rendezvous::pace_world`]).
+    paced: AtomicU32,
+    /// The log's next expected tick, low 32 bits: every frame before it is taken in.
+    logged: AtomicU32,
 }
 
 /// One process's mapping of the run's rendezvous page.
@@ -250,6 +265,51 @@ impl Rendezvous {
     /// Whether the supervisor has asked every process to stop ([`Rendezvous::ask_to_stop`]).
     pub fn stop_asked(&self) -> bool {
         self.shared().stop.load(Ordering::Acquire) != 0
+    }
+
+    /// The supervisor, before the world starts: the world is to publish no frame more
+    /// than [`LOG_AHEAD`] ticks past what the log has taken in ([`Rendezvous::logged`]).
+    ///
+    /// iceoryx2 blocks a publisher for a full reader only once the reader has attached
+    /// to it, which a subscriber made before the publisher does on its first `receive`;
+    /// until then a full buffer drops the newest samples. The supervisor subscribes
+    /// before it starts the world, so a supervisor slow to its first drain (a loaded
+    /// machine) lost every frame past its buffer's 64 until it came. Pacing on this page
+    /// holds the world back whether or not the reader has attached, and costs one load a
+    /// tick while the log keeps up.
+    pub fn pace_world(&self) {
+        self.shared().paced.store(1, Ordering::Release);
+    }
+
+    /// The supervisor, after a drain: every frame before `next_tick` is taken in; wakes
+    /// a world held back by [`Rendezvous::wait_for_log`].
+    pub fn logged(&self, next_tick: u64) {
+        let shared = self.shared();
+        let word = next_tick as u32;
+        if shared.logged.swap(word, Ordering::Release) != word {
+            futex::wake(&shared.logged);
+        }
+    }
+
+    /// The world, before it publishes the frame of `tick`: whether the log lets it now
+    /// (no log paces it, or `tick` is less than [`LOG_AHEAD`] past the log's next
+    /// expected tick); if not, sleeps until the log takes frames in or `timeout` passes.
+    /// Call it again after a false return, having checked for a stop.
+    pub fn wait_for_log(&self, tick: u64, timeout: Duration) -> Result<bool, ListenerWaitError> {
+        let shared = self.shared();
+        if shared.paced.load(Ordering::Acquire) == 0 {
+            return Ok(true);
+        }
+        let logged = shared.logged.load(Ordering::Acquire);
+        // Wrapping: the log is never 2³¹ ticks behind.
+        if u64::from((tick as u32).wrapping_sub(logged)) < LOG_AHEAD {
+            return Ok(true);
+        }
+        let bell = Bell {
+            word: &shared.logged,
+        };
+        bell.sleep_past(Ticket(logged), timeout)?;
+        Ok(false)
     }
 
     fn shared(&self) -> &Shared {

@@ -323,6 +323,41 @@ impl<'a> IpcTransport<'a> {
             .map_err(|e| self.transport(service, "connecting", e))
     }
 
+    /// Holds the frame of `tick` back while the log is [`crate::rendezvous::LOG_AHEAD`]
+    /// frames behind (module `rendezvous`), checking for a stop at every slice; a log that
+    /// takes nothing in for the stall timeout fails the run, as a full reader does.
+    fn wait_for_log(&self, tick: u64) -> Result<(), WorldError> {
+        let mut since: Option<Instant> = None;
+        loop {
+            match self
+                .rendezvous
+                .wait_for_log(tick, crate::IDLE_CHECK_INTERVAL)
+            {
+                Ok(true) => return Ok(()),
+                Ok(false) | Err(crate::ListenerWaitError::InterruptSignal) => {}
+                Err(e) => return Err(self.transport(&self.services.frame, "waiting", e)),
+            }
+            if termination_requested() {
+                return Err(self.interrupted());
+            }
+            if self.rendezvous.stop_asked() {
+                return Err(WorldError::Stopped {
+                    run: self.run.clone(),
+                    tick,
+                });
+            }
+            let started = *since.get_or_insert_with(Instant::now);
+            if started.elapsed() > self.options.stall_timeout {
+                return Err(WorldError::Stalled {
+                    run: self.run.clone(),
+                    service: crate::PortFactory::name(&self.services.frame).to_string(),
+                    tick,
+                    stall: self.options.stall_timeout,
+                });
+            }
+        }
+    }
+
     /// Keeps the ports until the supervisor's `shutdown`, at most the shutdown timeout.
     fn wait_for_shutdown(&mut self) -> Result<(), WorldError> {
         let until = Instant::now() + self.options.shutdown_timeout;
@@ -388,6 +423,7 @@ impl Transport for IpcTransport<'_> {
 
     fn publish_frame(&mut self, frame: &Frame<'_>) -> Result<(), WorldError> {
         self.tick = frame.header.tick;
+        self.wait_for_log(frame.header.tick)?;
         for chunk in frame
             .beacons
             .chunks(self.services.delivered_beacons_per_sample())

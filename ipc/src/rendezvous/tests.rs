@@ -214,3 +214,60 @@ fn answers_from_many_threads_notify_once_the_count_is_reached() {
     });
     assert_eq!(notified, 1, "exactly the 64th answer");
 }
+
+#[test]
+fn a_paced_world_waits_for_the_log_and_an_unpaced_one_never_does() {
+    let run = RunId::generate();
+    let world = Rendezvous::host(&run, true).unwrap();
+    let short = Duration::from_millis(10);
+    assert!(
+        world.wait_for_log(10_000, short).unwrap(),
+        "nobody paces it (a replay, a test)"
+    );
+    let log = Rendezvous::join(&run).unwrap();
+    log.pace_world();
+    assert!(world.wait_for_log(LOG_AHEAD - 1, short).unwrap());
+    assert!(
+        !world.wait_for_log(LOG_AHEAD, short).unwrap(),
+        "the control: as far ahead as the log allows, it waits"
+    );
+    log.logged(1);
+    assert!(world.wait_for_log(LOG_AHEAD, short).unwrap());
+    // Across the wrap of the 32-bit word.
+    let far = u64::from(u32::MAX) + 5;
+    log.logged(far);
+    assert!(world.wait_for_log(far + LOG_AHEAD - 1, short).unwrap());
+    assert!(!world.wait_for_log(far + LOG_AHEAD, short).unwrap());
+    // A world asleep on the log wakes when the log takes frames in.
+    std::thread::scope(|scope| {
+        let waiting = scope.spawn(|| {
+            // The world's page, mapped again in this thread.
+            let world = Rendezvous::join(&run).unwrap();
+            let started = Instant::now();
+            let woken = world.wait_for_log(far + LOG_AHEAD, Duration::from_secs(10));
+            (woken, started.elapsed())
+        });
+        std::thread::sleep(Duration::from_millis(50));
+        log.logged(far + 1);
+        let (woken, slept) = waiting.join().unwrap();
+        assert!(woken.is_ok());
+        assert!(
+            slept < Duration::from_secs(5),
+            "woken, not timed out: {slept:?}"
+        );
+    });
+    assert!(world.wait_for_log(far + LOG_AHEAD, short).unwrap());
+}
+
+#[test]
+fn hosting_keeps_a_pace_the_supervisor_set_first() {
+    let run = RunId::generate();
+    let log = Rendezvous::join(&run).unwrap();
+    log.pace_world();
+    let world = Rendezvous::host(&run, true).unwrap();
+    assert!(
+        !world
+            .wait_for_log(LOG_AHEAD, Duration::from_millis(1))
+            .unwrap()
+    );
+}

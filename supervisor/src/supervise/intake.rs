@@ -36,7 +36,11 @@ pub(super) struct Ports {
 }
 
 impl Ports {
+    /// The ports, and the world paced by this log (the rendezvous module), before the
+    /// world starts.
     pub(super) fn open(services: &Services) -> Result<Ports, swarm_ipc::ServiceError> {
+        let rendezvous = Rendezvous::join(&services.run)?;
+        rendezvous.pace_world();
         Ok(Ports {
             applied: services.applied_commands_subscriber()?,
             sent: services.sent_commands_subscriber()?,
@@ -47,7 +51,7 @@ impl Ports {
             events: services.world_event_subscriber()?,
             crashes: services.crash_subscriber()?,
             stats: services.world_stats_subscriber()?,
-            rendezvous: Rendezvous::join(&services.run)?,
+            rendezvous,
             // Last: the world starts once it sees this one.
             frames: services.frame_subscriber(FrameReader::Supervisor)?,
         })
@@ -189,6 +193,8 @@ pub(super) fn drain(
     while let Some(s) = ports.stats.receive().map_err(received("world-stats"))? {
         observed.stats = Some(*s.payload());
     }
+    // Everything before the next tick is taken in: the world may run on.
+    ports.rendezvous.logged(observed.next_tick);
     Ok(frames)
 }
 

@@ -256,8 +256,6 @@ fn runs_killed_at_random_moments_leave_nothing_after_clean_and_every_recording_r
         state >> 33
     };
     let (mut recovered, mut finished, mut runs) = (0, 0, BTreeSet::new());
-    // Frames the supervisor saw missing, in runs whose world was killed.
-    let mut reported_lost = 0;
     for k in 0..KILLED {
         let out = dir.path().join(format!("killed-{k}"));
         let victim = match k % 3 {
@@ -304,6 +302,7 @@ fn runs_killed_at_random_moments_leave_nothing_after_clean_and_every_recording_r
                 }
                 let summary = run.finish(Duration::from_secs(120), &[1, 2]);
                 summary_frames = Some((summary.frames_recorded, summary.frames_lost));
+                assert_eq!(summary.frames_lost, 0, "run {k} ({victim:?}): frames lost");
                 let dead = match victim {
                     Victim::Agent(id) => vec![id as usize],
                     _ => vec![0, 1],
@@ -320,27 +319,13 @@ fn runs_killed_at_random_moments_leave_nothing_after_clean_and_every_recording_r
             .unwrap_or_else(|e| panic!("run {k} ({victim:?}): {e}"));
         assert_eq!(mcap.undecodable(), 0, "run {k}");
         if !mcap.frames.consecutive {
-            // Seen once on a loaded CI machine (a world killed at run 45), never here in
-            // 400 kills: a gap must at least be one the summary reports, not a silent
-            // one, a repeat or a frame out of order.
-            let f = &mcap.frames;
-            let span = f
-                .last
-                .zip(f.first)
-                .map_or(0, |(last, first)| last - first + 1);
-            let honest = matches!(victim, Victim::World)
-                && summary_frames == Some((f.count, span - f.count))
-                && span > f.count;
-            if !honest {
-                let kept = dir.keep();
-                panic!(
-                    "run {k} ({victim:?}): frames {f:?} (summary: recorded, lost \
-                     {summary_frames:?}) in {}",
-                    kept.join(format!("killed-{k}")).display()
-                );
-            }
-            eprintln!("run {k} ({victim:?}): frames {f:?}, the gap reported in the summary");
-            reported_lost += span - f.count;
+            let kept = dir.keep();
+            panic!(
+                "run {k} ({victim:?}): frames {:?} (summary: recorded, lost \
+                 {summary_frames:?}) in {}",
+                mcap.frames,
+                kept.join(format!("killed-{k}")).display()
+            );
         }
     }
     let cleaned = swarm().arg("clean").output().unwrap();
@@ -360,9 +345,42 @@ fn runs_killed_at_random_moments_leave_nothing_after_clean_and_every_recording_r
     );
     eprintln!(
         "{KILLED} runs killed: {finished} ended by their supervisor, {recovered} recovered; \
-         {} runs' files removed; {reported_lost} frames reported lost; before: {before}; \
+         {} runs' files removed; before: {before}; \
          after clean: {}",
         runs.len(),
         footprint()
     );
+}
+
+/// A supervisor late to its first drain (a loaded machine) still records every frame: the
+/// world waits for the log (the pace of the rendezvous page) instead of running past the
+/// supervisor's buffer. The supervisor is stopped from the moment its world process
+/// appears, before it could attach to the world's publishers, and let go 0.5 s later;
+/// before the pace the recording lost every frame past the 64th until then, and the
+/// summary counted them in `frames_lost`.
+#[test]
+fn a_supervisor_late_to_its_first_drain_still_records_every_frame() {
+    let _alone = swarm_tests::one_swarm_at_a_time();
+    let dir = temp_dir();
+    let file = two_vehicles(dir.path());
+    let out = dir.path().join("late");
+    let run = Run::start_file(&file, &out, &["--duration", "2"]);
+    let supervisor = Pid::from_raw(run.child.id() as i32);
+    let mut world = None;
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while world.is_none() && Instant::now() < deadline {
+        world = child_with_arg(&out, b"world");
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    assert!(world.is_some(), "the world starts");
+    kill(supervisor, Signal::SIGSTOP).unwrap();
+    std::thread::sleep(Duration::from_millis(500));
+    kill(supervisor, Signal::SIGCONT).unwrap();
+    let summary = run.finish(Duration::from_secs(60), &[0]);
+    assert_eq!(summary.frames_lost, 0, "frames lost");
+    let mcap = swarm_recorder::inspect(&out.join("run.mcap")).unwrap();
+    assert!(mcap.frames.consecutive, "{:?}", mcap.frames);
+    assert_eq!(mcap.frames.count, summary.frames_recorded);
+    assert_eq!(mcap.frames.last, Some(summary.ticks));
+    no_process_left(&out);
 }

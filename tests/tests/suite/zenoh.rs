@@ -545,6 +545,8 @@ fn listening_beyond_the_loopback_without_tls_and_an_exposed_key_are_refused() {
     assert!(err.contains("needs --tls-cert"), "{err}");
     let key = dir.path().join("vehicle-0.key");
     std::fs::write(&key, "00112233445566778899aabbccddeeff\n").unwrap();
+    // Readable by others whatever the umask (under 077 the file would be private).
+    std::fs::set_permissions(&key, std::os::unix::fs::PermissionsExt::from_mode(0o644)).unwrap();
     let agent = swarm()
         .args(["agent", "--id", "0", "--connect", "127.0.0.1:1", "--key"])
         .arg(&key)
