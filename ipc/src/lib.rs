@@ -37,7 +37,7 @@
 //! publisher blocks while a lossless reader's buffer is full (see [`qos`]) — once that
 //! reader has attached, which a subscriber made before the publisher does on its first
 //! `receive`; so the world also keeps no more than `LOG_AHEAD` frames ahead of what the
-//! supervisor has taken in (the pace of the [`rendezvous`] page). Frames and
+//! supervisor has taken in (the pace of module `rendezvous`). Frames and
 //! delivered beacons to an agent are the one exception (and the states, which only
 //! scenarios with state channels have, one service per agent): an agent only ever uses
 //! the newest, so when an agent's (small) buffer is full — it is dead or far behind — the
@@ -123,7 +123,7 @@ pub use ports::{
     TickPublisher, TickSample, TickSubscriber, TopicPublisher, TopicSubscriber,
     delivered_states_publisher, delivered_states_subscriber, send_slice,
 };
-pub use rendezvous::{Bell, OBSERVER_EVERY, Rendezvous};
+pub use rendezvous::{Bell, LOG_AHEAD, OBSERVER_EVERY, Rendezvous};
 pub use run_id::{RunFiles, RunId, RunIdError};
 pub use signals::{IDLE_CHECK_INTERVAL, termination_requested, timed_wait, wake_on_time};
 pub use wait::{DEFAULT_SPIN, Sleeper, WaitStrategy};

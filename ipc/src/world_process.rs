@@ -323,7 +323,7 @@ impl<'a> IpcTransport<'a> {
             .map_err(|e| self.transport(service, "connecting", e))
     }
 
-    /// Holds the frame of `tick` back while the log is [`crate::rendezvous::LOG_AHEAD`]
+    /// Holds the frame of `tick` back while the log is [`crate::LOG_AHEAD`]
     /// frames behind (module `rendezvous`), checking for a stop at every slice; a log that
     /// takes nothing in for the stall timeout fails the run, as a full reader does.
     fn wait_for_log(&self, tick: u64) -> Result<(), WorldError> {
