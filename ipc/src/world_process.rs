@@ -1,5 +1,5 @@
 //! The world process: the [`Scheduler`] of a scenario over the run's shared-memory
-//! services ([`swarm_ipc`]). This module only moves messages and waits;
+//! services ([`swarm_ipc`](crate)). This module only moves messages and waits;
 //! the clock, the admission of commands and what is delivered when are the scheduler's
 //! (module `schedule`), so the trajectories equal the in-process runner's bit for bit.
 //!
