@@ -13,8 +13,8 @@ use swarm_schemas::wire::{Command, CommandFate, SentCommand};
 use swarm_supervisor::in_process;
 use swarm_supervisor::progress::Progress;
 use swarm_tests::{
-    agent_pid, eventually, files_left_by, processes_mentioning, read_summary, recording_frames,
-    run_id_of, scenario, scenario_path, swarm, temp_dir,
+    agent_pid, eventually, files_left_by, processes_mentioning, read_summary, run_id_of, scenario,
+    scenario_path, swarm, temp_dir,
 };
 
 /// A `swarm run` of a shipped scenario in a process of its own, writing to `out`.
@@ -201,9 +201,13 @@ fn two_hundred_fifty_six_processes_fly_in_lockstep_equal_to_in_process() {
     no_process_left(dir.path());
 }
 
-/// c1-goal with `--restart-agents 1`, once agent 3 has started and the run records frames
-/// (so the world waits for agent 3 at a lockstep deadline when it dies); returns the run
-/// and agent 3's pid.
+/// c1-goal with `--restart-agents 1`, once agent 3 has started and the run has recorded
+/// 3 MB (c1-goal writes about 0.58 MB per simulated second, so the fleet is 5 s or more
+/// into the flight, and the world waits for agent 3 at a lockstep deadline when it dies);
+/// returns the run and agent 3's pid. Not earlier: a controller restarted in the first
+/// moments of the climb can fly its vehicle into the ground (killed 0.04 s in, the vehicle
+/// hit it at 1.07 m/s 0.4 s later: exit 2), an outcome of its own, and when a run
+/// records its first frames depends on the machine.
 fn start_with_one_restart(out: &Path) -> (Run, u32) {
     let extra = [
         "--duration",
@@ -217,9 +221,10 @@ fn start_with_one_restart(out: &Path) -> (Run, u32) {
     let pid = eventually(Duration::from_secs(30), || agent_pid(out, 3).is_some())
         .then(|| agent_pid(out, 3).unwrap())
         .expect("agent 3 starts");
+    let recorded = || std::fs::metadata(out.join("run.mcap")).is_ok_and(|m| m.len() > 3 << 20);
     assert!(
-        eventually(Duration::from_secs(60), || recording_frames(out)),
-        "the run records frames"
+        eventually(Duration::from_secs(60), recorded),
+        "the run records 5 s of flight"
     );
     (run, pid)
 }
