@@ -3,12 +3,14 @@
 //! with the heading ψ_d, then the command filter on the extracted roll and pitch, whose
 //! rates give ω_d of (2.18) and its derivative (DESIGN.md: no raw differencing).
 
-use nalgebra::Vector3;
+use nalgebra::{UnitQuaternion, Vector3};
 
 use super::attitude_law::AttitudeReference;
 pub use super::attitude_law::Shaped;
 use super::command_filter::CommandFilter;
-use super::extraction::{EulerMotion, body_rate, extract, quaternion_from_euler};
+use super::extraction::{
+    EulerMotion, body_rate, euler_rate_matrix, extract, quaternion_from_euler,
+};
 use crate::reference::ReferencePoint;
 
 /// Extraction followed by the roll and pitch command filters of one vehicle.
@@ -27,6 +29,22 @@ impl AttitudeShaper {
             pitch: filter,
             period,
         }
+    }
+
+    /// A controller joining a flight under way (its first step is not frame 0: a restarted
+    /// agent): both filters start from the roll and pitch the vehicle holds, `attitude`,
+    /// and their rates, from its body rates `body_rate` through the inverse of W(φ, θ) of
+    /// (2.18). Started at rest on the first demand instead, the attitude reference would
+    /// step to it at once — at the thrust limits a tilt of up to `max_tilt` away from the
+    /// vehicle's — and a vehicle low in its climb was flown into the ground. At a pitch of
+    /// ±90° (W singular) the rates start at zero.
+    pub fn join(&mut self, attitude: &UnitQuaternion<f64>, body_rate: &Vector3<f64>) {
+        let (roll, pitch, _) = attitude.euler_angles();
+        let rates = euler_rate_matrix(roll, pitch)
+            .try_inverse()
+            .map_or_else(Vector3::zeros, |w_inverse| w_inverse * body_rate);
+        self.roll.start_at(roll, rates.x);
+        self.pitch.start_at(pitch, rates.y);
     }
 
     /// T and the attitude reference for `force` (m/s²) and the heading of `reference`,

@@ -143,6 +143,9 @@ pub struct Cascade {
     bound: ForceBound,
     shaper: AttitudeShaper,
     sends: Sends,
+    /// Whether a step has run: the first one, if it is not of frame 0, starts the
+    /// attitude filters from the vehicle's attitude ([`AttitudeShaper::join`]).
+    stepped: bool,
 }
 
 impl Cascade {
@@ -159,6 +162,7 @@ impl Cascade {
             },
             shaper: AttitudeShaper::new(filter, period),
             sends: spec.sends,
+            stepped: false,
         }
     }
 
@@ -191,6 +195,9 @@ impl Cascade {
         let force = self
             .bound
             .apply(&demanded, &base, &unforced, own, neighbours);
+        if !std::mem::replace(&mut self.stepped, true) && perception.tick > 0 {
+            self.shaper.join(&own.attitude, &own.angular_velocity);
+        }
         let shaped = self.shaper.shape(&force, reference, mass);
         let rotation = law.step(own, &shaped);
         // With `sends = "thrust_attitude"` the vehicle's onboard loop, not the law's

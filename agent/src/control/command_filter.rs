@@ -33,6 +33,17 @@ impl CommandFilter {
         }
     }
 
+    /// Starts the filter at `value`, moving at `rate`, instead of at rest on its first
+    /// sample: for a controller that joins a flight already under way (a restarted agent),
+    /// from what the vehicle holds.
+    pub fn start_at(&mut self, value: f64, rate: f64) {
+        self.state = Some(Filtered {
+            value,
+            rate,
+            acceleration: 0.0,
+        });
+    }
+
     /// Feeds sample `input` and advances by `dt`; the first sample initialises the filter
     /// at rest on it, so there is no start-up transient.
     pub fn update(&mut self, input: f64, dt: f64) -> Filtered {

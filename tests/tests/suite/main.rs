@@ -24,6 +24,7 @@ mod processes;
 mod python_reader;
 mod readme;
 mod realtime_clock;
+mod rejoin;
 mod replay;
 mod report;
 mod safety_filter;
