@@ -337,15 +337,7 @@ impl<'a> IpcTransport<'a> {
                 Ok(false) | Err(crate::ListenerWaitError::InterruptSignal) => {}
                 Err(e) => return Err(self.transport(&self.services.frame, "waiting", e)),
             }
-            if termination_requested() {
-                return Err(self.interrupted());
-            }
-            if self.rendezvous.stop_asked() {
-                return Err(WorldError::Stopped {
-                    run: self.run.clone(),
-                    tick,
-                });
-            }
+            self.stopped(tick)?;
             let started = *since.get_or_insert_with(Instant::now);
             if started.elapsed() > self.options.stall_timeout {
                 return Err(WorldError::Stalled {
@@ -356,6 +348,21 @@ impl<'a> IpcTransport<'a> {
                 });
             }
         }
+    }
+
+    /// A signal, or the supervisor's stop word in the rendezvous page (no system call),
+    /// as the error that ends the run at `tick`.
+    fn stopped(&self, tick: u64) -> Result<(), WorldError> {
+        if termination_requested() {
+            return Err(self.interrupted());
+        }
+        if self.rendezvous.stop_asked() {
+            return Err(WorldError::Stopped {
+                run: self.run.clone(),
+                tick,
+            });
+        }
+        Ok(())
     }
 
     /// Keeps the ports until the supervisor's `shutdown`, at most the shutdown timeout.
@@ -537,15 +544,7 @@ impl Transport for IpcTransport<'_> {
     /// [`SHUTDOWN_EVENT_EVERY`] ticks.
     fn check_stop(&mut self, tick: u64) -> Result<(), WorldError> {
         self.tick = tick;
-        if termination_requested() {
-            return Err(self.interrupted());
-        }
-        if self.rendezvous.stop_asked() {
-            return Err(WorldError::Stopped {
-                run: self.run.clone(),
-                tick,
-            });
-        }
+        self.stopped(tick)?;
         if !tick.is_multiple_of(SHUTDOWN_EVENT_EVERY) {
             return Ok(());
         }
